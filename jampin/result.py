@@ -1,0 +1,132 @@
+"""The result of one analysis: a verdict that carries its proof."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .certificate import certificate_residual, witness_margin
+from .jamming_matrix import JammingMatrix
+from .stability import StabilityFailure
+from .tolerances import Tolerances
+from .verdict import Verdict
+
+
+@dataclass(frozen=True)
+class Conditioning:
+    """How well-posed the configuration was.
+
+    Attributes:
+        kinematics: equilibrated condition number of ``A_I`` (inf if not square).
+        statics: equilibrated condition number of ``Φ_I`` (inf if not computed).
+    """
+
+    kinematics: float
+    statics: float = np.inf
+
+
+@dataclass(frozen=True)
+class JamResult:
+    """Everything one analysis found at one configuration (DESIGN.md §3–5).
+
+    Attributes:
+        verdict: ``impossible``, ``possible``, ``undetermined`` or ``not-stable``.
+        failure: for ``not-stable``, which condition failed and where; else None.
+        contact_names: contact point names, in order.
+        velocity: full generalized velocity v from the plan, shape (nv,)
+            (NaN if condition 1 failed).
+        sliding_directions: unit direction of B's slip relative to A per
+            contact, world axes, shape (k, 3); zero rows for rolling contacts.
+        intensities: applicable intensities c_A [N] in contact order, labelled by
+            ``intensity_labels`` (3 per rolling contact, 2 in a planar analysis,
+            1 per sliding contact); None if condition 1 or 2 failed.
+        intensity_labels: ``"<contact>:n"``, ``":t1"``, ``":t2"`` (planar ``":t"``).
+        position_efforts: efforts the position-controlled coordinates must supply,
+            τ_II [N or N·m], shape (n_II,); None if condition 1 or 2 failed.
+        jamming_matrix: ``X E_J M`` with labels; None if condition 1 or 2 failed.
+        margin: the jam margin t* (> 0 when possible, 0 when impossible, NaN otherwise).
+        witness: for ``possible``, ``c = [c_y; c_z]`` with ``c_z ≥ 0`` and
+            ``X E_J M c > 0``; else None.
+        certificate: for ``impossible``, ``λ ≥ 0`` with ``Σλ = 1``,
+            ``(X E_J M)_yᵀ λ = 0`` and ``(X E_J M)_zᵀ λ ≤ 0``, up to ``proof_value``; else None.
+        proof_value: the witness's normalized margin, or the certificate's residual δ.
+        method: how the verdict was reached: ``"rows"``, ``"lp"`` or ``"stability"``.
+        solver_status: Clarabel's status if the LP ran.
+        conditioning: condition numbers of ``A_I`` and ``Φ_I``.
+        tolerances: the tolerances used.
+        seconds: wall-clock time of the analysis [s].
+    """
+
+    verdict: Verdict
+    failure: StabilityFailure | None
+    contact_names: tuple[str, ...]
+    velocity: np.ndarray
+    sliding_directions: np.ndarray | None
+    intensities: np.ndarray | None
+    intensity_labels: tuple[str, ...]
+    position_efforts: np.ndarray | None
+    jamming_matrix: JammingMatrix | None
+    margin: float
+    witness: np.ndarray | None
+    certificate: np.ndarray | None
+    proof_value: float
+    method: str
+    solver_status: str | None
+    conditioning: Conditioning
+    tolerances: Tolerances = field(default_factory=Tolerances)
+    seconds: float = 0.0
+
+    def verify(self) -> bool:
+        """Re-check the proof with numpy: True iff the verdict's proof holds.
+
+        ``possible``: the witness makes every normalized row of ``X E_J M`` at
+        least ``witness_margin`` positive. ``impossible``: the certificate's
+        residual is at most ``certificate_residual``. Other verdicts carry no proof.
+        """
+        if self.jamming_matrix is None:
+            return False
+        normalized, n_y = self.jamming_matrix.normalized, self.jamming_matrix.n_y
+        if self.verdict is Verdict.POSSIBLE and self.witness is not None:
+            return witness_margin(normalized, n_y, self.witness) >= self.tolerances.witness_margin
+        if self.verdict is Verdict.IMPOSSIBLE and self.certificate is not None:
+            weights = self.certificate * self.jamming_matrix.row_scale
+            weights = weights / weights.sum()
+            residual = certificate_residual(normalized, n_y, weights)
+            return residual <= self.tolerances.certificate_residual
+        return False
+
+    def explain(self) -> str:
+        """A few readable lines: the verdict, why, and what to look at."""
+        lines = [f"verdict: {self.verdict.value}"]
+        if self.failure is not None:
+            lines.append(
+                f"first-order stability condition {self.failure.condition} fails at "
+                f"{', '.join(self.failure.where)}: {self.failure.detail}"
+            )
+        if self.verdict is Verdict.IMPOSSIBLE:
+            lines.append(
+                "jamming is impossible: the certificate lambda >= 0, sum 1, combines the rows of "
+                f"X E_J M into a row with no positive entry (residual {self.proof_value:.2g}, "
+                f"method {self.method})"
+            )
+        elif self.verdict is Verdict.POSSIBLE:
+            lines.append(
+                f"jamming is possible: the witness c gives every jammed joint an effort change "
+                f"of the sign of its position error (margin {self.margin:.4g}, method {self.method})"
+            )
+        elif self.verdict is Verdict.UNDETERMINED:
+            lines.append(
+                "neither a witness nor a certificate could be verified "
+                f"(solver status {self.solver_status}); treat jamming as possible"
+            )
+        if self.intensities is not None:
+            pairs = ", ".join(f"{l}={v:.4g}" for l, v in zip(self.intensity_labels, self.intensities))
+            lines.append(f"contact intensities [N]: {pairs}")
+        if self.jamming_matrix is not None:
+            lines.append("jamming matrix X E_J M:")
+            lines.append(str(self.jamming_matrix))
+        lines.append(
+            f"conditioning: A_I {self.conditioning.kinematics:.3g}, Phi_I {self.conditioning.statics:.3g}"
+        )
+        return "\n".join(lines)

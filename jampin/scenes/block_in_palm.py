@@ -1,0 +1,88 @@
+"""The paper's block-in-palm example (§4.1, Figure 2) as a bundled scene.
+
+A stick finger on a revolute joint at the origin rotates clockwise under
+position control and pushes a β × α block to the right along the palm (the
+line y = 0). Three sliding contacts, in the paper's order: the block's
+bottom-left and bottom-right corners on the palm, and the block's top-left
+corner on the finger. The plan is parametrized by x, the position of the
+block's bottom-left corner; the paper finds jamming impossible for
+0 < x < 3/4 (with μ = 0.5, α = 1, β = 2), where Φ_I becomes singular.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..analyzer import JamAnalyzer
+from ..contact import VertexFaceContact
+from .scene import PlanPoint, PlanScene, urdf_path
+
+FINGER_SPEED = -1.0  # [rad/s], clockwise
+DEPTH = 0.2  # [m], thickness along z of the collision geometry
+
+
+def block_in_palm_model(alpha: float, beta: float, mass: float, gravity: float) -> pin.Model:
+    """The block-in-palm Pinocchio model from ``urdf/block_in_palm.urdf``.
+
+    The block's inertia is set for a uniform ``beta × alpha × DEPTH`` box of
+    ``mass`` [kg] and gravity to ``gravity`` [m/s²] along −y.
+    """
+    model = pin.buildModelFromUrdf(str(urdf_path("block_in_palm.urdf")))
+    block = model.getJointId("block_planar")
+    lever = np.array([beta / 2, alpha / 2, 0.0])
+    model.inertias[block] = pin.Inertia.FromBox(mass, beta, alpha, DEPTH).se3Action(
+        pin.SE3(np.eye(3), lever)
+    )
+    model.gravity = pin.Motion(np.array([0.0, -gravity, 0.0]), np.zeros(3))
+    return model
+
+
+def block_in_palm_contacts(mu: float, alpha: float, beta: float) -> list[VertexFaceContact]:
+    """The three sliding contacts in the paper's order."""
+    palm = dict(face_body="universe", face_normal=(0.0, 1.0, 0.0), face_point=(0.0, 0.0, 0.0))
+    return [
+        VertexFaceContact("left_palm", "block", (0.0, 0.0, 0.0), mode="sliding", mu=mu, **palm),
+        VertexFaceContact("right_palm", "block", (beta, 0.0, 0.0), mode="sliding", mu=mu, **palm),
+        VertexFaceContact(
+            "finger", "block", (0.0, alpha, 0.0), face_body="finger",
+            face_normal=(0.0, -1.0, 0.0), face_point=(0.0, 0.0, 0.0), mode="sliding", mu=mu,
+        ),
+    ]
+
+
+def block_in_palm(
+    mu: float = 0.5,
+    alpha: float = 1.0,
+    beta: float = 2.0,
+    mass: float = 1.0,
+    gravity: float = 1.0,
+) -> PlanScene:
+    """The block-in-palm scene; ``scene.analyze(x)`` analyses the block at x [m].
+
+    Args:
+        mu: friction coefficient at all three contacts.
+        alpha: block height [m] (the finger touches the block's top-left corner).
+        beta: block width [m].
+        mass: block mass [kg].
+        gravity: gravitational acceleration along −y [m/s²].
+    """
+    model = block_in_palm_model(alpha, beta, mass, gravity)
+    analyzer = JamAnalyzer(
+        model, block_in_palm_contacts(mu, alpha, beta), roles={"finger_joint": "position"}, plane="xy"
+    )
+
+    def plan(x: float) -> PlanPoint:
+        q = np.array([x, 0.0, 1.0, 0.0, math.atan2(alpha, x)])
+        return PlanPoint(q, {"finger_joint": FINGER_SPEED})
+
+    return PlanScene(
+        "block_in_palm",
+        analyzer,
+        "x [m]",
+        plan,
+        (0.05, 1.5),
+        "paper §4.1: a stick finger pushes a block along the palm; jams at x = 3/4",
+    )

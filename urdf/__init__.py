@@ -1,0 +1,1 @@
+"""URDF files bundled with jampin (installed as the package data ``jampin.urdf``)."""
