@@ -17,6 +17,7 @@ from .exceptions import (
 from .jamming_matrix import JammingMatrix
 from .result import Conditioning, JamResult
 from .roles import Role
+from .sweep import Sweep, sweep
 from .stability import StabilityFailure
 from .tolerances import Tolerances
 from .verdict import Verdict
@@ -40,8 +41,10 @@ __all__ = [
     "Role",
     "RoleError",
     "StabilityFailure",
+    "Sweep",
     "Tolerances",
     "UnknownNameError",
     "VertexFaceContact",
     "Verdict",
+    "sweep",
 ]
