@@ -8,26 +8,30 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .certificate import decide
+from .batch import BatchResult
+from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
-from .exceptions import InputError, PlanarSystemError, RoleError, UnknownNameError
-from .jamming_matrix import JammingMatrix, conversion_columns, jamming_matrix
-from .kinematics import ContactKinematics, contact_kinematics
-from .result import Conditioning, JamResult
+from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
+from .jamming_matrix import stacked_jamming
+from .kinematics import ContactKinematics, KinematicsPlan
+from .result import JamResult
 from .roles import Role, partition_roles
 from .stability import (
+    ContactLayout,
     StabilityFailure,
-    check_planar,
-    cone_failures,
-    constraint_matrix,
+    condition_screen,
     detect_planar,
-    equilibrated_condition,
     intensity_labels,
+    planar_error,
     plane_normal,
+    row_vectors,
     rows_per_contact,
-    sliding_directions,
+    stacked_cones,
+    stacked_constraints,
+    stacked_planar_violations,
+    stacked_slip,
+    stacked_wrenches,
     weakest_entries,
-    wrench_matrix,
 )
 from .tolerances import Tolerances
 from .verdict import Verdict
@@ -88,6 +92,9 @@ class JamAnalyzer:
         self.column_labels = tuple(
             [] if self.planar else [f"{n}:y" for n in self.sliding_names]
         ) + tuple(f"{n}:z" for n in self.sliding_names)
+        self.layout = ContactLayout.build(self.modes, self.mu, self.planar)
+        self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
+        self.margin_programs = MarginPrograms()
 
     @property
     def planar(self) -> bool:
@@ -149,123 +156,172 @@ class JamAnalyzer:
         tau_one = np.zeros(len(self.partition.group_one)) if tau is None else self._values(
             tau, Role.EFFORT, "tau"
         )
-        rows, signs = self._jammed_rows(v_two, jammed)
-        kinematics = contact_kinematics(self.model, self.data, q, self.bound_contacts)
-        if self.planar:
-            check_planar(kinematics, self.contact_names, self.plane)
-        result = self._analyze(q, kinematics, v_two, tau_one, rows, signs)
+        keep = self._jammed_mask(v_two, jammed)
+        batch = self._analyze_stack(q[None], v_two[None], tau_one[None], keep[None], False)
+        result = batch.result(0)
         return _with_time(result, time.perf_counter() - start)
 
-    def _analyze(
+    def analyze_batch(
         self,
         q: np.ndarray,
-        kinematics: ContactKinematics,
+        v_plan: np.ndarray | Mapping[str, float | np.ndarray],
+        tau: np.ndarray | Mapping[str, float | np.ndarray] | None = None,
+        jammed: Sequence[str] | None = None,
+    ) -> BatchResult:
+        """Analyse B configurations at once: Pinocchio per configuration, the rest stacked.
+
+        ``analyzer.analyze_batch(q, v).result(i)`` equals
+        ``analyzer.analyze(q[i], v[i])`` (same code: :meth:`analyze` is a batch of one).
+
+        Args:
+            q: configurations, shape (B, nq).
+            v_plan: planned velocities of the position-controlled coordinates,
+                shape (B, n_II) in ``position_labels`` order (or (n_II,) for all),
+                or by joint name (every position-controlled joint), each value a
+                scalar or shape (B,) / (B, joint nv). [m/s] or [rad/s].
+            tau: efforts of the group-I coordinates, shape (B, n_I) or (n_I,), or
+                by joint name; default 0. [N] or [N·m].
+            jammed: names of the jammed position-controlled joints (the same for
+                every configuration); default: the moving ones, per configuration.
+
+        Returns:
+            A :class:`jampin.batch.BatchResult` (arrays; ``.result(i)`` gives a JamResult).
+
+        Raises:
+            The errors of :meth:`analyze`, for the first configuration (in order)
+            that has one; the error carries a note naming that configuration.
+        """
+        start = time.perf_counter()
+        qs = np.asarray(q, dtype=float)
+        if qs.ndim != 2 or qs.shape[1] != self.model.nq:
+            raise InputError("q", f"expected shape (B, {self.model.nq}), got {qs.shape}")
+        if not np.all(np.isfinite(qs)):
+            raise InputError("q", f"contains NaN or infinite values in rows {np.flatnonzero(~np.all(np.isfinite(qs), axis=1)).tolist()}")
+        count = len(qs)
+        v_two = self._stacked_values(v_plan, Role.POSITION, "v_plan", count)
+        tau_one = (
+            np.zeros((count, len(self.partition.group_one)))
+            if tau is None
+            else self._stacked_values(tau, Role.EFFORT, "tau", count)
+        )
+        keep = self._stacked_jammed(v_two, jammed)
+        batch = self._analyze_stack(qs, v_two, tau_one, keep, True)
+        batch.seconds = time.perf_counter() - start
+        return batch
+
+    def _analyze_stack(
+        self,
+        qs: np.ndarray,
         v_two: np.ndarray,
         tau_one: np.ndarray,
-        rows: np.ndarray,
-        signs: np.ndarray,
-    ) -> JamResult:
+        keep: np.ndarray,
+        check_q: bool,
+    ) -> BatchResult:
+        """The analysis of Theorem 1 on a stack of B configurations (DESIGN.md §3–5).
+
+        Args:
+            qs: configurations, (B, nq). v_two: planned group-II velocities, (B, n_II).
+            tau_one: group-I efforts, (B, n_I). keep: jammed group-II coordinates, (B, n_II).
+            check_q: check that each q is normalized (a single analysis did already).
+        """
         one, two = self.partition.group_one, self.partition.group_two
-        constraints = constraint_matrix(kinematics, self.modes, self.plane)
-        kinematic_condition = equilibrated_condition(constraints[:, one])
-        if kinematic_condition > self.tolerances.singular_condition:
-            self._refuse_if_planar(kinematics)
-            labels = [self.partition.coordinate_labels[i] for i in one]
-            where = weakest_entries(constraints[:, one], labels, "right")
+        layout, tolerances, threshold = self.layout, self.tolerances, self.tolerances.singular_condition
+        count, m = len(qs), layout.rows
+        out = BatchResult.empty(self, count, keep)
+        kinematics = self.kinematics_plan.evaluate(self.model, self.data, qs, check_q)
+        errors = dict(kinematics.errors)
+        alive = np.ones(count, dtype=bool)
+        alive[list(errors)] = False
+        if self.planar:
+            bad = stacked_planar_violations(kinematics.normals, kinematics.jacobians, self.plane)
+            for i in np.flatnonzero(alive & bad.any(axis=1)):
+                errors[int(i)] = (0, planar_error(self.contact_names[int(np.argmax(bad[i]))], self.plane))
+                alive[i] = False
+        # Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II.
+        idx = np.flatnonzero(alive)
+        jac, normals = _take(kinematics.jacobians, idx, count), _take(kinematics.normals, idx, count)
+        directions = row_vectors(normals, layout, self.plane)
+        constraints = stacked_constraints(jac, directions, layout)
+        a_one = constraints[:, :, one]
+        kinematic_condition, singular = condition_screen(a_one, threshold)
+        out.conditioning[idx, 0] = kinematic_condition
+        for j in np.flatnonzero(singular):
+            i = int(idx[j])
+            try:
+                self._refuse_if_planar(ContactKinematics(kinematics.points[i], normals[j], jac[j]))
+            except PlanarSystemError as error:
+                errors[i] = (0, error)
+                continue
+            labels = [self.partition.coordinate_labels[c] for c in one]
+            where = weakest_entries(a_one[j], labels, "right")
             detail = (
-                f"A_I is singular (condition {kinematic_condition:.3g}): the planned velocities "
+                f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned velocities "
                 f"do not determine {', '.join(where)}"
             )
-            return self._not_stable(StabilityFailure(1, where, detail), Conditioning(kinematic_condition))
-        velocity = np.zeros(self.model.nv)
-        velocity[two] = v_two
-        velocity[one] = -np.linalg.solve(constraints[:, one], constraints[:, two] @ v_two)
-        directions = sliding_directions(
-            kinematics, velocity, self.modes, self.contact_names, self.tolerances.slip
-        )
-        wrench = wrench_matrix(kinematics, self.modes, self.mu, directions, self.plane)
-        static_condition = equilibrated_condition(wrench[one])
-        conditioning = Conditioning(kinematic_condition, static_condition)
-        if static_condition > self.tolerances.singular_condition:
-            where = weakest_entries(wrench[one], self.intensity_labels, "right")
+            out.fail(i, StabilityFailure(1, where, detail))
+        keep_rows = ~singular
+        idx, jac, normals = idx[keep_rows], jac[keep_rows], normals[keep_rows]
+        directions, constraints = directions[keep_rows], constraints[keep_rows]
+        velocity = np.zeros((len(idx), self.model.nv))
+        velocity[:, two] = v_two[idx]
+        rhs = constraints[:, :, two] @ v_two[idx][:, :, None]
+        velocity[:, one] = -np.linalg.solve(constraints[:, :, one], rhs)[..., 0]
+        slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip)
+        if stuck.size and stuck.any():
+            for j in np.flatnonzero(stuck.any(axis=1)):
+                first = int(np.argmax(stuck[j]))
+                name = self.contact_names[layout.sliding[first]]
+                errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
+            moving = ~stuck.any(axis=1)
+            idx, jac, normals, directions = idx[moving], jac[moving], normals[moving], directions[moving]
+            velocity, slip = velocity[moving], slip[moving]
+        out.velocity[idx] = velocity
+        out.slip[idx] = slip
+        # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
+        wrenches = stacked_wrenches(jac, directions, normals, slip, layout)
+        phi_one = wrenches[:, one, :m]
+        static_condition, singular = condition_screen(phi_one, threshold)
+        out.conditioning[idx, 1] = static_condition
+        for j in np.flatnonzero(singular):
+            where = weakest_entries(phi_one[j], self.intensity_labels, "right")
             detail = (
-                f"Phi_I is singular (condition {static_condition:.3g}): the intensities "
+                f"Phi_I is singular (condition {static_condition[j]:.3g}): the intensities "
                 f"{', '.join(where)} are not determined by the applied efforts"
             )
-            return self._not_stable(
-                StabilityFailure(2, where, detail), conditioning, velocity, directions
-            )
-        gravity = pin.computeGeneralizedGravity(self.model, self.data, q)
-        conversion = conversion_columns(kinematics, self.modes, self.mu, directions, self.planar)
-        solved = np.linalg.solve(
-            wrench[one], np.column_stack([gravity[one] - tau_one, conversion[one]])
+            out.fail(int(idx[j]), StabilityFailure(2, where, detail))
+        regular = ~singular
+        idx, wrenches, phi_one = idx[regular], wrenches[regular], phi_one[regular]
+        gravity = kinematics.gravity[idx]
+        rhs = wrenches[:, one, m - 1 :].copy()
+        rhs[..., 0] = gravity[:, one] - tau_one[idx]
+        solved = np.linalg.solve(phi_one, rhs)
+        intensities = solved[..., 0]
+        phi_two = wrenches[:, two, :m]
+        out.intensities[idx] = intensities
+        out.efforts[idx] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
+        # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
+        signs = np.sign(v_two[idx]) * keep[idx]
+        values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
+        row_scale = np.maximum(
+            np.sqrt(np.sum(values * values, axis=-1)),
+            np.maximum(tolerances.zero_row * size, 1e-300),
         )
-        intensities = solved[:, 0]
-        efforts = gravity[two] - wrench[two] @ intensities
-        values, scale = jamming_matrix(wrench, conversion, solved[:, 1:], rows, signs)
-        matrix = JammingMatrix(
-            values,
-            tuple(self.partition.coordinate_labels[i] for i in rows),
-            self.column_labels,
-            0 if self.planar else len(self.sliding_names),
-            np.maximum(np.linalg.norm(values, axis=1), np.maximum(self.tolerances.zero_row * scale, 1e-300)),
-        )
-        failure = cone_failures(
-            intensities, self.modes, self.mu, self.contact_names, self.planar, self.tolerances.cone
-        )
-        common = dict(
-            contact_names=self.contact_names,
-            velocity=velocity,
-            sliding_directions=directions,
-            intensities=intensities,
-            intensity_labels=self.intensity_labels,
-            position_efforts=efforts,
-            jamming_matrix=matrix,
-            conditioning=conditioning,
-            tolerances=self.tolerances,
-        )
-        if failure is not None:
-            return JamResult(
-                Verdict.NOT_STABLE, failure, margin=np.nan, witness=None, certificate=None,
-                proof_value=np.nan, method="stability", solver_status=None, **common,
-            )
-        decision = decide(matrix.normalized, matrix.n_y, self.tolerances)
-        certificate = None
-        if decision.certificate is not None:
-            weights = decision.certificate / matrix.row_scale
-            certificate = weights / weights.sum()
-        return JamResult(
-            decision.verdict, None, margin=decision.margin, witness=decision.witness,
-            certificate=certificate, proof_value=decision.proof_value, method=decision.method,
-            solver_status=decision.solver_status, **common,
-        )
-
-    def _not_stable(
-        self,
-        failure: StabilityFailure,
-        conditioning: Conditioning,
-        velocity: np.ndarray | None = None,
-        directions: np.ndarray | None = None,
-    ) -> JamResult:
-        return JamResult(
-            Verdict.NOT_STABLE,
-            failure,
-            self.contact_names,
-            np.full(self.model.nv, np.nan) if velocity is None else velocity,
-            directions,
-            None,
-            self.intensity_labels,
-            None,
-            None,
-            np.nan,
-            None,
-            None,
-            np.nan,
-            "stability",
-            None,
-            conditioning,
-            self.tolerances,
-        )
+        out.values[idx], out.row_scale[idx] = values, row_scale
+        # Condition 3, then the decision with proof.
+        pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
+        cone_bad = (pulls | outside).any(axis=1)
+        out.failed[idx[cone_bad]] = 3
+        out.pulls[idx], out.outside[idx] = pulls, outside
+        stable = ~cone_bad
+        idx, values, row_scale = idx[stable], values[stable], row_scale[stable]
+        if len(idx):
+            normalized = values / row_scale[..., None]
+            decision = decide_batch(normalized, keep[idx], out.n_y, tolerances, self.margin_programs)
+            out.decided(idx, decision, row_scale)
+        if errors:
+            first = min(errors)
+            raise _noted(errors[first][1], first if check_q else None)
+        return out
 
     def _refuse_if_planar(self, kinematics: ContactKinematics) -> None:
         if self.planar:
@@ -292,9 +348,92 @@ class JamAnalyzer:
         indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
         if not isinstance(values, Mapping):
             return finite_vector(values, len(indices), what)
-        wanted = (
-            {Role.POSITION} if role is Role.POSITION else {Role.PASSIVE, Role.EFFORT}
-        )
+        self._check_names(values, role, what)
+        full = np.zeros(self.model.nv)
+        for name, value in values.items():
+            joint = self.model.joints[self.model.getJointId(name)]
+            full[joint.idx_v : joint.idx_v + joint.nv] = finite_vector(
+                np.atleast_1d(np.asarray(value, dtype=float)), joint.nv, f"{what}[{name!r}]"
+            )
+        return full[indices]
+
+    def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
+        """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
+        return self._stacked_jammed(v_two[None], jammed, batch=False)[0]
+
+    def _stacked_jammed(
+        self, v_two: np.ndarray, jammed: Sequence[str] | None, batch: bool = True
+    ) -> np.ndarray:
+        """Jammed group-II coordinates per configuration, shape (B, n_II) bool."""
+        two = self.partition.group_two
+        if jammed is None:
+            keep = v_two != 0.0
+            idle = np.flatnonzero(~keep.any(axis=1))
+            if len(idle):
+                raise _noted(
+                    InputError("v_plan", "no position-controlled joint moves: nothing can jam"),
+                    int(idle[0]) if batch else None,
+                )
+            return keep
+        names = self.partition.joints_with_role(Role.POSITION)
+        named = np.zeros(len(two), dtype=bool)
+        for name in jammed:
+            if name not in names:
+                raise UnknownNameError("position-controlled joint", name, names, "jammed")
+            joint = self.model.joints[self.model.getJointId(name)]
+            named |= (two >= joint.idx_v) & (two < joint.idx_v + joint.nv)
+        keep = np.broadcast_to(named, v_two.shape)
+        still_rows = np.flatnonzero((keep & (v_two == 0.0)).any(axis=1))
+        if len(still_rows):
+            row = int(still_rows[0])
+            still = [self.position_labels[i] for i in np.flatnonzero(named & (v_two[row] == 0.0))]
+            raise _noted(
+                InputError(
+                    "jammed", f"joints {still} have zero planned velocity, so their error has no sign"
+                ),
+                row if batch else None,
+            )
+        if not np.any(named):
+            raise InputError("jammed", "names no joint")
+        return keep
+
+    def _stacked_values(
+        self, values: np.ndarray | Mapping[str, float | np.ndarray], role: Role, what: str, count: int
+    ) -> np.ndarray:
+        """Per-coordinate values of a stack for group II (``role`` position) or group I, (B, n)."""
+        indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
+        if not isinstance(values, Mapping):
+            array = np.asarray(values, dtype=float)
+            if array.shape == (len(indices),):
+                array = np.broadcast_to(array, (count, len(indices)))
+            if array.shape != (count, len(indices)):
+                raise InputError(
+                    what, f"expected shape ({count}, {len(indices)}) or ({len(indices)},), got {array.shape}"
+                )
+            if not np.all(np.isfinite(array)):
+                raise InputError(what, "contains NaN or infinite values")
+            return np.ascontiguousarray(array)
+        self._check_names(values, role, what)
+        full = np.zeros((count, self.model.nv))
+        for name, value in values.items():
+            joint = self.model.joints[self.model.getJointId(name)]
+            array = np.asarray(value, dtype=float)
+            if array.ndim == 1 and array.shape == (count,) and joint.nv == 1 or array.ndim == 0:
+                array = np.broadcast_to(array.reshape(-1, 1), (count, joint.nv))
+            elif array.shape == (joint.nv,):
+                array = np.broadcast_to(array, (count, joint.nv))
+            if array.shape != (count, joint.nv):
+                raise InputError(
+                    f"{what}[{name!r}]",
+                    f"expected a scalar or shape ({count},) or ({count}, {joint.nv}), got {array.shape}",
+                )
+            if not np.all(np.isfinite(array)):
+                raise InputError(f"{what}[{name!r}]", "contains NaN or infinite values")
+            full[:, joint.idx_v : joint.idx_v + joint.nv] = array
+        return full[:, indices]
+
+    def _check_names(self, values: Mapping[str, object], role: Role, what: str) -> None:
+        wanted = {Role.POSITION} if role is Role.POSITION else {Role.PASSIVE, Role.EFFORT}
         names = [n for n, r in self.partition.joint_roles.items() if r in wanted]
         for name in values:
             if name not in names:
@@ -310,39 +449,18 @@ class JamAnalyzer:
                 raise InputError(
                     what, f"no planned velocity for position-controlled joints {missing} (give 0 for a held joint)"
                 )
-        full = np.zeros(self.model.nv)
-        for name, value in values.items():
-            joint = self.model.joints[self.model.getJointId(name)]
-            full[joint.idx_v : joint.idx_v + joint.nv] = finite_vector(
-                np.atleast_1d(np.asarray(value, dtype=float)), joint.nv, f"{what}[{name!r}]"
-            )
-        return full[indices]
 
-    def _jammed_rows(
-        self, v_two: np.ndarray, jammed: Sequence[str] | None
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Velocity indices of the jammed coordinates (E_J) and their signs (X)."""
-        two = self.partition.group_two
-        if jammed is None:
-            keep = v_two != 0.0
-            if not np.any(keep):
-                raise InputError("v_plan", "no position-controlled joint moves: nothing can jam")
-        else:
-            names = self.partition.joints_with_role(Role.POSITION)
-            keep = np.zeros(len(two), dtype=bool)
-            for name in jammed:
-                if name not in names:
-                    raise UnknownNameError("position-controlled joint", name, names, "jammed")
-                joint = self.model.joints[self.model.getJointId(name)]
-                keep |= (two >= joint.idx_v) & (two < joint.idx_v + joint.nv)
-            still = [self.position_labels[i] for i in np.flatnonzero(keep & (v_two == 0.0))]
-            if still:
-                raise InputError(
-                    "jammed", f"joints {still} have zero planned velocity, so their error has no sign"
-                )
-            if not np.any(keep):
-                raise InputError("jammed", "names no joint")
-        return two[keep], np.sign(v_two[keep])
+
+def _noted(error: Exception, configuration: int | None) -> Exception:
+    """``error``, with a note naming the batch configuration it is about (if any)."""
+    if configuration is not None and hasattr(error, "add_note"):
+        error.add_note(f"(in configuration {configuration} of the batch)")
+    return error
+
+
+def _take(array: np.ndarray, index: np.ndarray, count: int) -> np.ndarray:
+    """``array[index]``, without a copy when ``index`` is every row."""
+    return array if len(index) == count else array[index]
 
 
 def _with_time(result: JamResult, seconds: float) -> JamResult:

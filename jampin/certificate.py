@@ -78,18 +78,108 @@ def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
     return np.abs(normalized[:, :n_y]).sum(axis=1) + np.maximum(normalized[:, n_y:], 0.0).sum(axis=1)
 
 
+VERDICT_CODES = tuple(Verdict)  # verdict code i is VERDICT_CODES[i]
+METHODS = ("rows", "lp", "stability")
+
+
+@dataclass(frozen=True)
+class BatchDecision:
+    """Decisions of a stack of B jamming systems, as arrays.
+
+    Attributes:
+        verdict: index into ``tuple(Verdict)`` (impossible, possible, undetermined), (B,).
+        margin: the jam margin t* (0 when impossible, NaN when undetermined), (B,).
+        witness: ``c = [c_y; c_z]`` where possible, else NaN, (B, n_c).
+        certificate: ``λ`` over the rows of the normalized matrix where impossible
+            (0 on rows outside the system), else NaN, (B, r).
+        proof_value: verified witness margin or certificate residual δ, (B,).
+        method: index into ``METHODS``, (B,).
+        solver_status: Clarabel's status where the LP ran, else None, length B.
+    """
+
+    verdict: np.ndarray
+    margin: np.ndarray
+    witness: np.ndarray
+    certificate: np.ndarray
+    proof_value: np.ndarray
+    method: np.ndarray
+    solver_status: list
+
+
 def decide(normalized: np.ndarray, n_y: int, tolerances: Tolerances) -> Decision:
-    """Decide the jamming inequalities for the row-normalized matrix, with proof."""
-    margins = row_margins(normalized, n_y)
-    best_row = int(np.argmin(margins))
-    if margins[best_row] <= tolerances.certificate_residual:
-        certificate = np.zeros(len(margins))
-        certificate[best_row] = 1.0
-        return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, float(margins[best_row]), "rows")
-    if len(margins) == 1:
-        witness = np.concatenate([np.sign(normalized[0, :n_y]), normalized[0, n_y:] > 0.0]).astype(float)
-        return _checked_witness(normalized, n_y, witness, tolerances, "rows", None, 0.0, margins[0])
-    return _decide_by_lp(normalized, n_y, tolerances)
+    """Decide the jamming inequalities for the row-normalized matrix, with proof.
+
+    The one-system view of :func:`decide_batch`.
+    """
+    batch = decide_batch(normalized[None], np.ones((1, len(normalized)), dtype=bool), n_y, tolerances)
+    verdict = VERDICT_CODES[int(batch.verdict[0])]
+    return Decision(
+        verdict,
+        float(batch.margin[0]),
+        batch.witness[0] if verdict is Verdict.POSSIBLE else None,
+        batch.certificate[0] if verdict is Verdict.IMPOSSIBLE else None,
+        float(batch.proof_value[0]),
+        METHODS[int(batch.method[0])],
+        batch.solver_status[0],
+    )
+
+
+def decide_batch(
+    normalized: np.ndarray,
+    rows: np.ndarray,
+    n_y: int,
+    tolerances: Tolerances,
+    programs: MarginPrograms | None = None,
+) -> BatchDecision:
+    """Decide B jamming systems at once, each with its proof.
+
+    The exact row test runs on the whole stack: a row whose own best value
+    ``‖N_y,j‖₁ + Σ max(N_z,j, 0)`` (:func:`row_margins`) is within
+    ``certificate_residual`` of 0 is a certificate; a system with a single row
+    gets the witness ``[sign N_y; N_z > 0]``. Only the others go to the margin
+    LP (Clarabel, one system at a time, reusing ``programs``' solvers).
+
+    Args:
+        normalized: row-normalized ``X E_J M`` of every system, shape (B, r, n_c).
+        rows: which rows belong to each system (its jammed coordinates), (B, r) bool.
+        n_y: number of free columns, which come first.
+        tolerances: the acceptance thresholds of witnesses and certificates.
+        programs: reusable margin-LP solvers (a fresh set when None).
+    """
+    count, width = normalized.shape[0], normalized.shape[2]
+    index = np.arange(count)
+    margins = np.where(rows, row_margins(normalized, n_y), np.inf)
+    best = np.argmin(margins, axis=1)
+    best_margin = margins[index, best]
+    impossible = best_margin <= tolerances.certificate_residual
+    single = ~impossible & (rows.sum(axis=1) == 1)
+    verdict = np.full(count, 2)
+    margin = np.full(count, np.nan)
+    proof = best_margin.copy()
+    method = np.zeros(count, dtype=int)
+    witness = np.full((count, width), np.nan)
+    certificate = np.full(rows.shape, np.nan)
+    verdict[impossible], margin[impossible] = 0, 0.0
+    certificate[impossible] = 0.0
+    certificate[index[impossible], best[impossible]] = 1.0
+    row = normalized[index, best]
+    trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
+    value = (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+    possible = single & (value >= tolerances.witness_margin)
+    verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
+    witness[possible] = trial[possible]
+    status: list = [None] * count
+    for i in np.flatnonzero(~impossible & ~single):
+        decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
+        verdict[i] = VERDICT_CODES.index(decision.verdict)
+        margin[i], proof[i], method[i] = decision.margin, decision.proof_value, 1
+        status[i] = decision.solver_status
+        if decision.witness is not None:
+            witness[i] = decision.witness
+        if decision.certificate is not None:
+            certificate[i] = 0.0
+            certificate[i, rows[i]] = decision.certificate
+    return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
 
 
 def _checked_witness(
@@ -128,12 +218,76 @@ def margin_program(normalized: np.ndarray, n_y: int):
     return P, q, sparse.csc_matrix(dense), b, [clarabel.NonnegativeConeT(m + 2 * k)]
 
 
-def _decide_by_lp(normalized: np.ndarray, n_y: int, tolerances: Tolerances) -> Decision:
+class MarginPrograms:
+    """Clarabel solvers of the margin LP, set up once per shape and then updated.
+
+    The LP of :func:`margin_program` has a sparsity pattern fixed by
+    ``(rows, columns, n_y)`` when the ``−N`` block is stored dense (explicit
+    zeros kept: the CSC arrays are built here, not by scipy, which would drop
+    them). So each shape is set up once and later problems only overwrite the
+    values of ``A`` (``solver.update(A=...)``; presolve is off so updates are
+    allowed; with no infinite bounds it would remove nothing).
+    """
+
+    def __init__(self) -> None:
+        self._solvers: dict[tuple[int, int, int], tuple[object, np.ndarray]] = {}
+        self.setups = 0
+        self.updates = 0
+
+    def solve(self, normalized: np.ndarray, n_y: int):
+        """Solve the margin LP of ``normalized`` (m, k); returns Clarabel's solution."""
+        m, k = normalized.shape
+        key = (m, k, n_y)
+        entry = self._solvers.get(key)
+        if entry is None:
+            data, indices, indptr = _margin_csc(m, k)
+            _fill_margin_values(data, normalized)
+            settings = clarabel.DefaultSettings()
+            settings.verbose = False
+            settings.presolve_enable = False
+            b = np.concatenate([np.zeros(m), np.ones(k), np.ones(n_y), np.zeros(k - n_y)])
+            q = np.zeros(k + 1)
+            q[k] = -1.0
+            A = sparse.csc_matrix((data, indices, indptr), shape=(m + 2 * k, k + 1))
+            P = sparse.csc_matrix((k + 1, k + 1))
+            solver = clarabel.DefaultSolver(P, q, A, b, [clarabel.NonnegativeConeT(m + 2 * k)], settings)
+            self._solvers[key] = (solver, data)
+            self.setups += 1
+            return solver.solve()
+        solver, data = entry
+        _fill_margin_values(data, normalized)
+        solver.update(A=data)
+        self.updates += 1
+        return solver.solve()
+
+
+def _margin_csc(m: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """CSC arrays of the margin LP's A with every entry of the ``−N`` block stored."""
+    indices = np.concatenate(
+        [np.concatenate([np.arange(m), [m + j, m + k + j]]) for j in range(k)] + [np.arange(m)]
+    ).astype(np.int64)
+    indptr = np.concatenate([np.arange(k + 1) * (m + 2), [k * (m + 2) + m]]).astype(np.int64)
+    data = np.ones(len(indices))
+    data[: k * (m + 2)].reshape(k, m + 2)[:, m + 1] = -1.0
+    return data, indices, indptr
+
+
+def _fill_margin_values(data: np.ndarray, normalized: np.ndarray) -> None:
     m, k = normalized.shape
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
+    data[: k * (m + 2)].reshape(k, m + 2)[:, :m] = -normalized.T
+
+
+def _decide_by_lp(
+    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: MarginPrograms | None = None
+) -> Decision:
+    m, k = normalized.shape
     start = time.perf_counter()
-    solution = clarabel.DefaultSolver(*margin_program(normalized, n_y), settings).solve()
+    if programs is None:
+        settings = clarabel.DefaultSettings()
+        settings.verbose = False
+        solution = clarabel.DefaultSolver(*margin_program(normalized, n_y), settings).solve()
+    else:
+        solution = programs.solve(normalized, n_y)
     seconds = time.perf_counter() - start
     status = str(solution.status)
     x, z = np.asarray(solution.x), np.asarray(solution.z)

@@ -21,6 +21,7 @@ import numpy as np
 
 from .contact import Mode
 from .kinematics import ContactKinematics
+from .stability import ContactLayout, stacked_wrenches
 
 
 @dataclass(frozen=True)
@@ -73,15 +74,40 @@ def conversion_columns(
     directions: np.ndarray,
     planar: bool,
 ) -> np.ndarray:
-    """The columns Φʸᶻ: all ``Dᵀ s⊥`` (3D only), then all ``Dᵀ(n + μ s)``, shape (nv, n_y + n_z)."""
-    sliding = [k for k, mode in enumerate(modes) if mode is Mode.SLIDING]
-    normals, jacobians = kinematics.normals, kinematics.jacobians
-    y = [] if planar else [jacobians[k].T @ np.cross(normals[k], directions[k]) for k in sliding]
-    z = [jacobians[k].T @ (normals[k] + mu[k] * directions[k]) for k in sliding]
-    columns = y + z
-    if not columns:
-        return np.zeros((jacobians.shape[2], 0))
-    return np.column_stack(columns)
+    """The columns Φʸᶻ: all ``Dᵀ s⊥`` (3D only), then all ``Dᵀ(n + μ s)``, shape (nv, n_y + n_z).
+
+    The one-configuration view of :func:`jampin.stability.stacked_wrenches`.
+    """
+    layout = ContactLayout.build(modes, mu, planar)
+    normals = kinematics.normals[None]
+    stacked = stacked_wrenches(
+        kinematics.jacobians[None], normals[:, layout.row_contact], normals, directions[None], layout
+    )
+    return stacked[0, :, layout.rows :]
+
+
+def stacked_jamming(
+    wrench_two: np.ndarray,
+    conversion_two: np.ndarray,
+    wrench_one_inverse_conversion: np.ndarray,
+    signs: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``X E_J M`` of a stack of configurations and the per-row cancellation scale of eq. (9).
+
+    Args:
+        wrench_two: rows of Φ of the jammed coordinates, shape (B, n_J, m).
+        conversion_two: the same rows of Φʸᶻ, shape (B, n_J, n_c).
+        wrench_one_inverse_conversion: ``Φ_I⁻¹ Φʸᶻ_I``, shape (B, m, n_c).
+        signs: sign of the planned velocity of each jammed coordinate (X), shape (B, n_J).
+
+    Returns:
+        The matrices, shape (B, n_J, n_c), and for each row the size of the terms
+        whose difference it is (so rounding-level rows can be recognised), (B, n_J).
+    """
+    through = wrench_two @ wrench_one_inverse_conversion
+    matrix = -signs[..., None] * (conversion_two - through)
+    size = np.abs(conversion_two) + np.abs(wrench_two) @ np.abs(wrench_one_inverse_conversion)
+    return matrix, np.sqrt(np.sum(size * size, axis=-1))
 
 
 def jamming_matrix(
@@ -104,10 +130,7 @@ def jamming_matrix(
         The matrix, shape (n_J, n_c), and for each row the size of the terms
         whose difference it is (so rounding-level rows can be recognised).
     """
-    direct = conversion[jammed]
-    through = wrench[jammed] @ wrench_one_inverse_conversion
-    matrix = -signs[:, None] * (direct - through)
-    scale = np.linalg.norm(
-        np.abs(direct) + np.abs(wrench[jammed]) @ np.abs(wrench_one_inverse_conversion), axis=1
+    matrix, scale = stacked_jamming(
+        wrench[jammed][None], conversion[jammed][None], wrench_one_inverse_conversion[None], signs[None]
     )
-    return matrix, scale
+    return matrix[0], scale[0]

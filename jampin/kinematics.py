@@ -5,6 +5,17 @@ shape (3, nv), where ``J_X(p)`` maps the generalized velocity v to the world
 velocity of the material point of body X at p (DESIGN.md §2). ``D v`` is the
 velocity of B relative to A; ``Dᵀ f`` is the generalized force of a force f
 on B at p (and −f on A).
+
+Two entry points share one formula:
+
+* :func:`contact_kinematics` for one configuration (the original API);
+* :class:`KinematicsPlan` for a stack of configurations. Pinocchio runs once per
+  configuration (``computeJointJacobians``, ``computeGeneralizedGravity``, the
+  joint placements the contacts need); everything after it (point shifts,
+  ``D = ΔJ_lin − [p]× ΔJ_ang``, contact placements of rigid contacts) is stacked
+  numpy. ``getJointJacobian(j, WORLD)`` is the columns of ``data.J`` of the joints
+  supporting j, so ``J_B − J_A`` is ``data.J`` times a signed column mask fixed
+  per contact.
 """
 
 from __future__ import annotations
@@ -15,7 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .contact import BoundContacts
+from .contact import BoundContacts, Contact, ContactSource, VertexFaceContact, resolve_body
+from .exceptions import ContactError
+
+# skew(p) = p @ SKEW, reshaped to (3, 3): skew(p)_{ij} = −ε_{ijk} p_k.
+SKEW = np.zeros((3, 9))
+for _i, _j, _k, _s in [(0, 1, 2, -1), (0, 2, 1, 1), (1, 0, 2, 1), (1, 2, 0, -1), (2, 0, 1, -1), (2, 1, 0, 1)]:
+    SKEW[_k, 3 * _i + _j] = _s
 
 
 @dataclass(frozen=True)
@@ -32,6 +49,26 @@ class ContactKinematics:
     points: np.ndarray
     normals: np.ndarray
     jacobians: np.ndarray
+
+
+@dataclass(frozen=True)
+class KinematicsBatch:
+    """Contact kinematics and gravity at a stack of B configurations.
+
+    Attributes:
+        points: contact points [m], world, shape (B, k, 3).
+        normals: unit normals, world, shape (B, k, 3).
+        jacobians: relative-velocity Jacobians D, shape (B, k, 3, nv).
+        gravity: generalized gravity g(q) [N or N·m], shape (B, nv).
+        errors: configuration index -> (contact index, error) of the first contact
+            (in contact order) whose location failed there; those rows are garbage.
+    """
+
+    points: np.ndarray
+    normals: np.ndarray
+    jacobians: np.ndarray
+    gravity: np.ndarray
+    errors: dict[int, tuple[int, Exception]]
 
 
 def point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
@@ -54,12 +91,204 @@ def contact_kinematics(
     located = [source.locate(data) for source in contacts]
     points = np.vstack([p for p, _ in located])
     normals = np.vstack([n for _, n in located])
+    masks = support_masks(model, contacts)
+    jacobians = shifted_jacobians(data.J[None], masks, points[None])[0]
+    return ContactKinematics(points, normals, jacobians)
+
+
+def support_masks(model: pin.Model, contacts: Sequence[BoundContacts]) -> np.ndarray:
+    """Signed column masks ``S_B − S_A`` per contact, shape (k, nv).
+
+    ``S_j[c] = 1`` when velocity column c belongs to a joint supporting joint j
+    (the columns ``getJointJacobian(j)`` keeps); the universe has none.
+    """
     joints_a = [j for source in contacts for j in source.joint_a]
     joints_b = [j for source in contacts for j in source.joint_b]
-    jacobians = np.stack(
-        [
-            point_jacobian(model, data, jb, p) - point_jacobian(model, data, ja, p)
-            for p, ja, jb in zip(points, joints_a, joints_b)
-        ]
-    )
-    return ContactKinematics(points, normals, jacobians)
+    masks = np.zeros((len(joints_a), model.nv))
+    for k, (ja, jb) in enumerate(zip(joints_a, joints_b)):
+        masks[k] = _support(model, jb) - _support(model, ja)
+    return masks
+
+
+def _support(model: pin.Model, joint: int) -> np.ndarray:
+    mask = np.zeros(model.nv)
+    if joint == 0:
+        return mask
+    for j in model.supports[joint]:
+        if j != 0:
+            mask[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = 1.0
+    return mask
+
+
+def shifted_jacobians(world: np.ndarray, masks: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Relative point Jacobians ``D = ΔJ_lin − [p]× ΔJ_ang``, shape (B, k, 3, nv).
+
+    Args:
+        world: ``data.J`` (world-frame joint Jacobians) per configuration, shape (B, 6, nv).
+        masks: signed support masks, shape (k, nv) (see :func:`support_masks`).
+        points: contact points [m], shape (B, k, 3).
+    """
+    delta = world[:, None] * masks[None, :, None, :]
+    skew = (points @ SKEW).reshape(points.shape[:-1] + (3, 3))
+    return delta[:, :, :3] - skew @ delta[:, :, 3:]
+
+
+class KinematicsPlan:
+    """Precomputed index arrays to evaluate contact kinematics over a stack of q.
+
+    Rigid explicit contacts (exactly :class:`Contact` and :class:`VertexFaceContact`)
+    are placed by stacked numpy from the joint placements ``data.oMi``; any other
+    source (geometry contacts) has its ``locate(data)`` called per configuration.
+    Both give the points and normals the source's own ``locate`` gives (tested).
+
+    Args:
+        model: the analyzer's model.
+        sources: the contact sources, in the analyzer's order.
+        bound: the same sources bound to ``model``.
+    """
+
+    def __init__(
+        self, model: pin.Model, sources: Sequence[ContactSource], bound: Sequence[BoundContacts]
+    ) -> None:
+        self.nv = model.nv
+        self.masks = support_masks(model, bound)
+        self.k = len(self.masks)
+        slots: dict[int, int] = {0: 0}  # joint -> slot in the placement stack; slot 0 = universe
+        rigid, generic = [], []
+        start = 0
+        for source, contacts in zip(sources, bound):
+            part = slice(start, start + len(contacts))
+            start += len(contacts)
+            entry = _rigid_entry(model, source, contacts, slots)
+            if entry is None:
+                generic.append((part, contacts))
+            else:
+                rigid.append((part.start, entry))
+        self.slot_joints = tuple(j for j, _ in sorted(slots.items(), key=lambda kv: kv[1]) if j != 0)
+        self.generic = tuple(generic)
+        self.rigid_index = np.array([k for k, _ in rigid], dtype=int)
+        entries = [e for _, e in rigid]
+        self.point_slot = np.array([e["point_slot"] for e in entries], dtype=int)
+        self.face_slot = np.array([e["face_slot"] for e in entries], dtype=int)
+        self.point_local = np.array([[*e["point"], 1.0] for e in entries]).reshape(-1, 4)
+        self.normal_local = np.array([e["normal"] for e in entries]).reshape(-1, 3)
+        checked = [i for i, e in enumerate(entries) if e["face_point"] is not None]
+        self.checked = np.array(checked, dtype=int)
+        self.face_local = np.array([[*entries[i]["face_point"], 1.0] for i in checked]).reshape(-1, 4)
+        self.tolerance = np.array([entries[i]["tolerance"] for i in checked])
+        self.checked_names = tuple(entries[i]["name"] for i in checked)
+
+    def evaluate(
+        self, model: pin.Model, data: pin.Data, qs: np.ndarray, check_q: bool = False
+    ) -> KinematicsBatch:
+        """Kinematics, contact placements and gravity at every row of ``qs`` (B, nq).
+
+        Pinocchio runs per configuration; the contact geometry is stacked.
+        ``data`` is left holding the kinematics of the last configuration.
+        With ``check_q`` a q that is not normalized is recorded as an error.
+        """
+        count = len(qs)
+        world = np.empty((count, 6, self.nv))
+        gravity = np.empty((count, self.nv))
+        placements = np.empty((count, len(self.slot_joints) + 1, 4, 4))
+        placements[:, 0] = np.eye(4)
+        points = np.empty((count, self.k, 3))
+        normals = np.empty((count, self.k, 3))
+        errors: dict[int, tuple[int, Exception]] = {}
+        slots = tuple(enumerate(self.slot_joints, start=1))
+        generic = self.generic
+        compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
+        for i in range(count):
+            q = qs[i]
+            if check_q and not pin.isNormalized(model, q, 1e-9):
+                from .exceptions import InputError
+
+                errors[i] = (-1, InputError(
+                    f"q[{i}]",
+                    "is not normalized (a free-flyer quaternion or planar cos/sin pair is not unit)",
+                ))
+                world[i] = 0.0
+                gravity[i] = 0.0
+                placements[i, 1:] = np.eye(4)
+                continue
+            gravity[i] = compute_gravity(model, data, q)
+            compute_jacobians(model, data, q)
+            world[i] = data.J
+            oMi = data.oMi
+            for slot, joint in slots:
+                placements[i, slot] = oMi[joint].homogeneous
+            for part, contacts in generic:
+                try:
+                    p, n = contacts.locate(data)
+                    points[i, part], normals[i, part] = p, n
+                except Exception as error:  # recorded; raised in configuration order
+                    if i not in errors:
+                        errors[i] = (part.start, error)
+                    points[i, part], normals[i, part] = 0.0, 0.0
+        if len(self.rigid_index):
+            self._place_rigid(placements, points, normals, errors)
+        jacobians = shifted_jacobians(world, self.masks, points)
+        return KinematicsBatch(points, normals, jacobians, gravity, errors)
+
+    def _place_rigid(
+        self,
+        placements: np.ndarray,
+        points: np.ndarray,
+        normals: np.ndarray,
+        errors: dict[int, tuple[int, Exception]],
+    ) -> None:
+        point_frames = placements[:, self.point_slot]  # (B, r, 4, 4)
+        face_frames = placements[:, self.face_slot]
+        world_points = (point_frames @ self.point_local[..., None])[..., :3, 0]
+        world_normals = (face_frames[..., :3, :3] @ self.normal_local[..., None])[..., 0]
+        points[:, self.rigid_index] = world_points
+        normals[:, self.rigid_index] = world_normals
+        if not len(self.checked):
+            return
+        faces = (face_frames[:, self.checked] @ self.face_local[..., None])[..., :3, 0]
+        distance = np.sum(world_normals[:, self.checked] * (world_points[:, self.checked] - faces), axis=-1)
+        bad = np.abs(distance) > self.tolerance
+        if not bad.any():
+            return
+        for i, c in zip(*np.nonzero(bad)):
+            i, k = int(i), int(self.rigid_index[self.checked[c]])
+            if i in errors and errors[i][0] <= k:
+                continue
+            name, tolerance = self.checked_names[c], self.tolerance[c]
+            errors[i] = k, ContactError(
+                name,
+                f"vertex is {distance[i, c]:.6g} m from the face "
+                f"(tolerance {tolerance:g} m): the bodies do not touch at this q",
+            )
+
+
+def _rigid_entry(
+    model: pin.Model, source: ContactSource, contacts: BoundContacts, slots: dict[int, int]
+) -> dict | None:
+    """Placement data of an explicit rigid contact, or None for any other source."""
+    if type(source) is VertexFaceContact:
+        face = resolve_body(model, source.face_body, "")
+        vertex = resolve_body(model, source.vertex_body, "")
+        return dict(
+            point_slot=slots.setdefault(vertex.joint, len(slots)),
+            face_slot=slots.setdefault(face.joint, len(slots)),
+            point=vertex.joint_from_frame.act(np.asarray(source.vertex, dtype=float)),
+            normal=face.joint_from_frame.rotation
+            @ (np.asarray(source.face_normal, dtype=float) / np.linalg.norm(source.face_normal)),
+            face_point=None
+            if source.face_point is None
+            else face.joint_from_frame.act(np.asarray(source.face_point, dtype=float)),
+            tolerance=float(source.touch_tolerance),
+            name=source.name,
+        )
+    if type(source) is Contact:
+        return dict(
+            point_slot=0,
+            face_slot=0,
+            point=np.asarray(source.point, dtype=float),
+            normal=np.asarray(source.normal, dtype=float) / np.linalg.norm(source.normal),
+            face_point=None,
+            tolerance=0.0,
+            name=source.name,
+        )
+    return None

@@ -23,7 +23,7 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
-from .kinematics import ContactKinematics
+from .kinematics import SKEW, ContactKinematics
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
 
@@ -62,18 +62,32 @@ def plane_normal(plane: str | Sequence[float] | None) -> np.ndarray | None:
     return normal / np.linalg.norm(normal)
 
 
-def tangent_basis(normal: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
-    """Unit tangent directions at a contact, shape (3, 2) in 3D or (3, 1) in a plane.
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross products ``a × b`` over the last axis (size 3), broadcasting, as ``[a]× b``."""
+    skew = (a @ SKEW).reshape(a.shape[:-1] + (3, 3))
+    return (skew @ b[..., None])[..., 0]
+
+
+def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
+    """Unit tangent directions of a stack of normals, shape (..., r, 3), r = 1 (plane) or 2.
 
     In a plane the tangent is ``plane × n``; in 3D ``t₁`` is ``n`` crossed with
     the world axis least aligned with ``n`` and ``t₂ = n × t₁``.
     """
     if plane is not None:
-        return np.cross(plane, normal).reshape(3, 1)
-    axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
-    t1 = np.cross(normal, axis)
-    t1 /= np.linalg.norm(t1)
-    return np.column_stack([t1, np.cross(normal, t1)])
+        return cross(np.broadcast_to(plane, normals.shape), normals)[..., None, :]
+    axis = np.eye(3)[np.argmin(np.abs(normals), axis=-1)]
+    t1 = cross(normals, axis)
+    t1 /= np.sqrt(np.sum(t1 * t1, axis=-1, keepdims=True))
+    return np.stack([t1, cross(normals, t1)], axis=-2)
+
+
+def tangent_basis(normal: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
+    """Unit tangent directions at a contact, shape (3, 2) in 3D or (3, 1) in a plane.
+
+    The one-contact view of :func:`tangent_bases`.
+    """
+    return tangent_bases(np.asarray(normal, dtype=float), plane).T
 
 
 def rows_per_contact(mode: Mode, planar: bool) -> int:
@@ -92,16 +106,108 @@ def intensity_labels(names: Sequence[str], modes: Sequence[Mode], planar: bool) 
     return tuple(labels)
 
 
+@dataclass(frozen=True)
+class ContactLayout:
+    """Index arrays fixing, once per analyzer, where each contact's rows go.
+
+    Rows of ``A`` (and columns of ``Φ``) are ordered by contact: a rolling
+    contact has the normal then its tangents, a sliding contact one entry.
+
+    Attributes:
+        modes: planned mode per contact, length k.
+        mu: friction coefficients, shape (k,).
+        planar: True for a planar analysis (1 tangent per rolling contact).
+        row_contact: contact of each row, shape (m,).
+        row_kind: 0 for a normal row, 1 or 2 for the first or second tangent, shape (m,).
+        sliding: indices of the sliding contacts, shape (k_s,).
+        normal_row: row of each contact's normal intensity, shape (k,).
+        rolling: indices of the rolling contacts, shape (k_r,).
+        tangent_rows: rows of the rolling contacts' tangential intensities, shape (k_r, r).
+    """
+
+    modes: tuple[Mode, ...]
+    mu: np.ndarray
+    planar: bool
+    row_contact: np.ndarray
+    row_kind: np.ndarray
+    sliding: np.ndarray
+    normal_row: np.ndarray
+    rolling: np.ndarray
+    tangent_rows: np.ndarray
+
+    @classmethod
+    def build(cls, modes: Sequence[Mode], mu: np.ndarray, planar: bool) -> ContactLayout:
+        """Lay out the rows of ``modes`` (with friction ``mu``, shape (k,))."""
+        row_contact, row_kind, normal_row, tangent_rows = [], [], [], []
+        for k, mode in enumerate(modes):
+            normal_row.append(len(row_contact))
+            count = rows_per_contact(mode, planar)
+            if mode is not Mode.SLIDING:
+                tangent_rows.append(list(range(len(row_contact) + 1, len(row_contact) + count)))
+            row_contact += [k] * count
+            row_kind += list(range(count))
+        tangents = 1 if planar else 2
+        return cls(
+            tuple(modes),
+            np.asarray(mu, dtype=float),
+            planar,
+            np.array(row_contact, dtype=int),
+            np.array(row_kind, dtype=int),
+            np.array([k for k, m in enumerate(modes) if m is Mode.SLIDING], dtype=int),
+            np.array(normal_row, dtype=int),
+            np.array([k for k, m in enumerate(modes) if m is not Mode.SLIDING], dtype=int),
+            np.array(tangent_rows, dtype=int).reshape(-1, tangents),
+        )
+
+    @property
+    def rows(self) -> int:
+        """Number of constraint rows m."""
+        return len(self.row_contact)
+
+    @property
+    def columns(self) -> int:
+        """Number of conversion columns Φʸᶻ: n_y + n_z."""
+        return len(self.sliding) * (1 if self.planar else 2)
+
+
+def row_vectors(normals: np.ndarray, layout: ContactLayout, plane: np.ndarray | None) -> np.ndarray:
+    """The unit row directions ``[n, t₁, t₂]`` of every row, shape (B, m, 3)."""
+    if len(layout.rolling) == 0:
+        return normals[:, layout.row_contact]
+    candidates = np.concatenate([normals[..., None, :], tangent_bases(normals, plane)], axis=-2)
+    return candidates[:, layout.row_contact, layout.row_kind]
+
+
+def stacked_constraints(
+    jacobians: np.ndarray, row_directions: np.ndarray, layout: ContactLayout
+) -> np.ndarray:
+    """The constraint matrices A of eq. (1) of a stack, shape (B, m, nv): rows ``uᵀ D``."""
+    return (row_directions[:, :, None, :] @ jacobians[:, layout.row_contact])[:, :, 0]
+
+
+def stacked_planar_violations(
+    normals: np.ndarray, jacobians: np.ndarray, plane: np.ndarray
+) -> np.ndarray:
+    """Per configuration and contact: True where the normal or the motion leaves the plane, (B, k)."""
+    out = np.sqrt(np.sum((plane @ jacobians) ** 2, axis=-1))
+    size = np.sqrt(np.sum(jacobians * jacobians, axis=(-2, -1)))
+    return (np.abs(normals @ plane) > 1e-9) | (out > 1e-9 * np.maximum(size, 1e-300))
+
+
+def planar_error(name: str, plane: np.ndarray) -> PlanarSystemError:
+    """The error of a planar analysis whose contact ``name`` leaves the plane."""
+    return PlanarSystemError(
+        f"contact {name!r} is not planar: its normal or its relative motion has a "
+        f"component along the plane normal {plane.tolist()}; analyse in 3D (plane=None)",
+        plane,
+    )
+
+
 def check_planar(kinematics: ContactKinematics, names: Sequence[str], plane: np.ndarray) -> None:
     """Refuse a planar analysis of contacts that leave the plane."""
-    for name, normal, jacobian in zip(names, kinematics.normals, kinematics.jacobians):
-        out_of_plane = np.linalg.norm(plane @ jacobian)
-        if abs(plane @ normal) > 1e-9 or out_of_plane > 1e-9 * max(np.linalg.norm(jacobian), 1e-300):
-            raise PlanarSystemError(
-                f"contact {name!r} is not planar: its normal or its relative motion has a "
-                f"component along the plane normal {plane.tolist()}; analyse in 3D (plane=None)",
-                plane,
-            )
+    bad = stacked_planar_violations(kinematics.normals[None], kinematics.jacobians[None], plane)[0]
+    if bad.any():
+        raise planar_error(names[int(np.argmax(bad))], plane)
 
 
 def detect_planar(kinematics: ContactKinematics) -> np.ndarray | None:
@@ -124,14 +230,9 @@ def constraint_matrix(
     Rows: ``Bᵀ D`` with ``B = [n, tangents]`` for a rolling contact (the
     relative velocity vanishes), ``nᵀ D`` for a sliding one (no separation).
     """
-    rows = []
-    for mode, normal, jacobian in zip(modes, kinematics.normals, kinematics.jacobians):
-        if mode is Mode.SLIDING:
-            rows.append(normal @ jacobian)
-        else:
-            basis = np.column_stack([normal, tangent_basis(normal, plane)])
-            rows.extend(basis.T @ jacobian)
-    return np.array(rows)
+    layout = ContactLayout.build(modes, np.zeros(len(modes)), plane is not None)
+    row_directions = row_vectors(kinematics.normals[None], layout, plane)
+    return stacked_constraints(kinematics.jacobians[None], row_directions, layout)[0]
 
 
 def equilibrated_condition(matrix: np.ndarray) -> float:
@@ -150,6 +251,57 @@ def equilibrated_condition(matrix: np.ndarray) -> float:
     return float(np.linalg.cond(scaled / cols))
 
 
+def condition_screen(matrices: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
+    """Which square matrices of a stack are singular by :func:`equilibrated_condition`.
+
+    Decides ``κ₂ > threshold`` exactly as :func:`equilibrated_condition` would,
+    without an SVD where a cheap bound settles it: after the same row and
+    column equilibration, ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁`` (one batched inverse) satisfies
+    ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n matrices. Where ``2n·κ₁ ≤ threshold`` the
+    matrix is regular; elsewhere (near or past the threshold, or exactly
+    singular) the SVD-based ``κ₂`` is computed and decides.
+
+    Args:
+        matrices: shape (B, n, n).
+        threshold: the singular-condition tolerance.
+
+    Returns:
+        ``(condition, singular)``, shapes (B,): the equilibrated condition number
+        (``κ₂`` where it was computed, else the 1-norm ``κ₁``) and the decision.
+    """
+    count, n = matrices.shape[0], matrices.shape[-1]
+    if n == 0:
+        return np.full(count, np.inf), np.ones(count, dtype=bool)
+    rows = np.sqrt(np.sum(matrices * matrices, axis=-1))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scaled = matrices / rows[..., None]
+        cols = np.sqrt(np.sum(scaled * scaled, axis=-2))
+        scaled = scaled / cols[..., None, :]
+    usable = np.all(rows > 0.0, axis=-1) & np.all(cols > 0.0, axis=-1) & np.all(
+        np.isfinite(scaled), axis=(-2, -1)
+    )
+    if not usable.all():
+        scaled = np.where(usable[:, None, None], scaled, np.eye(n))
+    try:
+        inverse = np.linalg.inv(scaled)
+    except np.linalg.LinAlgError:
+        inverse = np.empty_like(scaled)
+        for i in range(count):
+            try:
+                inverse[i] = np.linalg.inv(scaled[i])
+            except np.linalg.LinAlgError:
+                inverse[i] = np.inf
+    with np.errstate(invalid="ignore", over="ignore"):
+        condition = np.max(np.sum(np.abs(scaled), axis=-2), axis=-1) * np.max(
+            np.sum(np.abs(inverse), axis=-2), axis=-1
+        )
+    condition[~usable] = np.inf
+    unsure = ~(2.0 * n * condition <= threshold)
+    for i in np.flatnonzero(unsure):
+        condition[i] = equilibrated_condition(matrices[i])
+    return condition, condition > threshold
+
+
 def weakest_entries(matrix: np.ndarray, labels: Sequence[str], side: str) -> tuple[str, ...]:
     """Labels of the largest entries of the (near-)null vector of ``matrix``.
 
@@ -161,6 +313,41 @@ def weakest_entries(matrix: np.ndarray, labels: Sequence[str], side: str) -> tup
     return tuple(labels[i] for i in np.flatnonzero(vector > 0.3 * vector.max()))
 
 
+def stacked_slip(
+    jacobians: np.ndarray,
+    normals: np.ndarray,
+    velocity: np.ndarray,
+    layout: ContactLayout,
+    slip_tolerance: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Sliding directions of a stack and where a sliding contact fails to slip.
+
+    ``s`` is the tangential part of ``D v``, normalized. A sliding contact whose
+    tangential speed is below ``slip_tolerance`` times its speed scale
+    ``Σ_j ‖D[:, j]‖ |v_j|`` does not slip.
+
+    Returns:
+        ``(directions (B, k, 3), stuck (B, k_s) bool, speed (B, k_s), scale (B, k_s))``;
+        zero direction rows for rolling contacts.
+    """
+    count, k = normals.shape[:2]
+    result = np.zeros((count, k, 3))
+    sliding = layout.sliding
+    if len(sliding) == 0:
+        empty = np.zeros((count, 0))
+        return result, empty.astype(bool), empty, empty
+    jac = jacobians[:, sliding]
+    normal = normals[:, sliding]
+    relative = (jac @ velocity[:, None, :, None])[..., 0]
+    tangential = relative - normal * np.sum(normal * relative, axis=-1, keepdims=True)
+    speed = np.sqrt(np.sum(tangential * tangential, axis=-1))
+    scale = (np.sqrt(np.sum(jac * jac, axis=-2)) @ np.abs(velocity)[:, :, None])[..., 0]
+    stuck = (speed <= slip_tolerance * scale) | (speed == 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        result[:, sliding] = tangential / speed[..., None]
+    return result, stuck, speed, scale
+
+
 def sliding_directions(
     kinematics: ContactKinematics,
     velocity: np.ndarray,
@@ -170,24 +357,46 @@ def sliding_directions(
 ) -> np.ndarray:
     """Unit sliding directions s of B relative to A, shape (k, 3); zero rows for rolling.
 
-    ``s`` is the tangential part of ``D v``, normalized. A sliding contact whose
-    tangential speed is below ``slip_tolerance`` times its speed scale
-    ``Σ_j ‖D[:, j]‖ |v_j|`` raises :class:`NoSlipError`.
+    The one-configuration view of :func:`stacked_slip`; a sliding contact that
+    does not slip raises :class:`NoSlipError`.
     """
-    directions = np.zeros((len(modes), 3))
-    for k, (mode, normal, jacobian) in enumerate(
-        zip(modes, kinematics.normals, kinematics.jacobians)
-    ):
-        if mode is not Mode.SLIDING:
-            continue
-        relative = jacobian @ velocity
-        tangential = relative - normal * (normal @ relative)
-        speed = float(np.linalg.norm(tangential))
-        scale = float(np.linalg.norm(jacobian, axis=0) @ np.abs(velocity))
-        if speed <= slip_tolerance * scale or speed == 0.0:
-            raise NoSlipError(names[k], speed, scale)
-        directions[k] = tangential / speed
-    return directions
+    layout = ContactLayout.build(modes, np.zeros(len(modes)), False)
+    result, stuck, speed, scale = stacked_slip(
+        kinematics.jacobians[None], kinematics.normals[None], velocity[None], layout, slip_tolerance
+    )
+    if stuck.any():
+        first = int(np.argmax(stuck[0]))
+        raise NoSlipError(names[layout.sliding[first]], float(speed[0, first]), float(scale[0, first]))
+    return result[0]
+
+
+def stacked_wrenches(
+    jacobians: np.ndarray,
+    row_directions: np.ndarray,
+    normals: np.ndarray,
+    slip: np.ndarray,
+    layout: ContactLayout,
+) -> np.ndarray:
+    """``[Φ | Φʸᶻ]`` of a stack, shape (B, nv, m + n_y + n_z) (eqs. 2 and 9).
+
+    Columns of Φ: ``Dᵀ u`` for a rolling contact's row directions u,
+    ``Dᵀ(n − μ s)`` for a sliding one (the force on the cone edge that opposes
+    sliding). Then Φʸᶻ: all ``Dᵀ s⊥`` with ``s⊥ = n × s`` (3D only), then all
+    ``Dᵀ(n + μ s)``.
+    """
+    sliding, mu = layout.sliding, layout.mu[layout.sliding]
+    vectors = row_directions
+    contacts = layout.row_contact
+    if len(sliding):
+        normal, s = normals[:, sliding], slip[:, sliding]
+        friction = mu[None, :, None] * s
+        edge_rows = layout.normal_row[sliding]
+        vectors = row_directions.copy()
+        vectors[:, edge_rows] = normal - friction
+        extra = [normal + friction] if layout.planar else [cross(normal, s), normal + friction]
+        vectors = np.concatenate([vectors, *extra], axis=1)
+        contacts = np.concatenate([contacts, *([sliding] * len(extra))])
+    return (vectors[:, :, None, :] @ jacobians[:, contacts])[:, :, 0].transpose(0, 2, 1)
 
 
 def wrench_matrix(
@@ -202,16 +411,62 @@ def wrench_matrix(
     Columns: ``Dᵀn, Dᵀt…`` for a rolling contact; ``Dᵀ(n − μ s)`` for a sliding
     one (the force on the cone edge that opposes sliding).
     """
-    columns = []
-    for mode, m, normal, s, jacobian in zip(
-        modes, mu, kinematics.normals, directions, kinematics.jacobians
-    ):
-        if mode is Mode.SLIDING:
-            columns.append(jacobian.T @ (normal - m * s))
-        else:
-            basis = np.column_stack([normal, tangent_basis(normal, plane)])
-            columns.extend((jacobian.T @ basis).T)
-    return np.column_stack(columns)
+    layout = ContactLayout.build(modes, mu, plane is not None)
+    row_directions = row_vectors(kinematics.normals[None], layout, plane)
+    stacked = stacked_wrenches(
+        kinematics.jacobians[None], row_directions, kinematics.normals[None], directions[None], layout
+    )
+    return stacked[0, :, : layout.rows]
+
+
+def stacked_cones(
+    intensities: np.ndarray, layout: ContactLayout, tolerance: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Condition 3 over a stack: ``(pulls, outside)``, each (B, k) bool.
+
+    ``pulls``: the normal intensity is ``≤ tolerance · max|c|``; ``outside``: a
+    rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
+    its cone). The margin makes a force on the boundary up to rounding fail.
+    """
+    margin = tolerance * np.max(np.abs(intensities), axis=-1, initial=0.0)
+    normal = intensities[:, layout.normal_row]
+    pulls = normal <= margin[:, None]
+    outside = np.zeros_like(pulls)
+    if len(layout.rolling):
+        tangential = intensities[:, layout.tangent_rows]
+        size = np.sqrt(np.sum(tangential * tangential, axis=-1))
+        bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
+        outside[:, layout.rolling] = ~pulls[:, layout.rolling] & (size >= bound)
+    return pulls, outside
+
+
+def cone_failure(
+    intensities: np.ndarray,
+    pulls: np.ndarray,
+    outside: np.ndarray,
+    layout: ContactLayout,
+    names: Sequence[str],
+) -> StabilityFailure | None:
+    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows."""
+    bad, details = [], []
+    for k, name in enumerate(names):
+        normal_force = intensities[layout.normal_row[k]]
+        if pulls[k]:
+            bad.append(name)
+            details.append(f"{name} pulls (normal intensity {normal_force:.6g} N)")
+        elif outside[k]:
+            count = rows_per_contact(layout.modes[k], layout.planar)
+            row = layout.normal_row[k]
+            tangential = intensities[row + 1 : row + count]
+            bad.append(name)
+            details.append(
+                f"{name} is not strictly inside its friction cone "
+                f"(|c_t| = {np.linalg.norm(tangential):.6g} N, "
+                f"mu c_n = {layout.mu[k] * normal_force:.6g} N)"
+            )
+    if not bad:
+        return None
+    return StabilityFailure(3, tuple(bad), "; ".join(details))
 
 
 def cone_failures(
@@ -227,22 +482,6 @@ def cone_failures(
     Strictness is enforced with a margin of ``tolerance · max|c|``, so a force
     on the boundary up to rounding counts as failing (the safe side).
     """
-    margin = tolerance * float(np.max(np.abs(intensities), initial=0.0))
-    bad, details = [], []
-    start = 0
-    for name, mode, m in zip(names, modes, mu):
-        count = rows_per_contact(mode, planar)
-        normal_force, tangential = intensities[start], intensities[start + 1 : start + count]
-        start += count
-        if normal_force <= margin:
-            bad.append(name)
-            details.append(f"{name} pulls (normal intensity {normal_force:.6g} N)")
-        elif mode is Mode.ROLLING and np.linalg.norm(tangential) >= m * normal_force - margin:
-            bad.append(name)
-            details.append(
-                f"{name} is not strictly inside its friction cone "
-                f"(|c_t| = {np.linalg.norm(tangential):.6g} N, mu c_n = {m * normal_force:.6g} N)"
-            )
-    if not bad:
-        return None
-    return StabilityFailure(3, tuple(bad), "; ".join(details))
+    layout = ContactLayout.build(modes, mu, planar)
+    pulls, outside = stacked_cones(intensities[None], layout, tolerance)
+    return cone_failure(intensities, pulls[0], outside[0], layout, names)

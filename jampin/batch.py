@@ -1,0 +1,182 @@
+"""Results of a batched analysis: one array per result field, along the batch.
+
+:meth:`jampin.JamAnalyzer.analyze_batch` fills a :class:`BatchResult`;
+``batch.result(i)`` builds the :class:`jampin.JamResult` of configuration i,
+the same one :meth:`jampin.JamAnalyzer.analyze` returns (which is a batch of
+one). Sweeps read the arrays directly and never build per-configuration objects.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .certificate import METHODS, VERDICT_CODES, BatchDecision
+from .jamming_matrix import JammingMatrix
+from .result import Conditioning, JamResult
+from .stability import StabilityFailure, cone_failure
+from .verdict import Verdict
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .analyzer import JamAnalyzer
+
+NOT_STABLE = VERDICT_CODES.index(Verdict.NOT_STABLE)
+STABILITY = METHODS.index("stability")
+
+
+class BatchResult:
+    """The analysis of B configurations, as arrays (NaN where a field does not apply).
+
+    Attributes:
+        verdict: verdict codes, index into ``tuple(Verdict)``, shape (B,).
+        failed: first-order stability condition that failed (1–3), 0 if none, (B,).
+        velocity: generalized velocity v, (B, nv) (NaN where condition 1 failed).
+        slip: sliding directions s, (B, k, 3) (NaN where condition 1 failed).
+        intensities: contact intensities c_A [N], (B, m) (NaN where condition 1 or 2 failed).
+        efforts: position-controlled efforts τ_II [N or N·m], (B, n_II).
+        values: ``X E_J M`` over all group-II rows, (B, n_II, n_c); rows outside
+            E_J (``jammed`` False) are zero.
+        jammed: E_J per configuration, (B, n_II) bool.
+        row_scale: the jamming matrix's row normalization, (B, n_II).
+        margin, proof_value: (B,). witness: (B, n_c). certificate: λ over the
+            group-II rows (0 outside E_J), (B, n_II). method: index into
+            ``("rows", "lp", "stability")``, (B,). solver_status: length B.
+        conditioning: condition numbers of A_I and Φ_I, (B, 2) (inf if not computed).
+        seconds: wall-clock time of the whole batch [s].
+    """
+
+    def __init__(self, analyzer: JamAnalyzer, count: int, jammed: np.ndarray) -> None:
+        layout = analyzer.layout
+        n_two, n_c, nv, k = len(analyzer.position_labels), layout.columns, analyzer.model.nv, len(layout.modes)
+        self.analyzer = analyzer
+        self.n_y = 0 if analyzer.planar else len(layout.sliding)
+        self.verdict = np.full(count, NOT_STABLE)
+        self.failed = np.zeros(count, dtype=int)
+        self.velocity = np.full((count, nv), np.nan)
+        self.slip = np.full((count, k, 3), np.nan)
+        self.intensities = np.full((count, layout.rows), np.nan)
+        self.efforts = np.full((count, n_two), np.nan)
+        self.values = np.full((count, n_two, n_c), np.nan)
+        self.jammed = np.asarray(jammed, dtype=bool)
+        self.row_scale = np.full((count, n_two), np.nan)
+        self.margin = np.full(count, np.nan)
+        self.proof_value = np.full(count, np.nan)
+        self.witness = np.full((count, n_c), np.nan)
+        self.certificate = np.full((count, n_two), np.nan)
+        self.method = np.full(count, STABILITY)
+        self.solver_status: list = [None] * count
+        self.conditioning = np.full((count, 2), np.inf)
+        self.pulls = np.zeros((count, k), dtype=bool)
+        self.outside = np.zeros((count, k), dtype=bool)
+        self.failures: dict[int, StabilityFailure] = {}
+        self.seconds = 0.0
+
+    @classmethod
+    def empty(cls, analyzer: JamAnalyzer, count: int, jammed: np.ndarray) -> BatchResult:
+        """A batch of ``count`` configurations with nothing computed yet."""
+        return cls(analyzer, count, jammed)
+
+    def __len__(self) -> int:
+        return len(self.verdict)
+
+    def __iter__(self) -> Iterator[JamResult]:
+        return (self.result(i) for i in range(len(self)))
+
+    def fail(self, i: int, failure: StabilityFailure) -> None:
+        """Record a condition-1 or -2 failure of configuration ``i``."""
+        self.failed[i] = failure.condition
+        self.failures[i] = failure
+
+    def decided(self, index: np.ndarray, decision: BatchDecision, row_scale: np.ndarray) -> None:
+        """Store the decisions of the configurations ``index``.
+
+        The certificate is mapped back from the normalized rows to the rows of
+        ``X E_J M``: ``λ / row_scale``, renormalized to sum 1.
+        """
+        self.verdict[index] = decision.verdict
+        self.margin[index] = decision.margin
+        self.proof_value[index] = decision.proof_value
+        self.method[index] = decision.method
+        self.witness[index] = decision.witness
+        impossible = decision.verdict == 0
+        weights = decision.certificate[impossible] / row_scale[impossible]
+        self.certificate[index[impossible]] = weights / weights.sum(axis=1, keepdims=True)
+        for j in np.flatnonzero(decision.method == 1):
+            self.solver_status[int(index[j])] = decision.solver_status[j]
+
+    @property
+    def verdicts(self) -> tuple[Verdict, ...]:
+        """The verdicts as :class:`Verdict` values, length B."""
+        return tuple(VERDICT_CODES[c] for c in self.verdict.tolist())
+
+    def failure(self, i: int) -> StabilityFailure | None:
+        """Which first-order stability condition failed at configuration ``i`` (None if none)."""
+        condition = self.failed[i]
+        if condition == 0:
+            return None
+        if condition in (1, 2):
+            return self.failures[i]
+        analyzer = self.analyzer
+        return cone_failure(
+            self.intensities[i], self.pulls[i], self.outside[i], analyzer.layout, analyzer.contact_names
+        )
+
+    def jamming_matrix(self, i: int) -> JammingMatrix | None:
+        """``X E_J M`` of configuration ``i`` with its labels (None if condition 1 or 2 failed)."""
+        if self.failed[i] in (1, 2):
+            return None
+        analyzer, rows = self.analyzer, self.jammed[i]
+        labels = analyzer.partition.coordinate_labels
+        two = analyzer.partition.group_two
+        return JammingMatrix(
+            self.values[i][rows],
+            tuple(labels[c] for c in two[rows]),
+            analyzer.column_labels,
+            self.n_y,
+            self.row_scale[i][rows],
+        )
+
+    def result(self, i: int) -> JamResult:
+        """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
+        analyzer = self.analyzer
+        condition = int(self.failed[i])
+        seconds = self.seconds / max(len(self), 1)
+        if condition == 1:
+            return JamResult(
+                Verdict.NOT_STABLE, self.failures[i], analyzer.contact_names,
+                np.full(analyzer.model.nv, np.nan), None, None, analyzer.intensity_labels,
+                None, None, np.nan, None, None, np.nan, "stability", None,
+                Conditioning(float(self.conditioning[i, 0])), analyzer.tolerances, seconds,
+            )
+        conditioning = Conditioning(float(self.conditioning[i, 0]), float(self.conditioning[i, 1]))
+        if condition == 2:
+            return JamResult(
+                Verdict.NOT_STABLE, self.failures[i], analyzer.contact_names,
+                self.velocity[i].copy(), self.slip[i].copy(), None, analyzer.intensity_labels,
+                None, None, np.nan, None, None, np.nan, "stability", None,
+                conditioning, analyzer.tolerances, seconds,
+            )
+        verdict = VERDICT_CODES[int(self.verdict[i])]
+        rows = self.jammed[i]
+        return JamResult(
+            verdict,
+            self.failure(i) if condition == 3 else None,
+            analyzer.contact_names,
+            self.velocity[i].copy(),
+            self.slip[i].copy(),
+            self.intensities[i].copy(),
+            analyzer.intensity_labels,
+            self.efforts[i].copy(),
+            self.jamming_matrix(i),
+            float(self.margin[i]),
+            self.witness[i].copy() if verdict is Verdict.POSSIBLE else None,
+            self.certificate[i][rows] if verdict is Verdict.IMPOSSIBLE else None,
+            float(self.proof_value[i]),
+            METHODS[int(self.method[i])],
+            self.solver_status[i],
+            conditioning,
+            analyzer.tolerances,
+            seconds,
+        )
