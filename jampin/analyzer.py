@@ -209,6 +209,42 @@ class JamAnalyzer:
         batch.seconds = time.perf_counter() - start
         return batch
 
+    def analyze_points(self, points: Sequence[object]) -> BatchResult:
+        """Analyse plan points (each with ``q, v_plan, tau, jammed`` as for :meth:`analyze`).
+
+        Each point is validated exactly as :meth:`analyze` validates it; the
+        analysis is batched. Errors are raised for the first point (in order)
+        that has one, as a loop over :meth:`analyze` would.
+        """
+        start = time.perf_counter()
+        qs, v_two, tau_one, keep = [], [], [], []
+        failure: Exception | None = None
+        for i, point in enumerate(points):
+            try:
+                q = self._configuration(point.q)
+                v = self._values(point.v_plan, Role.POSITION, "v_plan")
+                tau = np.zeros(len(self.partition.group_one)) if point.tau is None else self._values(
+                    point.tau, Role.EFFORT, "tau"
+                )
+                jam = self._jammed_mask(v, point.jammed)
+            except Exception as error:  # raised after the points before it
+                failure = _noted(error, i)
+                break
+            qs.append(q), v_two.append(v), tau_one.append(tau), keep.append(jam)
+        nq, n_two, n_one = self.model.nq, len(self.partition.group_two), len(self.partition.group_one)
+        batch = self._analyze_stack(
+            np.array(qs).reshape(-1, nq),
+            np.array(v_two).reshape(-1, n_two),
+            np.array(tau_one).reshape(-1, n_one),
+            np.array(keep, dtype=bool).reshape(-1, n_two),
+            False,
+            noted=True,
+        )
+        if failure is not None:
+            raise failure
+        batch.seconds = time.perf_counter() - start
+        return batch
+
     def _analyze_stack(
         self,
         qs: np.ndarray,
@@ -216,6 +252,7 @@ class JamAnalyzer:
         tau_one: np.ndarray,
         keep: np.ndarray,
         check_q: bool,
+        noted: bool | None = None,
     ) -> BatchResult:
         """The analysis of Theorem 1 on a stack of B configurations (DESIGN.md §3–5).
 
@@ -320,7 +357,8 @@ class JamAnalyzer:
             out.decided(idx, decision, row_scale)
         if errors:
             first = min(errors)
-            raise _noted(errors[first][1], first if check_q else None)
+            note = check_q if noted is None else noted
+            raise _noted(errors[first][1], first if note else None)
         return out
 
     def _refuse_if_planar(self, kinematics: ContactKinematics) -> None:

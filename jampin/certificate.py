@@ -70,12 +70,14 @@ def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) 
 
 
 def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
-    """Each row's own best value over the box: ``‖N_y,j‖₁ + Σ max(N_z,j, 0)``.
+    """Each row's own best value over the box (any leading stack axes): ``‖N_y,j‖₁ + Σ max(N_z,j, 0)``.
 
     A row with value 0 is a certificate by itself (λ = e_j); with one row the
     value is exactly the margin t*.
     """
-    return np.abs(normalized[:, :n_y]).sum(axis=1) + np.maximum(normalized[:, n_y:], 0.0).sum(axis=1)
+    return np.abs(normalized[..., :n_y]).sum(axis=-1) + np.maximum(normalized[..., n_y:], 0.0).sum(
+        axis=-1
+    )
 
 
 VERDICT_CODES = tuple(Verdict)  # verdict code i is VERDICT_CODES[i]

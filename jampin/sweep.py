@@ -87,23 +87,112 @@ def sweep(
     analyze: Callable[[float], JamResult],
     s_values: Sequence[float] | np.ndarray,
     progress: bool | None = None,
+    chunk: int = 4096,
 ) -> Sweep:
     """Analyse ``analyze(s)`` for every ``s`` in ``s_values`` and collect arrays.
 
+    When ``analyze`` is a scene (anything with ``analyze_batch(s_values)``, such
+    as :class:`jampin.scenes.PlanScene`) or such a scene's bound ``analyze``
+    method, the sweep runs batched: ``chunk`` values at a time through
+    :meth:`jampin.JamAnalyzer.analyze_batch` (Pinocchio per configuration, the
+    linear algebra stacked), straight into preallocated arrays, so the memory
+    beyond the result arrays stays that of one chunk. Any other callable is
+    called once per value. Both give the same arrays.
+
     Args:
         analyze: returns a :class:`JamResult` for a parameter value, e.g.
-            ``scene.analyze``.
+            ``scene.analyze``; or a scene.
         s_values: parameter values, shape (N,).
-        progress: show a progress bar (default: when stderr is a terminal).
+        progress: show a progress bar (default: when stderr is a terminal),
+            updated per value (loop) or per chunk (batched).
+        chunk: configurations per batch [-] (batched path only).
     """
     start = time.perf_counter()
     s = np.asarray(s_values, dtype=float).ravel()
     bar = Progress(len(s), progress)
+    scene = batched_scene(analyze)
+    if scene is not None:
+        return _batched_sweep(scene, s, bar, int(chunk), start)
     results = []
     for i, value in enumerate(s):
         results.append(analyze(float(value)))
         bar.update(i + 1)
     return collect(s, results, time.perf_counter() - start)
+
+
+def batched_scene(analyze: object) -> object | None:
+    """The scene behind ``analyze`` if it can be analysed in batches, else None."""
+    if callable(getattr(analyze, "analyze_batch", None)):
+        return analyze
+    owner = getattr(analyze, "__self__", None)
+    if getattr(analyze, "__name__", None) == "analyze" and callable(getattr(owner, "analyze_batch", None)):
+        return owner
+    return None
+
+
+def sweep_chunks(scene: object, s_values: Sequence[float] | np.ndarray, chunk: int = 4096):
+    """Yield ``(start, BatchResult)`` for consecutive chunks of ``s_values``.
+
+    For sweeps too long to keep: memory stays that of one chunk whatever the
+    number of values. ``scene`` has ``analyze_batch(s_values)``.
+    """
+    s = np.asarray(s_values, dtype=float).ravel()
+    for first in range(0, len(s), max(int(chunk), 1)):
+        yield first, scene.analyze_batch(s[first : first + chunk])
+
+
+def _batched_sweep(scene: object, s: np.ndarray, bar: Progress, chunk: int, start: float) -> Sweep:
+    n = len(s)
+    margins = np.full(n, np.nan)
+    failed = np.zeros(n, dtype=int)
+    statics = np.full(n, np.inf)
+    codes = np.zeros(n, dtype=int)
+    intensities = efforts = matrices = None
+    labels: tuple[str, ...] = ()
+    rows: tuple[str, ...] = ()
+    columns: tuple[str, ...] = ()
+    template = None
+    for first, batch in sweep_chunks(scene, s, chunk):
+        part = slice(first, first + len(batch))
+        if intensities is None:
+            analyzer = batch.analyzer
+            labels, columns = analyzer.intensity_labels, analyzer.column_labels
+            intensities = np.full((n, batch.intensities.shape[1]), np.nan)
+            efforts = np.full((n, batch.efforts.shape[1]), np.nan)
+        codes[part], margins[part], failed[part] = batch.verdict, batch.margin, batch.failed
+        statics[part] = batch.conditioning[:, 1]
+        intensities[part], efforts[part] = batch.intensities, batch.efforts
+        has_matrix = (batch.failed != 1) & (batch.failed != 2)
+        if template is None and has_matrix.any():
+            i = int(np.argmax(has_matrix))
+            template = batch.jammed[i].copy()
+            matrix = batch.jamming_matrix(i)
+            rows = matrix.rows
+            matrices = np.full((n, len(rows), len(columns)), np.nan)
+        if template is not None:
+            same = has_matrix & (batch.jammed.sum(axis=1) == template.sum())
+            for pattern in np.unique(batch.jammed[same], axis=0):
+                members = same & np.all(batch.jammed == pattern, axis=1)
+                matrices[first + np.flatnonzero(members)] = batch.values[members][:, pattern]
+        bar.update(part.stop)
+    if matrices is None:
+        matrices = np.full((n, 0, 0), np.nan)
+    if intensities is None:
+        intensities, efforts = np.full((n, 0), np.nan), np.full((n, 0), np.nan)
+    return Sweep(
+        s,
+        tuple(VERDICTS[c] for c in codes.tolist()),
+        margins,
+        intensities,
+        labels,
+        efforts,
+        matrices,
+        rows,
+        columns,
+        failed,
+        statics,
+        time.perf_counter() - start,
+    )
 
 
 def collect(s: np.ndarray, results: Sequence[JamResult], seconds: float) -> Sweep:

@@ -18,7 +18,7 @@ import pinocchio as pin
 
 from ..analyzer import JamAnalyzer
 from ..contact import VertexFaceContact
-from .scene import PlanPoint, PlanScene, urdf_path
+from .scene import PlanBatch, PlanPoint, PlanScene, urdf_path
 
 FINGER_SPEED = -1.0  # [rad/s], clockwise
 DEPTH = 0.2  # [m], thickness along z of the collision geometry
@@ -78,6 +78,12 @@ def block_in_palm(
         q = np.array([x, 0.0, 1.0, 0.0, math.atan2(alpha, x)])
         return PlanPoint(q, {"finger_joint": FINGER_SPEED})
 
+    def plan_batch(xs: np.ndarray) -> PlanBatch:
+        xs = np.asarray(xs, dtype=float)
+        q = np.zeros((len(xs), 5))
+        q[:, 0], q[:, 2], q[:, 4] = xs, 1.0, np.arctan2(alpha, xs)
+        return PlanBatch(q, {"finger_joint": np.full(len(xs), FINGER_SPEED)})
+
     return PlanScene(
         "block_in_palm",
         analyzer,
@@ -85,4 +91,5 @@ def block_in_palm(
         plan,
         (0.05, 1.5),
         "paper §4.1: a stick finger pushes a block along the palm; jams at x = 3/4",
+        plan_batch,
     )

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from ..analyzer import JamAnalyzer
+from ..batch import BatchResult
 from ..result import JamResult
 
 
@@ -24,6 +25,23 @@ class PlanPoint:
 
 
 @dataclass(frozen=True)
+class PlanBatch:
+    """The inputs of :meth:`JamAnalyzer.analyze_batch` along B points of a plan.
+
+    Attributes:
+        q: configurations, shape (B, nq).
+        v_plan: planned group-II velocities, shape (B, n_II) (or by joint name).
+        tau: group-I efforts, shape (B, n_I) (or by joint name), or None for 0.
+        jammed: jammed position-controlled joints (the same at every point), or None.
+    """
+
+    q: np.ndarray
+    v_plan: Mapping[str, np.ndarray] | np.ndarray
+    tau: Mapping[str, np.ndarray] | np.ndarray | None = None
+    jammed: Sequence[str] | None = None
+
+
+@dataclass(frozen=True)
 class PlanScene:
     """A model, its contacts and roles, and a plan parametrized by one number s.
 
@@ -34,6 +52,9 @@ class PlanScene:
         plan: ``plan(s)`` gives the configuration, planned velocities and efforts.
         default_range: the range of s the scene is meant for, ``(lo, hi)``.
         description: one sentence.
+        plan_batch: optional vectorized plan, ``plan_batch(s_values)`` gives a
+            :class:`PlanBatch` equal to stacking ``plan(s)`` (tested); without it
+            :meth:`analyze_batch` calls ``plan`` per value.
     """
 
     name: str
@@ -42,11 +63,23 @@ class PlanScene:
     plan: Callable[[float], PlanPoint] = field(repr=False)
     default_range: tuple[float, float]
     description: str = ""
+    plan_batch: Callable[[np.ndarray], PlanBatch] | None = field(default=None, repr=False)
 
     def analyze(self, s: float) -> JamResult:
         """Analyse the plan at parameter value ``s``."""
         point = self.plan(s)
         return self.analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
+
+    def analyze_batch(self, s_values: Sequence[float] | np.ndarray) -> BatchResult:
+        """Analyse the plan at every value of ``s_values`` in one batch.
+
+        ``analyze_batch(s).result(i)`` equals ``analyze(s[i])``.
+        """
+        s = np.asarray(s_values, dtype=float).ravel()
+        if self.plan_batch is not None:
+            batch = self.plan_batch(s)
+            return self.analyzer.analyze_batch(batch.q, batch.v_plan, batch.tau, batch.jammed)
+        return self.analyzer.analyze_points([self.plan(float(value)) for value in s])
 
 
 def urdf_path(name: str) -> Path:
