@@ -158,8 +158,9 @@ class JamAnalyzer:
         )
         keep = self._jammed_mask(v_two, jammed)
         batch = self._analyze_stack(q[None], v_two[None], tau_one[None], keep[None], False)
+        batch.seconds = time.perf_counter() - start
         result = batch.result(0)
-        return _with_time(result, time.perf_counter() - start)
+        return result
 
     def analyze_batch(
         self,
@@ -264,54 +265,63 @@ class JamAnalyzer:
         one, two = self.partition.group_one, self.partition.group_two
         layout, tolerances, threshold = self.layout, self.tolerances, self.tolerances.singular_condition
         count, m = len(qs), layout.rows
-        out = BatchResult.empty(self, count, keep)
+        out = BatchResult(self, count, keep)
         kinematics = self.kinematics_plan.evaluate(self.model, self.data, qs, check_q)
         errors = dict(kinematics.errors)
-        alive = np.ones(count, dtype=bool)
-        alive[list(errors)] = False
+        idx = np.arange(count)
+        jac, normals = kinematics.jacobians, kinematics.normals
+        gravity, v_two, tau_one, keep = kinematics.gravity, v_two, tau_one, keep
         if self.planar:
-            bad = stacked_planar_violations(kinematics.normals, kinematics.jacobians, self.plane)
-            for i in np.flatnonzero(alive & bad.any(axis=1)):
-                errors[int(i)] = (0, planar_error(self.contact_names[int(np.argmax(bad[i]))], self.plane))
-                alive[i] = False
+            bad = stacked_planar_violations(normals, jac, self.plane)
+            if bad.any():
+                for i in np.flatnonzero(bad.any(axis=1)):
+                    if int(i) not in errors:
+                        name = self.contact_names[int(np.argmax(bad[i]))]
+                        errors[int(i)] = (0, planar_error(name, self.plane))
+        if errors:
+            alive = np.ones(count, dtype=bool)
+            alive[list(errors)] = False
+            idx, jac, normals = idx[alive], jac[alive], normals[alive]
+            gravity, v_two, tau_one, keep = gravity[alive], v_two[alive], tau_one[alive], keep[alive]
         # Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II.
-        idx = np.flatnonzero(alive)
-        jac, normals = _take(kinematics.jacobians, idx, count), _take(kinematics.normals, idx, count)
         directions = row_vectors(normals, layout, self.plane)
         constraints = stacked_constraints(jac, directions, layout)
         a_one = constraints[:, :, one]
         kinematic_condition, singular = condition_screen(a_one, threshold)
         out.conditioning[idx, 0] = kinematic_condition
-        for j in np.flatnonzero(singular):
-            i = int(idx[j])
-            try:
-                self._refuse_if_planar(ContactKinematics(kinematics.points[i], normals[j], jac[j]))
-            except PlanarSystemError as error:
-                errors[i] = (0, error)
-                continue
-            labels = [self.partition.coordinate_labels[c] for c in one]
-            where = weakest_entries(a_one[j], labels, "right")
-            detail = (
-                f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned velocities "
-                f"do not determine {', '.join(where)}"
-            )
-            out.fail(i, StabilityFailure(1, where, detail))
-        keep_rows = ~singular
-        idx, jac, normals = idx[keep_rows], jac[keep_rows], normals[keep_rows]
-        directions, constraints = directions[keep_rows], constraints[keep_rows]
+        if singular.any():
+            for j in np.flatnonzero(singular):
+                i = int(idx[j])
+                try:
+                    self._refuse_if_planar(ContactKinematics(kinematics.points[i], normals[j], jac[j]))
+                except PlanarSystemError as error:
+                    errors[i] = (0, error)
+                    continue
+                labels = [self.partition.coordinate_labels[c] for c in one]
+                where = weakest_entries(a_one[j], labels, "right")
+                detail = (
+                    f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned "
+                    f"velocities do not determine {', '.join(where)}"
+                )
+                out.fail(i, StabilityFailure(1, where, detail))
+            ok = ~singular
+            idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
+            constraints, a_one = constraints[ok], a_one[ok]
+            gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         velocity = np.zeros((len(idx), self.model.nv))
-        velocity[:, two] = v_two[idx]
-        rhs = constraints[:, :, two] @ v_two[idx][:, :, None]
-        velocity[:, one] = -np.linalg.solve(constraints[:, :, one], rhs)[..., 0]
+        velocity[:, two] = v_two
+        rhs = constraints[:, :, two] @ v_two[:, :, None]
+        velocity[:, one] = -np.linalg.solve(a_one, rhs)[..., 0]
         slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip)
-        if stuck.size and stuck.any():
+        if stuck.any():
             for j in np.flatnonzero(stuck.any(axis=1)):
                 first = int(np.argmax(stuck[j]))
                 name = self.contact_names[layout.sliding[first]]
                 errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
-            moving = ~stuck.any(axis=1)
-            idx, jac, normals, directions = idx[moving], jac[moving], normals[moving], directions[moving]
-            velocity, slip = velocity[moving], slip[moving]
+            ok = ~stuck.any(axis=1)
+            idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
+            velocity, slip = velocity[ok], slip[ok]
+            gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         out.velocity[idx] = velocity
         out.slip[idx] = slip
         # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
@@ -319,41 +329,42 @@ class JamAnalyzer:
         phi_one = wrenches[:, one, :m]
         static_condition, singular = condition_screen(phi_one, threshold)
         out.conditioning[idx, 1] = static_condition
-        for j in np.flatnonzero(singular):
-            where = weakest_entries(phi_one[j], self.intensity_labels, "right")
-            detail = (
-                f"Phi_I is singular (condition {static_condition[j]:.3g}): the intensities "
-                f"{', '.join(where)} are not determined by the applied efforts"
-            )
-            out.fail(int(idx[j]), StabilityFailure(2, where, detail))
-        regular = ~singular
-        idx, wrenches, phi_one = idx[regular], wrenches[regular], phi_one[regular]
-        gravity = kinematics.gravity[idx]
-        rhs = wrenches[:, one, m - 1 :].copy()
-        rhs[..., 0] = gravity[:, one] - tau_one[idx]
+        if singular.any():
+            for j in np.flatnonzero(singular):
+                where = weakest_entries(phi_one[j], self.intensity_labels, "right")
+                detail = (
+                    f"Phi_I is singular (condition {static_condition[j]:.3g}): the intensities "
+                    f"{', '.join(where)} are not determined by the applied efforts"
+                )
+                out.fail(int(idx[j]), StabilityFailure(2, where, detail))
+            ok = ~singular
+            idx, wrenches, phi_one = idx[ok], wrenches[ok], phi_one[ok]
+            gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
+        rhs = wrenches[:, one, m - 1 :]
+        rhs[..., 0] = gravity[:, one] - tau_one
         solved = np.linalg.solve(phi_one, rhs)
         intensities = solved[..., 0]
         phi_two = wrenches[:, two, :m]
         out.intensities[idx] = intensities
         out.efforts[idx] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
         # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
-        signs = np.sign(v_two[idx]) * keep[idx]
+        signs = np.sign(v_two) * keep
         values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
         row_scale = np.maximum(
-            np.sqrt(np.sum(values * values, axis=-1)),
-            np.maximum(tolerances.zero_row * size, 1e-300),
+            np.sqrt((values * values).sum(axis=-1)), np.maximum(tolerances.zero_row * size, 1e-300)
         )
         out.values[idx], out.row_scale[idx] = values, row_scale
         # Condition 3, then the decision with proof.
         pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
         cone_bad = (pulls | outside).any(axis=1)
-        out.failed[idx[cone_bad]] = 3
         out.pulls[idx], out.outside[idx] = pulls, outside
-        stable = ~cone_bad
-        idx, values, row_scale = idx[stable], values[stable], row_scale[stable]
+        if cone_bad.any():
+            out.failed[idx[cone_bad]] = 3
+            ok = ~cone_bad
+            idx, values, row_scale, keep = idx[ok], values[ok], row_scale[ok], keep[ok]
         if len(idx):
             normalized = values / row_scale[..., None]
-            decision = decide_batch(normalized, keep[idx], out.n_y, tolerances, self.margin_programs)
+            decision = decide_batch(normalized, keep, out.n_y, tolerances, self.margin_programs)
             out.decided(idx, decision, row_scale)
         if errors:
             first = min(errors)

@@ -52,24 +52,25 @@ class BatchResult:
         n_two, n_c, nv, k = len(analyzer.position_labels), layout.columns, analyzer.model.nv, len(layout.modes)
         self.analyzer = analyzer
         self.n_y = 0 if analyzer.planar else len(layout.sliding)
-        self.verdict = np.full(count, NOT_STABLE)
-        self.failed = np.zeros(count, dtype=int)
-        self.velocity = np.full((count, nv), np.nan)
-        self.slip = np.full((count, k, 3), np.nan)
-        self.intensities = np.full((count, layout.rows), np.nan)
-        self.efforts = np.full((count, n_two), np.nan)
-        self.values = np.full((count, n_two, n_c), np.nan)
+        shapes = {
+            "velocity": (nv,), "slip": (k, 3), "intensities": (layout.rows,), "efforts": (n_two,),
+            "values": (n_two, n_c), "row_scale": (n_two,), "margin": (), "proof_value": (),
+            "witness": (n_c,), "certificate": (n_two,),
+        }
+        sizes = [int(np.prod(shape)) for shape in shapes.values()]
+        buffer = np.full((count, sum(sizes)), np.nan)  # one allocation, NaN = not computed
+        start = 0
+        for (name, shape), size in zip(shapes.items(), sizes):
+            setattr(self, name, buffer[:, start : start + size].reshape((count, *shape)))
+            start += size
+        codes = np.empty((3, count), dtype=int)
+        codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
+        self.verdict, self.failed, self.method = codes
         self.jammed = np.asarray(jammed, dtype=bool)
-        self.row_scale = np.full((count, n_two), np.nan)
-        self.margin = np.full(count, np.nan)
-        self.proof_value = np.full(count, np.nan)
-        self.witness = np.full((count, n_c), np.nan)
-        self.certificate = np.full((count, n_two), np.nan)
-        self.method = np.full(count, STABILITY)
         self.solver_status: list = [None] * count
         self.conditioning = np.full((count, 2), np.inf)
-        self.pulls = np.zeros((count, k), dtype=bool)
-        self.outside = np.zeros((count, k), dtype=bool)
+        flags = np.zeros((2, count, k), dtype=bool)
+        self.pulls, self.outside = flags
         self.failures: dict[int, StabilityFailure] = {}
         self.seconds = 0.0
 

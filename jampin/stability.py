@@ -78,7 +78,7 @@ def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
         return cross(np.broadcast_to(plane, normals.shape), normals)[..., None, :]
     axis = np.eye(3)[np.argmin(np.abs(normals), axis=-1)]
     t1 = cross(normals, axis)
-    t1 /= np.sqrt(np.sum(t1 * t1, axis=-1, keepdims=True))
+    t1 /= np.sqrt((t1 * t1).sum(axis=-1, keepdims=True))
     return np.stack([t1, cross(normals, t1)], axis=-2)
 
 
@@ -189,8 +189,9 @@ def stacked_planar_violations(
     normals: np.ndarray, jacobians: np.ndarray, plane: np.ndarray
 ) -> np.ndarray:
     """Per configuration and contact: True where the normal or the motion leaves the plane, (B, k)."""
-    out = np.sqrt(np.sum((plane @ jacobians) ** 2, axis=-1))
-    size = np.sqrt(np.sum(jacobians * jacobians, axis=(-2, -1)))
+    along = plane @ jacobians
+    out = np.sqrt((along * along).sum(axis=-1))
+    size = np.sqrt((jacobians * jacobians).sum(axis=(-2, -1)))
     return (np.abs(normals @ plane) > 1e-9) | (out > 1e-9 * np.maximum(size, 1e-300))
 
 
@@ -272,14 +273,11 @@ def condition_screen(matrices: np.ndarray, threshold: float) -> tuple[np.ndarray
     count, n = matrices.shape[0], matrices.shape[-1]
     if n == 0:
         return np.full(count, np.inf), np.ones(count, dtype=bool)
-    rows = np.sqrt(np.sum(matrices * matrices, axis=-1))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        scaled = matrices / rows[..., None]
-        cols = np.sqrt(np.sum(scaled * scaled, axis=-2))
-        scaled = scaled / cols[..., None, :]
-    usable = np.all(rows > 0.0, axis=-1) & np.all(cols > 0.0, axis=-1) & np.all(
-        np.isfinite(scaled), axis=(-2, -1)
-    )
+    rows = np.sqrt((matrices * matrices).sum(axis=-1))
+    scaled = matrices / rows[..., None] if rows.all() else _guarded(np.divide, matrices, rows[..., None])
+    cols = np.sqrt((scaled * scaled).sum(axis=-2))
+    scaled = scaled / cols[..., None, :] if cols.all() else _guarded(np.divide, scaled, cols[..., None, :])
+    usable = np.isfinite(scaled).all(axis=(-2, -1))
     if not usable.all():
         scaled = np.where(usable[:, None, None], scaled, np.eye(n))
     try:
@@ -291,15 +289,18 @@ def condition_screen(matrices: np.ndarray, threshold: float) -> tuple[np.ndarray
                 inverse[i] = np.linalg.inv(scaled[i])
             except np.linalg.LinAlgError:
                 inverse[i] = np.inf
-    with np.errstate(invalid="ignore", over="ignore"):
-        condition = np.max(np.sum(np.abs(scaled), axis=-2), axis=-1) * np.max(
-            np.sum(np.abs(inverse), axis=-2), axis=-1
-        )
+    condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * np.abs(inverse).sum(axis=-2).max(axis=-1)
     condition[~usable] = np.inf
     unsure = ~(2.0 * n * condition <= threshold)
-    for i in np.flatnonzero(unsure):
-        condition[i] = equilibrated_condition(matrices[i])
+    if unsure.any():
+        for i in np.flatnonzero(unsure):
+            condition[i] = equilibrated_condition(matrices[i])
     return condition, condition > threshold
+
+
+def _guarded(operation, *arrays):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return operation(*arrays)
 
 
 def weakest_entries(matrix: np.ndarray, labels: Sequence[str], side: str) -> tuple[str, ...]:
@@ -339,11 +340,13 @@ def stacked_slip(
     jac = jacobians[:, sliding]
     normal = normals[:, sliding]
     relative = (jac @ velocity[:, None, :, None])[..., 0]
-    tangential = relative - normal * np.sum(normal * relative, axis=-1, keepdims=True)
-    speed = np.sqrt(np.sum(tangential * tangential, axis=-1))
-    scale = (np.sqrt(np.sum(jac * jac, axis=-2)) @ np.abs(velocity)[:, :, None])[..., 0]
+    tangential = relative - normal * (normal * relative).sum(axis=-1, keepdims=True)
+    speed = np.sqrt((tangential * tangential).sum(axis=-1))
+    scale = (np.sqrt((jac * jac).sum(axis=-2)) @ np.abs(velocity)[:, :, None])[..., 0]
     stuck = (speed <= slip_tolerance * scale) | (speed == 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    if stuck.any():
+        result[:, sliding] = _guarded(np.divide, tangential, speed[..., None])
+    else:
         result[:, sliding] = tangential / speed[..., None]
     return result, stuck, speed, scale
 
@@ -428,13 +431,13 @@ def stacked_cones(
     rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
     its cone). The margin makes a force on the boundary up to rounding fail.
     """
-    margin = tolerance * np.max(np.abs(intensities), axis=-1, initial=0.0)
+    margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
     normal = intensities[:, layout.normal_row]
     pulls = normal <= margin[:, None]
     outside = np.zeros_like(pulls)
     if len(layout.rolling):
         tangential = intensities[:, layout.tangent_rows]
-        size = np.sqrt(np.sum(tangential * tangential, axis=-1))
+        size = np.sqrt((tangential * tangential).sum(axis=-1))
         bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
         outside[:, layout.rolling] = ~pulls[:, layout.rolling] & (size >= bound)
     return pulls, outside
