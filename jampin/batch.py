@@ -49,28 +49,19 @@ class BatchResult:
 
     def __init__(self, analyzer: JamAnalyzer, count: int, jammed: np.ndarray) -> None:
         layout = analyzer.layout
-        n_two, n_c, nv, k = len(analyzer.position_labels), layout.columns, analyzer.model.nv, len(layout.modes)
+        fields, width = _field_layout(analyzer)
         self.analyzer = analyzer
         self.n_y = 0 if analyzer.planar else len(layout.sliding)
-        shapes = {
-            "velocity": (nv,), "slip": (k, 3), "intensities": (layout.rows,), "efforts": (n_two,),
-            "values": (n_two, n_c), "row_scale": (n_two,), "margin": (), "proof_value": (),
-            "witness": (n_c,), "certificate": (n_two,),
-        }
-        sizes = [int(np.prod(shape)) for shape in shapes.values()]
-        buffer = np.full((count, sum(sizes)), np.nan)  # one allocation, NaN = not computed
-        start = 0
-        for (name, shape), size in zip(shapes.items(), sizes):
-            setattr(self, name, buffer[:, start : start + size].reshape((count, *shape)))
-            start += size
+        buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
+        for name, start, stop, shape in fields:
+            setattr(self, name, buffer[:, start:stop].reshape((count, *shape)))
         codes = np.empty((3, count), dtype=int)
         codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
         self.verdict, self.failed, self.method = codes
         self.jammed = np.asarray(jammed, dtype=bool)
         self.solver_status: list = [None] * count
         self.conditioning = np.full((count, 2), np.inf)
-        flags = np.zeros((2, count, k), dtype=bool)
-        self.pulls, self.outside = flags
+        self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
         self.failures: dict[int, StabilityFailure] = {}
         self.seconds = 0.0
 
@@ -181,3 +172,26 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
+
+
+_LAYOUTS: dict[tuple[int, ...], tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]] = {}
+
+
+def _field_layout(analyzer: JamAnalyzer) -> tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]:
+    """Where each float field lives in the result buffer: ``(name, start, stop, shape)``, width."""
+    layout = analyzer.layout
+    n_two, n_c, nv, k = len(analyzer.position_labels), layout.columns, analyzer.model.nv, len(layout.modes)
+    key = (n_two, n_c, nv, k, layout.rows)
+    if key not in _LAYOUTS:
+        shapes = {
+            "velocity": (nv,), "slip": (k, 3), "intensities": (layout.rows,), "efforts": (n_two,),
+            "values": (n_two, n_c), "row_scale": (n_two,), "margin": (), "proof_value": (),
+            "witness": (n_c,), "certificate": (n_two,),
+        }
+        fields, start = [], 0
+        for name, shape in shapes.items():
+            size = int(np.prod(shape))
+            fields.append((name, start, start + size, shape))
+            start += size
+        _LAYOUTS[key] = tuple(fields), start
+    return _LAYOUTS[key]
