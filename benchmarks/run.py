@@ -1,0 +1,406 @@
+"""jampin benchmarks: measured / target ratios, side by side, in one run.
+
+    python benchmarks/run.py                 # everything (a few minutes on 2 cores)
+    python benchmarks/run.py --quick         # smaller counts (under a minute)
+    python benchmarks/run.py --json out.json # also save the numbers
+    python benchmarks/run.py --compare A.json B.json   # B / A for every number
+    python benchmarks/run.py --only analyze,sweep      # some sections
+
+Sections: ``analyze`` (analyze() per configuration vs the hand-written floor,
+per registered scene), ``sweep`` (looped vs batched throughput), ``lp`` (the
+jam LP in Clarabel, fresh and with setup reuse, vs HiGHS through
+``scipy.optimize.linprog``, verdicts compared), ``memory`` (RSS over a 10⁶-
+configuration sweep), ``scaling`` (cost vs contacts and joints: table and
+``benchmarks/scaling.png``), ``mujoco`` (time to a verdict vs simulating the
+push, when ``benchmarks/mujoco_block_in_palm.py`` is present).
+
+Timings are wall-clock (``time.perf_counter``) medians and 95th percentiles
+over repeats after a warm-up, plus CPU time (``time.process_time``), which is
+steadier on a shared machine. Each target is printed as measured / target
+(≥ 1 meets it for throughputs and speed-ups; ≤ 1 for ratios to the floor).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import jampin  # noqa: E402
+from jampin import Verdict  # noqa: E402
+from jampin.certificate import MarginPrograms, _decide_by_lp  # noqa: E402
+from jampin.scenes import block_in_palm  # noqa: E402
+
+import scenes as registry  # noqa: E402
+
+RESULTS: dict[str, dict] = {}
+
+
+def timed(function, number: int, repeats: int, warmup: int = 1) -> dict:
+    """Per-call wall and CPU time of ``function()`` [µs]: median and p95 over repeats."""
+    for _ in range(warmup):
+        for _ in range(max(number // 10, 1)):
+            function()
+    walls, cpus = [], []
+    for _ in range(repeats):
+        wall, cpu = time.perf_counter(), time.process_time()
+        for _ in range(number):
+            function()
+        walls.append((time.perf_counter() - wall) / number * 1e6)
+        cpus.append((time.process_time() - cpu) / number * 1e6)
+    return {
+        "median_us": float(np.median(walls)),
+        "p95_us": float(np.percentile(walls, 95)),
+        "cpu_median_us": float(np.median(cpus)),
+    }
+
+
+def line(label: str, measured: float, target: float | None = None, unit: str = "", better: str = "higher") -> None:
+    """Print one measurement and, if given, its ratio to the target."""
+    text = f"  {label:<58} {measured:>12.4g} {unit:<10}"
+    if target is not None:
+        ratio = measured / target
+        ok = ratio >= 1.0 if better == "higher" else ratio <= 1.0
+        text += f" target {target:g}: ratio {ratio:.3g} {'MET' if ok else 'MISSED'}"
+    print(text)
+
+
+def section_analyze(quick: bool) -> None:
+    """analyze() per configuration, vs the floor where one is written."""
+    from floor import block_in_palm_floor
+
+    print("\n== analyze() per configuration (µs) ==")
+    number, repeats = (200, 5) if quick else (1000, 9)
+    out = {}
+    for name, entry in registry.REGISTRY.items():
+        try:
+            scene = registry.load(name)
+        except Exception as error:  # a scene from a branch not merged yet
+            print(f"  {name:<30} pending: {type(error).__name__}: {str(error)[:70]}")
+            out[name] = {"pending": f"{type(error).__name__}: {error}"}
+            continue
+        lo, hi = scene.default_range
+        points = [scene.plan(float(s)) for s in np.linspace(lo, hi, 16)]
+        analyzer = scene.analyzer
+        cycle = iter(range(10**12))
+
+        def one():
+            p = points[next(cycle) % len(points)]
+            try:
+                analyzer.analyze(p.q, p.v_plan, p.tau, p.jammed)
+            except jampin.JampinError:
+                pass
+
+        stats = timed(one, number, repeats)
+        batch_n = 256 if quick else 2048
+        values = np.linspace(lo, hi, batch_n)
+        try:
+            batch = timed(lambda: scene.analyze_batch(values), 1, 3)
+            stats["batched_us_per_config"] = batch["median_us"] / batch_n
+        except jampin.JampinError as error:
+            stats["batched_us_per_config"] = math.nan
+            stats["batched_error"] = str(error)
+        line(f"{name}: analyze() median (p95 {stats['p95_us']:.0f}, cpu {stats['cpu_median_us']:.0f})", stats["median_us"], unit="µs")
+        line(f"{name}: analyze_batch per configuration", stats["batched_us_per_config"], unit="µs")
+        if name == "block_in_palm":
+            floor = block_in_palm_floor(scene)
+            for x in np.linspace(lo, hi, 16):  # the floor answers like analyze()
+                result, hand = scene.analyze(float(x)), floor(float(x))
+                assert np.allclose(hand[0], result.intensities, rtol=1e-9, equal_nan=True)
+            xs = np.linspace(lo, hi, 16)
+            cycle2 = iter(range(10**12))
+            floor_stats = timed(lambda: floor(float(xs[next(cycle2) % 16])), number, repeats)
+            stats["floor"] = floor_stats
+            line("block_in_palm: hand-written floor median", floor_stats["median_us"], unit="µs")
+            ratio = stats["median_us"] / floor_stats["median_us"]
+            stats["ratio_to_floor"] = ratio
+            stats["cpu_ratio_to_floor"] = stats["cpu_median_us"] / floor_stats["cpu_median_us"]
+            line("block_in_palm: analyze() / floor (wall)", ratio, 1.5, "x", better="lower")
+            line("block_in_palm: analyze() / floor (cpu)", stats["cpu_ratio_to_floor"], 1.5, "x", better="lower")
+            line("block_in_palm: analyze_batch per config / floor", stats["batched_us_per_config"] / floor_stats["median_us"], unit="x")
+        out[name] = stats
+    if "panda_push" in out and "median_us" in out["panda_push"]:
+        line("panda_push: analyses per second per core", 1e6 / out["panda_push"]["median_us"], 5000, "1/s")
+    RESULTS["analyze"] = out
+
+
+def section_sweep(quick: bool) -> None:
+    """Looped vs batched sweep of block-in-palm (configurations per second)."""
+    print("\n== sweep throughput, block-in-palm (configurations/s) ==")
+    scene = block_in_palm()
+    lo, hi = scene.default_range
+    n_loop, n_batch = (1000, 20000) if quick else (5000, 200000)
+    loop_time = min(
+        jampin.sweep(lambda x: scene.analyze(x), np.linspace(lo, hi, n_loop), progress=False).seconds
+        for _ in range(2)
+    )
+    batch_time = min(jampin.sweep(scene, np.linspace(lo, hi, n_batch), progress=False).seconds for _ in range(3))
+    looped, batched = n_loop / loop_time, n_batch / batch_time
+    line("looped analyze()", looped, unit="1/s")
+    line("batched sweep(scene) (chunks of 4096)", batched, 100000, "1/s")
+    line("batched / looped", batched / looped, 20, "x")
+    RESULTS["sweep"] = {"looped_per_s": looped, "batched_per_s": batched, "speedup": batched / looped}
+
+
+def lp_problems(count: int) -> list[tuple[np.ndarray, int, Verdict]]:
+    """Margin LPs that analyses actually solved: 2-row systems from the slider-finger scene
+    and n-row systems from the arm scenes of the scaling section."""
+    import scaling
+
+    scene = registry.slider_finger()
+    analyzer = scene.analyzer
+    rng = np.random.default_rng(5)
+    problems = []
+    while len(problems) < count // 2:
+        x, pivot = rng.uniform(0.2, 1.4), rng.uniform(-0.6, 0.1)
+        q = np.array([pivot, math.atan2(1.0, x - pivot), x, 0.0, 1.0, 0.0])
+        v = rng.choice([-1.0, 1.0], 2) * rng.uniform(0.2, 2.0, 2)
+        result = analyzer.analyze(q, v)
+        if result.method == "lp":
+            problems.append((result.jamming_matrix.normalized, result.jamming_matrix.n_y, result.verdict))
+    seed = 0
+    while len(problems) < count:
+        analyzer, q, v, tau = scaling.arm(3 + seed % 6, seed)
+        seed += 1
+        result = analyzer.analyze(q, v, tau)
+        if result.method == "lp":
+            problems.append((result.jamming_matrix.normalized, result.jamming_matrix.n_y, result.verdict))
+    return problems
+
+
+def highs_margin(normalized: np.ndarray, n_y: int) -> float:
+    """The margin t* of the same LP by HiGHS (scipy.optimize.linprog)."""
+    from scipy.optimize import linprog
+
+    m, k = normalized.shape
+    cost = np.zeros(k + 1)
+    cost[k] = -1.0
+    a_ub = np.hstack([-normalized, np.ones((m, 1))])
+    bounds = [(-1.0, 1.0)] * n_y + [(0.0, 1.0)] * (k - n_y) + [(None, None)]
+    solution = linprog(cost, A_ub=a_ub, b_ub=np.zeros(m), bounds=bounds, method="highs")
+    return float(solution.x[k]) if solution.status == 0 else math.nan
+
+
+def section_lp(quick: bool) -> None:
+    """The jam LP: Clarabel fresh, Clarabel with setup reuse, HiGHS; verdicts compared."""
+    print("\n== the jam LP: Clarabel vs HiGHS on the analyses' own LPs ==")
+    problems = lp_problems(40 if quick else 200)
+    tolerances = jampin.Tolerances()
+    programs = MarginPrograms()
+    times = {"clarabel_fresh": [], "clarabel_reuse": [], "highs": []}
+    agree = {"fresh_vs_analysis": 0, "reuse_vs_analysis": 0, "highs_vs_clarabel": 0}
+    for normalized, n_y, verdict in problems:
+        t = time.perf_counter()
+        fresh = _decide_by_lp(normalized, n_y, tolerances)
+        times["clarabel_fresh"].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        reused = _decide_by_lp(normalized, n_y, tolerances, programs)
+        times["clarabel_reuse"].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        margin = highs_margin(normalized, n_y)
+        times["highs"].append(time.perf_counter() - t)
+        highs_verdict = (
+            Verdict.POSSIBLE if margin >= tolerances.witness_margin
+            else Verdict.IMPOSSIBLE if margin <= tolerances.certificate_residual
+            else Verdict.UNDETERMINED
+        )
+        agree["fresh_vs_analysis"] += fresh.verdict is verdict
+        agree["reuse_vs_analysis"] += reused.verdict is verdict
+        agree["highs_vs_clarabel"] += highs_verdict is fresh.verdict
+    medians = {k: float(np.median(v) * 1e6) for k, v in times.items()}
+    shapes = sorted({p[0].shape for p in problems})
+    print(f"  {len(problems)} LPs, shapes {shapes[:6]}{' ...' if len(shapes) > 6 else ''}")
+    for key, value in medians.items():
+        line(f"{key} (decide incl. proof check) median", value, unit="µs/LP")
+    line("HiGHS / Clarabel-reuse time", medians["highs"] / medians["clarabel_reuse"], unit="x")
+    line("Clarabel fresh / reuse time", medians["clarabel_fresh"] / medians["clarabel_reuse"], unit="x")
+    for key, value in agree.items():
+        line(f"verdicts agree: {key}", value / len(problems), 1.0, "fraction")
+    RESULTS["lp"] = {"count": len(problems), "median_us": medians, "agreement": {k: v / len(problems) for k, v in agree.items()},
+                     "setups": programs.setups, "updates": programs.updates}
+
+
+def rss_mb() -> float:
+    """Resident set size of this process [MB] (Linux /proc)."""
+    with open("/proc/self/statm") as handle:
+        return int(handle.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 1e6
+
+
+def section_memory(quick: bool) -> None:
+    """RSS over a 10⁶-configuration sweep: per chunk (flat) and for the full result."""
+    from jampin.sweep import sweep_chunks
+
+    print("\n== memory over a long sweep (RSS, MB) ==")
+    scene = block_in_palm()
+    n = 100_000 if quick else 1_000_000
+    s = np.linspace(0.05, 1.5, n)
+    samples, codes = [], np.empty(n, dtype=int)
+    start_rss = rss_mb()
+    t = time.perf_counter()
+    for first, batch in sweep_chunks(scene, s, 4096):
+        codes[first : first + len(batch)] = batch.verdict
+        samples.append(rss_mb())
+    streamed = time.perf_counter() - t
+    growth = max(samples[len(samples) // 10 :]) - samples[len(samples) // 10]
+    line(f"streamed {n} configurations: RSS after 10% of chunks", samples[len(samples) // 10], unit="MB")
+    line("streamed: RSS growth from 10% to the end (flat = ~0)", growth, unit="MB")
+    line("streamed throughput", n / streamed, 100000, "1/s")
+    before = rss_mb()
+    t = time.perf_counter()
+    result = jampin.sweep(scene, s, progress=False)
+    full = time.perf_counter() - t
+    after = rss_mb()
+    arrays = sum(getattr(result, f).nbytes for f in ("s", "margins", "intensities", "position_efforts",
+                                                     "jamming_matrices", "failed_condition", "statics_condition"))
+    arrays += 8 * n  # the verdict tuple's references
+    line("sweep(scene) result arrays", arrays / 1e6, unit="MB")
+    line("sweep(scene) RSS increase (result + chunk working set)", after - before, unit="MB")
+    RESULTS["memory"] = {"configurations": n, "stream_rss_growth_mb": growth, "stream_per_s": n / streamed,
+                         "full_rss_increase_mb": after - before, "full_result_mb": arrays / 1e6,
+                         "full_seconds": full, "start_rss_mb": start_rss}
+    del result
+
+
+def section_scaling(quick: bool) -> None:
+    """Cost vs number of joints (arm pushing a box) and contacts (hand): table and PNG."""
+    import scaling
+
+    print("\n== scaling (µs per analysis; LP where a row does not decide) ==")
+    number = 50 if quick else 300
+    rows = []
+    for family, sizes, build in (("arm joints", range(3, 17), scaling.arm), ("hand contacts", range(4, 9), scaling.hand)):
+        for size in sizes if not quick else list(sizes)[::3]:
+            analyzer, q, v, tau = build(size)
+            result = analyzer.analyze(q, v, tau)
+            single = timed(lambda: analyzer.analyze(q, v, tau), number, 3)["median_us"]
+            batch_n = 256
+            qs, vs, taus = np.tile(q, (batch_n, 1)), np.tile(v, (batch_n, 1)), np.tile(tau, (batch_n, 1))
+            batched = timed(lambda: analyzer.analyze_batch(qs, vs, taus), 1, 3)["median_us"] / batch_n
+            rows.append({"family": family, "size": size, "nv": analyzer.model.nv, "contacts": len(analyzer.contact_names),
+                         "jammed": result.jamming_matrix.shape[0], "columns": result.jamming_matrix.shape[1],
+                         "verdict": result.verdict.value, "method": result.method,
+                         "analyze_us": single, "batched_us": batched})
+    print(f"  {'family':<14}{'size':>5}{'nv':>5}{'k':>4}{'rows':>6}{'cols':>6}  {'verdict':<12}{'method':<7}{'analyze µs':>12}{'batched µs':>12}")
+    for r in rows:
+        print(f"  {r['family']:<14}{r['size']:>5}{r['nv']:>5}{r['contacts']:>4}{r['jammed']:>6}{r['columns']:>6}  "
+              f"{r['verdict']:<12}{r['method']:<7}{r['analyze_us']:>12.1f}{r['batched_us']:>12.1f}")
+    RESULTS["scaling"] = rows
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        figure, axes = plt.subplots(1, 2, figsize=(10, 4))
+        for axis, family in zip(axes, ("arm joints", "hand contacts")):
+            part = [r for r in rows if r["family"] == family]
+            sizes = [r["size"] for r in part]
+            axis.plot(sizes, [r["analyze_us"] for r in part], "o-", label="analyze()")
+            axis.plot(sizes, [r["batched_us"] for r in part], "s-", label="analyze_batch (per config, with LP)")
+            axis.set_xlabel(family)
+            axis.set_ylabel("µs per analysis")
+            axis.set_ylim(bottom=0)
+            axis.grid(True, alpha=0.3)
+            axis.legend()
+        figure.suptitle("jampin cost vs problem size (synthetic 3D scenes, benchmarks/scaling.py)")
+        figure.tight_layout()
+        figure.savefig(HERE / "scaling.png", dpi=110)
+        print(f"  plot: {HERE / 'scaling.png'}")
+    except Exception as error:  # the table is the result; the plot is a convenience
+        print(f"  no plot: {error}")
+
+
+def section_mujoco(quick: bool) -> None:
+    """Time to a verdict along the block-in-palm plan: jampin vs simulating the push in MuJoCo."""
+    print("\n== jampin vs a MuJoCo simulation of the push ==")
+    try:
+        module = __import__(registry.MUJOCO.split(":")[0])
+        simulate = getattr(module, registry.MUJOCO.split(":")[1])
+        settings = getattr(module, "FAITHFUL", None) or module.Settings()
+    except Exception as error:
+        print(f"  pending: benchmarks/mujoco_block_in_palm.py not available here ({type(error).__name__}: {error})")
+        RESULTS["mujoco"] = {"pending": str(error)}
+        return
+    outcome = simulate(settings)
+    scene = block_in_palm(mu=getattr(settings, "mu", 0.5))
+    x0, x_end = getattr(settings, "x0", 0.3), getattr(settings, "x_end", 2.0)
+    xs = np.arange(x0, x_end, 1e-3)
+    result = min((jampin.sweep(scene, xs, progress=False) for _ in range(3)), key=lambda r: r.seconds)
+    leaves = next((a for a, b, va, vb in result.changes() if va is Verdict.IMPOSSIBLE), math.nan)
+    line("MuJoCo simulate() wall time to a stall verdict", outcome.wall_time, unit="s")
+    line(f"MuJoCo stall x ({outcome.reason})", outcome.x_stall if outcome.x_stall is not None else math.nan, unit="m")
+    line(f"jampin sweep of {len(xs)} points (1 mm) wall time", result.seconds, unit="s")
+    line("jampin: last x with jamming impossible", leaves, unit="m")
+    line("MuJoCo time / jampin time", outcome.wall_time / result.seconds, 1000, "x")
+    RESULTS["mujoco"] = {"mujoco_s": outcome.wall_time, "x_stall": outcome.x_stall, "jampin_s": result.seconds,
+                         "jampin_last_impossible": leaves, "ratio": outcome.wall_time / result.seconds}
+
+
+SECTIONS = {
+    "analyze": section_analyze,
+    "sweep": section_sweep,
+    "lp": section_lp,
+    "memory": section_memory,
+    "scaling": section_scaling,
+    "mujoco": section_mujoco,
+}
+
+
+def machine() -> dict:
+    model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), "?")
+    return {"cpu": model, "nproc": os.cpu_count(), "python": platform.python_version(),
+            "numpy": np.__version__, "load_average": os.getloadavg(), "jampin": jampin.__version__}
+
+
+def flatten(data, prefix=""):
+    if isinstance(data, dict):
+        for key, value in data.items():
+            yield from flatten(value, f"{prefix}{key}.")
+    elif isinstance(data, list):
+        for i, value in enumerate(data):
+            yield from flatten(value, f"{prefix}{i}.")
+    elif isinstance(data, (int, float)) and not isinstance(data, bool):
+        yield prefix[:-1], float(data)
+
+
+def compare(a_path: str, b_path: str) -> None:
+    """Print B / A for every number the two saved runs share."""
+    a, b = (dict(flatten(json.load(open(p))["results"])) for p in (a_path, b_path))
+    print(f"{'metric':<60}{'A':>14}{'B':>14}{'B/A':>10}")
+    for key in sorted(set(a) & set(b)):
+        ratio = b[key] / a[key] if a[key] else math.nan
+        print(f"{key:<60}{a[key]:>14.5g}{b[key]:>14.5g}{ratio:>10.3g}")
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller counts")
+    parser.add_argument("--json", metavar="PATH", help="save the numbers as JSON")
+    parser.add_argument("--compare", nargs=2, metavar=("A", "B"), help="compare two saved runs")
+    parser.add_argument("--only", default=",".join(SECTIONS), help=f"comma-separated sections of {list(SECTIONS)}")
+    args = parser.parse_args(argv)
+    if args.compare:
+        compare(*args.compare)
+        return
+    info = machine()
+    print(f"machine: {info['cpu']}, nproc {info['nproc']}, load {info['load_average']}, "
+          f"python {info['python']}, numpy {info['numpy']}")
+    for name in args.only.split(","):
+        SECTIONS[name.strip()](args.quick)
+    if args.json:
+        Path(args.json).write_text(json.dumps({"machine": info, "results": RESULTS}, indent=1, default=str))
+        print(f"\nsaved {args.json}")
+
+
+if __name__ == "__main__":
+    main()
