@@ -19,7 +19,7 @@ from .roles import Role, partition_roles
 from .stability import (
     ContactLayout,
     StabilityFailure,
-    condition_screen,
+    equilibrated_solve,
     detect_planar,
     intensity_labels,
     planar_error,
@@ -287,7 +287,8 @@ class JamAnalyzer:
         directions = row_vectors(normals, layout, self.plane)
         constraints = stacked_constraints(jac, directions, layout)
         a_one = constraints[:, :, one]
-        kinematic_condition, singular = condition_screen(a_one, threshold)
+        rhs = constraints[:, :, two] @ v_two[:, :, None]
+        solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold)
         out.conditioning[idx, 0] = kinematic_condition
         if singular.any():
             for j in np.flatnonzero(singular):
@@ -306,12 +307,11 @@ class JamAnalyzer:
                 out.fail(i, StabilityFailure(1, where, detail))
             ok = ~singular
             idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
-            constraints, a_one = constraints[ok], a_one[ok]
+            solved = solved[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
-        velocity = np.zeros((len(idx), self.model.nv))
+        velocity = np.empty((len(idx), self.model.nv))
         velocity[:, two] = v_two
-        rhs = constraints[:, :, two] @ v_two[:, :, None]
-        velocity[:, one] = -np.linalg.solve(a_one, rhs)[..., 0]
+        velocity[:, one] = -solved[..., 0]
         slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip)
         if stuck.any():
             for j in np.flatnonzero(stuck.any(axis=1)):
@@ -327,7 +327,9 @@ class JamAnalyzer:
         # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
         wrenches = stacked_wrenches(jac, directions, normals, slip, layout)
         phi_one = wrenches[:, one, :m]
-        static_condition, singular = condition_screen(phi_one, threshold)
+        rhs = wrenches[:, one, m - 1 :]
+        rhs[..., 0] = gravity[:, one] - tau_one
+        solved, static_condition, singular = equilibrated_solve(phi_one, rhs, threshold)
         out.conditioning[idx, 1] = static_condition
         if singular.any():
             for j in np.flatnonzero(singular):
@@ -338,11 +340,8 @@ class JamAnalyzer:
                 )
                 out.fail(int(idx[j]), StabilityFailure(2, where, detail))
             ok = ~singular
-            idx, wrenches, phi_one = idx[ok], wrenches[ok], phi_one[ok]
+            idx, wrenches, solved = idx[ok], wrenches[ok], solved[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
-        rhs = wrenches[:, one, m - 1 :]
-        rhs[..., 0] = gravity[:, one] - tau_one
-        solved = np.linalg.solve(phi_one, rhs)
         intensities = solved[..., 0]
         phi_two = wrenches[:, two, :m]
         out.intensities[idx] = intensities

@@ -255,47 +255,75 @@ def equilibrated_condition(matrix: np.ndarray) -> float:
 def condition_screen(matrices: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
     """Which square matrices of a stack are singular by :func:`equilibrated_condition`.
 
-    Decides ``κ₂ > threshold`` exactly as :func:`equilibrated_condition` would,
-    without an SVD where a cheap bound settles it: after the same row and
-    column equilibration, ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁`` (one batched inverse) satisfies
-    ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n matrices. Where ``2n·κ₁ ≤ threshold`` the
-    matrix is regular; elsewhere (near or past the threshold, or exactly
-    singular) the SVD-based ``κ₂`` is computed and decides.
+    See :func:`equilibrated_solve`, which does the same while solving.
 
     Args:
         matrices: shape (B, n, n).
         threshold: the singular-condition tolerance.
 
     Returns:
-        ``(condition, singular)``, shapes (B,): the equilibrated condition number
-        (``κ₂`` where it was computed, else the 1-norm ``κ₁``) and the decision.
+        ``(condition, singular)``, shapes (B,).
+    """
+    _, condition, singular = equilibrated_solve(matrices, np.zeros(matrices.shape[:2] + (0,)), threshold)
+    return condition, singular
+
+
+def equilibrated_solve(
+    matrices: np.ndarray, rhs: np.ndarray, threshold: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Solve ``M x = b`` for a stack and decide which ``M`` are singular, with one LU each.
+
+    Decides ``κ₂ > threshold`` exactly as :func:`equilibrated_condition` would,
+    without an SVD where a cheap bound settles it. With the same equilibration
+    ``Â = R⁻¹ M C⁻¹`` (rows, then columns, scaled to unit 2-norm), one batched
+    solve of ``Â [y | Y] = [R⁻¹ b | I]`` gives ``x = C⁻¹ y`` and ``Y = Â⁻¹``, so
+    ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁``, and ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n matrices. Where
+    ``2n·κ₁ ≤ threshold`` the matrix is regular; elsewhere (near or past the
+    threshold, or exactly singular) the SVD-based ``κ₂`` is computed and decides.
+
+    Args:
+        matrices: shape (B, n, n).
+        rhs: right-hand sides, shape (B, n, r).
+        threshold: the singular-condition tolerance.
+
+    Returns:
+        ``(x, condition, singular)``: solutions (B, n, r) (meaningless where
+        singular), the equilibrated condition number (``κ₂`` where it was
+        computed, else the 1-norm ``κ₁``), and the decision, shapes (B,).
     """
     count, n = matrices.shape[0], matrices.shape[-1]
     if n == 0:
-        return np.full(count, np.inf), np.ones(count, dtype=bool)
+        return rhs.copy(), np.full(count, np.inf), np.ones(count, dtype=bool)
     rows = np.sqrt((matrices * matrices).sum(axis=-1))
     scaled = matrices / rows[..., None] if rows.all() else _guarded(np.divide, matrices, rows[..., None])
     cols = np.sqrt((scaled * scaled).sum(axis=-2))
     scaled = scaled / cols[..., None, :] if cols.all() else _guarded(np.divide, scaled, cols[..., None, :])
-    usable = np.isfinite(scaled).all(axis=(-2, -1))
+    width = rhs.shape[-1]
+    augmented = np.empty((count, n, width + n))
+    augmented[..., :width] = rhs / rows[..., None] if rows.all() else _guarded(np.divide, rhs, rows[..., None])
+    augmented[..., width:] = np.eye(n)
+    usable = np.isfinite(scaled).all(axis=(-2, -1)) & np.isfinite(augmented).all(axis=(-2, -1))
     if not usable.all():
         scaled = np.where(usable[:, None, None], scaled, np.eye(n))
+        augmented = np.where(usable[:, None, None], augmented, 0.0)
     try:
-        inverse = np.linalg.inv(scaled)
+        solved = np.linalg.solve(scaled, augmented)
     except np.linalg.LinAlgError:
-        inverse = np.empty_like(scaled)
+        solved = np.empty_like(augmented)
         for i in range(count):
             try:
-                inverse[i] = np.linalg.inv(scaled[i])
+                solved[i] = np.linalg.solve(scaled[i], augmented[i])
             except np.linalg.LinAlgError:
-                inverse[i] = np.inf
-    condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * np.abs(inverse).sum(axis=-2).max(axis=-1)
-    condition[~usable] = np.inf
+                solved[i] = np.inf
+    condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * np.abs(solved[..., width:]).sum(axis=-2).max(axis=-1)
+    if not usable.all():
+        condition[~usable] = np.inf
     unsure = ~(2.0 * n * condition <= threshold)
     if unsure.any():
         for i in np.flatnonzero(unsure):
             condition[i] = equilibrated_condition(matrices[i])
-    return condition, condition > threshold
+    solution = solved[..., :width] / cols[..., None] if cols.all() else _guarded(np.divide, solved[..., :width], cols[..., None])
+    return solution, condition, condition > threshold
 
 
 def _guarded(operation, *arrays):
