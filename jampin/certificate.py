@@ -150,37 +150,42 @@ def decide_batch(
     """
     count, width = normalized.shape[0], normalized.shape[2]
     index = np.arange(count)
-    margins = np.where(rows, row_margins(normalized, n_y), np.inf)
-    best = np.argmin(margins, axis=1)
+    margins = row_margins(normalized, n_y)
+    if not rows.all():
+        margins = np.where(rows, margins, np.inf)
+    best = margins.argmin(axis=1)
     best_margin = margins[index, best]
     impossible = best_margin <= tolerances.certificate_residual
     single = ~impossible & (rows.sum(axis=1) == 1)
-    verdict = np.full(count, 2)
-    margin = np.full(count, np.nan)
-    proof = best_margin.copy()
+    floats = np.full((count, 2 + width + rows.shape[1]), np.nan)
+    margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
+    verdict = np.where(impossible, 0, 2)
+    proof = best_margin
     method = np.zeros(count, dtype=int)
-    witness = np.full((count, width), np.nan)
-    certificate = np.full(rows.shape, np.nan)
-    verdict[impossible], margin[impossible] = 0, 0.0
-    certificate[impossible] = 0.0
-    certificate[index[impossible], best[impossible]] = 1.0
-    row = normalized[index, best]
-    trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
-    value = (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
-    possible = single & (value >= tolerances.witness_margin)
-    verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
-    witness[possible] = trial[possible]
+    if impossible.any():
+        margin[impossible] = 0.0
+        certificate[impossible] = 0.0
+        certificate[index[impossible], best[impossible]] = 1.0
+    if single.any():
+        row = normalized[index, best]
+        trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
+        value = (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+        possible = single & (value >= tolerances.witness_margin)
+        verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
+        witness[possible] = trial[possible]
     status: list = [None] * count
-    for i in np.flatnonzero(~impossible & ~single):
-        decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
-        verdict[i] = VERDICT_CODES.index(decision.verdict)
-        margin[i], proof[i], method[i] = decision.margin, decision.proof_value, 1
-        status[i] = decision.solver_status
-        if decision.witness is not None:
-            witness[i] = decision.witness
-        if decision.certificate is not None:
-            certificate[i] = 0.0
-            certificate[i, rows[i]] = decision.certificate
+    needs_lp = ~impossible & ~single
+    if needs_lp.any():
+        for i in np.flatnonzero(needs_lp):
+            decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
+            verdict[i] = VERDICT_CODES.index(decision.verdict)
+            margin[i], proof[i], method[i] = decision.margin, decision.proof_value, 1
+            status[i] = decision.solver_status
+            if decision.witness is not None:
+                witness[i] = decision.witness
+            if decision.certificate is not None:
+                certificate[i] = 0.0
+                certificate[i, rows[i]] = decision.certificate
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
 
 

@@ -294,17 +294,22 @@ def equilibrated_solve(
     count, n = matrices.shape[0], matrices.shape[-1]
     if n == 0:
         return rhs.copy(), np.full(count, np.inf), np.ones(count, dtype=bool)
-    rows = np.sqrt((matrices * matrices).sum(axis=-1))
-    scaled = matrices / rows[..., None] if rows.all() else _guarded(np.divide, matrices, rows[..., None])
-    cols = np.sqrt((scaled * scaled).sum(axis=-2))
-    scaled = scaled / cols[..., None, :] if cols.all() else _guarded(np.divide, scaled, cols[..., None, :])
     width = rhs.shape[-1]
+    rows = np.sqrt((matrices * matrices).sum(axis=-1))
+    regular_rows = rows.all()
+    scaled = matrices / rows[..., None] if regular_rows else _guarded(np.divide, matrices, rows[..., None])
+    cols = np.sqrt((scaled * scaled).sum(axis=-2))
+    regular = regular_rows and cols.all()
     augmented = np.empty((count, n, width + n))
-    augmented[..., :width] = rhs / rows[..., None] if rows.all() else _guarded(np.divide, rhs, rows[..., None])
-    augmented[..., width:] = np.eye(n)
-    usable = np.isfinite(scaled).all(axis=(-2, -1)) & np.isfinite(augmented).all(axis=(-2, -1))
-    if not usable.all():
-        scaled = np.where(usable[:, None, None], scaled, np.eye(n))
+    augmented[..., width:] = _identity(n)
+    if regular:  # the usual case: no zero row or column, every entry finite
+        scaled /= cols[..., None, :]
+        augmented[..., :width] = rhs / rows[..., None]
+    else:
+        scaled = _guarded(np.divide, scaled, cols[..., None, :])
+        augmented[..., :width] = _guarded(np.divide, rhs, rows[..., None])
+        usable = np.isfinite(scaled).all(axis=(-2, -1)) & np.isfinite(augmented).all(axis=(-2, -1))
+        scaled = np.where(usable[:, None, None], scaled, _identity(n))
         augmented = np.where(usable[:, None, None], augmented, 0.0)
     try:
         solved = np.linalg.solve(scaled, augmented)
@@ -316,14 +321,26 @@ def equilibrated_solve(
             except np.linalg.LinAlgError:
                 solved[i] = np.inf
     condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * np.abs(solved[..., width:]).sum(axis=-2).max(axis=-1)
-    if not usable.all():
+    if not regular:
         condition[~usable] = np.inf
-    unsure = ~(2.0 * n * condition <= threshold)
+    unsure = ~(condition <= threshold / (2.0 * n))
     if unsure.any():
         for i in np.flatnonzero(unsure):
             condition[i] = equilibrated_condition(matrices[i])
-    solution = solved[..., :width] / cols[..., None] if cols.all() else _guarded(np.divide, solved[..., :width], cols[..., None])
+    if regular:
+        return solved[..., :width] / cols[..., None], condition, condition > threshold
+    solution = _guarded(np.divide, solved[..., :width], cols[..., None])
     return solution, condition, condition > threshold
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
+def _identity(n: int) -> np.ndarray:
+    if n not in _IDENTITIES:
+        _IDENTITIES[n] = np.eye(n)
+        _IDENTITIES[n].flags.writeable = False
+    return _IDENTITIES[n]
 
 
 def _guarded(operation, *arrays):
