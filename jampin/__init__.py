@@ -4,6 +4,7 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
 from .analyzer import JamAnalyzer
+from .batch import BatchResult
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .exceptions import (
     ContactError,
@@ -25,6 +26,7 @@ from .verdict import Verdict
 __version__ = "0.1.0"
 
 __all__ = [
+    "BatchResult",
     "BoundContacts",
     "Conditioning",
     "Contact",

@@ -95,6 +95,8 @@ class JamAnalyzer:
         self.layout = ContactLayout.build(self.modes, self.mu, self.planar)
         self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
         self.margin_programs = MarginPrograms()
+        self._one = _as_slice(self.partition.group_one)
+        self._two = _as_slice(self.partition.group_two)
 
     @property
     def planar(self) -> bool:
@@ -262,13 +264,14 @@ class JamAnalyzer:
             tau_one: group-I efforts, (B, n_I). keep: jammed group-II coordinates, (B, n_II).
             check_q: check that each q is normalized (a single analysis did already).
         """
-        one, two = self.partition.group_one, self.partition.group_two
+        one, two = self._one, self._two  # slices where the groups are contiguous (views, no copies)
         layout, tolerances, threshold = self.layout, self.tolerances, self.tolerances.singular_condition
         count, m = len(qs), layout.rows
         out = BatchResult(self, count, keep)
         kinematics = self.kinematics_plan.evaluate(self.model, self.data, qs, check_q)
         errors = dict(kinematics.errors)
         idx = np.arange(count)
+        put: slice | np.ndarray = slice(None)  # rows of `out` being computed: all, until some drop out
         jac, normals = kinematics.jacobians, kinematics.normals
         gravity, v_two, tau_one, keep = kinematics.gravity, v_two, tau_one, keep
         if self.planar:
@@ -282,6 +285,7 @@ class JamAnalyzer:
             alive = np.ones(count, dtype=bool)
             alive[list(errors)] = False
             idx, jac, normals = idx[alive], jac[alive], normals[alive]
+            put = idx
             gravity, v_two, tau_one, keep = gravity[alive], v_two[alive], tau_one[alive], keep[alive]
         # Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II.
         directions = row_vectors(normals, layout, self.plane)
@@ -289,7 +293,7 @@ class JamAnalyzer:
         a_one = constraints[:, :, one]
         rhs = constraints[:, :, two] @ v_two[:, :, None]
         solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold)
-        out.conditioning[idx, 0] = kinematic_condition
+        out.conditioning[put, 0] = kinematic_condition
         if singular.any():
             for j in np.flatnonzero(singular):
                 i = int(idx[j])
@@ -298,7 +302,7 @@ class JamAnalyzer:
                 except PlanarSystemError as error:
                     errors[i] = (0, error)
                     continue
-                labels = [self.partition.coordinate_labels[c] for c in one]
+                labels = [self.partition.coordinate_labels[c] for c in self.partition.group_one]
                 where = weakest_entries(a_one[j], labels, "right")
                 detail = (
                     f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned "
@@ -307,6 +311,7 @@ class JamAnalyzer:
                 out.fail(i, StabilityFailure(1, where, detail))
             ok = ~singular
             idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
+            put = idx
             solved = solved[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         velocity = np.empty((len(idx), self.model.nv))
@@ -320,17 +325,18 @@ class JamAnalyzer:
                 errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
             ok = ~stuck.any(axis=1)
             idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
+            put = idx
             velocity, slip = velocity[ok], slip[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
-        out.velocity[idx] = velocity
-        out.slip[idx] = slip
+        out.velocity[put] = velocity
+        out.slip[put] = slip
         # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
         wrenches = stacked_wrenches(jac, directions, normals, slip, layout)
         phi_one = wrenches[:, one, :m]
-        rhs = wrenches[:, one, m - 1 :]
+        rhs = wrenches[:, one, m - 1 :].copy()  # (a view when `one` is a slice)
         rhs[..., 0] = gravity[:, one] - tau_one
         solved, static_condition, singular = equilibrated_solve(phi_one, rhs, threshold)
-        out.conditioning[idx, 1] = static_condition
+        out.conditioning[put, 1] = static_condition
         if singular.any():
             for j in np.flatnonzero(singular):
                 where = weakest_entries(phi_one[j], self.intensity_labels, "right")
@@ -341,30 +347,32 @@ class JamAnalyzer:
                 out.fail(int(idx[j]), StabilityFailure(2, where, detail))
             ok = ~singular
             idx, wrenches, solved = idx[ok], wrenches[ok], solved[ok]
+            put = idx
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         intensities = solved[..., 0]
         phi_two = wrenches[:, two, :m]
-        out.intensities[idx] = intensities
-        out.efforts[idx] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
+        out.intensities[put] = intensities
+        out.efforts[put] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
         # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
         signs = np.sign(v_two) * keep
         values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
         row_scale = np.maximum(
             np.sqrt((values * values).sum(axis=-1)), np.maximum(tolerances.zero_row * size, 1e-300)
         )
-        out.values[idx], out.row_scale[idx] = values, row_scale
+        out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.
         pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
         cone_bad = (pulls | outside).any(axis=1)
-        out.pulls[idx], out.outside[idx] = pulls, outside
+        out.pulls[put], out.outside[put] = pulls, outside
         if cone_bad.any():
             out.failed[idx[cone_bad]] = 3
             ok = ~cone_bad
             idx, values, row_scale, keep = idx[ok], values[ok], row_scale[ok], keep[ok]
+            put = idx
         if len(idx):
             normalized = values / row_scale[..., None]
             decision = decide_batch(normalized, keep, out.n_y, tolerances, self.margin_programs)
-            out.decided(idx, decision, row_scale)
+            out.decided(put, decision, row_scale)
         if errors:
             first = min(errors)
             note = check_q if noted is None else noted
@@ -504,6 +512,13 @@ def _noted(error: Exception, configuration: int | None) -> Exception:
     if configuration is not None and hasattr(error, "add_note"):
         error.add_note(f"(in configuration {configuration} of the batch)")
     return error
+
+
+def _as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is a contiguous increasing range, else unchanged."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def _take(array: np.ndarray, index: np.ndarray, count: int) -> np.ndarray:

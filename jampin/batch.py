@@ -81,8 +81,8 @@ class BatchResult:
         self.failed[i] = failure.condition
         self.failures[i] = failure
 
-    def decided(self, index: np.ndarray, decision: BatchDecision, row_scale: np.ndarray) -> None:
-        """Store the decisions of the configurations ``index``.
+    def decided(self, index: np.ndarray | slice, decision: BatchDecision, row_scale: np.ndarray) -> None:
+        """Store the decisions of the configurations ``index`` (an index array or a slice).
 
         The certificate is mapped back from the normalized rows to the rows of
         ``X E_J M``: ``λ / row_scale``, renormalized to sum 1.
@@ -93,10 +93,15 @@ class BatchResult:
         self.method[index] = decision.method
         self.witness[index] = decision.witness
         impossible = decision.verdict == 0
-        weights = decision.certificate[impossible] / row_scale[impossible]
-        self.certificate[index[impossible]] = weights / weights.sum(axis=1, keepdims=True)
-        for j in np.flatnonzero(decision.method == 1):
-            self.solver_status[int(index[j])] = decision.solver_status[j]
+        if impossible.any():
+            rows = np.arange(len(self))[index][impossible]
+            weights = decision.certificate[impossible] / row_scale[impossible]
+            self.certificate[rows] = weights / weights.sum(axis=1, keepdims=True)
+        lp = decision.method == 1
+        if lp.any():
+            rows = np.arange(len(self))[index]
+            for j in np.flatnonzero(lp):
+                self.solver_status[int(rows[j])] = decision.solver_status[j]
 
     @property
     def verdicts(self) -> tuple[Verdict, ...]:
@@ -152,18 +157,19 @@ class BatchResult:
             )
         verdict = VERDICT_CODES[int(self.verdict[i])]
         rows = self.jammed[i]
+        own = _owned if len(self) > 1 else _view  # a batch of one hands its buffer over
         return JamResult(
             verdict,
             self.failure(i) if condition == 3 else None,
             analyzer.contact_names,
-            self.velocity[i].copy(),
-            self.slip[i].copy(),
-            self.intensities[i].copy(),
+            own(self.velocity[i]),
+            own(self.slip[i]),
+            own(self.intensities[i]),
             analyzer.intensity_labels,
-            self.efforts[i].copy(),
+            own(self.efforts[i]),
             self.jamming_matrix(i),
             float(self.margin[i]),
-            self.witness[i].copy() if verdict is Verdict.POSSIBLE else None,
+            own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
             self.certificate[i][rows] if verdict is Verdict.IMPOSSIBLE else None,
             float(self.proof_value[i]),
             METHODS[int(self.method[i])],
@@ -172,6 +178,14 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
+
+
+def _owned(array: np.ndarray) -> np.ndarray:
+    return array.copy()
+
+
+def _view(array: np.ndarray) -> np.ndarray:
+    return array
 
 
 _LAYOUTS: dict[tuple[int, ...], tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]] = {}

@@ -167,14 +167,21 @@ class KinematicsPlan:
         self.slot_joints = tuple(j for j, _ in sorted(slots.items(), key=lambda kv: kv[1]) if j != 0)
         self.generic = tuple(generic)
         self.rigid_index = np.array([k for k, _ in rigid], dtype=int)
+        self.all_rigid = len(rigid) == self.k and np.array_equal(self.rigid_index, np.arange(self.k))
         entries = [e for _, e in rigid]
-        self.point_slot = np.array([e["point_slot"] for e in entries], dtype=int)
-        self.face_slot = np.array([e["face_slot"] for e in entries], dtype=int)
-        self.point_local = np.array([[*e["point"], 1.0] for e in entries]).reshape(-1, 4)
-        self.normal_local = np.array([e["normal"] for e in entries]).reshape(-1, 3)
         checked = [i for i, e in enumerate(entries) if e["face_point"] is not None]
+        # One table of local homogeneous vectors, placed by one stacked product:
+        # the points (w = 1), the normals (w = 0), then the checked face points (w = 1).
+        self.frame_slot = np.array(
+            [e["point_slot"] for e in entries] + [e["face_slot"] for e in entries]
+            + [entries[i]["face_slot"] for i in checked],
+            dtype=int,
+        )
+        self.local = np.array(
+            [[*e["point"], 1.0] for e in entries] + [[*e["normal"], 0.0] for e in entries]
+            + [[*entries[i]["face_point"], 1.0] for i in checked]
+        ).reshape(-1, 4, 1)
         self.checked = np.array(checked, dtype=int)
-        self.face_local = np.array([[*entries[i]["face_point"], 1.0] for i in checked]).reshape(-1, 4)
         self.tolerance = np.array([entries[i]["tolerance"] for i in checked])
         self.checked_names = tuple(entries[i]["name"] for i in checked)
 
@@ -191,12 +198,13 @@ class KinematicsPlan:
         world = np.empty((count, 6, self.nv))
         gravity = np.empty((count, self.nv))
         placements = np.empty((count, len(self.slot_joints) + 1, 4, 4))
-        placements[:, 0] = np.eye(4)
-        points = np.empty((count, self.k, 3))
-        normals = np.empty((count, self.k, 3))
+        placements[:, 0] = _EYE4
         errors: dict[int, tuple[int, Exception]] = {}
         slots = tuple(enumerate(self.slot_joints, start=1))
         generic = self.generic
+        if generic:
+            points = np.empty((count, self.k, 3))
+            normals = np.empty((count, self.k, 3))
         compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
         for i in range(count):
             q = qs[i]
@@ -209,7 +217,7 @@ class KinematicsPlan:
                 ))
                 world[i] = 0.0
                 gravity[i] = 0.0
-                placements[i, 1:] = np.eye(4)
+                placements[i, 1:] = _EYE4
                 continue
             gravity[i] = compute_gravity(model, data, q)
             compute_jacobians(model, data, q)
@@ -226,32 +234,27 @@ class KinematicsPlan:
                         errors[i] = (part.start, error)
                     points[i, part], normals[i, part] = 0.0, 0.0
         if len(self.rigid_index):
-            self._place_rigid(placements, points, normals, errors)
+            placed = (placements[:, self.frame_slot] @ self.local)[..., :3, 0]
+            r = len(self.rigid_index)
+            if self.all_rigid:
+                points, normals = placed[:, :r], placed[:, r : 2 * r]
+            else:
+                points[:, self.rigid_index], normals[:, self.rigid_index] = placed[:, :r], placed[:, r : 2 * r]
+            if len(self.checked):
+                self._check_faces(placed, r, errors)
         jacobians = shifted_jacobians(world, self.masks, points)
         return KinematicsBatch(points, normals, jacobians, gravity, errors)
 
-    def _place_rigid(
-        self,
-        placements: np.ndarray,
-        points: np.ndarray,
-        normals: np.ndarray,
-        errors: dict[int, tuple[int, Exception]],
-    ) -> None:
-        point_frames = placements[:, self.point_slot]  # (B, r, 4, 4)
-        face_frames = placements[:, self.face_slot]
-        world_points = (point_frames @ self.point_local[..., None])[..., :3, 0]
-        world_normals = (face_frames[..., :3, :3] @ self.normal_local[..., None])[..., 0]
-        points[:, self.rigid_index] = world_points
-        normals[:, self.rigid_index] = world_normals
-        if not len(self.checked):
-            return
-        faces = (face_frames[:, self.checked] @ self.face_local[..., None])[..., :3, 0]
-        distance = np.sum(world_normals[:, self.checked] * (world_points[:, self.checked] - faces), axis=-1)
+    def _check_faces(self, placed: np.ndarray, r: int, errors: dict[int, tuple[int, Exception]]) -> None:
+        """Record a ContactError where a vertex is off its face by more than its tolerance."""
+        checked = self.checked
+        offset = placed[:, checked] - placed[:, 2 * r :]
+        distance = (placed[:, r + checked] * offset).sum(axis=-1)
         bad = np.abs(distance) > self.tolerance
         if not bad.any():
             return
         for i, c in zip(*np.nonzero(bad)):
-            i, k = int(i), int(self.rigid_index[self.checked[c]])
+            i, k = int(i), int(self.rigid_index[checked[c]])
             if i in errors and errors[i][0] <= k:
                 continue
             name, tolerance = self.checked_names[c], self.tolerance[c]
@@ -260,6 +263,9 @@ class KinematicsPlan:
                 f"vertex is {distance[i, c]:.6g} m from the face "
                 f"(tolerance {tolerance:g} m): the bodies do not touch at this q",
             )
+
+
+_EYE4 = np.eye(4)
 
 
 def _rigid_entry(
