@@ -307,8 +307,10 @@ def _decide_by_lp(
     certificate = _certificate_from_duals(normalized, n_y, z[:m])
     residual = certificate_residual(normalized, n_y, certificate)
     if residual > tolerances.certificate_residual:
-        certificate = refine_certificate(normalized, n_y, certificate)
-        residual = certificate_residual(normalized, n_y, certificate)
+        for polished in (refine_certificate(normalized, n_y, certificate), nonnegative_certificate(normalized, n_y)):
+            value = certificate_residual(normalized, n_y, polished)
+            if value < residual:  # keep the best-verified candidate, never a worse one
+                certificate, residual = polished, value
     if residual <= tolerances.certificate_residual:
         return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, residual, "lp", status, seconds)
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)
@@ -341,3 +343,30 @@ def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray
     refined[support] = np.maximum(solution, 0.0)
     total = refined.sum()
     return refined / total if total > 0 else approximate
+
+
+def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
+    """A Motzkin certificate by nonnegative least squares, if one exists.
+
+    Solves ``[N_yᵀ 0; N_zᵀ I; 1ᵀ 0] [λ; s] = [0; 0; 1]`` with ``λ, s ≥ 0``
+    (``s`` the slack of ``N_zᵀλ ≤ 0``) by Lawson–Hanson NNLS, an active-set
+    method whose answer sits on a vertex-like support, so it is accurate to
+    rounding where the interior-point duals are only accurate to the solver's
+    tolerance (degenerate optima with ``t* = 0``). The caller re-checks it.
+    """
+    from scipy.optimize import nnls
+
+    m, k = normalized.shape
+    system = np.zeros((k + 1, m + k - n_y))
+    system[:k, :m] = normalized.T
+    system[n_y:k, m:] = np.eye(k - n_y)
+    system[k, :m] = 1.0
+    rhs = np.zeros(k + 1)
+    rhs[k] = 1.0
+    try:
+        solution, _ = nnls(system, rhs)
+    except (RuntimeError, ValueError):
+        return np.full(m, np.inf)
+    weights = solution[:m]
+    total = weights.sum()
+    return weights / total if total > 0 else np.full(m, np.inf)

@@ -1,0 +1,83 @@
+"""Certificates of impossibility: the NNLS polish where interior-point duals fall short."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from jampin import Tolerances, Verdict
+from jampin.certificate import (
+    MarginPrograms,
+    _decide_by_lp,
+    certificate_residual,
+    decide,
+    nonnegative_certificate,
+    witness_margin,
+)
+
+
+def certified_problem(seed: int, rows: int = 6, columns: int = 12, n_y: int = 6) -> np.ndarray:
+    """Unit rows N with a Motzkin certificate by construction: N_yᵀλ = 0 and N_zᵀλ ≤ 0.
+
+    Half the z-columns get N_zᵀλ = 0 exactly, which makes the margin LP's optimum
+    t* = 0 degenerate (the case where Clarabel's duals can miss the 1e-9 residual).
+    """
+    rng = np.random.default_rng(seed)
+    weights = rng.uniform(0.2, 1.0, rows)
+    weights[rng.integers(rows)] = 0.0  # a row outside the support
+    matrix = rng.normal(size=(rows, columns))
+    target = np.zeros(columns)
+    target[n_y + (columns - n_y) // 2 :] = -rng.uniform(0.1, 1.0, columns - n_y - (columns - n_y) // 2)
+    last = int(np.flatnonzero(weights)[-1])
+    matrix[last] += (target - weights @ matrix) / weights[last]
+    return matrix / np.linalg.norm(matrix, axis=1)[:, None]
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_nonnegative_certificate_is_exact_when_one_exists(seed):
+    normalized = certified_problem(seed)
+    weights = nonnegative_certificate(normalized, 6)
+    assert certificate_residual(normalized, 6, weights) <= 1e-12
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_lp_decision_is_impossible_with_a_verified_certificate(seed):
+    normalized = certified_problem(seed)
+    tolerances = Tolerances()
+    for programs in (None, MarginPrograms()):
+        decision = _decide_by_lp(normalized, 6, tolerances, programs)
+        assert decision.verdict is Verdict.IMPOSSIBLE
+        assert certificate_residual(normalized, 6, decision.certificate) <= tolerances.certificate_residual
+    assert decide(normalized, 6, tolerances).verdict is Verdict.IMPOSSIBLE
+
+
+def test_nonnegative_certificate_fails_where_a_witness_exists():
+    rng = np.random.default_rng(1)
+    normalized = np.abs(rng.normal(size=(4, 5)))  # every row positive on c = (0, 1, 1, 1, 1)
+    normalized /= np.linalg.norm(normalized, axis=1)[:, None]
+    assert certificate_residual(normalized, 1, nonnegative_certificate(normalized, 1)) > 1e-3
+    decision = decide(normalized, 1, Tolerances())
+    assert decision.verdict is Verdict.POSSIBLE
+    assert witness_margin(normalized, 1, decision.witness) >= Tolerances().witness_margin
+
+
+# X E_J M (rows normalized) of benchmarks/scaling.py arm(6, seed=75): a 6-joint arm pushing a
+# box, where the margin LP's optimum is degenerate (t* = 0, HiGHS agrees). Clarabel's duals
+# give a certificate with residual 2.8e-9 (> 1e-9) and the support least squares made it worse
+# (0.043), so the analysis said "undetermined"; NNLS finds an exact one.
+DEGENERATE = np.array([
+    [ 0.08824166278406252, 0.08824166278406255, 0.08824166278406255, -0.13236249417609378, -0.13236249417609375, -0.165669382466737, 0.26472498835218755, 0.26472498835218755, 0.26472498835218755, 0.17648332556812504, 0.1764833255681251, -0.8010140673234156],
+    [0.0037630931564538207, 0.0037630931564538216, 0.0037630931564538216, -0.005644639734680731, -0.00564463973468073, 0.9989905284887133, 0.011289279469361462, 0.011289279469361462, 0.011289279469361462, 0.0075261863129076415, 0.007526186312907643, -0.0376309315645382],
+    [0.057031499621938805, 0.05703149962193881, 0.05703149962193881, -0.08554724943290822, -0.08554724943290819, -0.6485881420522472, 0.17109449886581643, 0.17109449886581643, 0.17109449886581643, 0.11406299924387761, 0.11406299924387762, -0.6641522898788409],
+    [-0.008233549393589749, -0.008233549393589749, -0.008233549393589749, 0.012350324090384621, 0.01235032409038462, 0.49014282156909356, -0.024700648180769242, -0.024700648180769242, -0.024700648180769242, -0.016467098787179498, -0.016467098787179498, -0.8699878635363707],
+    [-0.08796995795671482, -0.08796995795671482, -0.08796995795671482, 0.13195493693507224, 0.13195493693507218, 0.8021369805626359, -0.2639098738701445, -0.2639098738701445, -0.2639098738701445, -0.17593991591342964, -0.17593991591342964, -0.16637590132091068],
+    [0.07662188054996417, 0.07662188054996419, 0.07662188054996419, -0.11493282082494626, -0.11493282082494624, -0.6800391875488938, 0.2298656416498925, 0.2298656416498925, 0.2298656416498925, 0.15324376109992835, 0.15324376109992838, -0.5366869839951302 ]
+])
+
+
+def test_degenerate_lp_gets_an_exact_certificate():
+    tolerances = Tolerances()
+    decision = _decide_by_lp(DEGENERATE, 6, tolerances)
+    assert decision.verdict is Verdict.IMPOSSIBLE
+    assert decision.proof_value <= 1e-12
+    assert certificate_residual(DEGENERATE, 6, decision.certificate) <= tolerances.certificate_residual
