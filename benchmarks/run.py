@@ -255,6 +255,17 @@ def section_memory(quick: bool) -> None:
     line(f"streamed {n} configurations: RSS after 10% of chunks", samples[len(samples) // 10], unit="MB")
     line("streamed: RSS growth from 10% to the end (flat = ~0)", growth, unit="MB")
     line("streamed throughput", n / streamed, 100000, "1/s")
+    import tracemalloc
+
+    tracemalloc.start()
+    traced = []
+    for first, batch in sweep_chunks(scene, s[: 60 * 4096], 4096):
+        del batch
+        traced.append(tracemalloc.get_traced_memory()[0])
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    line("tracemalloc: live bytes after chunk 10 -> last (flat = ~0)", (traced[-1] - traced[9]) / 1e6, unit="MB")
+    line("tracemalloc: peak working set of one chunk of 4096", peak / 1e6, unit="MB")
     before = rss_mb()
     t = time.perf_counter()
     result = jampin.sweep(scene, s, progress=False)
@@ -265,7 +276,8 @@ def section_memory(quick: bool) -> None:
     arrays += 8 * n  # the verdict tuple's references
     line("sweep(scene) result arrays", arrays / 1e6, unit="MB")
     line("sweep(scene) RSS increase (result + chunk working set)", after - before, unit="MB")
-    RESULTS["memory"] = {"configurations": n, "stream_rss_growth_mb": growth, "stream_per_s": n / streamed,
+    RESULTS["memory"] = {"configurations": n, "stream_rss_growth_mb": growth,
+                         "traced_growth_mb": (traced[-1] - traced[9]) / 1e6, "traced_chunk_peak_mb": peak / 1e6, "stream_per_s": n / streamed,
                          "full_rss_increase_mb": after - before, "full_result_mb": arrays / 1e6,
                          "full_seconds": full, "start_rss_mb": start_rss}
     del result
