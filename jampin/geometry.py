@@ -1,0 +1,451 @@
+"""Contacts found on collision geometry: coal says where the bodies touch.
+
+:class:`GeometryContacts` is a contact source (the protocol of
+:mod:`jampin.contact`) built on a ``pin.GeometryModel``. For each named
+:class:`ContactPair` of collision objects, at every configuration:
+
+1. the object placements follow the joints (``pin.updateGeometryPlacements``
+   from ``data.oMi``);
+2. coal computes the signed distance; a pair apart, or penetrating, by more than
+   ``touch_tolerance`` is a :class:`ContactError` giving the distance and both
+   names;
+3. the contact normal and the contact patch are computed: for polytopes
+   (boxes, half-spaces, convex hulls) exactly, by the separating-axis theorem
+   (:mod:`jampin.polytope`; coal's own EPA normals are only good to ~1e-5 rad on
+   face contacts), for curved shapes (spheres, cylinders, capsules, ...) by
+   coal's contact patch. An edge or face contact becomes the vertices of the
+   patch polygon (the paper's edge modelled by its two corners);
+4. in a planar analysis (``plane=``), points that coincide once projected onto
+   the plane (the two depth corners of a box edge) are merged into their mean;
+5. the points are put in a deterministic order and matched to the pair's modes:
+   each pair declares how many points it has (a different count at some q is a
+   :class:`ContactError` naming the pair), and either gives ``anchors`` (one
+   point per contact in object B's frame; each found point goes to the nearest
+   anchor, an optimal assignment) or accepts the default order, lexicographic
+   in object B's frame.
+
+Normals follow DESIGN.md §2: the force on body B, pointing from A into B
+(coal's normal points from its first object to its second, so A is passed
+first). Meshes have no signed distance in coal: they are refused, or replaced
+by their convex hull with ``meshes="convex-hull"``.
+
+Example:
+    >>> robot = jampin.robots.load_urdf(path)             # model + geometry
+    >>> contacts = GeometryContacts(robot.geometry, [
+    ...     ContactPair("palm", "world_0", "block_0", mu=0.5, mode="sliding", points=2)])
+    >>> JamAnalyzer(robot.model, [contacts], roles={...}, plane="xy")
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import linear_sum_assignment
+
+from .contact import BoundContacts, Mode, check_mu, parse_mode
+from .exceptions import ContactError, InputError, UnknownNameError
+from .polytope import (
+    Polytope,
+    box_polytope,
+    convex_polytope,
+    halfspace_polytope,
+    polytope_contact,
+)
+from .stability import plane_normal
+
+MESH_POLICIES = ("refuse", "convex-hull")
+
+
+@dataclass(frozen=True)
+class ContactPair:
+    """Two collision objects that touch, and how the plan treats their contact points.
+
+    Attributes:
+        name: pair name; point names are ``"<name>:<k>"`` unless ``point_names``.
+        object_a: geometry object name of body A (the force on A is −f).
+        object_b: geometry object name of body B (the normal is the force
+            direction on B, from A into B).
+        mu: Coulomb friction coefficient of every point, dimensionless, ≥ 0.
+        mode: ``"rolling"`` or ``"sliding"`` for every point, or a sequence with
+            one mode per point.
+        points: how many contact points the pair has (after planar merging);
+            default: ``len(mode)`` for a sequence, else 1.
+        point_names: one name per point (default ``"<name>:0"``, ...).
+        anchors: optional, one point per contact in object B's frame [m],
+            shape (points, 3); found points are assigned to the nearest anchors,
+            which pins contact identity along a path. Default: points ordered
+            lexicographically by their coordinates in object B's frame.
+    """
+
+    name: str
+    object_a: str
+    object_b: str
+    mu: float
+    mode: Mode | str | Sequence[Mode | str] = "sliding"
+    points: int | None = None
+    point_names: Sequence[str] | None = None
+    anchors: Sequence[Sequence[float]] | np.ndarray | None = None
+
+    def count(self) -> int:
+        """Number of contact points the pair declares."""
+        if self.points is not None:
+            if int(self.points) != self.points or self.points < 1:
+                raise ContactError(self.name, f"points = {self.points!r} must be a positive integer")
+            return int(self.points)
+        return 1 if isinstance(self.mode, (str, Mode)) else len(self.mode)
+
+    def modes(self) -> tuple[Mode, ...]:
+        """One mode per point."""
+        count = self.count()
+        if isinstance(self.mode, (str, Mode)):
+            return (parse_mode(self.mode, self.name),) * count
+        modes = tuple(parse_mode(m, self.name) for m in self.mode)
+        if len(modes) != count:
+            raise ContactError(
+                self.name, f"{len(modes)} modes given for {count} points; give one mode per point"
+            )
+        return modes
+
+    def names(self) -> tuple[str, ...]:
+        """One name per point."""
+        count = self.count()
+        if self.point_names is None:
+            return tuple(f"{self.name}:{k}" for k in range(count))
+        names = tuple(self.point_names)
+        if len(names) != count:
+            raise ContactError(self.name, f"{len(names)} point names given for {count} points")
+        return names
+
+
+@dataclass(frozen=True)
+class GeometryContacts:
+    """Contact points and normals found by coal on a ``pin.GeometryModel``.
+
+    Attributes:
+        geometry: the collision geometry; its objects' parent joints refer to the
+            model later passed to :meth:`bind`. Never modified.
+        pairs: the touching pairs, in contact order.
+        touch_tolerance: bodies closer than this [m] (signed distance in
+            ``[−tol, tol]``) touch; a vertex within this distance of the
+            contact plane belongs to the patch.
+        plane: None for 3D, or ``"xy"``/``"yz"``/``"zx"``/a unit normal for a
+            planar analysis (the same plane as the analyzer's): points that
+            coincide when projected onto it are merged.
+        meshes: ``"refuse"`` (default) or ``"convex-hull"`` (a mesh object is
+            replaced by its convex hull; never right for a concave part).
+    """
+
+    geometry: pin.GeometryModel
+    pairs: Sequence[ContactPair]
+    touch_tolerance: float = 1e-6
+    plane: str | Sequence[float] | None = None
+    meshes: str = "refuse"
+
+    def bind(self, model: pin.Model) -> BoundContacts:
+        """Check names, shapes and joints against ``model``; return the bound contacts.
+
+        Raises:
+            UnknownNameError: an object name is not in the geometry model.
+            ContactError: a pair is malformed, uses a mesh with ``meshes="refuse"``
+                or an unsupported shape, or its two objects move with the same joint.
+            InputError: the geometry does not belong to ``model``, a bad option.
+        """
+        if self.meshes not in MESH_POLICIES:
+            raise InputError("meshes", f"{self.meshes!r} is not one of {list(MESH_POLICIES)}")
+        if not self.touch_tolerance > 0.0:
+            raise InputError("touch_tolerance", f"must be > 0 [m], got {self.touch_tolerance!r}")
+        if len(self.pairs) == 0:
+            raise InputError("pairs", "at least one contact pair is needed")
+        check_geometry_joints(model, self.geometry)
+        plane = plane_normal(self.plane)
+        pair_names = [pair.name for pair in self.pairs]
+        repeated = sorted({n for n in pair_names if pair_names.count(n) > 1})
+        if repeated:
+            raise InputError("pairs", f"pair names must be unique; repeated: {repeated}")
+        private = pin.GeometryModel()
+        bound = [self._bind_pair(model, private, pair) for pair in self.pairs]
+        geometry_data = pin.GeometryData(private)
+        tolerance = float(self.touch_tolerance)
+        locate = functools.partial(
+            locate_pairs, model, private, geometry_data, tuple(bound), plane, tolerance
+        )
+        return BoundContacts(
+            tuple(n for b in bound for n in b.names),
+            tuple(b.joint_a for b in bound for _ in b.names),
+            tuple(b.joint_b for b in bound for _ in b.names),
+            tuple(m for b in bound for m in b.modes),
+            np.concatenate([np.full(len(b.names), b.mu) for b in bound]),
+            locate,
+        )
+
+    def _bind_pair(
+        self, model: pin.Model, private: pin.GeometryModel, pair: ContactPair
+    ) -> BoundPair:
+        objects = []
+        for role, name in (("A", pair.object_a), ("B", pair.object_b)):
+            if not self.geometry.existGeometryName(name):
+                raise UnknownNameError(
+                    "geometry object",
+                    name,
+                    [g.name for g in self.geometry.geometryObjects],
+                    f"contact pair {pair.name!r} (object {role})",
+                )
+            source = self.geometry.geometryObjects[self.geometry.getGeometryId(name)]
+            objects.append(private_object(source, pair.name, self.meshes))
+        object_a, object_b = objects
+        if object_a.parentJoint == object_b.parentJoint:
+            raise ContactError(
+                pair.name,
+                f"objects {pair.object_a!r} and {pair.object_b!r} move with the same joint "
+                f"{model.names[object_a.parentJoint]!r}; a contact needs two different bodies",
+            )
+        index_a = private.addGeometryObject(object_a)
+        index_b = private.addGeometryObject(object_b)
+        private.addCollisionPair(pin.CollisionPair(index_a, index_b))
+        count = pair.count()
+        anchors = None
+        if pair.anchors is not None:
+            anchors = np.asarray(pair.anchors, dtype=float)
+            if anchors.shape != (count, 3) or not np.all(np.isfinite(anchors)):
+                raise ContactError(
+                    pair.name, f"anchors must be finite with shape ({count}, 3), got {anchors.shape}"
+                )
+        return BoundPair(
+            pair.name,
+            pair.object_a,
+            pair.object_b,
+            index_a,
+            index_b,
+            len(private.collisionPairs) - 1,
+            shape_polytope(object_a.geometry),
+            shape_polytope(object_b.geometry),
+            object_a.parentJoint,
+            object_b.parentJoint,
+            pair.names(),
+            pair.modes(),
+            check_mu(pair.mu, pair.name),
+            anchors,
+        )
+
+
+@dataclass(frozen=True)
+class BoundPair:
+    """A contact pair resolved against a private geometry model (internal)."""
+
+    name: str
+    object_a: str
+    object_b: str
+    index_a: int
+    index_b: int
+    collision_pair: int
+    polytope_a: Polytope | None
+    polytope_b: Polytope | None
+    joint_a: int
+    joint_b: int
+    names: tuple[str, ...]
+    modes: tuple[Mode, ...]
+    mu: float
+    anchors: np.ndarray | None
+
+
+def check_geometry_joints(model: pin.Model, geometry: pin.GeometryModel) -> None:
+    """Refuse a geometry model whose parent joints do not exist in ``model``."""
+    for obj in geometry.geometryObjects:
+        if obj.parentJoint >= model.njoints:
+            raise InputError(
+                "geometry",
+                f"object {obj.name!r} is attached to joint index {obj.parentJoint}, but the model "
+                f"has only {model.njoints} joints ({', '.join(model.names)}): the geometry model "
+                "does not belong to this model",
+            )
+
+
+def private_object(source: pin.GeometryObject, pair: str, meshes: str) -> pin.GeometryObject:
+    """A copy of ``source`` for jampin's own geometry model (meshes per ``meshes``)."""
+    copy = pin.GeometryObject(source)
+    geometry = source.geometry
+    if isinstance(geometry, coal.BVHModelBase):
+        if meshes == "refuse":
+            raise ContactError(
+                pair,
+                f"object {source.name!r} is a mesh ({type(geometry).__name__}); coal gives meshes "
+                "no signed distance, so penetration cannot be checked. Pass "
+                "meshes='convex-hull' to GeometryContacts to use its convex hull (only right for "
+                "a convex part), or model the part with primitives (box, sphere, cylinder)",
+            )
+        clone = geometry.clone()
+        clone.buildConvexRepresentation(False)
+        copy.geometry = clone.convex
+    return copy
+
+
+POLYTOPE_SHAPES = (coal.Box, coal.Halfspace, coal.ConvexBase)
+CURVED_SHAPES = (coal.Sphere, coal.Cylinder, coal.Capsule, coal.Cone, coal.Ellipsoid)
+
+
+def shape_polytope(shape: coal.CollisionGeometry) -> Polytope | None:
+    """The polytope of a box, half-space or convex hull; None for a curved shape.
+
+    Raises:
+        ValueError: for shapes jampin cannot treat (planes, height fields, ...).
+    """
+    if isinstance(shape, coal.Box):
+        return box_polytope(np.array(shape.halfSide, dtype=float))
+    if isinstance(shape, coal.Halfspace):
+        return halfspace_polytope(np.array(shape.n, dtype=float), float(shape.d))
+    if isinstance(shape, coal.ConvexBase):
+        return convex_polytope(shape)
+    if isinstance(shape, CURVED_SHAPES):
+        return None
+    raise ContactError(
+        "geometry",
+        f"shape {type(shape).__name__} is not supported; use Box, Halfspace, Sphere, Cylinder, "
+        "Capsule, Cone, Ellipsoid or a convex mesh (coal.Plane is two-sided: use Halfspace)",
+    )
+
+
+def locate_pairs(
+    model: pin.Model,
+    geometry: pin.GeometryModel,
+    geometry_data: pin.GeometryData,
+    pairs: tuple[BoundPair, ...],
+    plane: np.ndarray | None,
+    tolerance: float,
+    data: pin.Data,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``locate(data)`` of :class:`GeometryContacts`: points and normals, each (k, 3)."""
+    pin.updateGeometryPlacements(model, data, geometry, geometry_data)
+    points, normals = [], []
+    for pair in pairs:
+        pair_points, normal = pair_contact(geometry, geometry_data, pair, tolerance)
+        if plane is not None:
+            pair_points = merge_in_plane(pair_points, plane, tolerance)
+        pair_points = order_points(pair, geometry_data, pair_points, tolerance)
+        points.append(pair_points)
+        normals.append(np.repeat(normal.reshape(1, 3), len(pair_points), axis=0))
+    return np.vstack(points), np.vstack(normals)
+
+
+def pair_contact(
+    geometry: pin.GeometryModel,
+    geometry_data: pin.GeometryData,
+    pair: BoundPair,
+    tolerance: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Contact patch points (m, 3) and the normal (3,) of one pair at the current placements."""
+    distance = signed_distance(geometry, geometry_data, pair)
+    check_touching(pair, distance, tolerance)
+    if pair.polytope_a is not None and pair.polytope_b is not None:
+        place_a, place_b = geometry_data.oMg[pair.index_a], geometry_data.oMg[pair.index_b]
+        contact = polytope_contact(
+            pair.polytope_a,
+            (place_a.rotation, place_a.translation),
+            pair.polytope_b,
+            (place_b.rotation, place_b.translation),
+            tolerance,
+        )
+        check_touching(pair, contact.separation, tolerance)
+        return contact.points, contact.normal
+    return coal_patch(geometry, geometry_data, pair, tolerance)
+
+
+def signed_distance(
+    geometry: pin.GeometryModel, geometry_data: pin.GeometryData, pair: BoundPair
+) -> float:
+    """coal's signed distance [m] between the pair's objects (negative: penetration)."""
+    geometry_data.distanceResults[pair.collision_pair].clear()
+    result = pin.computeDistance(geometry, geometry_data, pair.collision_pair)
+    return float(result.min_distance)
+
+
+def check_touching(pair: BoundPair, distance: float, tolerance: float) -> None:
+    """Raise unless ``|distance| <= tolerance``."""
+    if abs(distance) <= tolerance:
+        return
+    state = "apart" if distance > 0 else "penetrating"
+    raise ContactError(
+        pair.name,
+        f"objects {pair.object_a!r} and {pair.object_b!r} are {state}: signed distance "
+        f"{distance:.6g} m exceeds the touching tolerance {tolerance:g} m at this configuration",
+    )
+
+
+def coal_patch(
+    geometry: pin.GeometryModel,
+    geometry_data: pin.GeometryData,
+    pair: BoundPair,
+    tolerance: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """coal's contact patch of a pair with a curved shape: points (m, 3), normal A→B (3,)."""
+    request = geometry_data.collisionRequests[pair.collision_pair]
+    request.enable_contact = True
+    request.num_max_contacts = 1
+    request.security_margin = tolerance
+    patch_request = geometry_data.contactPatchRequests[pair.collision_pair]
+    patch_request.setPatchTolerance(tolerance)
+    geometry_data.collisionResults[pair.collision_pair].clear()
+    pin.computeCollision(geometry, geometry_data, pair.collision_pair)
+    pin.computeContactPatch(geometry, geometry_data, pair.collision_pair)
+    patches = geometry_data.contactPatchResults[pair.collision_pair]
+    if patches.numContactPatches() == 0:
+        raise ContactError(
+            pair.name, f"coal found no contact patch between {pair.object_a!r} and {pair.object_b!r}"
+        )
+    patch = patches.getContactPatch(0)
+    points = np.array([patch.getPoint(k) for k in range(patch.size())], dtype=float)
+    normal = np.array(patch.getNormal(), dtype=float)
+    return points, normal / np.linalg.norm(normal)
+
+
+def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> np.ndarray:
+    """Merge points whose projections onto the plane coincide within ``tolerance``.
+
+    Each group is replaced by its mean, in order of first appearance. Shape (m', 3).
+    """
+    projected = points - np.outer(points @ plane, plane)
+    groups: list[list[int]] = []
+    for index, point in enumerate(projected):
+        for group in groups:
+            if np.linalg.norm(projected[group[0]] - point) <= tolerance:
+                group.append(index)
+                break
+        else:
+            groups.append([index])
+    return np.array([points[group].mean(axis=0) for group in groups]).reshape(-1, 3)
+
+
+def order_points(
+    pair: BoundPair, geometry_data: pin.GeometryData, points: np.ndarray, tolerance: float
+) -> np.ndarray:
+    """The pair's points in contact order (anchors, else lexicographic in B's frame)."""
+    if len(points) != len(pair.names):
+        raise ContactError(
+            pair.name,
+            f"coal found {len(points)} contact point(s) between {pair.object_a!r} and "
+            f"{pair.object_b!r} but the pair declares {len(pair.names)} ({', '.join(pair.names)}); "
+            "the contact changed (an edge or face came into or out of contact) or points= is wrong",
+        )
+    placement_b = geometry_data.oMg[pair.index_b]
+    local = (points - placement_b.translation) @ placement_b.rotation
+    if pair.anchors is not None:
+        cost = np.sum((local[:, None, :] - pair.anchors[None, :, :]) ** 2, axis=2)
+        found, anchor = linear_sum_assignment(cost)
+        order = found[np.argsort(anchor)]
+    else:
+        order = sorted(range(len(points)), key=functools.cmp_to_key(
+            lambda i, j: lexicographic(local[i], local[j], tolerance)
+        ))
+    return points[np.asarray(order, dtype=int)]
+
+
+def lexicographic(first: np.ndarray, second: np.ndarray, tolerance: float) -> int:
+    """Compare two points by x, then y, then z; coordinates within ``tolerance`` tie."""
+    for a, b in zip(first, second):
+        if abs(a - b) > tolerance:
+            return -1 if a < b else 1
+    return 0

@@ -1,0 +1,336 @@
+"""Exact contact features of touching convex polytopes (boxes, convex hulls, half-spaces).
+
+coal's GJK/EPA gives signed distances to about 1e-10 m but contact normals only to
+about 1e-5 rad when two faces touch, and its contact patch, cut with a tolerance
+around that tilted normal, then loses corners (a box face on a box face comes back
+as one point). For polytopes the exact answer is cheap, so jampin computes it
+here, by the separating-axis theorem:
+
+* the contact normal is the candidate axis (face normals of A, negated face
+  normals of B, normalized cross products of their edge directions) with the
+  largest separation ``min_B a·x − max_A a·x``; for touching or slightly
+  penetrating polytopes that separation is the signed distance;
+* the contact feature of each body is its set of vertices within a tolerance of
+  its support plane along that normal (a vertex, an edge or a face);
+* the contact patch is the intersection of the two features projected onto the
+  contact plane, a convex polygon whose vertices are the contact points
+  (the paper's "edge contact modelled by its two corners").
+
+All functions work on world-coordinate arrays; nothing here knows Pinocchio.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import coal
+
+
+@dataclass(frozen=True)
+class Polytope:
+    """A convex polytope in its own frame.
+
+    Attributes:
+        vertices: vertices [m], shape (m, 3); empty for a half-space.
+        normals: outward unit face normals, shape (f, 3).
+        offsets: face offsets [m], shape (f,): the faces are ``normals @ x <= offsets``.
+        edges: unit edge directions (deduplicated up to sign), shape (e, 3).
+        halfspace: True for a half-space (one face, no vertices).
+    """
+
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    edges: np.ndarray
+    halfspace: bool = False
+
+
+def box_polytope(half_sides: np.ndarray) -> Polytope:
+    """The polytope of a coal ``Box`` with half side lengths ``half_sides`` [m], shape (3,)."""
+    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)], dtype=float)
+    axes = np.eye(3)
+    return Polytope(
+        signs * half_sides,
+        np.vstack([axes, -axes]),
+        np.concatenate([half_sides, half_sides]),
+        axes,
+    )
+
+
+def halfspace_polytope(normal: np.ndarray, offset: float) -> Polytope:
+    """The polytope of a coal ``Halfspace`` ``normal @ x <= offset`` (solid)."""
+    return Polytope(
+        np.zeros((0, 3)), normal.reshape(1, 3), np.array([offset]), np.zeros((0, 3)), True
+    )
+
+
+def convex_polytope(convex: coal.Convex) -> Polytope:
+    """The polytope of a triangulated coal ``Convex`` (e.g. a mesh's convex hull).
+
+    Coplanar triangles are merged into faces and parallel edges into one
+    direction, so the separating-axis search stays small.
+    """
+    points = np.array(convex.points(), dtype=float)
+    triangles = np.array(
+        [[convex.polygons(i)[k] for k in range(3)] for i in range(convex.num_polygons)], dtype=int
+    )
+    a, b, c = points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]]
+    normals = np.cross(b - a, c - a)
+    lengths = np.linalg.norm(normals, axis=1)
+    keep = lengths > 1e-12 * max(float(np.max(lengths, initial=0.0)), 1e-300)
+    normals = normals[keep] / lengths[keep, None]
+    centroid = points.mean(axis=0)
+    flip = np.einsum("ij,ij->i", normals, a[keep] - centroid) < 0.0
+    normals[flip] *= -1.0
+    normals = unique_directions(normals, signed=True)
+    offsets = np.max(points @ normals.T, axis=0)
+    edges = np.vstack([b - a, c - b, a - c])
+    edge_lengths = np.linalg.norm(edges, axis=1)
+    edges = edges[edge_lengths > 0.0] / edge_lengths[edge_lengths > 0.0, None]
+    return Polytope(points, normals, offsets, unique_directions(edges, signed=False))
+
+
+def unique_directions(directions: np.ndarray, signed: bool, tolerance: float = 1e-9) -> np.ndarray:
+    """Unit directions with (near-)duplicates removed; ``signed=False`` also merges ±d."""
+    kept: list[np.ndarray] = []
+    for direction in directions:
+        if not signed and direction[np.argmax(np.abs(direction))] < 0.0:
+            direction = -direction
+        if all(np.linalg.norm(direction - other) > tolerance for other in kept):
+            kept.append(direction)
+    return np.array(kept).reshape(-1, 3)
+
+
+@dataclass(frozen=True)
+class PolytopeContact:
+    """The exact contact of two touching polytopes A and B.
+
+    Attributes:
+        separation: signed distance along the normal [m] (negative: penetration).
+        normal: unit normal from A into B (the force direction on B), shape (3,).
+        points: contact patch vertices on the mid-plane [m], shape (k, 3).
+    """
+
+    separation: float
+    normal: np.ndarray
+    points: np.ndarray
+
+
+def candidate_axes(a: Polytope, b: Polytope, rot_a: np.ndarray, rot_b: np.ndarray) -> np.ndarray:
+    """Separating-axis candidates in world axes, shape (c, 3), in a fixed order.
+
+    Order: face normals of A, negated face normals of B, then ± cross products
+    of edge directions; ties in separation are resolved by this order.
+    """
+    axes = [a.normals @ rot_a.T, -(b.normals @ rot_b.T)]
+    if len(a.edges) and len(b.edges):
+        edges_a, edges_b = a.edges @ rot_a.T, b.edges @ rot_b.T
+        crosses = np.cross(edges_a[:, None, :], edges_b[None, :, :]).reshape(-1, 3)
+        norms = np.linalg.norm(crosses, axis=1)
+        crosses = crosses[norms > 1e-6] / norms[norms > 1e-6, None]
+        axes += [crosses, -crosses]
+    return np.vstack(axes)
+
+
+def polytope_contact(
+    a: Polytope,
+    placement_a: tuple[np.ndarray, np.ndarray],
+    b: Polytope,
+    placement_b: tuple[np.ndarray, np.ndarray],
+    feature_tolerance: float,
+) -> PolytopeContact:
+    """Normal, signed separation and contact patch of two touching polytopes.
+
+    Args:
+        a, b: the polytopes in their own frames.
+        placement_a, placement_b: ``(rotation (3, 3), translation (3,))`` of each
+            polytope's frame in the world.
+        feature_tolerance: a vertex within this distance [m] of its body's support
+            plane belongs to the contact feature.
+
+    Returns:
+        The contact, with the patch vertices in a deterministic order.
+    """
+    if a.halfspace and b.halfspace:
+        raise ValueError("two half-spaces have no contact patch")
+    rot_a, pos_a = placement_a
+    rot_b, pos_b = placement_b
+    world_a = a.vertices @ rot_a.T + pos_a
+    world_b = b.vertices @ rot_b.T + pos_b
+    axes = candidate_axes(a, b, rot_a, rot_b)
+    top_a = support_max(a, rot_a, pos_a, world_a, axes)
+    bottom_b = -support_max(b, rot_b, pos_b, world_b, -axes)
+    separations = bottom_b - top_a
+    best = float(np.max(separations))
+    scale = max(float(np.max(np.abs(top_a))), float(np.max(np.abs(bottom_b))), 1.0)
+    index = int(np.flatnonzero(separations >= best - 1e-12 * scale)[0])
+    normal = axes[index]
+    height_a, height_b = top_a[index], bottom_b[index]
+    feature_a = None if a.halfspace else world_a[world_a @ normal >= height_a - feature_tolerance]
+    feature_b = None if b.halfspace else world_b[world_b @ normal <= height_b + feature_tolerance]
+    tangents = plane_basis(normal)
+    flat = intersect_features(
+        None if feature_a is None else feature_a @ tangents,
+        None if feature_b is None else feature_b @ tangents,
+        feature_tolerance,
+    )
+    middle = 0.5 * (height_a + height_b)
+    points = middle * normal + flat @ tangents.T
+    return PolytopeContact(float(height_b - height_a), normal, points)
+
+
+def support_max(
+    polytope: Polytope, rotation: np.ndarray, position: np.ndarray, world: np.ndarray, axes: np.ndarray
+) -> np.ndarray:
+    """``max_{x in polytope} axis·x`` for every axis, shape (c,); +inf where unbounded."""
+    if not polytope.halfspace:
+        return np.max(world @ axes.T, axis=0)
+    normal = rotation @ polytope.normals[0]
+    offset = float(polytope.offsets[0] + normal @ position)
+    aligned = axes @ normal
+    values = np.full(len(axes), np.inf)
+    along = aligned > 1.0 - 1e-12
+    values[along] = offset * aligned[along]
+    return values
+
+
+def plane_basis(normal: np.ndarray) -> np.ndarray:
+    """Two unit tangents orthogonal to ``normal``, as columns, shape (3, 2)."""
+    axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    first = np.cross(normal, axis)
+    first /= np.linalg.norm(first)
+    return np.column_stack([first, np.cross(normal, first)])
+
+
+def intersect_features(
+    feature_a: np.ndarray | None, feature_b: np.ndarray | None, tolerance: float
+) -> np.ndarray:
+    """Vertices of the intersection of two convex features in the contact plane, shape (k, 2).
+
+    A feature is its vertices in plane coordinates (a point, a segment or a
+    polygon), or None for a half-space's whole plane.
+    """
+    hull_a = None if feature_a is None else hull_2d(feature_a, tolerance)
+    hull_b = None if feature_b is None else hull_2d(feature_b, tolerance)
+    if hull_a is None:
+        return hull_b
+    if hull_b is None or len(hull_a) == 1:
+        return hull_a
+    if len(hull_b) == 1:
+        return hull_b
+    if len(hull_a) >= 3 and len(hull_b) >= 3:
+        return dedupe(clip_polygon(hull_b, hull_a, tolerance), tolerance)
+    if len(hull_a) == 2 and len(hull_b) == 2:
+        return segment_segment(hull_a, hull_b, tolerance)
+    segment, polygon = (hull_a, hull_b) if len(hull_a) == 2 else (hull_b, hull_a)
+    return clip_segment(segment, polygon, tolerance)
+
+
+def hull_2d(points: np.ndarray, tolerance: float) -> np.ndarray:
+    """Convex hull of 2D points, counter-clockwise, collinear points dropped, shape (h, 2).
+
+    Returns one point when all lie within ``tolerance`` of each other and the
+    two extreme points when they are collinear within ``tolerance``.
+    """
+    unique = dedupe(points, tolerance)
+    if len(unique) <= 2:
+        return unique
+    ordered = unique[np.lexsort((unique[:, 1], unique[:, 0]))]
+
+    def half(sequence: np.ndarray) -> list[np.ndarray]:
+        chain: list[np.ndarray] = []
+        for point in sequence:
+            while len(chain) >= 2 and turn(chain[-2], chain[-1], point) <= tolerance * np.linalg.norm(
+                point - chain[-2]
+            ):
+                chain.pop()
+            chain.append(point)
+        return chain
+
+    lower, upper = half(ordered), half(ordered[::-1])
+    hull = np.array(lower[:-1] + upper[:-1])
+    if len(hull) < 3:
+        return extreme_pair(unique)
+    return hull
+
+
+def turn(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+    """z component of ``(a − o) × (b − o)`` (positive for a left turn)."""
+    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+
+
+def extreme_pair(points: np.ndarray) -> np.ndarray:
+    """The two points farthest apart, shape (2, 2)."""
+    distances = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    i, j = np.unravel_index(int(np.argmax(distances)), distances.shape)
+    return points[[min(i, j), max(i, j)]]
+
+
+def dedupe(points: np.ndarray, tolerance: float) -> np.ndarray:
+    """Points with those within ``tolerance`` of an earlier one removed, order kept."""
+    kept: list[np.ndarray] = []
+    for point in points:
+        if all(np.linalg.norm(point - other) > tolerance for other in kept):
+            kept.append(point)
+    return np.array(kept).reshape(-1, points.shape[1] if points.ndim == 2 else 2)
+
+
+def clip_polygon(subject: np.ndarray, clip: np.ndarray, tolerance: float) -> np.ndarray:
+    """Sutherland–Hodgman: ``subject`` clipped by the convex CCW polygon ``clip``."""
+    output = subject
+    for k in range(len(clip)):
+        start, end = clip[k], clip[(k + 1) % len(clip)]
+        edge = end - start
+        length = float(np.linalg.norm(edge))
+        if len(output) == 0:
+            break
+        inside = (edge[0] * (output[:, 1] - start[1]) - edge[1] * (output[:, 0] - start[0])) / length
+        kept = []
+        for i in range(len(output)):
+            j = (i + 1) % len(output)
+            if inside[i] >= -tolerance:
+                kept.append(output[i])
+            if (inside[i] >= -tolerance) != (inside[j] >= -tolerance):
+                fraction = inside[i] / (inside[i] - inside[j])
+                kept.append(output[i] + fraction * (output[j] - output[i]))
+        output = np.array(kept).reshape(-1, 2)
+    return output
+
+
+def clip_segment(segment: np.ndarray, polygon: np.ndarray, tolerance: float) -> np.ndarray:
+    """The part of ``segment`` (2, 2) inside the convex CCW ``polygon``, as its endpoints."""
+    start, direction = segment[0], segment[1] - segment[0]
+    low, high = 0.0, 1.0
+    for k in range(len(polygon)):
+        edge_start, edge_end = polygon[k], polygon[(k + 1) % len(polygon)]
+        edge = edge_end - edge_start
+        length = float(np.linalg.norm(edge))
+        inside_start = (edge[0] * (start[1] - edge_start[1]) - edge[1] * (start[0] - edge_start[0])) / length
+        rate = (edge[0] * direction[1] - edge[1] * direction[0]) / length
+        if abs(rate) < 1e-15:
+            continue
+        bound = -(inside_start + tolerance) / rate
+        if rate > 0.0:
+            low = max(low, bound)
+        else:
+            high = min(high, bound)
+    low, high = max(low, 0.0), min(high, 1.0)
+    return dedupe(np.array([start + low * direction, start + high * direction]), tolerance)
+
+
+def segment_segment(first: np.ndarray, second: np.ndarray, tolerance: float) -> np.ndarray:
+    """Intersection of two segments (each (2, 2)): a crossing point or an overlap."""
+    d1, d2 = first[1] - first[0], second[1] - second[0]
+    cross = d1[0] * d2[1] - d1[1] * d2[0]
+    if abs(cross) > tolerance * np.linalg.norm(d1) * np.linalg.norm(d2) / max(
+        np.linalg.norm(d1), np.linalg.norm(d2)
+    ):
+        offset = second[0] - first[0]
+        along = (offset[0] * d2[1] - offset[1] * d2[0]) / cross
+        return (first[0] + along * d1).reshape(1, 2)
+    unit = d1 / np.linalg.norm(d1)
+    ends = [(second[0] - first[0]) @ unit, (second[1] - first[0]) @ unit]
+    low, high = max(0.0, min(ends)), min(float(np.linalg.norm(d1)), max(ends))
+    return dedupe(np.array([first[0] + low * unit, first[0] + high * unit]), tolerance)
