@@ -320,15 +320,18 @@ def locate_pairs(
 ) -> tuple[np.ndarray, np.ndarray]:
     """``locate(data)`` of :class:`GeometryContacts`: points and normals, each (k, 3)."""
     pin.updateGeometryPlacements(model, data, geometry, geometry_data)
-    points, normals = [], []
+    count = sum(len(pair.names) for pair in pairs)
+    points, normals = np.empty((count, 3)), np.empty((count, 3))
+    start = 0
     for pair in pairs:
         pair_points, normal = pair_contact(geometry, geometry_data, pair, tolerance)
-        if plane is not None:
+        if plane is not None and len(pair_points) > 1:
             pair_points = merge_in_plane(pair_points, plane, tolerance)
-        pair_points = order_points(pair, geometry_data, pair_points, tolerance)
-        points.append(pair_points)
-        normals.append(np.repeat(normal.reshape(1, 3), len(pair_points), axis=0))
-    return np.vstack(points), np.vstack(normals)
+        stop = start + len(pair.names)
+        points[start:stop] = order_points(pair, geometry_data, pair_points, tolerance)
+        normals[start:stop] = normal
+        start = stop
+    return points, normals
 
 
 def pair_contact(
@@ -348,6 +351,7 @@ def pair_contact(
             pair.polytope_b,
             (place_b.rotation, place_b.translation),
             tolerance,
+            distance,
         )
         check_touching(pair, contact.separation, tolerance)
         return contact.points, contact.normal
@@ -430,6 +434,8 @@ def order_points(
             f"{pair.object_b!r} but the pair declares {len(pair.names)} ({', '.join(pair.names)}); "
             "the contact changed (an edge or face came into or out of contact) or points= is wrong",
         )
+    if len(points) == 1:
+        return points
     placement_b = geometry_data.oMg[pair.index_b]
     local = (points - placement_b.translation) @ placement_b.rotation
     if pair.anchors is not None:

@@ -21,7 +21,7 @@ All functions work on world-coordinate arrays; nothing here knows Pinocchio.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -38,6 +38,9 @@ class Polytope:
         offsets: face offsets [m], shape (f,): the faces are ``normals @ x <= offsets``.
         edges: unit edge directions (deduplicated up to sign), shape (e, 3).
         halfspace: True for a half-space (one face, no vertices).
+        edge_skews: ``skew(e)`` of every edge direction, stacked, shape (3e, 3), so
+            that all cross products with other directions are one product.
+        radius: largest vertex distance from the frame origin [m] (0 for a half-space).
     """
 
     vertices: np.ndarray
@@ -45,6 +48,14 @@ class Polytope:
     offsets: np.ndarray
     edges: np.ndarray
     halfspace: bool = False
+    edge_skews: np.ndarray = field(init=False, repr=False)
+    radius: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        skews = [np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]]) for e in self.edges]
+        object.__setattr__(self, "edge_skews", np.vstack(skews) if skews else np.zeros((0, 3)))
+        radius = float(np.max(np.linalg.norm(self.vertices, axis=1), initial=0.0))
+        object.__setattr__(self, "radius", radius)
 
 
 def box_polytope(half_sides: np.ndarray) -> Polytope:
@@ -77,7 +88,7 @@ def convex_polytope(convex: coal.Convex) -> Polytope:
         [[convex.polygons(i)[k] for k in range(3)] for i in range(convex.num_polygons)], dtype=int
     )
     a, b, c = points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]]
-    normals = np.cross(b - a, c - a)
+    normals = cross(b - a, c - a)
     lengths = np.linalg.norm(normals, axis=1)
     keep = lengths > 1e-12 * max(float(np.max(lengths, initial=0.0)), 1e-300)
     normals = normals[keep] / lengths[keep, None]
@@ -118,20 +129,22 @@ class PolytopeContact:
     points: np.ndarray
 
 
-def candidate_axes(a: Polytope, b: Polytope, rot_a: np.ndarray, rot_b: np.ndarray) -> np.ndarray:
-    """Separating-axis candidates in world axes, shape (c, 3), in a fixed order.
+def cross(first: np.ndarray, second: np.ndarray) -> np.ndarray:
+    """Cross products along the last axis (broadcasting); faster than ``np.cross`` for 3-vectors."""
+    a0, a1, a2 = first[..., 0], first[..., 1], first[..., 2]
+    b0, b1, b2 = second[..., 0], second[..., 1], second[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
-    Order: face normals of A, negated face normals of B, then ± cross products
-    of edge directions; ties in separation are resolved by this order.
-    """
-    axes = [a.normals @ rot_a.T, -(b.normals @ rot_b.T)]
-    if len(a.edges) and len(b.edges):
-        edges_a, edges_b = a.edges @ rot_a.T, b.edges @ rot_b.T
-        crosses = np.cross(edges_a[:, None, :], edges_b[None, :, :]).reshape(-1, 3)
-        norms = np.linalg.norm(crosses, axis=1)
-        crosses = crosses[norms > 1e-6] / norms[norms > 1e-6, None]
-        axes += [crosses, -crosses]
-    return np.vstack(axes)
+
+def edge_crosses(a: Polytope, b_edges_in_a: np.ndarray) -> np.ndarray:
+    """Unit cross products of A's edges with B's (both in A's frame), ± each, shape (2c, 3)."""
+    count_a, count_b = len(a.edges), len(b_edges_in_a)
+    crosses = (a.edge_skews @ b_edges_in_a.T).reshape(count_a, 3, count_b).transpose(0, 2, 1)
+    crosses = crosses.reshape(count_a * count_b, 3)
+    norms = np.sqrt(np.einsum("ij,ij->i", crosses, crosses))
+    keep = norms > 1e-6
+    crosses = crosses[keep] / norms[keep, None]
+    return np.vstack([crosses, -crosses])
 
 
 def polytope_contact(
@@ -140,8 +153,16 @@ def polytope_contact(
     b: Polytope,
     placement_b: tuple[np.ndarray, np.ndarray],
     feature_tolerance: float,
+    distance: float | None = None,
 ) -> PolytopeContact:
     """Normal, signed separation and contact patch of two touching polytopes.
+
+    The search runs in A's frame. When coal's signed ``distance`` is given and
+    a face normal already separates the bodies by that much (within
+    ``1e-3 · feature_tolerance``), the edge–edge axes are skipped: the contact
+    is on a face, which is the common case and 2× cheaper. Candidate axes, in this order (ties in
+    separation go to the first): A's face normals, B's negated face normals,
+    ± the normalized cross products of their edge directions.
 
     Args:
         a, b: the polytopes in their own frames.
@@ -151,57 +172,97 @@ def polytope_contact(
             plane belongs to the contact feature.
 
     Returns:
-        The contact, with the patch vertices in a deterministic order.
+        The contact in world coordinates.
     """
-    if a.halfspace and b.halfspace:
-        raise ValueError("two half-spaces have no contact patch")
     rot_a, pos_a = placement_a
     rot_b, pos_b = placement_b
-    world_a = a.vertices @ rot_a.T + pos_a
-    world_b = b.vertices @ rot_b.T + pos_b
-    axes = candidate_axes(a, b, rot_a, rot_b)
-    top_a = support_max(a, rot_a, pos_a, world_a, axes)
-    bottom_b = -support_max(b, rot_b, pos_b, world_b, -axes)
+    if a.halfspace and b.halfspace:
+        raise ValueError("two half-spaces have no contact patch")
+    if a.halfspace or b.halfspace:
+        return halfspace_contact(a, rot_a, pos_a, b, rot_b, pos_b, feature_tolerance)
+    relative = rot_a.T @ rot_b
+    b_vertices = b.vertices @ relative.T + rot_a.T @ (pos_b - pos_a)
+    axes = np.vstack([a.normals, b.normals @ -relative.T])
+    projected_a, projected_b = a.vertices @ axes.T, b_vertices @ axes.T
+    top_a, bottom_b = projected_a.max(axis=0), projected_b.min(axis=0)
     separations = bottom_b - top_a
-    best = float(np.max(separations))
-    scale = max(float(np.max(np.abs(top_a))), float(np.max(np.abs(bottom_b))), 1.0)
-    index = int(np.flatnonzero(separations >= best - 1e-12 * scale)[0])
-    normal = axes[index]
-    height_a, height_b = top_a[index], bottom_b[index]
-    feature_a = None if a.halfspace else world_a[world_a @ normal >= height_a - feature_tolerance]
-    feature_b = None if b.halfspace else world_b[world_b @ normal <= height_b + feature_tolerance]
+    if distance is None or separations.max() < distance - 1e-3 * feature_tolerance:
+        axes = np.vstack([axes, edge_crosses(a, b.edges @ relative.T)])
+        projected_a, projected_b = a.vertices @ axes.T, b_vertices @ axes.T
+        top_a, bottom_b = projected_a.max(axis=0), projected_b.min(axis=0)
+        separations = bottom_b - top_a
+    tie = 1e-12 * (a.radius + b.radius)
+    index = int(np.argmax(separations >= separations.max() - tie))
+    feature_a = a.vertices[projected_a[:, index] >= top_a[index] - feature_tolerance]
+    feature_b = b_vertices[projected_b[:, index] <= bottom_b[index] + feature_tolerance]
+    local = patch(axes[index], top_a[index], bottom_b[index], feature_a, feature_b, feature_tolerance)
+    return PolytopeContact(
+        local.separation, rot_a @ local.normal, local.points @ rot_a.T + pos_a
+    )
+
+
+def halfspace_contact(
+    a: Polytope,
+    rot_a: np.ndarray,
+    pos_a: np.ndarray,
+    b: Polytope,
+    rot_b: np.ndarray,
+    pos_b: np.ndarray,
+    feature_tolerance: float,
+) -> PolytopeContact:
+    """Contact of a polytope with a half-space: the half-space's normal, the other's support feature."""
+    if a.halfspace:
+        normal = rot_a @ a.normals[0]
+        top = float(a.offsets[0] + normal @ pos_a)
+        world_b = b.vertices @ rot_b.T + pos_b
+        heights = world_b @ normal
+        bottom = float(heights.min())
+        feature = world_b[heights <= bottom + feature_tolerance]
+        return patch(normal, top, bottom, None, feature, feature_tolerance)
+    normal = -(rot_b @ b.normals[0])
+    bottom = float(-(b.offsets[0] + (rot_b @ b.normals[0]) @ pos_b))
+    world_a = a.vertices @ rot_a.T + pos_a
+    heights = world_a @ normal
+    top = float(heights.max())
+    feature = world_a[heights >= top - feature_tolerance]
+    return patch(normal, top, bottom, feature, None, feature_tolerance)
+
+
+def patch(
+    normal: np.ndarray,
+    top_a: float,
+    bottom_b: float,
+    feature_a: np.ndarray | None,
+    feature_b: np.ndarray | None,
+    tolerance: float,
+) -> PolytopeContact:
+    """The contact patch on the mid-plane between A's support plane and B's.
+
+    A feature is the world vertices of a body within tolerance of its support
+    plane (None for a half-space's whole plane). A single vertex on either
+    side is the whole patch; otherwise the features are intersected in the plane.
+    """
+    middle = 0.5 * (top_a + bottom_b)
+    separation = float(bottom_b - top_a)
+    for feature in (feature_a, feature_b):
+        if feature is not None and len(feature) == 1:
+            point = feature[0] + (middle - feature[0] @ normal) * normal
+            return PolytopeContact(separation, normal, point.reshape(1, 3))
     tangents = plane_basis(normal)
     flat = intersect_features(
         None if feature_a is None else feature_a @ tangents,
         None if feature_b is None else feature_b @ tangents,
-        feature_tolerance,
+        tolerance,
     )
-    middle = 0.5 * (height_a + height_b)
-    points = middle * normal + flat @ tangents.T
-    return PolytopeContact(float(height_b - height_a), normal, points)
-
-
-def support_max(
-    polytope: Polytope, rotation: np.ndarray, position: np.ndarray, world: np.ndarray, axes: np.ndarray
-) -> np.ndarray:
-    """``max_{x in polytope} axis·x`` for every axis, shape (c,); +inf where unbounded."""
-    if not polytope.halfspace:
-        return np.max(world @ axes.T, axis=0)
-    normal = rotation @ polytope.normals[0]
-    offset = float(polytope.offsets[0] + normal @ position)
-    aligned = axes @ normal
-    values = np.full(len(axes), np.inf)
-    along = aligned > 1.0 - 1e-12
-    values[along] = offset * aligned[along]
-    return values
+    return PolytopeContact(separation, normal, middle * normal + flat @ tangents.T)
 
 
 def plane_basis(normal: np.ndarray) -> np.ndarray:
     """Two unit tangents orthogonal to ``normal``, as columns, shape (3, 2)."""
     axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
-    first = np.cross(normal, axis)
-    first /= np.linalg.norm(first)
-    return np.column_stack([first, np.cross(normal, first)])
+    first = cross(normal, axis)
+    first /= np.sqrt(first @ first)
+    return np.column_stack([first, cross(normal, first)])
 
 
 def intersect_features(
