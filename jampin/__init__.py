@@ -5,6 +5,7 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 
 from .analyzer import JamAnalyzer
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
+from .geometry import ContactPair, GeometryContacts
 from .exceptions import (
     ContactError,
     InputError,
@@ -29,7 +30,9 @@ __all__ = [
     "Conditioning",
     "Contact",
     "ContactError",
+    "ContactPair",
     "ContactSource",
+    "GeometryContacts",
     "InputError",
     "JamAnalyzer",
     "JamResult",

@@ -2,7 +2,8 @@
 
 * :func:`load_urdf` loads a URDF into a ``pin.Model`` and a collision
   ``pin.GeometryModel`` with meshes resolved (``package://`` paths through
-  ``package_dirs``).
+  ``package_dirs``); collision objects are named after the URDF's
+  ``<collision name=...>`` where given, else Pinocchio's ``<link>_<k>``.
 * :func:`load_robot` loads a robot of example-robot-data by name (``"panda"``,
   ``"ur5"``, ``"allegro_right_hand"``, ...; :func:`available_robots` lists them).
   example-robot-data 6 ships only files: they are found through the installed
@@ -23,6 +24,7 @@ import importlib.metadata
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from xml.etree import ElementTree
 
 import coal
 import numpy as np
@@ -92,6 +94,7 @@ def load_urdf(
     else:
         model = pin.buildModelFromUrdf(str(path), joint)
     geometry = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.COLLISION, None, dirs)
+    name_collisions(geometry, path)
     references: dict[str, np.ndarray] = {}
     if srdf is not None:
         if not Path(srdf).is_file():
@@ -100,6 +103,28 @@ def load_urdf(
         configurations = model.referenceConfigurations
         references = {str(e.key()): np.array(e.data(), dtype=float) for e in configurations}
     return Robot(name or path.stem, model, geometry, references, path)
+
+
+def name_collisions(geometry: pin.GeometryModel, path: Path) -> None:
+    """Rename collision objects after their URDF ``<collision name="...">`` where given.
+
+    Pinocchio names the k-th collision of link L ``"L_k"``; a URDF name, when
+    present and unique in the file, is friendlier (``"palm"`` rather than
+    ``"world_0"``). Objects without a URDF name keep Pinocchio's.
+    """
+    links = ElementTree.parse(path).getroot().findall("link")
+    given = {
+        f"{link.get('name')}_{k}": collision.get("name")
+        for link in links
+        for k, collision in enumerate(link.findall("collision"))
+        if collision.get("name")
+    }
+    names = list(given.values())
+    taken = {g.name for g in geometry.geometryObjects}
+    for obj in geometry.geometryObjects:
+        new = given.get(obj.name)
+        if new and names.count(new) == 1 and new not in taken:
+            obj.name = new
 
 
 def root_joint_model(root_joint: str | None) -> pin.JointModel | None:
