@@ -15,6 +15,9 @@ Modes and roles (first-order stable, DESIGN.md §3):
 * the right finger (``panda_finger_joint2``) is force-controlled and squeezes
   with ``grip`` [N]; the seven arm joints and the left finger are
   position-controlled (the left finger held still);
+* the jammed joints are those that move: with the arm in its vertical plane,
+  joints 2, 4 and 6; the others get rates at the level of the inverse
+  kinematics' rounding (below 1e-6 of the largest), which carry no sign;
 * two rolling point contacts leave the box free to spin about the line
   through them; the table contact fixes that spin, so the corner must be off
   that line (it trails behind it).
@@ -83,10 +86,7 @@ def panda_push(
         raise InputError("grip", f"must be > 0 [N], got {grip!r}")
     if speed == 0.0:
         raise InputError("speed", "must be nonzero: a held plan cannot jam")
-    panda = load_robot("panda")
-    box = Workpiece("box", Primitive("box", grasp.size, grasp.mass))
-    table = Obstacle("table", coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0))
-    scene = compose_scene([panda], [box], [table], name="panda_push")
+    scene = panda_push_world(grasp)
     model = scene.model
     relative = pin.SE3(pin.rpy.rpyToMatrix(*grasp.rpy), np.array(grasp.offset))
     fingers = finger_openings(scene, relative)
@@ -111,7 +111,10 @@ def panda_push(
         target = pin.SE3(orientation, np.array([start[0] + s, start[1], height]))
         q = hand_ik(model, seed, target)
         place_box(model, q, relative)
-        return PlanPoint(q, arm_velocities(model, q, speed) | {LEFT_FINGER: 0.0}, {RIGHT_FINGER: -grip})
+        rates = arm_velocities(model, q, speed)
+        largest = max(abs(rate) for rate in rates.values())
+        moving = [name for name, rate in rates.items() if abs(rate) > 1e-6 * largest]
+        return PlanPoint(q, rates | {LEFT_FINGER: 0.0}, {RIGHT_FINGER: -grip}, moving)
 
     return PlanScene(
         "panda_push",
@@ -121,6 +124,17 @@ def panda_push(
         (-0.1, 0.1),
         "the Panda drags a box grasped between its fingertips; one corner slides on the table",
     )
+
+
+def panda_push_world(grasp: Grasp = Grasp()) -> Robot:
+    """The scene's model and full collision geometry: the Panda, the box (``box_joint``), the table.
+
+    The table is the half-space z ≤ 0 of the world; the Panda's base stands on it.
+    """
+    panda = load_robot("panda")
+    box = Workpiece("box", Primitive("box", grasp.size, grasp.mass))
+    table = Obstacle("table", coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0))
+    return compose_scene([panda], [box], [table], name="panda_push")
 
 
 def joint_q(model: pin.Model, name: str) -> int:
@@ -238,9 +252,7 @@ def place_box(model: pin.Model, q: np.ndarray, relative: pin.SE3) -> None:
 def arm_velocities(model: pin.Model, q: np.ndarray, speed: float) -> dict[str, float]:
     """Arm joint velocities [rad/s] that move the hand at ``speed`` [m/s] along world x, no rotation.
 
-    Least-norm solution of ``J_hand q̇ = (speed, 0, 0, 0, 0, 0)`` in world-aligned axes;
-    rates below 1e-6 of the largest are inverse-kinematics noise and set to 0 (those joints hold
-    still and are not jammed).
+    Least-norm solution of ``J_hand q̇ = (speed, 0, 0, 0, 0, 0)`` in world-aligned axes.
     """
     data = model.createData()
     frame = model.getFrameId(HAND)
@@ -250,5 +262,4 @@ def arm_velocities(model: pin.Model, q: np.ndarray, speed: float) -> dict[str, f
     )[:, arm]
     twist = np.array([speed, 0.0, 0.0, 0.0, 0.0, 0.0])
     rates = np.linalg.lstsq(jacobian, twist, rcond=None)[0]
-    rates[np.abs(rates) < 1e-6 * np.max(np.abs(rates))] = 0.0  # IK noise, not motion
     return {name: float(rate) for name, rate in zip(ARM_JOINTS, rates)}
