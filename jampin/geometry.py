@@ -39,6 +39,7 @@ Example:
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -411,15 +412,18 @@ def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> n
 
     Each group is replaced by its mean, in order of first appearance. Shape (m', 3).
     """
-    projected = points - np.outer(points @ plane, plane)
+    projected = (points - np.outer(points @ plane, plane)).tolist()
     groups: list[list[int]] = []
     for index, point in enumerate(projected):
         for group in groups:
-            if np.linalg.norm(projected[group[0]] - point) <= tolerance:
+            first = projected[group[0]]
+            if math.dist(first, point) <= tolerance:
                 group.append(index)
                 break
         else:
             groups.append([index])
+    if len(groups) == len(points):
+        return points
     return np.array([points[group].mean(axis=0) for group in groups]).reshape(-1, 3)
 
 
@@ -443,13 +447,14 @@ def order_points(
         found, anchor = linear_sum_assignment(cost)
         order = found[np.argsort(anchor)]
     else:
+        coordinates = local.tolist()
         order = sorted(range(len(points)), key=functools.cmp_to_key(
-            lambda i, j: lexicographic(local[i], local[j], tolerance)
+            lambda i, j: lexicographic(coordinates[i], coordinates[j], tolerance)
         ))
     return points[np.asarray(order, dtype=int)]
 
 
-def lexicographic(first: np.ndarray, second: np.ndarray, tolerance: float) -> int:
+def lexicographic(first: Sequence[float], second: Sequence[float], tolerance: float) -> int:
     """Compare two points by x, then y, then z; coordinates within ``tolerance`` tie."""
     for a, b in zip(first, second):
         if abs(a - b) > tolerance:

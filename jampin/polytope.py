@@ -21,6 +21,7 @@ All functions work on world-coordinate arrays; nothing here knows Pinocchio.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -258,11 +259,26 @@ def patch(
 
 
 def plane_basis(normal: np.ndarray) -> np.ndarray:
-    """Two unit tangents orthogonal to ``normal``, as columns, shape (3, 2)."""
-    axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
-    first = cross(normal, axis)
-    first /= np.sqrt(first @ first)
-    return np.column_stack([first, cross(normal, first)])
+    """Two unit tangents orthogonal to ``normal``, as columns, shape (3, 2).
+
+    ``t₁ = n × e`` for the world axis e least aligned with n, ``t₂ = n × t₁``
+    (computed on Python floats: this runs once per contact patch).
+    """
+    n0, n1, n2 = normal.tolist()
+    magnitudes = [abs(n0), abs(n1), abs(n2)]
+    axis = magnitudes.index(min(magnitudes))
+    if axis == 0:
+        t = (0.0, n2, -n1)
+    elif axis == 1:
+        t = (-n2, 0.0, n0)
+    else:
+        t = (n1, -n0, 0.0)
+    length = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
+    t0, t1, t2 = t[0] / length, t[1] / length, t[2] / length
+    return np.array([[t0, n1 * t2 - n2 * t1], [t1, n2 * t0 - n0 * t2], [t2, n0 * t1 - n1 * t0]])
+
+
+Point2 = tuple[float, float]
 
 
 def intersect_features(
@@ -271,105 +287,117 @@ def intersect_features(
     """Vertices of the intersection of two convex features in the contact plane, shape (k, 2).
 
     A feature is its vertices in plane coordinates (a point, a segment or a
-    polygon), or None for a half-space's whole plane.
+    polygon), or None for a half-space's whole plane. The 2D work is done on
+    Python floats: with at most a few dozen vertices that is far cheaper than
+    numpy calls.
     """
-    hull_a = None if feature_a is None else hull_2d(feature_a, tolerance)
-    hull_b = None if feature_b is None else hull_2d(feature_b, tolerance)
+    hull_a = None if feature_a is None else hull_2d(feature_a.tolist(), tolerance)
+    hull_b = None if feature_b is None else hull_2d(feature_b.tolist(), tolerance)
     if hull_a is None:
-        return hull_b
-    if hull_b is None or len(hull_a) == 1:
-        return hull_a
-    if len(hull_b) == 1:
-        return hull_b
-    if len(hull_a) >= 3 and len(hull_b) >= 3:
-        return dedupe(clip_polygon(hull_b, hull_a, tolerance), tolerance)
-    if len(hull_a) == 2 and len(hull_b) == 2:
-        return segment_segment(hull_a, hull_b, tolerance)
-    segment, polygon = (hull_a, hull_b) if len(hull_a) == 2 else (hull_b, hull_a)
-    return clip_segment(segment, polygon, tolerance)
+        result = hull_b
+    elif hull_b is None or len(hull_a) == 1:
+        result = hull_a
+    elif len(hull_b) == 1:
+        result = hull_b
+    elif len(hull_a) >= 3 and len(hull_b) >= 3:
+        result = dedupe(clip_polygon(hull_b, hull_a, tolerance), tolerance)
+    elif len(hull_a) == 2 and len(hull_b) == 2:
+        result = segment_segment(hull_a, hull_b, tolerance)
+    else:
+        segment, polygon = (hull_a, hull_b) if len(hull_a) == 2 else (hull_b, hull_a)
+        result = clip_segment(segment, polygon, tolerance)
+    return np.array(result, dtype=float).reshape(-1, 2)
 
 
-def hull_2d(points: np.ndarray, tolerance: float) -> np.ndarray:
-    """Convex hull of 2D points, counter-clockwise, collinear points dropped, shape (h, 2).
+def hull_2d(points: list[list[float]], tolerance: float) -> list[Point2]:
+    """Convex hull of 2D points, counter-clockwise, collinear points dropped.
 
     Returns one point when all lie within ``tolerance`` of each other and the
     two extreme points when they are collinear within ``tolerance``.
     """
-    unique = dedupe(points, tolerance)
+    unique = dedupe([(p[0], p[1]) for p in points], tolerance)
     if len(unique) <= 2:
         return unique
-    ordered = unique[np.lexsort((unique[:, 1], unique[:, 0]))]
+    ordered = sorted(unique)
 
-    def half(sequence: np.ndarray) -> list[np.ndarray]:
-        chain: list[np.ndarray] = []
+    def half(sequence: list[Point2]) -> list[Point2]:
+        chain: list[Point2] = []
         for point in sequence:
-            while len(chain) >= 2 and turn(chain[-2], chain[-1], point) <= tolerance * np.linalg.norm(
-                point - chain[-2]
+            while len(chain) >= 2 and turn(chain[-2], chain[-1], point) <= tolerance * distance(
+                point, chain[-2]
             ):
                 chain.pop()
             chain.append(point)
         return chain
 
-    lower, upper = half(ordered), half(ordered[::-1])
-    hull = np.array(lower[:-1] + upper[:-1])
+    hull = half(ordered)[:-1] + half(ordered[::-1])[:-1]
     if len(hull) < 3:
         return extreme_pair(unique)
     return hull
 
 
-def turn(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> float:
+def distance(first: Point2, second: Point2) -> float:
+    """Euclidean distance of two 2D points."""
+    return math.hypot(first[0] - second[0], first[1] - second[1])
+
+
+def turn(o: Point2, a: Point2, b: Point2) -> float:
     """z component of ``(a − o) × (b − o)`` (positive for a left turn)."""
-    return float((a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]))
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
 
-def extreme_pair(points: np.ndarray) -> np.ndarray:
-    """The two points farthest apart, shape (2, 2)."""
-    distances = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
-    i, j = np.unravel_index(int(np.argmax(distances)), distances.shape)
-    return points[[min(i, j), max(i, j)]]
+def extreme_pair(points: list[Point2]) -> list[Point2]:
+    """The two points farthest apart, in their input order."""
+    pairs = [(distance(p, q), i, j) for i, p in enumerate(points) for j, q in enumerate(points) if i < j]
+    _, i, j = max(pairs)
+    return [points[i], points[j]]
 
 
-def dedupe(points: np.ndarray, tolerance: float) -> np.ndarray:
+def dedupe(points: list[Point2], tolerance: float) -> list[Point2]:
     """Points with those within ``tolerance`` of an earlier one removed, order kept."""
-    kept: list[np.ndarray] = []
+    kept: list[Point2] = []
     for point in points:
-        if all(np.linalg.norm(point - other) > tolerance for other in kept):
+        if all(distance(point, other) > tolerance for other in kept):
             kept.append(point)
-    return np.array(kept).reshape(-1, points.shape[1] if points.ndim == 2 else 2)
+    return kept
 
 
-def clip_polygon(subject: np.ndarray, clip: np.ndarray, tolerance: float) -> np.ndarray:
+def signed_offset(start: Point2, end: Point2, point: Point2) -> float:
+    """Distance of ``point`` to the left of the directed line ``start → end``."""
+    return turn(start, end, point) / distance(start, end)
+
+
+def clip_polygon(subject: list[Point2], clip: list[Point2], tolerance: float) -> list[Point2]:
     """Sutherland–Hodgman: ``subject`` clipped by the convex CCW polygon ``clip``."""
     output = subject
     for k in range(len(clip)):
-        start, end = clip[k], clip[(k + 1) % len(clip)]
-        edge = end - start
-        length = float(np.linalg.norm(edge))
-        if len(output) == 0:
+        if not output:
             break
-        inside = (edge[0] * (output[:, 1] - start[1]) - edge[1] * (output[:, 0] - start[0])) / length
-        kept = []
-        for i in range(len(output)):
+        start, end = clip[k], clip[(k + 1) % len(clip)]
+        inside = [signed_offset(start, end, p) for p in output]
+        kept: list[Point2] = []
+        for i, point in enumerate(output):
             j = (i + 1) % len(output)
             if inside[i] >= -tolerance:
-                kept.append(output[i])
+                kept.append(point)
             if (inside[i] >= -tolerance) != (inside[j] >= -tolerance):
                 fraction = inside[i] / (inside[i] - inside[j])
-                kept.append(output[i] + fraction * (output[j] - output[i]))
-        output = np.array(kept).reshape(-1, 2)
+                other = output[j]
+                kept.append(
+                    (point[0] + fraction * (other[0] - point[0]), point[1] + fraction * (other[1] - point[1]))
+                )
+        output = kept
     return output
 
 
-def clip_segment(segment: np.ndarray, polygon: np.ndarray, tolerance: float) -> np.ndarray:
-    """The part of ``segment`` (2, 2) inside the convex CCW ``polygon``, as its endpoints."""
-    start, direction = segment[0], segment[1] - segment[0]
+def clip_segment(segment: list[Point2], polygon: list[Point2], tolerance: float) -> list[Point2]:
+    """The part of ``segment`` inside the convex CCW ``polygon``, as its endpoints."""
+    (x0, y0), (x1, y1) = segment
     low, high = 0.0, 1.0
     for k in range(len(polygon)):
-        edge_start, edge_end = polygon[k], polygon[(k + 1) % len(polygon)]
-        edge = edge_end - edge_start
-        length = float(np.linalg.norm(edge))
-        inside_start = (edge[0] * (start[1] - edge_start[1]) - edge[1] * (start[0] - edge_start[0])) / length
-        rate = (edge[0] * direction[1] - edge[1] * direction[0]) / length
+        start, end = polygon[k], polygon[(k + 1) % len(polygon)]
+        inside_start = signed_offset(start, end, (x0, y0))
+        rate = signed_offset(start, end, (x1, y1)) - inside_start
         if abs(rate) < 1e-15:
             continue
         bound = -(inside_start + tolerance) / rate
@@ -377,21 +405,21 @@ def clip_segment(segment: np.ndarray, polygon: np.ndarray, tolerance: float) -> 
             low = max(low, bound)
         else:
             high = min(high, bound)
-    low, high = max(low, 0.0), min(high, 1.0)
-    return dedupe(np.array([start + low * direction, start + high * direction]), tolerance)
+    ends = [(x0 + t * (x1 - x0), y0 + t * (y1 - y0)) for t in (max(low, 0.0), min(high, 1.0))]
+    return dedupe(ends, tolerance)
 
 
-def segment_segment(first: np.ndarray, second: np.ndarray, tolerance: float) -> np.ndarray:
-    """Intersection of two segments (each (2, 2)): a crossing point or an overlap."""
-    d1, d2 = first[1] - first[0], second[1] - second[0]
-    cross = d1[0] * d2[1] - d1[1] * d2[0]
-    if abs(cross) > tolerance * np.linalg.norm(d1) * np.linalg.norm(d2) / max(
-        np.linalg.norm(d1), np.linalg.norm(d2)
-    ):
-        offset = second[0] - first[0]
-        along = (offset[0] * d2[1] - offset[1] * d2[0]) / cross
-        return (first[0] + along * d1).reshape(1, 2)
-    unit = d1 / np.linalg.norm(d1)
-    ends = [(second[0] - first[0]) @ unit, (second[1] - first[0]) @ unit]
-    low, high = max(0.0, min(ends)), min(float(np.linalg.norm(d1)), max(ends))
-    return dedupe(np.array([first[0] + low * unit, first[0] + high * unit]), tolerance)
+def segment_segment(first: list[Point2], second: list[Point2], tolerance: float) -> list[Point2]:
+    """Intersection of two segments: their crossing point, or the overlap's endpoints."""
+    (ax, ay), (bx, by) = first
+    (cx, cy), (dx, dy) = second
+    d1, d2 = (bx - ax, by - ay), (dx - cx, dy - cy)
+    cross_value = d1[0] * d2[1] - d1[1] * d2[0]
+    length_1, length_2 = math.hypot(*d1), math.hypot(*d2)
+    if abs(cross_value) > tolerance * min(length_1, length_2):
+        along = ((cx - ax) * d2[1] - (cy - ay) * d2[0]) / cross_value
+        return [(ax + along * d1[0], ay + along * d1[1])]
+    ux, uy = d1[0] / length_1, d1[1] / length_1
+    ends = [(cx - ax) * ux + (cy - ay) * uy, (dx - ax) * ux + (dy - ay) * uy]
+    low, high = max(0.0, min(ends)), min(length_1, max(ends))
+    return dedupe([(ax + low * ux, ay + low * uy), (ax + high * ux, ay + high * uy)], tolerance)

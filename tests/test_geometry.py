@@ -272,3 +272,23 @@ def test_curved_shapes_use_coals_patch():
     points, normals = bound.locate(data)
     np.testing.assert_allclose(points, [[0.2, 0.3, 0.0]], atol=1e-9)
     np.testing.assert_allclose(normals, [[0.0, 0.0, 1.0]], atol=1e-9)
+
+
+def test_documentation_examples_run():
+    """Every python block of docs/geometry.md runs, and the first prints the paper's numbers."""
+    import contextlib
+    import io
+    import pathlib
+    import re
+
+    text = (pathlib.Path(__file__).parents[1] / "docs" / "geometry.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) == 2
+    output = io.StringIO()
+    with contextlib.redirect_stdout(output):
+        namespace: dict = {}
+        exec(blocks[0], namespace)
+        exec(blocks[1], {})
+    assert namespace["result"].verdict is Verdict.IMPOSSIBLE
+    np.testing.assert_allclose(namespace["result"].intensities, [0.91666667, 0.97222222, 1.16003406], atol=1e-8)
+    assert output.getvalue().startswith("impossible")
