@@ -24,9 +24,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-import numpy as np
-
 import coal
+import numpy as np
 
 
 @dataclass(frozen=True)

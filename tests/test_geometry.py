@@ -7,13 +7,20 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import ContactError, ContactPair, GeometryContacts, InputError, UnknownNameError, Verdict
+from jampin import (
+    ContactError,
+    ContactPair,
+    GeometryContacts,
+    InputError,
+    UnknownNameError,
+    Verdict,
+)
 from jampin.kinematics import contact_kinematics
 from jampin.polytope import box_polytope, polytope_contact
 from jampin.robots import Obstacle, Primitive, Workpiece, compose_scene, load_robot
 from jampin.scenes import block_in_palm, block_in_palm_geometry
-from jampin.scenes.block_in_palm_geometry import block_in_palm_collisions
 from jampin.scenes.block_in_palm import block_in_palm_model
+from jampin.scenes.block_in_palm_geometry import block_in_palm_collisions
 from jampin.stability import constraint_matrix, wrench_matrix
 
 GRID = np.linspace(0.02, 1.48, 25)
@@ -116,7 +123,7 @@ def test_normal_is_the_force_on_b_so_swapping_the_pair_flips_it():
 
 @pytest.mark.parametrize("lift, state", [(1e-3, "apart"), (-1e-3, "penetrating")])
 def test_apart_or_penetrating_pairs_are_errors_with_distance_and_names(lift, state):
-    model, _, bound = bind([PALM], "xy")
+    _, _, bound = bind([PALM], "xy")
     _, data = block_model_and_data(0.3, lift)
     with pytest.raises(ContactError, match=rf"'palm'.*'block_box' are {state}: signed distance {lift:g} m"):
         bound.locate(data)
@@ -205,6 +212,7 @@ def test_meshes_are_refused_unless_their_convex_hull_is_asked_for(hand_on_table)
     pin.forwardKinematics(scene.model, data, q)
     points, normals = bound.locate(data)
     np.testing.assert_allclose(normals, [[0.0, 0.0, 1.0]], atol=1e-12)
+    assert abs(points[0, 2] - scene.geometry.geometryObjects[-1].geometry.d) < 1e-9
     hand = scene.geometry.geometryObjects[scene.geometry.getGeometryId("panda_hand_0")]
     assert hand.geometry.convex is None  # the caller's mesh was not modified
 
@@ -220,32 +228,26 @@ def test_binding_leaves_the_callers_geometry_alone():
     assert len(geometry.collisionPairs) == pairs_before
 
 
-def test_exact_face_contact_where_coals_patch_loses_corners():
-    """coal's EPA normal on this face contact is ~1e-5 off, so its patch keeps 1 of 4 corners."""
+def test_exact_face_contact_normal_and_corners():
+    """coal's EPA normal on this face contact is ~1e-5 rad off (its patch then keeps 1 of the
+    4 corners, coal 3.0.3); the separating-axis computation is exact."""
     model, data = block_model_and_data(0.3)
     geometry = block_in_palm_collisions(1.0, 2.0)
     geometry_data = pin.GeometryData(geometry)
     pin.updateGeometryPlacements(model, data, geometry, geometry_data)
     palm, block = (geometry.getGeometryId(n) for n in ("palm", "block_box"))
-    shapes = [geometry.geometryObjects[i].geometry for i in (palm, block)]
-    placements = [coal.Transform3s(geometry_data.oMg[i].rotation, geometry_data.oMg[i].translation) for i in (palm, block)]
-    request = coal.CollisionRequest(coal.CollisionRequestFlag.CONTACT, 1)
-    request.security_margin = 1e-9
-    result = coal.CollisionResult()
-    coal.collide(shapes[0], placements[0], shapes[1], placements[1], request, result)
-    patch_request = coal.ContactPatchRequest(1, 6, 1e-9)
-    patches = coal.ContactPatchResult(patch_request)
-    coal.computeContactPatch(shapes[0], placements[0], shapes[1], placements[1], result, patch_request, patches)
-    assert patches.getContactPatch(0).size() < 4
+    halves = [np.array(geometry.geometryObjects[i].geometry.halfSide) for i in (palm, block)]
     contact = polytope_contact(
-        box_polytope(np.array(shapes[0].halfSide)),
+        box_polytope(halves[0]),
         (geometry_data.oMg[palm].rotation, geometry_data.oMg[palm].translation),
-        box_polytope(np.array(shapes[1].halfSide)),
+        box_polytope(halves[1]),
         (geometry_data.oMg[block].rotation, geometry_data.oMg[block].translation),
         1e-9,
     )
-    assert len(contact.points) == 4
     np.testing.assert_allclose(contact.normal, [0.0, 1.0, 0.0], atol=1e-15)
+    corners = sorted(map(tuple, np.round(contact.points, 12)))
+    assert corners == [(0.3, 0.0, -0.1), (0.3, 0.0, 0.1), (2.3, 0.0, -0.1), (2.3, 0.0, 0.1)]
+    assert abs(contact.separation) < 1e-15
 
 
 def test_crossing_edges_touch_at_one_point_with_the_cross_product_normal():
@@ -282,7 +284,7 @@ def test_documentation_examples_run():
     import re
 
     text = (pathlib.Path(__file__).parents[1] / "docs" / "geometry.md").read_text()
-    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    blocks = re.findall(r"```python\n(.*?)```", text, re.DOTALL)
     assert len(blocks) == 2
     output = io.StringIO()
     with contextlib.redirect_stdout(output):

@@ -130,3 +130,12 @@ def test_a_grasp_off_the_face_is_reported_by_the_pair():
     """Tilted the other way, the computed tip corner misses the face: the pair says it is apart."""
     with pytest.raises(ContactError, match=r"'left_tip'.*'panda_leftfinger_3' and 'box' are apart"):
         panda_push(grasp=Grasp(rpy=(0.12, 0.35, 0.08))).analyze(0.0)
+
+
+def test_dragging_the_other_way_tips_the_box_off_the_table():
+    """Reversed, the corner's friction turns the box about the grip line away from the table:
+    the table would have to pull, so the plan is not first-order stable (condition 3)."""
+    result = panda_push(speed=-0.05).analyze(0.0)
+    assert result.verdict is Verdict.NOT_STABLE
+    assert result.failure.condition == 3 and result.failure.where == ("table:0",)
+    assert result.intensities[6] < 0.0

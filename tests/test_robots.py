@@ -116,3 +116,12 @@ def test_repeated_names_are_refused(panda):
 def test_bad_primitives_are_refused(primitive, message):
     with pytest.raises(InputError, match=message):
         compose_scene([], [Workpiece("w", primitive)])
+
+
+def test_robots_can_be_placed(panda):
+    base = pin.SE3(pin.utils.rotate("z", 0.5), np.array([1.0, 2.0, 0.0]))
+    scene = compose_scene([(panda, base)])
+    data = scene.model.createData()
+    pin.framesForwardKinematics(scene.model, data, panda.neutral())
+    link0 = scene.model.getFrameId("panda_link0")
+    assert data.oMf[link0].isApprox(base)

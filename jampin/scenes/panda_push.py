@@ -20,7 +20,8 @@ Modes and roles (first-order stable, DESIGN.md §3):
   kinematics' rounding (below 1e-6 of the largest), which carry no sign;
 * two rolling point contacts leave the box free to spin about the line
   through them; the table contact fixes that spin, so the corner must be off
-  that line (it trails behind it).
+  that line (it trails behind it). Dragged the other way (speed < 0), the
+  corner's friction would turn the box out of the table: not first-order stable.
 
 The plan is parametrized by the hand's displacement s [m] along world x; the
 configuration comes from inverse kinematics of the hand, and the finger
@@ -165,7 +166,6 @@ def finger_openings(scene: Robot, relative: pin.SE3) -> np.ndarray:
     first corner of the tip reaches that face when the finger closes (the tip
     moves along the finger's axis, linearly in the opening).
     """
-    model, geometry = scene.model, scene.geometry
     half = scene_box_half(scene)
     closed, opened = tip_corners_in_hand(scene, 0.0), tip_corners_in_hand(scene, 0.01)
     openings = []
