@@ -294,3 +294,62 @@ def test_documentation_examples_run():
     assert namespace["result"].verdict is Verdict.IMPOSSIBLE
     np.testing.assert_allclose(namespace["result"].intensities, [0.91666667, 0.97222222, 1.16003406], atol=1e-8)
     assert output.getvalue().startswith("impossible")
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_random_vertex_on_face_is_found_exactly(seed):
+    """A randomly turned box lowered until its lowest corner touches a box's top face."""
+    rng = np.random.default_rng(seed)
+    table_half, box_half = np.array([1.0, 1.0, 0.1]), np.array([0.1, 0.15, 0.2])
+    rotation = pin.exp3(rng.normal(size=3))
+    corners = box_polytope(box_half).vertices @ rotation.T
+    lowest = int(np.argmin(corners[:, 2]))
+    position = np.array([rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0.1 - corners[lowest, 2]])
+    contact = polytope_contact(
+        box_polytope(table_half), (np.eye(3), np.zeros(3)),
+        box_polytope(box_half), (rotation, position), 1e-9,
+    )
+    np.testing.assert_allclose(contact.normal, [0.0, 0.0, 1.0], atol=1e-15)
+    np.testing.assert_allclose(contact.points, [corners[lowest] + position], atol=1e-12)
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "box_joint")
+    geometry = pin.GeometryModel()
+    geometry.addGeometryObject(pin.GeometryObject("table", 0, 0, pin.SE3.Identity(), coal.Box(*(2 * table_half))))
+    geometry.addGeometryObject(pin.GeometryObject("box", joint, 0, pin.SE3.Identity(), coal.Box(*(2 * box_half))))
+    bound = GeometryContacts(geometry, [ContactPair("t", "table", "box", 0.5)], 1e-9).bind(model)
+    data = model.createData()
+    pin.forwardKinematics(model, data, pin.SE3ToXYZQUAT(pin.SE3(rotation, position)))
+    points, normals = bound.locate(data)
+    np.testing.assert_allclose(points, contact.points, atol=1e-12)
+    np.testing.assert_allclose(normals, [[0.0, 0.0, 1.0]], atol=1e-15)
+
+
+def test_tilted_peg_in_a_hole_has_the_classic_two_point_contact():
+    """Peg (1 wide) tilted by θ in a 1.02 hole: its corner edge on the left wall, its right
+    face on the right wall's top edge. In 3D each is an edge (2 points); in xy, 1 point."""
+    width, hole, theta, depth = 1.0, 1.02, 0.1, 0.2
+    c, s = np.cos(theta), np.sin(theta)
+    corner_y = width * s - c * (hole - width * c) / s
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "peg_joint")
+    geometry = pin.GeometryModel()
+    walls = {"left_wall": -hole / 2 - 0.5, "right_wall": hole / 2 + 0.5}
+    for name, x in walls.items():
+        geometry.addGeometryObject(
+            pin.GeometryObject(name, 0, 0, pin.SE3(np.eye(3), np.array([x, -1.0, 0.0])), coal.Box(1.0, 2.0, depth))
+        )
+    peg_box = pin.SE3(np.eye(3), np.array([width / 2, 1.0, 0.0]))
+    geometry.addGeometryObject(pin.GeometryObject("peg", joint, 0, peg_box, coal.Box(width, 2.0, depth)))
+    q = np.array([-hole / 2, corner_y, c, -s])
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    pairs = [ContactPair("left", "left_wall", "peg", 0.3), ContactPair("right", "right_wall", "peg", 0.3)]
+    planar = GeometryContacts(geometry, pairs, 1e-9, "xy").bind(model)
+    points, normals = planar.locate(data)
+    np.testing.assert_allclose(points, [[-hole / 2, corner_y, 0.0], [hole / 2, 0.0, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(normals, [[1.0, 0.0, 0.0], [-c, s, 0.0]], atol=1e-12)
+    spatial = GeometryContacts(
+        geometry, [ContactPair("left", "left_wall", "peg", 0.3, points=2), ContactPair("right", "right_wall", "peg", 0.3, points=2)], 1e-9
+    ).bind(model)
+    points, _ = spatial.locate(data)
+    np.testing.assert_allclose(points[:, 2], [-depth / 2, depth / 2, -depth / 2, depth / 2], atol=1e-12)
