@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 import timeit
 from dataclasses import dataclass
 
@@ -47,9 +48,14 @@ CASES = (
 
 
 def best(call, number: int, repeat: int) -> float:
-    """Best-of-``repeat`` mean time of ``call`` [µs] over ``number`` calls, after a warm-up."""
+    """Best-of-``repeat`` mean CPU time of ``call`` [µs] over ``number`` calls, after a warm-up.
+
+    CPU time of this process (``time.process_time``), so other jobs on a shared
+    machine inflate the figures less than wall time would.
+    """
     call()
-    return min(timeit.repeat(call, number=number, repeat=repeat)) / number * 1e6
+    timings = timeit.repeat(call, number=number, repeat=repeat, timer=time.process_time)
+    return min(timings) / number * 1e6
 
 
 def measure(case: Case, number: int, repeat: int) -> dict[str, float]:

@@ -29,11 +29,16 @@ Normals follow DESIGN.md §2: the force on body B, pointing from A into B
 first). Meshes have no signed distance in coal: they are refused, or replaced
 by their convex hull with ``meshes="convex-hull"``.
 
-Example:
-    >>> robot = jampin.robots.load_urdf(path)             # model + geometry
+Example (docs/geometry.md has the full, tested version):
+    >>> robot = jampin.robots.load_urdf(urdf_path("block_in_palm.urdf"))  # model + geometry
     >>> contacts = GeometryContacts(robot.geometry, [
-    ...     ContactPair("palm", "world_0", "block_0", mu=0.5, mode="sliding", points=2)])
-    >>> JamAnalyzer(robot.model, [contacts], roles={...}, plane="xy")
+    ...     ContactPair("palm", "palm", "block_box", mu=0.5, mode="sliding", points=2),
+    ...     ContactPair("finger", "finger_stick", "block_box", mu=0.5, mode="sliding")],
+    ...     plane="xy")
+    >>> JamAnalyzer(robot.model, [contacts], roles={"finger_joint": "position"}, plane="xy")
+
+For a planar analysis give the same ``plane`` to the source and the analyzer
+(the source merges points in that plane; the analyzer does not tell it).
 """
 
 from __future__ import annotations
@@ -223,8 +228,8 @@ class GeometryContacts:
             index_a,
             index_b,
             len(private.collisionPairs) - 1,
-            shape_polytope(object_a.geometry),
-            shape_polytope(object_b.geometry),
+            shape_polytope(object_a.geometry, pair.name, pair.object_a),
+            shape_polytope(object_b.geometry, pair.name, pair.object_b),
             object_a.parentJoint,
             object_b.parentJoint,
             pair.names(),
@@ -289,11 +294,12 @@ POLYTOPE_SHAPES = (coal.Box, coal.Halfspace, coal.ConvexBase)
 CURVED_SHAPES = (coal.Sphere, coal.Cylinder, coal.Capsule, coal.Cone, coal.Ellipsoid)
 
 
-def shape_polytope(shape: coal.CollisionGeometry) -> Polytope | None:
+def shape_polytope(shape: coal.CollisionGeometry, pair: str, name: str) -> Polytope | None:
     """The polytope of a box, half-space or convex hull; None for a curved shape.
 
     Raises:
-        ValueError: for shapes jampin cannot treat (planes, height fields, ...).
+        ContactError: naming the pair and object, for shapes jampin cannot treat
+            (planes, height fields, octrees, ...).
     """
     if isinstance(shape, coal.Box):
         return box_polytope(np.array(shape.halfSide, dtype=float))
@@ -304,8 +310,8 @@ def shape_polytope(shape: coal.CollisionGeometry) -> Polytope | None:
     if isinstance(shape, CURVED_SHAPES):
         return None
     raise ContactError(
-        "geometry",
-        f"shape {type(shape).__name__} is not supported; use Box, Halfspace, Sphere, Cylinder, "
+        pair,
+        f"object {name!r} is a {type(shape).__name__}, which is not supported; use Box, Halfspace, Sphere, Cylinder, "
         "Capsule, Cone, Ellipsoid or a convex mesh (coal.Plane is two-sided: use Halfspace)",
     )
 

@@ -353,3 +353,10 @@ def test_tilted_peg_in_a_hole_has_the_classic_two_point_contact():
     ).bind(model)
     points, _ = spatial.locate(data)
     np.testing.assert_allclose(points[:, 2], [-depth / 2, depth / 2, -depth / 2, depth / 2], atol=1e-12)
+
+
+def test_unsupported_shapes_are_refused_by_name():
+    geometry = block_in_palm_collisions(1.0, 2.0)
+    geometry.geometryObjects[geometry.getGeometryId("palm")].geometry = coal.Plane(np.array([0.0, 1.0, 0.0]), 0.0)
+    with pytest.raises(ContactError, match=r"contact 'palm': object 'palm' is a Plane.*use Halfspace"):
+        bind([PALM], "xy", geometry=geometry)
