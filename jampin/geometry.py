@@ -422,15 +422,16 @@ def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> n
     groups: list[list[int]] = []
     for index, point in enumerate(projected):
         for group in groups:
-            first = projected[group[0]]
-            if math.dist(first, point) <= tolerance:
+            if math.dist(projected[group[0]], point) <= tolerance:
                 group.append(index)
                 break
         else:
             groups.append([index])
     if len(groups) == len(points):
         return points
-    return np.array([points[group].mean(axis=0) for group in groups]).reshape(-1, 3)
+    rows = points.tolist()
+    means = [[sum(rows[i][k] for i in group) / len(group) for k in range(3)] for group in groups]
+    return np.array(means)
 
 
 def order_points(

@@ -321,12 +321,14 @@ def hull_2d(points: list[list[float]], tolerance: float) -> list[Point2]:
 
     def half(sequence: list[Point2]) -> list[Point2]:
         chain: list[Point2] = []
-        for point in sequence:
-            while len(chain) >= 2 and turn(chain[-2], chain[-1], point) <= tolerance * distance(
-                point, chain[-2]
-            ):
+        for px, py in sequence:
+            while len(chain) >= 2:
+                (ox, oy), (ax, ay) = chain[-2], chain[-1]
+                left = (ax - ox) * (py - oy) - (ay - oy) * (px - ox)
+                if left > tolerance * math.hypot(px - ox, py - oy):
+                    break
                 chain.pop()
-            chain.append(point)
+            chain.append((px, py))
         return chain
 
     hull = half(ordered)[:-1] + half(ordered[::-1])[:-1]
@@ -355,9 +357,12 @@ def extreme_pair(points: list[Point2]) -> list[Point2]:
 def dedupe(points: list[Point2], tolerance: float) -> list[Point2]:
     """Points with those within ``tolerance`` of an earlier one removed, order kept."""
     kept: list[Point2] = []
-    for point in points:
-        if all(distance(point, other) > tolerance for other in kept):
-            kept.append(point)
+    for x, y in points:
+        for kx, ky in kept:
+            if abs(x - kx) <= tolerance and abs(y - ky) <= tolerance and math.hypot(x - kx, y - ky) <= tolerance:
+                break
+        else:
+            kept.append((x, y))
     return kept
 
 
