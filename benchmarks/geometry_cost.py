@@ -5,11 +5,14 @@ For each scene, at a few plan points, best-of-repeats wall time per call [µs] o
 * kinematics: ``pin.computeJointJacobians`` (forward kinematics + joint Jacobians);
 * geometry:   ``locate(data)`` of the contact sources (for geometry contacts:
               placements, coal distances, exact patches, merging, ordering);
+* matrices:   contact Jacobians D (after the geometry), A, Φ and the conversion
+              columns Φʸᶻ (``jampin.kinematics`` / ``jampin.stability`` /
+              ``jampin.jamming_matrix``), without the geometry;
 * decide:     the jamming decision on the result's jamming matrix
               (``jampin.certificate.decide``: rows test or Clarabel LP);
 * analyze:    the whole ``JamAnalyzer.analyze`` call;
-* rest:       analyze − kinematics − geometry − decide (contact Jacobians, A, Φ,
-              solves, jamming matrix, checks, result).
+* rest:       analyze − kinematics − geometry − matrices − decide (solves, the
+              jamming matrix product, checks, building the result).
 
 The block-in-palm runs twice, with explicit contacts and with geometry
 contacts, so the geometry's extra cost shows directly. Targets (from the issue:
@@ -30,6 +33,9 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.certificate import decide
+from jampin.jamming_matrix import conversion_columns
+from jampin.kinematics import ContactKinematics, point_jacobian
+from jampin.stability import constraint_matrix, wrench_matrix
 from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push
 
 
@@ -77,6 +83,25 @@ def measure(case: Case, number: int, repeat: int) -> dict[str, float]:
 
         result = analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
         matrix = result.jamming_matrix
+        located = [bound.locate(analyzer.data) for bound in analyzer.bound_contacts]
+        points = np.vstack([p for p, _ in located])
+        normals = np.vstack([n for _, n in located])
+        joints = [
+            (a, b) for bound in analyzer.bound_contacts for a, b in zip(bound.joint_a, bound.joint_b)
+        ]
+        modes, mu, plane = analyzer.modes, analyzer.mu, analyzer.plane
+        directions = result.sliding_directions
+
+        def matrices() -> None:
+            model, data = analyzer.model, analyzer.data
+            jacobians = np.stack([
+                point_jacobian(model, data, b, p) - point_jacobian(model, data, a, p)
+                for p, (a, b) in zip(points, joints)
+            ])
+            kinematics = ContactKinematics(points, normals, jacobians)
+            constraint_matrix(kinematics, modes, plane)
+            wrench_matrix(kinematics, modes, mu, directions, plane)
+            conversion_columns(kinematics, modes, mu, directions, plane is not None)
 
         def decision() -> None:
             decide(matrix.normalized, matrix.n_y, analyzer.tolerances)
@@ -87,10 +112,11 @@ def measure(case: Case, number: int, repeat: int) -> dict[str, float]:
         row = {
             "kinematics": best(kinematics, number, repeat),
             "geometry": best(geometry, number, repeat),
+            "matrices": best(matrices, number, repeat),
             "decide": best(decision, number, repeat),
             "analyze": best(analysis, max(number // 5, 1), repeat),
         }
-        row["rest"] = row["analyze"] - row["kinematics"] - row["geometry"] - row["decide"]
+        row["rest"] = row["analyze"] - sum(row[k] for k in ("kinematics", "geometry", "matrices", "decide"))
         rows.append(row)
     return {key: float(np.mean([r[key] for r in rows])) for key in rows[0]}
 
@@ -101,14 +127,14 @@ def main() -> None:
     parser.add_argument("--number", type=int, default=500)
     parser.add_argument("--json", default=None, help="write the figures to this file")
     args = parser.parse_args()
-    keys = ("kinematics", "geometry", "decide", "rest", "analyze")
-    print(f"{'scene':<28}" + "".join(f"{k + ' [µs]':>16}" for k in keys) + f"{'geometry/analyze':>18}")
+    keys = ("kinematics", "geometry", "matrices", "decide", "rest", "analyze")
+    print(f"{'scene [µs]':<28}" + "".join(f"{k:>12}" for k in keys) + f"{'geometry/analyze':>30}")
     figures = {}
     for case in CASES:
         row = measure(case, args.number, args.repeat)
         figures[case.name] = row
         ratio = row["geometry"] / row["analyze"]
-        print(f"{case.name:<28}" + "".join(f"{row[k]:>16.1f}" for k in keys) + f"{ratio:>12.2f} (target ≤ 0.50)")
+        print(f"{case.name:<28}" + "".join(f"{row[k]:>12.1f}" for k in keys) + f"{ratio:>12.2f} (target ≤ 0.50)")
     if args.json:
         with open(args.json, "w") as stream:
             json.dump(figures, stream, indent=2)
