@@ -139,3 +139,32 @@ def test_dragging_the_other_way_tips_the_box_off_the_table():
     assert result.verdict is Verdict.NOT_STABLE
     assert result.failure.condition == 3 and result.failure.where == ("table:0",)
     assert result.intensities[6] < 0.0
+
+
+def test_contact_forces_balance_by_rnea(results, scene):
+    """Independent of Φ: the contact forces, fed to ``pin.rnea`` as external forces, give
+    Σ Jᵀf = g − τ with τ the grip and the efforts the result says the arm must supply."""
+    from conftest import generalized_contact_force
+
+    from jampin.stability import tangent_basis
+
+    analyzer = scene.analyzer
+    model, data = analyzer.model, analyzer.model.createData()
+    two = analyzer.partition.group_two
+    for point, result in results.values():
+        kinematics = contact_kinematics(model, data, point.q, analyzer.bound_contacts)
+        c, forces, start = result.intensities, [], 0
+        for k, (mode, mu) in enumerate(zip(analyzer.modes, analyzer.mu)):
+            normal = kinematics.normals[k]
+            if mode.value == "rolling":
+                basis = np.column_stack([normal, tangent_basis(normal, None)])
+                force, start = basis @ c[start : start + 3], start + 3
+            else:
+                force, start = c[start] * (normal - mu * result.sliding_directions[k]), start + 1
+            joints = analyzer.bound_contacts[0].joint_a[k], analyzer.bound_contacts[0].joint_b[k]
+            forces.append((*joints, kinematics.points[k], force))
+        tau = np.zeros(model.nv)
+        tau[model.joints[model.getJointId("panda_finger_joint2")].idx_v] = -10.0
+        tau[two] = result.position_efforts
+        gravity = pin.computeGeneralizedGravity(model, data, point.q)
+        np.testing.assert_allclose(generalized_contact_force(model, data, point.q, forces), gravity - tau, atol=1e-9)
