@@ -1,0 +1,132 @@
+"""Searching role partitions (jampin.compliance) on a real UR5 wiping a table with a two-tip tool."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from jampin import InputError, JamAnalyzer, UnknownNameError, VertexFaceContact, Verdict
+from jampin.compliance import assignment_count, holding_efforts, impossibility_margin, search_roles
+from jampin.scenes.robot_data import load_example_robot
+
+PRESS = 5.0  # [N] per tool tip
+
+
+@pytest.fixture(scope="module")
+def wiping():
+    """UR5 (example-robot-data) whose tool0 carries two tips sliding along +x on a table."""
+    model = load_example_robot("ur_description/urdf/ur5_robot.urdf")
+    data = model.createData()
+    q = np.array([0.0, -1.2, 1.6, -1.97, -1.5708, 0.0])
+    pin.framesForwardKinematics(model, data, q)
+    tool = model.getFrameId("tool0")
+    tips = [(0.03, 0.0, 0.05), (-0.03, 0.0, 0.05)]
+    height = float(np.mean([data.oMf[tool].act(np.array(t))[2] for t in tips]))
+    contacts = [
+        VertexFaceContact(
+            f"tip_{k}", "tool0", tip, "universe", (0, 0, 1), "sliding", 0.4,
+            face_point=(0, 0, height), touch_tolerance=1e-6,
+        )
+        for k, tip in enumerate(tips)
+    ]
+    jacobian = pin.computeFrameJacobian(model, data, q, tool, pin.LOCAL_WORLD_ALIGNED)
+    v = np.linalg.solve(jacobian, [0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
+    tau = holding_efforts(model, contacts, q, v, [PRESS, PRESS])
+    return model, contacts, q, v, tau
+
+
+@pytest.fixture(scope="module")
+def search(wiping):
+    model, contacts, q, v, tau = wiping
+    return search_roles(model, contacts, q, v, tau=tau)
+
+
+def test_tries_every_assignment_once(search):
+    assert assignment_count(6, 2) == 15
+    assert len(search.tried) == 15
+    assert len({a.effort for a in search.tried}) == 15
+    assert search.effort_coordinates == 2
+    verdicts = ("impossible", "possible", "undetermined", "not-stable", "refused")
+    assert sum(search.counts[k] for k in verdicts) == 15
+    assert search.counts["impossible"] == len(search.impossible) + search.counts["ill-conditioned"]
+    assert len(search.impossible) > 0
+    # shoulder_pan compliant leaves A_I singular (it moves the tips only sideways) and two
+    # parallel pitch joints compliant together is singular up to rounding: neither is ranked
+    ranked = {a.effort for a in search.impossible}
+    assert not any("shoulder_pan_joint" in e for e in ranked)
+    assert ("shoulder_lift_joint", "elbow_joint") not in ranked
+    assert search.counts["ill-conditioned"] == 3
+
+
+def test_impossible_assignments_reproduce_and_verify(wiping, search):
+    model, contacts, q, v, tau = wiping
+    for assignment in search.impossible:
+        assert assignment.result.verify()
+        analyzer = JamAnalyzer(model, contacts, assignment.roles)
+        position = analyzer.partition.joints_with_role("position")
+        again = analyzer.analyze(
+            q, {n: v[model.joints[model.getJointId(n)].idx_v] for n in position},
+            {n: tau[n] for n in assignment.effort},
+        )
+        assert again.verdict is Verdict.IMPOSSIBLE
+        # the holding efforts give every stable assignment the same intensities
+        # to rounding amplified by the conditioning (up to ~1e5 for wrist_2 + wrist_3)
+        rtol = 1e-10 * max(again.conditioning.kinematics, again.conditioning.statics, 100.0)
+        np.testing.assert_allclose(again.intensities, [PRESS, PRESS], rtol=rtol)
+        np.testing.assert_allclose(again.velocity, v, rtol=rtol, atol=rtol)
+
+
+def test_ranked_by_impossibility_margin(search):
+    margins = [a.impossibility_margin for a in search.impossible]
+    assert margins == sorted(margins, reverse=True)
+    assert all(m >= 0 for m in margins)
+    assert margins[0] > 0.5  # a clearly robust partition exists (measured 0.7071)
+
+
+def test_impossibility_margin_bounds_the_certificate(search):
+    """s* is the best certificate's z-slack, so it is at least the result's certificate's.
+
+    The result's certificate cancels the y-columns only up to its residual (≤ 1e-9), which
+    in the near-degenerate elbow + wrist_2 partition (y-entries ~1e-7) buys ~2e-5 of z-slack.
+    """
+    for assignment in search.impossible:
+        matrix = assignment.result.jamming_matrix
+        weights = assignment.result.certificate * matrix.row_scale
+        weights /= weights.sum()
+        combined = matrix.normalized.T @ weights
+        assert assignment.impossibility_margin >= -np.max(combined[matrix.n_y :]) - 1e-4
+
+
+def test_impossibility_margin_on_small_matrices():
+    # rows (y, z): [1, -1] and [-1, -1]: λ = (½, ½) cancels y, z-entry -1
+    assert impossibility_margin(np.array([[1.0, -1.0], [-1.0, -1.0]]) / math.sqrt(2), 1) == pytest.approx(
+        1 / math.sqrt(2), abs=1e-7
+    )
+    # one row with a y-entry: no certificate
+    assert impossibility_margin(np.array([[0.6, -0.8]]), 1) == -np.inf
+
+
+def test_caps_the_search(wiping):
+    model, contacts, q, v, tau = wiping
+    with pytest.raises(InputError, match=r"15 assignments \(C\(6, 2\)\) exceed limit=10"):
+        search_roles(model, contacts, q, v, tau=tau, limit=10)
+
+
+def test_refuses_a_plan_that_breaks_contact(wiping):
+    model, contacts, q, v, tau = wiping
+    data = model.createData()
+    jacobian = pin.computeFrameJacobian(model, data, q, model.getFrameId("tool0"), pin.LOCAL_WORLD_ALIGNED)
+    lifting = np.linalg.solve(jacobian, [0.0, 0.0, 0.1, 0.0, 0.0, 0.0])
+    with pytest.raises(InputError, match="violates the contact constraints"):
+        search_roles(model, contacts, q, lifting, tau=tau)
+
+
+def test_names_are_checked(wiping):
+    model, contacts, q, v, tau = wiping
+    with pytest.raises(UnknownNameError, match="elbow_joint"):
+        search_roles(model, contacts, q, v, candidates=["elbow"])
+    with pytest.raises(InputError, match="both a candidate and fixed"):
+        search_roles(model, contacts, q, v, candidates=["elbow_joint"], fixed={"elbow_joint": "position"})
