@@ -25,11 +25,12 @@ N_yᵀλ = 0, N_zᵀλ ≤ −s·1 }`` over the row-normalized jamming matrix ``
 (``s* ≥ 0`` exactly when a Motzkin certificate exists, and a larger ``s*``
 means the best certificate combines the rows into one whose z-entries are all
 at least ``s*`` below zero, so it survives larger changes of the z-columns),
-then by their first-order stability slack (how far the rolling forces are
+then by their conditioning, then by their first-order stability slack (how far the rolling forces are
 inside their cones and the sliding forces from zero, relative to ``max|c|``).
-Assignments whose ``A_I`` or ``Φ_I`` is nearly singular (equilibrated
-condition number above ``max_condition``, default 1e6) are counted as
-``ill-conditioned`` and not ranked: their verdict depends on rounding.
+Assignments whose ``A_I`` or ``Φ_I`` is nearly singular (condition number,
+scaled by the whole system, above ``max_condition``, default 1e6; see
+:func:`scaled_conditioning`) are counted as ``ill-conditioned`` and not
+ranked: their verdict depends on rounding.
 """
 
 from __future__ import annotations
@@ -82,11 +83,14 @@ class RoleAssignment:
             unknown.
         error: why the analyzer refused the assignment (e.g. no
             position-controlled joint moves), else None.
-        well_conditioned: the equilibrated condition numbers of ``A_I`` and
-            ``Φ_I`` are both at most ``max_condition``. A partition just short
-            of singular (e.g. two parallel joint axes both compliant) passes
-            the analyzer's singularity test but its verdict hangs on rounding,
-            so it is not ranked.
+        well_conditioned: both numbers of ``conditioning`` are at most
+            ``max_condition``. A partition just short of singular (two
+            parallel joint axes both compliant, or a compliant joint that
+            moves the contacts only tangentially) can pass the analyzer's
+            singularity test, but its verdict hangs on rounding, so it is not
+            ranked.
+        conditioning: condition numbers of ``A_I`` and ``Φ_I`` scaled by the
+            whole system (:func:`scaled_conditioning`).
     """
 
     effort: tuple[str, ...]
@@ -96,6 +100,7 @@ class RoleAssignment:
     stability_slack: float = np.nan
     error: str | None = None
     well_conditioned: bool = False
+    conditioning: tuple[float, float] = (np.inf, np.inf)
 
     @property
     def verdict(self) -> Verdict | None:
@@ -238,7 +243,11 @@ def search_roles(
     ]
     impossible = sorted(
         (a for a in tried if a.verdict is Verdict.IMPOSSIBLE and a.well_conditioned),
-        key=lambda a: (-a.impossibility_margin, -np.nan_to_num(a.stability_slack, nan=-np.inf)),
+        key=lambda a: (
+            -round(a.impossibility_margin, 9),
+            max(a.conditioning),
+            -np.nan_to_num(a.stability_slack, nan=-np.inf),
+        ),
     )
     counts = {verdict.value: sum(a.verdict is verdict for a in tried) for verdict in Verdict}
     counts["refused"] = sum(a.result is None for a in tried)
@@ -405,9 +414,46 @@ def _try(
         matrix = result.jamming_matrix
         margin = impossibility_margin(matrix.normalized, matrix.n_y)
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
-    conditioning = result.conditioning
-    well = max(conditioning.kinematics, conditioning.statics) <= max_condition
-    return RoleAssignment(effort, roles, result, margin, slack, well_conditioned=well)
+    conditioning = scaled_conditioning(analyzer, q, result)
+    well = max(conditioning) <= max_condition
+    return RoleAssignment(effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning)
+
+
+def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
+    """Condition numbers of ``A_I`` and ``Φ_I``, scaled by the *whole* system's rows and columns.
+
+    :func:`jampin.stability.equilibrated_condition` scales the columns of
+    ``A_I`` and ``Φ_I`` to unit norm, so a column that is rounding noise (a
+    joint that moves the contact points only tangentially, e.g. a wrist
+    spinning a tool about its face normal) is blown up to unit norm and looks
+    well-conditioned. Here every row of ``A`` is scaled by its norm over all
+    ``nv`` coordinates, every column ``j`` of ``A_I`` by the norm of the
+    contact-point motion ``‖D[:, :, j]‖`` the coordinate causes, and
+    ``Φ_I`` (rows: coordinates, columns: intensities) likewise by the
+    coordinate's ``‖D[:, :, j]‖`` and the intensity's column norm over all
+    coordinates; all scalings are by positive per-unit factors, so the figure
+    is still independent of units, but a negligible column stays negligible.
+
+    Returns:
+        ``(kinematics, statics)``; ``inf`` when a scale is zero.
+    """
+    bound = analyzer.bound_contacts
+    kinematics = contact_kinematics(analyzer.model, analyzer.model.createData(), q, bound)
+    constraints = constraint_matrix(kinematics, analyzer.modes, analyzer.plane)
+    one = analyzer.partition.group_one
+    motion = np.sqrt(np.sum(kinematics.jacobians**2, axis=(0, 1)))  # per coordinate, shape (nv,)
+    rows = np.linalg.norm(constraints, axis=1)
+    if np.any(rows == 0.0) or np.any(motion[one] == 0.0):
+        return np.inf, np.inf
+    kinematic = float(np.linalg.cond(constraints[:, one] / rows[:, None] / motion[one]))
+    if result.sliding_directions is None:
+        return kinematic, np.inf
+    wrench = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, result.sliding_directions, analyzer.plane)
+    columns = np.linalg.norm(wrench / np.where(motion > 0, motion, 1.0)[:, None], axis=0)
+    if np.any(columns == 0.0):
+        return kinematic, np.inf
+    static = float(np.linalg.cond(wrench[one] / motion[one][:, None] / columns))
+    return kinematic, static
 
 
 def _joint_slice(model: pin.Model, name: str, values: np.ndarray) -> float | np.ndarray:

@@ -20,20 +20,23 @@ def wiping():
     """UR5 (example-robot-data) whose tool0 carries two tips sliding along +x on a table."""
     model = load_example_robot("ur_description/urdf/ur5_robot.urdf")
     data = model.createData()
-    q = np.array([0.0, -1.2, 1.6, -1.97, -1.5708, 0.0])
+    q = np.array([0.0, -1.2, 1.6, -1.97, -1.3, 0.3])  # tool tilted ~15 degrees: generic
     pin.framesForwardKinematics(model, data, q)
     tool = model.getFrameId("tool0")
+    placement = data.oMf[tool]
+    normal = tuple(placement.rotation @ np.array([0.0, 0.0, -1.0]))  # the table is the tool's face plane
     tips = [(0.03, 0.0, 0.05), (-0.03, 0.0, 0.05)]
-    height = float(np.mean([data.oMf[tool].act(np.array(t))[2] for t in tips]))
     contacts = [
         VertexFaceContact(
-            f"tip_{k}", "tool0", tip, "universe", (0, 0, 1), "sliding", 0.4,
-            face_point=(0, 0, height), touch_tolerance=1e-6,
+            f"tip_{k}", "tool0", tip, "universe", normal, "sliding", 0.4,
+            face_point=tuple(placement.act(np.array(tip))), touch_tolerance=1e-9,
         )
         for k, tip in enumerate(tips)
     ]
     jacobian = pin.computeFrameJacobian(model, data, q, tool, pin.LOCAL_WORLD_ALIGNED)
-    v = np.linalg.solve(jacobian, [0.1, 0.0, 0.0, 0.0, 0.0, 0.0])
+    along = np.array([1.0, 0.0, 0.0]) - np.array(normal) * normal[0]  # world x, in the table
+    v = np.linalg.solve(jacobian, np.r_[0.1 * along / np.linalg.norm(along), 0.0, 0.0, 0.0])
+    v[np.abs(v) < 1e-12 * np.abs(v).max()] = 0.0  # rounding-level speeds would count as jammed
     tau = holding_efforts(model, contacts, q, v, [PRESS, PRESS])
     return model, contacts, q, v, tau
 
@@ -53,12 +56,19 @@ def test_tries_every_assignment_once(search):
     assert sum(search.counts[k] for k in verdicts) == 15
     assert search.counts["impossible"] == len(search.impossible) + search.counts["ill-conditioned"]
     assert len(search.impossible) > 0
-    # shoulder_pan compliant leaves A_I singular (it moves the tips only sideways) and two
-    # parallel pitch joints compliant together is singular up to rounding: neither is ranked
-    ranked = {a.effort for a in search.impossible}
-    assert not any("shoulder_pan_joint" in e for e in ranked)
-    assert ("shoulder_lift_joint", "elbow_joint") not in ranked
-    assert search.counts["ill-conditioned"] == 3
+    # measured: wrist_1 + wrist_2 compliant is the most robust partition (s* = 0.531), then
+    # shoulder_pan + wrist_2 (0.054); the 12 others can jam
+    assert [a.effort for a in search.impossible] == [
+        ("wrist_1_joint", "wrist_2_joint"),
+        ("shoulder_pan_joint", "wrist_2_joint"),
+    ]
+    # wrist_3 spins the tool about its face normal: compliant, it leaves A_I singular up to
+    # rounding (scaled condition ~1e11), which the analyzer's equilibrated condition (1.01)
+    # does not see; that "impossible" partition is not ranked
+    assert search.counts["ill-conditioned"] == 1
+    wrist_3 = next(a for a in search.tried if a.effort == ("shoulder_pan_joint", "wrist_3_joint"))
+    assert wrist_3.verdict is Verdict.IMPOSSIBLE and not wrist_3.well_conditioned
+    assert wrist_3.conditioning[0] > 1e9 > 10 > wrist_3.result.conditioning.kinematics
 
 
 def test_impossible_assignments_reproduce_and_verify(wiping, search):
@@ -83,7 +93,7 @@ def test_ranked_by_impossibility_margin(search):
     margins = [a.impossibility_margin for a in search.impossible]
     assert margins == sorted(margins, reverse=True)
     assert all(m >= 0 for m in margins)
-    assert margins[0] > 0.5  # a clearly robust partition exists (measured 0.7071)
+    assert margins[0] > 0.5  # a clearly robust partition exists (measured 0.5309)
 
 
 def test_impossibility_margin_bounds_the_certificate(search):
