@@ -27,8 +27,8 @@ means the best certificate combines the rows into one whose z-entries are all
 at least ``s*`` below zero, so it survives larger changes of the z-columns),
 then by their conditioning, then by their first-order stability slack (how far the rolling forces are
 inside their cones and the sliding forces from zero, relative to ``max|c|``).
-Assignments whose ``A_I`` or ``Φ_I`` is nearly singular (condition number,
-scaled by the whole system, above ``max_condition``, default 1e6; see
+Assignments whose ``A_I`` or ``Φ_I`` is nearly singular (``1/σ_min`` after
+scaling by the whole system above ``max_condition``, default 1e6; see
 :func:`scaled_conditioning`) are counted as ``ill-conditioned`` and not
 ranked: their verdict depends on rounding.
 """
@@ -47,7 +47,7 @@ import pinocchio as pin
 from scipy import sparse
 
 from .analyzer import JamAnalyzer
-from .contact import ContactSource, Mode, bind_all
+from .contact import BoundContacts, ContactSource, Mode, bind_all
 from .exceptions import InputError, JampinError, UnknownNameError
 from .kinematics import contact_kinematics
 from .result import JamResult
@@ -89,8 +89,8 @@ class RoleAssignment:
             moves the contacts only tangentially) can pass the analyzer's
             singularity test, but its verdict hangs on rounding, so it is not
             ranked.
-        conditioning: condition numbers of ``A_I`` and ``Φ_I`` scaled by the
-            whole system (:func:`scaled_conditioning`).
+        conditioning: ``1/σ_min`` of ``A_I`` and ``Φ_I`` scaled by the whole
+            system (:func:`scaled_conditioning`).
     """
 
     effort: tuple[str, ...]
@@ -119,7 +119,9 @@ class ComplianceSearch:
         tried: every assignment, in enumeration order; ``len(tried)`` is the
             number of assignments tried.
         counts: number of assignments per verdict value, plus ``"refused"``
-            and ``"ill-conditioned"`` (impossible but above ``max_condition``).
+            and ``"ill-conditioned"`` (a verdict other than not-stable, but
+            ``A_I`` or ``Φ_I`` beyond ``max_condition``: the verdict hangs on
+            rounding).
         effort_coordinates: number of effort coordinates every assignment has.
         candidates: the joints that were searched.
         seconds: wall-clock time of the search [s].
@@ -252,7 +254,8 @@ def search_roles(
     counts = {verdict.value: sum(a.verdict is verdict for a in tried) for verdict in Verdict}
     counts["refused"] = sum(a.result is None for a in tried)
     counts["ill-conditioned"] = sum(
-        a.verdict is Verdict.IMPOSSIBLE and not a.well_conditioned for a in tried
+        a.result is not None and a.verdict is not Verdict.NOT_STABLE and not a.well_conditioned
+        for a in tried
     )
     return ComplianceSearch(
         tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start
@@ -281,7 +284,18 @@ def holding_efforts(
             :attr:`JamAnalyzer.intensity_labels` (3 per rolling contact, 2 in
             a plane, 1 per sliding contact).
     """
-    bound = bind_all(model, contacts)
+    return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)
+
+
+def bound_holding_efforts(
+    model: pin.Model,
+    bound: Sequence[BoundContacts],
+    q: Sequence[float] | np.ndarray,
+    v: Sequence[float] | np.ndarray,
+    intensities: Sequence[float] | np.ndarray,
+    plane: str | Sequence[float] | None = None,
+) -> dict[str, float]:
+    """:func:`holding_efforts` for contacts already bound to ``model`` (no re-binding)."""
     modes = [m for c in bound for m in c.modes]
     names = [n for c in bound for n in c.names]
     mu = np.concatenate([c.mu for c in bound])
@@ -420,7 +434,7 @@ def _try(
 
 
 def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
-    """Condition numbers of ``A_I`` and ``Φ_I``, scaled by the *whole* system's rows and columns.
+    """How close ``A_I`` and ``Φ_I`` are to singular, scaled by the *whole* system's rows and columns.
 
     :func:`jampin.stability.equilibrated_condition` scales the columns of
     ``A_I`` and ``Φ_I`` to unit norm, so a column that is rounding noise (a
@@ -433,6 +447,10 @@ def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult)
     coordinate's ``‖D[:, :, j]‖`` and the intensity's column norm over all
     coordinates; all scalings are by positive per-unit factors, so the figure
     is still independent of units, but a negligible column stays negligible.
+    The figure is ``1 / σ_min`` of the scaled block (its entries are ≤ 1, so
+    ``σ_max ≤ √n``): unlike a condition number it also sees a block that is
+    rounding noise as a whole (a joint whose axis lies in the plane of all
+    contact forces feels none of them).
 
     Returns:
         ``(kinematics, statics)``; ``inf`` when a scale is zero.
@@ -445,15 +463,21 @@ def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult)
     rows = np.linalg.norm(constraints, axis=1)
     if np.any(rows == 0.0) or np.any(motion[one] == 0.0):
         return np.inf, np.inf
-    kinematic = float(np.linalg.cond(constraints[:, one] / rows[:, None] / motion[one]))
+    kinematic = _inverse_smallest_singular_value(constraints[:, one] / rows[:, None] / motion[one])
     if result.sliding_directions is None:
         return kinematic, np.inf
     wrench = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, result.sliding_directions, analyzer.plane)
     columns = np.linalg.norm(wrench / np.where(motion > 0, motion, 1.0)[:, None], axis=0)
     if np.any(columns == 0.0):
         return kinematic, np.inf
-    static = float(np.linalg.cond(wrench[one] / motion[one][:, None] / columns))
+    static = _inverse_smallest_singular_value(wrench[one] / motion[one][:, None] / columns)
     return kinematic, static
+
+
+def _inverse_smallest_singular_value(scaled: np.ndarray) -> float:
+    """``1 / σ_min`` of a block whose entries are at most 1 after whole-system scaling."""
+    smallest = float(np.linalg.svd(scaled, compute_uv=False)[-1])
+    return np.inf if smallest == 0.0 else 1.0 / smallest
 
 
 def _joint_slice(model: pin.Model, name: str, values: np.ndarray) -> float | np.ndarray:

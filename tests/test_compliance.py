@@ -54,7 +54,7 @@ def test_tries_every_assignment_once(search):
     assert search.effort_coordinates == 2
     verdicts = ("impossible", "possible", "undetermined", "not-stable", "refused")
     assert sum(search.counts[k] for k in verdicts) == 15
-    assert search.counts["impossible"] == len(search.impossible) + search.counts["ill-conditioned"]
+    assert search.counts["impossible"] == len(search.impossible) + 1  # one is ill-conditioned
     assert len(search.impossible) > 0
     # measured: wrist_1 + wrist_2 compliant is the most robust partition (s* = 0.531), then
     # shoulder_pan + wrist_2 (0.054); the 12 others can jam
@@ -65,7 +65,10 @@ def test_tries_every_assignment_once(search):
     # wrist_3 spins the tool about its face normal: compliant, it leaves A_I singular up to
     # rounding (scaled condition ~1e11), which the analyzer's equilibrated condition (1.01)
     # does not see; that "impossible" partition is not ranked
-    assert search.counts["ill-conditioned"] == 1
+    assert search.counts["ill-conditioned"] == 5
+    assert {a.effort for a in search.tried if a.result and not a.well_conditioned} == {
+        e for e in (a.effort for a in search.tried) if "wrist_3_joint" in e
+    }
     wrist_3 = next(a for a in search.tried if a.effort == ("shoulder_pan_joint", "wrist_3_joint"))
     assert wrist_3.verdict is Verdict.IMPOSSIBLE and not wrist_3.well_conditioned
     assert wrist_3.conditioning[0] > 1e9 > 10 > wrist_3.result.conditioning.kinematics
