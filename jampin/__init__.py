@@ -4,7 +4,9 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
 from .analyzer import JamAnalyzer
+from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
+from .diagnosis import Diagnosis, diagnose
 from .geometry import ContactPair, GeometryContacts
 from .exceptions import (
     ContactError,
@@ -27,6 +29,9 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BoundContacts",
+    "ComplianceSearch",
+    "Diagnosis",
+    "RoleAssignment",
     "Conditioning",
     "Contact",
     "ContactError",
@@ -49,5 +54,8 @@ __all__ = [
     "UnknownNameError",
     "VertexFaceContact",
     "Verdict",
+    "diagnose",
+    "holding_efforts",
+    "search_roles",
     "sweep",
 ]

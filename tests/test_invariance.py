@@ -21,7 +21,8 @@ from hypothesis import strategies as st
 
 from jampin import JamAnalyzer, VertexFaceContact, Verdict
 from jampin.compliance import holding_efforts
-from jampin.scenes import block_in_palm
+from jampin.scenes import allegro_ball, block_in_palm
+from jampin.scenes.allegro_ball import allegro_ball_contacts, allegro_ball_model
 from jampin.scenes.robot_data import load_example_robot
 from jampin.scenes.stacked_boxes import (
     PUSHER_JOINTS,
@@ -285,3 +286,42 @@ def test_block_in_palm_proofs_verify(x, mu):
             matrix = result.jamming_matrix
             weights = result.certificate * matrix.row_scale
             assert np.all(matrix.normalized.T @ (weights / weights.sum()) <= result.tolerances.certificate_residual)
+
+
+# -- Allegro hand: rolling fingertips, whose tangent bases depend on the world axes ------------
+
+
+@pytest.fixture(scope="module")
+def hand():
+    scene = allegro_ball()
+    point = scene.plan(0.3)
+    return scene, point, scene.analyze(0.3)
+
+
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(quaternion=quaternions, translation=translations, length=scales, mass=scales)
+def test_rolling_contacts_invariance(hand, quaternion, translation, length, mass):
+    scene, point, reference = hand
+    model = scene.analyzer.model
+    world = world_transform(quaternion, translation)
+    rebuilt = rebuild(model, list(range(1, model.njoints)), world, length, mass)
+    contacts = [
+        dataclasses.replace(c, tip_radius=c.tip_radius * length, ball_radius=c.ball_radius * length,
+                            touch_tolerance=1e-7 * max(length, 1.0))
+        for c in allegro_ball_contacts(allegro_ball_model()[1])
+    ]
+    roles = scene.analyzer.partition.joint_roles
+    analyzer = JamAnalyzer(rebuilt.model, contacts, {n: r.value for n, r in roles.items()})
+    q = map_configuration(model, rebuilt, point.q, length)
+    tau = {n: t * mass * length for n, t in point.tau.items()}
+    result = analyzer.analyze(q, point.v_plan, tau)
+    assert_same_decision(reference, result)
+    # normal intensities are frame-free; a rolling contact's tangential pair turns with the world
+    labels = analyzer.intensity_labels
+    for name in analyzer.contact_names:
+        k = labels.index(f"{name}:n")
+        assert result.intensities[k] == pytest.approx(reference.intensities[k] * mass, rel=1e-7)
+        if f"{name}:t1" in labels:
+            assert np.linalg.norm(result.intensities[k + 1 : k + 3]) == pytest.approx(
+                np.linalg.norm(reference.intensities[k + 1 : k + 3]) * mass, rel=1e-6
+            )

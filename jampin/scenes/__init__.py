@@ -1,15 +1,21 @@
 """Bundled scenes: the paper's examples and real robots."""
 
+from .allegro_ball import allegro_ball
 from .block_in_palm import block_in_palm
 from .block_in_palm_geometry import block_in_palm_geometry
+from .panda_peg_in_hole import panda_peg_in_hole
 from .panda_push import panda_push
 from .scene import PlanPoint, PlanScene, urdf_path
+from .stacked_boxes import stacked_boxes
 
 __all__ = [
     "PlanPoint",
     "PlanScene",
+    "allegro_ball",
     "block_in_palm",
     "block_in_palm_geometry",
+    "panda_peg_in_hole",
     "panda_push",
+    "stacked_boxes",
     "urdf_path",
 ]
