@@ -135,3 +135,19 @@ def test_caps_the_number_of_sliding_contacts(both):
     result, _ = both
     with pytest.raises(InputError, match="12 sliding contacts means up to 4095"):
         diagnose(result, max_sliding=10)
+
+
+def test_peg_in_hole_the_corner_is_the_contact_to_fix():
+    """Early in the Panda's two-point insertion only the hole's corner can stick and jam."""
+    from jampin.scenes import panda_peg_in_hole
+
+    scene = panda_peg_in_hole()
+    for phi in (0.3, 0.2, 0.15):
+        result = scene.analyze(phi)
+        assert result.verdict is Verdict.POSSIBLE
+        diagnosis = diagnose(result)
+        assert diagnosis.stick_alone == ("corner",)
+        assert diagnosis.alone["wall"].verdict is Verdict.IMPOSSIBLE
+        assert diagnosis.minimal_fixes == (("corner",),)
+        # the corner alone reaches the full margin: the wall adds nothing
+        assert diagnosis.alone["corner"].margin == pytest.approx(result.margin, rel=1e-6)
