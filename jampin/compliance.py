@@ -224,6 +224,7 @@ def search_roles(
     v = np.asarray(v, dtype=float)
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
+    contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
     constraint_rows = _check_plan(model, contacts, q, v, plane)
     n_effort = constraint_rows - _group_one_size(model, fixed_roles, candidates)
     count = assignment_count(len(candidates), n_effort)
@@ -478,6 +479,19 @@ def _inverse_smallest_singular_value(scaled: np.ndarray) -> float:
     """``1 / σ_min`` of a block whose entries are at most 1 after whole-system scaling."""
     smallest = float(np.linalg.svd(scaled, compute_uv=False)[-1])
     return np.inf if smallest == 0.0 else 1.0 / smallest
+
+
+@dataclass(frozen=True)
+class _PreBound:
+    """A contact source already bound to one model (so each assignment does not re-bind)."""
+
+    model: pin.Model
+    bound: BoundContacts
+
+    def bind(self, model: pin.Model) -> BoundContacts:
+        if model is not self.model:
+            raise InputError("contacts", "a pre-bound contact source was given another model")
+        return self.bound
 
 
 def _joint_slice(model: pin.Model, name: str, values: np.ndarray) -> float | np.ndarray:

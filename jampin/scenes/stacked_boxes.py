@@ -70,7 +70,7 @@ def stacked_boxes_contacts(
     ]
 
 
-def stacked_boxes_configuration(model: pin.Model, s: float) -> np.ndarray:
+def stacked_boxes_configuration(model: pin.Model, s: float, axes: dict[str, np.ndarray] | None = None) -> np.ndarray:
     """Configuration at plan parameter ``s`` [m]: boxes upright on the fence, pushers touching."""
     lower_x = LOWER_START + s
     upper_x = lower_x + UPPER_OFFSET + s
@@ -79,19 +79,24 @@ def stacked_boxes_configuration(model: pin.Model, s: float) -> np.ndarray:
     for name, (x, z) in placements.items():
         joint = model.joints[model.getJointId(name)]
         q[joint.idx_q : joint.idx_q + 7] = [x, 0.0, z, 0.0, 0.0, 0.0, 1.0]
+    axes = axes or pusher_axes(model)
     for name, x in zip(PUSHER_JOINTS, (lower_x, upper_x)):
-        joint_id = model.getJointId(name)
-        axis = _pusher_axis(model, joint_id)
-        q[model.joints[joint_id].idx_q] = x / axis[0]
+        q[model.joints[model.getJointId(name)].idx_q] = x / axes[name][0]
     return q
 
 
-def stacked_boxes_plan(model: pin.Model, s: float) -> PlanPoint:
+def stacked_boxes_plan(model: pin.Model, s: float, axes: dict[str, np.ndarray] | None = None) -> PlanPoint:
     """Plan point at ``s``: the lower box moves at LOWER_SPEED, the upper one twice as fast."""
+    axes = axes or pusher_axes(model)
     v_plan = {}
     for name, speed in zip(PUSHER_JOINTS, (LOWER_SPEED, 2 * LOWER_SPEED)):
-        v_plan[name] = speed / _pusher_axis(model, model.getJointId(name))[0]
-    return PlanPoint(stacked_boxes_configuration(model, s), v_plan)
+        v_plan[name] = speed / axes[name][0]
+    return PlanPoint(stacked_boxes_configuration(model, s, axes), v_plan)
+
+
+def pusher_axes(model: pin.Model) -> dict[str, np.ndarray]:
+    """World direction of each pusher's motion, by joint name, shape (3,) each."""
+    return {name: _pusher_axis(model, model.getJointId(name)) for name in PUSHER_JOINTS}
 
 
 def _pusher_axis(model: pin.Model, joint_id: int) -> np.ndarray:
@@ -118,11 +123,12 @@ def stacked_boxes(
     contacts = stacked_boxes_contacts(mu_floor, mu_fence, mu_boxes, mu_pushers)
     roles = {name: "position" for name in PUSHER_JOINTS}
     analyzer = JamAnalyzer(model, contacts, roles)
+    axes = pusher_axes(model)
     return PlanScene(
         "stacked_boxes",
         analyzer,
         "s [m]",
-        lambda s: stacked_boxes_plan(model, s),
+        lambda s: stacked_boxes_plan(model, s, axes),
         (0.0, 0.1),
         "two pushers slide two stacked boxes along a fence; the upper box slides over the lower one",
     )
