@@ -29,7 +29,6 @@ from jampin.scenes.stacked_boxes import (
     stacked_boxes,
     stacked_boxes_contacts,
     stacked_boxes_model,
-    stacked_boxes_plan,
 )
 
 SETTINGS = settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])

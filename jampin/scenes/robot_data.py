@@ -1,32 +1,17 @@
-"""Robots from the example-robot-data package (data only, no Python module).
+"""Kinematic models of example-robot-data URDFs, without loading their meshes.
 
-example-robot-data 6 installs its robots under
-``<prefix>/share/example-robot-data/robots/<name>_description/``; mesh paths are
-``package://example-robot-data/...``, so the package directory to give
-Pinocchio is the ``share`` folder (see NOTES-stack.md).
+:func:`jampin.robots.load_robot` loads a robot with its collision geometry;
+the scenes here bring their own contact geometry and need only the kinematic
+model, which loads in milliseconds.
 """
 
 from __future__ import annotations
 
-import importlib.metadata
 from pathlib import Path
 
 import pinocchio as pin
 
-PACKAGE_XML = "share/example-robot-data/package.xml"
-
-
-def example_robot_data_share() -> Path:
-    """The ``share`` folder that holds ``example-robot-data/``.
-
-    Raises:
-        FileNotFoundError: the package is installed without its package.xml.
-    """
-    distribution = importlib.metadata.distribution("example-robot-data")
-    for file in distribution.files or ():
-        if str(file).replace("\\", "/").endswith(PACKAGE_XML):
-            return Path(distribution.locate_file(file)).parent.parent
-    raise FileNotFoundError(f"example-robot-data is installed but has no {PACKAGE_XML}")
+from ..robots import example_robot_data_share
 
 
 def example_robot_urdf(relative: str) -> Path:
