@@ -77,7 +77,10 @@ class RoleAssignment:
         result: the analysis at the configuration, or None if the analyzer
             refused the assignment (see ``error``).
         impossibility_margin: ``s*`` of the module docstring for an
-            impossible verdict (≥ 0), NaN otherwise.
+            impossible verdict (≥ 0) and, as evidence only, for an
+            undetermined one (``s* > 0`` there means a certificate exists that
+            the analysis could not verify; the verdict is left as it is); NaN
+            otherwise.
         stability_slack: smallest cone slack over the contacts divided by
             ``max|c|`` (> 0 when condition 3 holds), NaN if the intensities are
             unknown.
@@ -425,7 +428,7 @@ def _try(
     except JampinError as error:
         return RoleAssignment(effort, roles, None, error=str(error))
     margin = np.nan
-    if result.verdict is Verdict.IMPOSSIBLE:
+    if result.verdict in (Verdict.IMPOSSIBLE, Verdict.UNDETERMINED):
         matrix = result.jamming_matrix
         margin = impossibility_margin(matrix.normalized, matrix.n_y)
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
