@@ -1,6 +1,7 @@
 """Bundled scenes: the paper's examples and real robots."""
 
 from .block_in_palm import block_in_palm
+from .peg_in_hole import PegGeometry, peg_in_hole
 from .scene import PlanPoint, PlanScene, urdf_path
 
-__all__ = ["PlanPoint", "PlanScene", "block_in_palm", "urdf_path"]
+__all__ = ["PegGeometry", "PlanPoint", "PlanScene", "block_in_palm", "peg_in_hole", "urdf_path"]

@@ -85,4 +85,19 @@ def block_in_palm(
         plan,
         (0.05, 1.5),
         "paper §4.1: a stick finger pushes a block along the palm; jams at x = 3/4",
+        lambda x: block_in_palm_outlines(x, alpha, beta),
     )
+
+
+def block_in_palm_outlines(x: float, alpha: float, beta: float) -> list[tuple[str, np.ndarray]]:
+    """Palm, block and finger at block position x, as polygons in world x, y [m]."""
+    theta = math.atan2(alpha, x)
+    length = 1.3 * math.hypot(x, alpha)
+    rotation = np.array([[math.cos(theta), -math.sin(theta)], [math.sin(theta), math.cos(theta)]])
+    stick = np.array([[0.0, 0.0], [length, 0.0], [length, 0.06], [0.0, 0.06]]) @ rotation.T
+    right = x + beta + 0.5
+    return [
+        ("palm", np.array([[-0.5, -0.15], [right, -0.15], [right, 0.0], [-0.5, 0.0]])),
+        ("block", np.array([[x, 0.0], [x + beta, 0.0], [x + beta, alpha], [x, alpha]])),
+        ("finger", stick),
+    ]

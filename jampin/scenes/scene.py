@@ -34,6 +34,9 @@ class PlanScene:
         plan: ``plan(s)`` gives the configuration, planned velocities and efforts.
         default_range: the range of s the scene is meant for, ``(lo, hi)``.
         description: one sentence.
+        outlines: optional ``outlines(s)`` giving the bodies for a planar
+            drawing: a list of ``(label, polygon)`` with polygons of shape (n, 2)
+            in world x, y [m] (used by :mod:`jampin.plots`).
     """
 
     name: str
@@ -42,6 +45,9 @@ class PlanScene:
     plan: Callable[[float], PlanPoint] = field(repr=False)
     default_range: tuple[float, float]
     description: str = ""
+    outlines: Callable[[float], Sequence[tuple[str, np.ndarray]]] | None = field(
+        default=None, repr=False
+    )
 
     def analyze(self, s: float) -> JamResult:
         """Analyse the plan at parameter value ``s``."""

@@ -1,0 +1,487 @@
+"""Verdict boundaries along a plan: where the verdict or first-order stability changes.
+
+The **state** of a configuration is its verdict together with the first-order
+stability condition that failed (0 if none), so a change from "not stable
+because Φ_I is singular" to "not stable because a contact pulls" is a boundary
+too. :func:`find_boundaries` samples the plan, then bisects every pair of
+neighbouring evaluated points whose states differ until they are at most
+``tol`` apart.
+
+Between samples, a boundary can hide only if the state changes and changes
+back. Three signals point at such places and are refined as well:
+
+* a **sign change** of any jamming-matrix element or contact intensity between
+  neighbouring points with the same state (an element or intensity crossing
+  zero, or going through infinity where Φ_I is singular) is bisected to ``tol``
+  and the state checked on both sides;
+* a **near-zero dip** of an element or intensity (a local minimum of its
+  magnitude at a sample without a sign change) and a **peak of the condition
+  number of Φ_I** at a sample are refined by golden-section search over the two
+  neighbouring sample intervals.
+
+What is guaranteed and what is not (``analyze`` assumed deterministic):
+
+1. Every reported :class:`Boundary` is a bracket ``[lo, hi]`` with
+   ``hi − lo ≤ tol`` at whose ends ``analyze`` was evaluated and returned
+   different states (so at least one change lies inside).
+2. When the search ends, every two neighbouring evaluated points with
+   different states are reported; so every interval of constant state longer
+   than the sample spacing ``(hi − lo)/(samples − 1)`` contains a sample and
+   both of its ends are found.
+3. Every sign change of a jamming-matrix element or an intensity between
+   neighbouring evaluated points is bracketed to ``tol`` (listed in
+   :attr:`BoundarySearch.sign_changes`), and the state is evaluated on both
+   sides of it. A boundary caused by a single zero crossing or a single pole of
+   such a signal is therefore found even if it is closer than the spacing to
+   another boundary.
+4. **Not guaranteed**: a state interval shorter than the spacing in which no
+   monitored signal changes sign an odd number of times between two
+   neighbouring samples, e.g. an element that touches zero and turns back, or
+   two poles in one sample interval. The dip and peak refinements catch such
+   windows when the signal is unimodal over the two intervals around the
+   sample; they are heuristics. Changes that no monitored signal reflects (a
+   rolling contact's tangential force reaching its cone, a margin dropping to
+   zero in a 3D LP) are found only through guarantee 2.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from bisect import insort
+from collections.abc import Callable, Iterator, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .result import JamResult
+from .sweep import Sweep, sweep
+from .verdict import Verdict
+
+GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+SINGULAR_CONDITION = 1e6  # Φ_I condition above which a bracket end counts as near-singular
+
+
+@dataclass(frozen=True)
+class State:
+    """The verdict at a configuration and the stability condition that failed (0: none)."""
+
+    verdict: Verdict
+    condition: int
+
+    def __str__(self) -> str:
+        if self.verdict is Verdict.NOT_STABLE:
+            return f"not-stable (condition {self.condition})"
+        return self.verdict.value
+
+
+@dataclass(frozen=True)
+class Probe:
+    """One evaluated point: parameter, state and the monitored signals.
+
+    Attributes:
+        s: parameter value.
+        state: verdict and failed condition.
+        signals: jamming-matrix elements then intensities, shape (n,) (NaN where
+            not computed).
+        statics_condition: condition number of Φ_I (inf when not computed).
+    """
+
+    s: float
+    state: State
+    signals: np.ndarray = field(repr=False)
+    statics_condition: float
+
+    def __lt__(self, other: Probe) -> bool:
+        return self.s < other.s
+
+
+@dataclass(frozen=True)
+class Boundary:
+    """A change of state between two evaluated points at most ``tol`` apart.
+
+    Attributes:
+        s: midpoint of the bracket.
+        lo, hi: bracket ends; ``analyze`` was evaluated at both.
+        left, right: verdicts at ``lo`` and ``hi``.
+        left_state, right_state: verdict and failed condition at ``lo`` and ``hi``.
+        cause: what changes across the bracket: ``"singular statics"`` (Φ_I is
+            near-singular at a bracket end: intensities and jamming-matrix
+            elements pass through infinity), ``"singular kinematics"`` (A_I),
+            ``"jamming matrix"`` (elements change sign, listed in ``signals``),
+            ``"intensity"`` (intensities change sign) or ``"margin"``
+            (none of these; e.g. an undetermined band around a zero crossing).
+        signals: labels of the jamming-matrix elements and intensities whose
+            sign differs between ``lo`` and ``hi``.
+    """
+
+    s: float
+    lo: float
+    hi: float
+    left_state: State
+    right_state: State
+    cause: str
+    signals: tuple[str, ...] = ()
+
+    @property
+    def left(self) -> Verdict:
+        return self.left_state.verdict
+
+    @property
+    def right(self) -> Verdict:
+        return self.right_state.verdict
+
+    def __str__(self) -> str:
+        where = f" ({', '.join(self.signals)})" if self.signals else ""
+        return (
+            f"s = {self.s:.10g} (+-{(self.hi - self.lo) / 2:.1e}): {self.left_state} -> "
+            f"{self.right_state}; {self.cause}{where}"
+        )
+
+
+@dataclass(frozen=True)
+class SignChange:
+    """A sign change of one monitored signal, bracketed to ``tol``.
+
+    Attributes:
+        label: the element (``"row/column"``) or intensity label.
+        lo, hi: bracket ends.
+        kind: ``"zero"`` (the signal is small at the bracket ends) or ``"pole"``
+            (it is large: Φ_I is singular in between).
+        state_changes: True if the state differs between ``lo`` and ``hi``.
+    """
+
+    label: str
+    lo: float
+    hi: float
+    kind: str
+    state_changes: bool
+
+    @property
+    def s(self) -> float:
+        return 0.5 * (self.lo + self.hi)
+
+
+@dataclass(frozen=True)
+class BoundarySearch(Sequence):
+    """The boundaries found along ``[lo, hi]``; iterates over :class:`Boundary`.
+
+    Attributes:
+        boundaries: state changes in increasing s.
+        sign_changes: every bracketed sign change of a monitored signal,
+            including those across which the state does not change.
+        samples: the initial sweep (from :func:`jampin.sweep`).
+        lo, hi, tol: the search interval and tolerance.
+        spacing: sample spacing; guarantee 2 of the module docstring uses it.
+        evaluations: number of ``analyze`` calls, samples included.
+        seconds: wall-clock time [s].
+    """
+
+    boundaries: tuple[Boundary, ...]
+    sign_changes: tuple[SignChange, ...]
+    samples: Sweep = field(repr=False)
+    lo: float
+    hi: float
+    tol: float
+    spacing: float
+    evaluations: int
+    seconds: float
+
+    def __getitem__(self, index):
+        return self.boundaries[index]
+
+    def __len__(self) -> int:
+        return len(self.boundaries)
+
+    def __iter__(self) -> Iterator[Boundary]:
+        return iter(self.boundaries)
+
+    def regions(self) -> list[tuple[float, float, State]]:
+        """Intervals of constant state: ``(start, end, state)`` covering ``[lo, hi]``."""
+        states = [self.boundaries[0].left_state] if self.boundaries else []
+        if not self.boundaries:
+            first = self.samples
+            state = State(first.verdicts[0], int(first.failed_condition[0]))
+            return [(self.lo, self.hi, state)]
+        edges = [self.lo] + [b.s for b in self.boundaries] + [self.hi]
+        states += [b.right_state for b in self.boundaries]
+        return [(edges[i], edges[i + 1], states[i]) for i in range(len(states))]
+
+    def __str__(self) -> str:
+        head = (
+            f"{len(self.boundaries)} boundaries in [{self.lo:.6g}, {self.hi:.6g}] "
+            f"(tol {self.tol:g}, {self.evaluations} analyses, {self.seconds:.3f} s)"
+        )
+        return "\n".join([head] + [f"  {b}" for b in self.boundaries])
+
+
+def find_boundaries(
+    analyze: Callable[[float], JamResult],
+    lo: float,
+    hi: float,
+    tol: float = 1e-9,
+    samples: int = 201,
+    refine: bool = True,
+    max_evaluations: int = 20000,
+    points: Sequence[float] = (),
+) -> BoundarySearch:
+    """Every s in ``[lo, hi]`` where the verdict or first-order stability changes.
+
+    Args:
+        analyze: ``analyze(s)`` returns a :class:`JamResult`, e.g. ``scene.analyze``.
+        lo, hi: the interval of the parameter, ``lo < hi``.
+        tol: bracket width of every reported boundary [units of s].
+        samples: number of equally spaced initial samples (≥ 2), endpoints included.
+        refine: also run the dip and peak refinements (module docstring).
+        max_evaluations: upper bound on ``analyze`` calls; exceeding it raises.
+        points: extra parameter values to evaluate besides the grid (e.g. where
+            a boundary is expected); those outside ``[lo, hi]`` are ignored.
+
+    Returns:
+        A :class:`BoundarySearch` (a sequence of :class:`Boundary`).
+
+    Raises:
+        ValueError: bad interval, tolerance or sample count.
+        RuntimeError: more than ``max_evaluations`` analyses were needed.
+    """
+    lo, hi, tol = float(lo), float(hi), float(tol)
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise ValueError(f"find_boundaries: need finite lo < hi, got lo={lo!r}, hi={hi!r}")
+    if not tol > 0.0:
+        raise ValueError(f"find_boundaries: tol must be positive, got {tol!r}")
+    if samples < 2:
+        raise ValueError(f"find_boundaries: samples must be >= 2, got {samples!r}")
+    start = time.perf_counter()
+    search = _Search(analyze, tol, max_evaluations)
+    grid = np.linspace(lo, hi, samples)
+    initial = sweep(analyze, grid, progress=False)
+    search.labels = _signal_labels(initial)
+    for i in range(samples):
+        search.add(_probe_from_sweep(initial, i))
+    search.evaluations = samples
+    for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
+        search.evaluate(s)
+    search.bisect_all()
+    if refine:
+        search.refine_dips(grid)
+        search.bisect_all()
+    boundaries = _merge(search.boundaries(), tol)
+    return BoundarySearch(
+        tuple(boundaries),
+        tuple(search.sign_changes()),
+        initial,
+        lo,
+        hi,
+        tol,
+        (hi - lo) / (samples - 1),
+        search.evaluations,
+        time.perf_counter() - start,
+    )
+
+
+class _Search:
+    """The sorted set of evaluated points and the refinement steps on it."""
+
+    def __init__(self, analyze: Callable[[float], JamResult], tol: float, budget: int) -> None:
+        self.analyze = analyze
+        self.tol = tol
+        self.budget = budget
+        self.probes: list[Probe] = []
+        self.labels: tuple[str, ...] = ()
+        self.evaluations = 0
+
+    def add(self, probe: Probe) -> Probe:
+        insort(self.probes, probe)
+        return probe
+
+    def evaluate(self, s: float) -> Probe:
+        if self.evaluations >= self.budget:
+            raise RuntimeError(
+                f"find_boundaries: more than max_evaluations={self.budget} analyses needed; "
+                "raise max_evaluations or tol"
+            )
+        self.evaluations += 1
+        try:
+            result = self.analyze(s)
+        except Exception as error:
+            error.add_note(f"raised by analyze(s) at s = {s!r} during find_boundaries")
+            raise
+        return self.add(_probe_from_result(s, result, len(self.labels)))
+
+    def _split(self, left: Probe, right: Probe) -> bool:
+        """True if the pair needs a midpoint: wider than tol and differing in state or signs."""
+        if right.s - left.s <= self.tol:
+            return False
+        mid = 0.5 * (left.s + right.s)
+        if not left.s < mid < right.s:
+            return False
+        return left.state != right.state or _sign_differs(left.signals, right.signals).any()
+
+    def bisect_all(self) -> None:
+        """Insert midpoints until no neighbouring pair differs over more than tol."""
+        pending = True
+        while pending:
+            pending = False
+            pairs = list(zip(self.probes[:-1], self.probes[1:]))
+            for left, right in pairs:
+                if self._split(left, right):
+                    self.evaluate(0.5 * (left.s + right.s))
+                    pending = True
+
+    def refine_dips(self, grid: np.ndarray) -> None:
+        """Golden-section refinement of near-zero dips and condition-number peaks at samples."""
+        by_s = {p.s: p for p in self.probes}
+        grid_probes = [by_s[float(s)] for s in grid]
+        for i in range(1, len(grid_probes) - 1):
+            before, here, after = grid_probes[i - 1 : i + 2]
+            if not (before.state == here.state == after.state):
+                continue
+            for k in _dipping_signals(before.signals, here.signals, after.signals):
+                self._golden(before.s, after.s, lambda p, k=k: abs(p.signals[k]), here)
+            if _peaks(before.statics_condition, here.statics_condition, after.statics_condition):
+                self._golden(before.s, after.s, lambda p: -_log_condition(p), here)
+
+    def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
+        """Minimize ``objective`` over [a, b]; stop early once the state or a sign differs from seed."""
+        x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
+        p1, p2 = self.evaluate(x1), self.evaluate(x2)
+        for _ in range(60):
+            if _differs(p1, seed) or _differs(p2, seed) or b - a <= self.tol:
+                return
+            f1, f2 = objective(p1), objective(p2)
+            if not (math.isfinite(f1) and math.isfinite(f2)):
+                return
+            if f1 < f2:
+                b, x2, p2 = x2, x1, p1
+                x1 = b - GOLDEN * (b - a)
+                p1 = self.evaluate(x1)
+            else:
+                a, x1, p1 = x1, x2, p2
+                x2 = a + GOLDEN * (b - a)
+                p2 = self.evaluate(x2)
+
+    def boundaries(self) -> list[Boundary]:
+        found = []
+        for left, right in zip(self.probes[:-1], self.probes[1:]):
+            if left.state != right.state:
+                found.append(_boundary(left, right, self.labels))
+        return found
+
+    def sign_changes(self) -> list[SignChange]:
+        changes = []
+        for left, right in zip(self.probes[:-1], self.probes[1:]):
+            for k in np.flatnonzero(_sign_differs(left.signals, right.signals)):
+                small = max(abs(left.signals[k]), abs(right.signals[k]))
+                neighbours = self._typical(k, left.s)
+                kind = "zero" if small <= max(neighbours, 1e-300) else "pole"
+                changes.append(
+                    SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
+                )
+        return changes
+
+    def _typical(self, k: int, s: float) -> float:
+        """Median magnitude of signal k over the evaluated points (a scale for zero vs pole)."""
+        values = np.abs([p.signals[k] for p in self.probes])
+        values = values[np.isfinite(values)]
+        return float(np.median(values)) if values.size else 0.0
+
+
+def _signal_labels(initial: Sweep) -> tuple[str, ...]:
+    elements = tuple(f"{r}/{c}" for r in initial.matrix_rows for c in initial.matrix_columns)
+    return elements + tuple(initial.intensity_labels)
+
+
+def _probe_from_sweep(initial: Sweep, i: int) -> Probe:
+    signals = np.concatenate([initial.jamming_matrices[i].ravel(), initial.intensities[i]])
+    state = State(initial.verdicts[i], int(initial.failed_condition[i]))
+    return Probe(float(initial.s[i]), state, signals, float(initial.statics_condition[i]))
+
+
+def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
+    matrix = (
+        np.asarray(result.jamming_matrix.values, dtype=float).ravel()
+        if result.jamming_matrix is not None
+        else np.array([])
+    )
+    intensities = result.intensities if result.intensities is not None else np.array([])
+    signals = np.full(size, np.nan)
+    n_matrix = size - len(result.intensity_labels)
+    if matrix.size == n_matrix:
+        signals[:n_matrix] = matrix
+    if intensities.size:
+        signals[n_matrix:] = intensities
+    condition = result.failure.condition if result.failure is not None else 0
+    return Probe(float(s), State(result.verdict, condition), signals, float(result.conditioning.statics))
+
+
+def _sign_differs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Signals that are finite and nonzero on both sides with opposite signs."""
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(a) & np.isfinite(b) & (a * b < 0.0)
+
+
+def _differs(probe: Probe, seed: Probe) -> bool:
+    return probe.state != seed.state or bool(_sign_differs(probe.signals, seed.signals).any())
+
+
+def _dipping_signals(before: np.ndarray, here: np.ndarray, after: np.ndarray) -> list[int]:
+    """Signals whose magnitude has a strict local minimum at ``here`` without a sign change."""
+    with np.errstate(invalid="ignore"):
+        same = (before * here > 0.0) & (here * after > 0.0)
+        dip = (np.abs(here) < np.abs(before)) & (np.abs(here) < np.abs(after))
+    return [int(k) for k in np.flatnonzero(same & dip)]
+
+
+def _log_condition(probe: Probe) -> float:
+    value = probe.statics_condition
+    return math.log(value) if math.isfinite(value) and value > 0 else math.inf
+
+
+def _peaks(before: float, here: float, after: float) -> bool:
+    values = (before, here, after)
+    return all(math.isfinite(v) for v in values) and here > before and here > after
+
+
+def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
+    flipped = tuple(labels[k] for k in np.flatnonzero(_sign_differs(left.signals, right.signals)))
+    n_intensity_start = next((i for i, l in enumerate(labels) if "/" not in l), len(labels))
+    conditions = (left.state.condition, right.state.condition)
+    if 1 in conditions:
+        cause = "singular kinematics"
+    elif 2 in conditions or max(left.statics_condition, right.statics_condition) > SINGULAR_CONDITION:
+        cause = "singular statics"
+    elif any(labels.index(f) < n_intensity_start for f in flipped):
+        cause = "jamming matrix"
+    elif flipped:
+        cause = "intensity"
+    else:
+        cause = "margin"
+    return Boundary(0.5 * (left.s + right.s), left.s, right.s, left.state, right.state, cause, flipped)
+
+
+def _merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
+    """Join a boundary pair around a state that holds only inside one tolerance window.
+
+    At a singular point sampled exactly (e.g. x = 3/4 on a grid), the state
+    there ("not stable, condition 2") differs from both neighbours; the two
+    resulting boundaries are reported as one across that point, with a bracket
+    of at most ``2 tol``. A state met only inside such a window between two
+    equal states is kept as two boundaries.
+    """
+    merged: list[Boundary] = []
+    for boundary in boundaries:
+        previous = merged[-1] if merged else None
+        if (
+            previous is not None
+            and boundary.hi - previous.lo <= 2.0 * tol
+            and previous.left_state != boundary.right_state
+        ):
+            signals = tuple(dict.fromkeys(previous.signals + boundary.signals))
+            cause = previous.cause if previous.cause.startswith("singular") else boundary.cause
+            merged[-1] = Boundary(
+                0.5 * (previous.lo + boundary.hi), previous.lo, boundary.hi,
+                previous.left_state, boundary.right_state, cause, signals,
+            )
+            continue
+        merged.append(boundary)
+    return merged

@@ -1,0 +1,616 @@
+"""Uncertain friction: critical friction scale and verdicts over friction intervals.
+
+The paper's §5 names uncertain friction coefficients as the open extension.
+The structure that makes it tractable: at a fixed configuration and plan,
+kinematics (A, the velocities, the sliding directions) do not depend on μ, and
+every column of Φ_I and Φʸᶻ is affine in the μ of its own contact
+(``Dᵀn ∓ μ Dᵀs``). Hence, with ``Δ(μ) = det Φ_I(μ)``:
+
+* ``Δ`` is **multi-affine** in μ (affine in each μ_k separately);
+* every intensity times Δ (Cramer's rule) is multi-affine;
+* every jamming-matrix element times Δ is multi-affine: it is the determinant
+  of Φ_I bordered by one row of group II and one conversion column, and the
+  conversion column of contact k combines with Φ's column k into
+  ``2 μ_k det(…Dᵀn_k…, Dᵀs_k)``, so it vanishes at μ_k = 0;
+* for a fixed λ (or c) the combination ``λᵀ (X E_J M) Δ`` (or ``(X E_J M) c Δ``)
+  is multi-affine too.
+
+A multi-affine function on a box takes its minimum and maximum at vertices. So
+checking the 2ⁿ vertices of the box of the n uncertain coefficients proves a
+sign over the **whole** box. :func:`verdict_over_intervals` uses this:
+
+* ``impossible`` only when Δ has one strict sign at every vertex (so Φ_I is
+  invertible on the box), the stability conditions hold at every vertex in the
+  form above (sliding intensities compressive; planar rolling contacts
+  ``μ c_n ± c_t > 0``; in 3D the sufficient ``μ c_n ± c_t1 ± c_t2 > 0``), and one
+  λ ≥ 0, Σλ = 1 satisfies the Motzkin conditions at every vertex (found by an
+  LP and re-checked). This is a proof for every μ in the box, up to the same
+  rounding tolerance as the core's certificates.
+* ``possible`` when some μ in the box (a vertex or a sampled point) has a
+  verified witness; ``everywhere`` is True when one witness c works at every
+  vertex, hence on the whole box.
+* ``not-stable`` when Δ changes sign between vertices (Φ_I is singular
+  somewhere in the box) or some vertex or sample is not first-order stable.
+* ``undetermined`` otherwise; never ``impossible`` from samples.
+
+Along the friction scale k (all μ multiplied by k), the same quantities are
+polynomials in k of degree at most n + 1, so the verdict of the row test and
+first-order stability can change only at their real roots;
+:func:`critical_friction` seeds the boundary search with those roots.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import linprog
+
+from .analyzer import JamAnalyzer
+from .boundaries import Boundary, BoundarySearch, find_boundaries
+from .contact import BoundContacts, Mode
+from .exceptions import InputError
+from .result import JamResult
+from .roles import Role
+from .scenes.scene import PlanPoint
+from .verdict import Verdict
+
+MAX_UNCERTAIN = 12  # 2**12 vertices
+SIGN_MARGIN = 1e-10  # relative margin for a strict sign of a vertex value
+
+
+# --------------------------------------------------------------------------- analyzers
+
+
+@dataclass(frozen=True)
+class _Rebound:
+    """A contact source that returns already-bound contacts with new friction."""
+
+    bound: BoundContacts
+    mu: np.ndarray
+    model: pin.Model = field(repr=False)
+
+    def bind(self, model: pin.Model) -> BoundContacts:
+        if model is not self.model:
+            raise InputError("model", "friction-replaced contacts can only be bound to their own model")
+        return replace(self.bound, mu=self.mu)
+
+
+def with_friction(
+    analyzer: JamAnalyzer, mu: float | Sequence[float] | Mapping[str, float]
+) -> JamAnalyzer:
+    """A new analyzer identical to ``analyzer`` except for the friction coefficients.
+
+    Args:
+        analyzer: the analyzer to copy (its model, roles, plane and tolerances are kept).
+        mu: one coefficient for every contact point, one per contact point in
+            ``analyzer.contact_names`` order, or a mapping from contact point
+            names to coefficients (unnamed points keep theirs).
+
+    Raises:
+        InputError, UnknownNameError: wrong length, negative or unknown names.
+    """
+    values = friction_vector(analyzer, mu)
+    sources, start = [], 0
+    for bound in analyzer.bound_contacts:
+        sources.append(_Rebound(bound, values[start : start + len(bound)], analyzer.model))
+        start += len(bound)
+    return JamAnalyzer(
+        analyzer.model,
+        sources,
+        roles=dict(analyzer.partition.joint_roles),
+        plane=analyzer.plane,
+        tolerances=analyzer.tolerances,
+    )
+
+
+def friction_vector(
+    analyzer: JamAnalyzer, mu: float | Sequence[float] | Mapping[str, float]
+) -> np.ndarray:
+    """Friction coefficients per contact point, shape (k,), from a scalar, sequence or mapping."""
+    from .exceptions import UnknownNameError
+
+    names = analyzer.contact_names
+    if isinstance(mu, Mapping):
+        values = np.array(analyzer.mu, dtype=float)
+        for name, value in mu.items():
+            if name not in names:
+                raise UnknownNameError("contact", name, names, "mu")
+            values[names.index(name)] = float(value)
+    else:
+        values = np.asarray(mu, dtype=float)
+        if values.ndim == 0:
+            values = np.full(len(names), float(values))
+        if values.shape != (len(names),):
+            raise InputError(
+                "mu", f"expected one coefficient or {len(names)} (for {', '.join(names)}), got {values.shape}"
+            )
+    bad = [n for n, v in zip(names, values) if not (math.isfinite(v) and v >= 0.0)]
+    if bad:
+        raise InputError("mu", f"friction coefficients must be finite and >= 0; bad at {bad}")
+    return values
+
+
+def analyze_point(analyzer: JamAnalyzer, point: PlanPoint) -> JamResult:
+    """``analyzer.analyze`` on a :class:`PlanPoint`."""
+    return analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
+
+
+# --------------------------------------------------------------------------- μ-dependence
+
+
+@dataclass(frozen=True)
+class FrictionDependence:
+    """The μ-affine pieces of the statics at one configuration (module docstring).
+
+    Columns of Φ are ``base − μ ⊙ slope`` (slope zero for rolling columns), the
+    conversion columns ``Φʸᶻ`` are ``conv_base + μ ⊙ conv_slope``.
+
+    Attributes:
+        one, jammed: velocity indices of group I and of the jammed coordinates.
+        signs: X, the sign of each jammed coordinate's planned velocity.
+        base, slope: shape (nv, m) each; the contact point of each column is ``column_contact``.
+        conv_base, conv_slope: shape (nv, n_c); contact of each column ``conv_contact``.
+        rhs: ``g_I − τ_I``, shape (n_I,).
+        rolling: per contact point, None for sliding or the column indices of
+            ``(n, t…)`` for rolling.
+        n_y: number of free conversion columns (3D only).
+        planar: planar analysis.
+    """
+
+    one: np.ndarray
+    jammed: np.ndarray
+    signs: np.ndarray
+    base: np.ndarray
+    slope: np.ndarray
+    column_contact: np.ndarray
+    conv_base: np.ndarray
+    conv_slope: np.ndarray
+    conv_contact: np.ndarray
+    rhs: np.ndarray
+    rolling: tuple
+    n_y: int
+    planar: bool
+
+    def evaluate(self, mu: np.ndarray) -> dict[str, np.ndarray]:
+        """Δ, intensities×Δ, ``X E_J M`` and ``X E_J M``×Δ at each row of ``mu``, shape (V, k).
+
+        Returns a dict with ``det`` (V,), ``hadamard`` (V,), ``intensities`` (V, m),
+        ``matrix`` (V, n_J, n_c) and ``scale`` (V, n_J) (the cancellation scale of each row).
+        """
+        mu = np.atleast_2d(mu)
+        wrench = self.base[None] - mu[:, self.column_contact][:, None, :] * self.slope[None]
+        conv = self.conv_base[None] + mu[:, self.conv_contact][:, None, :] * self.conv_slope[None]
+        phi_one = wrench[:, self.one]
+        det = np.linalg.det(phi_one)
+        hadamard = np.prod(np.linalg.norm(phi_one, axis=1), axis=1)
+        rhs = np.broadcast_to(self.rhs[None, :, None], (len(mu), len(self.one), 1))
+        solved = np.linalg.solve(phi_one, np.concatenate([rhs, conv[:, self.one]], axis=2))
+        intensities = solved[:, :, 0]
+        direct = conv[:, self.jammed]
+        through = wrench[:, self.jammed] @ solved[:, :, 1:]
+        matrix = -self.signs[None, :, None] * (direct - through)
+        scale = np.linalg.norm(
+            np.abs(direct) + np.abs(wrench[:, self.jammed]) @ np.abs(solved[:, :, 1:]), axis=2
+        )
+        return dict(det=det, hadamard=hadamard, intensities=intensities, matrix=matrix, scale=scale)
+
+
+def friction_dependence(analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult) -> FrictionDependence:
+    """Build the μ-affine pieces at ``point`` (needs condition 1 to hold in ``nominal``).
+
+    Kinematics are recomputed here from the analyzer's model and bound
+    contacts (an independent implementation of DESIGN.md §2–4); the sliding
+    directions come from ``nominal``.
+    """
+    model = analyzer.model
+    data = model.createData()
+    q = np.asarray(point.q, dtype=float)
+    pin.computeJointJacobians(model, data, q)
+    points, normals, jacobians = [], [], []
+    for bound in analyzer.bound_contacts:
+        located_points, located_normals = bound.locate(data)
+        for p, n, ja, jb in zip(located_points, located_normals, bound.joint_a, bound.joint_b):
+            points.append(p)
+            normals.append(n)
+            jacobians.append(_point_jacobian(model, data, jb, p) - _point_jacobian(model, data, ja, p))
+    directions = nominal.sliding_directions
+    base, slope, column_contact, rolling = [], [], [], []
+    conv_base, conv_slope, conv_contact, conv_y = [], [], [], []
+    for k, (mode, n, D) in enumerate(zip(analyzer.modes, normals, jacobians)):
+        if mode is Mode.SLIDING:
+            rolling.append(None)
+            base.append(D.T @ n)
+            slope.append(D.T @ directions[k])
+            column_contact.append(k)
+            conv_base.append(D.T @ n)
+            conv_slope.append(D.T @ directions[k])
+            conv_contact.append(k)
+            if not analyzer.planar:
+                conv_y.append((D.T @ np.cross(n, directions[k]), k))
+        else:
+            basis = [n] + _tangents(n, analyzer.plane)
+            rolling.append(tuple(range(len(base), len(base) + len(basis))))
+            for direction in basis:
+                base.append(D.T @ direction)
+                slope.append(np.zeros(model.nv))
+                column_contact.append(k)
+    # y columns first (free), with zero slope
+    y_base = [c for c, _ in conv_y]
+    y_contact = [k for _, k in conv_y]
+    gravity = pin.computeGeneralizedGravity(model, data, q)
+    one = analyzer.partition.group_one
+    labels = analyzer.partition.coordinate_labels
+    rows = np.array([labels.index(r) for r in nominal.jamming_matrix.rows], dtype=int) if nominal.jamming_matrix is not None else _default_jammed(analyzer, nominal)
+    signs = np.sign(nominal.velocity[rows])
+    nv = model.nv
+    stack = lambda cols: np.column_stack(cols) if cols else np.zeros((nv, 0))  # noqa: E731
+    return FrictionDependence(
+        one=one,
+        jammed=rows,
+        signs=signs,
+        base=stack(base),
+        slope=stack(slope),
+        column_contact=np.array(column_contact, dtype=int),
+        conv_base=stack(y_base + conv_base),
+        conv_slope=stack([np.zeros(nv)] * len(y_base) + conv_slope),
+        conv_contact=np.array(y_contact + conv_contact, dtype=int),
+        rhs=gravity[one] - _efforts(analyzer, point.tau),
+        rolling=tuple(rolling),
+        n_y=len(y_base),
+        planar=analyzer.planar,
+    )
+
+
+def _default_jammed(analyzer: JamAnalyzer, nominal: JamResult) -> np.ndarray:
+    two = analyzer.partition.group_two
+    return two[nominal.velocity[two] != 0.0]
+
+
+def _point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
+    if joint == 0:
+        return np.zeros((3, model.nv))
+    jacobian = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.WORLD)
+    return jacobian[:3] - pin.skew(point) @ jacobian[3:]
+
+
+def _tangents(normal: np.ndarray, plane: np.ndarray | None) -> list[np.ndarray]:
+    if plane is not None:
+        return [np.cross(plane, normal)]
+    axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    t1 = np.cross(normal, axis)
+    t1 /= np.linalg.norm(t1)
+    return [t1, np.cross(normal, t1)]
+
+
+def _efforts(analyzer: JamAnalyzer, tau) -> np.ndarray:
+    """τ_I from a mapping by joint name or an array in group-I order (default 0)."""
+    one = analyzer.partition.group_one
+    if tau is None:
+        return np.zeros(len(one))
+    if not isinstance(tau, Mapping):
+        return np.asarray(tau, dtype=float).reshape(len(one))
+    full = np.zeros(analyzer.model.nv)
+    for name, value in tau.items():
+        joint = analyzer.model.joints[analyzer.model.getJointId(name)]
+        full[joint.idx_v : joint.idx_v + joint.nv] = np.atleast_1d(np.asarray(value, dtype=float))
+    return full[one]
+
+
+# --------------------------------------------------------------------------- interval verdicts
+
+
+@dataclass(frozen=True)
+class IntervalVerdict:
+    """A verdict for every friction coefficient in per-contact intervals.
+
+    Attributes:
+        verdict: ``impossible`` (proven for every μ in the box), ``possible``
+            (proven for at least one μ in the box: ``example_mu``), ``not-stable``
+            (some μ in the box is not first-order stable: ``example_mu``, or Φ_I
+            is singular somewhere in the box), ``undetermined`` (nothing proven).
+        mu_lo, mu_hi: the box, per contact point, shape (k,).
+        proof: how the verdict was established, one sentence.
+        everywhere: for ``possible``, True if one witness works on the whole box.
+        stable_on_box: first-order stability proven on the whole box.
+        certificate: for ``impossible``, λ over the rows of ``X E_J M`` valid at every μ.
+        witness: for ``possible`` everywhere, c valid at every μ.
+        example_mu: a μ in the box where the verdict (possible / not-stable) holds.
+        vertex_verdicts: the analyzer's verdict at each vertex (vertex order of ``vertices``).
+        vertices: the vertices examined, shape (V, k).
+        samples: number of interior points analysed (sampling only adds
+            ``possible`` / ``not-stable`` evidence, never ``impossible``).
+    """
+
+    verdict: Verdict
+    mu_lo: np.ndarray
+    mu_hi: np.ndarray
+    proof: str
+    everywhere: bool = False
+    stable_on_box: bool = False
+    certificate: np.ndarray | None = None
+    witness: np.ndarray | None = None
+    example_mu: np.ndarray | None = None
+    vertex_verdicts: tuple[Verdict, ...] = ()
+    vertices: np.ndarray | None = field(default=None, repr=False)
+    samples: int = 0
+
+
+def verdict_over_intervals(
+    analyzer: JamAnalyzer,
+    point: PlanPoint,
+    mu_lo: float | Sequence[float] | Mapping[str, float],
+    mu_hi: float | Sequence[float] | Mapping[str, float],
+    samples: int = 64,
+    seed: int = 0,
+) -> IntervalVerdict:
+    """The verdict at ``point`` valid for every μ with ``mu_lo ≤ μ ≤ mu_hi`` per contact.
+
+    Args:
+        analyzer: the analyzer (its own μ is not used).
+        point: configuration, plan and efforts (``scene.plan(s)``).
+        mu_lo, mu_hi: interval ends per contact point (scalar, sequence in
+            ``analyzer.contact_names`` order, or mapping by name).
+        samples: interior points analysed when the vertices prove nothing.
+        seed: seed of the interior sampling.
+
+    Returns:
+        An :class:`IntervalVerdict`; ``impossible`` only with a proof that covers the box.
+    """
+    lo, hi = friction_vector(analyzer, mu_lo), friction_vector(analyzer, mu_hi)
+    if np.any(lo > hi):
+        bad = [n for n, a, b in zip(analyzer.contact_names, lo, hi) if a > b]
+        raise InputError("mu_lo", f"lower ends exceed upper ends at {bad}")
+    free = np.flatnonzero(hi > lo)
+    if len(free) > MAX_UNCERTAIN:
+        raise InputError("mu_lo", f"at most {MAX_UNCERTAIN} uncertain coefficients ({len(free)} given)")
+    vertices = np.repeat(lo[None], 2 ** len(free), axis=0)
+    for row, corner in enumerate(itertools.product((0, 1), repeat=len(free))):
+        vertices[row, free] = np.where(np.array(corner, dtype=bool), hi[free], lo[free])
+    results = [analyze_point(with_friction(analyzer, mu), point) for mu in vertices]
+    verdicts = tuple(r.verdict for r in results)
+    common = dict(mu_lo=lo, mu_hi=hi, vertex_verdicts=verdicts, vertices=vertices)
+    kinematic = next((r for r in results if r.failure is not None and r.failure.condition == 1), None)
+    if kinematic is not None:
+        return IntervalVerdict(
+            Verdict.NOT_STABLE, proof="A_I is singular; kinematics do not depend on mu, so for every mu",
+            example_mu=lo, **common,
+        )
+    reference = next((r for r in results if r.jamming_matrix is not None), results[0])
+    dependence = friction_dependence(analyzer, point, reference)
+    values = dependence.evaluate(vertices)
+    det = values["det"]
+    if not (np.all(det > SIGN_MARGIN * values["hadamard"]) or np.all(det < -SIGN_MARGIN * values["hadamard"])):
+        return IntervalVerdict(
+            Verdict.NOT_STABLE,
+            proof="det Phi_I changes sign (or vanishes) between vertices, so Phi_I is singular at some mu in the box",
+            example_mu=vertices[int(np.argmin(np.abs(det) / values["hadamard"]))], **common,
+        )
+    unstable = [i for i, r in enumerate(results) if r.verdict is Verdict.NOT_STABLE]
+    if unstable:
+        return IntervalVerdict(
+            Verdict.NOT_STABLE, proof="the analyzer finds a vertex of the box not first-order stable",
+            example_mu=vertices[unstable[0]], **common,
+        )
+    stable = _stable_on_box(dependence, values, vertices, analyzer.tolerances.cone)
+    certificate = _box_certificate(values, dependence.n_y, analyzer.tolerances.certificate_residual)
+    if stable and certificate is not None:
+        return IntervalVerdict(
+            Verdict.IMPOSSIBLE,
+            proof="one Motzkin certificate holds at every vertex and det Phi_I keeps its sign; "
+            "both are multi-affine in mu, so it holds on the whole box",
+            stable_on_box=True, certificate=certificate, **common,
+        )
+    witness = _box_witness(values, dependence.n_y, analyzer.tolerances.witness_margin)
+    possible = [i for i, r in enumerate(results) if r.verdict is Verdict.POSSIBLE and r.verify()]
+    if possible:
+        return IntervalVerdict(
+            Verdict.POSSIBLE,
+            proof="verified witness at a vertex"
+            + ("; one witness holds at every vertex, hence on the whole box" if witness is not None else ""),
+            everywhere=witness is not None and stable, stable_on_box=stable, witness=witness,
+            example_mu=vertices[possible[0]], **common,
+        )
+    rng = np.random.default_rng(seed)
+    interior = lo + (hi - lo) * rng.random((samples, len(lo)))
+    for count, mu in enumerate(interior, start=1):
+        result = analyze_point(with_friction(analyzer, mu), point)
+        if result.verdict in (Verdict.POSSIBLE, Verdict.NOT_STABLE) and (
+            result.verdict is Verdict.NOT_STABLE or result.verify()
+        ):
+            return IntervalVerdict(
+                result.verdict, proof=f"found at a sampled interior mu ({count} samples)",
+                stable_on_box=stable, example_mu=mu, samples=count, **common,
+            )
+    reason = "first-order stability could not be proven on the box" if not stable else (
+        "no single certificate covers every vertex"
+    )
+    return IntervalVerdict(
+        Verdict.UNDETERMINED,
+        proof=f"{reason}; no sampled mu ({samples}) gave possible or not-stable "
+        "(sampling never proves impossible)",
+        stable_on_box=stable, samples=samples, **common,
+    )
+
+
+def _stable_on_box(dependence: FrictionDependence, values, vertices: np.ndarray, cone: float) -> bool:
+    """Conditions 2–3 at every vertex in multi-affine form (sufficient for the whole box)."""
+    sign = np.sign(values["det"][0])
+    scaled = values["intensities"] * values["det"][:, None] * sign  # c·|Δ|, multi-affine
+    margin = cone * np.max(np.abs(scaled), axis=1)
+    column = 0
+    for k, rolling in enumerate(dependence.rolling):
+        if rolling is None:
+            if np.any(scaled[:, column] <= margin):
+                return False
+            column += 1
+            continue
+        normal, tangents = scaled[:, rolling[0]], scaled[:, list(rolling[1:])]
+        for signs in itertools.product((-1.0, 1.0), repeat=tangents.shape[1]):
+            if np.any(vertices[:, k] * normal + tangents @ np.array(signs) <= margin):
+                return False
+        column += len(rolling)
+    return True
+
+
+def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
+    """λ ≥ 0, Σλ = 1 with λᵀ N_y(v) = 0 and λᵀ N_z(v) ≤ 0 at every vertex v, or None.
+
+    Works on ``N(v) |Δ(v)| / max|Δ|`` so that ``λᵀ N Δ`` (multi-affine) is what is
+    bounded; a row test is tried first, then an LP (HiGHS), and the result is
+    re-checked with the residual tolerance relative to the largest row scale.
+    """
+    matrix = values["matrix"]  # (V, J, C)
+    weight = np.abs(values["det"]) / np.max(np.abs(values["det"]))
+    scaled = matrix * weight[:, None, None]
+    scale = float(np.max(values["scale"] * weight[:, None]))
+    n_rows = matrix.shape[1]
+    for j in range(n_rows):
+        candidate = np.zeros(n_rows)
+        candidate[j] = 1.0
+        if _certificate_residual(scaled, n_y, candidate) <= residual * scale:
+            return candidate
+    if n_rows == 1:
+        return None
+    V, J, C = scaled.shape
+    equalities = [scaled[v, :, :n_y].T for v in range(V)]
+    a_eq = np.vstack(equalities + [np.ones((1, J))])
+    b_eq = np.concatenate([np.zeros(V * n_y), [1.0]])
+    a_ub = np.vstack([scaled[v, :, n_y:].T for v in range(V)])
+    solution = linprog(
+        np.zeros(J), A_ub=a_ub, b_ub=np.zeros(len(a_ub)), A_eq=a_eq, b_eq=b_eq,
+        bounds=[(0, None)] * J, method="highs",
+    )
+    if solution.status != 0:
+        return None
+    candidate = np.maximum(solution.x, 0.0)
+    candidate /= candidate.sum()
+    if _certificate_residual(scaled, n_y, candidate) <= residual * scale:
+        return candidate
+    return None
+
+
+def _certificate_residual(scaled: np.ndarray, n_y: int, weights: np.ndarray) -> float:
+    combination = np.einsum("vjc,j->vc", scaled, weights)
+    return float(
+        np.max(np.abs(combination[:, :n_y]).sum(axis=1) + np.maximum(combination[:, n_y:], 0.0).sum(axis=1))
+    )
+
+
+def _box_witness(values, n_y: int, margin: float) -> np.ndarray | None:
+    """c (|c| ≤ 1, c_z ≥ 0) with N(v) c |Δ(v)| > 0 at every vertex, or None."""
+    matrix = values["matrix"]
+    weight = np.abs(values["det"]) / np.max(np.abs(values["det"]))
+    norms = np.maximum(values["scale"], 1e-300)
+    rows = (matrix / norms[:, :, None] * weight[:, None, None]).reshape(-1, matrix.shape[2])
+    k = matrix.shape[2]
+    bounds = [(-1.0, 1.0)] * n_y + [(0.0, 1.0)] * (k - n_y) + [(None, None)]
+    a_ub = np.hstack([-rows, np.ones((len(rows), 1))])
+    objective = np.zeros(k + 1)
+    objective[-1] = -1.0
+    solution = linprog(objective, A_ub=a_ub, b_ub=np.zeros(len(rows)), bounds=bounds, method="highs")
+    if solution.status != 0:
+        return None
+    witness = np.clip(solution.x[:k], -1.0, 1.0)
+    witness[n_y:] = np.maximum(witness[n_y:], 0.0)
+    if float(np.min(rows @ witness)) >= margin * float(np.min(weight)):
+        return witness
+    return None
+
+
+# --------------------------------------------------------------------------- friction scale
+
+
+@dataclass(frozen=True)
+class CriticalFriction:
+    """Where the verdict changes as every μ is multiplied by a scale k.
+
+    Attributes:
+        nominal: the verdict at k = 1 (the analyzer's own μ).
+        below: the largest boundary with k < 1 (None if none in range).
+        above: the smallest boundary with k > 1 (None if none in range).
+        search: the full boundary search along k (:class:`BoundarySearch`).
+        roots: real roots in range of the polynomials in k that govern the
+            row test and first-order stability (module docstring); every change
+            of those is at one of them.
+    """
+
+    nominal: Verdict
+    below: Boundary | None
+    above: Boundary | None
+    search: BoundarySearch = field(repr=False)
+    roots: tuple[float, ...] = ()
+
+    @property
+    def boundaries(self) -> tuple[Boundary, ...]:
+        return self.search.boundaries
+
+
+def critical_friction(
+    analyzer: JamAnalyzer,
+    point: PlanPoint,
+    k_range: tuple[float, float] = (0.01, 4.0),
+    tol: float = 1e-9,
+    samples: int = 41,
+) -> CriticalFriction:
+    """Friction scales k at which the verdict at ``point`` changes (all μ times k).
+
+    The search is :func:`jampin.find_boundaries` along k on
+    ``with_friction(analyzer, k · analyzer.mu)``, seeded with the real roots of
+    ``det Φ_I(k)``, of every intensity × det and of every jamming-matrix element × det
+    (polynomials in k of degree ≤ number of contact points + 1, interpolated
+    exactly from that many + 2 evaluations). So every change of the row test and
+    of first-order stability lies at a seeded root and is bracketed to ``tol``;
+    a change of a multi-row LP verdict elsewhere is found under the sampling
+    guarantees of :mod:`jampin.boundaries`. ``k_range`` starts above 0 because
+    at k = 0 the jamming matrix is zero and its sign is rounding noise.
+    """
+    k_lo, k_hi = float(k_range[0]), float(k_range[1])
+    if not 0.0 < k_lo < k_hi:
+        raise InputError("k_range", f"need 0 < lo < hi, got {k_range!r}")
+    nominal_mu = np.array(analyzer.mu, dtype=float)
+
+    def analyze(k: float) -> JamResult:
+        return analyze_point(with_friction(analyzer, k * nominal_mu), point)
+
+    nominal = analyze(1.0)
+    roots = _scale_roots(analyzer, point, nominal, nominal_mu, k_lo, k_hi)
+    seeds = [r + d for r in roots for d in (-tol, tol)]
+    search = find_boundaries(analyze, k_lo, k_hi, tol=tol, samples=samples, points=seeds)
+    below = max((b for b in search if b.hi <= 1.0), key=lambda b: b.s, default=None)
+    above = min((b for b in search if b.lo >= 1.0), key=lambda b: b.s, default=None)
+    return CriticalFriction(nominal.verdict, below, above, search, tuple(roots))
+
+
+def _scale_roots(
+    analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult, mu: np.ndarray, lo: float, hi: float
+) -> list[float]:
+    if nominal.failure is not None and nominal.failure.condition == 1:
+        return []
+    dependence = friction_dependence(analyzer, point, nominal)
+    degree = len(mu) + 1
+    nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.cos(np.pi * (np.arange(degree + 2) + 0.5) / (degree + 2))
+    values = dependence.evaluate(nodes[:, None] * mu[None])
+    det = values["det"]
+    signals = [det]
+    signals += list((values["intensities"] * det[:, None]).T)
+    signals += list((values["matrix"].reshape(len(nodes), -1) * det[:, None]).T)
+    for k, rolling in enumerate(dependence.rolling):
+        if rolling is not None:
+            normal = values["intensities"][:, rolling[0]] * det * nodes * mu[k]
+            for tangent in rolling[1:]:
+                t = values["intensities"][:, tangent] * det
+                signals += [normal + t, normal - t]
+    roots: list[float] = []
+    for signal in signals:
+        if np.max(np.abs(signal)) == 0.0:
+            continue
+        series = np.polynomial.Chebyshev.fit(nodes, signal, degree, domain=[lo, hi])
+        for root in series.roots():
+            if abs(root.imag) <= 1e-9 * (hi - lo) and lo < root.real < hi:
+                roots.append(float(root.real))
+    return sorted(set(roots))
