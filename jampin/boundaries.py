@@ -266,9 +266,11 @@ def find_boundaries(
         search.refine_dips(grid)
         search.bisect_all()
     boundaries = _merge(search.boundaries(), tol)
+    changes = search.sign_changes()
+    boundaries = _attribute_bands(boundaries, changes)
     return BoundarySearch(
         tuple(boundaries),
-        tuple(search.sign_changes()),
+        tuple(changes),
         initial,
         lo,
         hi,
@@ -485,3 +487,32 @@ def _merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
             continue
         merged.append(boundary)
     return merged
+
+
+def _attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> list[Boundary]:
+    """Name the cause of the two edges of a narrow ``undetermined`` band.
+
+    Where an element crosses zero, the margin is near zero on both sides, so
+    the verdict passes through ``undetermined`` over a band a few ``tol`` wide
+    and the sign change lies inside the band or within one band width of it
+    (a certificate tolerates a residual), not across either edge. Edges whose
+    cause is ``"margin"`` get the sign changes that lie there.
+    """
+    result = list(boundaries)
+    for i in range(len(result) - 1):
+        first, second = result[i], result[i + 1]
+        if first.right_state.verdict is not Verdict.UNDETERMINED or first.right_state != second.left_state:
+            continue
+        width = second.hi - first.lo
+        inside = [c for c in changes if first.lo - width <= c.lo and c.hi <= second.hi + width]
+        if not inside:
+            continue
+        labels = tuple(dict.fromkeys(c.label for c in inside))
+        cause = "jamming matrix" if any("/" in label for label in labels) else "intensity"
+        for j in (i, i + 1):
+            if result[j].cause == "margin":
+                result[j] = Boundary(
+                    result[j].s, result[j].lo, result[j].hi, result[j].left_state,
+                    result[j].right_state, cause, labels,
+                )
+    return result

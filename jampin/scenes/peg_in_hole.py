@@ -144,7 +144,7 @@ def peg_in_hole(
     moment: float = 1.0,
     mass: float = 0.0,
     gravity: float = 9.81,
-    length: float = 3.0,
+    length: float = 2.0,
 ) -> PlanScene:
     """The two-point-contact peg-in-hole scene; ``scene.analyze(phi)`` analyses tilt φ [rad].
 
