@@ -1,0 +1,129 @@
+"""find_boundaries: exact verdict boundaries along a plan (issue 4 item 2)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from jampin import Verdict
+from jampin.boundaries import State, find_boundaries
+from jampin.scenes import PegGeometry, block_in_palm, peg_in_hole
+
+
+def state_of(result):
+    return State(result.verdict, result.failure.condition if result.failure else 0)
+
+
+@pytest.fixture(scope="module")
+def block():
+    return block_in_palm()
+
+
+@pytest.mark.parametrize(
+    "lo, hi, samples",
+    [(0.05, 1.5, 201), (0.05, 1.5, 30), (0.7, 0.8, 11), (0.3, 1.2, 7), (0.74, 0.76, 2), (0.6, 0.9, 4)],
+)
+def test_block_boundary_is_three_quarters_from_any_bracket(block, lo, hi, samples):
+    # (0.7, 0.8, 11) samples x = 0.75 exactly, where Phi_I is singular; the others straddle it.
+    found = find_boundaries(block.analyze, lo, hi, tol=1e-9, samples=samples)
+    assert len(found) == 1
+    boundary = found[0]
+    assert abs(boundary.s - 0.75) <= 1e-9
+    assert boundary.hi - boundary.lo <= 2e-9
+    assert boundary.left is Verdict.IMPOSSIBLE and boundary.right is Verdict.NOT_STABLE
+    assert boundary.cause == "singular statics"
+
+
+def test_bracket_ends_were_analysed_and_differ(block):
+    found = find_boundaries(block.analyze, 0.05, 1.5, samples=40)
+    for boundary in found:
+        assert state_of(block.analyze(boundary.lo)) == boundary.left_state
+        assert state_of(block.analyze(boundary.hi)) == boundary.right_state
+        assert boundary.left_state != boundary.right_state
+    regions = found.regions()
+    assert regions[0][0] == 0.05 and regions[-1][1] == 1.5
+    assert [r[2].verdict for r in regions] == [Verdict.IMPOSSIBLE, Verdict.NOT_STABLE]
+
+
+def test_sign_change_without_state_change_is_bracketed(block):
+    # Eq. (20): the right palm intensity is proportional to (1 - x); the block is not
+    # first-order stable on both sides of x = 1, so this is a sign change, not a boundary.
+    found = find_boundaries(block.analyze, 0.05, 1.5, samples=30)
+    zeros = [c for c in found.sign_changes if c.label == "right_palm:n" and not c.state_changes]
+    assert len(zeros) == 1
+    assert abs(zeros[0].s - 1.0) <= 1e-9 and zeros[0].kind == "zero"
+    assert all(abs(b.s - 1.0) > 1e-3 for b in found)
+
+
+def wedging_tilt(geometry, mu_wall):
+    """Tilt where the wall's friction-edge line passes through the hole corner: |y1| = mu D."""
+    depth_below = lambda phi: (geometry.D * math.cos(phi) - geometry.d) / math.sin(phi)  # noqa: E731
+    return brentq(lambda phi: depth_below(phi) - mu_wall * geometry.D, 1e-4, geometry.start_tilt - 1e-9)
+
+
+@pytest.mark.parametrize("mu", [0.2, 0.4, (0.3, 0.1)])
+def test_peg_zero_crossing_is_whitney_wedging_line(mu):
+    scene = peg_in_hole(mu=mu)
+    found = find_boundaries(scene.analyze, *scene.default_range, samples=60)
+    first = found[0]
+    assert first.left is Verdict.IMPOSSIBLE and first.cause == "jamming matrix"
+    assert first.signals == ("peg_y/corner:z",)
+    mu_wall = mu[0] if isinstance(mu, tuple) else mu
+    expected = wedging_tilt(PegGeometry(0.95, 1.0, 0.25, 2.0), mu_wall)
+    assert abs(first.s - expected) <= 1e-8
+    assert found[-1].right is Verdict.POSSIBLE
+
+
+def edge_lines_offset(geometry, mu, phi):
+    """x of the intersection of the two applicable cone-edge lines minus x of the compliance centre.
+
+    Phi_I (columns: x force and moment about the compliance centre of each edge force) is
+    singular exactly when a combination of the two edge forces is a pure y force through the
+    compliance centre, i.e. when this offset is zero.
+    """
+    points = geometry.points(phi)
+    wall, corner, axis, right = points["wall"], points["corner"], points["axis"], points["right"]
+    wall_edge = np.array([-1.0, mu])
+    corner_edge = right + mu * axis
+    t = np.linalg.solve(np.column_stack([wall_edge, -corner_edge]), corner - wall)
+    return (wall + t[0] * wall_edge)[0] - points["compliance"][0]
+
+
+def test_peg_with_high_compliance_centre_has_both_kinds():
+    geometry = PegGeometry(0.95, 1.0, 2.0, 2.0)
+    scene = peg_in_hole(mu=0.3, compliance_height=2.0)
+    found = find_boundaries(scene.analyze, *scene.default_range, samples=120)
+    causes = {b.cause for b in found}
+    assert {"jamming matrix", "singular statics"} <= causes
+    pole = next(b for b in found if b.cause == "singular statics")
+    assert abs(edge_lines_offset(geometry, 0.3, pole.s)) < 1e-7
+    before, after = (edge_lines_offset(geometry, 0.3, pole.s + d) for d in (-1e-3, 1e-3))
+    assert before * after < 0
+    crossing = next(b for b in found if b.cause == "jamming matrix")
+    assert abs(crossing.s - wedging_tilt(geometry, 0.3)) <= 1e-8
+
+
+def test_window_between_two_samples_with_equal_states_is_found():
+    # Between 0.15 and 0.317 the two-point peg (compliance centre high) is possible at both
+    # ends but not stable in between; the wall element changes sign once (through the pole),
+    # which points the search at the window although only the two end points are sampled.
+    scene = peg_in_hole(mu=0.3, compliance_height=2.0)
+    lo, hi = 0.15, scene.default_range[1]
+    coarse = find_boundaries(scene.analyze, lo, hi, samples=2)
+    fine = find_boundaries(scene.analyze, lo, hi, samples=200)
+    assert coarse.samples.verdicts[0] == coarse.samples.verdicts[-1] == Verdict.POSSIBLE
+    assert len(fine) >= 2
+    assert [round(b.s, 8) for b in coarse] == [round(b.s, 8) for b in fine]
+
+
+def test_spacing_and_bad_arguments(block):
+    found = find_boundaries(block.analyze, 0.1, 0.5, samples=5, refine=False)
+    assert found.spacing == pytest.approx(0.1)
+    assert len(found) == 0 and found.regions()[0][2].verdict is Verdict.IMPOSSIBLE
+    with pytest.raises(ValueError, match="lo < hi"):
+        find_boundaries(block.analyze, 1.0, 0.5)
+    with pytest.raises(ValueError, match="samples"):
+        find_boundaries(block.analyze, 0.1, 0.5, samples=1)
+    with pytest.raises(RuntimeError, match="max_evaluations"):
+        find_boundaries(block.analyze, 0.05, 1.5, samples=10, max_evaluations=12)

@@ -1,0 +1,129 @@
+"""Critical friction scale and verdicts over friction intervals (issue 4 item 3)."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from jampin import UnknownNameError, Verdict
+from jampin.exceptions import InputError
+from jampin.friction import (
+    analyze_point,
+    critical_friction,
+    friction_dependence,
+    verdict_over_intervals,
+    with_friction,
+)
+from jampin.scenes import block_in_palm, peg_in_hole
+
+
+@pytest.fixture(scope="module")
+def block():
+    return block_in_palm()
+
+
+@pytest.fixture(scope="module")
+def peg():
+    return peg_in_hole(mu=0.3)
+
+
+def test_with_friction_matches_a_scene_built_with_that_friction(block):
+    rebuilt = analyze_point(with_friction(block.analyzer, 0.3), block.plan(0.4))
+    direct = block_in_palm(mu=0.3).analyze(0.4)
+    np.testing.assert_allclose(rebuilt.intensities, direct.intensities, rtol=1e-12)
+    np.testing.assert_allclose(rebuilt.jamming_matrix.values, direct.jamming_matrix.values, rtol=1e-12)
+    assert block.analyzer.mu.tolist() == [0.5, 0.5, 0.5]  # the original is untouched
+    by_name = with_friction(block.analyzer, {"finger": 0.1})
+    assert by_name.mu.tolist() == [0.5, 0.5, 0.1]
+
+
+def test_with_friction_rejects_bad_coefficients(block):
+    with pytest.raises(UnknownNameError, match="left_palm"):
+        with_friction(block.analyzer, {"thumb": 0.2})
+    with pytest.raises(InputError, match="finite and >= 0"):
+        with_friction(block.analyzer, [0.1, -0.2, 0.3])
+    with pytest.raises(InputError, match="expected one coefficient or 3"):
+        with_friction(block.analyzer, [0.1, 0.2])
+
+
+def test_friction_dependence_reproduces_the_analyzer_and_is_multi_affine(block):
+    point = block.plan(0.3)
+    dependence = friction_dependence(block.analyzer, point, analyze_point(block.analyzer, point))
+    rng = np.random.default_rng(1)
+    for mu in rng.uniform(0.05, 0.9, (4, 3)):
+        values = dependence.evaluate(mu[None])
+        reference = analyze_point(with_friction(block.analyzer, mu), point)
+        np.testing.assert_allclose(values["intensities"][0], reference.intensities, rtol=1e-10)
+        np.testing.assert_allclose(values["matrix"][0], reference.jamming_matrix.values, rtol=1e-10)
+    # det Phi_I and det * (jamming-matrix element) are affine in each mu_k separately.
+    base = np.array([0.2, 0.4, 0.6])
+    for k in range(3):
+        ends = np.repeat(base[None], 3, axis=0)
+        ends[:, k] = [0.1, 0.5, 0.9]
+        values = dependence.evaluate(ends)
+        for quantity in (values["det"], values["matrix"][:, 0, 0] * values["det"]):
+            assert quantity[1] == pytest.approx(0.5 * (quantity[0] + quantity[2]), rel=1e-10)
+
+
+def test_block_critical_friction_is_where_the_papers_q_i_is_singular(block):
+    found = critical_friction(block.analyzer, block.plan(0.3))
+    assert found.nominal is Verdict.IMPOSSIBLE and found.below is None
+    x, alpha, beta = 0.3, 1.0, 2.0
+    theta, gamma = math.atan2(alpha, x), math.hypot(x, alpha)
+
+    def det_q_i(mu):  # eq. (15) of the paper
+        return np.linalg.det(np.array([
+            [-mu, -mu, math.sin(theta) - mu * math.cos(theta)],
+            [1.0, 1.0, -math.cos(theta) - mu * math.sin(theta)],
+            [x, x + beta, -gamma],
+        ]))
+
+    expected = brentq(det_q_i, 0.5, 1.0) / 0.5
+    assert abs(found.above.s - expected) <= 1e-8
+    assert found.above.left is Verdict.IMPOSSIBLE and found.above.right is Verdict.NOT_STABLE
+    assert any(abs(r - expected) < 1e-6 for r in found.roots)
+
+
+@pytest.mark.parametrize("phi", [0.06, 0.1])
+def test_peg_critical_friction_is_the_wedging_line(peg, phi):
+    found = critical_friction(peg.analyzer, peg.plan(phi), k_range=(0.05, 6.0))
+    assert found.nominal is Verdict.IMPOSSIBLE
+    d, D = 0.95, 1.0
+    expected = (D * math.cos(phi) - d) / math.sin(phi) / (0.3 * D)
+    assert found.above.left is Verdict.IMPOSSIBLE
+    assert abs(found.above.s - expected) <= 1e-8
+
+
+def test_interval_impossible_is_proven_and_agrees_with_samples(peg):
+    point = peg.plan(0.13)  # wedging needs mu_wall >= (D cos phi - d) / (D sin phi) = 0.3216
+    found = verdict_over_intervals(peg.analyzer, point, [0.0, 0.0], [0.31, 0.8])
+    assert found.verdict is Verdict.IMPOSSIBLE and found.stable_on_box
+    assert found.certificate is not None and found.certificate.sum() == pytest.approx(1.0)
+    rng = np.random.default_rng(2)
+    for mu in rng.uniform([0.01, 0.0], [0.31, 0.8], (20, 2)):
+        assert analyze_point(with_friction(peg.analyzer, mu), point).verdict is Verdict.IMPOSSIBLE
+
+
+def test_interval_straddling_the_critical_friction_is_never_impossible(peg):
+    point = peg.plan(0.13)
+    found = verdict_over_intervals(peg.analyzer, point, [0.1, 0.2], [0.35, 0.5])
+    assert found.verdict is Verdict.POSSIBLE and not found.everywhere
+    assert found.example_mu[0] > 0.3216
+    assert analyze_point(with_friction(peg.analyzer, found.example_mu), point).verify()
+
+
+def test_interval_possible_everywhere(peg):
+    found = verdict_over_intervals(peg.analyzer, peg.plan(0.25), [0.2, 0.2], [0.4, 0.4])
+    assert found.verdict is Verdict.POSSIBLE and found.everywhere and found.witness is not None
+
+
+def test_interval_through_a_singular_phi_i_is_not_stable(block):
+    found = verdict_over_intervals(block.analyzer, block.plan(0.3), 0.0, 2.0)
+    assert found.verdict is Verdict.NOT_STABLE
+    assert "det Phi_I changes sign" in found.proof
+
+
+def test_interval_arguments(block):
+    with pytest.raises(InputError, match="lower ends exceed upper ends"):
+        verdict_over_intervals(block.analyzer, block.plan(0.3), 0.5, 0.4)
