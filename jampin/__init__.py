@@ -4,6 +4,7 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
 from .analyzer import JamAnalyzer
+from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .exceptions import (
     ContactError,
@@ -14,7 +15,15 @@ from .exceptions import (
     RoleError,
     UnknownNameError,
 )
+from .friction import (
+    CriticalFriction,
+    IntervalVerdict,
+    critical_friction,
+    verdict_over_intervals,
+    with_friction,
+)
 from .jamming_matrix import JammingMatrix
+from .report import plan_report
 from .result import Conditioning, JamResult
 from .roles import Role
 from .sweep import Sweep, sweep
@@ -26,6 +35,10 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BoundContacts",
+    "Boundary",
+    "BoundarySearch",
+    "CriticalFriction",
+    "IntervalVerdict",
     "Conditioning",
     "Contact",
     "ContactError",
@@ -46,5 +59,10 @@ __all__ = [
     "UnknownNameError",
     "VertexFaceContact",
     "Verdict",
+    "critical_friction",
+    "find_boundaries",
+    "plan_report",
     "sweep",
+    "verdict_over_intervals",
+    "with_friction",
 ]

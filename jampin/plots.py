@@ -76,10 +76,13 @@ def plot_jamming_matrix(
         _shade(ax, search)
         matrices = values.jamming_matrices
         limit = _robust_limit(matrices)
+        styles = ("-", "--", ":", "-.")
         for j, row in enumerate(values.matrix_rows):
             for k, column in enumerate(values.matrix_columns):
                 curve = np.where(np.abs(matrices[:, j, k]) > 4 * limit, np.nan, matrices[:, j, k])
-                ax.plot(values.s, curve, lw=1.8, label=f"{column}" if len(values.matrix_rows) == 1 else f"{row}/{column}")
+                label = column if len(values.matrix_rows) == 1 else f"{row}/{column}"
+                # equal elements (the block's two palm corners) stay visible as dashes over a line
+                ax.plot(values.s, curve, lw=1.8, ls=styles[k % len(styles)], label=label)
         ax.axhline(0.0, color="k", lw=0.7)
         for boundary in search:
             ax.axvline(boundary.s, color="k", ls="--", lw=0.9)
@@ -92,9 +95,21 @@ def plot_jamming_matrix(
     fig.legend(handles, [v.value for v in COLOURS], loc="lower center", ncol=4, fontsize=8, frameon=False)
     fig.suptitle(title or f"{scene.name if scene else ''}: jamming-matrix elements (dashed: boundaries)")
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _save(plt, fig, path)
     return path
+
+
+def _save(plt, fig, path: Path) -> None:
+    """Write ``fig`` as a palette PNG at 100 dpi (a quarter of the RGBA size, same look)."""
+    from io import BytesIO
+
+    from PIL import Image
+
+    buffer = BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    buffer.seek(0)
+    Image.open(buffer).convert("RGB").quantize(colors=128).save(path, optimize=True)
 
 
 def _shade(ax, search: BoundarySearch) -> None:
@@ -112,7 +127,8 @@ def _robust_limit(matrices: np.ndarray) -> float:
 def draw_planar_scene(scene: PlanScene, s: float, path: str | Path, title: str | None = None) -> Path:
     """Draw a planar scene at parameter ``s``: bodies, contacts, normals, cones, sliding.
 
-    Bodies come from ``scene.outlines(s)`` (if the scene has them). At each
+    Bodies come from ``scene.outlines(s)`` (if the scene has them; a
+    one-point outline is drawn as a marker). At each
     contact the drawing shows the force on the moving body (body B, or A if B
     is the universe): its normal (black arrow), its friction cone (two grey
     lines at ``atan μ``), the cone edge the sliding force lies on (red), and
@@ -132,6 +148,9 @@ def draw_planar_scene(scene: PlanScene, s: float, path: str | Path, title: str |
     fig, ax = plt.subplots(figsize=(7, float(np.clip(6.0 * height / width + 2.0, 4.0, 9.0))))
     palette = ["#aab7c4", "#f0c987", "#9ecae1", "#c7e9c0"]
     for i, (label, polygon) in enumerate(bodies):
+        if len(polygon) == 1:  # a marked point, e.g. a compliance centre
+            ax.plot(polygon[0, 0], polygon[0, 1], "P", color="tab:purple", ms=9, label=label)
+            continue
         ax.fill(polygon[:, 0], polygon[:, 1], color=palette[i % len(palette)], ec="k", lw=1.0, label=label)
     spread = float(np.max(np.ptp(points[:, :2], axis=0))) if len(points) > 1 else 0.0
     arrow = 0.3 * max(spread, 0.1 * _extent(bodies, points))
@@ -146,8 +165,7 @@ def draw_planar_scene(scene: PlanScene, s: float, path: str | Path, title: str |
     ax.set_title(f"{heading}\nverdict: {result.verdict.value}")
     fig.legend(loc="lower center", ncol=3, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.12, 1, 1))
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    _save(plt, fig, path)
     return path
 
 

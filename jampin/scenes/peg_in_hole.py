@@ -206,7 +206,7 @@ def peg_in_hole(
 
 
 def peg_in_hole_outlines(geometry: PegGeometry, phi: float) -> list[tuple[str, np.ndarray]]:
-    """Hole walls and peg at tilt φ, as polygons in world x, y [m]."""
+    """Hole walls and peg at tilt φ as polygons in world x, y [m], and the compliance centre."""
     points = geometry.points(phi)
     bottom, axis, right = points["bottom"], points["axis"], points["right"]
     half, top = geometry.d / 2, geometry.length * axis
@@ -219,6 +219,7 @@ def peg_in_hole_outlines(geometry: PegGeometry, phi: float) -> list[tuple[str, n
         ("left wall", wall(-geometry.D / 2 - width, -geometry.D / 2)),
         ("right wall", wall(geometry.D / 2, geometry.D / 2 + width)),
         ("peg", peg),
+        ("compliance centre", points["compliance"][None]),
     ]
 
 

@@ -36,7 +36,8 @@ class PlanScene:
         description: one sentence.
         outlines: optional ``outlines(s)`` giving the bodies for a planar
             drawing: a list of ``(label, polygon)`` with polygons of shape (n, 2)
-            in world x, y [m] (used by :mod:`jampin.plots`).
+            in world x, y [m]; a one-point polygon marks a point (used by
+            :mod:`jampin.plots`).
     """
 
     name: str
