@@ -23,7 +23,10 @@ What is guaranteed and what is not (``analyze`` assumed deterministic):
 
 1. Every reported :class:`Boundary` is a bracket ``[lo, hi]`` with
    ``hi − lo ≤ tol`` at whose ends ``analyze`` was evaluated and returned
-   different states (so at least one change lies inside).
+   different states (so at least one change lies inside). When a sample lands
+   exactly on a singular point (the block at x = 3/4 on a grid through it), the
+   state there differs from both sides; the two brackets around it are joined
+   into one of width ``≤ 2 tol`` whose midpoint ``s`` is within ``tol`` of it.
 2. When the search ends, every two neighbouring evaluated points with
    different states are reported; so every interval of constant state longer
    than the sample spacing ``(hi − lo)/(samples − 1)`` contains a sample and
@@ -98,7 +101,7 @@ class Probe:
 
 @dataclass(frozen=True)
 class Boundary:
-    """A change of state between two evaluated points at most ``tol`` apart.
+    """A change of state between two evaluated points at most ``tol`` apart (2 ``tol`` if joined).
 
     Attributes:
         s: midpoint of the bracket.

@@ -48,7 +48,6 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import linprog
 
 from .analyzer import JamAnalyzer
 from .boundaries import Boundary, BoundarySearch, find_boundaries
@@ -476,6 +475,8 @@ def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
             return candidate
     if n_rows == 1:
         return None
+    from scipy.optimize import linprog  # heavy import, only for multi-row boxes
+
     V, J, C = scaled.shape
     equalities = [scaled[v, :, :n_y].T for v in range(V)]
     a_eq = np.vstack(equalities + [np.ones((1, J))])
@@ -503,6 +504,8 @@ def _certificate_residual(scaled: np.ndarray, n_y: int, weights: np.ndarray) -> 
 
 def _box_witness(values, n_y: int, margin: float) -> np.ndarray | None:
     """c (|c| ≤ 1, c_z ≥ 0) with N(v) c |Δ(v)| > 0 at every vertex, or None."""
+    from scipy.optimize import linprog  # heavy import, only when a box witness is sought
+
     matrix = values["matrix"]
     weight = np.abs(values["det"]) / np.max(np.abs(values["det"]))
     norms = np.maximum(values["scale"], 1e-300)

@@ -127,3 +127,40 @@ def test_interval_through_a_singular_phi_i_is_not_stable(block):
 def test_interval_arguments(block):
     with pytest.raises(InputError, match="lower ends exceed upper ends"):
         verdict_over_intervals(block.analyzer, block.plan(0.3), 0.5, 0.4)
+
+
+def test_box_certificate_combines_rows_when_no_single_row_works():
+    # Two jammed rows, two vertices (pure linear algebra on the vertex values; no scene has two
+    # jammed joints yet). Neither row is nonpositive, their average is, at both vertices.
+    from jampin.friction import _box_certificate
+
+    matrix = np.array([[[1.0, -2.0], [-2.0, 1.0]], [[0.5, -3.0], [-3.0, 0.5]]])
+    values = dict(matrix=matrix, det=np.array([2.0, 1.0]), scale=np.ones((2, 2)))
+    certificate = _box_certificate(values, 0, 1e-9)
+    assert certificate is not None and certificate.sum() == pytest.approx(1.0)
+    assert np.all(np.einsum("vjc,j->vc", matrix, certificate) <= 1e-12)
+    # with a free (y) column the combination must cancel it exactly at every vertex
+    values_3d = dict(
+        matrix=np.array([[[1.0, -1.0], [-1.0, -1.0]], [[2.0, -1.0], [-2.0, 0.5]]]),
+        det=np.ones(2), scale=np.ones((2, 2)),
+    )
+    found = _box_certificate(values_3d, 1, 1e-9)
+    assert found is not None
+    combination = np.einsum("vjc,j->vc", values_3d["matrix"], found)
+    assert np.all(np.abs(combination[:, 0]) <= 1e-9) and np.all(combination[:, 1] <= 1e-9)
+    values_3d["matrix"][1, 1, 0] = -1.0  # now no lambda cancels the y column at both vertices
+    assert _box_certificate(values_3d, 1, 1e-9) is None
+
+
+def test_stability_on_box_uses_the_inner_pyramid_for_3d_rolling_contacts():
+    from types import SimpleNamespace
+
+    from jampin.friction import _stable_on_box
+
+    dependence = SimpleNamespace(rolling=(None, (1, 2, 3)))
+    vertices = np.array([[0.3, 0.5], [0.3, 0.9]])  # mu of the rolling contact: 0.5 and 0.9
+    inside = dict(intensities=np.array([[1.0, 1.0, 0.2, 0.2], [1.0, 1.0, 0.2, 0.2]]), det=np.ones(2))
+    assert _stable_on_box(dependence, inside, vertices, 1e-9)
+    # |c_t| = 0.42 < 0.5 c_n but |c_t1| + |c_t2| = 0.6 > 0.5: not proven (sufficient test only)
+    edge = dict(intensities=np.array([[1.0, 1.0, 0.3, 0.3], [1.0, 1.0, 0.3, 0.3]]), det=-np.ones(2))
+    assert not _stable_on_box(dependence, edge, vertices, 1e-9)
