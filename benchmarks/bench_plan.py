@@ -20,7 +20,10 @@ from jampin.scenes import block_in_palm, peg_in_hole
 # name: (target seconds, description)
 TARGETS = {
     "sweep_block_10000": (2.0, "jampin.sweep, 10,000 block-in-palm configurations"),
-    "boundaries_block": (0.5, "find_boundaries on block-in-palm [0.05, 1.5], 201 samples, tol 1e-9"),
+    "boundaries_block": (
+        0.5,
+        "find_boundaries on block-in-palm [0.05, 1.5], 201 samples, tol 1e-9",
+    ),
     "boundaries_peg": (0.5, "find_boundaries on peg-in-hole default range, 201 samples"),
     "critical_friction_block": (0.2, "critical_friction at block x = 0.3"),
     "interval_peg": (0.05, "verdict_over_intervals, peg phi = 0.13, 2 uncertain mu"),
@@ -57,8 +60,10 @@ def main() -> None:
         target, what = TARGETS[name]
         best = min(times)
         results[name] = dict(best=best, median=float(np.median(times)), target=target)
-        print(f"{name:26s} best {best * 1e3:9.1f} ms  target {target * 1e3:7.0f} ms  "
-              f"ratio {best / target:5.2f}  ({what})")
+        print(
+            f"{name:26s} best {best * 1e3:9.1f} ms  target {target * 1e3:7.0f} ms  "
+            f"ratio {best / target:5.2f}  ({what})"
+        )
     if args.json:
         with open(args.json, "w") as handle:
             json.dump(results, handle, indent=2)

@@ -347,7 +347,7 @@ class _Search:
                 self._golden(before.s, after.s, lambda p: -_log_condition(p), here)
 
     def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
-        """Minimize ``objective`` over [a, b]; stop early once the state or a sign differs from seed."""
+        """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed."""
         x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
         p1, p2 = self.evaluate(x1), self.evaluate(x2)
         for _ in range(60):
@@ -416,7 +416,9 @@ def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
     if intensities.size:
         signals[n_matrix:] = intensities
     condition = result.failure.condition if result.failure is not None else 0
-    return Probe(float(s), State(result.verdict, condition), signals, float(result.conditioning.statics))
+    return Probe(
+        float(s), State(result.verdict, condition), signals, float(result.conditioning.statics)
+    )
 
 
 def _sign_differs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -449,11 +451,13 @@ def _peaks(before: float, here: float, after: float) -> bool:
 
 def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
     flipped = tuple(labels[k] for k in np.flatnonzero(_sign_differs(left.signals, right.signals)))
-    n_intensity_start = next((i for i, l in enumerate(labels) if "/" not in l), len(labels))
+    n_intensity_start = next((i for i, label in enumerate(labels) if "/" not in label), len(labels))
     conditions = (left.state.condition, right.state.condition)
     if 1 in conditions:
         cause = "singular kinematics"
-    elif 2 in conditions or max(left.statics_condition, right.statics_condition) > SINGULAR_CONDITION:
+    elif (
+        2 in conditions or max(left.statics_condition, right.statics_condition) > SINGULAR_CONDITION
+    ):
         cause = "singular statics"
     elif any(labels.index(f) < n_intensity_start for f in flipped):
         cause = "jamming matrix"
@@ -461,7 +465,9 @@ def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
         cause = "intensity"
     else:
         cause = "margin"
-    return Boundary(0.5 * (left.s + right.s), left.s, right.s, left.state, right.state, cause, flipped)
+    return Boundary(
+        0.5 * (left.s + right.s), left.s, right.s, left.state, right.state, cause, flipped
+    )
 
 
 def _merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
@@ -484,8 +490,13 @@ def _merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
             signals = tuple(dict.fromkeys(previous.signals + boundary.signals))
             cause = previous.cause if previous.cause.startswith("singular") else boundary.cause
             merged[-1] = Boundary(
-                0.5 * (previous.lo + boundary.hi), previous.lo, boundary.hi,
-                previous.left_state, boundary.right_state, cause, signals,
+                0.5 * (previous.lo + boundary.hi),
+                previous.lo,
+                boundary.hi,
+                previous.left_state,
+                boundary.right_state,
+                cause,
+                signals,
             )
             continue
         merged.append(boundary)
@@ -504,7 +515,10 @@ def _attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> l
     result = list(boundaries)
     for i in range(len(result) - 1):
         first, second = result[i], result[i + 1]
-        if first.right_state.verdict is not Verdict.UNDETERMINED or first.right_state != second.left_state:
+        if (
+            first.right_state.verdict is not Verdict.UNDETERMINED
+            or first.right_state != second.left_state
+        ):
             continue
         width = second.hi - first.lo
         inside = [c for c in changes if first.lo - width <= c.lo and c.hi <= second.hi + width]
@@ -515,7 +529,12 @@ def _attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> l
         for j in (i, i + 1):
             if result[j].cause == "margin":
                 result[j] = Boundary(
-                    result[j].s, result[j].lo, result[j].hi, result[j].left_state,
-                    result[j].right_state, cause, labels,
+                    result[j].s,
+                    result[j].lo,
+                    result[j].hi,
+                    result[j].left_state,
+                    result[j].right_state,
+                    cause,
+                    labels,
                 )
     return result

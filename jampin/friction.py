@@ -54,7 +54,6 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .contact import BoundContacts, Mode
 from .exceptions import InputError
 from .result import JamResult
-from .roles import Role
 from .scenes.scene import PlanPoint
 from .verdict import Verdict
 
@@ -75,7 +74,9 @@ class _Rebound:
 
     def bind(self, model: pin.Model) -> BoundContacts:
         if model is not self.model:
-            raise InputError("model", "friction-replaced contacts can only be bound to their own model")
+            raise InputError(
+                "model", "friction-replaced contacts can only be bound to their own model"
+            )
         return replace(self.bound, mu=self.mu)
 
 
@@ -126,7 +127,9 @@ def friction_vector(
             values = np.full(len(names), float(values))
         if values.shape != (len(names),):
             raise InputError(
-                "mu", f"expected one coefficient or {len(names)} (for {', '.join(names)}), got {values.shape}"
+                "mu",
+                f"expected one coefficient or {len(names)} (for {', '.join(names)}), "
+                f"got {values.shape}",
             )
     bad = [n for n, v in zip(names, values) if not (math.isfinite(v) and v >= 0.0)]
     if bad:
@@ -199,7 +202,9 @@ class FrictionDependence:
         return dict(det=det, hadamard=hadamard, intensities=intensities, matrix=matrix, scale=scale)
 
 
-def friction_dependence(analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult) -> FrictionDependence:
+def friction_dependence(
+    analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult
+) -> FrictionDependence:
     """Build the μ-affine pieces at ``point`` (needs condition 1 to hold in ``nominal``).
 
     Kinematics are recomputed here from the analyzer's model and bound
@@ -216,7 +221,9 @@ def friction_dependence(analyzer: JamAnalyzer, point: PlanPoint, nominal: JamRes
         for p, n, ja, jb in zip(located_points, located_normals, bound.joint_a, bound.joint_b):
             points.append(p)
             normals.append(n)
-            jacobians.append(_point_jacobian(model, data, jb, p) - _point_jacobian(model, data, ja, p))
+            jacobians.append(
+                _point_jacobian(model, data, jb, p) - _point_jacobian(model, data, ja, p)
+            )
     directions = nominal.sliding_directions
     base, slope, column_contact, rolling = [], [], [], []
     conv_base, conv_slope, conv_contact, conv_y = [], [], [], []
@@ -244,7 +251,11 @@ def friction_dependence(analyzer: JamAnalyzer, point: PlanPoint, nominal: JamRes
     gravity = pin.computeGeneralizedGravity(model, data, q)
     one = analyzer.partition.group_one
     labels = analyzer.partition.coordinate_labels
-    rows = np.array([labels.index(r) for r in nominal.jamming_matrix.rows], dtype=int) if nominal.jamming_matrix is not None else _default_jammed(analyzer, nominal)
+    rows = (
+        np.array([labels.index(r) for r in nominal.jamming_matrix.rows], dtype=int)
+        if nominal.jamming_matrix is not None
+        else _default_jammed(analyzer, nominal)
+    )
     signs = np.sign(nominal.velocity[rows])
     nv = model.nv
     stack = lambda cols: np.column_stack(cols) if cols else np.zeros((nv, 0))  # noqa: E731
@@ -366,34 +377,47 @@ def verdict_over_intervals(
         raise InputError("mu_lo", f"lower ends exceed upper ends at {bad}")
     free = np.flatnonzero(hi > lo)
     if len(free) > MAX_UNCERTAIN:
-        raise InputError("mu_lo", f"at most {MAX_UNCERTAIN} uncertain coefficients ({len(free)} given)")
+        raise InputError(
+            "mu_lo", f"at most {MAX_UNCERTAIN} uncertain coefficients ({len(free)} given)"
+        )
     vertices = np.repeat(lo[None], 2 ** len(free), axis=0)
     for row, corner in enumerate(itertools.product((0, 1), repeat=len(free))):
         vertices[row, free] = np.where(np.array(corner, dtype=bool), hi[free], lo[free])
     results = [analyze_point(with_friction(analyzer, mu), point) for mu in vertices]
     verdicts = tuple(r.verdict for r in results)
     common = dict(mu_lo=lo, mu_hi=hi, vertex_verdicts=verdicts, vertices=vertices)
-    kinematic = next((r for r in results if r.failure is not None and r.failure.condition == 1), None)
+    kinematic = next(
+        (r for r in results if r.failure is not None and r.failure.condition == 1), None
+    )
     if kinematic is not None:
         return IntervalVerdict(
-            Verdict.NOT_STABLE, proof="A_I is singular; kinematics do not depend on mu, so for every mu",
-            example_mu=lo, **common,
+            Verdict.NOT_STABLE,
+            proof="A_I is singular; kinematics do not depend on mu, so for every mu",
+            example_mu=lo,
+            **common,
         )
     reference = next((r for r in results if r.jamming_matrix is not None), results[0])
     dependence = friction_dependence(analyzer, point, reference)
     values = dependence.evaluate(vertices)
     det = values["det"]
-    if not (np.all(det > SIGN_MARGIN * values["hadamard"]) or np.all(det < -SIGN_MARGIN * values["hadamard"])):
+    if not (
+        np.all(det > SIGN_MARGIN * values["hadamard"])
+        or np.all(det < -SIGN_MARGIN * values["hadamard"])
+    ):
         return IntervalVerdict(
             Verdict.NOT_STABLE,
-            proof="det Phi_I changes sign (or vanishes) between vertices, so Phi_I is singular at some mu in the box",
-            example_mu=vertices[int(np.argmin(np.abs(det) / values["hadamard"]))], **common,
+            proof="det Phi_I changes sign (or vanishes) between vertices, so Phi_I is singular "
+            "at some mu in the box",
+            example_mu=vertices[int(np.argmin(np.abs(det) / values["hadamard"]))],
+            **common,
         )
     unstable = [i for i, r in enumerate(results) if r.verdict is Verdict.NOT_STABLE]
     if unstable:
         return IntervalVerdict(
-            Verdict.NOT_STABLE, proof="the analyzer finds a vertex of the box not first-order stable",
-            example_mu=vertices[unstable[0]], **common,
+            Verdict.NOT_STABLE,
+            proof="the analyzer finds a vertex of the box not first-order stable",
+            example_mu=vertices[unstable[0]],
+            **common,
         )
     stable = _stable_on_box(dependence, values, vertices, analyzer.tolerances.cone)
     certificate = _box_certificate(values, dependence.n_y, analyzer.tolerances.certificate_residual)
@@ -402,7 +426,9 @@ def verdict_over_intervals(
             Verdict.IMPOSSIBLE,
             proof="one Motzkin certificate holds at every vertex and det Phi_I keeps its sign; "
             "both are multi-affine in mu, so it holds on the whole box",
-            stable_on_box=True, certificate=certificate, **common,
+            stable_on_box=True,
+            certificate=certificate,
+            **common,
         )
     witness = _box_witness(values, dependence.n_y, analyzer.tolerances.witness_margin)
     possible = [i for i, r in enumerate(results) if r.verdict is Verdict.POSSIBLE and r.verify()]
@@ -410,9 +436,16 @@ def verdict_over_intervals(
         return IntervalVerdict(
             Verdict.POSSIBLE,
             proof="verified witness at a vertex"
-            + ("; one witness holds at every vertex, hence on the whole box" if witness is not None else ""),
-            everywhere=witness is not None and stable, stable_on_box=stable, witness=witness,
-            example_mu=vertices[possible[0]], **common,
+            + (
+                "; one witness holds at every vertex, hence on the whole box"
+                if witness is not None
+                else ""
+            ),
+            everywhere=witness is not None and stable,
+            stable_on_box=stable,
+            witness=witness,
+            example_mu=vertices[possible[0]],
+            **common,
         )
     rng = np.random.default_rng(seed)
     interior = lo + (hi - lo) * rng.random((samples, len(lo)))
@@ -422,21 +455,31 @@ def verdict_over_intervals(
             result.verdict is Verdict.NOT_STABLE or result.verify()
         ):
             return IntervalVerdict(
-                result.verdict, proof=f"found at a sampled interior mu ({count} samples)",
-                stable_on_box=stable, example_mu=mu, samples=count, **common,
+                result.verdict,
+                proof=f"found at a sampled interior mu ({count} samples)",
+                stable_on_box=stable,
+                example_mu=mu,
+                samples=count,
+                **common,
             )
-    reason = "first-order stability could not be proven on the box" if not stable else (
-        "no single certificate covers every vertex"
+    reason = (
+        "first-order stability could not be proven on the box"
+        if not stable
+        else ("no single certificate covers every vertex")
     )
     return IntervalVerdict(
         Verdict.UNDETERMINED,
         proof=f"{reason}; no sampled mu ({samples}) gave possible or not-stable "
         "(sampling never proves impossible)",
-        stable_on_box=stable, samples=samples, **common,
+        stable_on_box=stable,
+        samples=samples,
+        **common,
     )
 
 
-def _stable_on_box(dependence: FrictionDependence, values, vertices: np.ndarray, cone: float) -> bool:
+def _stable_on_box(
+    dependence: FrictionDependence, values, vertices: np.ndarray, cone: float
+) -> bool:
     """Conditions 2–3 at every vertex in multi-affine form (sufficient for the whole box)."""
     sign = np.sign(values["det"][0])
     scaled = values["intensities"] * values["det"][:, None] * sign  # c·|Δ|, multi-affine
@@ -483,8 +526,13 @@ def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
     b_eq = np.concatenate([np.zeros(V * n_y), [1.0]])
     a_ub = np.vstack([scaled[v, :, n_y:].T for v in range(V)])
     solution = linprog(
-        np.zeros(J), A_ub=a_ub, b_ub=np.zeros(len(a_ub)), A_eq=a_eq, b_eq=b_eq,
-        bounds=[(0, None)] * J, method="highs",
+        np.zeros(J),
+        A_ub=a_ub,
+        b_ub=np.zeros(len(a_ub)),
+        A_eq=a_eq,
+        b_eq=b_eq,
+        bounds=[(0, None)] * J,
+        method="highs",
     )
     if solution.status != 0:
         return None
@@ -498,7 +546,10 @@ def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
 def _certificate_residual(scaled: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     combination = np.einsum("vjc,j->vc", scaled, weights)
     return float(
-        np.max(np.abs(combination[:, :n_y]).sum(axis=1) + np.maximum(combination[:, n_y:], 0.0).sum(axis=1))
+        np.max(
+            np.abs(combination[:, :n_y]).sum(axis=1)
+            + np.maximum(combination[:, n_y:], 0.0).sum(axis=1)
+        )
     )
 
 
@@ -515,7 +566,9 @@ def _box_witness(values, n_y: int, margin: float) -> np.ndarray | None:
     a_ub = np.hstack([-rows, np.ones((len(rows), 1))])
     objective = np.zeros(k + 1)
     objective[-1] = -1.0
-    solution = linprog(objective, A_ub=a_ub, b_ub=np.zeros(len(rows)), bounds=bounds, method="highs")
+    solution = linprog(
+        objective, A_ub=a_ub, b_ub=np.zeros(len(rows)), bounds=bounds, method="highs"
+    )
     if solution.status != 0:
         return None
     witness = np.clip(solution.x[:k], -1.0, 1.0)
@@ -590,13 +643,20 @@ def critical_friction(
 
 
 def _scale_roots(
-    analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult, mu: np.ndarray, lo: float, hi: float
+    analyzer: JamAnalyzer,
+    point: PlanPoint,
+    nominal: JamResult,
+    mu: np.ndarray,
+    lo: float,
+    hi: float,
 ) -> list[float]:
     if nominal.failure is not None and nominal.failure.condition == 1:
         return []
     dependence = friction_dependence(analyzer, point, nominal)
     degree = len(mu) + 1
-    nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.cos(np.pi * (np.arange(degree + 2) + 0.5) / (degree + 2))
+    nodes = 0.5 * (lo + hi) + 0.5 * (hi - lo) * np.cos(
+        np.pi * (np.arange(degree + 2) + 0.5) / (degree + 2)
+    )
     values = dependence.evaluate(nodes[:, None] * mu[None])
     det = values["det"]
     signals = [det]

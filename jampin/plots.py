@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .boundaries import BoundarySearch, State, find_boundaries
+from .boundaries import BoundarySearch, find_boundaries
 from .contact import Mode
 from .result import JamResult
 from .scenes.scene import PlanScene
@@ -66,7 +66,9 @@ def plot_jamming_matrix(
     """
     plt = _pyplot()
     path = Path(path)
-    fig, axes = plt.subplots(len(mus), 1, figsize=(8, 2.4 * len(mus) + 0.8), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(
+        len(mus), 1, figsize=(8, 2.4 * len(mus) + 0.8), sharex=True, squeeze=False
+    )
     scene = None
     for ax, mu in zip(axes[:, 0], mus):
         scene = scene_for_mu(mu)
@@ -92,8 +94,12 @@ def plot_jamming_matrix(
         ax.legend(loc="upper left", fontsize=8, ncol=3, framealpha=0.8)
     axes[-1, 0].set_xlabel(scene.parameter if scene else "s")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
-    fig.legend(handles, [v.value for v in COLOURS], loc="lower center", ncol=4, fontsize=8, frameon=False)
-    fig.suptitle(title or f"{scene.name if scene else ''}: jamming-matrix elements (dashed: boundaries)")
+    fig.legend(
+        handles, [v.value for v in COLOURS], loc="lower center", ncol=4, fontsize=8, frameon=False
+    )
+    fig.suptitle(
+        title or f"{scene.name if scene else ''}: jamming-matrix elements (dashed: boundaries)"
+    )
     fig.tight_layout(rect=(0, 0.04, 1, 1))
     _save(plt, fig, path)
     return path
@@ -124,7 +130,9 @@ def _robust_limit(matrices: np.ndarray) -> float:
     return float(max(np.percentile(finite, 90), 1e-9))
 
 
-def draw_planar_scene(scene: PlanScene, s: float, path: str | Path, title: str | None = None) -> Path:
+def draw_planar_scene(
+    scene: PlanScene, s: float, path: str | Path, title: str | None = None
+) -> Path:
     """Draw a planar scene at parameter ``s``: bodies, contacts, normals, cones, sliding.
 
     Bodies come from ``scene.outlines(s)`` (if the scene has them; a
@@ -151,7 +159,14 @@ def draw_planar_scene(scene: PlanScene, s: float, path: str | Path, title: str |
         if len(polygon) == 1:  # a marked point, e.g. a compliance centre
             ax.plot(polygon[0, 0], polygon[0, 1], "P", color="tab:purple", ms=9, label=label)
             continue
-        ax.fill(polygon[:, 0], polygon[:, 1], color=palette[i % len(palette)], ec="k", lw=1.0, label=label)
+        ax.fill(
+            polygon[:, 0],
+            polygon[:, 1],
+            color=palette[i % len(palette)],
+            ec="k",
+            lw=1.0,
+            label=label,
+        )
     spread = float(np.max(np.ptp(points[:, :2], axis=0))) if len(points) > 1 else 0.0
     arrow = 0.3 * max(spread, 0.1 * _extent(bodies, points))
     for k, name in enumerate(analyzer.contact_names):
@@ -196,17 +211,31 @@ def _draw_contact(ax, point, normal, flip, analyzer, result: JamResult, k, name,
     for side in (-1.0, 1.0):
         edge = n + side * mu * tangent
         edge = edge / np.linalg.norm(edge) * arrow
-        ax.plot([p[0], p[0] + edge[0]], [p[1], p[1] + edge[1]], color="0.45", lw=1.0,
-                label="friction cone" if first and side < 0 else None)
+        ax.plot(
+            [p[0], p[0] + edge[0]],
+            [p[1], p[1] + edge[1]],
+            color="0.45",
+            lw=1.0,
+            label="friction cone" if first and side < 0 else None,
+        )
     ax.annotate("", xy=p + arrow * n, xytext=p, arrowprops=dict(arrowstyle="->", color="k", lw=1.6))
     if analyzer.modes[k] is Mode.SLIDING and result.sliding_directions is not None:
         slide = sign * result.sliding_directions[k][:2]
         edge = n - mu * slide
         edge = edge / np.linalg.norm(edge) * arrow
-        ax.plot([p[0], p[0] + edge[0]], [p[1], p[1] + edge[1]], color="tab:red", lw=2.2,
-                label="applicable cone edge" if first else None)
-        ax.annotate("", xy=p + 0.8 * arrow * slide, xytext=p,
-                    arrowprops=dict(arrowstyle="-|>", color="tab:blue", lw=1.8))
+        ax.plot(
+            [p[0], p[0] + edge[0]],
+            [p[1], p[1] + edge[1]],
+            color="tab:red",
+            lw=2.2,
+            label="applicable cone edge" if first else None,
+        )
+        ax.annotate(
+            "",
+            xy=p + 0.8 * arrow * slide,
+            xytext=p,
+            arrowprops=dict(arrowstyle="-|>", color="tab:blue", lw=1.8),
+        )
         if first:
             ax.plot([], [], color="tab:blue", lw=1.8, label="sliding direction")
     if first:
@@ -231,7 +260,9 @@ def write_scene_images(
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     written = [
-        plot_jamming_matrix(lambda mu: block_in_palm(mu=mu), block_mus, folder / "block_in_palm.png"),
+        plot_jamming_matrix(
+            lambda mu: block_in_palm(mu=mu), block_mus, folder / "block_in_palm.png"
+        ),
         plot_jamming_matrix(lambda mu: peg_in_hole(mu=mu), peg_mus, folder / "peg_in_hole.png"),
         draw_planar_scene(block_in_palm(), 0.5, folder / "block_in_palm_scene.png"),
         draw_planar_scene(peg_in_hole(), 0.2, folder / "peg_in_hole_scene.png"),

@@ -79,7 +79,10 @@ def _side(direction: str, boundary: Boundary | None) -> str:
 
 def _wrap(text: str, indent: str = "", subsequent: str | None = None) -> list[str]:
     return textwrap.wrap(
-        text, WIDTH, initial_indent=indent, subsequent_indent=indent if subsequent is None else subsequent
+        text,
+        WIDTH,
+        initial_indent=indent,
+        subsequent_indent=indent if subsequent is None else subsequent,
     ) or [indent]
 
 
@@ -88,4 +91,3 @@ def bundled_reports() -> str:
     from .scenes import block_in_palm, peg_in_hole
 
     return "\n\n".join(plan_report(scene) for scene in (block_in_palm(), peg_in_hole()))
-

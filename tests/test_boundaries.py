@@ -22,7 +22,14 @@ def block():
 
 @pytest.mark.parametrize(
     "lo, hi, samples",
-    [(0.05, 1.5, 201), (0.05, 1.5, 30), (0.7, 0.8, 11), (0.3, 1.2, 7), (0.74, 0.76, 2), (0.6, 0.9, 4)],
+    [
+        (0.05, 1.5, 201),
+        (0.05, 1.5, 30),
+        (0.7, 0.8, 11),
+        (0.3, 1.2, 7),
+        (0.74, 0.76, 2),
+        (0.6, 0.9, 4),
+    ],
 )
 def test_block_boundary_is_three_quarters_from_any_bracket(block, lo, hi, samples):
     # (0.7, 0.8, 11) samples x = 0.75 exactly, where Phi_I is singular; the others straddle it.
@@ -59,7 +66,9 @@ def test_sign_change_without_state_change_is_bracketed(block):
 def wedging_tilt(geometry, mu_wall):
     """Tilt where the wall's friction-edge line passes through the hole corner: |y1| = mu D."""
     depth_below = lambda phi: (geometry.D * math.cos(phi) - geometry.d) / math.sin(phi)  # noqa: E731
-    return brentq(lambda phi: depth_below(phi) - mu_wall * geometry.D, 1e-4, geometry.start_tilt - 1e-9)
+    return brentq(
+        lambda phi: depth_below(phi) - mu_wall * geometry.D, 1e-4, geometry.start_tilt - 1e-9
+    )
 
 
 @pytest.mark.parametrize("mu", [0.2, 0.4, (0.3, 0.1)])

@@ -32,7 +32,9 @@ def test_with_friction_matches_a_scene_built_with_that_friction(block):
     rebuilt = analyze_point(with_friction(block.analyzer, 0.3), block.plan(0.4))
     direct = block_in_palm(mu=0.3).analyze(0.4)
     np.testing.assert_allclose(rebuilt.intensities, direct.intensities, rtol=1e-12)
-    np.testing.assert_allclose(rebuilt.jamming_matrix.values, direct.jamming_matrix.values, rtol=1e-12)
+    np.testing.assert_allclose(
+        rebuilt.jamming_matrix.values, direct.jamming_matrix.values, rtol=1e-12
+    )
     assert block.analyzer.mu.tolist() == [0.5, 0.5, 0.5]  # the original is untouched
     by_name = with_friction(block.analyzer, {"finger": 0.1})
     assert by_name.mu.tolist() == [0.5, 0.5, 0.1]
@@ -73,11 +75,15 @@ def test_block_critical_friction_is_where_the_papers_q_i_is_singular(block):
     theta, gamma = math.atan2(alpha, x), math.hypot(x, alpha)
 
     def det_q_i(mu):  # eq. (15) of the paper
-        return np.linalg.det(np.array([
-            [-mu, -mu, math.sin(theta) - mu * math.cos(theta)],
-            [1.0, 1.0, -math.cos(theta) - mu * math.sin(theta)],
-            [x, x + beta, -gamma],
-        ]))
+        return np.linalg.det(
+            np.array(
+                [
+                    [-mu, -mu, math.sin(theta) - mu * math.cos(theta)],
+                    [1.0, 1.0, -math.cos(theta) - mu * math.sin(theta)],
+                    [x, x + beta, -gamma],
+                ]
+            )
+        )
 
     expected = brentq(det_q_i, 0.5, 1.0) / 0.5
     assert abs(found.above.s - expected) <= 1e-8
@@ -142,7 +148,8 @@ def test_box_certificate_combines_rows_when_no_single_row_works():
     # with a free (y) column the combination must cancel it exactly at every vertex
     values_3d = dict(
         matrix=np.array([[[1.0, -1.0], [-1.0, -1.0]], [[2.0, -1.0], [-2.0, 0.5]]]),
-        det=np.ones(2), scale=np.ones((2, 2)),
+        det=np.ones(2),
+        scale=np.ones((2, 2)),
     )
     found = _box_certificate(values_3d, 1, 1e-9)
     assert found is not None
@@ -159,7 +166,9 @@ def test_stability_on_box_uses_the_inner_pyramid_for_3d_rolling_contacts():
 
     dependence = SimpleNamespace(rolling=(None, (1, 2, 3)))
     vertices = np.array([[0.3, 0.5], [0.3, 0.9]])  # mu of the rolling contact: 0.5 and 0.9
-    inside = dict(intensities=np.array([[1.0, 1.0, 0.2, 0.2], [1.0, 1.0, 0.2, 0.2]]), det=np.ones(2))
+    inside = dict(
+        intensities=np.array([[1.0, 1.0, 0.2, 0.2], [1.0, 1.0, 0.2, 0.2]]), det=np.ones(2)
+    )
     assert _stable_on_box(dependence, inside, vertices, 1e-9)
     # |c_t| = 0.42 < 0.5 c_n but |c_t1| + |c_t2| = 0.6 > 0.5: not proven (sufficient test only)
     edge = dict(intensities=np.array([[1.0, 1.0, 0.3, 0.3], [1.0, 1.0, 0.3, 0.3]]), det=-np.ones(2))

@@ -30,12 +30,12 @@ def test_geometry_follows_whitney_relation_through_pinocchio(phi):
     pin.framesForwardKinematics(model, data, scene.plan(phi).q)
     peg = data.oMf[model.getFrameId("peg")]
     d, D, h = GEOMETRY.d, GEOMETRY.D, GEOMETRY.compliance_height
-    l = GEOMETRY.depth(phi)
-    assert l * math.sin(phi) + d * math.cos(phi) == pytest.approx(D, rel=1e-12)
+    depth = GEOMETRY.depth(phi)
+    assert depth * math.sin(phi) + d * math.cos(phi) == pytest.approx(D, rel=1e-12)
     assert peg.act(np.array([d / 2, -h, 0.0]))[0] == pytest.approx(D / 2, abs=1e-12)  # contact 1
     corner_in_peg = peg.actInv(np.array([-D / 2, 0.0, 0.0]))
-    np.testing.assert_allclose(corner_in_peg[:2], [-d / 2, l - h], atol=1e-12)  # contact 2
-    assert GEOMETRY.tilt_at_depth(l) == pytest.approx(phi, abs=1e-12)
+    np.testing.assert_allclose(corner_in_peg[:2], [-d / 2, depth - h], atol=1e-12)  # contact 2
+    assert GEOMETRY.tilt_at_depth(depth) == pytest.approx(phi, abs=1e-12)
 
 
 def test_zero_friction_gives_a_zero_jamming_matrix():
@@ -86,7 +86,9 @@ def test_depth_of_impossibility_moves_to_larger_tilt_as_friction_decreases():
         found = find_boundaries(scene.analyze, *scene.default_range, samples=40)
         first = found[0]
         assert first.left is Verdict.IMPOSSIBLE
-        assert all(b.left is not Verdict.POSSIBLE or b.right is not Verdict.IMPOSSIBLE for b in found)
+        assert all(
+            b.left is not Verdict.POSSIBLE or b.right is not Verdict.IMPOSSIBLE for b in found
+        )
         tilts.append(first.s)
     assert all(a > b for a, b in zip(tilts, tilts[1:])), tilts
 

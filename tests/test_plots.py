@@ -19,7 +19,9 @@ def check_png(path, width, height):
 
 
 def test_jamming_matrix_plot(tmp_path):
-    path = plot_jamming_matrix(lambda mu: peg_in_hole(mu=mu), (0.1, 0.3), tmp_path / "peg.png", samples=80)
+    path = plot_jamming_matrix(
+        lambda mu: peg_in_hole(mu=mu), (0.1, 0.3), tmp_path / "peg.png", samples=80
+    )
     check_png(path, 800, 560)  # 8 in x (2.4 * 2 + 0.8) in at 100 dpi
 
 
@@ -54,7 +56,10 @@ def _on_boundary(polygon, point, tol=1e-9):
 def test_write_scene_images(tmp_path):
     written = write_scene_images(tmp_path, block_mus=(0.5,), peg_mus=(0.3,))
     assert [p.name for p in written] == [
-        "block_in_palm.png", "peg_in_hole.png", "block_in_palm_scene.png", "peg_in_hole_scene.png",
+        "block_in_palm.png",
+        "peg_in_hole.png",
+        "block_in_palm_scene.png",
+        "peg_in_hole_scene.png",
     ]
     for path in written[:2]:
         check_png(path, 800, 320)

@@ -69,7 +69,7 @@ class PegGeometry:
         return (self.D - self.d * math.cos(phi)) / math.sin(phi)
 
     def tilt_at_depth(self, depth: float) -> float:
-        """The tilt φ [rad] at which the insertion depth is ``depth`` [m] (inverse of :meth:`depth`)."""
+        """The tilt φ [rad] where the insertion depth is ``depth`` [m] (inverse of :meth:`depth`)."""
         # l sin φ + d cos φ = D  ⇔  R cos(φ − ψ) = D with R = hypot(l, d), ψ = atan2(l, d).
         radius, angle = math.hypot(depth, self.d), math.atan2(depth, self.d)
         return angle - math.acos(self.D / radius)
@@ -84,8 +84,8 @@ class PegGeometry:
         """
         axis = np.array([-math.sin(phi), math.cos(phi)])
         right = np.array([math.cos(phi), math.sin(phi)])
-        l = self.depth(phi)
-        wall = np.array([self.D / 2, self.d * math.sin(phi) - l * math.cos(phi)])
+        depth = self.depth(phi)
+        wall = np.array([self.D / 2, self.d * math.sin(phi) - depth * math.cos(phi)])
         bottom = wall - self.d / 2 * right
         return dict(
             wall=wall,
@@ -125,12 +125,24 @@ def peg_in_hole_contacts(
     """
     d, h = geometry.d, geometry.compliance_height
     wall = VertexFaceContact(
-        "wall", "peg", (d / 2, -h, 0.0), face_body="universe", face_normal=(-1.0, 0.0, 0.0),
-        face_point=(geometry.D / 2, 0.0, 0.0), mode="sliding", mu=mu_wall,
+        "wall",
+        "peg",
+        (d / 2, -h, 0.0),
+        face_body="universe",
+        face_normal=(-1.0, 0.0, 0.0),
+        face_point=(geometry.D / 2, 0.0, 0.0),
+        mode="sliding",
+        mu=mu_wall,
     )
     corner = VertexFaceContact(
-        "corner", "universe", (-geometry.D / 2, 0.0, 0.0), face_body="peg",
-        face_normal=(-1.0, 0.0, 0.0), face_point=(-d / 2, -h, 0.0), mode="sliding", mu=mu_corner,
+        "corner",
+        "universe",
+        (-geometry.D / 2, 0.0, 0.0),
+        face_body="peg",
+        face_normal=(-1.0, 0.0, 0.0),
+        face_point=(-d / 2, -h, 0.0),
+        mode="sliding",
+        mu=mu_corner,
     )
     return [wall, corner]
 
@@ -210,8 +222,14 @@ def peg_in_hole_outlines(geometry: PegGeometry, phi: float) -> list[tuple[str, n
     points = geometry.points(phi)
     bottom, axis, right = points["bottom"], points["axis"], points["right"]
     half, top = geometry.d / 2, geometry.length * axis
-    peg = np.array([bottom - half * right, bottom + half * right, bottom + half * right + top,
-                    bottom - half * right + top])
+    peg = np.array(
+        [
+            bottom - half * right,
+            bottom + half * right,
+            bottom + half * right + top,
+            bottom - half * right + top,
+        ]
+    )
     depth = 1.2 * max(geometry.depth(phi), geometry.D)
     width = 0.4 * geometry.D
     wall = lambda x0, x1: np.array([[x0, -depth], [x1, -depth], [x1, 0.0], [x0, 0.0]])  # noqa: E731
@@ -226,10 +244,16 @@ def peg_in_hole_outlines(geometry: PegGeometry, phi: float) -> list[tuple[str, n
 def _check_geometry(geometry: PegGeometry) -> None:
     for name in ("d", "D", "compliance_height", "length"):
         value = getattr(geometry, name)
-        if not math.isfinite(value) or value < 0.0 or (value == 0.0 and name != "compliance_height"):
+        if (
+            not math.isfinite(value)
+            or value < 0.0
+            or (value == 0.0 and name != "compliance_height")
+        ):
             raise InputError(name, f"must be finite and positive, got {value!r}")
     if geometry.d >= geometry.D:
-        raise InputError("d", f"peg width {geometry.d} must be smaller than hole width D = {geometry.D}")
+        raise InputError(
+            "d", f"peg width {geometry.d} must be smaller than hole width D = {geometry.D}"
+        )
 
 
 def _friction_pair(mu: float | Sequence[float]) -> tuple[float, float]:
