@@ -88,12 +88,15 @@ class Probe:
         signals: jamming-matrix elements then intensities, shape (n,) (NaN where
             not computed).
         statics_condition: condition number of Φ_I (inf when not computed).
+        kinematics_condition: condition number of A_I (NaN for sweep samples,
+            which do not record it).
     """
 
     s: float
     state: State
     signals: np.ndarray = field(repr=False)
     statics_condition: float
+    kinematics_condition: float = np.nan
 
     def __lt__(self, other: Probe) -> bool:
         return self.s < other.s
@@ -108,9 +111,11 @@ class Boundary:
         lo, hi: bracket ends; ``analyze`` was evaluated at both.
         left, right: verdicts at ``lo`` and ``hi``.
         left_state, right_state: verdict and failed condition at ``lo`` and ``hi``.
-        cause: what changes across the bracket: ``"singular statics"`` (Φ_I is
-            near-singular at a bracket end: intensities and jamming-matrix
-            elements pass through infinity), ``"singular kinematics"`` (A_I),
+        cause: what changes across the bracket: ``"singular kinematics"`` (A_I
+            is near-singular at a bracket end: the plan's velocities blow up and
+            the sliding directions reverse, so Φ jumps), ``"singular statics"``
+            (Φ_I is near-singular at a bracket end: intensities and
+            jamming-matrix elements pass through infinity),
             ``"jamming matrix"`` (elements change sign, listed in ``signals``),
             ``"intensity"`` (intensities change sign) or ``"margin"``
             (none of these; e.g. an undetermined band around a zero crossing).
@@ -417,7 +422,11 @@ def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
         signals[n_matrix:] = intensities
     condition = result.failure.condition if result.failure is not None else 0
     return Probe(
-        float(s), State(result.verdict, condition), signals, float(result.conditioning.statics)
+        float(s),
+        State(result.verdict, condition),
+        signals,
+        float(result.conditioning.statics),
+        float(result.conditioning.kinematics),
     )
 
 
@@ -453,7 +462,8 @@ def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
     flipped = tuple(labels[k] for k in np.flatnonzero(_sign_differs(left.signals, right.signals)))
     n_intensity_start = next((i for i, label in enumerate(labels) if "/" not in label), len(labels))
     conditions = (left.state.condition, right.state.condition)
-    if 1 in conditions:
+    kinematics = np.nanmax([left.kinematics_condition, right.kinematics_condition, 0.0])
+    if 1 in conditions or kinematics > SINGULAR_CONDITION:
         cause = "singular kinematics"
     elif (
         2 in conditions or max(left.statics_condition, right.statics_condition) > SINGULAR_CONDITION

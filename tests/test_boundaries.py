@@ -104,13 +104,21 @@ def test_peg_with_high_compliance_centre_has_both_kinds():
     scene = peg_in_hole(mu=0.3, compliance_height=2.0)
     found = find_boundaries(scene.analyze, *scene.default_range, samples=120)
     causes = {b.cause for b in found}
-    assert {"jamming matrix", "singular statics"} <= causes
+    assert {"jamming matrix", "singular statics", "singular kinematics"} <= causes
     pole = next(b for b in found if b.cause == "singular statics")
     assert abs(edge_lines_offset(geometry, 0.3, pole.s)) < 1e-7
     before, after = (edge_lines_offset(geometry, 0.3, pole.s + d) for d in (-1e-3, 1e-3))
     assert before * after < 0
     crossing = next(b for b in found if b.cause == "jamming matrix")
     assert abs(crossing.s - wedging_tilt(geometry, 0.3)) <= 1e-8
+    # A_I is singular where the compliance centre (whose vertical speed the plan fixes) is
+    # straight above the peg's instantaneous centre of rotation, the meeting point of the two
+    # contact normals: y = y1 through the wall contact, and the peg's normal through the corner.
+    kinematic = next(b for b in found if b.cause == "singular kinematics")
+    points = geometry.points(kinematic.s)
+    along = points["wall"][1] / points["right"][1]
+    centre_of_rotation = points["corner"] + along * points["right"]
+    assert abs(centre_of_rotation[0] - points["compliance"][0]) < 1e-7
 
 
 def test_window_between_two_samples_with_equal_states_is_found():
