@@ -260,6 +260,7 @@ def find_boundaries(
     if samples < 2:
         raise ValueError(f"find_boundaries: samples must be >= 2, got {samples!r}")
     start = time.perf_counter()
+    analyze = _noting(analyze)
     search = _Search(analyze, tol, max_evaluations)
     grid = np.linspace(lo, hi, samples)
     initial = sweep(analyze, grid, progress=False)
@@ -311,12 +312,7 @@ class _Search:
                 "raise max_evaluations or tol"
             )
         self.evaluations += 1
-        try:
-            result = self.analyze(s)
-        except Exception as error:
-            error.add_note(f"raised by analyze(s) at s = {s!r} during find_boundaries")
-            raise
-        return self.add(_probe_from_result(s, result, len(self.labels)))
+        return self.add(_probe_from_result(s, self.analyze(s), len(self.labels)))
 
     def _split(self, left: Probe, right: Probe) -> bool:
         """True if the pair needs a midpoint: wider than tol and differing in state or signs."""
@@ -394,6 +390,20 @@ class _Search:
         values = np.abs([p.signals[k] for p in self.probes])
         values = values[np.isfinite(values)]
         return float(np.median(values)) if values.size else 0.0
+
+
+def _noting(analyze: Callable[[float], JamResult]) -> Callable[[float], JamResult]:
+    """``analyze`` whose exceptions carry a note with the parameter value."""
+
+    def noted(s: float) -> JamResult:
+        try:
+            return analyze(s)
+        except Exception as error:
+            if hasattr(error, "add_note"):  # Python >= 3.11
+                error.add_note(f"raised by analyze(s) at s = {s!r} during find_boundaries")
+            raise
+
+    return noted
 
 
 def _signal_labels(initial: Sweep) -> tuple[str, ...]:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from jampin import Verdict
+from jampin import NoSlipError, Verdict
 from jampin.boundaries import State, find_boundaries
 from jampin.scenes import PegGeometry, block_in_palm, peg_in_hole
 
@@ -144,3 +144,12 @@ def test_spacing_and_bad_arguments(block):
         find_boundaries(block.analyze, 0.1, 0.5, samples=1)
     with pytest.raises(RuntimeError, match="max_evaluations"):
         find_boundaries(block.analyze, 0.05, 1.5, samples=10, max_evaluations=12)
+
+
+def test_an_error_of_analyze_says_where_it_happened():
+    # At the very start tilt the peg turns about the hole's corner: the corner does not slip.
+    scene = peg_in_hole()
+    start = PegGeometry(0.95, 1.0, 0.25, 2.0).start_tilt
+    with pytest.raises(NoSlipError, match="corner") as caught:
+        find_boundaries(scene.analyze, 0.2, start, samples=5)
+    assert any("find_boundaries" in note for note in caught.value.__notes__)
