@@ -52,7 +52,7 @@ import pinocchio as pin
 from .analyzer import JamAnalyzer
 from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .contact import BoundContacts, Mode
-from .exceptions import InputError
+from .exceptions import InputError, UnknownNameError
 from .result import JamResult
 from .scenes.scene import PlanPoint
 from .verdict import Verdict
@@ -112,8 +112,6 @@ def friction_vector(
     analyzer: JamAnalyzer, mu: float | Sequence[float] | Mapping[str, float]
 ) -> np.ndarray:
     """Friction coefficients per contact point, shape (k,), from a scalar, sequence or mapping."""
-    from .exceptions import UnknownNameError
-
     names = analyzer.contact_names
     if isinstance(mu, Mapping):
         values = np.array(analyzer.mu, dtype=float)
@@ -503,13 +501,16 @@ def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
     """λ ≥ 0, Σλ = 1 with λᵀ N_y(v) = 0 and λᵀ N_z(v) ≤ 0 at every vertex v, or None.
 
     Works on ``N(v) |Δ(v)| / max|Δ|`` so that ``λᵀ N Δ`` (multi-affine) is what is
-    bounded; a row test is tried first, then an LP (HiGHS), and the result is
-    re-checked with the residual tolerance relative to the largest row scale.
+    bounded; a row test is tried first, then an LP (HiGHS). The result is
+    re-checked: inside the box ``λᵀ N(μ) = λᵀ N Δ / Δ(μ)`` exceeds the vertex residual
+    by at most ``max|Δ| / min|Δ|`` (both extremes are at vertices), so the vertex
+    residual times that spread must stay within the tolerance times the largest row scale.
     """
     matrix = values["matrix"]  # (V, J, C)
-    weight = np.abs(values["det"]) / np.max(np.abs(values["det"]))
+    magnitude = np.abs(values["det"])
+    weight = magnitude / np.max(magnitude)
     scaled = matrix * weight[:, None, None]
-    scale = float(np.max(values["scale"] * weight[:, None]))
+    scale = float(np.max(values["scale"])) / (np.max(magnitude) / np.min(magnitude))
     n_rows = matrix.shape[1]
     for j in range(n_rows):
         candidate = np.zeros(n_rows)
