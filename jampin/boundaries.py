@@ -90,6 +90,8 @@ class Probe:
         statics_condition: condition number of Φ_I (inf when not computed).
         kinematics_condition: condition number of A_I (NaN for sweep samples,
             which do not record it).
+        where: the contacts or coordinates of a stability failure (empty for
+            sweep samples).
     """
 
     s: float
@@ -97,6 +99,7 @@ class Probe:
     signals: np.ndarray = field(repr=False)
     statics_condition: float
     kinematics_condition: float = np.nan
+    where: tuple[str, ...] = ()
 
     def __lt__(self, other: Probe) -> bool:
         return self.s < other.s
@@ -117,7 +120,8 @@ class Boundary:
             (Φ_I is near-singular at a bracket end: intensities and
             jamming-matrix elements pass through infinity),
             ``"jamming matrix"`` (elements change sign, listed in ``signals``),
-            ``"intensity"`` (intensities change sign) or ``"margin"``
+            ``"intensity"`` (intensities change sign or reach the stability
+            tolerance; the contacts are listed) or ``"margin"``
             (none of these; e.g. an undetermined band around a zero crossing).
         signals: labels of the jamming-matrix elements and intensities whose
             sign differs between ``lo`` and ``hi``.
@@ -437,6 +441,7 @@ def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
         signals,
         float(result.conditioning.statics),
         float(result.conditioning.kinematics),
+        result.failure.where if result.failure is not None else (),
     )
 
 
@@ -483,6 +488,11 @@ def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
         cause = "jamming matrix"
     elif flipped:
         cause = "intensity"
+    elif 3 in conditions:
+        # an intensity reached zero or a cone edge within the stability tolerance, just
+        # before its sign changes
+        cause = "intensity"
+        flipped = left.where if left.state.condition == 3 else right.where
     else:
         cause = "margin"
     return Boundary(

@@ -173,3 +173,32 @@ def test_stability_on_box_uses_the_inner_pyramid_for_3d_rolling_contacts():
     # |c_t| = 0.42 < 0.5 c_n but |c_t1| + |c_t2| = 0.6 > 0.5: not proven (sufficient test only)
     edge = dict(intensities=np.array([[1.0, 1.0, 0.3, 0.3], [1.0, 1.0, 0.3, 0.3]]), det=-np.ones(2))
     assert not _stable_on_box(dependence, edge, vertices, 1e-9)
+
+
+def test_3d_friction_dependence_and_critical_friction():
+    # The core tests' 3D scene: a pusher slides a free box along a fence (6 sliding contacts,
+    # 6 free y columns). The independent mu-affine rebuild must match the analyzer exactly.
+    from conftest import pushed_box
+
+    from jampin.scenes import PlanPoint
+
+    analyzer, q = pushed_box()
+    point = PlanPoint(q, {"pusher_joint": 1.0})
+    nominal = analyze_point(analyzer, point)
+    dependence = friction_dependence(analyzer, point, nominal)
+    assert dependence.n_y == 6
+    for mu in np.random.default_rng(3).uniform(0.05, 0.8, (3, 6)):
+        values = dependence.evaluate(mu[None])
+        reference = analyze_point(with_friction(analyzer, mu), point)
+        np.testing.assert_allclose(values["matrix"][0], reference.jamming_matrix.values, atol=1e-12)
+        np.testing.assert_allclose(values["intensities"][0], reference.intensities, atol=1e-12)
+    found = critical_friction(analyzer, point, k_range=(0.05, 3.0))
+    assert found.nominal is Verdict.POSSIBLE
+    assert found.above.right is Verdict.NOT_STABLE and found.above.cause == "intensity"
+    assert found.above.signals == ("floor_back",)
+    assert any(abs(r - found.above.s) < 1e-6 for r in found.roots)  # a seeded polynomial root
+    # fence_right carries only 0.06 N: a +-10 % box already has a vertex where it pulls
+    wide = verdict_over_intervals(analyzer, point, 0.9 * analyzer.mu, 1.1 * analyzer.mu)
+    assert wide.verdict is Verdict.NOT_STABLE
+    box = verdict_over_intervals(analyzer, point, 0.95 * analyzer.mu, 1.05 * analyzer.mu)
+    assert box.verdict is Verdict.POSSIBLE and box.everywhere and box.witness is not None
