@@ -8,6 +8,7 @@ from collections.abc import Sequence
 
 from .boundaries import Boundary, find_boundaries
 from .friction import critical_friction
+from .verdict import Verdict
 from .scenes.scene import PlanScene
 
 WIDTH = 80
@@ -57,8 +58,10 @@ def plan_report(
     for s in configurations:
         found = critical_friction(scene.analyzer, scene.plan(float(s)), k_range=k_range, tol=tol)
         lines.append(f"  at {s:.6g}: {found.nominal.value} at k = 1")
-        lines.append("    " + _side("down", found.below))
-        lines.append("    " + _side("up", found.above))
+        below = sorted((b for b in found.boundaries if b.hi <= 1.0), key=lambda b: -b.s)
+        above = sorted((b for b in found.boundaries if b.lo >= 1.0), key=lambda b: b.s)
+        for direction, side in (("down", below), ("up", above)):
+            lines += _wrap(_side(direction, side), indent="    ", subsequent="      ")
     lines.append(f"(report took {time.perf_counter() - start:.2f} s)")
     return "\n".join(line[:WIDTH] for line in lines)
 
@@ -71,10 +74,25 @@ def _describe(boundary: Boundary) -> str:
     )
 
 
-def _side(direction: str, boundary: Boundary | None) -> str:
-    if boundary is None:
+def _side(direction: str, boundaries: list[Boundary]) -> str:
+    """The nearest change going ``direction`` from k = 1; a narrow undetermined band counts once."""
+    if not boundaries:
         return f"{direction}: no change in range"
-    return f"{direction}: k = {boundary.s:.9g}: {boundary.left_state} -> {boundary.right_state}"
+    first = boundaries[0]
+    near, far = (
+        (first.right_state, first.left_state)
+        if direction == "down"
+        else (first.left_state, first.right_state)
+    )
+    if far.verdict is Verdict.UNDETERMINED and len(boundaries) > 1:
+        second = boundaries[1]
+        if abs(second.s - first.s) < 1e-6:
+            beyond = second.left_state if direction == "down" else second.right_state
+            return (
+                f"{direction}: k = {first.s:.9g}: {near} -> {beyond} (through an undetermined "
+                f"band {abs(second.s - first.s):.1e} wide)"
+            )
+    return f"{direction}: k = {first.s:.9g}: {near} -> {far}"
 
 
 def _wrap(text: str, indent: str = "", subsequent: str | None = None) -> list[str]:
