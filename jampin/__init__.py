@@ -5,6 +5,7 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 
 from .analyzer import JamAnalyzer
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
+from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
 from .geometry import ContactPair, GeometryContacts
@@ -17,7 +18,15 @@ from .exceptions import (
     RoleError,
     UnknownNameError,
 )
+from .friction import (
+    CriticalFriction,
+    IntervalVerdict,
+    critical_friction,
+    verdict_over_intervals,
+    with_friction,
+)
 from .jamming_matrix import JammingMatrix
+from .report import plan_report
 from .result import Conditioning, JamResult
 from .roles import Role
 from .sweep import Sweep, sweep
@@ -29,16 +38,19 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BoundContacts",
+    "Boundary",
+    "BoundarySearch",
     "ComplianceSearch",
-    "Diagnosis",
-    "RoleAssignment",
     "Conditioning",
     "Contact",
     "ContactError",
     "ContactPair",
     "ContactSource",
+    "CriticalFriction",
+    "Diagnosis",
     "GeometryContacts",
     "InputError",
+    "IntervalVerdict",
     "JamAnalyzer",
     "JamResult",
     "JammingMatrix",
@@ -47,15 +59,21 @@ __all__ = [
     "NoSlipError",
     "PlanarSystemError",
     "Role",
+    "RoleAssignment",
     "RoleError",
     "StabilityFailure",
     "Sweep",
     "Tolerances",
     "UnknownNameError",
-    "VertexFaceContact",
     "Verdict",
+    "VertexFaceContact",
+    "critical_friction",
     "diagnose",
+    "find_boundaries",
     "holding_efforts",
+    "plan_report",
     "search_roles",
     "sweep",
+    "verdict_over_intervals",
+    "with_friction",
 ]
