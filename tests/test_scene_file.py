@@ -1,0 +1,227 @@
+"""Scene files: bundled files agree with the Python builders; every mistake is named."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jampin.scene_expression import ExpressionError, evaluate
+from jampin.scene_file import SceneFileError, bundled_files, load, resolve
+from jampin.scenes import block_in_palm
+from jampin.verdict import Verdict
+
+BLOCK = bundled_files()["block_in_palm"]
+
+
+def assert_same_result(a, b, tol=1e-12):
+    """Two results agree in verdict, failure, intensities, efforts, matrix and margin."""
+    assert a.verdict is b.verdict
+    assert (a.failure is None) == (b.failure is None)
+    if a.failure is not None:
+        assert (a.failure.condition, a.failure.where) == (b.failure.condition, b.failure.where)
+    assert a.contact_names == b.contact_names
+    for x, y in ((a.intensities, b.intensities), (a.position_efforts, b.position_efforts)):
+        assert (x is None) == (y is None)
+        if x is not None:
+            np.testing.assert_allclose(x, y, rtol=tol, atol=tol)
+    assert (a.jamming_matrix is None) == (b.jamming_matrix is None)
+    if a.jamming_matrix is not None:
+        np.testing.assert_allclose(a.jamming_matrix.values, b.jamming_matrix.values, rtol=tol, atol=tol)
+        assert a.jamming_matrix.rows == b.jamming_matrix.rows
+        assert a.jamming_matrix.columns == b.jamming_matrix.columns
+    np.testing.assert_allclose(a.margin, b.margin, rtol=tol, atol=tol)  # NaN == NaN here
+
+
+def write(tmp_path: Path, text: str, name: str = "scene.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def block_text(**replace: str) -> str:
+    """The bundled block-in-palm file with whole lines replaced (``old line -> new``)."""
+    text = BLOCK.read_text()
+    for old, new in replace.items():
+        old = old.replace("__", " ")
+        assert old in text, old
+        text = text.replace(old, new)
+    return text
+
+
+# -- agreement with the builders ---------------------------------------------------
+
+
+@pytest.mark.parametrize("mu", [0.5, 0.2, 0.8])
+def test_block_in_palm_file_matches_builder(mu):
+    scene, file = block_in_palm(mu=mu), load(BLOCK)
+    analyze = file.sweep_function("x", {"mu": mu})
+    for x in np.linspace(0.05, 1.5, 25):
+        assert_same_result(analyze(float(x)), scene.analyze(float(x)))
+
+
+def test_block_in_palm_file_reproduces_paper_numbers():
+    result = load(BLOCK).analyze()  # x = 0.3 by default
+    np.testing.assert_allclose(result.intensities, [0.9167, 0.9722, 1.1600], atol=5e-5)
+    np.testing.assert_allclose(result.position_efforts, [-1.2111], atol=5e-5)
+    np.testing.assert_allclose(result.jamming_matrix.values, [[-2.4222, -2.4222, -1.8561]], atol=5e-5)
+    assert result.verdict is Verdict.IMPOSSIBLE and result.verify()
+
+
+def test_sweeping_mu_rebuilds_the_analyzer_and_matches_builder():
+    file = load(BLOCK)
+    analyze = file.sweep_function("mu", {"x": 0.4})
+    assert "mu" in file.model_parameters and "x" not in file.model_parameters
+    for mu in (0.1, 0.5, 0.9):
+        assert_same_result(analyze(mu), block_in_palm(mu=mu).analyze(0.4))
+
+
+def test_configuration_table_by_joint_name_equals_raw_vector(tmp_path):
+    text = block_text(**{
+        'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]':
+            'q = { block_planar = ["x", 0, 0], finger_joint = "atan2(alpha, x)" }'
+    })
+    by_name = load(write(tmp_path, text))
+    for x in (0.2, 0.6, 1.0):
+        assert_same_result(by_name.analyze({"x": x}), load(BLOCK).analyze({"x": x}))
+
+
+def test_configuration_list_sweep(tmp_path):
+    text = BLOCK.read_text().replace(
+        'parameter = "x"\nrange = [0.05, 1.5]\nsamples = 30',
+        'configurations = [[0.3, 0, 1, 0, "atan2(1, 0.3)"], { block_planar = [0.9, 0, 0], finger_joint = "atan2(1, 0.9)" }]',
+    )
+    file = load(write(tmp_path, text))
+    assert file.sweep.parameter == "configuration" and list(file.sweep.values) == [0, 1]
+    analyze = file.sweep_function("configuration")
+    assert_same_result(analyze(0), block_in_palm().analyze(0.3))
+    assert_same_result(analyze(1), block_in_palm().analyze(0.9))
+
+
+def test_resolve_names_and_paths():
+    assert resolve("block_in_palm") == BLOCK
+    assert resolve(str(BLOCK)) == BLOCK
+    with pytest.raises(SceneFileError, match="no such scene file or bundled scene.*block_in_palm"):
+        resolve("no_such_scene")
+
+
+def test_every_bundled_file_loads_and_analyzes():
+    for name, path in bundled_files().items():
+        file = load(path)
+        assert file.name == name
+        assert file.analyze().verdict in tuple(Verdict)
+
+
+# -- expressions ---------------------------------------------------------------------
+
+
+def test_expressions_evaluate_with_parameters_and_record_use():
+    used: set[str] = set()
+    assert evaluate("atan2(alpha, x) + pi", {"alpha": 1.0, "x": 0.5, "y": 2.0}, used) == pytest.approx(
+        math.atan2(1.0, 0.5) + math.pi
+    )
+    assert used == {"alpha", "x"}
+    assert evaluate("-beta / 2 ** 2", {"beta": 2.0}) == -0.5
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("alpah * 2", r"unknown name 'alpah'; known names are: alpha"),
+        ("__import__('os')", r"unknown function '__import__'"),
+        ("__import__('os').getcwd()", r"is not allowed"),
+        ("alpha.real", r"is not allowed"),
+        ("1 / 0", r"cannot be evaluated"),
+        ("sqrt(-1)", r"cannot be evaluated"),
+        ("2 +", r"not an arithmetic expression"),
+        ("exp(1000)", r"cannot be evaluated|not a finite number"),
+    ],
+)
+def test_bad_expressions_are_named(text, message):
+    with pytest.raises(ExpressionError, match=message):
+        evaluate(text, {"alpha": 1.0})
+
+
+# -- errors quote the file, the key, the value and the valid choices -----------------
+
+
+@pytest.mark.parametrize(
+    "replace, key, message",
+    [
+        ({'[analysis]': '[analysys]'}, r"analysys", r"unknown key.*valid: scene, parameters, robot"),
+        ({'mode = "sliding"\nmu = "mu"\n\n[[contacts]]\nname = "right_palm"':
+          'mode = "slipping"\nmu = "mu"\n\n[[contacts]]\nname = "right_palm"'},
+         r"contacts\[0\]\.mode", r"'slipping'.*valid: rolling, sliding"),
+        ({'finger_joint = "position"': 'finger_joint = "stiff"'}, r"roles\.finger_joint",
+         r"'stiff'.*valid: passive, effort, position"),
+        ({'finger_joint = "position"': 'fingerjoint = "position"'}, r"roles\.fingerjoint",
+         r"valid: block_planar, finger_joint"),
+        ({'face_normal = [0.0, -1.0, 0.0]': 'face_normal = [0.0, -2.0, 0.0]'}, r"contacts\[2\]\.face_normal",
+         r"unit vector, has norm 2"),
+        ({'vertex = [0.0, "alpha", 0.0]': 'vertex = [0.0, "alpah", 0.0]'}, r"contacts\[2\]\.vertex\[1\]",
+         r"unknown name 'alpah'; known names are: alpha, beta, mu, x"),
+        ({'face_body = "finger"': 'face_body = "fingr"'}, r"contacts\[2\]\.face_body",
+         r"'fingr'.*valid: .*finger"),
+        ({'plane = "xy"': 'plane = "xz"'}, r"analysis\.plane", r"'xz'.*valid: xy, yz, zx"),
+        ({'bundled_urdf = "block_in_palm.urdf"': 'bundled_urdf = "palm.urdf"'}, r"robot\.bundled_urdf",
+         r"'palm.urdf'.*valid: block_in_palm.urdf"),
+        ({'bundled_urdf = "block_in_palm.urdf"': 'urdf = "missing.urdf"'}, r"robot\.urdf", r"no such file"),
+        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.0, 1.0, "atan2(alpha, x)"]'},
+         r"plan\.q", r"must have 5 numbers, has 4"),
+        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.0, 2.0, 0.0, 1.0]'},
+         r"plan\.q", r"not a normalized configuration"),
+        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = { block = [0.3, 0, 0] }'},
+         r"plan\.q\.block", r"no joint of this name.*valid: block_planar, finger_joint"),
+        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = { block_planar = [0.3, 0], finger_joint = 1.2 }'},
+         r"plan\.q\.block_planar", r"Planar joint takes \[x, y, theta\]"),
+        ({'v = { finger_joint = -1.0 }': 'v = { finger_joint = true }'}, r"plan\.v\.finger_joint",
+         r"must be a number or an arithmetic expression string \(got True\)"),
+        ({'samples = 30': 'samples = 1'}, r"sweep\.samples", r"integer >= 2 \(got 1\)"),
+        ({'parameter = "x"': 'parameter = "z"'}, r"sweep\.parameter", r"'z'.*valid: alpha, beta, mu, x"),
+        ({'format = 1': 'format = 2'}, r"scene\.format", r"format 1 \(got 2\)"),
+        ({'mu = 0.5 ': 'mu = "half" '}, r"parameters\.mu", r"plain number"),
+        ({'mu = 0.5 ': 'sin = 0.5 '}, r"parameters\.sin", r"must be an identifier and not a function"),
+    ],
+)
+def test_errors_quote_file_key_value_and_choices(tmp_path, replace, key, message):
+    path = write(tmp_path, block_text(**{k.replace(" ", "__"): v for k, v in replace.items()}))
+    with pytest.raises(SceneFileError) as caught:
+        load(path).analyze()
+    text = str(caught.value)
+    assert text.startswith(f"{path}: "), text
+    assert caught.value.file == str(path)
+    import re
+
+    assert re.search(key, caught.value.key), (caught.value.key, key)
+    assert re.search(message, text), text
+
+
+def test_core_errors_are_attributed_to_the_scene_file(tmp_path):
+    # one contact made rolling: 4 constraint rows for 3 passive coordinates
+    text = block_text(**{'mode = "sliding"\nmu = "mu"\n\n[roles]': 'mode = "rolling"\nmu = "mu"\n\n[roles]'})
+    path = write(tmp_path, text)
+    with pytest.raises(SceneFileError, match=rf"^{path}: roles: .*contacts impose 4"):
+        load(path).analyze()
+    # the plan moves the block off the palm: the vertex-face check fails at analysis
+    text = block_text(**{'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.1, 1.0, 0.0, "atan2(alpha, x)"]'})
+    path = write(tmp_path, text, "lifted.toml")
+    with pytest.raises(SceneFileError, match=rf"^{path}: plan: contact 'left_palm': vertex is 0.1 m from the face"):
+        load(path).analyze()
+
+
+def test_not_toml_and_missing_sections(tmp_path):
+    path = write(tmp_path, "[robot\nurdf = 1")
+    with pytest.raises(SceneFileError, match=rf"^{path}: is not valid TOML: .*line 1"):
+        load(path)
+    path = write(tmp_path, '[robot]\nbundled_urdf = "block_in_palm.urdf"\n', "partial.toml")
+    with pytest.raises(SceneFileError, match=r"roles: missing required key"):
+        load(path)
+    with pytest.raises(SceneFileError, match="no such scene file"):
+        load(tmp_path / "absent.toml")
+
+
+def test_unknown_parameter_override_lists_parameters():
+    with pytest.raises(SceneFileError, match=r"parameters\.m: no such parameter.*valid: alpha, beta, mu, x"):
+        load(BLOCK).values({"m": 1.0})
