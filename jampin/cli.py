@@ -28,7 +28,7 @@ import numpy as np
 from . import __version__
 from .exceptions import JampinError
 from .result import JamResult
-from .scene_file import CONFIGURATION, SceneFile, SceneFileError, bundled_files, load, resolve
+from .scene_file import CONFIGURATION, BuiltScene, SceneFile, SceneFileError, bundled_files, load, resolve
 from .sweep import Sweep, sweep
 from .verdict import Verdict
 
@@ -364,8 +364,9 @@ def command_analyze(args: argparse.Namespace) -> int:
     """``jampin analyze SCENE``."""
     file = load(resolve(args.scene))
     values = file.values(parse_assignments(args.set, "--set"))
-    analyzer = file.analyzer(values)
-    result = file.analyze_plan(analyzer, file.plan(analyzer, values))
+    built = file.build(values)
+    analyzer = built.analyzer
+    result = file.analyze_plan(built, file.plan(built, values))
     code = exit_code([result.verdict])
     if args.json:
         print(json.dumps({
@@ -376,7 +377,7 @@ def command_analyze(args: argparse.Namespace) -> int:
     else:
         emit(header(file, values) + result_report(result, analyzer.position_labels))
     if args.out:
-        write_scene_picture(file, analyzer, values, Path(args.out))
+        write_scene_picture(file, built, values, Path(args.out))
     return code
 
 
@@ -489,7 +490,7 @@ def write_sweep_picture(file: SceneFile, parameter: str, swept: Sweep, folder: P
     return None
 
 
-def write_scene_picture(file: SceneFile, analyzer, values: Mapping[str, float], folder: Path) -> Path | None:
+def write_scene_picture(file: SceneFile, built: BuiltScene, values: Mapping[str, float], folder: Path) -> Path | None:
     """A drawing of the scene at its plan as a PNG, or None without plots."""
     return None
 
@@ -518,9 +519,9 @@ def command_demo(args: argparse.Namespace) -> int:
         fixed = file.values()
         lines = [] if k == 0 else [""]
         if file.sweep is None:
-            analyzer = file.analyzer(fixed)
-            result = file.analyze_plan(analyzer, file.plan(analyzer, fixed))
-            emit(lines + header(file, fixed) + result_report(result, analyzer.position_labels))
+            built = file.build(fixed)
+            result = file.analyze_plan(built, file.plan(built, fixed))
+            emit(lines + header(file, fixed) + result_report(result, built.analyzer.position_labels))
             continue
         parameter, s_values = file.sweep.parameter, file.sweep.values
         swept, results, labels = run_sweep(file, parameter, s_values, fixed, False if args.no_progress else None)

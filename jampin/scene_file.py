@@ -27,10 +27,14 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+import coal
+
 from .analyzer import JamAnalyzer
 from .contact import Contact, ContactSource, Mode, VertexFaceContact, resolve_body
 from .exceptions import InputError, JampinError
+from .geometry import MESH_POLICIES, ContactPair, GeometryContacts
 from .result import JamResult
+from .robots import JOINT_TYPES, Obstacle, Primitive, Robot, Workpiece, compose_scene, load_robot, load_urdf
 from .roles import Role
 from .scene_expression import RESERVED, ExpressionError, evaluate
 from .scenes.scene import PlanPoint, urdf_path
@@ -47,14 +51,19 @@ CONFIGURATION = "configuration"
 SECTIONS = {
     "scene": "name, description and format of the file",
     "parameters": "named numbers that values elsewhere may use",
-    "robot": "the model: urdf, bundled_urdf or example_robot_data; gravity",
+    "robot": "the model: urdf, bundled_urdf or example_robot_data; placement, gravity",
+    "workpieces": "bodies on free-flyer or planar joints ([[workpieces]]: a shape or a URDF)",
+    "environment": "fixed geometry ([[environment]]: box, cylinder, sphere or halfspace)",
     "contacts": "explicit contacts ([[contacts]], kind vertex-face or fixed)",
+    "contact_pairs": "contacts found by coal on collision geometry ([[contact_pairs]])",
     "roles": "role of each joint: passive, effort or position",
-    "analysis": "plane of a planar analysis; tolerances",
+    "analysis": "plane of a planar analysis; touch_tolerance, meshes; tolerances",
     "plan": "configuration q, planned velocities v, efforts tau, jammed joints",
     "sweep": "a parameter and its range or values, or a list of configurations",
 }
 CONTACT_KINDS = ("vertex-face", "fixed")
+SHAPES = {"box": "size = [lx, ly, lz]", "cylinder": "size = [radius, length]", "sphere": "size = [radius]"}
+ENVIRONMENT_SHAPES = tuple(SHAPES) + ("halfspace",)
 _MISSING = object()
 
 
@@ -188,6 +197,13 @@ class Reader:
             [self.number_value(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float
         )
 
+    def child_value_string(self, values: list, key: str, choices: Sequence[str]) -> list[str]:
+        """Each element of the array at ``key`` as one of ``choices``."""
+        for i, value in enumerate(values):
+            if value not in choices:
+                raise self.error(f"{key}[{i}]", "is not a valid choice", value, choices)
+        return list(values)
+
     def string(self, key: str, choices: Sequence[str] | None = None, default: object = _MISSING) -> str:
         """The string at ``key``, one of ``choices`` if given."""
         value = self.raw(key, default)
@@ -211,6 +227,19 @@ class SweepSpec:
 
     parameter: str
     values: np.ndarray
+
+
+@dataclass(frozen=True)
+class BuiltScene:
+    """What a scene file builds at given parameter values.
+
+    Attributes:
+        analyzer: the analyzer of the scene.
+        robot: the composed model with its collision geometry and reference configurations.
+    """
+
+    analyzer: JamAnalyzer
+    robot: Robot
 
 
 class SceneFile:
@@ -293,63 +322,172 @@ class SceneFile:
 
     # -- building --------------------------------------------------------------
 
-    def analyzer(self, overrides: Mapping[str, float] | None = None) -> JamAnalyzer:
+    def build(self, overrides: Mapping[str, float] | None = None) -> BuiltScene:
         """Load the model and build the analyzer at the given parameter values.
 
         Records in :attr:`model_parameters` the parameters the analyzer depends on.
 
         Raises:
-            SceneFileError: a key of ``robot``, ``contacts``, ``roles`` or ``analysis`` is wrong.
+            SceneFileError: a key of ``robot``, ``workpieces``, ``environment``,
+                ``contacts``, ``contact_pairs``, ``roles`` or ``analysis`` is wrong.
         """
         used: set[str] = set()
         top = self._reader(self.document, self.values(overrides), used)
-        model = self._model(top.child("robot"))
-        contacts = self._contacts(top, model)
-        if not contacts:
-            raise top.error("contacts", "the scene has no contact; add [[contacts]] entries")
-        roles = self._roles(top.child("roles"), model)
         analysis = top.child("analysis", {})
-        analysis.check_keys(("plane", "tolerances"))
+        analysis.check_keys(("plane", "touch_tolerance", "meshes", "tolerances"))
         plane = self._plane(analysis)
+        robot = self._robot(top)
+        model = robot.model
+        contacts = self._contacts(top, model)
+        pairs = self._pairs(top)
+        if pairs:
+            contacts.append(GeometryContacts(
+                robot.geometry, pairs, analysis.number("touch_tolerance", 1e-6), plane,
+                analysis.string("meshes", MESH_POLICIES, "refuse"),
+            ))
+        if not contacts:
+            raise top.error("contacts", "the scene has no contact; add [[contacts]] or [[contact_pairs]]")
+        roles = self._roles(top.child("roles"), model)
         tolerances = self._tolerances(analysis.child("tolerances", {}))
         try:
             analyzer = JamAnalyzer(model, contacts, roles, plane, tolerances)
         except JampinError as error:
             raise SceneFileError(self.path, _section_of(error), str(error)) from None
         self.model_parameters = used
-        return analyzer
+        return BuiltScene(analyzer, robot)
 
-    def _model(self, robot: Reader) -> pin.Model:
+    def analyzer(self, overrides: Mapping[str, float] | None = None) -> JamAnalyzer:
+        """The analyzer of :meth:`build`."""
+        return self.build(overrides).analyzer
+
+    def _robot(self, top: Reader) -> Robot:
+        robot_reader = top.child("robot")
+        robot = self._model(robot_reader)
+        workpieces = [self._workpiece(entry) for entry in top.children("workpieces")]
+        environment = [self._obstacle(entry) for entry in top.children("environment")]
+        placement = placement_value(robot_reader, "placement") if "placement" in robot_reader.table else None
+        if workpieces or environment or placement is not None:
+            base = robot if placement is None else (robot, placement)
+            try:
+                robot = compose_scene([base], workpieces, environment, self.name)
+            except JampinError as error:
+                raise top.error("workpieces", str(error)) from None
+        if "gravity" in robot_reader.table:
+            robot.model.gravity = pin.Motion(robot_reader.numbers("gravity", 3), np.zeros(3))
+        return robot
+
+    def _model(self, robot: Reader) -> Robot:
         sources = ("urdf", "bundled_urdf", "example_robot_data")
-        robot.check_keys(sources + ("gravity",))
+        robot.check_keys(sources + ("package_dirs", "srdf", "root_joint", "placement", "gravity"))
         given = [s for s in sources if s in robot.table]
         if len(given) != 1:
-            raise robot.error(
-                "", f"give exactly one of {', '.join(sources)}", given or None, sources
-            )
+            raise robot.error("", f"give exactly one of {', '.join(sources)}", given or None, sources)
+        root_joint = robot.string("root_joint", list(JOINT_TYPES), None)
         source = given[0]
+        if source == "example_robot_data":
+            for key in ("package_dirs", "srdf"):
+                if key in robot.table:
+                    raise robot.error(key, "only for urdf = ...: example-robot-data robots come with theirs")
+            name = robot.string("example_robot_data")
+            try:
+                return load_robot(name, root_joint)
+            except JampinError as error:
+                valid = getattr(error, "valid", None)
+                raise robot.error("example_robot_data", "no such example-robot-data robot", name, valid) from None
         if source == "urdf":
-            path = self.path.parent / robot.string("urdf")
-            if not path.is_file():
-                raise robot.error("urdf", f"no such file {str(path)!r}", robot.raw("urdf"))
-            model = _load_urdf(path, robot.error("urdf", "cannot be loaded by Pinocchio"))
-        elif source == "bundled_urdf":
+            path = self._file(robot, "urdf")
+        else:
             name = robot.string("bundled_urdf")
             try:
                 path = urdf_path(name)
             except FileNotFoundError:
                 bundled = sorted(p.name for p in resources.files("jampin.urdf").iterdir() if p.name.endswith(".urdf"))
                 raise robot.error("bundled_urdf", "no such bundled URDF", name, bundled) from None
-            model = _load_urdf(path, robot.error("bundled_urdf", "cannot be loaded by Pinocchio"))
+        dirs = [self._folder(robot, f"package_dirs[{i}]", d) for i, d in enumerate(robot.raw("package_dirs", []))]
+        srdf = self._file(robot, "srdf") if "srdf" in robot.table else None
+        try:
+            return load_urdf(path, dirs, root_joint, srdf)
+        except (RuntimeError, ValueError, FileNotFoundError) as cause:
+            raise robot.error(source, f"cannot be loaded: {cause}", robot.raw(source)) from None
+
+    def _file(self, reader: Reader, key: str) -> Path:
+        """An existing file named at ``key``, relative to the scene file's folder."""
+        path = self.path.parent / reader.string(key)
+        if not path.is_file():
+            raise reader.error(key, f"no such file {str(path)!r} (paths are relative to the scene file)",
+                               reader.raw(key))
+        return path
+
+    def _folder(self, reader: Reader, key: str, value: Any) -> Path:
+        if not isinstance(value, str):
+            raise reader.error(key, "must be a folder path string", value)
+        path = self.path.parent / value
+        if not path.is_dir():
+            raise reader.error(key, f"no such folder {str(path)!r} (paths are relative to the scene file)", value)
+        return path
+
+    def _workpiece(self, entry: Reader) -> Workpiece:
+        entry.check_keys(("name", "joint", "placement", "shape", "size", "mass", "urdf", "package_dirs"),
+                         required=("name",))
+        name = entry.string("name")
+        joint = entry.string("joint", list(JOINT_TYPES), "free-flyer")
+        placement = placement_value(entry, "placement") if "placement" in entry.table else pin.SE3.Identity()
+        if ("urdf" in entry.table) == ("shape" in entry.table):
+            raise entry.error("", "give either shape (+ size, mass) or urdf", sorted(entry.table), ["shape", "urdf"])
+        if "urdf" in entry.table:
+            for key in ("size", "mass"):
+                if key in entry.table:
+                    raise entry.error(key, "a URDF workpiece takes its size and mass from the URDF")
+            dirs = [self._folder(entry, f"package_dirs[{i}]", d) for i, d in enumerate(entry.raw("package_dirs", []))]
+            return Workpiece(name, self._file(entry, "urdf"), joint, placement, dirs)
+        return Workpiece(name, primitive(entry), joint, placement)
+
+    def _obstacle(self, entry: Reader) -> Obstacle:
+        entry.check_keys(("name", "shape", "size", "normal", "offset", "placement"), required=("name", "shape"))
+        shape = entry.string("shape", ENVIRONMENT_SHAPES)
+        placement = placement_value(entry, "placement") if "placement" in entry.table else pin.SE3.Identity()
+        if shape == "halfspace":
+            for key in ("size",):
+                if key in entry.table:
+                    raise entry.error(key, "a halfspace has normal and offset, not size")
+            geometry = coal.Halfspace(_unit(entry, "normal"), entry.number("offset", 0.0))
         else:
-            raise robot.error(
-                "example_robot_data",
-                "example-robot-data robots need jampin.robots, which this jampin does not have yet",
-                robot.raw("example_robot_data"),
-            )
-        if "gravity" in robot.table:
-            model.gravity = pin.Motion(robot.numbers("gravity", 3), np.zeros(3))
-        return model
+            for key in ("normal", "offset"):
+                if key in entry.table:
+                    raise entry.error(key, f"only for shape = 'halfspace'; a {shape} has {SHAPES[shape]}")
+            size = entry.numbers("size")
+            geometry = primitive_geometry(entry, shape, size)
+        return Obstacle(entry.string("name"), geometry, placement)
+
+    def _pairs(self, top: Reader) -> list[ContactPair]:
+        pairs = []
+        for entry in top.children("contact_pairs"):
+            entry.check_keys(("name", "a", "b", "mu", "mode", "points", "point_names", "anchors"),
+                             required=("name", "a", "b", "mu", "mode"))
+            modes = [m.value for m in Mode]
+            raw_mode = entry.raw("mode")
+            if isinstance(raw_mode, list):
+                mode = tuple(entry.child_value_string(raw_mode, "mode", modes))
+            else:
+                mode = entry.string("mode", modes)
+            mu = entry.number("mu")
+            if mu < 0:
+                raise entry.error("mu", "a friction coefficient must be >= 0", entry.raw("mu"))
+            points = entry.raw("points", None)
+            if points is not None and (isinstance(points, bool) or not isinstance(points, int) or points < 1):
+                raise entry.error("points", "must be a positive integer", points)
+            names = entry.raw("point_names", None)
+            if names is not None and (not isinstance(names, list) or not all(isinstance(n, str) for n in names)):
+                raise entry.error("point_names", "must be an array of strings", names)
+            anchors = None
+            if "anchors" in entry.table:
+                raw = entry.raw("anchors")
+                if not isinstance(raw, list):
+                    raise entry.error("anchors", "must be an array of [x, y, z] points in object b's frame", raw)
+                anchors = np.array([entry.numbers_value(a, f"anchors[{i}]", 3) for i, a in enumerate(raw)])
+            pairs.append(ContactPair(entry.string("name"), entry.string("a"), entry.string("b"), mu, mode,
+                                     points, None if names is None else tuple(names), anchors))
+        return pairs
 
     def _contacts(self, top: Reader, model: pin.Model) -> list[ContactSource]:
         contacts: list[ContactSource] = []
@@ -428,14 +566,14 @@ class SceneFile:
 
     def plan(
         self,
-        analyzer: JamAnalyzer,
+        built: BuiltScene,
         overrides: Mapping[str, float] | None = None,
         configuration: int | None = None,
     ) -> PlanPoint:
         """The plan point at the given parameter values.
 
         Args:
-            analyzer: the analyzer built from this file (for joint names and sizes).
+            built: what :meth:`build` made of this file (joint names, sizes, reference q).
             overrides: parameter values replacing the file's defaults.
             configuration: index into ``[sweep] configurations``, replacing ``[plan] q``.
 
@@ -445,14 +583,14 @@ class SceneFile:
         top = self._reader(self.document, self.values(overrides))
         plan = top.child("plan")
         plan.check_keys(("q", "v", "tau", "jammed"), required=("q", "v"))
-        model = analyzer.model
+        model, neutral = built.analyzer.model, built.robot.neutral()
         if configuration is None:
-            q = configuration_vector(plan, "q", plan.raw("q"), model)
+            q = configuration_vector(plan, "q", plan.raw("q"), model, neutral)
         else:
             sweep = top.child("sweep")
             q = configuration_vector(
                 sweep, f"configurations[{configuration}]",
-                sweep.raw("configurations")[configuration], model,
+                sweep.raw("configurations")[configuration], model, neutral,
             )
         v = joint_values(plan.child("v"), model)
         tau = joint_values(plan.child("tau"), model) if "tau" in plan.table else None
@@ -465,13 +603,13 @@ class SceneFile:
 
     def analyze(self, overrides: Mapping[str, float] | None = None) -> JamResult:
         """Analyse the file's ``[plan]`` at the given parameter values."""
-        analyzer = self.analyzer(overrides)
-        return self.analyze_plan(analyzer, self.plan(analyzer, overrides))
+        built = self.build(overrides)
+        return self.analyze_plan(built, self.plan(built, overrides))
 
-    def analyze_plan(self, analyzer: JamAnalyzer, point: PlanPoint) -> JamResult:
-        """Run ``analyzer`` on ``point``; input errors become :class:`SceneFileError` at ``plan``."""
+    def analyze_plan(self, built: BuiltScene, point: PlanPoint) -> JamResult:
+        """Analyse ``point``; input errors become :class:`SceneFileError` at ``plan``."""
         try:
-            return analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
+            return built.analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
         except JampinError as error:
             raise SceneFileError(self.path, "plan", str(error)) from None
 
@@ -493,18 +631,18 @@ class SceneFile:
                 raise SceneFileError(
                     self.path, "sweep.configurations", "the file has no list of configurations to sweep"
                 )
-            analyzer = self.analyzer(fixed)
-            return lambda s: self.analyze_plan(analyzer, self.plan(analyzer, fixed, int(round(s))))
+            built = self.build(fixed)
+            return lambda s: self.analyze_plan(built, self.plan(built, fixed, int(round(s))))
         if parameter not in fixed:
             raise SceneFileError(self.path, "parameters", "no such parameter to sweep", parameter, sorted(fixed))
-        base = self.analyzer(fixed)
+        base = self.build(fixed)
         if parameter not in self.model_parameters:
             return lambda s: self.analyze_plan(base, self.plan(base, {**fixed, parameter: s}))
 
         def analyze(s: float) -> JamResult:
             values = {**fixed, parameter: s}
-            analyzer = self.analyzer(values)
-            return self.analyze_plan(analyzer, self.plan(analyzer, values))
+            built = self.build(values)
+            return self.analyze_plan(built, self.plan(built, values))
 
         return analyze
 
@@ -527,14 +665,17 @@ def sweep_values(reader: Reader, range_key: str, samples_key: str, values_key: s
     return np.linspace(lo, hi, samples)
 
 
-def configuration_vector(reader: Reader, key: str, value: Any, model: pin.Model) -> np.ndarray:
+def configuration_vector(
+    reader: Reader, key: str, value: Any, model: pin.Model, neutral: np.ndarray | None = None
+) -> np.ndarray:
     """A configuration from a scene file: an array of nq numbers, or a table by joint name.
 
     In a table, each joint takes its natural coordinates: one number for a
     revolute or prismatic joint (an angle [rad] for a continuous one),
     ``[x, y, θ]`` for a planar joint, ``[x, y, z, roll, pitch, yaw]`` or
     ``[x, y, z, qx, qy, qz, qw]`` for a free-flyer, or the joint's raw nq
-    coordinates. Joints not listed take their neutral value.
+    coordinates. Joints not listed take their value in ``neutral`` (the SRDF
+    ``default`` configuration of a robot that has one, else ``pin.neutral``).
     """
     if isinstance(value, list):
         q = reader.numbers_value(value, key, model.nq)
@@ -546,7 +687,7 @@ def configuration_vector(reader: Reader, key: str, value: Any, model: pin.Model)
         return q
     if not isinstance(value, Mapping):
         raise reader.error(key, f"must be an array of {model.nq} numbers or a table by joint name", value)
-    q = pin.neutral(model)
+    q = (pin.neutral(model) if neutral is None else neutral).copy()
     names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
     table = Reader(reader.file, reader.where(key), value, reader.parameters, reader.used)
     for name, entry in value.items():
@@ -600,6 +741,38 @@ def joint_values(reader: Reader, model: pin.Model) -> dict[str, float | np.ndarr
     return values
 
 
+def placement_value(reader: Reader, key: str) -> pin.SE3:
+    """A placement ``{ xyz = [x, y, z], rpy = [roll, pitch, yaw] }`` [m], [rad] (both optional)."""
+    table = reader.child(key)
+    table.check_keys(("xyz", "rpy"))
+    xyz = table.numbers("xyz", 3, np.zeros(3))
+    rpy = table.numbers("rpy", 3, np.zeros(3))
+    return pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.asarray(xyz, dtype=float))
+
+
+def primitive(entry: Reader) -> Primitive:
+    """A workpiece primitive from ``shape``, ``size`` [m] and ``mass`` [kg]."""
+    shape = entry.string("shape", list(SHAPES))
+    size = entry.numbers("size")
+    primitive_geometry(entry, shape, size)
+    mass = entry.number("mass")
+    if not mass > 0:
+        raise entry.error("mass", "must be > 0 [kg]", entry.raw("mass"))
+    return Primitive(shape, tuple(size), mass)
+
+
+def primitive_geometry(entry: Reader, shape: str, size: np.ndarray) -> coal.CollisionGeometry:
+    """The coal shape of a box, cylinder or sphere, after checking ``size``."""
+    counts = {"box": 3, "cylinder": 2, "sphere": 1}
+    if len(size) != counts[shape] or not np.all(size > 0):
+        raise entry.error("size", f"a {shape} takes {SHAPES[shape]}, all > 0 [m]", entry.raw("size"))
+    if shape == "box":
+        return coal.Box(*size)
+    if shape == "cylinder":
+        return coal.Cylinder(*size)
+    return coal.Sphere(size[0])
+
+
 def _unit(reader: Reader, key: str) -> np.ndarray:
     vector = reader.numbers(key, 3)
     norm = float(np.linalg.norm(vector))
@@ -614,13 +787,6 @@ def _check_body(model: pin.Model, reader: Reader, key: str) -> None:
         resolve_body(model, name, reader.where(key))
     except JampinError as error:
         raise reader.error(key, "no body (joint or frame) of this name", name, error.valid) from None
-
-
-def _load_urdf(path: Path, error: SceneFileError) -> pin.Model:
-    try:
-        return pin.buildModelFromUrdf(str(path))
-    except (RuntimeError, ValueError) as cause:
-        raise SceneFileError(error.file, error.key, f"{error.args[0].split(': ', 2)[-1]}: {cause}") from None
 
 
 def _section_of(error: JampinError) -> str:

@@ -62,6 +62,15 @@ def test_block_in_palm_file_matches_builder(mu):
         assert_same_result(analyze(float(x)), scene.analyze(float(x)))
 
 
+@pytest.mark.parametrize("mu", [0.5, 0.2])
+def test_block_in_palm_geometry_file_matches_explicit_builder(mu):
+    """Contacts found by coal on the URDF boxes give the explicit builder's numbers (issue 3)."""
+    scene, file = block_in_palm(mu=mu), load(bundled_files()["block_in_palm_geometry"])
+    analyze = file.sweep_function("x", {"mu": mu})
+    for x in np.linspace(0.05, 1.5, 25):
+        assert_same_result(analyze(float(x)), scene.analyze(float(x)), tol=1e-9)
+
+
 def test_block_in_palm_file_reproduces_paper_numbers():
     result = load(BLOCK).analyze()  # x = 0.3 by default
     np.testing.assert_allclose(result.intensities, [0.9167, 0.9722, 1.1600], atol=5e-5)
