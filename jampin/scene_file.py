@@ -372,13 +372,15 @@ class SceneFile:
                 robot = compose_scene([base], workpieces, environment, self.name)
             except JampinError as error:
                 raise top.error("workpieces", str(error)) from None
+        if "locked_joints" in robot_reader.table:
+            robot = lock_joints(robot, robot_reader)
         if "gravity" in robot_reader.table:
             robot.model.gravity = pin.Motion(robot_reader.numbers("gravity", 3), np.zeros(3))
         return robot
 
     def _model(self, robot: Reader) -> Robot:
         sources = ("urdf", "bundled_urdf", "example_robot_data")
-        robot.check_keys(sources + ("package_dirs", "srdf", "root_joint", "placement", "gravity"))
+        robot.check_keys(sources + ("package_dirs", "srdf", "root_joint", "placement", "locked_joints", "gravity"))
         given = [s for s in sources if s in robot.table]
         if len(given) != 1:
             raise robot.error("", f"give exactly one of {', '.join(sources)}", given or None, sources)
@@ -739,6 +741,28 @@ def joint_values(reader: Reader, model: pin.Model) -> dict[str, float | np.ndarr
             reader.numbers_value(value, name) if isinstance(value, list) else reader.number_value(value, name)
         )
     return values
+
+
+def lock_joints(robot: Robot, reader: Reader) -> Robot:
+    """The robot with the joints of ``locked_joints`` fixed at the given values (``pin.buildReducedModel``).
+
+    ``locked_joints`` is a table by joint name of values in natural coordinates
+    (as in ``plan.q``); the other joints keep their names and order.
+    """
+    table = reader.child("locked_joints")
+    model = robot.model
+    q = configuration_vector(reader, "locked_joints", dict(table.table), model, robot.neutral())
+    ids = [model.getJointId(name) for name in table.table]
+    reduced, geometry = pin.buildReducedModel(model, robot.geometry, ids, q)
+    references = {}
+    for key, full in robot.reference_configurations.items():
+        values = pin.neutral(reduced)
+        for j in range(1, reduced.njoints):
+            source = model.joints[model.getJointId(reduced.names[j])]
+            target = reduced.joints[j]
+            values[target.idx_q : target.idx_q + target.nq] = full[source.idx_q : source.idx_q + source.nq]
+        references[key] = values
+    return Robot(robot.name, reduced, geometry, references, robot.urdf)
 
 
 def placement_value(reader: Reader, key: str) -> pin.SE3:
