@@ -208,7 +208,7 @@ def result_report(result: JamResult, position_labels: Sequence[str]) -> list[str
         lines += labelled_values(position_labels, result.position_efforts)
     if result.jamming_matrix is not None:
         matrix = result.jamming_matrix
-        lines.append("jamming matrix X E_J M (rows: jammed joints; columns: y = sideways, z = into the cone)")
+        lines.append("jamming matrix X E_J M (rows: jammed joints; columns: y sideways, z into cone)")
         lines += ["  " + line for line in matrix_table(matrix.values, matrix.rows, matrix.columns, WIDTH - 2)]
     if result.certificate is not None:
         lines.append("certificate lambda (weights of the rows; Motzkin, checked)")
@@ -452,7 +452,8 @@ def sweep_report(
     for left, right, before, after in swept.changes():
         lines.append(f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}")
     code = exit_code(swept.verdicts)
-    lines.append(f"exit code   {code}: {EXIT_CODES[code]}")
+    lines += [f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
+              for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))]
     return lines
 
 
@@ -503,10 +504,12 @@ def command_scenes(args: argparse.Namespace) -> int:
             raise UsageError(f"no bundled scene {args.name!r}; bundled: {', '.join(files)}")
         sys.stdout.write(files[args.name].read_text())
         return 0
-    lines = ["bundled scene files (jampin analyze NAME, jampin sweep NAME; copy: jampin scenes NAME > my.toml)"]
+    lines = ["bundled scene files: jampin analyze NAME, jampin sweep NAME;",
+             "copy one to start your own: jampin scenes NAME > my_scene.toml"]
+    width = max(len(name) for name in files) + 2
     for name, path in files.items():
         file = load(path)
-        lines.append(f"  {name:<22}{clip(file.description, WIDTH - 24)}")
+        lines.append(f"  {name:<{width}}{clip(file.description, WIDTH - width - 2)}")
     lines.append(f"folder: {next(iter(files.values())).parent}" if files else "(none)")
     emit(lines)
     return 0
@@ -530,7 +533,7 @@ def command_demo(args: argparse.Namespace) -> int:
             fine, _, _ = run_sweep(file, parameter, np.linspace(s_values[0], s_values[-1], 2001), fixed, False)
             lines.append(f"  refined on 2001 samples:")
             for left, right, before, after in fine.changes():
-                lines.append(f"    {before.value} -> {after.value} between {parameter} = {left:.4f} and {right:.4f}")
+                lines.append(f"    {before.value} -> {after.value} between {parameter} = {left:.6g} and {right:.6g}")
         emit(lines)
         if args.out:
             for written in write_sweep_files(file, parameter, swept, labels, Path(args.out)):
