@@ -41,7 +41,7 @@ EXIT_NOT_STABLE = 5
 EXIT_CODES = {
     EXIT_IMPOSSIBLE: "jamming is impossible at every analysed configuration (or: command done)",
     1: "internal error (a bug: please report it with the traceback)",
-    EXIT_USAGE: "usage or input error: bad arguments, or a scene file that cannot be read or is wrong",
+    EXIT_USAGE: "usage or input error: bad arguments, or a scene file that is wrong",
     EXIT_POSSIBLE: "jamming is possible at some analysed configuration",
     EXIT_UNDETERMINED: "undetermined at some configuration (no proof either way), none possible",
     EXIT_NOT_STABLE: "not first-order stable at some configuration, none possible or undetermined",
