@@ -10,7 +10,7 @@ import pytest
 
 from jampin.scene_expression import ExpressionError, evaluate
 from jampin.scene_file import SceneFileError, bundled_files, load, resolve
-from jampin.scenes import block_in_palm
+from jampin.scenes import block_in_palm, block_in_palm_geometry
 from jampin.verdict import Verdict
 
 BLOCK = bundled_files()["block_in_palm"]
@@ -63,12 +63,16 @@ def test_block_in_palm_file_matches_builder(mu):
 
 
 @pytest.mark.parametrize("mu", [0.5, 0.2])
-def test_block_in_palm_geometry_file_matches_explicit_builder(mu):
-    """Contacts found by coal on the URDF boxes give the explicit builder's numbers (issue 3)."""
-    scene, file = block_in_palm(mu=mu), load(bundled_files()["block_in_palm_geometry"])
+def test_block_in_palm_geometry_file_matches_builders(mu):
+    """Contacts found by coal on the URDF boxes: the file gives its builder's numbers,
+    and the explicit builder's to 1e-9 (issue 3)."""
+    file = load(bundled_files()["block_in_palm_geometry"])
+    geometry, explicit = block_in_palm_geometry(mu=mu), block_in_palm(mu=mu)
     analyze = file.sweep_function("x", {"mu": mu})
     for x in np.linspace(0.05, 1.5, 25):
-        assert_same_result(analyze(float(x)), scene.analyze(float(x)), tol=1e-9)
+        result = analyze(float(x))
+        assert_same_result(result, geometry.analyze(float(x)), tol=1e-12)
+        assert_same_result(result, explicit.analyze(float(x)), tol=1e-9)
 
 
 def test_block_in_palm_file_reproduces_paper_numbers():
