@@ -165,16 +165,16 @@ def matrix_table(
     values: np.ndarray, rows: Sequence[str], columns: Sequence[str], width: int = WIDTH
 ) -> list[str]:
     """A labelled matrix in blocks of columns that fit in ``width`` characters."""
-    label = min(max([len(r) for r in rows] + [6]), 24)
-    cell = min(max([len(c) for c in columns] + [9]) + 1, 22)
+    label = min(max([len(r) for r in rows] + [6]), 24) + 1
+    cell = min(max([len(c) for c in columns] + [10]) + 2, 22)
     per_block = max((width - label) // cell, 1)
     lines = []
     for start in range(0, len(columns), per_block):
         block = range(start, min(start + per_block, len(columns)))
-        lines.append(" " * label + "".join(f"{clip(columns[j], cell - 1):>{cell}}" for j in block))
+        lines.append(" " * label + "".join(f" {clip(columns[j], cell - 2):>{cell - 1}}" for j in block))
         for i, row in enumerate(rows):
             lines.append(
-                f"{clip(row, label):<{label}}" + "".join(number(values[i, j], cell, 6) for j in block)
+                f"{clip(row, label - 1):<{label}}" + "".join(" " + number(values[i, j], cell - 1, 6) for j in block)
             )
     return lines
 
@@ -249,7 +249,8 @@ def sweep_table(
     matrices = result.jamming_matrices
     entries = [(r, c) for r in range(matrices.shape[1]) for c in range(matrices.shape[2])]
     efforts = list(range(result.position_efforts.shape[1])) if len(position_labels) <= 2 else []
-    head = f"{clip(parameter, 9):>9}  {'verdict':<11}{'margin':>8}"
+    name = "config #" if parameter == CONFIGURATION else parameter
+    head = f"{clip(name, 9):>9}  {'verdict':<13}{'margin':>8}"
     head += "".join(f"{'tau' + (str(k + 1) if len(efforts) > 1 else ''):>10}" for k in efforts)
     show_entries = len(entries) <= 4
     head += "".join(f"{'M' + str(k + 1):>9}" for k in range(len(entries))) if show_entries else f"{'max M':>9}"
@@ -257,7 +258,7 @@ def sweep_table(
     for i in range(len(result.s)):
         failure = results[i].failure
         third = f"{'cond ' + str(failure.condition):>8}" if failure else number(result.margins[i], 8, 3)
-        line = f"{number(result.s[i], 9, 5)}  {result.verdicts[i].value:<11}{third}"
+        line = f"{number(result.s[i], 9, 5)}  {result.verdicts[i].value:<13}{third}"
         line += "".join(number(result.position_efforts[i, k], 10, 5) for k in efforts)
         if show_entries:
             line += "".join(number(matrices[i, r, c], 9, 4) for r, c in entries)

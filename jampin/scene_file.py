@@ -62,6 +62,7 @@ SECTIONS = {
     "sweep": "a parameter and its range or values, or a list of configurations",
 }
 CONTACT_KINDS = ("vertex-face", "fixed")
+PLAN_KEYS = ("q", "v", "tau", "jammed")
 SHAPES = {"box": "size = [lx, ly, lz]", "cylinder": "size = [radius, length]", "sphere": "size = [radius]"}
 ENVIRONMENT_SHAPES = tuple(SHAPES) + ("halfspace",)
 _MISSING = object()
@@ -577,30 +578,41 @@ class SceneFile:
         Args:
             built: what :meth:`build` made of this file (joint names, sizes, reference q).
             overrides: parameter values replacing the file's defaults.
-            configuration: index into ``[sweep] configurations``, replacing ``[plan] q``.
+            configuration: index into ``[sweep] configurations``, replacing ``[plan] q``
+                (and ``v``, ``tau``, ``jammed`` if the entry is a table with ``q``).
 
         Raises:
             SceneFileError: a key of ``plan`` (or of the configuration list) is wrong.
         """
         top = self._reader(self.document, self.values(overrides))
         plan = top.child("plan")
-        plan.check_keys(("q", "v", "tau", "jammed"), required=("q", "v"))
+        plan.check_keys(PLAN_KEYS, required=("q", "v"))
         model, neutral = built.analyzer.model, built.robot.neutral()
+        point = plan
         if configuration is None:
             q = configuration_vector(plan, "q", plan.raw("q"), model, neutral)
         else:
             sweep = top.child("sweep")
-            q = configuration_vector(
-                sweep, f"configurations[{configuration}]",
-                sweep.raw("configurations")[configuration], model, neutral,
-            )
-        v = joint_values(plan.child("v"), model)
-        tau = joint_values(plan.child("tau"), model) if "tau" in plan.table else None
+            key = f"configurations[{configuration}]"
+            raw = sweep.raw("configurations")[configuration]
+            if isinstance(raw, Mapping) and "q" in raw:
+                point = Reader(self.path, sweep.where(key), raw, top.parameters, top.used)
+                point.check_keys(PLAN_KEYS, required=("q",))
+                q = configuration_vector(point, "q", raw["q"], model, neutral)
+            else:
+                q = configuration_vector(sweep, key, raw, model, neutral)
+
+        def source(key: str) -> Reader:
+            return point if key in point.table else plan
+
+        v = joint_values(source("v").child("v"), model)
+        tau = joint_values(source("tau").child("tau"), model) if "tau" in source("tau").table else None
         jammed = None
-        if "jammed" in plan.table:
-            jammed = plan.raw("jammed")
+        if "jammed" in source("jammed").table:
+            reader = source("jammed")
+            jammed = reader.raw("jammed")
             if not isinstance(jammed, list) or not all(isinstance(j, str) for j in jammed):
-                raise plan.error("jammed", "must be an array of joint names", jammed)
+                raise reader.error("jammed", "must be an array of joint names", jammed)
         return PlanPoint(q, v, tau, jammed)
 
     def analyze(self, overrides: Mapping[str, float] | None = None) -> JamResult:

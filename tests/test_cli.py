@@ -60,7 +60,7 @@ def test_analyze_prints_verdict_proof_and_numbers():
     assert "verdict     impossible  (method rows, proof verified)" in out
     assert "left_palm:n 0.9167" in out and "right_palm:n 0.9722" in out and "finger:n 1.16" in out
     assert "finger_joint -1.211" in out
-    assert "-2.42222     -2.42222     -1.85605" in out
+    assert "-2.42222      -2.42222      -1.85605" in out
     assert_fits_80_columns(out)
 
 
@@ -86,6 +86,17 @@ def test_analyze_not_stable_exits_5_and_says_why():
     assert "verdict     not-stable" in run.stdout
     assert "first-order stability condition 3 at left_palm, right_palm, finger" in run.stdout
     assert "what next" in run.stdout
+
+
+def test_analyze_exit_code_follows_the_verdict_on_a_3d_robot():
+    """The Panda dragging a box (contacts from coal): exit code = the builder's verdict's code."""
+    from jampin.scenes import panda_push
+
+    expected = panda_push().analyze(0.0).verdict.value
+    run = jampin("analyze", "panda_push")
+    assert run.returncode == {"impossible": 0, "possible": 3, "undetermined": 4, "not-stable": 5}[expected]
+    assert f"verdict     {expected}" in run.stdout
+    assert_fits_80_columns(run.stdout)
 
 
 # -- sweep -------------------------------------------------------------------------

@@ -10,7 +10,7 @@ import pytest
 
 from jampin.scene_expression import ExpressionError, evaluate
 from jampin.scene_file import SceneFileError, bundled_files, load, resolve
-from jampin.scenes import block_in_palm, block_in_palm_geometry
+from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push
 from jampin.verdict import Verdict
 
 BLOCK = bundled_files()["block_in_palm"]
@@ -73,6 +73,17 @@ def test_block_in_palm_geometry_file_matches_builders(mu):
         result = analyze(float(x))
         assert_same_result(result, geometry.analyze(float(x)), tol=1e-12)
         assert_same_result(result, explicit.analyze(float(x)), tol=1e-9)
+
+
+def test_panda_push_file_matches_builder():
+    """The file lists the builder's inverse-kinematics configurations at s = -0.1 ... 0.1 m."""
+    scene, file = panda_push(), load(bundled_files()["panda_push"])
+    analyze = file.sweep_function("configuration")
+    for k, s in enumerate(np.linspace(-0.1, 0.1, 5)):
+        assert_same_result(analyze(k), scene.analyze(float(s)), tol=1e-9)
+    assert_same_result(file.analyze(), scene.analyze(0.0), tol=1e-9)
+    assert_same_result(file.analyze({"mu_table": 0.5, "grip": 5.0}),
+                       panda_push(mu_table=0.5, grip=5.0).analyze(0.0), tol=1e-9)
 
 
 def test_block_in_palm_file_reproduces_paper_numbers():
