@@ -4,6 +4,7 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
 from .analyzer import JamAnalyzer
+from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .geometry import ContactPair, GeometryContacts
 from .exceptions import (
@@ -15,7 +16,15 @@ from .exceptions import (
     RoleError,
     UnknownNameError,
 )
+from .friction import (
+    CriticalFriction,
+    IntervalVerdict,
+    critical_friction,
+    verdict_over_intervals,
+    with_friction,
+)
 from .jamming_matrix import JammingMatrix
+from .report import plan_report
 from .result import Conditioning, JamResult
 from .roles import Role
 from .sweep import Sweep, sweep
@@ -27,6 +36,10 @@ __version__ = "0.1.0"
 
 __all__ = [
     "BoundContacts",
+    "Boundary",
+    "BoundarySearch",
+    "CriticalFriction",
+    "IntervalVerdict",
     "Conditioning",
     "Contact",
     "ContactError",
@@ -49,5 +62,10 @@ __all__ = [
     "UnknownNameError",
     "VertexFaceContact",
     "Verdict",
+    "critical_friction",
+    "find_boundaries",
+    "plan_report",
     "sweep",
+    "verdict_over_intervals",
+    "with_friction",
 ]
