@@ -26,9 +26,11 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
+from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .exceptions import JampinError
 from .result import JamResult
 from .scene_file import CONFIGURATION, BuiltScene, SceneFile, SceneFileError, bundled_files, load, resolve
+from .scenes.scene import PlanScene
 from .sweep import Sweep, sweep
 from .verdict import Verdict
 
@@ -378,8 +380,48 @@ def command_analyze(args: argparse.Namespace) -> int:
     else:
         emit(header(file, values) + result_report(result, analyzer.position_labels))
     if args.out:
-        write_scene_picture(file, built, values, Path(args.out))
+        written = write_scene_picture(file, built, values, Path(args.out))
+        if written is not None:
+            print(f"wrote {written}", file=sys.stderr)
     return code
+
+
+def boundary_search(
+    file: SceneFile, parameter: str, s_values: np.ndarray, fixed: Mapping[str, float]
+) -> BoundarySearch | None:
+    """Where the verdict or the failed stability condition changes, each to within 1e-9.
+
+    Only for a parameter swept over an interval (not a list of values or of
+    configurations); ``jampin.find_boundaries`` starts from the same samples.
+    """
+    if parameter == CONFIGURATION or len(s_values) < 2:
+        return None
+    if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
+        return None
+    analyze = file.sweep_function(parameter, fixed)
+    return find_boundaries(analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values))
+
+
+def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:
+    """The refined boundaries, one per line (wrapped at 80 columns)."""
+    lines = [f"boundaries, each to within {search.tol:g} ({search.evaluations} analyses, {search.seconds:.2f} s)"]
+    if not search.boundaries:
+        lines.append("  none")
+    for boundary in search:
+        text = (f"{parameter} = {boundary.s:.10g}: {boundary.left_state} -> {boundary.right_state} "
+                f"({boundary.cause}{': ' + ', '.join(boundary.signals) if boundary.signals else ''})")
+        lines += [f"  {part}" if i == 0 else f"      {part}" for i, part in enumerate(wrap(text, WIDTH - 6))]
+    return lines
+
+
+def boundary_dict(boundary: Boundary) -> dict[str, object]:
+    """A refined boundary as JSON-ready data."""
+    return {
+        "s": boundary.s, "lo": boundary.lo, "hi": boundary.hi,
+        "from": boundary.left.value, "to": boundary.right.value,
+        "from_condition": boundary.left_state.condition, "to_condition": boundary.right_state.condition,
+        "cause": boundary.cause, "signals": list(boundary.signals),
+    }
 
 
 def run_sweep(
@@ -415,6 +457,7 @@ def command_sweep(args: argparse.Namespace) -> int:
         raise UsageError(f"--set {parameter}=... and a sweep over {parameter}: choose one")
     progress = False if args.no_progress else None
     swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress)
+    search = boundary_search(file, parameter, s_values, fixed)
     code = exit_code(swept.verdicts)
     if args.json:
         print(json.dumps(plain({
@@ -423,13 +466,14 @@ def command_sweep(args: argparse.Namespace) -> int:
             "fixed": {k: v for k, v in fixed.items() if k != parameter},
             "verdicts": list(swept.verdicts), "margins": swept.margins,
             "changes": [{"between": [a, b], "from": f, "to": t} for a, b, f, t in swept.changes()],
+            "boundaries": None if search is None else [boundary_dict(b) for b in search],
             "exit_code": code, "seconds": swept.seconds,
             "results": [result_dict(r, labels) for r in results],
         }), indent=1))
     else:
-        emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all))
+        emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all, search))
     if args.out:
-        for path in write_sweep_files(file, parameter, swept, labels, Path(args.out)):
+        for path in write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed):
             print(f"wrote {path}", file=sys.stderr)
     return code
 
@@ -437,6 +481,7 @@ def command_sweep(args: argparse.Namespace) -> int:
 def sweep_report(
     file: SceneFile, parameter: str, swept: Sweep, results: Sequence[JamResult],
     position_labels: Sequence[str], fixed: Mapping[str, float], show_all: bool = False,
+    search: BoundarySearch | None = None,
 ) -> list[str]:
     """The lines ``jampin sweep`` prints."""
     lines = header(file, fixed, skip=parameter)
@@ -452,6 +497,8 @@ def sweep_report(
     lines += ["", "verdicts along the sweep"] + intervals(parameter, swept, results)
     for left, right, before, after in swept.changes():
         lines.append(f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}")
+    if search is not None:
+        lines += boundary_lines(parameter, search)
     code = exit_code(swept.verdicts)
     lines += [f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
               for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))]
@@ -459,7 +506,8 @@ def sweep_report(
 
 
 def write_sweep_files(
-    file: SceneFile, parameter: str, swept: Sweep, labels: Sequence[str], folder: Path
+    file: SceneFile, parameter: str, swept: Sweep, labels: Sequence[str], folder: Path,
+    fixed: Mapping[str, float],
 ) -> list[Path]:
     """Write ``<scene>_sweep.csv`` (one row per sample) and the sweep's plot into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
@@ -481,20 +529,57 @@ def write_sweep_files(
                 + [swept.jamming_matrices[i, r, c] for r, c in entries]
             )
     written = [path]
-    picture = write_sweep_picture(file, parameter, swept, folder)
+    picture = write_sweep_picture(file, parameter, swept, folder, fixed)
     if picture is not None:
         written.append(picture)
     return written
 
 
-def write_sweep_picture(file: SceneFile, parameter: str, swept: Sweep, folder: Path) -> Path | None:
-    """The jamming-matrix elements along the sweep as a PNG, or None without plots."""
-    return None
+def plan_scene(file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]) -> PlanScene:
+    """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer)."""
+    built = file.build(fixed)
+    return PlanScene(
+        file.name, built.analyzer, parameter,
+        lambda s: file.plan(built, {**fixed, parameter: s}), s_range, file.description,
+    )
+
+
+def write_sweep_picture(
+    file: SceneFile, parameter: str, swept: Sweep, folder: Path, fixed: Mapping[str, float]
+) -> Path | None:
+    """``<scene>_sweep.png``: the jamming-matrix elements along the sweep (:mod:`jampin.plots`).
+
+    Written for a plan parameter swept over an interval; a parameter that
+    changes the model (μ, sizes) or a list of configurations gets no picture.
+    """
+    from .plots import plot_jamming_matrix
+
+    file.build(fixed)
+    if parameter == CONFIGURATION or parameter in file.model_parameters or len(swept.s) < 2:
+        print(f"no picture: {parameter} is not a plan parameter swept over an interval", file=sys.stderr)
+        return None
+    scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
+    mu = np.unique(scene.analyzer.mu)
+    path = folder / f"{file.name}_sweep.png"
+    title = f"{file.name}: X E_J M along {parameter}" + ("" if len(mu) == 1 else f" (mu {', '.join(f'{m:g}' for m in scene.analyzer.mu)})")
+    plot_jamming_matrix(lambda _: scene, [float(mu[0])], path, samples=max(len(swept.s), 200), title=title)
+    return path
 
 
 def write_scene_picture(file: SceneFile, built: BuiltScene, values: Mapping[str, float], folder: Path) -> Path | None:
-    """A drawing of the scene at its plan as a PNG, or None without plots."""
-    return None
+    """``<scene>.png``: a planar scene at its plan, drawn by :func:`jampin.plots.draw_planar_scene`."""
+    from .plots import draw_planar_scene
+
+    if not built.analyzer.planar:
+        print("no picture: jampin draws planar scenes only", file=sys.stderr)
+        return None
+    folder.mkdir(parents=True, exist_ok=True)
+    scene = PlanScene(file.name, built.analyzer, "s", lambda s: file.plan(built, values), (0.0, 1.0), file.description)
+    path = folder / f"{file.name}.png"
+    swept = file.sweep.parameter if file.sweep is not None else None
+    at = f" at {swept} = {values[swept]:.4g}" if swept in values else ""
+    draw_planar_scene(scene, 0.0, path, title=f"{file.name}{at} (contacts only)")
+    return path
 
 
 def command_scenes(args: argparse.Namespace) -> int:
@@ -529,15 +614,12 @@ def command_demo(args: argparse.Namespace) -> int:
             continue
         parameter, s_values = file.sweep.parameter, file.sweep.values
         swept, results, labels = run_sweep(file, parameter, s_values, fixed, False if args.no_progress else None)
-        lines += sweep_report(file, parameter, swept, results, labels, fixed)[:-1]
-        if parameter != CONFIGURATION and swept.changes():
-            fine, _, _ = run_sweep(file, parameter, np.linspace(s_values[0], s_values[-1], 2001), fixed, False)
-            lines.append(f"  refined on 2001 samples:")
-            for left, right, before, after in fine.changes():
-                lines.append(f"    {before.value} -> {after.value} between {parameter} = {left:.6g} and {right:.6g}")
+        search = boundary_search(file, parameter, s_values, fixed)
+        lines += sweep_report(file, parameter, swept, results, labels, fixed, search=search)
+        lines = [line for line in lines if not line.startswith(("exit code", " " * 15))]
         emit(lines)
         if args.out:
-            for written in write_sweep_files(file, parameter, swept, labels, Path(args.out)):
+            for written in write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed):
                 print(f"wrote {written}", file=sys.stderr)
     return 0
 

@@ -267,7 +267,8 @@ class SceneFile:
         if version != FORMAT:
             raise scene.error("format", f"this jampin reads scene files of format {FORMAT}", version)
         self.parameters = self._parameters(top.child("parameters", {}))
-        self.sweep = self._sweep(top.child("sweep", {}), self.parameters) if "sweep" in document else None
+        with_parameters = self._reader(document, self.parameters)
+        self.sweep = self._sweep(with_parameters.child("sweep"), self.parameters) if "sweep" in document else None
         self.model_parameters: set[str] = set()
 
     # -- reading ---------------------------------------------------------------

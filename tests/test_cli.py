@@ -44,8 +44,10 @@ def test_no_arguments_runs_the_demo_on_every_bundled_scene():
     for name in bundled_files():
         assert f"scene       {name}\n" in run.stdout
     # the paper's jam at x = 3/4 is found on both block-in-palm files, and at 0.075 on the UR5
-    assert run.stdout.count("impossible -> not-stable between x = 0.749625 and 0.75035") == 2, run.stdout
-    assert "impossible -> not-stable between x = 0.0749625 and 0.075035" in run.stdout
+    assert run.stdout.count("  x = 0.75: impossible -> not-stable (condition 3) (singular statics)") == 2
+    assert "  x = 0.0750000003: impossible -> not-stable (condition 3)" in run.stdout
+    # the peg: impossible deep in the hole, possible at the start of insertion
+    assert "  phi = 0.13621229" in run.stdout and "undetermined -> possible" in run.stdout
     assert_fits_80_columns(run.stdout)
     assert run.stderr == ""  # no progress bar when stderr is not a terminal
 
@@ -104,6 +106,7 @@ def test_analyze_exit_code_follows_the_verdict_on_a_3d_robot():
 
 def test_sweep_table_csv_and_exit_code(tmp_path):
     run = jampin("sweep", "block_in_palm", "--param", "x=0.05:1.5:30", "--out", str(tmp_path))
+    assert "  x = 0.75: impossible -> not-stable (condition 3) (singular statics)" in run.stdout
     assert run.returncode == 5, run.stderr  # not first-order stable beyond x = 3/4
     out = run.stdout
     assert "impossible   0.05 <= x <= 0.7  (14 samples)" in out
@@ -114,6 +117,29 @@ def test_sweep_table_csv_and_exit_code(tmp_path):
     assert len(rows) == 30 and rows[0]["verdict"] == "impossible" and rows[-1]["verdict"] == "not-stable"
     assert float(rows[5]["XEJM:finger_joint:left_palm:z"]) == pytest.approx(-2.4222, abs=5e-5)
     assert f"wrote {tmp_path / 'block_in_palm_sweep.csv'}" in run.stderr
+    assert (tmp_path / "block_in_palm_sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    picture = jampin("analyze", "block_in_palm", "--out", str(tmp_path))
+    assert picture.returncode == 0 and (tmp_path / "block_in_palm.png").read_bytes()[:4] == b"\x89PNG"
+
+
+def test_peg_in_hole_possible_exits_3_with_a_witness_and_boundaries(tmp_path):
+    from jampin.scenes import peg_in_hole
+
+    run = jampin("analyze", "peg_in_hole", "--set", "phi=0.3", "--json")
+    assert run.returncode == 3, run.stderr
+    result = json.loads(run.stdout)["result"]
+    expected = peg_in_hole().analyze(0.3)
+    assert result["verdict"] == "possible" and result["verified"] is True
+    np.testing.assert_allclose(result["witness"], expected.witness, atol=1e-12)
+    assert result["margin"] == pytest.approx(expected.margin, rel=1e-9) and result["margin"] > 0
+    swept = jampin("sweep", "peg_in_hole", "--json", "--out", str(tmp_path))
+    data = json.loads(swept.stdout)
+    assert swept.returncode == data["exit_code"] == 3
+    assert data["verdicts"][0] == "impossible" and data["verdicts"][-1] == "possible"
+    assert [b["to"] for b in data["boundaries"]][-1] == "possible"
+    assert all(b["hi"] - b["lo"] <= 1e-9 for b in data["boundaries"])
+    for name in ("peg_in_hole_sweep.csv", "peg_in_hole_sweep.png"):
+        assert (tmp_path / name).stat().st_size > 1000
 
 
 def test_sweep_over_friction_json():

@@ -10,7 +10,7 @@ import pytest
 
 from jampin.scene_expression import ExpressionError, evaluate
 from jampin.scene_file import SceneFileError, bundled_files, load, resolve
-from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push
+from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push, peg_in_hole
 from jampin.verdict import Verdict
 
 BLOCK = bundled_files()["block_in_palm"]
@@ -73,6 +73,17 @@ def test_block_in_palm_geometry_file_matches_builders(mu):
         result = analyze(float(x))
         assert_same_result(result, geometry.analyze(float(x)), tol=1e-12)
         assert_same_result(result, explicit.analyze(float(x)), tol=1e-9)
+
+
+@pytest.mark.parametrize("mu, moment", [(0.3, 1.0), (0.1, 2.0)])
+def test_peg_in_hole_file_matches_builder(mu, moment):
+    scene = peg_in_hole(mu=mu, moment=moment)
+    file = load(bundled_files()["peg_in_hole"])
+    analyze = file.sweep_function("phi", {"mu_wall": mu, "mu_corner": mu, "moment": moment})
+    lo, hi = scene.default_range
+    np.testing.assert_allclose([file.sweep.values[0], file.sweep.values[-1]], [lo, hi], rtol=1e-12)
+    for phi in np.linspace(lo, hi, 23):
+        assert_same_result(analyze(float(phi)), scene.analyze(float(phi)), tol=1e-9)
 
 
 def test_panda_push_file_matches_builder():
