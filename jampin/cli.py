@@ -379,6 +379,12 @@ def command_analyze(args: argparse.Namespace) -> int:
         }, indent=1))
     else:
         emit(header(file, values) + result_report(result, analyzer.position_labels))
+    if args.friction:
+        mu = ", ".join(f"{n} {m:g}" for n, m in zip(analyzer.contact_names, analyzer.mu))
+        lines = ["critical friction scale k (every mu times k; nominal mu:"] + [
+            f"  {part}" for part in wrap(mu + ")", WIDTH - 2)]
+        stream = sys.stderr if args.json else sys.stdout
+        stream.write("\n".join(lines + friction_lines(built, file.plan(built, values), "at the plan")) + "\n")
     if args.out:
         written = write_scene_picture(file, built, values, Path(args.out))
         if written is not None:
@@ -411,6 +417,22 @@ def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:
         text = (f"{parameter} = {boundary.s:.10g}: {boundary.left_state} -> {boundary.right_state} "
                 f"({boundary.cause}{': ' + ', '.join(boundary.signals) if boundary.signals else ''})")
         lines += [f"  {part}" if i == 0 else f"      {part}" for i, part in enumerate(wrap(text, WIDTH - 6))]
+    return lines
+
+
+def friction_lines(built: BuiltScene, point, label: str) -> list[str]:
+    """The critical friction scale k at one plan point (every μ times k, k in [0.01, 4])."""
+    from .friction import critical_friction
+
+    found = critical_friction(built.analyzer, point)
+    lines = [f"  {label}: {found.nominal.value} at k = 1"]
+    for direction, boundary in (("lower", found.below), ("higher", found.above)):
+        if boundary is None:
+            lines.append(f"    {direction} friction: no change for k in [0.01, 4]")
+        elif direction == "lower":
+            lines.append(f"    {direction} friction: {boundary.left_state} for k < {boundary.s:.9g}")
+        else:
+            lines.append(f"    {direction} friction: {boundary.right_state} for k > {boundary.s:.9g}")
     return lines
 
 
@@ -617,6 +639,13 @@ def command_demo(args: argparse.Namespace) -> int:
         search = boundary_search(file, parameter, s_values, fixed)
         lines += sweep_report(file, parameter, swept, results, labels, fixed, search=search)
         lines = [line for line in lines if not line.startswith(("exit code", " " * 15))]
+        if search is not None:
+            built = file.build(fixed)
+            lines.append("critical friction scale k (every mu times k) at a quarter, half, three quarters:")
+            for fraction in (0.25, 0.5, 0.75):
+                s_value = float(s_values[0] + fraction * (s_values[-1] - s_values[0]))
+                point = file.plan(built, {**fixed, parameter: s_value})
+                lines += friction_lines(built, point, f"{parameter} = {s_value:.6g}")
         emit(lines)
         if args.out:
             for written in write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed):
@@ -650,6 +679,8 @@ def parser() -> argparse.ArgumentParser:
         return sub
 
     analyze = scene_command("analyze", "the verdict at the scene's plan, with its proof")
+    analyze.add_argument("--friction", action="store_true",
+                         help="also the friction scale k (all mu times k) at which the verdict changes")
     analyze.set_defaults(run=command_analyze)
     sweep_parser = scene_command("sweep", "verdicts along one parameter of the scene")
     sweep_parser.add_argument(

@@ -142,6 +142,18 @@ def test_peg_in_hole_possible_exits_3_with_a_witness_and_boundaries(tmp_path):
         assert (tmp_path / name).stat().st_size > 1000
 
 
+def test_analyze_friction_gives_the_critical_friction_scale():
+    from jampin.friction import critical_friction
+    from jampin.scenes import block_in_palm
+
+    scene = block_in_palm()
+    expected = critical_friction(scene.analyzer, scene.plan(0.3)).above
+    run = jampin("analyze", "block_in_palm", "--friction")
+    assert run.returncode == 0
+    assert "critical friction scale k (every mu times k; nominal mu:" in run.stdout
+    assert f"higher friction: {expected.right_state} for k > {expected.s:.9g}" in run.stdout
+
+
 def test_sweep_over_friction_json():
     run = jampin("sweep", "block_in_palm", "--set", "x=0.3", "--param", "mu=0.1,0.5,1.0", "--json")
     data = json.loads(run.stdout)
