@@ -26,7 +26,7 @@ HEADER = '''# The Panda drags a box grasped between its fingertips; one bottom c
 
 [scene]
 name = "panda_push"
-description = "the Panda drags a grasped box; one corner slides on the table"
+description = "the Panda drags a grasped box; a corner slides"
 format = 1
 
 [parameters]
