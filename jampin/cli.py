@@ -604,6 +604,53 @@ def write_scene_picture(file: SceneFile, built: BuiltScene, values: Mapping[str,
     return path
 
 
+def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, float]) -> list[str]:
+    """What a scene file builds: joints and their roles, collision objects, contacts at the plan."""
+    import pinocchio as pin
+
+    analyzer, robot = built.analyzer, built.robot
+    model = analyzer.model
+    data = model.createData()
+    point = file.plan(built, values)
+    pin.forwardKinematics(model, data, point.q)
+    roles = analyzer.partition.joint_roles
+    def vector(values: np.ndarray) -> str:
+        return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
+
+    lines = [f"model       nq = {model.nq}, nv = {model.nv}, gravity {vector(model.gravity.linear)} m/s^2",
+             "joints at the plan: type, role; q, and the joint origin in the world [m]"]
+    for j in range(1, model.njoints):
+        joint, name = model.joints[j], model.names[j]
+        role = roles[name].value if name in roles else "-"
+        lines.append(f"  {name:<28}{joint.shortname().removeprefix('JointModel'):<14}{role}")
+        lines.append(clip(f"      q {vector(point.q[joint.idx_q : joint.idx_q + joint.nq])}"
+                          f"  origin {vector(data.oMi[j].translation)}", WIDTH))
+    lines.append("collision objects (names for [[contact_pairs]]): shape, body")
+    for item in robot.geometry.geometryObjects:
+        body = model.names[item.parentJoint] if item.parentJoint else "universe"
+        lines.append(clip(f"  {item.name:<28}{type(item.geometry).__name__:<16}{body}", WIDTH))
+    lines.append("contacts at the plan: mode, mu; point [m] and normal (force on B) in the world")
+    for bound in analyzer.bound_contacts:
+        try:
+            points, normals = bound.locate(data)
+        except JampinError as error:
+            lines += [f"  {part}" for part in wrap(f"cannot locate: {error}", WIDTH - 2)]
+            continue
+        for k, name in enumerate(bound.names):
+            lines.append(f"  {name:<28}{bound.modes[k].value:<9}mu {bound.mu[k]:g}")
+            lines.append(clip(f"      point {vector(points[k])}  normal {vector(normals[k])}", WIDTH))
+    return lines
+
+
+def command_describe(args: argparse.Namespace) -> int:
+    """``jampin describe SCENE``: the names and places a scene file can use."""
+    file = load(resolve(args.scene))
+    values = file.values(parse_assignments(args.set, "--set"))
+    built = file.build(values)
+    emit(header(file, values) + describe_lines(file, built, values))
+    return 0
+
+
 def command_scenes(args: argparse.Namespace) -> int:
     """``jampin scenes [NAME]``: list the bundled scene files, or print one."""
     files = bundled_files()
@@ -691,6 +738,13 @@ def parser() -> argparse.ArgumentParser:
     sweep_parser.add_argument("--all", action="store_true", help="print every sample, however many")
     sweep_parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     sweep_parser.set_defaults(run=command_sweep)
+    describe = commands.add_parser(
+        "describe", help="joints, roles, collision objects and contacts of a scene at its plan",
+        description="joints (type, role, q, world position), collision objects and contact points "
+                    "of a scene at its plan: the names and places a scene file can use")
+    describe.add_argument("scene", metavar="SCENE", help="scene file (.toml) or bundled scene name")
+    describe.add_argument("--set", action="append", metavar="NAME=VALUE", help="set a parameter (repeatable)")
+    describe.set_defaults(run=command_describe)
     scenes = commands.add_parser("scenes", help="list the bundled scene files, or print one")
     scenes.add_argument("name", nargs="?", metavar="NAME", help="print this bundled scene file")
     scenes.set_defaults(run=command_scenes)

@@ -191,6 +191,17 @@ def test_scenes_lists_and_prints_bundled_files(tmp_path):
     assert missing.returncode == 2 and "no bundled scene 'nope'; bundled: block_in_palm" in missing.stderr
 
 
+def test_describe_shows_names_roles_and_places():
+    run = jampin("describe", "ur5_forearm_push")
+    assert run.returncode == 0, run.stderr
+    out = run.stdout
+    assert "  elbow_joint                 RY            position" in out
+    assert "origin [0.425, 0.01615, 0.089159]" in out  # where the newcomer's support plane goes
+    assert "  forearm_link_0              BVHModelOBBRSS  elbow_joint" in out
+    assert "  forearm                     sliding  mu 0.5" in out
+    assert_fits_80_columns(out)
+
+
 # -- broken input: exit code 2 and a message naming file, key, value, choices ---------
 
 
