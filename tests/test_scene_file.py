@@ -260,3 +260,13 @@ def test_not_toml_and_missing_sections(tmp_path):
 def test_unknown_parameter_override_lists_parameters():
     with pytest.raises(SceneFileError, match=r"parameters\.m: no such parameter.*valid: alpha, beta, mu, x"):
         load(BLOCK).values({"m": 1.0})
+
+
+def test_the_documented_scene_file_runs(tmp_path):
+    """The scene-file example of docs/cli.md is the bundled block-in-palm, comments aside."""
+    docs = Path(__file__).resolve().parent.parent / "docs" / "cli.md"
+    blocks = docs.read_text().split("```toml\n")[1:]
+    example = next(block.split("```")[0] for block in blocks if block.startswith("[scene]"))
+    file = load(write(tmp_path, example, "documented.toml"))
+    for x in (0.3, 0.8):
+        assert_same_result(file.analyze({"x": x}), block_in_palm().analyze(x))
