@@ -19,7 +19,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
 
@@ -29,7 +29,15 @@ from . import __version__
 from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .exceptions import JampinError
 from .result import JamResult
-from .scene_file import CONFIGURATION, BuiltScene, SceneFile, SceneFileError, bundled_files, load, resolve
+from .scene_file import (
+    CONFIGURATION,
+    BuiltScene,
+    SceneFile,
+    SceneFileError,
+    bundled_files,
+    load,
+    resolve,
+)
 from .scenes.scene import PlanScene
 from .sweep import Sweep, sweep
 from .verdict import Verdict
@@ -123,7 +131,9 @@ def result_dict(result: JamResult, position_labels: Sequence[str]) -> dict[str, 
             "proof_value": result.proof_value,
             "witness": result.witness,
             "certificate": result.certificate,
-            "jamming_matrix": None if matrix is None else {
+            "jamming_matrix": None
+            if matrix is None
+            else {
                 "values": matrix.values,
                 "rows": matrix.rows,
                 "columns": matrix.columns,
@@ -173,10 +183,13 @@ def matrix_table(
     lines = []
     for start in range(0, len(columns), per_block):
         block = range(start, min(start + per_block, len(columns)))
-        lines.append(" " * label + "".join(f" {clip(columns[j], cell - 2):>{cell - 1}}" for j in block))
+        lines.append(
+            " " * label + "".join(f" {clip(columns[j], cell - 2):>{cell - 1}}" for j in block)
+        )
         for i, row in enumerate(rows):
             lines.append(
-                f"{clip(row, label - 1):<{label}}" + "".join(" " + number(values[i, j], cell - 1, 6) for j in block)
+                f"{clip(row, label - 1):<{label}}"
+                + "".join(" " + number(values[i, j], cell - 1, 6) for j in block)
             )
     return lines
 
@@ -198,11 +211,15 @@ def result_report(result: JamResult, position_labels: Sequence[str]) -> list[str
     lines = [f"verdict     {result.verdict.value}  (method {result.method}, {verified})"]
     if result.failure is not None:
         failure = result.failure
-        lines.append(f"failed      first-order stability condition {failure.condition} at {', '.join(failure.where)}")
+        lines.append(
+            f"failed      first-order stability condition {failure.condition} at {', '.join(failure.where)}"
+        )
         lines += [f"            {part}" for part in wrap(failure.detail, WIDTH - 12)]
     if result.verdict in (Verdict.POSSIBLE, Verdict.IMPOSSIBLE):
-        lines.append(f"margin      {number(result.margin, 0, 6).strip()}"
-                     + ("  (> 0: jamming possible)" if result.verdict is Verdict.POSSIBLE else ""))
+        lines.append(
+            f"margin      {number(result.margin, 0, 6).strip()}"
+            + ("  (> 0: jamming possible)" if result.verdict is Verdict.POSSIBLE else "")
+        )
     if result.intensities is not None:
         lines.append("contact intensities c_A [N]")
         lines += labelled_values(result.intensity_labels, result.intensities)
@@ -210,8 +227,13 @@ def result_report(result: JamResult, position_labels: Sequence[str]) -> list[str
         lines += labelled_values(position_labels, result.position_efforts)
     if result.jamming_matrix is not None:
         matrix = result.jamming_matrix
-        lines.append("jamming matrix X E_J M (rows: jammed joints; columns: y sideways, z into cone)")
-        lines += ["  " + line for line in matrix_table(matrix.values, matrix.rows, matrix.columns, WIDTH - 2)]
+        lines.append(
+            "jamming matrix X E_J M (rows: jammed joints; columns: y sideways, z into cone)"
+        )
+        lines += [
+            "  " + line
+            for line in matrix_table(matrix.values, matrix.rows, matrix.columns, WIDTH - 2)
+        ]
     if result.certificate is not None:
         lines.append("certificate lambda (weights of the rows; Motzkin, checked)")
         lines += labelled_values(result.jamming_matrix.rows, result.certificate)
@@ -222,8 +244,10 @@ def result_report(result: JamResult, position_labels: Sequence[str]) -> list[str
         f"conditioning A_I {number(result.conditioning.kinematics, 0, 3).strip()}, "
         f"Phi_I {number(result.conditioning.statics, 0, 3).strip()}; {result.seconds * 1e3:.2f} ms"
     )
-    lines += [f"what next   {part}" if i == 0 else f"            {part}"
-              for i, part in enumerate(wrap(ADVICE[result.verdict], WIDTH - 12))]
+    lines += [
+        f"what next   {part}" if i == 0 else f"            {part}"
+        for i, part in enumerate(wrap(ADVICE[result.verdict], WIDTH - 12))
+    ]
     return lines
 
 
@@ -255,11 +279,17 @@ def sweep_table(
     head = f"{clip(name, 9):>9}  {'verdict':<13}{'margin':>8}"
     head += "".join(f"{'tau' + (str(k + 1) if len(efforts) > 1 else ''):>10}" for k in efforts)
     show_entries = len(entries) <= 4
-    head += "".join(f"{'M' + str(k + 1):>9}" for k in range(len(entries))) if show_entries else f"{'max M':>9}"
+    head += (
+        "".join(f"{'M' + str(k + 1):>9}" for k in range(len(entries)))
+        if show_entries
+        else f"{'max M':>9}"
+    )
     lines = [head + "  where"]
     for i in range(len(result.s)):
         failure = results[i].failure
-        third = f"{'cond ' + str(failure.condition):>8}" if failure else number(result.margins[i], 8, 3)
+        third = (
+            f"{'cond ' + str(failure.condition):>8}" if failure else number(result.margins[i], 8, 3)
+        )
         line = f"{number(result.s[i], 9, 5)}  {result.verdicts[i].value:<13}{third}"
         line += "".join(number(result.position_efforts[i, k], 10, 5) for k in efforts)
         if show_entries:
@@ -271,16 +301,21 @@ def sweep_table(
         lines.append(clip(f"{line}  {where}".rstrip(), WIDTH))
     legend = []
     if efforts:
-        legend.append("tau: effort of " + ", ".join(position_labels[k] for k in efforts) + " [N or N m]")
+        legend.append(
+            "tau: effort of " + ", ".join(position_labels[k] for k in efforts) + " [N or N m]"
+        )
     if entries:
         rows, columns = result.matrix_rows, result.matrix_columns
         names = [f"{rows[r]}/{columns[c]}" if len(rows) > 1 else columns[c] for r, c in entries]
         legend.append(
-            ("M1.. = X E_J M entries " + ", ".join(names)) if show_entries
+            ("M1.. = X E_J M entries " + ", ".join(names))
+            if show_entries
             else f"max M = largest entry of X E_J M ({len(rows)} x {len(columns)})"
         )
     legend.append("margin > 0: jamming possible; cond N: first-order stability condition N fails")
-    return lines + [clip(f"  {text}", WIDTH) if len(text) < WIDTH - 2 else f"  {text}" for text in legend]
+    return lines + [
+        clip(f"  {text}", WIDTH) if len(text) < WIDTH - 2 else f"  {text}" for text in legend
+    ]
 
 
 def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> list[str]:
@@ -289,13 +324,17 @@ def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> li
     for i in range(1, len(result.s) + 1):
         if i == len(result.s) or result.verdicts[i] is not result.verdicts[start]:
             lo, hi = result.s[start], result.s[i - 1]
-            span = f"{parameter} = {lo:.6g}" if i - 1 == start else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
+            span = (
+                f"{parameter} = {lo:.6g}"
+                if i - 1 == start
+                else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
+            )
             lines.append(f"  {result.verdicts[start].value:<13}{span}  ({i - start} samples)")
             failures = [r.failure for r in results[start:i] if r.failure is not None]
             if failures:
                 conditions = sorted({f.condition for f in failures})
                 where = sorted({w for f in failures for w in f.where})
-                text = (f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}")
+                text = f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}"
                 lines += [f"{'':15}{part}" for part in wrap(text, WIDTH - 15)]
             start = i
     return lines
@@ -322,13 +361,19 @@ def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
     """``--param`` as (name, values): ``NAME=LO:HI[:N]``, ``NAME=V1,V2,...`` or ``NAME``."""
     name, sep, spec = text.partition("=")
     name = name.strip()
-    choices = sorted(file.parameters) + ([CONFIGURATION] if file.sweep and file.sweep.parameter == CONFIGURATION else [])
+    choices = sorted(file.parameters) + (
+        [CONFIGURATION] if file.sweep and file.sweep.parameter == CONFIGURATION else []
+    )
     if name not in choices:
-        raise UsageError(f"--param {text!r}: {name!r} is not a parameter of {file.path}; valid: {', '.join(choices) or '(none: add [parameters])'}")
+        raise UsageError(
+            f"--param {text!r}: {name!r} is not a parameter of {file.path}; valid: {', '.join(choices) or '(none: add [parameters])'}"
+        )
     if not sep:
         if file.sweep is not None and file.sweep.parameter == name:
             return name, file.sweep.values
-        raise UsageError(f"--param {text!r}: give values, e.g. --param {name}=0.1:1.0:50 or --param {name}=0.1,0.2,0.3")
+        raise UsageError(
+            f"--param {text!r}: give values, e.g. --param {name}=0.1:1.0:50 or --param {name}=0.1,0.2,0.3"
+        )
     try:
         if ":" in spec:
             parts = [float(p) for p in spec.split(":")]
@@ -353,8 +398,10 @@ def header(file: SceneFile, values: Mapping[str, float], skip: str | None = None
     lines.append(f"file        {clip(str(file.path), WIDTH - 12)}")
     shown = [f"{k} = {v:.6g}" for k, v in values.items() if k != skip]
     if shown:
-        lines += [f"parameters  {part}" if i == 0 else f"            {part}"
-                  for i, part in enumerate(wrap(", ".join(shown), WIDTH - 12))]
+        lines += [
+            f"parameters  {part}" if i == 0 else f"            {part}"
+            for i, part in enumerate(wrap(", ".join(shown), WIDTH - 12))
+        ]
     return lines
 
 
@@ -372,19 +419,30 @@ def command_analyze(args: argparse.Namespace) -> int:
     result = file.analyze_plan(built, file.plan(built, values))
     code = exit_code([result.verdict])
     if args.json:
-        print(json.dumps({
-            "jampin": __version__, "scene": file.name, "file": str(file.path),
-            "parameters": values, "exit_code": code,
-            "result": result_dict(result, analyzer.position_labels),
-        }, indent=1))
+        print(
+            json.dumps(
+                {
+                    "jampin": __version__,
+                    "scene": file.name,
+                    "file": str(file.path),
+                    "parameters": values,
+                    "exit_code": code,
+                    "result": result_dict(result, analyzer.position_labels),
+                },
+                indent=1,
+            )
+        )
     else:
         emit(header(file, values) + result_report(result, analyzer.position_labels))
     if args.friction:
         mu = ", ".join(f"{n} {m:g}" for n, m in zip(analyzer.contact_names, analyzer.mu))
         lines = ["critical friction scale k (every mu times k; nominal mu:"] + [
-            f"  {part}" for part in wrap(mu + ")", WIDTH - 2)]
+            f"  {part}" for part in wrap(mu + ")", WIDTH - 2)
+        ]
         stream = sys.stderr if args.json else sys.stdout
-        stream.write("\n".join(lines + friction_lines(built, file.plan(built, values), "at the plan")) + "\n")
+        stream.write(
+            "\n".join(lines + friction_lines(built, file.plan(built, values), "at the plan")) + "\n"
+        )
     if args.out:
         written = write_scene_picture(file, built, values, Path(args.out))
         if written is not None:
@@ -405,18 +463,27 @@ def boundary_search(
     if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
         return None
     analyze = file.sweep_function(parameter, fixed)
-    return find_boundaries(analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values))
+    return find_boundaries(
+        analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values)
+    )
 
 
 def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:
     """The refined boundaries, one per line (wrapped at 80 columns)."""
-    lines = [f"boundaries, each to within {search.tol:g} ({search.evaluations} analyses, {search.seconds:.2f} s)"]
+    lines = [
+        f"boundaries, each to within {search.tol:g} ({search.evaluations} analyses, {search.seconds:.2f} s)"
+    ]
     if not search.boundaries:
         lines.append("  none")
     for boundary in search:
-        text = (f"{parameter} = {boundary.s:.10g}: {boundary.left_state} -> {boundary.right_state} "
-                f"({boundary.cause}{': ' + ', '.join(boundary.signals) if boundary.signals else ''})")
-        lines += [f"  {part}" if i == 0 else f"      {part}" for i, part in enumerate(wrap(text, WIDTH - 6))]
+        text = (
+            f"{parameter} = {boundary.s:.10g}: {boundary.left_state} -> {boundary.right_state} "
+            f"({boundary.cause}{': ' + ', '.join(boundary.signals) if boundary.signals else ''})"
+        )
+        lines += [
+            f"  {part}" if i == 0 else f"      {part}"
+            for i, part in enumerate(wrap(text, WIDTH - 6))
+        ]
     return lines
 
 
@@ -430,24 +497,37 @@ def friction_lines(built: BuiltScene, point, label: str) -> list[str]:
         if boundary is None:
             lines.append(f"    {direction} friction: no change for k in [0.01, 4]")
         elif direction == "lower":
-            lines.append(f"    {direction} friction: {boundary.left_state} for k < {boundary.s:.9g}")
+            lines.append(
+                f"    {direction} friction: {boundary.left_state} for k < {boundary.s:.9g}"
+            )
         else:
-            lines.append(f"    {direction} friction: {boundary.right_state} for k > {boundary.s:.9g}")
+            lines.append(
+                f"    {direction} friction: {boundary.right_state} for k > {boundary.s:.9g}"
+            )
     return lines
 
 
 def boundary_dict(boundary: Boundary) -> dict[str, object]:
     """A refined boundary as JSON-ready data."""
     return {
-        "s": boundary.s, "lo": boundary.lo, "hi": boundary.hi,
-        "from": boundary.left.value, "to": boundary.right.value,
-        "from_condition": boundary.left_state.condition, "to_condition": boundary.right_state.condition,
-        "cause": boundary.cause, "signals": list(boundary.signals),
+        "s": boundary.s,
+        "lo": boundary.lo,
+        "hi": boundary.hi,
+        "from": boundary.left.value,
+        "to": boundary.right.value,
+        "from_condition": boundary.left_state.condition,
+        "to_condition": boundary.right_state.condition,
+        "cause": boundary.cause,
+        "signals": list(boundary.signals),
     }
 
 
 def run_sweep(
-    file: SceneFile, parameter: str, s_values: np.ndarray, fixed: Mapping[str, float], progress: bool | None
+    file: SceneFile,
+    parameter: str,
+    s_values: np.ndarray,
+    fixed: Mapping[str, float],
+    progress: bool | None,
 ) -> tuple[Sweep, list[JamResult], tuple[str, ...]]:
     """Analyse the scene at every value of ``parameter``; keep every result."""
     analyze = file.sweep_function(parameter, fixed)
@@ -482,16 +562,33 @@ def command_sweep(args: argparse.Namespace) -> int:
     search = boundary_search(file, parameter, s_values, fixed)
     code = exit_code(swept.verdicts)
     if args.json:
-        print(json.dumps(plain({
-            "jampin": __version__, "scene": file.name, "file": str(file.path),
-            "parameter": parameter, "values": swept.s,
-            "fixed": {k: v for k, v in fixed.items() if k != parameter},
-            "verdicts": list(swept.verdicts), "margins": swept.margins,
-            "changes": [{"between": [a, b], "from": f, "to": t} for a, b, f, t in swept.changes()],
-            "boundaries": None if search is None else [boundary_dict(b) for b in search],
-            "exit_code": code, "seconds": swept.seconds,
-            "results": [result_dict(r, labels) for r in results],
-        }), indent=1))
+        print(
+            json.dumps(
+                plain(
+                    {
+                        "jampin": __version__,
+                        "scene": file.name,
+                        "file": str(file.path),
+                        "parameter": parameter,
+                        "values": swept.s,
+                        "fixed": {k: v for k, v in fixed.items() if k != parameter},
+                        "verdicts": list(swept.verdicts),
+                        "margins": swept.margins,
+                        "changes": [
+                            {"between": [a, b], "from": f, "to": t}
+                            for a, b, f, t in swept.changes()
+                        ],
+                        "boundaries": None
+                        if search is None
+                        else [boundary_dict(b) for b in search],
+                        "exit_code": code,
+                        "seconds": swept.seconds,
+                        "results": [result_dict(r, labels) for r in results],
+                    }
+                ),
+                indent=1,
+            )
+        )
     else:
         emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all, search))
     if args.out:
@@ -501,8 +598,13 @@ def command_sweep(args: argparse.Namespace) -> int:
 
 
 def sweep_report(
-    file: SceneFile, parameter: str, swept: Sweep, results: Sequence[JamResult],
-    position_labels: Sequence[str], fixed: Mapping[str, float], show_all: bool = False,
+    file: SceneFile,
+    parameter: str,
+    swept: Sweep,
+    results: Sequence[JamResult],
+    position_labels: Sequence[str],
+    fixed: Mapping[str, float],
+    show_all: bool = False,
     search: BoundarySearch | None = None,
 ) -> list[str]:
     """The lines ``jampin sweep`` prints."""
@@ -515,26 +617,39 @@ def sweep_report(
     if show_all or len(swept.s) <= 60:
         lines += [""] + table
     else:
-        lines += ["", f"({len(swept.s)} samples: per-sample table with --all, or in --out DIR as CSV)"]
+        lines += [
+            "",
+            f"({len(swept.s)} samples: per-sample table with --all, or in --out DIR as CSV)",
+        ]
     lines += ["", "verdicts along the sweep"] + intervals(parameter, swept, results)
     for left, right, before, after in swept.changes():
-        lines.append(f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}")
+        lines.append(
+            f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}"
+        )
     if search is not None:
         lines += boundary_lines(parameter, search)
     code = exit_code(swept.verdicts)
-    lines += [f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
-              for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))]
+    lines += [
+        f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
+        for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))
+    ]
     return lines
 
 
 def write_sweep_files(
-    file: SceneFile, parameter: str, swept: Sweep, labels: Sequence[str], folder: Path,
+    file: SceneFile,
+    parameter: str,
+    swept: Sweep,
+    labels: Sequence[str],
+    folder: Path,
     fixed: Mapping[str, float],
 ) -> list[Path]:
     """Write ``<scene>_sweep.csv`` (one row per sample) and the sweep's plot into ``folder``."""
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{file.name}_sweep.csv"
-    entries = [(r, c) for r in range(len(swept.matrix_rows)) for c in range(len(swept.matrix_columns))]
+    entries = [
+        (r, c) for r in range(len(swept.matrix_rows)) for c in range(len(swept.matrix_columns))
+    ]
     with path.open("w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(
@@ -545,9 +660,15 @@ def write_sweep_files(
         )
         for i in range(len(swept.s)):
             writer.writerow(
-                [repr(float(swept.s[i])), swept.verdicts[i].value, swept.margins[i], swept.failed_condition[i],
-                 swept.statics_condition[i]]
-                + list(swept.intensities[i]) + list(swept.position_efforts[i])
+                [
+                    repr(float(swept.s[i])),
+                    swept.verdicts[i].value,
+                    swept.margins[i],
+                    swept.failed_condition[i],
+                    swept.statics_condition[i],
+                ]
+                + list(swept.intensities[i])
+                + list(swept.position_efforts[i])
                 + [swept.jamming_matrices[i, r, c] for r, c in entries]
             )
     written = [path]
@@ -557,12 +678,18 @@ def write_sweep_files(
     return written
 
 
-def plan_scene(file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]) -> PlanScene:
+def plan_scene(
+    file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]
+) -> PlanScene:
     """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer)."""
     built = file.build(fixed)
     return PlanScene(
-        file.name, built.analyzer, parameter,
-        lambda s: file.plan(built, {**fixed, parameter: s}), s_range, file.description,
+        file.name,
+        built.analyzer,
+        parameter,
+        lambda s: file.plan(built, {**fixed, parameter: s}),
+        s_range,
+        file.description,
     )
 
 
@@ -578,17 +705,26 @@ def write_sweep_picture(
 
     file.build(fixed)
     if parameter == CONFIGURATION or parameter in file.model_parameters or len(swept.s) < 2:
-        print(f"no picture: {parameter} is not a plan parameter swept over an interval", file=sys.stderr)
+        print(
+            f"no picture: {parameter} is not a plan parameter swept over an interval",
+            file=sys.stderr,
+        )
         return None
     scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
     mu = np.unique(scene.analyzer.mu)
     path = folder / f"{file.name}_sweep.png"
-    title = f"{file.name}: X E_J M along {parameter}" + ("" if len(mu) == 1 else f" (mu {', '.join(f'{m:g}' for m in scene.analyzer.mu)})")
-    plot_jamming_matrix(lambda _: scene, [float(mu[0])], path, samples=max(len(swept.s), 200), title=title)
+    title = f"{file.name}: X E_J M along {parameter}" + (
+        "" if len(mu) == 1 else f" (mu {', '.join(f'{m:g}' for m in scene.analyzer.mu)})"
+    )
+    plot_jamming_matrix(
+        lambda _: scene, [float(mu[0])], path, samples=max(len(swept.s), 200), title=title
+    )
     return path
 
 
-def write_scene_picture(file: SceneFile, built: BuiltScene, values: Mapping[str, float], folder: Path) -> Path | None:
+def write_scene_picture(
+    file: SceneFile, built: BuiltScene, values: Mapping[str, float], folder: Path
+) -> Path | None:
     """``<scene>.png``: a planar scene at its plan, drawn by :func:`jampin.plots.draw_planar_scene`."""
     from .plots import draw_planar_scene
 
@@ -596,7 +732,14 @@ def write_scene_picture(file: SceneFile, built: BuiltScene, values: Mapping[str,
         print("no picture: jampin draws planar scenes only", file=sys.stderr)
         return None
     folder.mkdir(parents=True, exist_ok=True)
-    scene = PlanScene(file.name, built.analyzer, "s", lambda s: file.plan(built, values), (0.0, 1.0), file.description)
+    scene = PlanScene(
+        file.name,
+        built.analyzer,
+        "s",
+        lambda s: file.plan(built, values),
+        (0.0, 1.0),
+        file.description,
+    )
     path = folder / f"{file.name}.png"
     swept = file.sweep.parameter if file.sweep is not None else None
     at = f" at {swept} = {values[swept]:.4g}" if swept in values else ""
@@ -614,17 +757,25 @@ def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, floa
     point = file.plan(built, values)
     pin.forwardKinematics(model, data, point.q)
     roles = analyzer.partition.joint_roles
+
     def vector(values: np.ndarray) -> str:
         return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
 
-    lines = [f"model       nq = {model.nq}, nv = {model.nv}, gravity {vector(model.gravity.linear)} m/s^2",
-             "joints at the plan: type, role; q, and the joint origin in the world [m]"]
+    lines = [
+        f"model       nq = {model.nq}, nv = {model.nv}, gravity {vector(model.gravity.linear)} m/s^2",
+        "joints at the plan: type, role; q, and the joint origin in the world [m]",
+    ]
     for j in range(1, model.njoints):
         joint, name = model.joints[j], model.names[j]
         role = roles[name].value if name in roles else "-"
         lines.append(f"  {name:<28}{joint.shortname().removeprefix('JointModel'):<14}{role}")
-        lines.append(clip(f"      q {vector(point.q[joint.idx_q : joint.idx_q + joint.nq])}"
-                          f"  origin {vector(data.oMi[j].translation)}", WIDTH))
+        lines.append(
+            clip(
+                f"      q {vector(point.q[joint.idx_q : joint.idx_q + joint.nq])}"
+                f"  origin {vector(data.oMi[j].translation)}",
+                WIDTH,
+            )
+        )
     lines.append("collision objects (names for [[contact_pairs]]): shape, body")
     for item in robot.geometry.geometryObjects:
         body = model.names[item.parentJoint] if item.parentJoint else "universe"
@@ -638,7 +789,9 @@ def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, floa
             continue
         for k, name in enumerate(bound.names):
             lines.append(f"  {name:<28}{bound.modes[k].value:<9}mu {bound.mu[k]:g}")
-            lines.append(clip(f"      point {vector(points[k])}  normal {vector(normals[k])}", WIDTH))
+            lines.append(
+                clip(f"      point {vector(points[k])}  normal {vector(normals[k])}", WIDTH)
+            )
     return lines
 
 
@@ -659,8 +812,10 @@ def command_scenes(args: argparse.Namespace) -> int:
             raise UsageError(f"no bundled scene {args.name!r}; bundled: {', '.join(files)}")
         sys.stdout.write(files[args.name].read_text())
         return 0
-    lines = ["bundled scene files: jampin analyze NAME, jampin sweep NAME;",
-             "copy one to start your own: jampin scenes NAME > my_scene.toml"]
+    lines = [
+        "bundled scene files: jampin analyze NAME, jampin sweep NAME;",
+        "copy one to start your own: jampin scenes NAME > my_scene.toml",
+    ]
     width = max(len(name) for name in files) + 2
     for name, path in files.items():
         file = load(path)
@@ -679,16 +834,22 @@ def command_demo(args: argparse.Namespace) -> int:
         if file.sweep is None:
             built = file.build(fixed)
             result = file.analyze_plan(built, file.plan(built, fixed))
-            emit(lines + header(file, fixed) + result_report(result, built.analyzer.position_labels))
+            emit(
+                lines + header(file, fixed) + result_report(result, built.analyzer.position_labels)
+            )
             continue
         parameter, s_values = file.sweep.parameter, file.sweep.values
-        swept, results, labels = run_sweep(file, parameter, s_values, fixed, False if args.no_progress else None)
+        swept, results, labels = run_sweep(
+            file, parameter, s_values, fixed, False if args.no_progress else None
+        )
         search = boundary_search(file, parameter, s_values, fixed)
         lines += sweep_report(file, parameter, swept, results, labels, fixed, search=search)
         lines = [line for line in lines if not line.startswith(("exit code", " " * 15))]
         if search is not None:
             built = file.build(fixed)
-            lines.append("critical friction scale k (every mu times k) at a quarter, half, three quarters:")
+            lines.append(
+                "critical friction scale k (every mu times k) at a quarter, half, three quarters:"
+            )
             for fraction in (0.25, 0.5, 0.75):
                 s_value = float(s_values[0] + fraction * (s_values[-1] - s_values[0]))
                 point = file.plan(built, {**fixed, parameter: s_value})
@@ -716,34 +877,53 @@ def parser() -> argparse.ArgumentParser:
     commands = main_parser.add_subparsers(dest="command", metavar="COMMAND")
 
     def scene_command(name: str, text: str) -> argparse.ArgumentParser:
-        sub = commands.add_parser(name, help=text, description=text, epilog=f"exit codes:\n{codes}",
-                                  formatter_class=argparse.RawDescriptionHelpFormatter)
+        sub = commands.add_parser(
+            name,
+            help=text,
+            description=text,
+            epilog=f"exit codes:\n{codes}",
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
         sub.add_argument("scene", metavar="SCENE", help="scene file (.toml) or bundled scene name")
-        sub.add_argument("--set", action="append", metavar="NAME=VALUE",
-                         help="set a parameter of the scene file (repeatable)")
+        sub.add_argument(
+            "--set",
+            action="append",
+            metavar="NAME=VALUE",
+            help="set a parameter of the scene file (repeatable)",
+        )
         sub.add_argument("--json", action="store_true", help="print the full result as JSON")
         sub.add_argument("--out", metavar="DIR", help="write files (CSV, PNG) into DIR")
         return sub
 
     analyze = scene_command("analyze", "the verdict at the scene's plan, with its proof")
-    analyze.add_argument("--friction", action="store_true",
-                         help="also the friction scale k (all mu times k) at which the verdict changes")
+    analyze.add_argument(
+        "--friction",
+        action="store_true",
+        help="also the friction scale k (all mu times k) at which the verdict changes",
+    )
     analyze.set_defaults(run=command_analyze)
     sweep_parser = scene_command("sweep", "verdicts along one parameter of the scene")
     sweep_parser.add_argument(
-        "--param", metavar="NAME=LO:HI[:N]",
+        "--param",
+        metavar="NAME=LO:HI[:N]",
         help="the parameter to sweep: NAME=LO:HI[:N] (N samples, default 50), NAME=V1,V2,... "
-             "or NAME alone for the file's [sweep] values (default: the file's [sweep])",
+        "or NAME alone for the file's [sweep] values (default: the file's [sweep])",
     )
     sweep_parser.add_argument("--all", action="store_true", help="print every sample, however many")
-    sweep_parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
+    sweep_parser.add_argument(
+        "--no-progress", action="store_true", help="no progress bar on stderr"
+    )
     sweep_parser.set_defaults(run=command_sweep)
     describe = commands.add_parser(
-        "describe", help="joints, roles, collision objects and contacts of a scene at its plan",
+        "describe",
+        help="joints, roles, collision objects and contacts of a scene at its plan",
         description="joints (type, role, q, world position), collision objects and contact points "
-                    "of a scene at its plan: the names and places a scene file can use")
+        "of a scene at its plan: the names and places a scene file can use",
+    )
     describe.add_argument("scene", metavar="SCENE", help="scene file (.toml) or bundled scene name")
-    describe.add_argument("--set", action="append", metavar="NAME=VALUE", help="set a parameter (repeatable)")
+    describe.add_argument(
+        "--set", action="append", metavar="NAME=VALUE", help="set a parameter (repeatable)"
+    )
     describe.set_defaults(run=command_describe)
     scenes = commands.add_parser("scenes", help="list the bundled scene files, or print one")
     scenes.add_argument("name", nargs="?", metavar="NAME", help="print this bundled scene file")

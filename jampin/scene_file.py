@@ -24,17 +24,25 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import coal
 import numpy as np
 import pinocchio as pin
-
-import coal
 
 from .analyzer import JamAnalyzer
 from .contact import Contact, ContactSource, Mode, VertexFaceContact, resolve_body
 from .exceptions import InputError, JampinError
 from .geometry import MESH_POLICIES, ContactPair, GeometryContacts
 from .result import JamResult
-from .robots import JOINT_TYPES, Obstacle, Primitive, Robot, Workpiece, compose_scene, load_robot, load_urdf
+from .robots import (
+    JOINT_TYPES,
+    Obstacle,
+    Primitive,
+    Robot,
+    Workpiece,
+    compose_scene,
+    load_robot,
+    load_urdf,
+)
 from .roles import Role
 from .scene_expression import RESERVED, ExpressionError, evaluate
 from .scenes.scene import PlanPoint, urdf_path
@@ -63,7 +71,11 @@ SECTIONS = {
 }
 CONTACT_KINDS = ("vertex-face", "fixed")
 PLAN_KEYS = ("q", "v", "tau", "jammed")
-SHAPES = {"box": "size = [lx, ly, lz]", "cylinder": "size = [radius, length]", "sphere": "size = [radius]"}
+SHAPES = {
+    "box": "size = [lx, ly, lz]",
+    "cylinder": "size = [radius, length]",
+    "sphere": "size = [radius]",
+}
 ENVIRONMENT_SHAPES = tuple(SHAPES) + ("halfspace",)
 _MISSING = object()
 
@@ -179,7 +191,9 @@ class Reader:
     def number(self, key: str, default: object = _MISSING) -> float:
         """The number at ``key``."""
         value = self.raw(key, default)
-        return value if value is default and default is not _MISSING else self.number_value(value, key)
+        return (
+            value if value is default and default is not _MISSING else self.number_value(value, key)
+        )
 
     def numbers(self, key: str, size: int | None = None, default: object = _MISSING) -> np.ndarray:
         """The array of numbers at ``key``, shape (size,) if ``size`` is given."""
@@ -205,7 +219,9 @@ class Reader:
                 raise self.error(f"{key}[{i}]", "is not a valid choice", value, choices)
         return list(values)
 
-    def string(self, key: str, choices: Sequence[str] | None = None, default: object = _MISSING) -> str:
+    def string(
+        self, key: str, choices: Sequence[str] | None = None, default: object = _MISSING
+    ) -> str:
         """The string at ``key``, one of ``choices`` if given."""
         value = self.raw(key, default)
         if value is default and default is not _MISSING:
@@ -265,15 +281,23 @@ class SceneFile:
         self.description = scene.string("description", default="")
         version = scene.raw("format", FORMAT)
         if version != FORMAT:
-            raise scene.error("format", f"this jampin reads scene files of format {FORMAT}", version)
+            raise scene.error(
+                "format", f"this jampin reads scene files of format {FORMAT}", version
+            )
         self.parameters = self._parameters(top.child("parameters", {}))
         with_parameters = self._reader(document, self.parameters)
-        self.sweep = self._sweep(with_parameters.child("sweep"), self.parameters) if "sweep" in document else None
+        self.sweep = (
+            self._sweep(with_parameters.child("sweep"), self.parameters)
+            if "sweep" in document
+            else None
+        )
         self.model_parameters: set[str] = set()
 
     # -- reading ---------------------------------------------------------------
 
-    def _reader(self, table: Mapping[str, Any], parameters: Mapping[str, float], used=None) -> Reader:
+    def _reader(
+        self, table: Mapping[str, Any], parameters: Mapping[str, float], used=None
+    ) -> Reader:
         return Reader(self.path, "", table, parameters, set() if used is None else used)
 
     def _parameters(self, reader: Reader) -> dict[str, float]:
@@ -287,7 +311,7 @@ class SceneFile:
                     name,
                     sorted(RESERVED),
                 )
-            if isinstance(value, str) or isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, (str, bool)) or not isinstance(value, (int, float)):
                 raise reader.error(name, "a parameter's default must be a plain number", value)
             values[name] = reader.number_value(value, name)
         return values
@@ -297,12 +321,15 @@ class SceneFile:
         if "configurations" in reader.table:
             if set(reader.table) - {"configurations"}:
                 raise reader.error(
-                    "configurations", "a list of configurations takes no other sweep key",
+                    "configurations",
+                    "a list of configurations takes no other sweep key",
                     sorted(reader.table),
                 )
             configurations = reader.raw("configurations")
             if not isinstance(configurations, list) or not configurations:
-                raise reader.error("configurations", "must be a non-empty array of configurations", configurations)
+                raise reader.error(
+                    "configurations", "must be a non-empty array of configurations", configurations
+                )
             return SweepSpec(CONFIGURATION, np.arange(len(configurations), dtype=float))
         name = reader.string("parameter", sorted(parameters))
         return SweepSpec(name, sweep_values(reader, "range", "samples", "values"))
@@ -343,12 +370,19 @@ class SceneFile:
         contacts = self._contacts(top, model)
         pairs = self._pairs(top)
         if pairs:
-            contacts.append(GeometryContacts(
-                robot.geometry, pairs, analysis.number("touch_tolerance", 1e-6), plane,
-                analysis.string("meshes", MESH_POLICIES, "refuse"),
-            ))
+            contacts.append(
+                GeometryContacts(
+                    robot.geometry,
+                    pairs,
+                    analysis.number("touch_tolerance", 1e-6),
+                    plane,
+                    analysis.string("meshes", MESH_POLICIES, "refuse"),
+                )
+            )
         if not contacts:
-            raise top.error("contacts", "the scene has no contact; add [[contacts]] or [[contact_pairs]]")
+            raise top.error(
+                "contacts", "the scene has no contact; add [[contacts]] or [[contact_pairs]]"
+            )
         roles = self._roles(top.child("roles"), model)
         tolerances = self._tolerances(analysis.child("tolerances", {}))
         try:
@@ -367,7 +401,11 @@ class SceneFile:
         robot = self._model(robot_reader)
         workpieces = [self._workpiece(entry) for entry in top.children("workpieces")]
         environment = [self._obstacle(entry) for entry in top.children("environment")]
-        placement = placement_value(robot_reader, "placement") if "placement" in robot_reader.table else None
+        placement = (
+            placement_value(robot_reader, "placement")
+            if "placement" in robot_reader.table
+            else None
+        )
         if workpieces or environment or placement is not None:
             base = robot if placement is None else (robot, placement)
             try:
@@ -382,22 +420,31 @@ class SceneFile:
 
     def _model(self, robot: Reader) -> Robot:
         sources = ("urdf", "bundled_urdf", "example_robot_data")
-        robot.check_keys(sources + ("package_dirs", "srdf", "root_joint", "placement", "locked_joints", "gravity"))
+        robot.check_keys(
+            sources
+            + ("package_dirs", "srdf", "root_joint", "placement", "locked_joints", "gravity")
+        )
         given = [s for s in sources if s in robot.table]
         if len(given) != 1:
-            raise robot.error("", f"give exactly one of {', '.join(sources)}", given or None, sources)
+            raise robot.error(
+                "", f"give exactly one of {', '.join(sources)}", given or None, sources
+            )
         root_joint = robot.string("root_joint", list(JOINT_TYPES), None)
         source = given[0]
         if source == "example_robot_data":
             for key in ("package_dirs", "srdf"):
                 if key in robot.table:
-                    raise robot.error(key, "only for urdf = ...: example-robot-data robots come with theirs")
+                    raise robot.error(
+                        key, "only for urdf = ...: example-robot-data robots come with theirs"
+                    )
             name = robot.string("example_robot_data")
             try:
                 return load_robot(name, root_joint)
             except JampinError as error:
                 valid = getattr(error, "valid", None)
-                raise robot.error("example_robot_data", "no such example-robot-data robot", name, valid) from None
+                raise robot.error(
+                    "example_robot_data", "no such example-robot-data robot", name, valid
+                ) from None
         if source == "urdf":
             path = self._file(robot, "urdf")
         else:
@@ -405,9 +452,16 @@ class SceneFile:
             try:
                 path = urdf_path(name)
             except FileNotFoundError:
-                bundled = sorted(p.name for p in resources.files("jampin.urdf").iterdir() if p.name.endswith(".urdf"))
+                bundled = sorted(
+                    p.name
+                    for p in resources.files("jampin.urdf").iterdir()
+                    if p.name.endswith(".urdf")
+                )
                 raise robot.error("bundled_urdf", "no such bundled URDF", name, bundled) from None
-        dirs = [self._folder(robot, f"package_dirs[{i}]", d) for i, d in enumerate(robot.raw("package_dirs", []))]
+        dirs = [
+            self._folder(robot, f"package_dirs[{i}]", d)
+            for i, d in enumerate(robot.raw("package_dirs", []))
+        ]
         srdf = self._file(robot, "srdf") if "srdf" in robot.table else None
         try:
             return load_urdf(path, dirs, root_joint, srdf)
@@ -418,8 +472,11 @@ class SceneFile:
         """An existing file named at ``key``, relative to the scene file's folder."""
         path = self.path.parent / reader.string(key)
         if not path.is_file():
-            raise reader.error(key, f"no such file {str(path)!r} (paths are relative to the scene file)",
-                               reader.raw(key))
+            raise reader.error(
+                key,
+                f"no such file {str(path)!r} (paths are relative to the scene file)",
+                reader.raw(key),
+            )
         return path
 
     def _folder(self, reader: Reader, key: str, value: Any) -> Path:
@@ -427,29 +484,51 @@ class SceneFile:
             raise reader.error(key, "must be a folder path string", value)
         path = self.path.parent / value
         if not path.is_dir():
-            raise reader.error(key, f"no such folder {str(path)!r} (paths are relative to the scene file)", value)
+            raise reader.error(
+                key, f"no such folder {str(path)!r} (paths are relative to the scene file)", value
+            )
         return path
 
     def _workpiece(self, entry: Reader) -> Workpiece:
-        entry.check_keys(("name", "joint", "placement", "shape", "size", "mass", "urdf", "package_dirs"),
-                         required=("name",))
+        entry.check_keys(
+            ("name", "joint", "placement", "shape", "size", "mass", "urdf", "package_dirs"),
+            required=("name",),
+        )
         name = entry.string("name")
         joint = entry.string("joint", list(JOINT_TYPES), "free-flyer")
-        placement = placement_value(entry, "placement") if "placement" in entry.table else pin.SE3.Identity()
+        placement = (
+            placement_value(entry, "placement")
+            if "placement" in entry.table
+            else pin.SE3.Identity()
+        )
         if ("urdf" in entry.table) == ("shape" in entry.table):
-            raise entry.error("", "give either shape (+ size, mass) or urdf", sorted(entry.table), ["shape", "urdf"])
+            raise entry.error(
+                "",
+                "give either shape (+ size, mass) or urdf",
+                sorted(entry.table),
+                ["shape", "urdf"],
+            )
         if "urdf" in entry.table:
             for key in ("size", "mass"):
                 if key in entry.table:
                     raise entry.error(key, "a URDF workpiece takes its size and mass from the URDF")
-            dirs = [self._folder(entry, f"package_dirs[{i}]", d) for i, d in enumerate(entry.raw("package_dirs", []))]
+            dirs = [
+                self._folder(entry, f"package_dirs[{i}]", d)
+                for i, d in enumerate(entry.raw("package_dirs", []))
+            ]
             return Workpiece(name, self._file(entry, "urdf"), joint, placement, dirs)
         return Workpiece(name, primitive(entry), joint, placement)
 
     def _obstacle(self, entry: Reader) -> Obstacle:
-        entry.check_keys(("name", "shape", "size", "normal", "offset", "placement"), required=("name", "shape"))
+        entry.check_keys(
+            ("name", "shape", "size", "normal", "offset", "placement"), required=("name", "shape")
+        )
         shape = entry.string("shape", ENVIRONMENT_SHAPES)
-        placement = placement_value(entry, "placement") if "placement" in entry.table else pin.SE3.Identity()
+        placement = (
+            placement_value(entry, "placement")
+            if "placement" in entry.table
+            else pin.SE3.Identity()
+        )
         if shape == "halfspace":
             for key in ("size",):
                 if key in entry.table:
@@ -458,7 +537,9 @@ class SceneFile:
         else:
             for key in ("normal", "offset"):
                 if key in entry.table:
-                    raise entry.error(key, f"only for shape = 'halfspace'; a {shape} has {SHAPES[shape]}")
+                    raise entry.error(
+                        key, f"only for shape = 'halfspace'; a {shape} has {SHAPES[shape]}"
+                    )
             size = entry.numbers("size")
             geometry = primitive_geometry(entry, shape, size)
         return Obstacle(entry.string("name"), geometry, placement)
@@ -466,8 +547,10 @@ class SceneFile:
     def _pairs(self, top: Reader) -> list[ContactPair]:
         pairs = []
         for entry in top.children("contact_pairs"):
-            entry.check_keys(("name", "a", "b", "mu", "mode", "points", "point_names", "anchors"),
-                             required=("name", "a", "b", "mu", "mode"))
+            entry.check_keys(
+                ("name", "a", "b", "mu", "mode", "points", "point_names", "anchors"),
+                required=("name", "a", "b", "mu", "mode"),
+            )
             modes = [m.value for m in Mode]
             raw_mode = entry.raw("mode")
             if isinstance(raw_mode, list):
@@ -478,19 +561,37 @@ class SceneFile:
             if mu < 0:
                 raise entry.error("mu", "a friction coefficient must be >= 0", entry.raw("mu"))
             points = entry.raw("points", None)
-            if points is not None and (isinstance(points, bool) or not isinstance(points, int) or points < 1):
+            if points is not None and (
+                isinstance(points, bool) or not isinstance(points, int) or points < 1
+            ):
                 raise entry.error("points", "must be a positive integer", points)
             names = entry.raw("point_names", None)
-            if names is not None and (not isinstance(names, list) or not all(isinstance(n, str) for n in names)):
+            if names is not None and (
+                not isinstance(names, list) or not all(isinstance(n, str) for n in names)
+            ):
                 raise entry.error("point_names", "must be an array of strings", names)
             anchors = None
             if "anchors" in entry.table:
                 raw = entry.raw("anchors")
                 if not isinstance(raw, list):
-                    raise entry.error("anchors", "must be an array of [x, y, z] points in object b's frame", raw)
-                anchors = np.array([entry.numbers_value(a, f"anchors[{i}]", 3) for i, a in enumerate(raw)])
-            pairs.append(ContactPair(entry.string("name"), entry.string("a"), entry.string("b"), mu, mode,
-                                     points, None if names is None else tuple(names), anchors))
+                    raise entry.error(
+                        "anchors", "must be an array of [x, y, z] points in object b's frame", raw
+                    )
+                anchors = np.array(
+                    [entry.numbers_value(a, f"anchors[{i}]", 3) for i, a in enumerate(raw)]
+                )
+            pairs.append(
+                ContactPair(
+                    entry.string("name"),
+                    entry.string("a"),
+                    entry.string("b"),
+                    mu,
+                    mode,
+                    points,
+                    None if names is None else tuple(names),
+                    anchors,
+                )
+            )
         return pairs
 
     def _contacts(self, top: Reader, model: pin.Model) -> list[ContactSource]:
@@ -499,7 +600,9 @@ class SceneFile:
         for entry in top.children("contacts"):
             contact = self._contact(entry, model)
             if contact.name in names:
-                raise entry.error("name", f"repeats the name of {names[contact.name]}", contact.name)
+                raise entry.error(
+                    "name", f"repeats the name of {names[contact.name]}", contact.name
+                )
             names[contact.name] = entry.key
             contacts.append(contact)
         return contacts
@@ -514,7 +617,15 @@ class SceneFile:
             raise entry.error("mu", "a friction coefficient must be >= 0", entry.raw("mu"))
         if kind == "vertex-face":
             entry.check_keys(
-                common + ("vertex_body", "vertex", "face_body", "face_normal", "face_point", "touch_tolerance"),
+                common
+                + (
+                    "vertex_body",
+                    "vertex",
+                    "face_body",
+                    "face_normal",
+                    "face_point",
+                    "touch_tolerance",
+                ),
                 required=("vertex_body", "vertex", "face_body", "face_normal"),
             )
             for key in ("vertex_body", "face_body"):
@@ -530,8 +641,10 @@ class SceneFile:
                 None if "face_point" not in entry.table else tuple(entry.numbers("face_point", 3)),
                 entry.number("touch_tolerance", 1e-6),
             )
-        entry.check_keys(common + ("body_a", "body_b", "point", "normal"),
-                         required=("body_a", "body_b", "point", "normal"))
+        entry.check_keys(
+            common + ("body_a", "body_b", "point", "normal"),
+            required=("body_a", "body_b", "point", "normal"),
+        )
         for key in ("body_a", "body_b"):
             _check_body(model, entry, key)
         return Contact(
@@ -549,7 +662,9 @@ class SceneFile:
         choices = [r.value for r in Role]
         for name in roles.table:
             if name not in joints:
-                raise roles.error(name, "no joint with velocity coordinates of this name", name, joints)
+                raise roles.error(
+                    name, "no joint with velocity coordinates of this name", name, joints
+                )
         return {name: roles.string(name, choices) for name in roles.table}
 
     def _plane(self, analysis: Reader) -> str | tuple[float, ...] | None:
@@ -607,7 +722,11 @@ class SceneFile:
             return point if key in point.table else plan
 
         v = joint_values(source("v").child("v"), model)
-        tau = joint_values(source("tau").child("tau"), model) if "tau" in source("tau").table else None
+        tau = (
+            joint_values(source("tau").child("tau"), model)
+            if "tau" in source("tau").table
+            else None
+        )
         jammed = None
         if "jammed" in source("jammed").table:
             reader = source("jammed")
@@ -644,12 +763,16 @@ class SceneFile:
         if parameter == CONFIGURATION:
             if self.sweep is None or self.sweep.parameter != CONFIGURATION:
                 raise SceneFileError(
-                    self.path, "sweep.configurations", "the file has no list of configurations to sweep"
+                    self.path,
+                    "sweep.configurations",
+                    "the file has no list of configurations to sweep",
                 )
             built = self.build(fixed)
-            return lambda s: self.analyze_plan(built, self.plan(built, fixed, int(round(s))))
+            return lambda s: self.analyze_plan(built, self.plan(built, fixed, round(s)))
         if parameter not in fixed:
-            raise SceneFileError(self.path, "parameters", "no such parameter to sweep", parameter, sorted(fixed))
+            raise SceneFileError(
+                self.path, "parameters", "no such parameter to sweep", parameter, sorted(fixed)
+            )
         base = self.build(fixed)
         if parameter not in self.model_parameters:
             return lambda s: self.analyze_plan(base, self.plan(base, {**fixed, parameter: s}))
@@ -666,7 +789,9 @@ def sweep_values(reader: Reader, range_key: str, samples_key: str, values_key: s
     """Parameter values from ``range`` + ``samples`` (default 50) or from ``values``."""
     if values_key in reader.table:
         if range_key in reader.table or samples_key in reader.table:
-            raise reader.error(values_key, f"give either {values_key} or {range_key} (+ {samples_key}), not both")
+            raise reader.error(
+                values_key, f"give either {values_key} or {range_key} (+ {samples_key}), not both"
+            )
         values = reader.numbers(values_key)
         if values.size == 0:
             raise reader.error(values_key, "must not be empty", [])
@@ -696,12 +821,16 @@ def configuration_vector(
         q = reader.numbers_value(value, key, model.nq)
         if not pin.isNormalized(model, q, 1e-9):
             raise reader.error(
-                key, "is not a normalized configuration (a quaternion or a planar cos/sin pair "
-                "is not unit); give the joints by name in a table to use angles instead", value,
+                key,
+                "is not a normalized configuration (a quaternion or a planar cos/sin pair "
+                "is not unit); give the joints by name in a table to use angles instead",
+                value,
             )
         return q
     if not isinstance(value, Mapping):
-        raise reader.error(key, f"must be an array of {model.nq} numbers or a table by joint name", value)
+        raise reader.error(
+            key, f"must be an array of {model.nq} numbers or a table by joint name", value
+        )
     q = (pin.neutral(model) if neutral is None else neutral).copy()
     names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
     table = Reader(reader.file, reader.where(key), value, reader.parameters, reader.used)
@@ -717,16 +846,21 @@ def joint_coordinates(reader: Reader, key: str, value: Any, joint: pin.JointMode
     """The nq coordinates of ``joint`` from its natural coordinates in a scene file."""
     kind = joint.shortname()
     numbers = (
-        np.array([reader.number_value(value, key)]) if not isinstance(value, list)
+        np.array([reader.number_value(value, key)])
+        if not isinstance(value, list)
         else reader.numbers_value(value, key)
     )
     if len(numbers) == joint.nq:
         if kind == "JointModelFreeFlyer":
             norm = np.linalg.norm(numbers[3:])
             if abs(norm - 1.0) > 1e-9:
-                raise reader.error(key, f"the quaternion [qx, qy, qz, qw] has norm {norm:.6g}, not 1", value)
+                raise reader.error(
+                    key, f"the quaternion [qx, qy, qz, qw] has norm {norm:.6g}, not 1", value
+                )
         if kind == "JointModelPlanar" and abs(np.hypot(*numbers[2:]) - 1.0) > 1e-9:
-            raise reader.error(key, "cos, sin of a planar joint are not unit; give [x, y, theta]", value)
+            raise reader.error(
+                key, "cos, sin of a planar joint are not unit; give [x, y, theta]", value
+            )
         return numbers
     if kind == "JointModelPlanar" and len(numbers) == 3:
         return np.array([numbers[0], numbers[1], math.cos(numbers[2]), math.sin(numbers[2])])
@@ -739,7 +873,9 @@ def joint_coordinates(reader: Reader, key: str, value: Any, joint: pin.JointMode
         "JointModelPlanar": "[x, y, theta] or [x, y, cos, sin]",
         "JointModelFreeFlyer": "[x, y, z, roll, pitch, yaw] or [x, y, z, qx, qy, qz, qw]",
     }
-    expected = forms.get(kind, "an angle" if joint.nq == 2 and joint.nv == 1 else f"{joint.nq} number(s)")
+    expected = forms.get(
+        kind, "an angle" if joint.nq == 2 and joint.nv == 1 else f"{joint.nq} number(s)"
+    )
     raise reader.error(key, f"a {kind.removeprefix('JointModel')} joint takes {expected}", value)
 
 
@@ -751,7 +887,9 @@ def joint_values(reader: Reader, model: pin.Model) -> dict[str, float | np.ndarr
         if name not in names:
             raise reader.error(name, "no joint with velocity coordinates of this name", name, names)
         values[name] = (
-            reader.numbers_value(value, name) if isinstance(value, list) else reader.number_value(value, name)
+            reader.numbers_value(value, name)
+            if isinstance(value, list)
+            else reader.number_value(value, name)
         )
     return values
 
@@ -773,7 +911,9 @@ def lock_joints(robot: Robot, reader: Reader) -> Robot:
         for j in range(1, reduced.njoints):
             source = model.joints[model.getJointId(reduced.names[j])]
             target = reduced.joints[j]
-            values[target.idx_q : target.idx_q + target.nq] = full[source.idx_q : source.idx_q + source.nq]
+            values[target.idx_q : target.idx_q + target.nq] = full[
+                source.idx_q : source.idx_q + source.nq
+            ]
         references[key] = values
     return Robot(robot.name, reduced, geometry, references, robot.urdf)
 
@@ -802,7 +942,9 @@ def primitive_geometry(entry: Reader, shape: str, size: np.ndarray) -> coal.Coll
     """The coal shape of a box, cylinder or sphere, after checking ``size``."""
     counts = {"box": 3, "cylinder": 2, "sphere": 1}
     if len(size) != counts[shape] or not np.all(size > 0):
-        raise entry.error("size", f"a {shape} takes {SHAPES[shape]}, all > 0 [m]", entry.raw("size"))
+        raise entry.error(
+            "size", f"a {shape} takes {SHAPES[shape]}, all > 0 [m]", entry.raw("size")
+        )
     if shape == "box":
         return coal.Box(*size)
     if shape == "cylinder":
@@ -823,7 +965,9 @@ def _check_body(model: pin.Model, reader: Reader, key: str) -> None:
     try:
         resolve_body(model, name, reader.where(key))
     except JampinError as error:
-        raise reader.error(key, "no body (joint or frame) of this name", name, error.valid) from None
+        raise reader.error(
+            key, "no body (joint or frame) of this name", name, error.valid
+        ) from None
 
 
 def _section_of(error: JampinError) -> str:

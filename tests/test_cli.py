@@ -26,7 +26,12 @@ BLOCK = bundled_files()["block_in_palm"]
 def jampin(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
     """Run ``python -m jampin ARGS``; stdout and stderr captured as text (not a terminal)."""
     return subprocess.run(
-        [sys.executable, "-m", "jampin", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+        [sys.executable, "-m", "jampin", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        check=False,
+        timeout=300,
     )
 
 
@@ -44,7 +49,10 @@ def test_no_arguments_runs_the_demo_on_every_bundled_scene():
     for name in bundled_files():
         assert f"scene       {name}\n" in run.stdout
     # the paper's jam at x = 3/4 is found on both block-in-palm files, and at 0.075 on the UR5
-    assert run.stdout.count("  x = 0.75: impossible -> not-stable (condition 3) (singular statics)") == 2
+    assert (
+        run.stdout.count("  x = 0.75: impossible -> not-stable (condition 3) (singular statics)")
+        == 2
+    )
     assert "  x = 0.0750000003: impossible -> not-stable (condition 3)" in run.stdout
     # the peg: impossible deep in the hole, possible at the start of insertion
     assert "  phi = 0.13621229" in run.stdout and "undetermined -> possible" in run.stdout
@@ -74,7 +82,9 @@ def test_analyze_json_has_the_full_result_and_the_exit_code():
     result = data["result"]
     assert data["exit_code"] == 0 and data["parameters"]["x"] == 0.5
     assert result["verdict"] == "impossible" and result["verified"] is True
-    np.testing.assert_allclose(result["jamming_matrix"]["values"], expected.jamming_matrix.values, rtol=1e-12)
+    np.testing.assert_allclose(
+        result["jamming_matrix"]["values"], expected.jamming_matrix.values, rtol=1e-12
+    )
     assert result["jamming_matrix"]["columns"] == ["left_palm:z", "right_palm:z", "finger:z"]
     np.testing.assert_allclose(result["certificate"], expected.certificate)
     np.testing.assert_allclose(result["intensities"], [1.75, 1.25, 2.2361], atol=5e-5)
@@ -96,7 +106,10 @@ def test_analyze_exit_code_follows_the_verdict_on_a_3d_robot():
 
     expected = panda_push().analyze(0.0).verdict.value
     run = jampin("analyze", "panda_push")
-    assert run.returncode == {"impossible": 0, "possible": 3, "undetermined": 4, "not-stable": 5}[expected]
+    assert (
+        run.returncode
+        == {"impossible": 0, "possible": 3, "undetermined": 4, "not-stable": 5}[expected]
+    )
     assert f"verdict     {expected}" in run.stdout
     assert_fits_80_columns(run.stdout)
 
@@ -114,12 +127,18 @@ def test_sweep_table_csv_and_exit_code(tmp_path):
     assert "changes from impossible to not-stable between x = 0.7 and 0.75" in out
     assert_fits_80_columns(out)
     rows = list(csv.DictReader((tmp_path / "block_in_palm_sweep.csv").open()))
-    assert len(rows) == 30 and rows[0]["verdict"] == "impossible" and rows[-1]["verdict"] == "not-stable"
+    assert (
+        len(rows) == 30
+        and rows[0]["verdict"] == "impossible"
+        and rows[-1]["verdict"] == "not-stable"
+    )
     assert float(rows[5]["XEJM:finger_joint:left_palm:z"]) == pytest.approx(-2.4222, abs=5e-5)
     assert f"wrote {tmp_path / 'block_in_palm_sweep.csv'}" in run.stderr
     assert (tmp_path / "block_in_palm_sweep.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     picture = jampin("analyze", "block_in_palm", "--out", str(tmp_path))
-    assert picture.returncode == 0 and (tmp_path / "block_in_palm.png").read_bytes()[:4] == b"\x89PNG"
+    assert (
+        picture.returncode == 0 and (tmp_path / "block_in_palm.png").read_bytes()[:4] == b"\x89PNG"
+    )
 
 
 def test_peg_in_hole_possible_exits_3_with_a_witness_and_boundaries(tmp_path):
@@ -158,16 +177,24 @@ def test_sweep_over_friction_json():
     run = jampin("sweep", "block_in_palm", "--set", "x=0.3", "--param", "mu=0.1,0.5,1.0", "--json")
     data = json.loads(run.stdout)
     assert data["parameter"] == "mu" and data["values"] == [0.1, 0.5, 1.0]
-    assert data["verdicts"] == [block_in_palm(mu=mu).analyze(0.3).verdict.value for mu in (0.1, 0.5, 1.0)]
+    assert data["verdicts"] == [
+        block_in_palm(mu=mu).analyze(0.3).verdict.value for mu in (0.1, 0.5, 1.0)
+    ]
     assert run.returncode == data["exit_code"] == 5  # mu = 1 is not first-order stable
-    assert len(data["results"]) == 3 and data["results"][0]["jamming_matrix"]["rows"] == ["finger_joint"]
+    assert len(data["results"]) == 3 and data["results"][0]["jamming_matrix"]["rows"] == [
+        "finger_joint"
+    ]
 
 
 def test_sweep_progress_bar_only_on_a_terminal():
     controller, terminal = pty.openpty()
     run = subprocess.run(
         [sys.executable, "-m", "jampin", "sweep", "block_in_palm", "--param", "x=0.1:0.7:40"],
-        stdout=subprocess.PIPE, stderr=terminal, text=True, timeout=300,
+        stdout=subprocess.PIPE,
+        stderr=terminal,
+        text=True,
+        timeout=300,
+        check=False,
     )
     os.close(terminal)
     shown = os.read(controller, 65536).decode()
@@ -188,7 +215,10 @@ def test_scenes_lists_and_prints_bundled_files(tmp_path):
     printed = jampin("scenes", "block_in_palm")
     assert printed.stdout == BLOCK.read_text()
     missing = jampin("scenes", "nope")
-    assert missing.returncode == 2 and "no bundled scene 'nope'; bundled: block_in_palm" in missing.stderr
+    assert (
+        missing.returncode == 2
+        and "no bundled scene 'nope'; bundled: block_in_palm" in missing.stderr
+    )
 
 
 def test_describe_shows_names_roles_and_places():
@@ -208,8 +238,14 @@ def test_describe_shows_names_roles_and_places():
 @pytest.mark.parametrize(
     "replace, message",
     [
-        (('mode = "sliding"', 'mode = "slide"'), r"contacts[0].mode: is not a valid choice (got 'slide'); valid: rolling, sliding"),
-        (('finger_joint = "position"', 'finger = "position"'), "roles.finger: no joint with velocity coordinates of this name (got 'finger'); valid: block_planar, finger_joint"),
+        (
+            ('mode = "sliding"', 'mode = "slide"'),
+            r"contacts[0].mode: is not a valid choice (got 'slide'); valid: rolling, sliding",
+        ),
+        (
+            ('finger_joint = "position"', 'finger = "position"'),
+            "roles.finger: no joint with velocity coordinates of this name (got 'finger'); valid: block_planar, finger_joint",
+        ),
         (("[plan]", "[plans]"), "plans: unknown key; valid: scene, parameters, robot"),
     ],
 )
@@ -219,7 +255,9 @@ def test_broken_scene_files_exit_2(tmp_path, replace, message):
     run = jampin("analyze", str(path))
     assert run.returncode == 2
     assert run.stdout == ""
-    assert run.stderr.strip() == f"jampin: error: {path}: {message}" or message in run.stderr, run.stderr
+    assert run.stderr.strip() == f"jampin: error: {path}: {message}" or message in run.stderr, (
+        run.stderr
+    )
     assert f"{path}: " in run.stderr
 
 
@@ -229,26 +267,45 @@ def test_usage_errors_exit_2(tmp_path):
     run = jampin("analyze", "block_in_palm", "--set", "mu")
     assert run.returncode == 2 and "expected NAME=NUMBER" in run.stderr
     run = jampin("analyze", str(tmp_path / "absent.toml"))
-    assert run.returncode == 2 and "no such scene file or bundled scene; valid: block_in_palm" in run.stderr
+    assert (
+        run.returncode == 2
+        and "no such scene file or bundled scene; valid: block_in_palm" in run.stderr
+    )
 
 
 # -- a newcomer's path: copy a bundled file, point it at another robot, get a verdict --
 
 
+OLD_ROBOT = """bundled_urdf = "block_in_palm.urdf"   # or: urdf = "path/relative/to/this/file.urdf"
+gravity = [0.0, -1.0, 0.0]            # [m/s^2], world frame; mass 1 kg in the URDF, so m g = 1 N
+"""
+NEW_ROBOT = """example_robot_data = "panda"
+
+[robot.locked_joints]   # the joints that would leave the plane, and the fingers
+panda_joint1 = 0.0
+panda_joint3 = 0.0
+panda_joint5 = 0.0
+panda_joint7 = 0.0
+panda_finger_joint1 = 0.0
+panda_finger_joint2 = 0.0
+
+[[workpieces]]
+name = "block"
+joint = "planar"
+shape = "box"
+size = ["beta", "alpha", 0.04]
+mass = 0.5
+placement = { xyz = [0.0, 0.0, "top"], rpy = ["pi / 2", 0, 0] }
+"""
 NEWCOMER_EDITS = [
-    # the robot: the Panda of example-robot-data instead of the bundled URDF
-    ('bundled_urdf = "block_in_palm.urdf"   # or: urdf = "path/relative/to/this/file.urdf"\n'
-     'gravity = [0.0, -1.0, 0.0]            # [m/s^2], world frame; mass 1 kg in the URDF, so m g = 1 N\n',
-     'example_robot_data = "panda"\n'
-     'locked_joints = { panda_joint1 = 0.0, panda_joint3 = 0.0, panda_joint5 = 0.0, panda_joint7 = 0.0, '
-     'panda_finger_joint1 = 0.0, panda_finger_joint2 = 0.0 }\n\n'
-     '[[workpieces]]\nname = "block"\njoint = "planar"\nshape = "box"\nsize = ["beta", "alpha", 0.04]\n'
-     'mass = 0.5\nplacement = { xyz = [0.0, 0.0, "top"], rpy = ["pi / 2", 0, 0] }\n'),
+    # the robot: the Panda of example-robot-data and a box workpiece instead of the bundled URDF
+    (OLD_ROBOT, NEW_ROBOT),
+    # the palm is the horizontal plane through the axis of panda_joint2 (z = 0.333 m)
     ("x = 0.3                 #", "top = 0.333\nx = 0.015               #"),
     ("alpha = 1.0 ", "alpha = 0.05 "),
     ("beta = 2.0 ", "beta = 0.1 "),
-    # the contacts: the block's corners on the Panda's first link top, then the block on link 2
-    ('vertex = [0.0, 0.0, 0.0]', 'vertex = ["-beta / 2", "-alpha / 2", 0.0]'),
+    # the block's frame is at its centre
+    ("vertex = [0.0, 0.0, 0.0]", 'vertex = ["-beta / 2", "-alpha / 2", 0.0]'),
     ('vertex = ["beta", 0.0, 0.0]', 'vertex = ["beta / 2", "-alpha / 2", 0.0]'),
     ('vertex = [0.0, "alpha", 0.0]', 'vertex = ["-beta / 2", "alpha / 2", 0.0]'),
 ]
@@ -266,15 +323,27 @@ def test_newcomer_points_a_bundled_file_at_the_panda(tmp_path):
         assert old in text, old
         text = text.replace(old, new)
     text = (
-        text.replace('face_normal = [0.0, 1.0, 0.0]\nface_point = [0.0, 0.0, 0.0]',
-                     'face_normal = [0.0, 0.0, 1.0]\nface_point = [0.0, 0.0, "top"]')
-        .replace('face_body = "finger"\nface_normal = [0.0, -1.0, 0.0]',
-                 'face_body = "panda_joint2"\nface_normal = [1.0, 0.0, 0.0]')
-        .replace('finger_joint = "position"', 'panda_joint2 = "position"\npanda_joint4 = "position"\npanda_joint6 = "position"')
+        text.replace(
+            "face_normal = [0.0, 1.0, 0.0]\nface_point = [0.0, 0.0, 0.0]",
+            'face_normal = [0.0, 0.0, 1.0]\nface_point = [0.0, 0.0, "top"]',
+        )
+        .replace(
+            'face_body = "finger"\nface_normal = [0.0, -1.0, 0.0]',
+            'face_body = "panda_joint2"\nface_normal = [1.0, 0.0, 0.0]',
+        )
+        .replace(
+            'finger_joint = "position"',
+            'panda_joint2 = "position"\npanda_joint4 = "position"\npanda_joint6 = "position"',
+        )
         .replace('plane = "xy"', 'plane = "zx"')
-        .replace('q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]',
-                 'q = { block_joint = ["x + beta / 2", "alpha / 2", 0], panda_joint2 = "pi / 2 - atan2(alpha, x)" }')
-        .replace('v = { finger_joint = -1.0 }', 'v = { panda_joint2 = 1.0, panda_joint4 = 0.0, panda_joint6 = 0.0 }')
+        .replace(
+            'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]',
+            'q = { block_joint = ["x + beta / 2", "alpha / 2", 0], panda_joint2 = "pi / 2 - atan2(alpha, x)" }',
+        )
+        .replace(
+            "v = { finger_joint = -1.0 }",
+            "v = { panda_joint2 = 1.0, panda_joint4 = 0.0, panda_joint6 = 0.0 }",
+        )
         .replace("range = [0.05, 1.5]", "range = [0.005, 0.15]")
     )
     path = tmp_path / "my_panda.toml"
@@ -286,5 +355,7 @@ def test_newcomer_points_a_bundled_file_at_the_panda(tmp_path):
     data = json.loads(swept.stdout)
     assert swept.returncode == 5, swept.stderr
     # the same physics as the paper's block at 1/20 scale: impossible until x = alpha * 3/4
-    expected = [block_in_palm(alpha=1.0, beta=2.0).analyze(20 * x).verdict.value for x in data["values"]]
+    expected = [
+        block_in_palm(alpha=1.0, beta=2.0).analyze(20 * x).verdict.value for x in data["values"]
+    ]
     assert data["verdicts"] == expected

@@ -29,7 +29,9 @@ def assert_same_result(a, b, tol=1e-12):
             np.testing.assert_allclose(x, y, rtol=tol, atol=tol)
     assert (a.jamming_matrix is None) == (b.jamming_matrix is None)
     if a.jamming_matrix is not None:
-        np.testing.assert_allclose(a.jamming_matrix.values, b.jamming_matrix.values, rtol=tol, atol=tol)
+        np.testing.assert_allclose(
+            a.jamming_matrix.values, b.jamming_matrix.values, rtol=tol, atol=tol
+        )
         assert a.jamming_matrix.rows == b.jamming_matrix.rows
         assert a.jamming_matrix.columns == b.jamming_matrix.columns
     np.testing.assert_allclose(a.margin, b.margin, rtol=tol, atol=tol)  # NaN == NaN here
@@ -93,15 +95,20 @@ def test_panda_push_file_matches_builder():
     for k, s in enumerate(np.linspace(-0.1, 0.1, 5)):
         assert_same_result(analyze(k), scene.analyze(float(s)), tol=1e-9)
     assert_same_result(file.analyze(), scene.analyze(0.0), tol=1e-9)
-    assert_same_result(file.analyze({"mu_table": 0.5, "grip": 5.0}),
-                       panda_push(mu_table=0.5, grip=5.0).analyze(0.0), tol=1e-9)
+    assert_same_result(
+        file.analyze({"mu_table": 0.5, "grip": 5.0}),
+        panda_push(mu_table=0.5, grip=5.0).analyze(0.0),
+        tol=1e-9,
+    )
 
 
 def test_block_in_palm_file_reproduces_paper_numbers():
     result = load(BLOCK).analyze()  # x = 0.3 by default
     np.testing.assert_allclose(result.intensities, [0.9167, 0.9722, 1.1600], atol=5e-5)
     np.testing.assert_allclose(result.position_efforts, [-1.2111], atol=5e-5)
-    np.testing.assert_allclose(result.jamming_matrix.values, [[-2.4222, -2.4222, -1.8561]], atol=5e-5)
+    np.testing.assert_allclose(
+        result.jamming_matrix.values, [[-2.4222, -2.4222, -1.8561]], atol=5e-5
+    )
     assert result.verdict is Verdict.IMPOSSIBLE and result.verify()
 
 
@@ -114,10 +121,11 @@ def test_sweeping_mu_rebuilds_the_analyzer_and_matches_builder():
 
 
 def test_configuration_table_by_joint_name_equals_raw_vector(tmp_path):
-    text = block_text(**{
-        'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]':
-            'q = { block_planar = ["x", 0, 0], finger_joint = "atan2(alpha, x)" }'
-    })
+    text = block_text(
+        **{
+            'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = { block_planar = ["x", 0, 0], finger_joint = "atan2(alpha, x)" }'
+        }
+    )
     by_name = load(write(tmp_path, text))
     for x in (0.2, 0.6, 1.0):
         assert_same_result(by_name.analyze({"x": x}), load(BLOCK).analyze({"x": x}))
@@ -154,9 +162,9 @@ def test_every_bundled_file_loads_and_analyzes():
 
 def test_expressions_evaluate_with_parameters_and_record_use():
     used: set[str] = set()
-    assert evaluate("atan2(alpha, x) + pi", {"alpha": 1.0, "x": 0.5, "y": 2.0}, used) == pytest.approx(
-        math.atan2(1.0, 0.5) + math.pi
-    )
+    assert evaluate(
+        "atan2(alpha, x) + pi", {"alpha": 1.0, "x": 0.5, "y": 2.0}, used
+    ) == pytest.approx(math.atan2(1.0, 0.5) + math.pi)
     assert used == {"alpha", "x"}
     assert evaluate("-beta / 2 ** 2", {"beta": 2.0}) == -0.5
 
@@ -185,39 +193,96 @@ def test_bad_expressions_are_named(text, message):
 @pytest.mark.parametrize(
     "replace, key, message",
     [
-        ({'[analysis]': '[analysys]'}, r"analysys", r"unknown key.*valid: scene, parameters, robot"),
-        ({'mode = "sliding"\nmu = "mu"\n\n[[contacts]]\nname = "right_palm"':
-          'mode = "slipping"\nmu = "mu"\n\n[[contacts]]\nname = "right_palm"'},
-         r"contacts\[0\]\.mode", r"'slipping'.*valid: rolling, sliding"),
-        ({'finger_joint = "position"': 'finger_joint = "stiff"'}, r"roles\.finger_joint",
-         r"'stiff'.*valid: passive, effort, position"),
-        ({'finger_joint = "position"': 'fingerjoint = "position"'}, r"roles\.fingerjoint",
-         r"valid: block_planar, finger_joint"),
-        ({'face_normal = [0.0, -1.0, 0.0]': 'face_normal = [0.0, -2.0, 0.0]'}, r"contacts\[2\]\.face_normal",
-         r"unit vector, has norm 2"),
-        ({'vertex = [0.0, "alpha", 0.0]': 'vertex = [0.0, "alpah", 0.0]'}, r"contacts\[2\]\.vertex\[1\]",
-         r"unknown name 'alpah'; known names are: alpha, beta, mu, x"),
-        ({'face_body = "finger"': 'face_body = "fingr"'}, r"contacts\[2\]\.face_body",
-         r"'fingr'.*valid: .*finger"),
+        (
+            {"[analysis]": "[analysys]"},
+            r"analysys",
+            r"unknown key.*valid: scene, parameters, robot",
+        ),
+        (
+            {
+                'mode = "sliding"\nmu = "mu"\n\n[[contacts]]\nname = "right_palm"': 'mode = "slipping"\nmu = "mu"\n\n[[contacts]]\nname = "right_palm"'
+            },
+            r"contacts\[0\]\.mode",
+            r"'slipping'.*valid: rolling, sliding",
+        ),
+        (
+            {'finger_joint = "position"': 'finger_joint = "stiff"'},
+            r"roles\.finger_joint",
+            r"'stiff'.*valid: passive, effort, position",
+        ),
+        (
+            {'finger_joint = "position"': 'fingerjoint = "position"'},
+            r"roles\.fingerjoint",
+            r"valid: block_planar, finger_joint",
+        ),
+        (
+            {"face_normal = [0.0, -1.0, 0.0]": "face_normal = [0.0, -2.0, 0.0]"},
+            r"contacts\[2\]\.face_normal",
+            r"unit vector, has norm 2",
+        ),
+        (
+            {'vertex = [0.0, "alpha", 0.0]': 'vertex = [0.0, "alpah", 0.0]'},
+            r"contacts\[2\]\.vertex\[1\]",
+            r"unknown name 'alpah'; known names are: alpha, beta, mu, x",
+        ),
+        (
+            {'face_body = "finger"': 'face_body = "fingr"'},
+            r"contacts\[2\]\.face_body",
+            r"'fingr'.*valid: .*finger",
+        ),
         ({'plane = "xy"': 'plane = "xz"'}, r"analysis\.plane", r"'xz'.*valid: xy, yz, zx"),
-        ({'bundled_urdf = "block_in_palm.urdf"': 'bundled_urdf = "palm.urdf"'}, r"robot\.bundled_urdf",
-         r"'palm.urdf'.*valid: block_in_palm.urdf"),
-        ({'bundled_urdf = "block_in_palm.urdf"': 'urdf = "missing.urdf"'}, r"robot\.urdf", r"no such file"),
-        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.0, 1.0, "atan2(alpha, x)"]'},
-         r"plan\.q", r"must have 5 numbers, has 4"),
-        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.0, 2.0, 0.0, 1.0]'},
-         r"plan\.q", r"not a normalized configuration"),
-        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = { block = [0.3, 0, 0] }'},
-         r"plan\.q\.block", r"no joint of this name.*valid: block_planar, finger_joint"),
-        ({'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = { block_planar = [0.3, 0], finger_joint = 1.2 }'},
-         r"plan\.q\.block_planar", r"Planar joint takes \[x, y, theta\]"),
-        ({'v = { finger_joint = -1.0 }': 'v = { finger_joint = true }'}, r"plan\.v\.finger_joint",
-         r"must be a number or an arithmetic expression string \(got True\)"),
-        ({'samples = 30': 'samples = 1'}, r"sweep\.samples", r"integer >= 2 \(got 1\)"),
-        ({'parameter = "x"': 'parameter = "z"'}, r"sweep\.parameter", r"'z'.*valid: alpha, beta, mu, x"),
-        ({'format = 1': 'format = 2'}, r"scene\.format", r"format 1 \(got 2\)"),
-        ({'mu = 0.5 ': 'mu = "half" '}, r"parameters\.mu", r"plain number"),
-        ({'mu = 0.5 ': 'sin = 0.5 '}, r"parameters\.sin", r"must be an identifier and not a function"),
+        (
+            {'bundled_urdf = "block_in_palm.urdf"': 'bundled_urdf = "palm.urdf"'},
+            r"robot\.bundled_urdf",
+            r"'palm.urdf'.*valid: block_in_palm.urdf",
+        ),
+        (
+            {'bundled_urdf = "block_in_palm.urdf"': 'urdf = "missing.urdf"'},
+            r"robot\.urdf",
+            r"no such file",
+        ),
+        (
+            {
+                'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.0, 1.0, "atan2(alpha, x)"]'
+            },
+            r"plan\.q",
+            r"must have 5 numbers, has 4",
+        ),
+        (
+            {'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.0, 2.0, 0.0, 1.0]'},
+            r"plan\.q",
+            r"not a normalized configuration",
+        ),
+        (
+            {'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': "q = { block = [0.3, 0, 0] }"},
+            r"plan\.q\.block",
+            r"no joint of this name.*valid: block_planar, finger_joint",
+        ),
+        (
+            {
+                'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': "q = { block_planar = [0.3, 0], finger_joint = 1.2 }"
+            },
+            r"plan\.q\.block_planar",
+            r"Planar joint takes \[x, y, theta\]",
+        ),
+        (
+            {"v = { finger_joint = -1.0 }": "v = { finger_joint = true }"},
+            r"plan\.v\.finger_joint",
+            r"must be a number or an arithmetic expression string \(got True\)",
+        ),
+        ({"samples = 30": "samples = 1"}, r"sweep\.samples", r"integer >= 2 \(got 1\)"),
+        (
+            {'parameter = "x"': 'parameter = "z"'},
+            r"sweep\.parameter",
+            r"'z'.*valid: alpha, beta, mu, x",
+        ),
+        ({"format = 1": "format = 2"}, r"scene\.format", r"format 1 \(got 2\)"),
+        ({"mu = 0.5 ": 'mu = "half" '}, r"parameters\.mu", r"plain number"),
+        (
+            {"mu = 0.5 ": "sin = 0.5 "},
+            r"parameters\.sin",
+            r"must be an identifier and not a function",
+        ),
     ],
 )
 def test_errors_quote_file_key_value_and_choices(tmp_path, replace, key, message):
@@ -235,14 +300,22 @@ def test_errors_quote_file_key_value_and_choices(tmp_path, replace, key, message
 
 def test_core_errors_are_attributed_to_the_scene_file(tmp_path):
     # one contact made rolling: 4 constraint rows for 3 passive coordinates
-    text = block_text(**{'mode = "sliding"\nmu = "mu"\n\n[roles]': 'mode = "rolling"\nmu = "mu"\n\n[roles]'})
+    text = block_text(
+        **{'mode = "sliding"\nmu = "mu"\n\n[roles]': 'mode = "rolling"\nmu = "mu"\n\n[roles]'}
+    )
     path = write(tmp_path, text)
     with pytest.raises(SceneFileError, match=rf"^{path}: roles: .*contacts impose 4"):
         load(path).analyze()
     # the plan moves the block off the palm: the vertex-face check fails at analysis
-    text = block_text(**{'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.1, 1.0, 0.0, "atan2(alpha, x)"]'})
+    text = block_text(
+        **{
+            'q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]': 'q = ["x", 0.1, 1.0, 0.0, "atan2(alpha, x)"]'
+        }
+    )
     path = write(tmp_path, text, "lifted.toml")
-    with pytest.raises(SceneFileError, match=rf"^{path}: plan: contact 'left_palm': vertex is 0.1 m from the face"):
+    with pytest.raises(
+        SceneFileError, match=rf"^{path}: plan: contact 'left_palm': vertex is 0.1 m from the face"
+    ):
         load(path).analyze()
 
 
@@ -258,7 +331,9 @@ def test_not_toml_and_missing_sections(tmp_path):
 
 
 def test_unknown_parameter_override_lists_parameters():
-    with pytest.raises(SceneFileError, match=r"parameters\.m: no such parameter.*valid: alpha, beta, mu, x"):
+    with pytest.raises(
+        SceneFileError, match=r"parameters\.m: no such parameter.*valid: alpha, beta, mu, x"
+    ):
         load(BLOCK).values({"m": 1.0})
 
 

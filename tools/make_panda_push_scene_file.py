@@ -18,7 +18,7 @@ from jampin.scenes.panda_push import Grasp
 S_VALUES = np.linspace(-0.1, 0.1, 5)  # [m] hand displacements of the configuration list
 SPEED = 0.05  # [m/s] the builder's default
 
-HEADER = '''# The Panda drags a box grasped between its fingertips; one bottom corner of the box slides
+HEADER = """# The Panda drags a box grasped between its fingertips; one bottom corner of the box slides
 # on the table. 3D, contacts found by coal on the Panda's fingertip boxes, the box and the table.
 # Made by tools/make_panda_push_scene_file.py from jampin.scenes.panda_push (whose inverse
 # kinematics gives the configurations): [plan] is the hand at s = 0, and [sweep] lists the
@@ -79,18 +79,25 @@ mode = "sliding"
 [analysis]
 touch_tolerance = 1e-7
 
-'''
+"""
 
 
 def velocities(v_plan: dict[str, float]) -> str:
     """Planned velocities as ``{ joint = "speed * r", ... }`` (linear in the hand speed)."""
-    items = [f'{name} = "speed * {rate / SPEED!r}"' if rate else f"{name} = 0.0" for name, rate in v_plan.items()]
+    items = [
+        f'{name} = "speed * {rate / SPEED!r}"' if rate else f"{name} = 0.0"
+        for name, rate in v_plan.items()
+    ]
     return "{ " + ", ".join(items) + " }"
 
 
 def main() -> None:
     scene, grasp = panda_push(speed=SPEED), Grasp()
-    roles = {name: role.value for name, role in scene.analyzer.partition.joint_roles.items() if not name.startswith("box")}
+    roles = {
+        name: role.value
+        for name, role in scene.analyzer.partition.joint_roles.items()
+        if not name.startswith("box")
+    }
     text = HEADER.format(
         s=", ".join(f"{s:g}" for s in S_VALUES),
         size=list(grasp.size),
@@ -106,7 +113,9 @@ def main() -> None:
         point = scene.plan(float(s))
         text += f"  {{ q = {[float(x) for x in point.q]!r}, v = {velocities(point.v_plan)} }},\n"
     text += "]\n"
-    path = Path(__file__).resolve().parent.parent / "jampin" / "scenes" / "files" / "panda_push.toml"
+    path = (
+        Path(__file__).resolve().parent.parent / "jampin" / "scenes" / "files" / "panda_push.toml"
+    )
     path.write_text(text)
     print(f"wrote {path}")
 
