@@ -12,6 +12,7 @@ import os
 import pty
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -24,12 +25,16 @@ BLOCK = bundled_files()["block_in_palm"]
 
 
 def jampin(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess:
-    """Run ``python -m jampin ARGS``; stdout and stderr captured as text (not a terminal)."""
+    """Run ``python -m jampin ARGS``; stdout and stderr captured as text (not a terminal).
+
+    The default working directory is the system's temporary folder, not the
+    repository, so ``-m jampin`` runs the installed package, as for a user.
+    """
     return subprocess.run(
         [sys.executable, "-m", "jampin", *args],
         capture_output=True,
         text=True,
-        cwd=cwd,
+        cwd=cwd or tempfile.gettempdir(),
         check=False,
         timeout=300,
     )
@@ -190,6 +195,7 @@ def test_sweep_progress_bar_only_on_a_terminal():
     controller, terminal = pty.openpty()
     run = subprocess.run(
         [sys.executable, "-m", "jampin", "sweep", "block_in_palm", "--param", "x=0.1:0.7:40"],
+        cwd=tempfile.gettempdir(),
         stdout=subprocess.PIPE,
         stderr=terminal,
         text=True,
