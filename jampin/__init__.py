@@ -5,7 +5,9 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 
 from .analyzer import JamAnalyzer
 from .boundaries import Boundary, BoundarySearch, find_boundaries
+from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
+from .diagnosis import Diagnosis, diagnose
 from .geometry import ContactPair, GeometryContacts
 from .exceptions import (
     ContactError,
@@ -40,6 +42,9 @@ __all__ = [
     "BoundarySearch",
     "CriticalFriction",
     "IntervalVerdict",
+    "ComplianceSearch",
+    "Diagnosis",
+    "RoleAssignment",
     "Conditioning",
     "Contact",
     "ContactError",
@@ -65,6 +70,9 @@ __all__ = [
     "critical_friction",
     "find_boundaries",
     "plan_report",
+    "diagnose",
+    "holding_efforts",
+    "search_roles",
     "sweep",
     "verdict_over_intervals",
     "with_friction",
