@@ -22,7 +22,8 @@ HEADER = """# The Panda drags a box grasped between its fingertips; one bottom c
 # on the table. 3D, contacts found by coal on the Panda's fingertip boxes, the box and the table.
 # Made by tools/make_panda_push_scene_file.py from jampin.scenes.panda_push (whose inverse
 # kinematics gives the configurations): [plan] is the hand at s = 0, and [sweep] lists the
-# configurations at s = {s} m, each with its planned joint velocities.
+# configurations at s = {s} m, each with its planned joint velocities and the joints
+# that really move (jammed; the others have rates at the level of the IK's rounding).
 
 [scene]
 name = "panda_push"
@@ -91,6 +92,12 @@ def velocities(v_plan: dict[str, float]) -> str:
     return "{ " + ", ".join(items) + " }"
 
 
+def jammed(point) -> str:
+    """The builder's jammed joints (the arm joints that really move) as a TOML array, or all moving."""
+    names = point.jammed if point.jammed is not None else [n for n, v in point.v_plan.items() if v]
+    return "[" + ", ".join(f'"{name}"' for name in names) + "]"
+
+
 def main() -> None:
     scene, grasp = panda_push(speed=SPEED), Grasp()
     roles = {
@@ -108,10 +115,14 @@ def main() -> None:
     text += "[plan]\n"
     text += f"q = {[float(x) for x in start.q]!r}\n"
     text += f"v = {velocities(start.v_plan)}\n"
-    text += 'tau = { panda_finger_joint2 = "-grip" }\n\n[sweep]\nconfigurations = [\n'
+    text += 'tau = { panda_finger_joint2 = "-grip" }\n'
+    text += f"jammed = {jammed(start)}\n\n[sweep]\nconfigurations = [\n"
     for s in S_VALUES:
         point = scene.plan(float(s))
-        text += f"  {{ q = {[float(x) for x in point.q]!r}, v = {velocities(point.v_plan)} }},\n"
+        text += (
+            f"  {{ q = {[float(x) for x in point.q]!r}, v = {velocities(point.v_plan)}, "
+            f"jammed = {jammed(point)} }},\n"
+        )
     text += "]\n"
     path = (
         Path(__file__).resolve().parent.parent / "jampin" / "scenes" / "files" / "panda_push.toml"
