@@ -159,6 +159,8 @@ def result_dict(result: JamResult, position_labels: Sequence[str]) -> dict[str, 
 
 def number(value: float | None, width: int = 10, digits: int = 4) -> str:
     """A number right-aligned in ``width`` characters ('-' for NaN or None)."""
+    if value is not None and value == 0.0:
+        value = 0.0  # no "-0"
     if value is None or not math.isfinite(value):
         text = "-" if value is None or math.isnan(value) else ("inf" if value > 0 else "-inf")
     else:
@@ -176,8 +178,17 @@ def clip(text: str, width: int) -> str:
 def matrix_table(
     values: np.ndarray, rows: Sequence[str], columns: Sequence[str], width: int = WIDTH
 ) -> list[str]:
-    """A labelled matrix in blocks of columns that fit in ``width`` characters."""
+    """A labelled matrix in blocks of columns that fit in ``width`` characters.
+
+    A matrix with more columns than fit on a line and fewer rows than columns
+    is printed transposed (one line per column), under a note saying so.
+    """
     label = min(max([len(r) for r in rows] + [6]), 24) + 1
+    wide = min(max([len(c) for c in columns] + [10]) + 2, 22)
+    if len(columns) > max((width - label) // wide, 1) and len(rows) < len(columns):
+        return ["(transposed: one line per column)"] + matrix_table(
+            np.asarray(values).T, columns, rows, width
+        )
     cell = min(max([len(c) for c in columns] + [10]) + 2, 22)
     per_block = max((width - label) // cell, 1)
     lines = []

@@ -10,7 +10,13 @@ import pytest
 
 from jampin.scene_expression import ExpressionError, evaluate
 from jampin.scene_file import SceneFileError, bundled_files, load, resolve
-from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push, peg_in_hole
+from jampin.scenes import (
+    block_in_palm,
+    block_in_palm_geometry,
+    panda_push,
+    peg_in_hole,
+    stacked_boxes,
+)
 from jampin.verdict import Verdict
 
 BLOCK = bundled_files()["block_in_palm"]
@@ -86,6 +92,13 @@ def test_peg_in_hole_file_matches_builder(mu, moment):
     np.testing.assert_allclose([file.sweep.values[0], file.sweep.values[-1]], [lo, hi], rtol=1e-12)
     for phi in np.linspace(lo, hi, 23):
         assert_same_result(analyze(float(phi)), scene.analyze(float(phi)), tol=1e-9)
+
+
+def test_stacked_boxes_file_matches_builder():
+    scene, file = stacked_boxes(mu_boxes=0.5), load(bundled_files()["stacked_boxes"])
+    analyze = file.sweep_function("s", {"mu_boxes": 0.5})
+    for s in np.linspace(0.0, 0.1, 5):
+        assert_same_result(analyze(float(s)), scene.analyze(float(s)), tol=1e-12)
 
 
 def test_panda_push_file_matches_builder():
