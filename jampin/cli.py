@@ -19,7 +19,7 @@ import json
 import math
 import os
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict
 from pathlib import Path
 
@@ -461,6 +461,22 @@ def command_analyze(args: argparse.Namespace) -> int:
     return code
 
 
+def sweep_function(
+    file: SceneFile, parameter: str, fixed: Mapping[str, float]
+) -> Callable[[float], JamResult]:
+    """``file.sweep_function``, its errors saying at which value of ``parameter`` they arose."""
+    analyze = file.sweep_function(parameter, fixed)
+
+    def at(s: float) -> JamResult:
+        try:
+            return analyze(s)
+        except SceneFileError as error:
+            message = f"at {parameter} = {s:.9g}: {error.message}"
+            raise SceneFileError(error.file, error.key, message) from None
+
+    return at
+
+
 def boundary_search(
     file: SceneFile, parameter: str, s_values: np.ndarray, fixed: Mapping[str, float]
 ) -> BoundarySearch | None:
@@ -473,7 +489,7 @@ def boundary_search(
         return None
     if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
         return None
-    analyze = file.sweep_function(parameter, fixed)
+    analyze = sweep_function(file, parameter, fixed)
     return find_boundaries(
         analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values)
     )
@@ -502,7 +518,10 @@ def friction_lines(built: BuiltScene, point, label: str) -> list[str]:
     """The critical friction scale k at one plan point (every μ times k, k in [0.01, 4])."""
     from .friction import critical_friction
 
-    found = critical_friction(built.analyzer, point)
+    try:
+        found = critical_friction(built.analyzer, point)
+    except RuntimeError as error:  # the boundary search's evaluation budget
+        return [f"  {label}: not found ({error})"]
     lines = [f"  {label}: {found.nominal.value} at k = 1"]
     for direction, boundary in (("lower", found.below), ("higher", found.above)):
         if boundary is None:
@@ -541,7 +560,7 @@ def run_sweep(
     progress: bool | None,
 ) -> tuple[Sweep, list[JamResult], tuple[str, ...]]:
     """Analyse the scene at every value of ``parameter``; keep every result."""
-    analyze = file.sweep_function(parameter, fixed)
+    analyze = sweep_function(file, parameter, fixed)
     results: list[JamResult] = []
 
     def record(s: float) -> JamResult:
@@ -617,6 +636,7 @@ def sweep_report(
     fixed: Mapping[str, float],
     show_all: bool = False,
     search: BoundarySearch | None = None,
+    exit_line: bool = True,
 ) -> list[str]:
     """The lines ``jampin sweep`` prints."""
     lines = header(file, fixed, skip=parameter)
@@ -640,10 +660,11 @@ def sweep_report(
     if search is not None:
         lines += boundary_lines(parameter, search)
     code = exit_code(swept.verdicts)
-    lines += [
-        f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
-        for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))
-    ]
+    if exit_line:
+        lines += [
+            f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
+            for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))
+        ]
     return lines
 
 
@@ -854,10 +875,11 @@ def command_demo(args: argparse.Namespace) -> int:
             file, parameter, s_values, fixed, False if args.no_progress else None
         )
         search = boundary_search(file, parameter, s_values, fixed)
-        lines += sweep_report(file, parameter, swept, results, labels, fixed, search=search)
-        lines = [line for line in lines if not line.startswith(("exit code", " " * 15))]
-        if search is not None:
-            built = file.build(fixed)
+        lines += sweep_report(
+            file, parameter, swept, results, labels, fixed, search=search, exit_line=False
+        )
+        built = file.build(fixed)
+        if search is not None and built.analyzer.planar:
             lines.append(
                 "critical friction scale k (every mu times k) at a quarter, half, three quarters:"
             )

@@ -86,6 +86,7 @@ class SceneFileError(InputError):
     Attributes:
         file: path of the scene file.
         key: dotted key at fault, e.g. ``contacts[2].mu`` (empty for the whole file).
+        message: what is wrong, with the value and the valid choices.
         value: the offending value (None if the key is missing).
         valid: the valid choices, if there is a finite list of them.
     """
@@ -107,6 +108,7 @@ class SceneFileError(InputError):
             text += f" (got {value!r})"
         if self.valid is not None:
             text += f"; valid: {', '.join(self.valid)}"
+        self.message = text
         super().__init__(f"{self.file}: {key}" if key else self.file, text)
 
 
