@@ -30,7 +30,7 @@ import pinocchio as pin
 
 from .analyzer import JamAnalyzer
 from .contact import Contact, ContactSource, Mode, VertexFaceContact, resolve_body
-from .exceptions import InputError, JampinError
+from .exceptions import ContactError, InputError, JampinError, RoleError
 from .geometry import MESH_POLICIES, ContactPair, GeometryContacts
 from .result import JamResult
 from .robots import (
@@ -155,7 +155,7 @@ class Reader:
         if key in self.table:
             return self.table[key]
         if default is _MISSING:
-            raise self.error(key, "missing required key", valid=sorted(self.table) or None)
+            raise self.error(key, "missing required key")
         return default
 
     def child(self, key: str, default: object = _MISSING) -> Reader:
@@ -191,18 +191,16 @@ class Reader:
         return float(value)
 
     def number(self, key: str, default: object = _MISSING) -> float:
-        """The number at ``key``."""
-        value = self.raw(key, default)
-        return (
-            value if value is default and default is not _MISSING else self.number_value(value, key)
-        )
+        """The number at ``key`` (``default`` if absent and given)."""
+        if key not in self.table and default is not _MISSING:
+            return default
+        return self.number_value(self.raw(key), key)
 
     def numbers(self, key: str, size: int | None = None, default: object = _MISSING) -> np.ndarray:
-        """The array of numbers at ``key``, shape (size,) if ``size`` is given."""
-        value = self.raw(key, default)
-        if value is default and default is not _MISSING:
-            return value
-        return self.numbers_value(value, key, size)
+        """The array of numbers at ``key``, shape (size,) if ``size`` is given (``default`` if absent)."""
+        if key not in self.table and default is not _MISSING:
+            return default
+        return self.numbers_value(self.raw(key), key, size)
 
     def numbers_value(self, value: Any, key: str, size: int | None = None) -> np.ndarray:
         """``value`` as an array of numbers, shape (size,) if ``size`` is given."""
@@ -224,10 +222,12 @@ class Reader:
     def string(
         self, key: str, choices: Sequence[str] | None = None, default: object = _MISSING
     ) -> str:
-        """The string at ``key``, one of ``choices`` if given."""
-        value = self.raw(key, default)
-        if value is default and default is not _MISSING:
-            return value
+        """The string at ``key``, one of ``choices`` if given (``default`` if absent)."""
+        if key not in self.table:
+            if default is not _MISSING:
+                return default
+            raise self.error(key, "missing required key", valid=choices)
+        value = self.raw(key)
         if not isinstance(value, str):
             raise self.error(key, "must be a string", value, choices)
         if choices is not None and value not in choices:
@@ -390,7 +390,8 @@ class SceneFile:
         try:
             analyzer = JamAnalyzer(model, contacts, roles, plane, tolerances)
         except JampinError as error:
-            raise SceneFileError(self.path, _section_of(error), str(error)) from None
+            section = _section_of(error, {pair.name for pair in pairs})
+            raise SceneFileError(self.path, section, str(error)) from None
         self.model_parameters = used
         return BuiltScene(analyzer, robot)
 
@@ -972,13 +973,14 @@ def _check_body(model: pin.Model, reader: Reader, key: str) -> None:
         ) from None
 
 
-def _section_of(error: JampinError) -> str:
-    from .exceptions import ContactError, RoleError
-
+def _section_of(error: JampinError, pair_names: set[str]) -> str:
+    """The section of the scene file an error of the core is about."""
     if isinstance(error, RoleError):
         return "roles"
     if isinstance(error, ContactError):
-        return f"contacts ({error.contact})"
+        return "contact_pairs" if error.contact in pair_names else "contacts"
+    if "contact pair" in getattr(error, "where", ""):
+        return "contact_pairs"
     return "scene"
 
 

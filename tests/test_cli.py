@@ -65,6 +65,15 @@ def test_no_arguments_runs_the_demo_on_every_bundled_scene():
     assert run.stderr == ""  # no progress bar when stderr is not a terminal
 
 
+def test_console_script_is_installed():
+    script = Path(sys.executable).parent / "jampin"
+    assert script.is_file(), f"no console script at {script}"
+    run = subprocess.run(
+        [str(script), "--version"], capture_output=True, text=True, timeout=300, check=False
+    )
+    assert run.returncode == 0 and run.stdout.strip() == "jampin 0.1.0"
+
+
 # -- analyze -----------------------------------------------------------------------
 
 

@@ -358,3 +358,71 @@ def test_the_documented_scene_file_runs(tmp_path):
     file = load(write(tmp_path, example, "documented.toml"))
     for x in (0.3, 0.8):
         assert_same_result(file.analyze({"x": x}), block_in_palm().analyze(x))
+
+
+def test_geometry_contact_errors_name_the_pair_and_the_distance(tmp_path):
+    geometry = bundled_files()["block_in_palm_geometry"].read_text()
+    path = write(tmp_path, geometry.replace('a = "finger_stick"', 'a = "finger_stik"'))
+    with pytest.raises(
+        SceneFileError,
+        match=r"contact_pairs: unknown geometry object 'finger_stik'.*"
+        r"valid names are: block_box, finger_stick, palm",
+    ):
+        load(path).analyze()
+    lifted = geometry.replace('q = ["x", 0.0, 1.0', 'q = ["x", 0.01, 1.0')
+    path = write(tmp_path, lifted, "lifted.toml")
+    with pytest.raises(
+        SceneFileError,
+        match=r"plan: contact 'palm': objects 'palm' and 'block_box' "
+        r"are apart: signed distance 0.01 m",
+    ):
+        load(path).analyze()
+    shapes = geometry.replace(
+        "[robot]", '[[environment]]\nname = "wall"\nshape = "cone"\n\n[robot]'
+    )
+    with pytest.raises(
+        SceneFileError,
+        match=r"environment\[0\]\.shape: is not a valid choice "
+        r"\(got 'cone'\); valid: box, cylinder, sphere, halfspace",
+    ):
+        load(write(tmp_path, shapes, "shapes.toml")).analyze()
+
+
+def test_workpieces_are_composed_and_passive_by_default(tmp_path):
+    """A box workpiece on a free-flyer over a halfspace floor joins the model, passive."""
+    text = """
+[parameters]
+h = 0.05
+[robot]
+bundled_urdf = "block_in_palm.urdf"
+[[workpieces]]
+name = "crate"
+shape = "box"
+size = [0.2, 0.1, "2 * h"]
+mass = 2.0
+placement = { xyz = [3.0, 0.0, 0.0] }
+[[environment]]
+name = "floor"
+shape = "halfspace"
+normal = [0.0, 0.0, 1.0]
+offset = 0.0
+[roles]
+finger_joint = "position"
+[plan]
+q = { crate_joint = [3.0, 0.0, "h", 0.0, 0.0, 0.0] }
+v = { finger_joint = 1.0 }
+"""
+    pair = (
+        '[[contact_pairs]]\nname = "rest"\na = "floor"\nb = "crate"\nmu = 0.5\nmode = "sliding"\n'
+    )
+    # the composed model has the crate's free-flyer, passive by default, next to the block's joint
+    with pytest.raises(
+        SceneFileError,
+        match=r"roles: .*contacts impose 1 .* but 9 coordinates are "
+        r"passive or effort-controlled \(block_planar, crate_joint\)",
+    ):
+        load(write(tmp_path, text + pair)).build()
+    # a rolling face-on-floor contact of the crate alone: 4 corners x 3 rows = 12 rows vs 9
+    rolling = text + pair.replace('mode = "sliding"', 'mode = "rolling"\npoints = 4')
+    with pytest.raises(SceneFileError, match=r"contacts impose 12"):
+        load(write(tmp_path, rolling, "rolling.toml")).build()
