@@ -5,6 +5,7 @@ Subcommands (``jampin --help``, ``docs/cli.md``):
 * ``jampin analyze SCENE``: the verdict at the scene's plan, with its proof;
 * ``jampin sweep SCENE [--param NAME=LO:HI[:N]]``: verdicts along a parameter;
 * ``jampin scenes [NAME]``: list the bundled scene files, or print one;
+* ``jampin describe SCENE``: joints, roles, collision objects and contacts at the plan;
 * ``jampin demo`` (also ``jampin`` alone): the main job on every bundled scene.
 
 SCENE is a path to a TOML scene file or the name of a bundled one.
