@@ -4,8 +4,8 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
 from .analyzer import JamAnalyzer
-from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .boundaries import Boundary, BoundarySearch, find_boundaries
+from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
 from .geometry import ContactPair, GeometryContacts
@@ -40,17 +40,18 @@ __all__ = [
     "BoundContacts",
     "Boundary",
     "BoundarySearch",
+    "CriticalFriction",
+    "IntervalVerdict",
     "ComplianceSearch",
+    "Diagnosis",
+    "RoleAssignment",
     "Conditioning",
     "Contact",
     "ContactError",
     "ContactPair",
     "ContactSource",
-    "CriticalFriction",
-    "Diagnosis",
     "GeometryContacts",
     "InputError",
-    "IntervalVerdict",
     "JamAnalyzer",
     "JamResult",
     "JammingMatrix",
@@ -59,19 +60,18 @@ __all__ = [
     "NoSlipError",
     "PlanarSystemError",
     "Role",
-    "RoleAssignment",
     "RoleError",
     "StabilityFailure",
     "Sweep",
     "Tolerances",
     "UnknownNameError",
-    "Verdict",
     "VertexFaceContact",
+    "Verdict",
     "critical_friction",
-    "diagnose",
     "find_boundaries",
-    "holding_efforts",
     "plan_report",
+    "diagnose",
+    "holding_efforts",
     "search_roles",
     "sweep",
     "verdict_over_intervals",
