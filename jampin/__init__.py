@@ -5,7 +5,11 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 
 from .analyzer import JamAnalyzer
 from .batch import BatchResult
+from .boundaries import Boundary, BoundarySearch, find_boundaries
+from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
+from .diagnosis import Diagnosis, diagnose
+from .geometry import ContactPair, GeometryContacts
 from .exceptions import (
     ContactError,
     InputError,
@@ -15,7 +19,15 @@ from .exceptions import (
     RoleError,
     UnknownNameError,
 )
+from .friction import (
+    CriticalFriction,
+    IntervalVerdict,
+    critical_friction,
+    verdict_over_intervals,
+    with_friction,
+)
 from .jamming_matrix import JammingMatrix
+from .report import plan_report
 from .result import Conditioning, JamResult
 from .roles import Role
 from .sweep import Sweep, sweep
@@ -28,10 +40,19 @@ __version__ = "0.1.0"
 __all__ = [
     "BatchResult",
     "BoundContacts",
+    "Boundary",
+    "BoundarySearch",
+    "CriticalFriction",
+    "IntervalVerdict",
+    "ComplianceSearch",
+    "Diagnosis",
+    "RoleAssignment",
     "Conditioning",
     "Contact",
     "ContactError",
+    "ContactPair",
     "ContactSource",
+    "GeometryContacts",
     "InputError",
     "JamAnalyzer",
     "JamResult",
@@ -48,5 +69,13 @@ __all__ = [
     "UnknownNameError",
     "VertexFaceContact",
     "Verdict",
+    "critical_friction",
+    "find_boundaries",
+    "plan_report",
+    "diagnose",
+    "holding_efforts",
+    "search_roles",
     "sweep",
+    "verdict_over_intervals",
+    "with_friction",
 ]

@@ -52,6 +52,10 @@ class PlanScene:
         plan: ``plan(s)`` gives the configuration, planned velocities and efforts.
         default_range: the range of s the scene is meant for, ``(lo, hi)``.
         description: one sentence.
+        outlines: optional ``outlines(s)`` giving the bodies for a planar
+            drawing: a list of ``(label, polygon)`` with polygons of shape (n, 2)
+            in world x, y [m]; a one-point polygon marks a point (used by
+            :mod:`jampin.plots`).
         plan_batch: optional vectorized plan, ``plan_batch(s_values)`` gives a
             :class:`PlanBatch` equal to stacking ``plan(s)`` (tested); without it
             :meth:`analyze_batch` calls ``plan`` per value.
@@ -63,6 +67,9 @@ class PlanScene:
     plan: Callable[[float], PlanPoint] = field(repr=False)
     default_range: tuple[float, float]
     description: str = ""
+    outlines: Callable[[float], Sequence[tuple[str, np.ndarray]]] | None = field(
+        default=None, repr=False
+    )
     plan_batch: Callable[[np.ndarray], PlanBatch] | None = field(default=None, repr=False)
 
     def analyze(self, s: float) -> JamResult:
