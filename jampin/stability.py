@@ -274,12 +274,14 @@ def equilibrated_solve(
     """Solve ``M x = b`` for a stack and decide which ``M`` are singular, with one LU each.
 
     Decides ``κ₂ > threshold`` exactly as :func:`equilibrated_condition` would,
-    without an SVD where a cheap bound settles it. With the same equilibration
-    ``Â = R⁻¹ M C⁻¹`` (rows, then columns, scaled to unit 2-norm), one batched
-    solve of ``Â [y | Y] = [R⁻¹ b | I]`` gives ``x = C⁻¹ y`` and ``Y = Â⁻¹``, so
-    ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁``, and ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n matrices. Where
-    ``2n·κ₁ ≤ threshold`` the matrix is regular; elsewhere (near or past the
-    threshold, or exactly singular) the SVD-based ``κ₂`` is computed and decides.
+    without an SVD where a cheap bound settles it. One batched LU solve of
+    ``M [x | Y] = [b | I]`` gives the solution (the same LAPACK arithmetic as
+    ``np.linalg.solve(M, b)``) and ``Y = M⁻¹``. With the equilibration of
+    :func:`equilibrated_condition`, ``Â = R⁻¹ M C⁻¹`` (rows, then columns, scaled
+    to unit 2-norm), ``Â⁻¹ = C Y R``, so ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁`` costs no SVD, and
+    ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n matrices. Where ``2n·κ₁ ≤ threshold`` the
+    matrix is regular; elsewhere (near or past the threshold, or exactly
+    singular) the SVD-based ``κ₂`` is computed and decides.
 
     Args:
         matrices: shape (B, n, n).
@@ -299,38 +301,37 @@ def equilibrated_solve(
     regular_rows = rows.all()
     scaled = matrices / rows[..., None] if regular_rows else _guarded(np.divide, matrices, rows[..., None])
     cols = np.sqrt((scaled * scaled).sum(axis=-2))
-    regular = regular_rows and cols.all()
+    regular = regular_rows and cols.all() and np.isfinite(matrices).all()
     augmented = np.empty((count, n, width + n))
+    augmented[..., :width] = rhs
     augmented[..., width:] = _identity(n)
-    if regular:  # the usual case: no zero row or column, every entry finite
+    if regular:  # the usual case: no zero row or column
         scaled /= cols[..., None, :]
-        augmented[..., :width] = rhs / rows[..., None]
+        factored = matrices
     else:
         scaled = _guarded(np.divide, scaled, cols[..., None, :])
-        augmented[..., :width] = _guarded(np.divide, rhs, rows[..., None])
-        usable = np.isfinite(scaled).all(axis=(-2, -1)) & np.isfinite(augmented).all(axis=(-2, -1))
+        usable = np.isfinite(scaled).all(axis=(-2, -1))
         scaled = np.where(usable[:, None, None], scaled, _identity(n))
-        augmented = np.where(usable[:, None, None], augmented, 0.0)
+        factored = np.where(usable[:, None, None], matrices, _identity(n))
     try:
-        solved = np.linalg.solve(scaled, augmented)
+        solved = np.linalg.solve(factored, augmented)
     except np.linalg.LinAlgError:
         solved = np.empty_like(augmented)
         for i in range(count):
             try:
-                solved[i] = np.linalg.solve(scaled[i], augmented[i])
+                solved[i] = np.linalg.solve(factored[i], augmented[i])
             except np.linalg.LinAlgError:
                 solved[i] = np.inf
-    condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * np.abs(solved[..., width:]).sum(axis=-2).max(axis=-1)
+    inverse = np.abs(solved[..., width:]) * cols[..., :, None] * rows[..., None, :]
+    with np.errstate(invalid="ignore"):
+        condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * inverse.sum(axis=-2).max(axis=-1)
     if not regular:
         condition[~usable] = np.inf
     unsure = ~(condition <= threshold / (2.0 * n))
     if unsure.any():
         for i in np.flatnonzero(unsure):
             condition[i] = equilibrated_condition(matrices[i])
-    if regular:
-        return solved[..., :width] / cols[..., None], condition, condition > threshold
-    solution = _guarded(np.divide, solved[..., :width], cols[..., None])
-    return solution, condition, condition > threshold
+    return solved[..., :width], condition, condition > threshold
 
 
 _IDENTITIES: dict[int, np.ndarray] = {}
