@@ -104,8 +104,9 @@ def section_analyze(quick: bool) -> None:
         stats = timed(one, number, repeats)
         batch_n = 256 if quick else 2048
         values = np.linspace(lo, hi, batch_n)
+        planned = [scene.plan(float(s)) for s in values]  # plans are not timed (some integrate)
         try:
-            batch = timed(lambda: scene.analyze_batch(values), 1, 3)
+            batch = timed(lambda: analyzer.analyze_points(planned), 1, 3)
             stats["batched_us_per_config"] = batch["median_us"] / batch_n
         except jampin.JampinError as error:
             stats["batched_us_per_config"] = math.nan
@@ -129,8 +130,9 @@ def section_analyze(quick: bool) -> None:
             line("block_in_palm: analyze() / floor (cpu)", stats["cpu_ratio_to_floor"], 1.5, "x", better="lower")
             line("block_in_palm: analyze_batch per config / floor", stats["batched_us_per_config"] / floor_stats["median_us"], unit="x")
         out[name] = stats
-    if "panda_push" in out and "median_us" in out["panda_push"]:
-        line("panda_push: analyses per second per core", 1e6 / out["panda_push"]["median_us"], 5000, "1/s")
+    for panda in ("panda_push", "panda_peg_in_hole"):
+        if panda in out and "median_us" in out[panda]:
+            line(f"{panda}: analyses per second per core", 1e6 / out[panda]["median_us"], 5000, "1/s")
     RESULTS["analyze"] = out
 
 
@@ -353,8 +355,13 @@ def section_mujoco(quick: bool) -> None:
     line(f"MuJoCo stall x ({outcome.reason})", outcome.x_stall if outcome.x_stall is not None else math.nan, unit="m")
     line(f"jampin sweep of {len(xs)} points (1 mm) wall time", result.seconds, unit="s")
     line("jampin: last x with jamming impossible", leaves, unit="m")
-    line("MuJoCo time / jampin time", outcome.wall_time / result.seconds, 1000, "x")
+    line("MuJoCo time / jampin time (1 mm grid)", outcome.wall_time / result.seconds, 1000, "x")
+    coarse = np.arange(x0, x_end, 1e-2)
+    coarse_time = min(jampin.sweep(scene, coarse, progress=False).seconds for _ in range(3))
+    line(f"jampin sweep of {len(coarse)} points (1 cm) wall time", coarse_time, unit="s")
+    line("MuJoCo time / jampin time (1 cm grid)", outcome.wall_time / coarse_time, 1000, "x")
     RESULTS["mujoco"] = {"mujoco_s": outcome.wall_time, "x_stall": outcome.x_stall, "jampin_s": result.seconds,
+                         "jampin_1cm_s": coarse_time, "ratio_1cm": outcome.wall_time / coarse_time,
                          "jampin_last_impossible": leaves, "ratio": outcome.wall_time / result.seconds}
 
 

@@ -95,6 +95,8 @@ register("block_in_palm_geometry", "jampin.scenes.block_in_palm_geometry:block_i
 register("peg_in_hole", "jampin.scenes.peg_in_hole:peg_in_hole", "planar peg")
 register("panda_push", "jampin.scenes.panda_push:panda_push", "3D Panda scene, geometry contacts")
 register("stacked_boxes", "jampin.scenes.stacked_boxes:stacked_boxes", "3D multi-body")
+register("panda_peg_in_hole", "jampin.scenes.panda_peg_in_hole:panda_peg_in_hole", "3D Panda peg")
+register("allegro_ball", "jampin.scenes.allegro_ball:allegro_ball", "3D hand holding a ball")
 
 # The MuJoCo comparison (issue 7, item 2) is written in benchmarks/mujoco_block_in_palm.py
 # (function ``simulate(settings)``) by another branch; run.py times it when that file exists.

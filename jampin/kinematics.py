@@ -91,8 +91,14 @@ def contact_kinematics(
     located = [source.locate(data) for source in contacts]
     points = np.vstack([p for p, _ in located])
     normals = np.vstack([n for _, n in located])
-    masks = support_masks(model, contacts)
-    jacobians = shifted_jacobians(data.J[None], masks, points[None])[0]
+    joints_a = [j for source in contacts for j in source.joint_a]
+    joints_b = [j for source in contacts for j in source.joint_b]
+    jacobians = np.stack(
+        [
+            point_jacobian(model, data, jb, p) - point_jacobian(model, data, ja, p)
+            for p, ja, jb in zip(points, joints_a, joints_b)
+        ]
+    )
     return ContactKinematics(points, normals, jacobians)
 
 
