@@ -111,8 +111,12 @@ def section_analyze(quick: bool) -> None:
         except jampin.JampinError as error:
             stats["batched_us_per_config"] = math.nan
             stats["batched_error"] = str(error)
+        if getattr(scene, "plan_batch", None) is not None:  # the vectorized plan: all of it timed
+            stats["plan_batch_us_per_config"] = timed(lambda: scene.analyze_batch(values), 1, 3)["median_us"] / batch_n
         line(f"{name}: analyze() median (p95 {stats['p95_us']:.0f}, cpu {stats['cpu_median_us']:.0f})", stats["median_us"], unit="µs")
-        line(f"{name}: analyze_batch per configuration", stats["batched_us_per_config"], unit="µs")
+        line(f"{name}: analyze_points (planned points) per configuration", stats["batched_us_per_config"], unit="µs")
+        if "plan_batch_us_per_config" in stats:
+            line(f"{name}: scene.analyze_batch (plan_batch + analysis) per configuration", stats["plan_batch_us_per_config"], unit="µs")
         if name == "block_in_palm":
             floor = block_in_palm_floor(scene)
             for x in np.linspace(lo, hi, 16):  # the floor answers like analyze()
@@ -128,7 +132,7 @@ def section_analyze(quick: bool) -> None:
             stats["cpu_ratio_to_floor"] = stats["cpu_median_us"] / floor_stats["cpu_median_us"]
             line("block_in_palm: analyze() / floor (wall)", ratio, 1.5, "x", better="lower")
             line("block_in_palm: analyze() / floor (cpu)", stats["cpu_ratio_to_floor"], 1.5, "x", better="lower")
-            line("block_in_palm: analyze_batch per config / floor", stats["batched_us_per_config"] / floor_stats["median_us"], unit="x")
+            line("block_in_palm: scene.analyze_batch per config / floor", stats["plan_batch_us_per_config"] / floor_stats["median_us"], unit="x")
         out[name] = stats
     for panda in ("panda_push", "panda_peg_in_hole"):
         if panda in out and "median_us" in out[panda]:
