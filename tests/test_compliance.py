@@ -54,7 +54,11 @@ def test_tries_every_assignment_once(search):
     assert search.effort_coordinates == 2
     verdicts = ("impossible", "possible", "undetermined", "not-stable", "refused")
     assert sum(search.counts[k] for k in verdicts) == 15
-    assert search.counts["impossible"] == len(search.impossible) + 1  # one is ill-conditioned
+    # The wrist_3 partitions are singular up to rounding (see below), so their verdicts follow the
+    # rounding of the analysis (on main, q + 1e-12 turns one from possible to not-stable): count
+    # them instead of pinning how many of them come out "impossible".
+    noisy = sum(1 for a in search.tried if a.verdict is Verdict.IMPOSSIBLE and not a.well_conditioned)
+    assert search.counts["impossible"] == len(search.impossible) + noisy
     assert len(search.impossible) > 0
     # measured: wrist_1 + wrist_2 compliant is the most robust partition (s* = 0.531), then
     # shoulder_pan + wrist_2 (0.054); the 12 others can jam
