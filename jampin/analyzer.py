@@ -97,6 +97,16 @@ class JamAnalyzer:
         self.margin_programs = MarginPrograms()
         self._one = _as_slice(self.partition.group_one)
         self._two = _as_slice(self.partition.group_two)
+        self._joint_columns = {  # joint name -> (first velocity column, nv), looked up once
+            name: (model.joints[model.getJointId(name)].idx_v, model.joints[model.getJointId(name)].nv)
+            for name in self.partition.joint_roles
+        }
+        self._names_by_role = {
+            role: [n for n, r in self.partition.joint_roles.items() if r in wanted]
+            for role, wanted in (
+                (Role.POSITION, {Role.POSITION}), (Role.EFFORT, {Role.PASSIVE, Role.EFFORT})
+            )
+        }
 
     @property
     def planar(self) -> bool:
@@ -407,14 +417,18 @@ class JamAnalyzer:
         self._check_names(values, role, what)
         full = np.zeros(self.model.nv)
         for name, value in values.items():
-            joint = self.model.joints[self.model.getJointId(name)]
-            full[joint.idx_v : joint.idx_v + joint.nv] = finite_vector(
-                np.atleast_1d(np.asarray(value, dtype=float)), joint.nv, f"{what}[{name!r}]"
+            start, nv = self._joint_columns[name]
+            full[start : start + nv] = finite_vector(
+                np.atleast_1d(np.asarray(value, dtype=float)), nv, f"{what}[{name!r}]"
             )
         return full[indices]
 
     def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
         """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
+        if jammed is None:
+            keep = v_two != 0.0
+            if keep.any():
+                return keep
         return self._stacked_jammed(v_two[None], jammed, batch=False)[0]
 
     def _stacked_jammed(
@@ -489,8 +503,7 @@ class JamAnalyzer:
         return full[:, indices]
 
     def _check_names(self, values: Mapping[str, object], role: Role, what: str) -> None:
-        wanted = {Role.POSITION} if role is Role.POSITION else {Role.PASSIVE, Role.EFFORT}
-        names = [n for n, r in self.partition.joint_roles.items() if r in wanted]
+        names = self._names_by_role[Role.POSITION if role is Role.POSITION else Role.EFFORT]
         for name in values:
             if name not in names:
                 raise UnknownNameError(
