@@ -26,7 +26,7 @@ import pinocchio as pin
 from .contact import Mode
 from .exceptions import InputError
 from .geometry import check_geometry_joints
-from .plots import _pyplot, _save
+from .plots import _pyplot
 from .scenes.scene import PlanScene
 
 WORKPIECE_COLOURS = ("#f4a259", "#8e7cc3", "#5fb49c", "#e06c75")
@@ -114,8 +114,22 @@ def draw_scene_3d(
     ax.set_title(f"{heading}\nverdict: {result.verdict.value}", fontsize=11)
     fig.legend(loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.9)
-    _save(plt, fig, path)
+    save_png(plt, fig, path)
     return path
+
+
+def save_png(plt, fig, path: Path) -> None:
+    """Write ``fig`` at 100 dpi as a 256-colour palette PNG (blues survive; ~40 kB)."""
+    from io import BytesIO
+
+    from PIL import Image
+
+    buffer = BytesIO()
+    fig.savefig(buffer, format="png", dpi=100)
+    plt.close(fig)
+    buffer.seek(0)
+    image = Image.open(buffer).convert("RGB")
+    image.quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(path, optimize=True)
 
 
 def contact_frames(scene: PlanScene, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
@@ -152,7 +166,8 @@ def set_cube(ax, focus: Focus, view: tuple[float, float], names: Sequence[str] =
     ax.view_init(elev=view[0], azim=view[1])
     ax.set_xlabel(f"{names[0]} [m]", fontsize=8)
     ax.set_ylabel(f"{names[1]} [m]", fontsize=8)
-    ax.set_zlabel(f"{names[2]} [m]", fontsize=8)
+    ax.zaxis.set_rotate_label(False)
+    ax.set_zlabel(f"{names[2]} [m]", fontsize=8, rotation=90)
     ax.tick_params(labelsize=7)
 
 
@@ -188,8 +203,15 @@ def draw_geometry(
     faces, colours, edges = [], [], []
     for index, obj in enumerate(geometry.geometryObjects):
         joint = obj.parentJoint
-        bounds = planes if cut is None or joint != 0 else [*planes, (axes @ np.asarray(cut[0], float), float(cut[1]))]
-        shape_polygons = [face @ axes.T for face in shape_faces(obj.geometry, geometry_data.oMg[index], world_focus)]
+        bounds = (
+            planes
+            if cut is None or joint != 0
+            else [*planes, (axes @ np.asarray(cut[0], float), float(cut[1]))]
+        )
+        shape_polygons = [
+            face @ axes.T
+            for face in shape_faces(obj.geometry, geometry_data.oMg[index], world_focus)
+        ]
         clipped = [clip_polygon(face, bounds) for face in shape_polygons]
         clipped = [face for face in clipped if len(face) >= 3]
         if not clipped:
@@ -201,9 +223,26 @@ def draw_geometry(
         edges += [(0, 0, 0, 0) if curved else to_rgba("0.3", 0.8)] * len(clipped)
     if faces:
         ax.add_collection3d(
-            Poly3DCollection(faces, facecolors=colours, edgecolors=edges, linewidths=0.5, zorder=1),
-            autolim=False,  # matplotlib 3.11 autoscales ragged polygons on their uninitialised padding
+            Poly3DCollection(
+                pad_polygons(faces), facecolors=colours, edgecolors=edges, linewidths=0.5, zorder=1
+            ),
+            autolim=False,  # the limits are the focus cube's
         )
+
+
+def pad_polygons(polygons: Sequence[np.ndarray]) -> np.ndarray:
+    """Polygons as one array, shape (p, n, 3), each padded by repeating its last vertex.
+
+    matplotlib 3.11 pads ragged polygon lists itself with uninitialised values
+    that reached its autoscaling and projection (overflow, NaN limits).
+    """
+    count = max(len(polygon) for polygon in polygons)
+    return np.array(
+        [
+            np.vstack([polygon, np.repeat(polygon[-1:], count - len(polygon), axis=0)])
+            for polygon in polygons
+        ]
+    )
 
 
 def body_colour(joint: int, workpieces: Sequence[int]) -> str:
@@ -237,11 +276,17 @@ def display_axes(model: pin.Model) -> tuple[np.ndarray, tuple[str, str, str]]:
     return axes, tuple(names)
 
 
-def shape_faces(shape: coal.CollisionGeometry, placement: pin.SE3, focus: Focus) -> list[np.ndarray]:
+def shape_faces(
+    shape: coal.CollisionGeometry, placement: pin.SE3, focus: Focus
+) -> list[np.ndarray]:
     """World polygons [m] of a coal shape at ``placement``, each shape (n, 3); [] for meshes."""
     rotation, translation = placement.rotation, placement.translation
     if isinstance(shape, coal.Halfspace):
-        return [halfspace_patch(rotation @ shape.n, shape.d + shape.n @ (rotation.T @ translation), focus)]
+        return [
+            halfspace_patch(
+                rotation @ shape.n, shape.d + shape.n @ (rotation.T @ translation), focus
+            )
+        ]
     if isinstance(shape, coal.Box):
         local = box_faces(np.asarray(shape.halfSide))
     elif isinstance(shape, coal.Cylinder):
@@ -310,7 +355,9 @@ def halfspace_patch(normal: np.ndarray, offset: float, focus: Focus) -> np.ndarr
     u /= np.linalg.norm(u)
     v = np.cross(normal, u)
     size = 2.0 * focus.half
-    return np.array([foot + size * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))])
+    return np.array(
+        [foot + size * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
+    )
 
 
 def clip_polygon(polygon: np.ndarray, planes: Sequence[tuple[np.ndarray, float]]) -> np.ndarray:
@@ -331,7 +378,9 @@ def clip_polygon(polygon: np.ndarray, planes: Sequence[tuple[np.ndarray, float]]
     return np.array(vertices).reshape(-1, 3)
 
 
-def clip_segment(a: np.ndarray, b: np.ndarray, focus: Focus) -> tuple[np.ndarray, np.ndarray] | None:
+def clip_segment(
+    a: np.ndarray, b: np.ndarray, focus: Focus
+) -> tuple[np.ndarray, np.ndarray] | None:
     """The part of segment ab inside the focus cube, or None (Liang–Barsky)."""
     low, high = 0.0, 1.0
     for normal, offset in focus.planes():
@@ -361,8 +410,13 @@ def skeleton_segments(model: pin.Model, data: pin.Data) -> list[tuple[np.ndarray
     for j in range(1, model.njoints):
         kind = model.joints[j].shortname()
         parent = model.parents[j]
-        if kind in ROOT_JOINTS or (parent == 0 and "Revolute" not in kind and "RX" not in kind
-                                   and "RY" not in kind and "RZ" not in kind):
+        if kind in ROOT_JOINTS or (
+            parent == 0
+            and "Revolute" not in kind
+            and "RX" not in kind
+            and "RY" not in kind
+            and "RZ" not in kind
+        ):
             skipped.add(j)
             continue
         segments.append((data.oMi[parent].translation, data.oMi[j].translation))
@@ -383,12 +437,21 @@ def draw_skeleton(ax, model: pin.Model, data: pin.Data, focus: Focus, axes: np.n
         if clipped is None:
             continue
         line = np.array(clipped)
-        ax.plot(*line.T, color="0.25", lw=2.0, marker="o", ms=2.5, zorder=2,
-                label="links (joint origins)" if first else None)
+        ax.plot(
+            *line.T,
+            color="0.5",
+            lw=1.3,
+            marker="o",
+            ms=2.5,
+            zorder=2,
+            label="links (joint origins)" if first else None,
+        )
         first = False
 
 
-def draw_contacts(ax, scene: PlanScene, points, normals, slides, focus: Focus, labels: bool) -> None:
+def draw_contacts(
+    ax, scene: PlanScene, points, normals, slides, focus: Focus, labels: bool
+) -> None:
     """Contact points, normals (force on B, black), cones (grey), sliding of B (blue).
 
     Names are written beside each point, away from the centre of the contacts.
@@ -396,22 +459,45 @@ def draw_contacts(ax, scene: PlanScene, points, normals, slides, focus: Focus, l
     analyzer = scene.analyzer
     length = 0.35 * focus.half
     ax.scatter(*points.T, color="k", s=14, depthshade=False, zorder=5, label="contact point")
-    ax.quiver(*points.T, *normals.T, length=length, color="k", lw=1.6, arrow_length_ratio=0.25, zorder=4,
-              label="normal (force on B)")
+    ax.quiver(
+        *points.T,
+        *normals.T,
+        length=length,
+        color="k",
+        lw=2.0,
+        arrow_length_ratio=0.25,
+        zorder=4,
+        label="normal (force on B)",
+    )
     for k, (point, normal) in enumerate(zip(points, normals)):
         draw_cone(ax, point, normal, float(analyzer.mu[k]), length, first=k == 0)
         if labels:
-            ax.text(*label_position(point, normal, points.mean(axis=0), length), analyzer.contact_names[k],
-                    fontsize=7, color="0.1", zorder=6)
+            ax.text(
+                *label_position(point, normal, points.mean(axis=0), length),
+                analyzer.contact_names[k],
+                fontsize=7,
+                color="0.1",
+                zorder=6,
+            )
     if slides is None:
         return
     sliding = [k for k, mode in enumerate(analyzer.modes) if mode is Mode.SLIDING]
     if sliding:
-        ax.quiver(*points[sliding].T, *slides[sliding].T, length=0.8 * length, color="tab:blue",
-                  lw=1.8, arrow_length_ratio=0.3, zorder=4, label="sliding direction (B relative to A)")
+        ax.quiver(
+            *points[sliding].T,
+            *slides[sliding].T,
+            length=length,
+            color="#0a58ca",
+            lw=2.4,
+            arrow_length_ratio=0.3,
+            zorder=4,
+            label="sliding direction (B relative to A)",
+        )
 
 
-def label_position(point: np.ndarray, normal: np.ndarray, centre: np.ndarray, length: float) -> np.ndarray:
+def label_position(
+    point: np.ndarray, normal: np.ndarray, centre: np.ndarray, length: float
+) -> np.ndarray:
     """Where a contact's name goes: off the point, away from the contacts' centre and the normal."""
     away = point - centre
     away = away - (away @ normal) * normal
@@ -427,7 +513,9 @@ def draw_cone(ax, point, normal, mu: float, length: float, first: bool) -> None:
     v = np.cross(normal, u)
     scale = length / np.sqrt(1.0 + mu**2)
     angles = np.linspace(0.0, 2.0 * np.pi, 41)
-    rim = point + scale * (normal + mu * (np.outer(np.cos(angles), u) + np.outer(np.sin(angles), v)))
+    rim = point + scale * (
+        normal + mu * (np.outer(np.cos(angles), u) + np.outer(np.sin(angles), v))
+    )
     ax.plot(*rim.T, color="0.55", lw=0.8, zorder=3, label="friction cone" if first else None)
     for i in (0, 10, 20, 30):
         ax.plot(*np.array([point, rim[i]]).T, color="0.55", lw=0.6, zorder=3)
@@ -458,9 +546,13 @@ def bundled_geometry(scene: PlanScene) -> pin.GeometryModel | None:
     if scene.name == "allegro_ball":
         return allegro_geometry(model)
     if scene.name == "stacked_boxes":
+        from .robots import name_collisions
         from .scenes.scene import urdf_path
 
-        return pin.buildGeomFromUrdf(model, str(urdf_path("stacked_boxes.urdf")), pin.GeometryType.COLLISION)
+        urdf = urdf_path("stacked_boxes.urdf")
+        geometry = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION)
+        name_collisions(geometry, urdf)  # floor, fence, lower_box, upper_box, pusher_*_rod
+        return geometry
     return None
 
 
@@ -475,7 +567,9 @@ def allegro_geometry(model: pin.Model) -> pin.GeometryModel:
         model, urdf, pin.GeometryType.COLLISION, None, [str(example_robot_data_share())]
     )
     radius = allegro_ball_model()[1]
-    ball = pin.GeometryObject("ball", model.getJointId("ball_joint"), pin.SE3.Identity(), coal.Sphere(radius))
+    ball = pin.GeometryObject(
+        "ball", model.getJointId("ball_joint"), pin.SE3.Identity(), coal.Sphere(radius)
+    )
     geometry.addGeometryObject(ball)
     return geometry
 
@@ -492,9 +586,9 @@ class Picture:
 
 
 PICTURES = {
-    "panda_push": Picture(0.0, (15.0, -25.0), 0.07),
+    "panda_push": Picture(0.05, (16.0, -40.0), 0.065),
     "panda_peg_in_hole": Picture(0.2, (25.0, -70.0), 0.024, cut=((0.0, -1.0, 0.0), 0.0)),
-    "allegro_ball": Picture(0.5, (25.0, 35.0), 0.075),
+    "allegro_ball": Picture(0.5, (25.0, 35.0), 0.065),
     "stacked_boxes": Picture(0.05, (24.0, -58.0), 0.42, labels=False),
 }
 
@@ -522,7 +616,14 @@ def write_3d_scene_images(folder: str | Path, names: Sequence[str] = tuple(PICTU
         picture = PICTURES[name]
         scene = getattr(scenes, name)()
         written.append(
-            draw_scene_3d(scene, picture.s, folder / f"{name}.png", view=picture.view,
-                          half=picture.half, labels=picture.labels, cut=picture.cut)
+            draw_scene_3d(
+                scene,
+                picture.s,
+                folder / f"{name}.png",
+                view=picture.view,
+                half=picture.half,
+                labels=picture.labels,
+                cut=picture.cut,
+            )
         )
     return written

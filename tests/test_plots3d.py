@@ -1,0 +1,102 @@
+"""Pictures of the 3D scenes (mplot3d, Agg): files, geometry clipping, display axes, errors."""
+
+import coal
+import matplotlib.image
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from jampin.exceptions import InputError
+from jampin.plots3d import (
+    Focus,
+    bundled_geometry,
+    clip_polygon,
+    clip_segment,
+    contact_frames,
+    display_axes,
+    draw_scene_3d,
+    write_3d_scene_images,
+)
+from jampin.scenes import allegro_ball, panda_peg_in_hole, stacked_boxes
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+
+
+def check_png(path):
+    assert path.read_bytes()[:8] == PNG_SIGNATURE
+    assert 4_000 < path.stat().st_size < 60_000
+    pixels = matplotlib.image.imread(path)
+    assert pixels.shape[:2] == (560, 700)  # 7 x 5.6 in at 100 dpi
+    assert np.std(pixels[..., :3]) > 0.05  # not a blank canvas
+
+
+def test_write_stacked_boxes_image(tmp_path):
+    (path,) = write_3d_scene_images(tmp_path / "images", ["stacked_boxes"])
+    assert path == tmp_path / "images" / "stacked_boxes.png"
+    check_png(path)
+
+
+def test_draw_peg_in_hole_with_cutaway(tmp_path):
+    scene = panda_peg_in_hole()
+    path = draw_scene_3d(scene, 0.2, tmp_path / "peg.png", half=0.024, cut=((0, -1, 0), 0.0))
+    check_png(path)
+
+
+def test_unknown_scene_name_lists_the_known_ones(tmp_path):
+    with pytest.raises(InputError, match="panda_push.*stacked_boxes"):
+        write_3d_scene_images(tmp_path, ["block_in_palm"])
+
+
+def test_geometry_of_another_model_is_refused(tmp_path):
+    scene = stacked_boxes()
+    other = pin.GeometryModel()
+    other.addGeometryObject(pin.GeometryObject("far", 40, pin.SE3.Identity(), coal.Sphere(0.1)))
+    with pytest.raises(InputError, match="far"):
+        draw_scene_3d(scene, 0.0, tmp_path / "x.png", geometry=other)
+
+
+def test_bundled_geometry_touches_the_contacts():
+    # Every stacked-boxes contact point lies on the surface of the two boxes' collision
+    # shapes drawn from the URDF (the contacts are given separately, as vertices on faces).
+    scene = stacked_boxes()
+    model = scene.analyzer.model
+    geometry = bundled_geometry(scene)
+    data, geometry_data = model.createData(), pin.GeometryData(geometry)
+    pin.framesForwardKinematics(model, data, scene.plan(0.05).q)
+    pin.updateGeometryPlacements(model, data, geometry, geometry_data)
+    boxes = [geometry.getGeometryId(n) for n in ("lower_box", "upper_box")]
+    points, _ = contact_frames(scene, data)
+    assert len(points) == 12
+    for point in points:
+        gaps = []
+        for index in boxes:
+            placement = geometry_data.oMg[index]
+            half = np.asarray(geometry.geometryObjects[index].geometry.halfSide)
+            local = np.abs(placement.actInv(point))
+            gaps.append(np.max(local - half))  # 0 on the surface, < 0 inside
+        assert min(abs(g) for g in gaps) < 1e-9
+
+
+def test_clipping_keeps_the_inside():
+    focus = Focus(np.zeros(3), 1.0)
+    square = np.array([[-3.0, -3.0, 0.5], [3.0, -3.0, 0.5], [3.0, 3.0, 0.5], [-3.0, 3.0, 0.5]])
+    clipped = clip_polygon(square, focus.planes())
+    assert np.allclose(np.sort(np.abs(clipped[:, :2]).ravel()), 1.0)
+    assert np.allclose(clipped[:, 2], 0.5)
+    a, b = clip_segment(np.array([-2.0, 0.0, 0.0]), np.array([0.5, 0.0, 0.0]), focus)
+    assert np.allclose(a, [-1.0, 0.0, 0.0]) and np.allclose(b, [0.5, 0.0, 0.0])
+    assert clip_segment(np.array([2.0, 2.0, 0.0]), np.array([3.0, 2.0, 0.0]), focus) is None
+
+
+def test_display_axes_put_up_on_top():
+    # The Allegro hand is mounted palm up: gravity is -x, so world x is drawn vertically.
+    model = allegro_ball().analyzer.model
+    axes, names = display_axes(model)
+    assert np.allclose(axes @ axes.T, np.eye(3)) and np.isclose(np.linalg.det(axes), 1.0)
+    g = axes @ model.gravity.linear
+    assert np.allclose(g / np.linalg.norm(g), [0.0, 0.0, -1.0])
+    assert names[2] == "x"
+    flipped = pin.Model(model)
+    flipped.gravity = pin.Motion(np.array([0.0, 9.81, 0.0]), np.zeros(3))
+    axes, names = display_axes(flipped)
+    assert np.allclose(axes @ flipped.gravity.linear, [0.0, 0.0, -9.81]) and names[2] == "-y"
