@@ -1,5 +1,9 @@
 """Pictures of the 3D scenes (mplot3d, Agg): files, geometry clipping, display axes, errors."""
 
+import dataclasses
+import re
+from pathlib import Path
+
 import coal
 import matplotlib.image
 import numpy as np
@@ -20,6 +24,7 @@ from jampin.plots3d import (
 from jampin.scenes import allegro_ball, panda_peg_in_hole, stacked_boxes
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+DOC = Path(__file__).resolve().parents[1] / "docs" / "pictures.md"
 
 
 def check_png(path):
@@ -100,3 +105,26 @@ def test_display_axes_put_up_on_top():
     flipped.gravity = pin.Motion(np.array([0.0, 9.81, 0.0]), np.zeros(3))
     axes, names = display_axes(flipped)
     assert np.allclose(axes @ flipped.gravity.linear, [0.0, 0.0, -9.81]) and names[2] == "-y"
+
+
+def test_a_scene_without_known_geometry_is_drawn_from_its_model(tmp_path):
+    # Not a bundled name: no geometry, only the skeleton (pusher rods skipped) and contacts.
+    scene = dataclasses.replace(stacked_boxes(), name="my_boxes")
+    assert bundled_geometry(scene) is None
+    check_png(draw_scene_3d(scene, 0.0, tmp_path / "my_boxes.png"))
+
+
+def test_pictures_doc_example_runs(tmp_path, monkeypatch):
+    (block,) = re.findall(r"```python\n(.*?)```", DOC.read_text(), flags=re.DOTALL)
+    monkeypatch.chdir(tmp_path)
+    exec(compile(block, str(DOC), "exec"), {})  # noqa: S102 (the documented example)
+    written = sorted(p.name for p in (tmp_path / "docs" / "images").iterdir())
+    assert written == [
+        "allegro_ball.png",
+        "panda_peg_in_hole.png",
+        "panda_push.png",
+        "stacked_boxes.png",
+    ]
+    for name in written:
+        check_png(tmp_path / "docs" / "images" / name)
+        assert f"](images/{name})" in DOC.read_text()
