@@ -119,7 +119,7 @@ def draw_scene_3d(
 
 
 def save_png(plt, fig, path: Path) -> None:
-    """Write ``fig`` at 100 dpi as a 256-colour palette PNG (blues survive; ~40 kB)."""
+    """Write ``fig`` at 100 dpi as a 256-colour palette PNG (blues survive; 20–30 kB)."""
     from io import BytesIO
 
     from PIL import Image
@@ -410,13 +410,8 @@ def skeleton_segments(model: pin.Model, data: pin.Data) -> list[tuple[np.ndarray
     for j in range(1, model.njoints):
         kind = model.joints[j].shortname()
         parent = model.parents[j]
-        if kind in ROOT_JOINTS or (
-            parent == 0
-            and "Revolute" not in kind
-            and "RX" not in kind
-            and "RY" not in kind
-            and "RZ" not in kind
-        ):
+        revolute = kind.startswith("JointModelR") or "Revolute" in kind  # RX, RY, RZ, RUB*, ...
+        if kind in ROOT_JOINTS or (parent == 0 and not revolute):
             skipped.add(j)
             continue
         segments.append((data.oMi[parent].translation, data.oMi[j].translation))
