@@ -10,6 +10,7 @@ import pinocchio as pin
 
 from .certificate import decide
 from .contact import ContactSource, Mode, bind_all, finite_vector
+from .exact import require_exact
 from .exceptions import InputError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import JammingMatrix, conversion_columns, jamming_matrix
 from .kinematics import ContactKinematics, contact_kinematics
@@ -154,6 +155,8 @@ class JamAnalyzer:
         if self.planar:
             check_planar(kinematics, self.contact_names, self.plane)
         result = self._analyze(q, kinematics, v_two, tau_one, rows, signs)
+        if self.tolerances.require_exact:  # issue 8: exact rational check of the proof
+            result = require_exact(result)
         return _with_time(result, time.perf_counter() - start)
 
     def _analyze(

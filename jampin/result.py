@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -11,6 +12,9 @@ from .jamming_matrix import JammingMatrix
 from .stability import StabilityFailure
 from .tolerances import Tolerances
 from .verdict import Verdict
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .exact import ExactProof
 
 
 @dataclass(frozen=True)
@@ -56,6 +60,8 @@ class JamResult:
         conditioning: condition numbers of ``A_I`` and ``Φ_I``.
         tolerances: the tolerances used.
         seconds: wall-clock time of the analysis [s].
+        exact: the exact rational check of the proof (:class:`jampin.exact.ExactProof`)
+            when ``tolerances.require_exact`` was set; else None.
     """
 
     verdict: Verdict
@@ -76,14 +82,21 @@ class JamResult:
     conditioning: Conditioning
     tolerances: Tolerances = field(default_factory=Tolerances)
     seconds: float = 0.0
+    exact: ExactProof | None = None
 
-    def verify(self) -> bool:
+    def verify(self, exact: bool = False) -> bool:
         """Re-check the proof with numpy: True iff the verdict's proof holds.
 
         ``possible``: the witness makes every normalized row of ``X E_J M`` at
         least ``witness_margin`` positive. ``impossible``: the certificate's
         residual is at most ``certificate_residual``. Other verdicts carry no proof.
+        With ``exact=True`` the proof is checked in rational arithmetic instead
+        (:func:`jampin.exact.verify_exact`).
         """
+        if exact:
+            from .exact import verify_exact
+
+            return verify_exact(self).holds
         if self.jamming_matrix is None:
             return False
         normalized, n_y = self.jamming_matrix.normalized, self.jamming_matrix.n_y
@@ -120,6 +133,8 @@ class JamResult:
                 "neither a witness nor a certificate could be verified "
                 f"(solver status {self.solver_status}); treat jamming as possible"
             )
+        if self.exact is not None:
+            lines.append(f"exact check: {'holds' if self.exact.holds else 'FAILS'} ({self.exact.detail})")
         if self.intensities is not None:
             pairs = ", ".join(f"{l}={v:.4g}" for l, v in zip(self.intensity_labels, self.intensities))
             lines.append(f"contact intensities [N]: {pairs}")

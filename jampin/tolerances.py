@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+from .exceptions import InputError
 
 
 @dataclass(frozen=True)
@@ -23,6 +26,9 @@ class Tolerances:
         certificate_residual: a certificate ``λ`` must bound every witness's
             normalized margin by at most this (see :func:`jampin.certificate.certificate_residual`).
             Must be smaller than ``witness_margin`` so no case can be both.
+        require_exact: re-check every ``possible``/``impossible`` proof in exact
+            rational arithmetic (:mod:`jampin.exact`); a proof that does not hold
+            exactly for the computed jamming matrix makes the verdict ``undetermined``.
     """
 
     singular_condition: float = 1e12
@@ -31,13 +37,18 @@ class Tolerances:
     zero_row: float = 1e-12
     witness_margin: float = 1e-8
     certificate_residual: float = 1e-9
+    require_exact: bool = False
 
     def __post_init__(self) -> None:
+        for name in ("singular_condition", "slip", "cone", "zero_row", "witness_margin", "certificate_residual"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or not value > 0:
+                raise InputError(f"Tolerances.{name}", f"must be a finite positive number, got {value!r}")
+        if not isinstance(self.require_exact, bool):
+            raise InputError("Tolerances.require_exact", f"must be True or False, got {self.require_exact!r}")
         if not self.certificate_residual < self.witness_margin:
-            raise ValueError(
-                "Tolerances: certificate_residual must be smaller than witness_margin, "
-                f"got {self.certificate_residual} >= {self.witness_margin}"
+            raise InputError(
+                "Tolerances.certificate_residual",
+                f"must be smaller than witness_margin (so no case can have both proofs), "
+                f"got {self.certificate_residual} >= {self.witness_margin}",
             )
-        for name in ("singular_condition", "slip", "cone", "zero_row", "certificate_residual"):
-            if not getattr(self, name) > 0:
-                raise ValueError(f"Tolerances: {name} must be positive")
