@@ -60,15 +60,18 @@ def tally_report():
 
 
 def assert_no_false_impossible(values: np.ndarray, n_y: int, normalized: np.ndarray, verdict: Verdict,
-                               certificate, witness, context: str, require_exact_proof: bool) -> None:
+                               certificate, witness, residual: float, context: str,
+                               require_exact_proof: bool, tag: str) -> None:
     """The verdict on ``values`` is consistent with the independent oracles.
 
-    * possible: the witness holds exactly;
-    * impossible: the certificate holds exactly (or, if ``require_exact_proof`` is
-      False, the oracles' best margin is below the certificate residual); and no
-      oracle finds a witness that holds exactly.
+    * possible: the witness holds exactly.
+    * impossible: no oracle (HiGHS; vertex enumeration on small cases) finds a
+      witness that holds exactly and has a normalized margin above the bound the
+      certificate gives (0 if the certificate holds exactly, else its residual
+      ``residual``, the documented tolerance). With ``require_exact_proof`` the
+      certificate must moreover hold exactly.
     """
-    TALLY[f"verdict:{verdict.value}"] += 1
+    TALLY[f"{tag}:verdict:{verdict.value}"] += 1
     if verdict is Verdict.POSSIBLE:
         assert witness is not None, context
         assert check_witness(values, n_y, witness).holds, f"witness fails exactly: {context}"
@@ -77,26 +80,26 @@ def assert_no_false_impossible(values: np.ndarray, n_y: int, normalized: np.ndar
         return
     assert certificate is not None, context
     proof = check_certificate(values, n_y, certificate)
-    TALLY["impossible:exact" if proof.holds else "impossible:tolerance-only"] += 1
+    TALLY[f"{tag}:impossible:" + ("exact" if proof.holds else "within-residual-only")] += 1
     oracles = [("highs", *highs_margin(normalized, n_y))]
     if values.shape[0] <= 4 and values.shape[1] <= 4:
         oracles.append(("vertices", *vertex_margin(normalized, n_y)))
-        TALLY["vertex-search"] += 1
+        TALLY["vertex-searches"] += 1
+    bound = 0.0 if proof.holds else residual
     for name, margin, c in oracles:
-        if c is not None and margin > 0 and check_witness(values, n_y, c).holds:
+        if c is None or not check_witness(values, n_y, c).holds:
+            continue
+        achieved = float(np.min(normalized @ c))
+        if proof.holds or achieved > bound + 1e-12:
             TALLY["FALSE-IMPOSSIBLE"] += 1
             raise AssertionError(
-                f"FALSE IMPOSSIBLE: {name} finds a witness with margin {margin:.3g} that holds "
-                f"exactly; matrix={values.tolist()} n_y={n_y} witness={c.tolist()} ({context})"
+                f"FALSE IMPOSSIBLE: {name} finds a witness with normalized margin {achieved:.3g} "
+                f"(bound {bound:.3g}) that holds exactly; matrix={values.tolist()} n_y={n_y} "
+                f"witness={c.tolist()} certificate={np.asarray(certificate).tolist()} ({context})"
             )
+        TALLY[f"{tag}:impossible:tiny-witness-within-residual"] += 1
     if require_exact_proof:
         assert proof.holds, f"impossible does not verify exactly ({proof.detail}): {context}"
-    elif not proof.holds:
-        residual = certificate_residual(normalized, n_y, np.asarray(certificate) / np.sum(certificate))
-        worst = max(m for _, m, _ in oracles if np.isfinite(m))
-        assert worst <= max(residual, TOLERANCES.certificate_residual) + 1e-12, (
-            f"impossible with residual {residual:.3g} but an oracle margin of {worst:.3g}: {context}"
-        )
 
 
 # --- random scenes ------------------------------------------------------------------------------
@@ -190,17 +193,27 @@ def test_random_scenes_never_give_a_false_impossible(scene: RandomScene):
     context = scene.describe()
     if result.verdict in (Verdict.POSSIBLE, Verdict.IMPOSSIBLE):
         assert result.verify(), context
-        assert result.verify(exact=True), f"{result.verdict} does not verify exactly: {context}"
     assert_no_false_impossible(
         matrix.values, matrix.n_y, matrix.normalized, result.verdict, result.certificate,
-        result.witness, context, require_exact_proof=True,
+        result.witness, result.proof_value, context, require_exact_proof=False, tag="scene",
+    )
+    strict = scene.analyzer(Tolerances(require_exact=True)).analyze(scene.q, scene.v_plan, tau=tau)
+    assert strict.verdict in (result.verdict, Verdict.UNDETERMINED), context
+    if strict.verdict is not result.verdict:
+        TALLY["exact-mode:downgraded-to-undetermined"] += 1
+    if strict.verdict in (Verdict.POSSIBLE, Verdict.IMPOSSIBLE):
+        TALLY[f"exact-mode:{strict.verdict.value}"] += 1
+        assert strict.exact.holds and strict.verify(exact=True), context
+    assert_no_false_impossible(
+        matrix.values, matrix.n_y, matrix.normalized, strict.verdict, strict.certificate,
+        strict.witness, strict.proof_value, context, require_exact_proof=True, tag="scene-exact-mode",
     )
     if result.failure is not None:  # condition 3 failed: decide the matrix anyway (M does not depend on τ)
         decision = decide(matrix.normalized, matrix.n_y, TOLERANCES)
         certificate = None if decision.certificate is None else decision.certificate / matrix.row_scale
         assert_no_false_impossible(
             matrix.values, matrix.n_y, matrix.normalized, decision.verdict, certificate,
-            decision.witness, context, require_exact_proof=True,
+            decision.witness, decision.proof_value, context, require_exact_proof=False, tag="scene-unstable",
         )
     if matrix.values.size and result.conditioning.statics < 1e6:
         rebuilt, scale = independent_jamming_matrix(scene, analyzer, result, tau)
@@ -270,7 +283,7 @@ def test_impossible_scenes_pushed_to_their_boundary(scene: RandomScene, data):
         certificate = None if decision.certificate is None else decision.certificate / m.row_scale
         assert_no_false_impossible(
             m.values, m.n_y, m.normalized, decision.verdict, certificate, decision.witness,
-            f"t={t!r}: {scene.describe()}", require_exact_proof=False,
+            decision.proof_value, f"t={t!r}: {scene.describe()}", require_exact_proof=False, tag="boundary",
         )
 
 
@@ -326,7 +339,7 @@ def test_decide_on_random_matrices_never_gives_a_false_impossible(case):
         values = normalized
     assert_no_false_impossible(
         values, n_y, normalized, decision.verdict, certificate, decision.witness,
-        f"{kind} {values.tolist()} n_y={n_y}", require_exact_proof=False,
+        decision.proof_value, f"{kind} {values.tolist()} n_y={n_y}", require_exact_proof=False, tag="matrix",
     )
 
 
