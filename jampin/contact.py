@@ -119,7 +119,10 @@ def parse_mode(mode: Mode | str, contact: str) -> Mode:
 
 def check_mu(mu: float, contact: str) -> float:
     """Return ``mu`` as a float after checking it is finite and ≥ 0."""
-    mu = float(mu)
+    try:
+        mu = float(mu)
+    except (TypeError, ValueError):
+        raise ContactError(contact, f"friction coefficient mu = {mu!r} is not a number") from None
     if not math.isfinite(mu) or mu < 0.0:
         raise ContactError(contact, f"friction coefficient mu = {mu!r} must be finite and >= 0")
     return mu
@@ -140,7 +143,10 @@ def unit_vector(vector: Sequence[float], contact: str, what: str = "normal") -> 
 
 def finite_vector(vector: Sequence[float] | np.ndarray, size: int, what: str) -> np.ndarray:
     """Return ``vector`` as a float array of shape (size,), or raise naming ``what``."""
-    array = np.asarray(vector, dtype=float)
+    try:
+        array = np.asarray(vector, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(what, f"expected {size} numbers, got {vector!r}") from None
     if array.shape != (size,):
         raise InputError(what, f"expected shape ({size},), got {array.shape}")
     if not np.all(np.isfinite(array)):
@@ -148,14 +154,31 @@ def finite_vector(vector: Sequence[float] | np.ndarray, size: int, what: str) ->
     return array
 
 
-def check_bodies(name: str, body_a: BodyRef, body_b: BodyRef) -> None:
-    """Refuse a contact whose two sides move with the same joint."""
+def check_bodies(
+    name: str, body_a: BodyRef, body_b: BodyRef, names: tuple[str, str] | None = None
+) -> None:
+    """Refuse a contact whose two sides move with the same joint.
+
+    ``names`` (the frame or joint names given for A and B) make the message precise.
+    """
     if body_a.joint == body_b.joint:
-        raise ContactError(
-            name,
-            "bodies A and B move with the same joint "
-            f"(joint index {body_a.joint}); a contact needs two different bodies",
-        )
+        given = f" ({names[0]!r} and {names[1]!r})" if names else ""
+        if body_a.joint == 0:
+            reason = f"bodies A and B{given} are both the fixed world (universe)"
+        else:
+            reason = f"bodies A and B{given} move with the same joint (joint index {body_a.joint})"
+        raise ContactError(name, f"{reason}; a contact needs two different bodies")
+
+
+def check_tolerance(value: float, contact: str, what: str = "touch_tolerance") -> float:
+    """Return ``value`` [m] as a float after checking it is finite and ≥ 0."""
+    try:
+        value = float(value)
+    except (TypeError, ValueError):
+        raise ContactError(contact, f"{what} = {value!r} is not a number") from None
+    if not math.isfinite(value) or value < 0.0:
+        raise ContactError(contact, f"{what} = {value!r} must be finite and >= 0 [m]")
+    return value
 
 
 @dataclass(frozen=True)
@@ -185,7 +208,7 @@ class Contact:
         where = f"contact {self.name!r}"
         body_a = resolve_body(model, self.body_a, where)
         body_b = resolve_body(model, self.body_b, where)
-        check_bodies(self.name, body_a, body_b)
+        check_bodies(self.name, body_a, body_b, (self.body_a, self.body_b))
         point = finite_vector(self.point, 3, f"{where} point").reshape(1, 3)
         normal = unit_vector(self.normal, self.name).reshape(1, 3)
 
@@ -239,7 +262,7 @@ class VertexFaceContact:
         where = f"contact {self.name!r}"
         face = resolve_body(model, self.face_body, where)
         vertex_body = resolve_body(model, self.vertex_body, where)
-        check_bodies(self.name, face, vertex_body)
+        check_bodies(self.name, face, vertex_body, (self.face_body, self.vertex_body))
         vertex_in_joint = vertex_body.joint_from_frame.act(
             finite_vector(self.vertex, 3, f"{where} vertex")
         )
@@ -251,7 +274,7 @@ class VertexFaceContact:
             if self.face_point is None
             else face.joint_from_frame.act(finite_vector(self.face_point, 3, f"{where} face point"))
         )
-        name, tolerance = self.name, float(self.touch_tolerance)
+        name, tolerance = self.name, check_tolerance(self.touch_tolerance, self.name)
 
         def locate(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
             point = data.oMi[vertex_body.joint].act(vertex_in_joint)
@@ -260,10 +283,15 @@ class VertexFaceContact:
             if face_point_in_joint is not None:
                 distance = float(normal @ (point - face_placement.act(face_point_in_joint)))
                 if abs(distance) > tolerance:
+                    state = (
+                        f"is {distance:.6g} m away from the face (the bodies are apart)"
+                        if distance > 0
+                        else f"penetrates the face by {-distance:.6g} m"
+                    )
                     raise ContactError(
                         name,
-                        f"vertex is {distance:.6g} m from the face "
-                        f"(tolerance {tolerance:g} m): the bodies do not touch at this q",
+                        f"vertex {state} at this q; tolerance {tolerance:g} m "
+                        "(signed distance along the face normal)",
                     )
             return point.reshape(1, 3), normal.reshape(1, 3)
 

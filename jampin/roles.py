@@ -102,7 +102,11 @@ def partition_roles(model: pin.Model, roles: Mapping[str, Role | str] | None) ->
         for k in range(model.joints[names[n]].nv)
     ]
     if not group_two:
-        raise RoleError("no joint is position-controlled: nothing can jam")
+        given = ", ".join(f"{n}={r.value}" for n, r in joint_roles.items())
+        raise RoleError(
+            f"no joint is position-controlled: nothing can jam; roles are {given}; "
+            "make at least one joint 'position'"
+        )
     group_one = sorted(set(range(model.nv)) - set(group_two))
     return RolePartition(
         joint_roles,
