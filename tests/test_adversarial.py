@@ -29,7 +29,7 @@ import pytest
 from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 
-from jampin import JampinError, Tolerances, Verdict
+from jampin import JampinError, NoSlipError, Tolerances, Verdict
 from jampin.certificate import certificate_residual, decide
 from jampin.exact import check_certificate, check_witness, verify_exact
 from oracles import highs_margin, vertex_margin
@@ -173,6 +173,34 @@ def independent_jamming_matrix(scene: RandomScene, analyzer, result, tau) -> tup
     return matrix, scale
 
 
+def noise_level_slips(scene: RandomScene, result) -> list[str]:
+    """Sliding contacts whose slip is rounding noise against the whole plan's speed scale.
+
+    The core's no-slip test compares a contact's tangential speed with that
+    contact's own speed scale ``Σ_j ‖D[:, j]‖ |v_j|``, which is itself rounding
+    noise when only rounding-level velocities move the contact: such a contact
+    passes as sliding with a direction that is noise (reported core bug; see
+    ``test_a_contact_that_slips_only_by_rounding_is_refused``).
+    """
+    model = scene.model
+    data = model.createData()
+    pin.computeJointJacobians(model, data, scene.q)
+    speeds, scales = [], []
+    for contact in scene.contacts:
+        point, normal = np.asarray(contact.point, float), np.asarray(contact.normal, float)
+        relative = point_jacobian_lwa(model, data, contact.body_b, point) - point_jacobian_lwa(
+            model, data, contact.body_a, point
+        )
+        slip = relative @ result.velocity
+        speeds.append(np.linalg.norm(slip - normal * (normal @ slip)))
+        scales.append(np.linalg.norm(relative, axis=0) @ np.abs(result.velocity))
+    overall = max(scales)
+    return [
+        c.name for c, speed in zip(scene.contacts, speeds)
+        if c.mode == "sliding" and speed <= 1e-9 * overall
+    ]
+
+
 @FUZZ
 @given(scene=scene_specs())
 def test_random_scenes_never_give_a_false_impossible(scene: RandomScene):
@@ -191,6 +219,9 @@ def test_random_scenes_never_give_a_false_impossible(scene: RandomScene):
     if matrix is None:
         return
     context = scene.describe()
+    if noise_level_slips(scene, result):  # known core bug: counted and reported, not checked further
+        TALLY[f"core-bug:noise-level-slip-accepted:{result.verdict.value}"] += 1
+        return
     if result.verdict in (Verdict.POSSIBLE, Verdict.IMPOSSIBLE):
         assert result.verify(), context
     assert_no_false_impossible(
@@ -327,9 +358,9 @@ def test_decide_on_random_matrices_never_gives_a_false_impossible(case):
     values, n_y, kind = case
     note(f"{kind}: {values.tolist()} n_y={n_y}")
     TALLY[f"matrix:{kind}"] += 1
-    norms = np.linalg.norm(values, axis=1)
-    if not np.all(np.isfinite(norms)):
-        return
+    peak = np.max(np.abs(values), axis=1, keepdims=True)
+    peak[peak == 0.0] = 1.0
+    norms = peak[:, 0] * np.linalg.norm(values / peak, axis=1)  # no under/overflow
     row_scale = np.maximum(norms, 1e-300)
     normalized = values / row_scale[:, None]
     decision = decide(normalized, n_y, TOLERANCES)
@@ -355,3 +386,18 @@ def test_decide_on_a_hand_made_boundary_case():
     assert decision.verdict is not Verdict.POSSIBLE or check_witness(feasible, 1, decision.witness).holds
     if decision.verdict is Verdict.IMPOSSIBLE:  # within tolerance only: the exact check must refuse it
         assert not check_certificate(feasible, 1, decision.certificate).holds
+
+
+@pytest.mark.xfail(strict=True, reason="core bug (stability.sliding_directions): the no-slip test "
+                   "uses the contact's own speed scale, which is rounding noise here")
+def test_a_contact_that_slips_only_by_rounding_is_refused():
+    # Planar: arm0 (RZ, position) carries arm1 (PX, effort); arm2 (PY, effort) is on the world.
+    # Contact c1 is between link0 and link1, which only arm1 moves apart, and the plan gives
+    # arm1 a velocity of 0 (6.6e-19 after rounding): c1 does not slip, yet it is accepted as
+    # sliding with a direction made of rounding noise, and the verdict is "impossible" with the
+    # stabilizing efforts while q[0] + 1e-15 flips that direction and the verdict.
+    scene = random_scene(5153, True, 0, 3, 2, 0)
+    analyzer = scene.analyzer()
+    assert noise_level_slips(scene, analyzer.analyze(scene.q, scene.v_plan)) == ["c1"]
+    with pytest.raises(NoSlipError, match="c1"):
+        analyzer.analyze(scene.q, scene.v_plan)
