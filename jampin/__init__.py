@@ -5,6 +5,7 @@ The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 
 from .analyzer import JamAnalyzer
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
+from .exact import ExactProof, require_exact, verify_exact
 from .exceptions import (
     ContactError,
     InputError,
@@ -30,6 +31,7 @@ __all__ = [
     "Contact",
     "ContactError",
     "ContactSource",
+    "ExactProof",
     "InputError",
     "JamAnalyzer",
     "JamResult",
@@ -46,5 +48,7 @@ __all__ = [
     "UnknownNameError",
     "VertexFaceContact",
     "Verdict",
+    "require_exact",
     "sweep",
+    "verify_exact",
 ]
