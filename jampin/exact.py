@@ -293,14 +293,16 @@ def reconstruct_certificate(
         n_y: number of free columns.
         approximate: float ``λ ≥ 0``, shape (m,).
         support: rows with ``λ_j > support · max λ`` are kept.
-        active: z-columns with ``(M_zᵀλ)_k > −active · Σ_j λ_j ‖M_j‖`` are made equalities.
+        active: z-columns with ``(M_zᵀλ)_k > −active · Σ_j λ_j max|M_j|`` are made equalities.
     """
     weights = np.maximum(approximate, 0.0)
     if weights.max(initial=0.0) <= 0.0:
         return None
     weights = weights / weights.sum()
     rows = np.flatnonzero(weights > support * weights.max())
-    scale = float(weights @ np.linalg.norm(values, axis=1)) or 1.0
+    scale = float(weights @ np.max(np.abs(values), axis=1, initial=0.0))
+    if not (np.isfinite(scale) and scale > 0.0):
+        scale = 1.0
     combination = values.T @ weights
     columns = list(range(n_y)) + [n_y + k for k in np.flatnonzero(combination[n_y:] > -active * scale)]
     sub = values[np.ix_(rows, columns)]

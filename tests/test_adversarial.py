@@ -45,6 +45,7 @@ FUZZ = settings(
 )
 TOLERANCES = Tolerances()
 TALLY: Counter = Counter()
+WORST: dict[str, float] = {}  # largest normalized margin of an exact witness left within the residual
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -53,7 +54,8 @@ def tally_report():
     path = os.environ.get("JAMPIN_FUZZ_LOG")
     if path:
         with open(path, "a") as stream:
-            stream.write(json.dumps({"examples": EXAMPLES, **{str(k): v for k, v in TALLY.items()}}) + "\n")
+            tally = {str(k): v for k, v in TALLY.items()}
+            stream.write(json.dumps({"examples": EXAMPLES, **tally, "worst_tiny_witness": WORST}) + "\n")
 
 
 # --- the oracle check shared by every test -------------------------------------------------------
@@ -98,6 +100,7 @@ def assert_no_false_impossible(values: np.ndarray, n_y: int, normalized: np.ndar
                 f"witness={c.tolist()} certificate={np.asarray(certificate).tolist()} ({context})"
             )
         TALLY[f"{tag}:impossible:tiny-witness-within-residual"] += 1
+        WORST[tag] = max(WORST.get(tag, 0.0), achieved)
     if require_exact_proof:
         assert proof.holds, f"impossible does not verify exactly ({proof.detail}): {context}"
 
@@ -256,8 +259,8 @@ def test_random_scenes_never_give_a_false_impossible(scene: RandomScene):
 
 
 @FUZZ
-@given(scene=scene_specs(), data=st.data())
-def test_impossible_scenes_pushed_to_their_boundary(scene: RandomScene, data):
+@given(scene=scene_specs(), k=st.integers(1, 12))
+def test_impossible_scenes_pushed_to_their_boundary(scene: RandomScene, k: int):
     """Move a verified-impossible scene (μ up, the arm along a random direction) to where
     impossibility is lost, bisect to the boundary, and probe at 10⁻ᵏ either side of it."""
     note(scene.describe())
@@ -304,7 +307,6 @@ def test_impossible_scenes_pushed_to_their_boundary(scene: RandomScene, data):
         else:
             high = middle
     TALLY["boundaries-found"] += 1
-    k = data.draw(st.integers(1, 12))
     for t in (low - 10.0**-k, low, high, high + 10.0**-k):
         probe = decide_at(t)
         if probe is None:
