@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .certificate import METHODS, VERDICT_CODES, BatchDecision
+from .exact import require_exact
 from .jamming_matrix import JammingMatrix
 from .result import Conditioning, JamResult
 from .stability import StabilityFailure, cone_failure
@@ -158,7 +159,7 @@ class BatchResult:
         verdict = VERDICT_CODES[int(self.verdict[i])]
         rows = self.jammed[i]
         own = _owned if len(self) > 1 else _view  # a batch of one hands its buffer over
-        return JamResult(
+        result = JamResult(
             verdict,
             self.failure(i) if condition == 3 else None,
             analyzer.contact_names,
@@ -178,6 +179,9 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
+        if analyzer.tolerances.require_exact:  # issue 8: the proof must hold in rationals
+            return require_exact(result)
+        return result
 
 
 def _owned(array: np.ndarray) -> np.ndarray:

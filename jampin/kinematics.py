@@ -26,7 +26,14 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .contact import BoundContacts, Contact, ContactSource, VertexFaceContact, resolve_body
+from .contact import (
+    BoundContacts,
+    Contact,
+    ContactSource,
+    VertexFaceContact,
+    off_face_error,
+    resolve_body,
+)
 from .exceptions import ContactError
 
 # skew(p) = p @ SKEW, reshaped to (3, 3): skew(p)_{ij} = −ε_{ijk} p_k.
@@ -264,11 +271,7 @@ class KinematicsPlan:
             if i in errors and errors[i][0] <= k:
                 continue
             name, tolerance = self.checked_names[c], self.tolerance[c]
-            errors[i] = k, ContactError(
-                name,
-                f"vertex is {distance[i, c]:.6g} m from the face "
-                f"(tolerance {tolerance:g} m): the bodies do not touch at this q",
-            )
+            errors[i] = k, off_face_error(name, float(distance[i, c]), float(tolerance))
 
 
 _EYE4 = np.eye(4)

@@ -221,7 +221,7 @@ def test_batch_errors_name_the_configuration():
 def test_single_analysis_errors_are_unchanged(palm):
     q = palm.plan(0.3).q.copy()
     q[1] = 0.01
-    with pytest.raises(ContactError, match="vertex is 0.01 m from the face"):
+    with pytest.raises(ContactError, match="vertex is 0.01 m away from the face"):
         palm.analyzer.analyze(q, {"finger_joint": -1.0})
 
 

@@ -301,7 +301,7 @@ def test_error_inputs_of_analyze(palm):
 def test_error_vertex_not_on_face(palm):
     q = palm_q(0.3)
     q[-1] += 0.1
-    with pytest.raises(ContactError, match="contact 'finger': vertex is .* m from the face"):
+    with pytest.raises(ContactError, match="contact 'finger': vertex (is .* m away from|penetrates) the face"):
         palm.analyzer.analyze(q, {"finger_joint": -1.0})
 
 

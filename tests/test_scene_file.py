@@ -295,7 +295,7 @@ def test_core_errors_are_attributed_to_the_scene_file(tmp_path):
     )
     path = write(tmp_path, text, "lifted.toml")
     with pytest.raises(
-        SceneFileError, match=rf"^{path}: plan: contact 'left_palm': vertex is 0.1 m from the face"
+        SceneFileError, match=rf"^{path}: plan: contact 'left_palm': vertex is 0.1 m away from the face"
     ):
         load(path).analyze()
 
