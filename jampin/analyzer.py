@@ -302,7 +302,9 @@ class JamAnalyzer:
         constraints = stacked_constraints(jac, directions, layout)
         a_one = constraints[:, :, one]
         rhs = constraints[:, :, two] @ v_two[:, :, None]
-        solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold)
+        # Each group-I coordinate's natural size: its largest effect at a contact, max_k ‖D_k[:, j]‖.
+        reach = np.sqrt((jac * jac).sum(axis=-2)).max(axis=1)[:, one]
+        solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
         out.conditioning[put, 0] = kinematic_condition
         if singular.any():
             for j in np.flatnonzero(singular):
@@ -320,7 +322,7 @@ class JamAnalyzer:
                 )
                 out.fail(i, StabilityFailure(1, where, detail))
             ok = ~singular
-            idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
+            idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
             put = idx
             solved = solved[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
@@ -334,18 +336,18 @@ class JamAnalyzer:
                 name = self.contact_names[layout.sliding[first]]
                 errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
             ok = ~stuck.any(axis=1)
-            idx, jac, normals, directions = idx[ok], jac[ok], normals[ok], directions[ok]
+            idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
             put = idx
             velocity, slip = velocity[ok], slip[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         out.velocity[put] = velocity
         out.slip[put] = slip
         # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
-        wrenches = stacked_wrenches(jac, directions, normals, slip, layout)
+        wrenches = stacked_wrenches(jac, directions, normals, slip, layout, difference=True)
         phi_one = wrenches[:, one, :m]
         rhs = wrenches[:, one, m - 1 :].copy()  # (a view when `one` is a slice)
         rhs[..., 0] = gravity[:, one] - tau_one
-        solved, static_condition, singular = equilibrated_solve(phi_one, rhs, threshold)
+        solved, static_condition, singular = equilibrated_solve(phi_one, rhs, threshold, reach, "rows")
         out.conditioning[put, 1] = static_condition
         if singular.any():
             for j in np.flatnonzero(singular):
@@ -356,7 +358,7 @@ class JamAnalyzer:
                 )
                 out.fail(int(idx[j]), StabilityFailure(2, where, detail))
             ok = ~singular
-            idx, wrenches, solved = idx[ok], wrenches[ok], solved[ok]
+            idx, wrenches, solved, static_condition = idx[ok], wrenches[ok], solved[ok], static_condition[ok]
             put = idx
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         intensities = solved[..., 0]
@@ -366,9 +368,12 @@ class JamAnalyzer:
         # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
         signs = np.sign(v_two) * keep
         values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
-        row_scale = np.maximum(
-            np.sqrt((values * values).sum(axis=-1)), np.maximum(tolerances.zero_row * size, 1e-300)
-        )
+        norms = np.sqrt((values * values).sum(axis=-1))
+        # A row within rounding of zero (relative to its terms, amplified by cond Φ_I) has
+        # no known sign: it is left out of the decision (see decide_batch).
+        floor = tolerances.zero_row * size * np.maximum(static_condition, 1.0)[:, None]
+        noise = keep & (norms > 0.0) & (norms <= floor)
+        row_scale = np.maximum(norms, 1e-300)
         out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.
         pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
@@ -377,11 +382,11 @@ class JamAnalyzer:
         if cone_bad.any():
             out.failed[idx[cone_bad]] = 3
             ok = ~cone_bad
-            idx, values, row_scale, keep = idx[ok], values[ok], row_scale[ok], keep[ok]
+            idx, values, row_scale, keep, noise = idx[ok], values[ok], row_scale[ok], keep[ok], noise[ok]
             put = idx
         if len(idx):
             normalized = values / row_scale[..., None]
-            decision = decide_batch(normalized, keep, out.n_y, tolerances, self.margin_programs)
+            decision = decide_batch(normalized, keep, out.n_y, tolerances, self.margin_programs, noise)
             out.decided(put, decision, row_scale)
         if errors:
             first = min(errors)

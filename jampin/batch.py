@@ -98,11 +98,10 @@ class BatchResult:
             rows = np.arange(len(self))[index][impossible]
             weights = decision.certificate[impossible] / row_scale[impossible]
             self.certificate[rows] = weights / weights.sum(axis=1, keepdims=True)
-        lp = decision.method == 1
-        if lp.any():
-            rows = np.arange(len(self))[index]
-            for j in np.flatnonzero(lp):
-                self.solver_status[int(rows[j])] = decision.solver_status[j]
+        rows = np.arange(len(self))[index]
+        for j, status in enumerate(decision.solver_status):
+            if status is not None:
+                self.solver_status[int(rows[j])] = status
 
     @property
     def verdicts(self) -> tuple[Verdict, ...]:

@@ -132,6 +132,7 @@ def decide_batch(
     n_y: int,
     tolerances: Tolerances,
     programs: MarginPrograms | None = None,
+    noise: np.ndarray | None = None,
 ) -> BatchDecision:
     """Decide B jamming systems at once, each with its proof.
 
@@ -147,7 +148,20 @@ def decide_batch(
         n_y: number of free columns, which come first.
         tolerances: the acceptance thresholds of witnesses and certificates.
         programs: reusable margin-LP solvers (a fresh set when None).
+        noise: rows whose values are at rounding level (sign unknown), (B, r) bool.
+            They are left out of the system: a certificate on the other rows is
+            still a certificate, but a witness for the other rows says nothing
+            about them, so such a system is ``undetermined`` instead of ``possible``.
     """
+    if noise is not None and noise.any():
+        decision = decide_batch(normalized, rows & ~noise, n_y, tolerances, programs)
+        unsure = noise.any(axis=1) & (decision.verdict != 0)
+        for i in np.flatnonzero(unsure):
+            decision.verdict[i] = VERDICT_CODES.index(Verdict.UNDETERMINED)
+            decision.margin[i] = np.nan
+            decision.witness[i] = np.nan
+            decision.solver_status[i] = "not decided: rows of X E_J M at rounding level"
+        return decision
     count, width = normalized.shape[0], normalized.shape[2]
     index = np.arange(count)
     margins = row_margins(normalized, n_y)
@@ -174,7 +188,7 @@ def decide_batch(
         verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
         witness[possible] = trial[possible]
     status: list = [None] * count
-    needs_lp = ~impossible & ~single
+    needs_lp = ~impossible & ~single & rows.any(axis=1)
     if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
             decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)

@@ -236,20 +236,49 @@ def constraint_matrix(
     return stacked_constraints(kinematics.jacobians[None], row_directions, layout)[0]
 
 
-def equilibrated_condition(matrix: np.ndarray) -> float:
-    """2-norm condition number after scaling rows, then columns, to unit norm.
+def equilibration(
+    matrices: np.ndarray, coordinate_scale: np.ndarray | None = None, coordinates: str = "columns"
+) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column scales ``(R, C)`` that make ``R⁻¹ M C⁻¹`` unit-free, for a stack.
+
+    Without ``coordinate_scale``: rows, then columns, to unit 2-norm. With it
+    (shape (B, n), the size of each velocity coordinate's effect at the contacts,
+    e.g. ``max_k ‖D_k[:, j]‖``), the coordinate side (``"columns"`` for ``A_I``,
+    ``"rows"`` for ``Φ_I``) is divided by that natural scale and only the other
+    side is normalized, so a coordinate whose entries are rounding noise stays
+    noise instead of being scaled up to look healthy.
+
+    Returns:
+        ``R`` shape (B, n) and ``C`` shape (B, n); zeros where a row or column is zero.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        if coordinate_scale is not None and coordinates == "columns":
+            cols = coordinate_scale
+            rows = np.sqrt(np.nan_to_num((matrices / cols[..., None, :]) ** 2).sum(axis=-1))
+        elif coordinate_scale is not None:
+            rows = coordinate_scale
+            cols = np.sqrt(np.nan_to_num((matrices / rows[..., :, None]) ** 2).sum(axis=-2))
+        else:
+            rows = np.sqrt((matrices * matrices).sum(axis=-1))
+            cols = np.sqrt(np.nan_to_num((matrices / rows[..., :, None]) ** 2).sum(axis=-2))
+    return rows, cols
+
+
+def equilibrated_condition(
+    matrix: np.ndarray, coordinate_scale: np.ndarray | None = None, coordinates: str = "columns"
+) -> float:
+    """2-norm condition number of ``R⁻¹ M C⁻¹`` (see :func:`equilibration`).
 
     The scaling makes the figure independent of the units of rows and columns
     (lengths, angles, forces); a zero row or column gives ``inf``.
     """
-    rows = np.linalg.norm(matrix, axis=1)
-    if matrix.size == 0 or np.any(rows == 0.0):
+    if matrix.size == 0:
         return np.inf
-    scaled = matrix / rows[:, None]
-    cols = np.linalg.norm(scaled, axis=0)
-    if np.any(cols == 0.0):
+    scale = None if coordinate_scale is None else coordinate_scale[None]
+    rows, cols = equilibration(matrix[None], scale, coordinates)
+    if not (rows.all() and cols.all()):
         return np.inf
-    return float(np.linalg.cond(scaled / cols))
+    return float(np.linalg.cond(matrix / rows[0][:, None] / cols[0][None, :]))
 
 
 def condition_screen(matrices: np.ndarray, threshold: float) -> tuple[np.ndarray, np.ndarray]:
@@ -269,24 +298,28 @@ def condition_screen(matrices: np.ndarray, threshold: float) -> tuple[np.ndarray
 
 
 def equilibrated_solve(
-    matrices: np.ndarray, rhs: np.ndarray, threshold: float
+    matrices: np.ndarray,
+    rhs: np.ndarray,
+    threshold: float,
+    coordinate_scale: np.ndarray | None = None,
+    coordinates: str = "columns",
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Solve ``M x = b`` for a stack and decide which ``M`` are singular, with one LU each.
 
     Decides ``κ₂ > threshold`` exactly as :func:`equilibrated_condition` would,
     without an SVD where a cheap bound settles it. One batched LU solve of
     ``M [x | Y] = [b | I]`` gives the solution (the same LAPACK arithmetic as
-    ``np.linalg.solve(M, b)``) and ``Y = M⁻¹``. With the equilibration of
-    :func:`equilibrated_condition`, ``Â = R⁻¹ M C⁻¹`` (rows, then columns, scaled
-    to unit 2-norm), ``Â⁻¹ = C Y R``, so ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁`` costs no SVD, and
-    ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n matrices. Where ``2n·κ₁ ≤ threshold`` the
-    matrix is regular; elsewhere (near or past the threshold, or exactly
-    singular) the SVD-based ``κ₂`` is computed and decides.
+    ``np.linalg.solve(M, b)``) and ``Y = M⁻¹``. With the scales of
+    :func:`equilibration`, ``Â = R⁻¹ M C⁻¹`` and ``Â⁻¹ = C Y R``, so
+    ``κ₁ = ‖Â‖₁‖Â⁻¹‖₁`` costs no SVD, and ``κ₁/n ≤ κ₂ ≤ n·κ₁`` for n × n
+    matrices. Where ``2n·κ₁ ≤ threshold`` the matrix is regular; elsewhere (near
+    or past the threshold, or exactly singular) the SVD-based ``κ₂`` decides.
 
     Args:
         matrices: shape (B, n, n).
         rhs: right-hand sides, shape (B, n, r).
         threshold: the singular-condition tolerance.
+        coordinate_scale, coordinates: see :func:`equilibration`.
 
     Returns:
         ``(x, condition, singular)``: solutions (B, n, r) (meaningless where
@@ -297,21 +330,18 @@ def equilibrated_solve(
     if n == 0:
         return rhs.copy(), np.full(count, np.inf), np.ones(count, dtype=bool)
     width = rhs.shape[-1]
-    rows = np.sqrt((matrices * matrices).sum(axis=-1))
-    regular_rows = rows.all()
-    scaled = matrices / rows[..., None] if regular_rows else _guarded(np.divide, matrices, rows[..., None])
-    cols = np.sqrt((scaled * scaled).sum(axis=-2))
-    regular = regular_rows and cols.all() and np.isfinite(matrices).all()
+    rows, cols = equilibration(matrices, coordinate_scale, coordinates)
+    usable = rows.all(axis=-1) & cols.all(axis=-1) & np.isfinite(matrices).all(axis=(-2, -1))
     augmented = np.empty((count, n, width + n))
     augmented[..., :width] = rhs
     augmented[..., width:] = _identity(n)
-    if regular:  # the usual case: no zero row or column
-        scaled /= cols[..., None, :]
+    if usable.all():  # the usual case: no zero row or column
+        scaled = matrices / rows[..., :, None] / cols[..., None, :]
         factored = matrices
     else:
-        scaled = _guarded(np.divide, scaled, cols[..., None, :])
-        usable = np.isfinite(scaled).all(axis=(-2, -1))
-        scaled = np.where(usable[:, None, None], scaled, _identity(n))
+        safe_rows = np.where(usable[:, None], rows, 1.0)
+        safe_cols = np.where(usable[:, None], cols, 1.0)
+        scaled = np.where(usable[:, None, None], matrices / safe_rows[..., :, None] / safe_cols[..., None, :], _identity(n))
         factored = np.where(usable[:, None, None], matrices, _identity(n))
     try:
         solved = np.linalg.solve(factored, augmented)
@@ -322,15 +352,14 @@ def equilibrated_solve(
                 solved[i] = np.linalg.solve(factored[i], augmented[i])
             except np.linalg.LinAlgError:
                 solved[i] = np.inf
-    inverse = np.abs(solved[..., width:]) * cols[..., :, None] * rows[..., None, :]
-    with np.errstate(invalid="ignore"):
+    with np.errstate(invalid="ignore", over="ignore"):
+        inverse = np.abs(solved[..., width:]) * cols[..., :, None] * rows[..., None, :]
         condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * inverse.sum(axis=-2).max(axis=-1)
-    if not regular:
-        condition[~usable] = np.inf
-    unsure = ~(condition <= threshold / (2.0 * n))
-    if unsure.any():
-        for i in np.flatnonzero(unsure):
-            condition[i] = equilibrated_condition(matrices[i])
+    condition[~usable] = np.inf
+    unsure = ~(condition <= threshold / (2.0 * n)) & usable
+    for i in np.flatnonzero(unsure):
+        scale = None if coordinate_scale is None else coordinate_scale[i]
+        condition[i] = equilibrated_condition(matrices[i], scale, coordinates)
     return solved[..., :width], condition, condition > threshold
 
 
@@ -370,8 +399,10 @@ def stacked_slip(
     """Sliding directions of a stack and where a sliding contact fails to slip.
 
     ``s`` is the tangential part of ``D v``, normalized. A sliding contact whose
-    tangential speed is below ``slip_tolerance`` times its speed scale
-    ``Σ_j ‖D[:, j]‖ |v_j|`` does not slip.
+    tangential speed is below ``slip_tolerance`` times the plan's speed scale
+    does not slip. The scale is the largest over all contacts of
+    ``Σ_j ‖D[:, j]‖ |v_j|``: one scale for the whole plan, so that a contact that
+    only rounding noise moves is not taken for a sliding one.
 
     Returns:
         ``(directions (B, k, 3), stuck (B, k_s) bool, speed (B, k_s), scale (B, k_s))``;
@@ -388,7 +419,8 @@ def stacked_slip(
     relative = (jac @ velocity[:, None, :, None])[..., 0]
     tangential = relative - normal * (normal * relative).sum(axis=-1, keepdims=True)
     speed = np.sqrt((tangential * tangential).sum(axis=-1))
-    scale = (np.sqrt((jac * jac).sum(axis=-2)) @ np.abs(velocity)[:, :, None])[..., 0]
+    every = (np.sqrt((jacobians * jacobians).sum(axis=-2)) @ np.abs(velocity)[:, :, None])[..., 0]
+    scale = np.broadcast_to(every.max(axis=1, keepdims=True), speed.shape)
     stuck = (speed <= slip_tolerance * scale) | (speed == 0.0)
     if stuck.any():
         result[:, sliding] = _guarded(np.divide, tangential, speed[..., None])
@@ -425,6 +457,7 @@ def stacked_wrenches(
     normals: np.ndarray,
     slip: np.ndarray,
     layout: ContactLayout,
+    difference: bool = False,
 ) -> np.ndarray:
     """``[Φ | Φʸᶻ]`` of a stack, shape (B, nv, m + n_y + n_z) (eqs. 2 and 9).
 
@@ -432,6 +465,12 @@ def stacked_wrenches(
     ``Dᵀ(n − μ s)`` for a sliding one (the force on the cone edge that opposes
     sliding). Then Φʸᶻ: all ``Dᵀ s⊥`` with ``s⊥ = n × s`` (3D only), then all
     ``Dᵀ(n + μ s)``.
+
+    With ``difference=True`` the z columns are ``Dᵀ(2μ s)`` instead, the
+    difference between the two cone edges. Since the edge ``Dᵀ(n − μ s)`` is a
+    column of Φ, ``Φ_II Φ_I⁻¹`` maps its group-I part exactly onto its group-II
+    part, so both choices give the same jamming matrix in exact arithmetic; the
+    difference form avoids the cancellation (μ = 0 gives an exactly zero column).
     """
     sliding, mu = layout.sliding, layout.mu[layout.sliding]
     vectors = row_directions
@@ -442,7 +481,8 @@ def stacked_wrenches(
         edge_rows = layout.normal_row[sliding]
         vectors = row_directions.copy()
         vectors[:, edge_rows] = normal - friction
-        extra = [normal + friction] if layout.planar else [cross(normal, s), normal + friction]
+        inward = 2.0 * friction if difference else normal + friction
+        extra = [inward] if layout.planar else [cross(normal, s), inward]
         vectors = np.concatenate([vectors, *extra], axis=1)
         contacts = np.concatenate([contacts, *([sliding] * len(extra))])
     return (vectors[:, :, None, :] @ jacobians[:, contacts])[:, :, 0].transpose(0, 2, 1)

@@ -15,12 +15,15 @@ class Tolerances:
     Attributes:
         singular_condition: ``A_I`` or ``Φ_I`` counts as singular when its
             condition number after row and column equilibration exceeds this.
-        slip: a sliding contact must slip faster than this fraction of its
-            speed scale ``Σ_j ‖D[:, j]‖ |v_j|``.
+        slip: a sliding contact must slip faster than this fraction of the
+            plan's speed scale, the largest ``Σ_j ‖D[:, j]‖ |v_j|`` over the contacts.
         cone: the strict cone and compression conditions need a margin of this
             fraction of ``max|c|``.
-        zero_row: a jamming-matrix row smaller than this fraction of the terms
-            it is the difference of is rounding noise and is not normalized up.
+        zero_row: a nonzero jamming-matrix row smaller than this fraction of the
+            terms it is the difference of, times the condition number of ``Φ_I``,
+            is at rounding level: its sign is unknown, so it is left out of the
+            decision, and a system that is not impossible without it is
+            ``undetermined``. (Rows that are exactly zero, e.g. for μ = 0, stay.)
         witness_margin: a witness ``c`` (``|c| ≤ 1``, ``c_z ≥ 0``) must make every
             unit-normalized row of ``X E_J M`` at least this positive.
         certificate_residual: a certificate ``λ`` must bound every witness's
@@ -36,7 +39,7 @@ class Tolerances:
     cone: float = 1e-9
     zero_row: float = 1e-12
     witness_margin: float = 1e-8
-    certificate_residual: float = 1e-9
+    certificate_residual: float = 1e-12
     require_exact: bool = False
 
     def __post_init__(self) -> None:

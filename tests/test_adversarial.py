@@ -179,11 +179,8 @@ def independent_jamming_matrix(scene: RandomScene, analyzer, result, tau) -> tup
 def noise_level_slips(scene: RandomScene, result) -> list[str]:
     """Sliding contacts whose slip is rounding noise against the whole plan's speed scale.
 
-    The core's no-slip test compares a contact's tangential speed with that
-    contact's own speed scale ``Σ_j ‖D[:, j]‖ |v_j|``, which is itself rounding
-    noise when only rounding-level velocities move the contact: such a contact
-    passes as sliding with a direction that is noise (reported core bug; see
-    ``test_a_contact_that_slips_only_by_rounding_is_refused``).
+    Recomputed independently of the core, which must refuse every such contact
+    with ``NoSlipError`` (``test_a_contact_that_slips_only_by_rounding_is_refused``).
     """
     model = scene.model
     data = model.createData()
@@ -222,9 +219,7 @@ def test_random_scenes_never_give_a_false_impossible(scene: RandomScene):
     if matrix is None:
         return
     context = scene.describe()
-    if noise_level_slips(scene, result):  # known core bug: counted and reported, not checked further
-        TALLY[f"core-bug:noise-level-slip-accepted:{result.verdict.value}"] += 1
-        return
+    assert not noise_level_slips(scene, result), context  # the core refuses them (NoSlipError)
     if result.verdict in (Verdict.POSSIBLE, Verdict.IMPOSSIBLE):
         assert result.verify(), context
     assert_no_false_impossible(
@@ -390,16 +385,13 @@ def test_decide_on_a_hand_made_boundary_case():
         assert not check_certificate(feasible, 1, decision.certificate).holds
 
 
-@pytest.mark.xfail(strict=True, reason="core bug (stability.sliding_directions): the no-slip test "
-                   "uses the contact's own speed scale, which is rounding noise here")
 def test_a_contact_that_slips_only_by_rounding_is_refused():
     # Planar: arm0 (RZ, position) carries arm1 (PX, effort); arm2 (PY, effort) is on the world.
     # Contact c1 is between link0 and link1, which only arm1 moves apart, and the plan gives
-    # arm1 a velocity of 0 (6.6e-19 after rounding): c1 does not slip, yet it is accepted as
-    # sliding with a direction made of rounding noise, and the verdict is "impossible" with the
-    # stabilizing efforts while q[0] + 1e-15 flips that direction and the verdict.
+    # arm1 a velocity of 0 (6.6e-19 after rounding): c1 does not slip. Its slip speed is
+    # compared with the plan's speed scale, not its own (rounding-level) one, so it is refused
+    # instead of getting a sliding direction made of rounding noise.
     scene = random_scene(5153, True, 0, 3, 2, 0)
     analyzer = scene.analyzer()
-    assert noise_level_slips(scene, analyzer.analyze(scene.q, scene.v_plan)) == ["c1"]
     with pytest.raises(NoSlipError, match="c1"):
         analyzer.analyze(scene.q, scene.v_plan)

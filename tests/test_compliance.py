@@ -67,15 +67,16 @@ def test_tries_every_assignment_once(search):
         ("shoulder_pan_joint", "wrist_2_joint"),
     ]
     # wrist_3 spins the tool about its face normal: compliant, it leaves A_I singular up to
-    # rounding (scaled condition ~1e11), which the analyzer's equilibrated condition (1.01)
-    # does not see; that "impossible" partition is not ranked
-    assert search.counts["ill-conditioned"] == 5
-    assert {a.effort for a in search.tried if a.result and not a.well_conditioned} == {
+    # rounding. The analyzer's condition number (columns scaled by each coordinate's reach at
+    # the contacts) sees it: ~1e11 for four partitions (still below the 1e12 threshold, so
+    # they are decided but not ranked) and past the threshold for wrist_2 + wrist_3 (not-stable)
+    assert search.counts["ill-conditioned"] == 4
+    assert {a.effort for a in search.tried if not a.well_conditioned} == {
         e for e in (a.effort for a in search.tried) if "wrist_3_joint" in e
     }
     wrist_3 = next(a for a in search.tried if a.effort == ("shoulder_pan_joint", "wrist_3_joint"))
     assert wrist_3.verdict is Verdict.IMPOSSIBLE and not wrist_3.well_conditioned
-    assert wrist_3.conditioning[0] > 1e9 > 10 > wrist_3.result.conditioning.kinematics
+    assert wrist_3.conditioning[0] > 1e9 and wrist_3.result.conditioning.kinematics > 1e9
 
 
 def test_impossible_assignments_reproduce_and_verify(wiping, search):

@@ -117,6 +117,11 @@ def check_verdict(result, truth: dict, context: str) -> str:
         true_c = np.abs(truth["intensities"])
         assert true_c.min() <= 10 * CONE * true_c.max(), f"condition 3 but c_A > 0: {context} {truth}"
         return "not-stable:3 (within the cone tolerance)"
+    if result.failure.condition == 1:
+        # far out (x ~ 1/μ) the finger's normal is nearly vertical and hardly fixes the block's
+        # x velocity: A_I, scaled by each coordinate's reach, is that ill-conditioned (safe side)
+        assert conditioning.kinematics > THRESHOLD, context
+        return "not-stable:1"
     assert result.failure.condition == 2, f"unexpected failure {result.failure}: {context}"
     assert truth["singular"] or truth["equilibrated_det"] < 1e4 / THRESHOLD, (
         f"Phi_I called singular but its equilibrated determinant is {truth['equilibrated_det']:.3g}: {context}"

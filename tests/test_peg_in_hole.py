@@ -46,12 +46,6 @@ def test_zero_friction_gives_a_zero_jamming_matrix():
         assert np.max(np.abs(matrix.values)) < 1e-14
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="core: a jamming-matrix row that is zero up to rounding (e.g. 2.8e-17) is "
-    "normalized by zero_row * scale = 1e-12 * scale to ~1e-4 and gets a 'possible' witness; "
-    "the paper's Corollary 1 gives impossible",
-)
 def test_zero_friction_is_impossible_everywhere():
     scene = peg_in_hole(mu=0.0)
     verdicts = {scene.analyze(phi).verdict for phi in np.linspace(*scene.default_range, 40)}
