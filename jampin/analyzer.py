@@ -13,7 +13,7 @@ from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import stacked_jamming
-from .kinematics import ContactKinematics, KinematicsPlan
+from .kinematics import ContactKinematics, KinematicsPlan, normalization_error
 from .result import JamResult
 from .roles import Role, partition_roles
 from .stability import (
@@ -409,9 +409,7 @@ class JamAnalyzer:
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
         q = finite_vector(q, self.model.nq, "q")
         if not pin.isNormalized(self.model, q, 1e-9):
-            raise InputError(
-                "q", "is not normalized (a free-flyer quaternion or planar cos/sin pair is not unit)"
-            )
+            raise normalization_error(self.model, q)
         return q
 
     def _values(self, values: JointValues, role: Role, what: str) -> np.ndarray:
@@ -442,7 +440,10 @@ class JamAnalyzer:
         """Jammed group-II coordinates per configuration, shape (B, n_II) bool."""
         two = self.partition.group_two
         if jammed is None:
-            keep = v_two != 0.0
+            # Moving: faster than 1e-12 of the plan's fastest coordinate, so that rates at
+            # rounding level (e.g. from inverse kinematics) neither jam nor give X a sign.
+            fastest = np.abs(v_two).max(axis=1, keepdims=True)
+            keep = np.abs(v_two) > 1e-12 * fastest
             idle = np.flatnonzero(~keep.any(axis=1))
             if len(idle):
                 raise _noted(
@@ -451,6 +452,8 @@ class JamAnalyzer:
                 )
             return keep
         names = self.partition.joints_with_role(Role.POSITION)
+        if isinstance(jammed, str):
+            raise InputError("jammed", f"expected a list of joint names, got the string {jammed!r}")
         named = np.zeros(len(two), dtype=bool)
         for name in jammed:
             if name not in names:

@@ -34,7 +34,7 @@ from .contact import (
     off_face_error,
     resolve_body,
 )
-from .exceptions import ContactError
+from .exceptions import ContactError, InputError
 
 # skew(p) = p @ SKEW, reshaped to (3, 3): skew(p)_{ij} = −ε_{ijk} p_k.
 SKEW = np.zeros((3, 9))
@@ -222,12 +222,7 @@ class KinematicsPlan:
         for i in range(count):
             q = qs[i]
             if check_q and not pin.isNormalized(model, q, 1e-9):
-                from .exceptions import InputError
-
-                errors[i] = (-1, InputError(
-                    f"q[{i}]",
-                    "is not normalized (a free-flyer quaternion or planar cos/sin pair is not unit)",
-                ))
+                errors[i] = (-1, normalization_error(model, q, f"q[{i}]"))
                 world[i] = 0.0
                 gravity[i] = 0.0
                 placements[i, 1:] = _EYE4
@@ -275,6 +270,28 @@ class KinematicsPlan:
 
 
 _EYE4 = np.eye(4)
+
+
+def normalization_error(model: pin.Model, q: np.ndarray, what: str = "q") -> InputError:
+    """The error for a configuration that is not normalized, naming the joints at fault."""
+    bad = []
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        part = q[joint.idx_q : joint.idx_q + joint.nq]
+        if joint.nq != joint.nv and not pin.isNormalized(model, _with(q, joint, pin.neutral(model)), 1e-9):
+            bad.append(f"{model.names[j]} {np.round(part, 9).tolist()}")
+    return InputError(
+        what,
+        "is not normalized (a free-flyer quaternion or planar cos/sin pair is not unit): "
+        + ("; ".join(bad) if bad else "see pinocchio.isNormalized"),
+    )
+
+
+def _with(q: np.ndarray, joint, neutral: np.ndarray) -> np.ndarray:
+    """The neutral configuration with ``joint``'s coordinates taken from ``q``."""
+    mixed = neutral.copy()
+    mixed[joint.idx_q : joint.idx_q + joint.nq] = q[joint.idx_q : joint.idx_q + joint.nq]
+    return mixed
 
 
 def _rigid_entry(

@@ -89,9 +89,22 @@ class PlanScene:
         return self.analyzer.analyze_points([self.plan(float(value)) for value in s])
 
 
+def urdf_folder() -> Path:
+    """The folder of the bundled URDFs.
+
+    Installed, it is the package data ``jampin.urdf``; run from a source checkout
+    without installing (``python -m jampin`` in the repository), ``jampin.urdf``
+    does not exist and the repository's top-level ``urdf/`` folder is the same files.
+    """
+    try:
+        return Path(str(resources.files("jampin.urdf")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parents[2] / "urdf"
+
+
 def urdf_path(name: str) -> Path:
     """Path of a URDF bundled with jampin (the repository's ``urdf/`` folder)."""
-    path = Path(str(resources.files("jampin.urdf").joinpath(name)))
+    path = urdf_folder() / name
     if not path.is_file():
         available = sorted(p.name for p in path.parent.glob("*.urdf"))
         raise FileNotFoundError(f"no bundled URDF {name!r}; bundled: {available}")
