@@ -428,10 +428,6 @@ class JamAnalyzer:
 
     def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
         """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
-        if jammed is None:
-            keep = v_two != 0.0
-            if keep.any():
-                return keep
         return self._stacked_jammed(v_two[None], jammed, batch=False)[0]
 
     def _stacked_jammed(
