@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from jampin import JamAnalyzer
 from jampin.scenes import PlanPoint, PlanScene
-from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
+from jampin.scenes.block_in_palm import block_in_palm_contacts, slider_finger_model
 
 
 @dataclass(frozen=True)
@@ -61,17 +61,7 @@ def slider_finger() -> PlanScene:
     turns clockwise at 1 rad/s; ``s`` is the block's x.
     """
     alpha, beta = 1.0, 2.0
-    reference = block_in_palm_model(alpha, beta, 1.0, 1.0)
-    model = pin.Model()
-    model.gravity = reference.gravity
-    slider = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "slider")
-    model.appendBodyToJoint(slider, pin.Inertia.Zero(), pin.SE3.Identity())
-    finger = model.addJoint(slider, pin.JointModelRZ(), pin.SE3.Identity(), "finger_joint")
-    model.appendBodyToJoint(finger, pin.Inertia.Zero(), pin.SE3.Identity())
-    model.addBodyFrame("finger", finger, pin.SE3.Identity(), 0)
-    block = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "block_planar")
-    model.appendBodyToJoint(block, reference.inertias[reference.getJointId("block_planar")], pin.SE3.Identity())
-    model.addBodyFrame("block", block, pin.SE3.Identity(), 0)
+    model = slider_finger_model(alpha, beta)
     roles = {"slider": "position", "finger_joint": "position"}
     analyzer = JamAnalyzer(model, block_in_palm_contacts(0.5, alpha, beta), roles, plane="xy")
 

@@ -12,7 +12,7 @@ import jampin
 from jampin import ContactError, InputError, JamAnalyzer, Verdict
 from jampin.certificate import MarginPrograms, _decide_by_lp, decide_batch
 from jampin.scenes import block_in_palm
-from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
+from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model, slider_finger_model
 from jampin.stability import condition_screen, equilibrated_condition
 
 from conftest import pushed_box
@@ -108,17 +108,7 @@ def slider_finger(mu: float = 0.5, alpha: float = 1.0, beta: float = 2.0):
     Two jammed coordinates (slider and finger), so the jamming matrix has two
     rows and the decision needs the LP where no row decides alone.
     """
-    reference = block_in_palm_model(alpha, beta, 1.0, 1.0)
-    model = pin.Model()
-    model.gravity = reference.gravity
-    slider = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "slider")
-    model.appendBodyToJoint(slider, pin.Inertia.Zero(), pin.SE3.Identity())
-    finger = model.addJoint(slider, pin.JointModelRZ(), pin.SE3.Identity(), "finger_joint")
-    model.appendBodyToJoint(finger, pin.Inertia.Zero(), pin.SE3.Identity())
-    model.addBodyFrame("finger", finger, pin.SE3.Identity(), 0)
-    block = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "block_planar")
-    model.appendBodyToJoint(block, reference.inertias[reference.getJointId("block_planar")], pin.SE3.Identity())
-    model.addBodyFrame("block", block, pin.SE3.Identity(), 0)
+    model = slider_finger_model(alpha, beta)
     roles = {"slider": "position", "finger_joint": "position"}
     analyzer = JamAnalyzer(model, block_in_palm_contacts(mu, alpha, beta), roles, plane="xy")
 

@@ -108,3 +108,27 @@ def block_in_palm_outlines(x: float, alpha: float, beta: float) -> list[tuple[st
         ("block", np.array([[x, 0.0], [x + beta, 0.0], [x + beta, alpha], [x, alpha]])),
         ("finger", stick),
     ]
+
+
+def slider_finger_model(alpha: float = 1.0, beta: float = 2.0) -> pin.Model:
+    """Block-in-palm whose finger pivot rides a slider along x (prismatic joint ``slider``).
+
+    With both ``slider`` and ``finger_joint`` position-controlled the jamming
+    matrix has two rows, so the decision needs the margin LP where no row decides
+    alone. Configuration: ``[slider x, finger angle, block x, block y, cos, sin]``.
+    The block's inertia and gravity are those of :func:`block_in_palm_model`
+    with unit mass and gravity.
+    """
+    reference = block_in_palm_model(alpha, beta, 1.0, 1.0)
+    model = pin.Model()
+    model.gravity = reference.gravity
+    slider = model.addJoint(0, pin.JointModelPX(), pin.SE3.Identity(), "slider")
+    model.appendBodyToJoint(slider, pin.Inertia.Zero(), pin.SE3.Identity())
+    finger = model.addJoint(slider, pin.JointModelRZ(), pin.SE3.Identity(), "finger_joint")
+    model.appendBodyToJoint(finger, pin.Inertia.Zero(), pin.SE3.Identity())
+    model.addBodyFrame("finger", finger, pin.SE3.Identity(), 0)
+    block = model.addJoint(0, pin.JointModelPlanar(), pin.SE3.Identity(), "block_planar")
+    inertia = reference.inertias[reference.getJointId("block_planar")]
+    model.appendBodyToJoint(block, inertia, pin.SE3.Identity())
+    model.addBodyFrame("block", block, pin.SE3.Identity(), 0)
+    return model
