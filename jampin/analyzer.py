@@ -12,7 +12,7 @@ from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
-from .jamming_matrix import stacked_jamming
+from .jamming_matrix import rounding_rows, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, normalization_error
 from .result import JamResult
 from .roles import Role, partition_roles
@@ -369,11 +369,9 @@ class JamAnalyzer:
         signs = np.sign(v_two) * keep
         values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
         norms = np.sqrt((values * values).sum(axis=-1))
-        # A row within rounding of zero (relative to its terms, amplified by cond Φ_I) has
-        # no known sign: it is left out of the decision (see decide_batch).
-        floor = tolerances.zero_row * size * np.maximum(static_condition, 1.0)[:, None]
-        noise = keep & (norms > 0.0) & (norms <= floor)
-        row_scale = np.maximum(norms, 1e-300)
+        # Rows of unknown sign are left out of the decision (see decide_batch).
+        noise = keep & rounding_rows(values, size, static_condition, tolerances.zero_row)
+        row_scale = np.where(norms > 0.0, norms, 1.0)
         out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.
         pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
@@ -457,10 +455,11 @@ class JamAnalyzer:
             joint = self.model.joints[self.model.getJointId(name)]
             named |= (two >= joint.idx_v) & (two < joint.idx_v + joint.nv)
         keep = np.broadcast_to(named, v_two.shape)
-        still_rows = np.flatnonzero((keep & (v_two == 0.0)).any(axis=1))
+        held = np.abs(v_two) <= 1e-12 * np.abs(v_two).max(axis=1, keepdims=True)  # as the default rule
+        still_rows = np.flatnonzero((keep & held).any(axis=1))
         if len(still_rows):
             row = int(still_rows[0])
-            still = [self.position_labels[i] for i in np.flatnonzero(named & (v_two[row] == 0.0))]
+            still = [self.position_labels[i] for i in np.flatnonzero(named & held[row])]
             raise _noted(
                 InputError(
                     "jammed", f"joints {still} have zero planned velocity, so their error has no sign"

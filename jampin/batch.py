@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .certificate import METHODS, VERDICT_CODES, BatchDecision
-from .exact import require_exact
+from .exact import check_certificate, check_witness, require_exact
 from .jamming_matrix import JammingMatrix
 from .result import Conditioning, JamResult
 from .stability import StabilityFailure, cone_failure
@@ -102,6 +102,25 @@ class BatchResult:
         for j, status in enumerate(decision.solver_status):
             if status is not None:
                 self.solver_status[int(rows[j])] = status
+        if self.analyzer.tolerances.require_exact:
+            self._require_exact(rows[decision.verdict <= 1])
+
+    def _require_exact(self, positions: np.ndarray) -> None:
+        """Downgrade to undetermined every decided verdict whose proof fails in rationals.
+
+        Done on the arrays, so that sweeps and exit codes, which read them, see the
+        same verdicts as :meth:`result`.
+        """
+        for i in positions.tolist():
+            matrix = self.jamming_matrix(i)
+            if self.verdict[i] == 1:
+                proof = check_witness(matrix.values, matrix.n_y, self.witness[i])
+            else:
+                proof = check_certificate(matrix.values, matrix.n_y, self.certificate[i][self.jammed[i]])
+            if not proof.holds:
+                self.verdict[i] = VERDICT_CODES.index(Verdict.UNDETERMINED)
+                self.margin[i] = np.nan
+                self.solver_status[i] = f"exact check failed: {proof.detail}"
 
     @property
     def verdicts(self) -> tuple[Verdict, ...]:

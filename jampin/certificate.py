@@ -63,7 +63,7 @@ def witness_margin(normalized: np.ndarray, n_y: int, witness: np.ndarray) -> flo
 
 def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
-    if np.any(weights < 0.0) or abs(weights.sum() - 1.0) > 1e-12:
+    if not np.all(np.isfinite(weights)) or np.any(weights < 0.0) or abs(weights.sum() - 1.0) > 1e-12:
         return np.inf
     combination = normalized.T @ weights
     return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
@@ -320,7 +320,7 @@ def _decide_by_lp(
         return _checked_witness(normalized, n_y, witness, tolerances, "lp", status, seconds, x[k])
     certificate = _certificate_from_duals(normalized, n_y, z[:m])
     residual = certificate_residual(normalized, n_y, certificate)
-    if residual > tolerances.certificate_residual:
+    if not residual <= tolerances.certificate_residual:
         for polished in (refine_certificate(normalized, n_y, certificate), nonnegative_certificate(normalized, n_y)):
             value = certificate_residual(normalized, n_y, polished)
             if value < residual:  # keep the best-verified candidate, never a worse one

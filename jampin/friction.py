@@ -275,8 +275,9 @@ def friction_dependence(
 
 
 def _default_jammed(analyzer: JamAnalyzer, nominal: JamResult) -> np.ndarray:
+    """Velocity indices of the jammed coordinates by the analyzer's own default rule."""
     two = analyzer.partition.group_two
-    return two[nominal.velocity[two] != 0.0]
+    return two[analyzer._jammed_mask(nominal.velocity[two], None)]
 
 
 def _point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:

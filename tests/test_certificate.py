@@ -6,11 +6,14 @@ import numpy as np
 import pytest
 
 from jampin import Tolerances, Verdict
+from jampin.jamming_matrix import rounding_rows, stacked_jamming
 from jampin.certificate import (
+    VERDICT_CODES,
     MarginPrograms,
     _decide_by_lp,
     certificate_residual,
     decide,
+    decide_batch,
     nonnegative_certificate,
     witness_margin,
 )
@@ -20,7 +23,7 @@ def certified_problem(seed: int, rows: int = 6, columns: int = 12, n_y: int = 6)
     """Unit rows N with a Motzkin certificate by construction: N_yᵀλ = 0 and N_zᵀλ ≤ 0.
 
     Half the z-columns get N_zᵀλ = 0 exactly, which makes the margin LP's optimum
-    t* = 0 degenerate (the case where Clarabel's duals can miss the 1e-9 residual).
+    t* = 0 degenerate (the case where Clarabel's duals can miss the residual tolerance (1e-9 then, 1e-12 now)).
     """
     rng = np.random.default_rng(seed)
     weights = rng.uniform(0.2, 1.0, rows)
@@ -63,7 +66,7 @@ def test_nonnegative_certificate_fails_where_a_witness_exists():
 
 # X E_J M (rows normalized) of benchmarks/scaling.py arm(6, seed=75): a 6-joint arm pushing a
 # box, where the margin LP's optimum is degenerate (t* = 0, HiGHS agrees). Clarabel's duals
-# give a certificate with residual 2.8e-9 (> 1e-9) and the support least squares made it worse
+# give a certificate with residual 2.8e-9 (> the 1e-9 tolerance of the time) and the support least squares made it worse
 # (0.043), so the analysis said "undetermined"; NNLS finds an exact one.
 DEGENERATE = np.array([
     [0.08824166278406252, 0.08824166278406255, 0.08824166278406255, -0.13236249417609378,
@@ -93,3 +96,40 @@ def test_degenerate_lp_gets_an_exact_certificate():
     assert decision.verdict is Verdict.IMPOSSIBLE
     assert decision.proof_value <= 1e-12
     assert certificate_residual(DEGENERATE, 6, decision.certificate) <= tolerances.certificate_residual
+
+
+def test_rounding_level_rows_never_decide():
+    """A row flagged as rounding noise is left out: alone it is undetermined, not impossible;
+    a certificate on the other rows still proves impossible; a witness for the others does not
+    prove possible."""
+    tolerances = Tolerances()
+    noise_row = np.array([[0.0, 1e-17]]) / 1e-17  # normalized noise: looks like a clear witness
+    decision = decide_batch(noise_row[None], np.array([[True]]), 0, tolerances, None, np.array([[True]]))
+    assert decision.verdict[0] == VERDICT_CODES.index(Verdict.UNDETERMINED)
+    both = np.array([[[-1.0, -0.5], [0.0, 1.0]]])  # row 0 alone is a certificate
+    decision = decide_batch(both, np.array([[True, True]]), 0, tolerances, None, np.array([[False, True]]))
+    assert decision.verdict[0] == VERDICT_CODES.index(Verdict.IMPOSSIBLE)
+    assert decision.certificate[0].tolist() == [1.0, 0.0]
+    possible = np.array([[[1.0, 0.5], [0.0, 1.0]]])  # row 0 has a witness, row 1 is noise
+    decision = decide_batch(possible, np.array([[True, True]]), 0, tolerances, None, np.array([[False, True]]))
+    assert decision.verdict[0] == VERDICT_CODES.index(Verdict.UNDETERMINED)
+    assert "rounding level" in decision.solver_status[0]
+
+
+def test_a_row_zero_by_cancellation_is_rounding_noise_but_a_zero_row_of_zeros_is_not():
+    """Terms that cancel to exactly 0.0 in floats give a row of unknown sign; μ = 0 gives true zeros."""
+    # 0.30000000000000004 − 3 · 0.1 is exactly 0 in floats but 2.8e-17 in exact arithmetic
+    values, size = stacked_jamming(
+        np.array([[[3.0]]]), np.array([[[0.30000000000000004, 0.30000000000000004]]]),
+        np.array([[[0.1, 0.1]]]), np.array([[-1.0]]),
+    )
+    assert np.all(values == 0.0)
+    assert rounding_rows(values, size, np.array([1.0]), 1e-12).tolist() == [[True]]
+    zeros, size = stacked_jamming(
+        np.array([[[3.0]]]), np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), np.array([[-1.0]])
+    )
+    assert rounding_rows(zeros, size, np.array([1.0]), 1e-12).tolist() == [[False]]
+    # the floor grows with the condition number of Φ_I
+    small, size = np.array([[[1e-9, 0.0]]]), np.array([[1.0]])
+    assert rounding_rows(small, size, np.array([1.0]), 1e-12).tolist() == [[False]]
+    assert rounding_rows(small, size, np.array([1e4]), 1e-12).tolist() == [[True]]
