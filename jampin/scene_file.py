@@ -681,10 +681,19 @@ class SceneFile:
     def _tolerances(self, reader: Reader) -> Tolerances:
         fields = list(Tolerances.__dataclass_fields__)
         reader.check_keys(fields)
+        values = {}
+        for key in reader.table:
+            if key == "require_exact":
+                flag = reader.raw(key)
+                if not isinstance(flag, bool):
+                    raise reader.error(key, "must be true or false", flag, ["true", "false"])
+                values[key] = flag
+            else:
+                values[key] = reader.number(key)
         try:
-            return Tolerances(**{key: reader.number(key) for key in reader.table})
-        except ValueError as error:
-            raise reader.error("", str(error), dict(reader.table)) from None
+            return Tolerances(**values)
+        except ValueError as error:  # a relation between tolerances (e.g. residual < margin)
+            raise reader.error(next(iter(values), ""), str(error), dict(reader.table)) from None
 
     def plan(
         self,

@@ -394,3 +394,18 @@ v = { finger_joint = 1.0 }
     rolling = text + pair.replace('mode = "sliding"', 'mode = "rolling"\npoints = 4')
     with pytest.raises(SceneFileError, match=r"contacts impose 12"):
         load(write(tmp_path, rolling, "rolling.toml")).build()
+
+
+def test_exact_mode_from_a_scene_file(tmp_path):
+    """`tolerances = { require_exact = true }` turns on the rational check; 1 is not a bool."""
+    exact = load(write(tmp_path, BLOCK.read_text().replace(
+        '\nplane = "xy"', '\nplane = "xy"\ntolerances = { require_exact = true }'
+    )))
+    result = exact.analyze()
+    assert result.tolerances.require_exact and result.exact is not None and result.exact.holds
+    assert result.verdict is Verdict.IMPOSSIBLE
+    path = write(tmp_path, BLOCK.read_text().replace(
+        '\nplane = "xy"', '\nplane = "xy"\ntolerances = { require_exact = 1 }'
+    ), "one.toml")
+    with pytest.raises(SceneFileError, match=r"analysis\.tolerances\.require_exact: must be true or false \(got 1\)"):
+        load(path).analyze()
