@@ -51,6 +51,7 @@ import pinocchio as pin
 
 from .analyzer import JamAnalyzer
 from .boundaries import Boundary, BoundarySearch, find_boundaries
+from .certificate import certificate_residual
 from .contact import BoundContacts, Mode
 from .exceptions import InputError, UnknownNameError
 from .result import JamResult
@@ -546,13 +547,8 @@ def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
 
 
 def _certificate_residual(scaled: np.ndarray, n_y: int, weights: np.ndarray) -> float:
-    combination = np.einsum("vjc,j->vc", scaled, weights)
-    return float(
-        np.max(
-            np.abs(combination[:, :n_y]).sum(axis=1)
-            + np.maximum(combination[:, n_y:], 0.0).sum(axis=1)
-        )
-    )
+    """The largest residual of one certificate over the vertex matrices ``scaled`` (V, J, n_c)."""
+    return max(certificate_residual(matrix, n_y, weights) for matrix in scaled)
 
 
 def _box_witness(values, n_y: int, margin: float) -> np.ndarray | None:

@@ -102,10 +102,3 @@ def _wrap(text: str, indent: str = "", subsequent: str | None = None) -> list[st
         initial_indent=indent,
         subsequent_indent=indent if subsequent is None else subsequent,
     ) or [indent]
-
-
-def bundled_reports() -> str:
-    """The plan report of both bundled scenes (block in palm, peg in hole)."""
-    from .scenes import block_in_palm, peg_in_hole
-
-    return "\n\n".join(plan_report(scene) for scene in (block_in_palm(), peg_in_hole()))
