@@ -892,7 +892,18 @@ def command_demo(args: argparse.Namespace) -> int:
         if args.out:
             for written in write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed):
                 print(f"wrote {written}", file=sys.stderr)
+    if args.out:
+        emit(["", f"pictures of the bundled scenes in {Path(args.out).resolve()}:"]
+             + [f"  {path.name}" for path in demo_pictures(Path(args.out))])
     return 0
+
+
+def demo_pictures(folder: Path) -> list[Path]:
+    """The main job's pictures: Figure 4 and a drawing for each planar scene, one per 3D scene."""
+    from .plots import write_scene_images
+    from .plots3d import write_3d_scene_images
+
+    return write_scene_images(folder) + write_3d_scene_images(folder)
 
 
 # -- entry point -----------------------------------------------------------------
@@ -963,7 +974,10 @@ def parser() -> argparse.ArgumentParser:
     scenes.add_argument("name", nargs="?", metavar="NAME", help="print this bundled scene file")
     scenes.set_defaults(run=command_scenes)
     demo = commands.add_parser("demo", help="the main job: every bundled scene along its sweep")
-    demo.add_argument("--out", metavar="DIR", help="write CSV and PNG files into DIR")
+    demo.add_argument(
+        "--out", metavar="DIR", default="jampin-output",
+        help="write CSV and PNG files into DIR (default: ./jampin-output; '' for none)",
+    )
     demo.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     demo.set_defaults(run=command_demo)
     return main_parser
