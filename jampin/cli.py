@@ -623,8 +623,11 @@ def command_sweep(args: argparse.Namespace) -> int:
     else:
         emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all, search))
     if args.out:
-        for path in write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed):
+        written = write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed)
+        for path in written:
             print(f"wrote {path}", file=sys.stderr)
+        if not any(path.suffix == ".png" for path in written):
+            print(f"no picture: {parameter} is not a plan parameter swept over an interval", file=sys.stderr)
     return code
 
 
@@ -738,10 +741,6 @@ def write_sweep_picture(
 
     file.build(fixed)
     if parameter == CONFIGURATION or parameter in file.model_parameters or len(swept.s) < 2:
-        print(
-            f"no picture: {parameter} is not a plan parameter swept over an interval",
-            file=sys.stderr,
-        )
         return None
     scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
     mu = np.unique(scene.analyzer.mu)
@@ -860,6 +859,7 @@ def command_scenes(args: argparse.Namespace) -> int:
 
 def command_demo(args: argparse.Namespace) -> int:
     """``jampin demo``: every bundled scene along its default sweep (the main job)."""
+    written: list[Path] = []
     for k, (name, path) in enumerate(bundled_files().items()):
         file = load(path)
         fixed = file.values()
@@ -890,11 +890,11 @@ def command_demo(args: argparse.Namespace) -> int:
                 lines += friction_lines(built, point, f"{parameter} = {s_value:.6g}")
         emit(lines)
         if args.out:
-            for written in write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed):
-                print(f"wrote {written}", file=sys.stderr)
+            written += write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed)
     if args.out:
-        emit(["", f"pictures of the bundled scenes in {Path(args.out).resolve()}:"]
-             + [f"  {path.name}" for path in demo_pictures(Path(args.out))])
+        written += demo_pictures(Path(args.out))
+        emit(["", "sweep tables (CSV) and pictures (PNG) written to", f"  {Path(args.out).resolve()}:"]
+             + [f"  {path.name}" for path in written])
     return 0
 
 

@@ -48,9 +48,13 @@ def assert_fits_80_columns(text: str) -> None:
 # -- the main job ------------------------------------------------------------------
 
 
-def test_no_arguments_runs_the_demo_on_every_bundled_scene():
-    run = jampin()
+def test_no_arguments_runs_the_demo_on_every_bundled_scene(tmp_path):
+    run = jampin(cwd=tmp_path)
     assert run.returncode == 0, run.stderr
+    # it says where its files are, and they are there: Figure 4, scene drawings, sweep CSVs
+    assert f"written to\n  {(tmp_path / 'jampin-output').resolve()}:" in run.stdout
+    for name in ("block_in_palm.png", "peg_in_hole_scene.png", "panda_peg_in_hole.png", "block_in_palm_sweep.csv"):
+        assert f"  {name}\n" in run.stdout and (tmp_path / "jampin-output" / name).stat().st_size > 1000
     for name in bundled_files():
         assert f"scene       {name}\n" in run.stdout
     # the paper's jam at x = 3/4 is found on both block-in-palm files, and at 0.075 on the UR5
@@ -61,7 +65,7 @@ def test_no_arguments_runs_the_demo_on_every_bundled_scene():
     assert "  x = 0.0750000003: impossible -> not-stable (condition 3)" in run.stdout
     # the peg: impossible deep in the hole, possible at the start of insertion
     assert "  phi = 0.13621229" in run.stdout and "undetermined -> possible" in run.stdout
-    assert_fits_80_columns(run.stdout)
+    assert_fits_80_columns(run.stdout.replace(str(tmp_path), "TMP"))  # all but the folder's path
     assert run.stderr == ""  # no progress bar when stderr is not a terminal
 
 
