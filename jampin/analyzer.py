@@ -303,7 +303,8 @@ class JamAnalyzer:
         a_one = constraints[:, :, one]
         rhs = constraints[:, :, two] @ v_two[:, :, None]
         # Each group-I coordinate's natural size: its largest effect at a contact, max_k ‖D_k[:, j]‖.
-        reach = np.sqrt((jac * jac).sum(axis=-2)).max(axis=1)[:, one]
+        column_norms = np.sqrt((jac * jac).sum(axis=-2))  # ‖D_k[:, j]‖, (B, k, nv)
+        reach = column_norms.max(axis=1)[:, one]
         solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
         out.conditioning[put, 0] = kinematic_condition
         if singular.any():
@@ -323,13 +324,14 @@ class JamAnalyzer:
                 out.fail(i, StabilityFailure(1, where, detail))
             ok = ~singular
             idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
+            column_norms = column_norms[ok]
             put = idx
             solved = solved[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         velocity = np.empty((len(idx), self.model.nv))
         velocity[:, two] = v_two
         velocity[:, one] = -solved[..., 0]
-        slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip)
+        slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip, column_norms)
         if stuck.any():
             for j in np.flatnonzero(stuck.any(axis=1)):
                 first = int(np.argmax(stuck[j]))

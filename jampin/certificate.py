@@ -165,17 +165,24 @@ def decide_batch(
     count, width = normalized.shape[0], normalized.shape[2]
     index = np.arange(count)
     margins = row_margins(normalized, n_y)
-    if not rows.all():
+    all_rows = rows.all()
+    if not all_rows:
         margins = np.where(rows, margins, np.inf)
     best = margins.argmin(axis=1)
-    best_margin = margins[index, best]
+    best_margin = margins.min(axis=1)  # margins[index, best]
     impossible = best_margin <= tolerances.certificate_residual
-    single = ~impossible & (rows.sum(axis=1) == 1)
     floats = np.full((count, 2 + width + rows.shape[1]), np.nan)
     margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
-    verdict = np.where(impossible, 0, 2)
     proof = best_margin
     method = np.zeros(count, dtype=int)
+    if impossible.all():  # every system has a certificate row: no LP, no single-row witness
+        verdict = np.zeros(count, dtype=int)
+        margin[:] = 0.0
+        certificate[:] = 0.0
+        certificate[index, best] = 1.0
+        return BatchDecision(verdict, margin, witness, certificate, proof, method, [None] * count)
+    single = ~impossible & ((rows.shape[1] == 1) if all_rows else (rows.sum(axis=1) == 1))
+    verdict = np.where(impossible, 0, 2)
     if impossible.any():
         margin[impossible] = 0.0
         certificate[impossible] = 0.0

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -164,16 +165,40 @@ class ContactLayout:
         """Number of constraint rows m."""
         return len(self.row_contact)
 
+    @cached_property
+    def row_take(self) -> slice | np.ndarray:
+        """``row_contact`` as a slice where it is a contiguous range (a view, not a copy)."""
+        return as_slice(self.row_contact)
+
+    @cached_property
+    def sliding_take(self) -> slice | np.ndarray:
+        """``sliding`` as a slice where it is a contiguous range."""
+        return as_slice(self.sliding)
+
+    @cached_property
+    def wrench_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For :func:`stacked_wrenches`: μ of the sliding contacts, their normal rows, column contacts."""
+        extra = 1 if self.planar else 2
+        contacts = np.concatenate([self.row_contact, *([self.sliding] * extra)]) if len(self.sliding) else self.row_contact
+        return self.mu[self.sliding], self.normal_row[self.sliding], contacts
+
     @property
     def columns(self) -> int:
         """Number of conversion columns Φʸᶻ: n_y + n_z."""
         return len(self.sliding) * (1 if self.planar else 2)
 
 
+def as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is a contiguous increasing range, else unchanged."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
+
+
 def row_vectors(normals: np.ndarray, layout: ContactLayout, plane: np.ndarray | None) -> np.ndarray:
     """The unit row directions ``[n, t₁, t₂]`` of every row, shape (B, m, 3)."""
     if len(layout.rolling) == 0:
-        return normals[:, layout.row_contact]
+        return normals[:, layout.row_take]
     candidates = np.concatenate([normals[..., None, :], tangent_bases(normals, plane)], axis=-2)
     return candidates[:, layout.row_contact, layout.row_kind]
 
@@ -182,7 +207,7 @@ def stacked_constraints(
     jacobians: np.ndarray, row_directions: np.ndarray, layout: ContactLayout
 ) -> np.ndarray:
     """The constraint matrices A of eq. (1) of a stack, shape (B, m, nv): rows ``uᵀ D``."""
-    return (row_directions[:, :, None, :] @ jacobians[:, layout.row_contact])[:, :, 0]
+    return (row_directions[:, :, None, :] @ jacobians[:, layout.row_take])[:, :, 0]
 
 
 def stacked_planar_violations(
@@ -254,14 +279,27 @@ def equilibration(
     with np.errstate(divide="ignore", invalid="ignore"):
         if coordinate_scale is not None and coordinates == "columns":
             cols = coordinate_scale
-            rows = np.sqrt(np.nan_to_num((matrices / cols[..., None, :]) ** 2).sum(axis=-1))
+            rows = np.sqrt(_finite_square_sum(matrices / cols[..., None, :], -1))
         elif coordinate_scale is not None:
             rows = coordinate_scale
-            cols = np.sqrt(np.nan_to_num((matrices / rows[..., :, None]) ** 2).sum(axis=-2))
+            cols = np.sqrt(_finite_square_sum(matrices / rows[..., :, None], -2))
         else:
             rows = np.sqrt((matrices * matrices).sum(axis=-1))
-            cols = np.sqrt(np.nan_to_num((matrices / rows[..., :, None]) ** 2).sum(axis=-2))
+            cols = np.sqrt(_finite_square_sum(matrices / rows[..., :, None], -2))
     return rows, cols
+
+
+def _finite_square_sum(ratios: np.ndarray, axis: int) -> np.ndarray:
+    """``np.nan_to_num(ratios ** 2).sum(axis)``, without ``nan_to_num`` where nothing needs it.
+
+    The squares are nonnegative, so a NaN or infinite square makes its sum
+    non-finite; where every sum is finite, ``nan_to_num`` would change nothing.
+    """
+    squares = ratios**2
+    total = squares.sum(axis=axis)
+    if np.isfinite(total).all():
+        return total
+    return np.nan_to_num(squares).sum(axis=axis)
 
 
 def equilibrated_condition(
@@ -331,12 +369,16 @@ def equilibrated_solve(
         return rhs.copy(), np.full(count, np.inf), np.ones(count, dtype=bool)
     width = rhs.shape[-1]
     rows, cols = equilibration(matrices, coordinate_scale, coordinates)
-    usable = rows.all(axis=-1) & cols.all(axis=-1) & np.isfinite(matrices).all(axis=(-2, -1))
     augmented = np.empty((count, n, width + n))
     augmented[..., :width] = rhs
     augmented[..., width:] = _identity(n)
-    if usable.all():  # the usual case: no zero row or column
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         scaled = matrices / rows[..., :, None] / cols[..., None, :]
+    # A finite Â has no zero row or column and comes from a finite M: all usable.
+    usable = None if np.isfinite(scaled).all() else (
+        rows.all(axis=-1) & cols.all(axis=-1) & np.isfinite(matrices).all(axis=(-2, -1))
+    )
+    if usable is None or usable.all():  # the usual case: no zero row or column
         factored = matrices
     else:
         safe_rows = np.where(usable[:, None], rows, 1.0)
@@ -355,11 +397,14 @@ def equilibrated_solve(
     with np.errstate(invalid="ignore", over="ignore"):
         inverse = np.abs(solved[..., width:]) * cols[..., :, None] * rows[..., None, :]
         condition = np.abs(scaled).sum(axis=-2).max(axis=-1) * inverse.sum(axis=-2).max(axis=-1)
-    condition[~usable] = np.inf
-    unsure = ~(condition <= threshold / (2.0 * n)) & usable
-    for i in np.flatnonzero(unsure):
-        scale = None if coordinate_scale is None else coordinate_scale[i]
-        condition[i] = equilibrated_condition(matrices[i], scale, coordinates)
+    unsure = ~(condition <= threshold / (2.0 * n))
+    if usable is not None:
+        condition[~usable] = np.inf
+        unsure &= usable
+    if unsure.any():
+        for i in np.flatnonzero(unsure):
+            scale = None if coordinate_scale is None else coordinate_scale[i]
+            condition[i] = equilibrated_condition(matrices[i], scale, coordinates)
     return solved[..., :width], condition, condition > threshold
 
 
@@ -395,6 +440,7 @@ def stacked_slip(
     velocity: np.ndarray,
     layout: ContactLayout,
     slip_tolerance: float,
+    column_norms: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Sliding directions of a stack and where a sliding contact fails to slip.
 
@@ -404,24 +450,34 @@ def stacked_slip(
     ``Σ_j ‖D[:, j]‖ |v_j|``: one scale for the whole plan, so that a contact that
     only rounding noise moves is not taken for a sliding one.
 
+    Args:
+        column_norms: ``‖D[:, j]‖`` per contact and coordinate, (B, k, nv), if
+            the caller has them (computed here otherwise).
+
     Returns:
         ``(directions (B, k, 3), stuck (B, k_s) bool, speed (B, k_s), scale (B, k_s))``;
         zero direction rows for rolling contacts.
     """
     count, k = normals.shape[:2]
-    result = np.zeros((count, k, 3))
-    sliding = layout.sliding
-    if len(sliding) == 0:
+    sliding = layout.sliding_take
+    if len(layout.sliding) == 0:
         empty = np.zeros((count, 0))
-        return result, empty.astype(bool), empty, empty
+        return np.zeros((count, k, 3)), empty.astype(bool), empty, empty
     jac = jacobians[:, sliding]
     normal = normals[:, sliding]
     relative = (jac @ velocity[:, None, :, None])[..., 0]
     tangential = relative - normal * (normal * relative).sum(axis=-1, keepdims=True)
     speed = np.sqrt((tangential * tangential).sum(axis=-1))
-    every = (np.sqrt((jacobians * jacobians).sum(axis=-2)) @ np.abs(velocity)[:, :, None])[..., 0]
-    scale = np.broadcast_to(every.max(axis=1, keepdims=True), speed.shape)
+    if column_norms is None:
+        column_norms = np.sqrt((jacobians * jacobians).sum(axis=-2))
+    every = (column_norms @ np.abs(velocity)[:, :, None])[..., 0]
+    scale = np.empty_like(speed)
+    scale[...] = every.max(axis=1, keepdims=True)
     stuck = (speed <= slip_tolerance * scale) | (speed == 0.0)
+    if len(layout.sliding) == k:  # every contact slides: no zero rows to keep
+        result = _guarded(np.divide, tangential, speed[..., None]) if stuck.any() else tangential / speed[..., None]
+        return result, stuck, speed, scale
+    result = np.zeros((count, k, 3))
     if stuck.any():
         result[:, sliding] = _guarded(np.divide, tangential, speed[..., None])
     else:
@@ -472,19 +528,18 @@ def stacked_wrenches(
     part, so both choices give the same jamming matrix in exact arithmetic; the
     difference form avoids the cancellation (μ = 0 gives an exactly zero column).
     """
-    sliding, mu = layout.sliding, layout.mu[layout.sliding]
     vectors = row_directions
-    contacts = layout.row_contact
-    if len(sliding):
+    contacts = layout.row_take
+    if len(layout.sliding):
+        sliding = layout.sliding_take
+        mu, edge_rows, contacts = layout.wrench_columns
         normal, s = normals[:, sliding], slip[:, sliding]
         friction = mu[None, :, None] * s
-        edge_rows = layout.normal_row[sliding]
         vectors = row_directions.copy()
         vectors[:, edge_rows] = normal - friction
         inward = 2.0 * friction if difference else normal + friction
         extra = [inward] if layout.planar else [cross(normal, s), inward]
         vectors = np.concatenate([vectors, *extra], axis=1)
-        contacts = np.concatenate([contacts, *([sliding] * len(extra))])
     return (vectors[:, :, None, :] @ jacobians[:, contacts])[:, :, 0].transpose(0, 2, 1)
 
 
