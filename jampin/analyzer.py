@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 
@@ -101,6 +102,7 @@ class JamAnalyzer:
             name: (model.joints[model.getJointId(name)].idx_v, model.joints[model.getJointId(name)].nv)
             for name in self.partition.joint_roles
         }
+        self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
         self._names_by_role = {
             role: [n for n, r in self.partition.joint_roles.items() if r in wanted]
             for role, wanted in (
@@ -423,6 +425,9 @@ class JamAnalyzer:
         full = np.zeros(self.model.nv)
         for name, value in values.items():
             start, nv = self._joint_columns[name]
+            if nv == 1 and type(value) in _FLOATS and math.isfinite(value):  # what finite_vector accepts
+                full[start] = value
+                continue
             full[start : start + nv] = finite_vector(
                 np.atleast_1d(np.asarray(value, dtype=float)), nv, f"{what}[{name!r}]"
             )
@@ -430,48 +435,70 @@ class JamAnalyzer:
 
     def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
         """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
-        return self._stacked_jammed(v_two[None], jammed, batch=False)[0]
+        keep = self._stacked_jammed(v_two[None], jammed, batch=False)
+        return keep if keep.ndim == 1 else keep[0]
 
     def _stacked_jammed(
         self, v_two: np.ndarray, jammed: Sequence[str] | None, batch: bool = True
     ) -> np.ndarray:
-        """Jammed group-II coordinates per configuration, shape (B, n_II) bool."""
-        two = self.partition.group_two
+        """Jammed group-II coordinates per configuration, shape (B, n_II) bool.
+
+        With ``batch`` False (one configuration) a named E_J comes back as shape (n_II,).
+        """
         if jammed is None:
             # Moving: faster than 1e-12 of the plan's fastest coordinate, so that rates at
             # rounding level (e.g. from inverse kinematics) neither jam nor give X a sign.
-            fastest = np.abs(v_two).max(axis=1, keepdims=True)
-            keep = np.abs(v_two) > 1e-12 * fastest
-            idle = np.flatnonzero(~keep.any(axis=1))
-            if len(idle):
+            speed = np.abs(v_two)
+            keep = speed > 1e-12 * speed.max(axis=1, keepdims=True)
+            idle = ~keep.any(axis=1)
+            if idle.any():
                 raise _noted(
                     InputError("v_plan", "no position-controlled joint moves: nothing can jam"),
-                    int(idle[0]) if batch else None,
+                    int(np.argmax(idle)) if batch else None,
                 )
             return keep
-        names = self.partition.joints_with_role(Role.POSITION)
         if isinstance(jammed, str):
             raise InputError("jammed", f"expected a list of joint names, got the string {jammed!r}")
-        named = np.zeros(len(two), dtype=bool)
-        for name in jammed:
-            if name not in names:
-                raise UnknownNameError("position-controlled joint", name, names, "jammed")
-            joint = self.model.joints[self.model.getJointId(name)]
-            named |= (two >= joint.idx_v) & (two < joint.idx_v + joint.nv)
-        keep = np.broadcast_to(named, v_two.shape)
-        still_rows = np.flatnonzero((keep & (v_two == 0.0)).any(axis=1))
-        if len(still_rows):
-            row = int(still_rows[0])
-            still = [self.position_labels[i] for i in np.flatnonzero(named & (v_two[row] == 0.0))]
+        named = self._named_jammed(jammed)
+        still = named & (v_two == 0.0)
+        if still.any():
+            row = int(np.argmax(still.any(axis=1)))
+            labels = [self.position_labels[i] for i in np.flatnonzero(still[row])]
             raise _noted(
                 InputError(
-                    "jammed", f"joints {still} have zero planned velocity, so their error has no sign"
+                    "jammed", f"joints {labels} have zero planned velocity, so their error has no sign"
                 ),
                 row if batch else None,
             )
         if not np.any(named):
             raise InputError("jammed", "names no joint")
-        return keep
+        return np.broadcast_to(named, v_two.shape) if batch else named
+
+    def _named_jammed(self, jammed: Sequence[str]) -> np.ndarray:
+        """E_J of the named joints, shape (n_II,) bool (read-only; remembered per list of names)."""
+        try:
+            given = tuple(jammed)
+        except TypeError:  # not iterable: the loop below raises as it always did
+            given = jammed
+        try:
+            key = given if isinstance(given, tuple) else None
+            cached = None if key is None else self._jammed_cache.get(key)
+        except TypeError:  # unhashable entries: not names; the loop below says which
+            key, cached = None, None
+        if cached is not None:
+            return cached
+        two = self.partition.group_two
+        names = self.partition.joints_with_role(Role.POSITION)
+        named = np.zeros(len(two), dtype=bool)
+        for name in given:
+            if name not in names:
+                raise UnknownNameError("position-controlled joint", name, names, "jammed")
+            joint = self.model.joints[self.model.getJointId(name)]
+            named |= (two >= joint.idx_v) & (two < joint.idx_v + joint.nv)
+        named.flags.writeable = False
+        if key is not None and len(self._jammed_cache) < 256:
+            self._jammed_cache[key] = named
+        return named
 
     def _stacked_values(
         self, values: np.ndarray | Mapping[str, float | np.ndarray], role: Role, what: str, count: int
@@ -524,6 +551,9 @@ class JamAnalyzer:
                 raise InputError(
                     what, f"no planned velocity for position-controlled joints {missing} (give 0 for a held joint)"
                 )
+
+
+_FLOATS = (float, np.float64)
 
 
 def _noted(error: Exception, configuration: int | None) -> Exception:

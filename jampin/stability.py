@@ -77,7 +77,7 @@ def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
     """
     if plane is not None:
         return cross(np.broadcast_to(plane, normals.shape), normals)[..., None, :]
-    axis = np.eye(3)[np.argmin(np.abs(normals), axis=-1)]
+    axis = _identity(3)[np.argmin(np.abs(normals), axis=-1)]
     t1 = cross(normals, axis)
     t1 /= np.sqrt((t1 * t1).sum(axis=-1, keepdims=True))
     return np.stack([t1, cross(normals, t1)], axis=-2)
@@ -277,15 +277,22 @@ def equilibration(
         ``R`` shape (B, n) and ``C`` shape (B, n); zeros where a row or column is zero.
     """
     with np.errstate(divide="ignore", invalid="ignore"):
-        if coordinate_scale is not None and coordinates == "columns":
-            cols = coordinate_scale
-            rows = np.sqrt(_finite_square_sum(matrices / cols[..., None, :], -1))
-        elif coordinate_scale is not None:
-            rows = coordinate_scale
-            cols = np.sqrt(_finite_square_sum(matrices / rows[..., :, None], -2))
-        else:
-            rows = np.sqrt((matrices * matrices).sum(axis=-1))
-            cols = np.sqrt(_finite_square_sum(matrices / rows[..., :, None], -2))
+        return _equilibration(matrices, coordinate_scale, coordinates)
+
+
+def _equilibration(
+    matrices: np.ndarray, coordinate_scale: np.ndarray | None, coordinates: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`equilibration` without its ``np.errstate`` (the caller has one)."""
+    if coordinate_scale is not None and coordinates == "columns":
+        cols = coordinate_scale
+        rows = np.sqrt(_finite_square_sum(matrices / cols[..., None, :], -1))
+    elif coordinate_scale is not None:
+        rows = coordinate_scale
+        cols = np.sqrt(_finite_square_sum(matrices / rows[..., :, None], -2))
+    else:
+        rows = np.sqrt((matrices * matrices).sum(axis=-1))
+        cols = np.sqrt(_finite_square_sum(matrices / rows[..., :, None], -2))
     return rows, cols
 
 
@@ -368,11 +375,11 @@ def equilibrated_solve(
     if n == 0:
         return rhs.copy(), np.full(count, np.inf), np.ones(count, dtype=bool)
     width = rhs.shape[-1]
-    rows, cols = equilibration(matrices, coordinate_scale, coordinates)
     augmented = np.empty((count, n, width + n))
     augmented[..., :width] = rhs
     augmented[..., width:] = _identity(n)
-    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore"):  # as equilibration() (zero rows or columns)
+        rows, cols = _equilibration(matrices, coordinate_scale, coordinates)
         scaled = matrices / rows[..., :, None] / cols[..., None, :]
     # A finite Â has no zero row or column and comes from a finite M: all usable.
     usable = None if np.isfinite(scaled).all() else (
