@@ -14,7 +14,7 @@ from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import stacked_jamming
-from .kinematics import ContactKinematics, KinematicsPlan, normalization_error
+from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
 from .result import JamResult
 from .roles import Role, partition_roles
 from .stability import (
@@ -96,19 +96,31 @@ class JamAnalyzer:
         self.layout = ContactLayout.build(self.modes, self.mu, self.planar)
         self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
         self.margin_programs = MarginPrograms()
-        self._one = _as_slice(self.partition.group_one)
-        self._two = _as_slice(self.partition.group_two)
+        self._one = as_slice(self.partition.group_one)
+        self._two = as_slice(self.partition.group_two)
         self._joint_columns = {  # joint name -> (first velocity column, nv), looked up once
             name: (model.joints[model.getJointId(name)].idx_v, model.joints[model.getJointId(name)].nv)
             for name in self.partition.joint_roles
         }
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
+        self._jammed_labels: dict[bytes, tuple[str, ...]] = {}  # E_J bytes -> row labels
         self._names_by_role = {
             role: [n for n, r in self.partition.joint_roles.items() if r in wanted]
             for role, wanted in (
                 (Role.POSITION, {Role.POSITION}), (Role.EFFORT, {Role.PASSIVE, Role.EFFORT})
             )
         }
+
+    def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
+        """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
+        key = jammed.tobytes()
+        labels = self._jammed_labels.get(key)
+        if labels is None:
+            coordinates = self.partition.coordinate_labels
+            labels = tuple(coordinates[c] for c in self.partition.group_two[jammed])
+            if len(self._jammed_labels) < 256:
+                self._jammed_labels[key] = labels
+        return labels
 
     @property
     def planar(self) -> bool:
@@ -563,11 +575,6 @@ def _noted(error: Exception, configuration: int | None) -> Exception:
     return error
 
 
-def _as_slice(index: np.ndarray) -> slice | np.ndarray:
-    """``index`` as a slice when it is a contiguous increasing range, else unchanged."""
-    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
-        return slice(int(index[0]), int(index[0]) + len(index))
-    return index
 
 
 def _take(array: np.ndarray, index: np.ndarray, count: int) -> np.ndarray:

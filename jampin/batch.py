@@ -94,14 +94,18 @@ class BatchResult:
         self.method[index] = decision.method
         self.witness[index] = decision.witness
         impossible = decision.verdict == 0
-        if impossible.any():
+        if impossible.all():  # the rows are those of `index`, in order
+            weights = decision.certificate / row_scale
+            self.certificate[index] = weights / weights.sum(axis=1, keepdims=True)
+        elif impossible.any():
             rows = np.arange(len(self))[index][impossible]
             weights = decision.certificate[impossible] / row_scale[impossible]
             self.certificate[rows] = weights / weights.sum(axis=1, keepdims=True)
-        rows = np.arange(len(self))[index]
-        for j, status in enumerate(decision.solver_status):
-            if status is not None:
-                self.solver_status[int(rows[j])] = status
+        if any(status is not None for status in decision.solver_status):
+            rows = np.arange(len(self))[index]
+            for j, status in enumerate(decision.solver_status):
+                if status is not None:
+                    self.solver_status[int(rows[j])] = status
 
     @property
     def verdicts(self) -> tuple[Verdict, ...]:
@@ -125,11 +129,9 @@ class BatchResult:
         if self.failed[i] in (1, 2):
             return None
         analyzer, rows = self.analyzer, self.jammed[i]
-        labels = analyzer.partition.coordinate_labels
-        two = analyzer.partition.group_two
         return JammingMatrix(
             self.values[i][rows],
-            tuple(labels[c] for c in two[rows]),
+            analyzer._row_labels(rows),
             analyzer.column_labels,
             self.n_y,
             self.row_scale[i][rows],

@@ -179,6 +179,7 @@ class KinematicsPlan:
                 rigid.append((part.start, entry))
         self.slot_joints = tuple(j for j, _ in sorted(slots.items(), key=lambda kv: kv[1]) if j != 0)
         self.generic = tuple(generic)
+        self._slots = tuple(enumerate(self.slot_joints, start=1))  # (slot, joint)
         self.rigid_index = np.array([k for k, _ in rigid], dtype=int)
         self.all_rigid = len(rigid) == self.k and np.array_equal(self.rigid_index, np.arange(self.k))
         entries = [e for _, e in rigid]
@@ -195,6 +196,9 @@ class KinematicsPlan:
             + [[*entries[i]["face_point"], 1.0] for i in checked]
         ).reshape(-1, 4, 1)
         self.checked = np.array(checked, dtype=int)
+        # Where the checked vertices and their faces' normals sit in the placed table.
+        self._checked_points = as_slice(self.checked)
+        self._checked_normals = as_slice(len(rigid) + self.checked)
         self.tolerance = np.array([entries[i]["tolerance"] for i in checked])
         self.checked_names = tuple(entries[i]["name"] for i in checked)
 
@@ -213,7 +217,7 @@ class KinematicsPlan:
         placements = np.empty((count, len(self.slot_joints) + 1, 4, 4))
         placements[:, 0] = _EYE4
         errors: dict[int, tuple[int, Exception]] = {}
-        slots = tuple(enumerate(self.slot_joints, start=1))
+        slots = self._slots
         generic = self.generic
         if generic:
             points = np.empty((count, self.k, 3))
@@ -256,8 +260,8 @@ class KinematicsPlan:
     def _check_faces(self, placed: np.ndarray, r: int, errors: dict[int, tuple[int, Exception]]) -> None:
         """Record a ContactError where a vertex is off its face by more than its tolerance."""
         checked = self.checked
-        offset = placed[:, checked] - placed[:, 2 * r :]
-        distance = (placed[:, r + checked] * offset).sum(axis=-1)
+        offset = placed[:, self._checked_points] - placed[:, 2 * r :]
+        distance = (placed[:, self._checked_normals] * offset).sum(axis=-1)
         bad = np.abs(distance) > self.tolerance
         if not bad.any():
             return
@@ -270,6 +274,13 @@ class KinematicsPlan:
 
 
 _EYE4 = np.eye(4)
+
+
+def as_slice(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice when it is a contiguous increasing range (a view, no copy), else unchanged."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def normalization_error(model: pin.Model, q: np.ndarray, what: str = "q") -> InputError:

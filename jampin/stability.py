@@ -24,7 +24,7 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
-from .kinematics import SKEW, ContactKinematics
+from .kinematics import SKEW, ContactKinematics, as_slice
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
 
@@ -171,6 +171,11 @@ class ContactLayout:
         return as_slice(self.row_contact)
 
     @cached_property
+    def normal_take(self) -> slice | np.ndarray:
+        """``normal_row`` as a slice where it is a contiguous range (every contact sliding)."""
+        return as_slice(self.normal_row)
+
+    @cached_property
     def sliding_take(self) -> slice | np.ndarray:
         """``sliding`` as a slice where it is a contiguous range."""
         return as_slice(self.sliding)
@@ -186,13 +191,6 @@ class ContactLayout:
     def columns(self) -> int:
         """Number of conversion columns Φʸᶻ: n_y + n_z."""
         return len(self.sliding) * (1 if self.planar else 2)
-
-
-def as_slice(index: np.ndarray) -> slice | np.ndarray:
-    """``index`` as a slice when it is a contiguous increasing range, else unchanged."""
-    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
-        return slice(int(index[0]), int(index[0]) + len(index))
-    return index
 
 
 def row_vectors(normals: np.ndarray, layout: ContactLayout, plane: np.ndarray | None) -> np.ndarray:
@@ -580,7 +578,7 @@ def stacked_cones(
     its cone). The margin makes a force on the boundary up to rounding fail.
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
-    normal = intensities[:, layout.normal_row]
+    normal = intensities[:, layout.normal_take]
     pulls = normal <= margin[:, None]
     outside = np.zeros_like(pulls)
     if len(layout.rolling):
