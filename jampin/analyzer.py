@@ -482,7 +482,7 @@ class JamAnalyzer:
                 ),
                 row if batch else None,
             )
-        if not np.any(named):
+        if not named.any():
             raise InputError("jammed", "names no joint")
         return np.broadcast_to(named, v_two.shape) if batch else named
 

@@ -54,8 +54,14 @@ class BatchResult:
         self.analyzer = analyzer
         self.n_y = 0 if analyzer.planar else len(layout.sliding)
         buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
-        for name, start, stop, shape in fields:
-            setattr(self, name, buffer[:, start:stop].reshape((count, *shape)))
+        for name, start, stop, shape in fields:  # views of the buffer, shaped (count, *shape)
+            if not shape:
+                view = buffer[:, start]
+            elif len(shape) == 1:
+                view = buffer[:, start:stop]
+            else:
+                view = buffer[:, start:stop].reshape((count, *shape))
+            setattr(self, name, view)
         codes = np.empty((3, count), dtype=int)
         codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
         self.verdict, self.failed, self.method = codes

@@ -319,7 +319,7 @@ def _decide_by_lp(
     seconds = time.perf_counter() - start
     status = str(solution.status)
     x, z = np.asarray(solution.x), np.asarray(solution.z)
-    if x.shape != (k + 1,) or not np.all(np.isfinite(x)):
+    if x.shape != (k + 1,) or not np.isfinite(x).all():
         return Decision(Verdict.UNDETERMINED, np.nan, None, None, np.inf, "lp", status, seconds)
     witness = np.clip(x[:k], -1.0, 1.0)
     witness[n_y:] = np.maximum(witness[n_y:], 0.0)

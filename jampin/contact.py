@@ -149,7 +149,7 @@ def finite_vector(vector: Sequence[float] | np.ndarray, size: int, what: str) ->
         raise InputError(what, f"expected {size} numbers, got {vector!r}") from None
     if array.shape != (size,):
         raise InputError(what, f"expected shape ({size},), got {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         raise InputError(what, f"contains NaN or infinite values: {array.tolist()}")
     return array
 

@@ -107,7 +107,7 @@ def stacked_jamming(
     through = wrench_two @ wrench_one_inverse_conversion
     matrix = -signs[..., None] * (conversion_two - through)
     size = np.abs(conversion_two) + np.abs(wrench_two) @ np.abs(wrench_one_inverse_conversion)
-    return matrix, np.sqrt(np.sum(size * size, axis=-1))
+    return matrix, np.sqrt((size * size).sum(axis=-1))
 
 
 def jamming_matrix(
