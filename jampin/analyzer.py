@@ -110,6 +110,7 @@ class JamAnalyzer:
                 (Role.POSITION, {Role.POSITION}), (Role.EFFORT, {Role.PASSIVE, Role.EFFORT})
             )
         }
+        self._name_sets = {role: frozenset(names) for role, names in self._names_by_role.items()}
 
     def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
         """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
@@ -548,7 +549,11 @@ class JamAnalyzer:
         return full[:, indices]
 
     def _check_names(self, values: Mapping[str, object], role: Role, what: str) -> None:
-        names = self._names_by_role[Role.POSITION if role is Role.POSITION else Role.EFFORT]
+        key = Role.POSITION if role is Role.POSITION else Role.EFFORT
+        known = self._name_sets[key]
+        if values.keys() == known if role is Role.POSITION else values.keys() <= known:
+            return  # every name known (and, for velocities, every position joint given)
+        names = self._names_by_role[key]
         for name in values:
             if name not in names:
                 raise UnknownNameError(
