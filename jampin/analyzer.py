@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 
@@ -13,7 +14,7 @@ from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, stacked_jamming
-from .kinematics import ContactKinematics, KinematicsPlan, normalization_error
+from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
 from .result import JamResult
 from .roles import Role, partition_roles
 from .stability import (
@@ -95,18 +96,32 @@ class JamAnalyzer:
         self.layout = ContactLayout.build(self.modes, self.mu, self.planar)
         self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
         self.margin_programs = MarginPrograms()
-        self._one = _as_slice(self.partition.group_one)
-        self._two = _as_slice(self.partition.group_two)
+        self._one = as_slice(self.partition.group_one)
+        self._two = as_slice(self.partition.group_two)
         self._joint_columns = {  # joint name -> (first velocity column, nv), looked up once
             name: (model.joints[model.getJointId(name)].idx_v, model.joints[model.getJointId(name)].nv)
             for name in self.partition.joint_roles
         }
+        self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
+        self._jammed_labels: dict[bytes, tuple[str, ...]] = {}  # E_J bytes -> row labels
         self._names_by_role = {
             role: [n for n, r in self.partition.joint_roles.items() if r in wanted]
             for role, wanted in (
                 (Role.POSITION, {Role.POSITION}), (Role.EFFORT, {Role.PASSIVE, Role.EFFORT})
             )
         }
+        self._name_sets = {role: frozenset(names) for role, names in self._names_by_role.items()}
+
+    def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
+        """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
+        key = jammed.tobytes()
+        labels = self._jammed_labels.get(key)
+        if labels is None:
+            coordinates = self.partition.coordinate_labels
+            labels = tuple(coordinates[c] for c in self.partition.group_two[jammed])
+            if len(self._jammed_labels) < 256:
+                self._jammed_labels[key] = labels
+        return labels
 
     @property
     def planar(self) -> bool:
@@ -303,7 +318,8 @@ class JamAnalyzer:
         a_one = constraints[:, :, one]
         rhs = constraints[:, :, two] @ v_two[:, :, None]
         # Each group-I coordinate's natural size: its largest effect at a contact, max_k ‖D_k[:, j]‖.
-        reach = np.sqrt((jac * jac).sum(axis=-2)).max(axis=1)[:, one]
+        column_norms = np.sqrt((jac * jac).sum(axis=-2))  # ‖D_k[:, j]‖, (B, k, nv)
+        reach = column_norms.max(axis=1)[:, one]
         solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
         out.conditioning[put, 0] = kinematic_condition
         if singular.any():
@@ -323,13 +339,14 @@ class JamAnalyzer:
                 out.fail(i, StabilityFailure(1, where, detail))
             ok = ~singular
             idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
+            column_norms = column_norms[ok]
             put = idx
             solved = solved[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         velocity = np.empty((len(idx), self.model.nv))
         velocity[:, two] = v_two
         velocity[:, one] = -solved[..., 0]
-        slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip)
+        slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip, column_norms)
         if stuck.any():
             for j in np.flatnonzero(stuck.any(axis=1)):
                 first = int(np.argmax(stuck[j]))
@@ -419,6 +436,9 @@ class JamAnalyzer:
         full = np.zeros(self.model.nv)
         for name, value in values.items():
             start, nv = self._joint_columns[name]
+            if nv == 1 and type(value) in _FLOATS and math.isfinite(value):  # what finite_vector accepts
+                full[start] = value
+                continue
             full[start : start + nv] = finite_vector(
                 np.atleast_1d(np.asarray(value, dtype=float)), nv, f"{what}[{name!r}]"
             )
@@ -426,49 +446,70 @@ class JamAnalyzer:
 
     def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
         """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
-        return self._stacked_jammed(v_two[None], jammed, batch=False)[0]
+        keep = self._stacked_jammed(v_two[None], jammed, batch=False)
+        return keep if keep.ndim == 1 else keep[0]
 
     def _stacked_jammed(
         self, v_two: np.ndarray, jammed: Sequence[str] | None, batch: bool = True
     ) -> np.ndarray:
-        """Jammed group-II coordinates per configuration, shape (B, n_II) bool."""
-        two = self.partition.group_two
+        """Jammed group-II coordinates per configuration, shape (B, n_II) bool.
+
+        With ``batch`` False (one configuration) a named E_J comes back as shape (n_II,).
+        """
         if jammed is None:
             # Moving: faster than 1e-12 of the plan's fastest coordinate, so that rates at
             # rounding level (e.g. from inverse kinematics) neither jam nor give X a sign.
-            fastest = np.abs(v_two).max(axis=1, keepdims=True)
-            keep = np.abs(v_two) > 1e-12 * fastest
-            idle = np.flatnonzero(~keep.any(axis=1))
-            if len(idle):
+            speed = np.abs(v_two)
+            keep = speed > 1e-12 * speed.max(axis=1, keepdims=True)
+            idle = ~keep.any(axis=1)
+            if idle.any():
                 raise _noted(
                     InputError("v_plan", "no position-controlled joint moves: nothing can jam"),
-                    int(idle[0]) if batch else None,
+                    int(np.argmax(idle)) if batch else None,
                 )
             return keep
-        names = self.partition.joints_with_role(Role.POSITION)
         if isinstance(jammed, str):
             raise InputError("jammed", f"expected a list of joint names, got the string {jammed!r}")
+        named = self._named_jammed(jammed)
+        still = named & (np.abs(v_two) <= 1e-12 * np.abs(v_two).max(axis=-1, keepdims=True))  # held
+        if still.any():
+            row = int(np.argmax(still.any(axis=1)))
+            labels = [self.position_labels[i] for i in np.flatnonzero(still[row])]
+            raise _noted(
+                InputError(
+                    "jammed", f"joints {labels} have zero planned velocity, so their error has no sign"
+                ),
+                row if batch else None,
+            )
+        if not named.any():
+            raise InputError("jammed", "names no joint")
+        return np.broadcast_to(named, v_two.shape) if batch else named
+
+    def _named_jammed(self, jammed: Sequence[str]) -> np.ndarray:
+        """E_J of the named joints, shape (n_II,) bool (read-only; remembered per list of names)."""
+        try:
+            given = tuple(jammed)
+        except TypeError:  # not iterable: the loop below raises as it always did
+            given = jammed
+        try:
+            key = given if isinstance(given, tuple) else None
+            cached = None if key is None else self._jammed_cache.get(key)
+        except TypeError:  # unhashable entries: not names; the loop below says which
+            key, cached = None, None
+        if cached is not None:
+            return cached
+        two = self.partition.group_two
+        names = self.partition.joints_with_role(Role.POSITION)
         named = np.zeros(len(two), dtype=bool)
-        for name in jammed:
+        for name in given:
             if name not in names:
                 raise UnknownNameError("position-controlled joint", name, names, "jammed")
             joint = self.model.joints[self.model.getJointId(name)]
             named |= (two >= joint.idx_v) & (two < joint.idx_v + joint.nv)
-        keep = np.broadcast_to(named, v_two.shape)
-        held = np.abs(v_two) <= 1e-12 * np.abs(v_two).max(axis=1, keepdims=True)  # as the default rule
-        still_rows = np.flatnonzero((keep & held).any(axis=1))
-        if len(still_rows):
-            row = int(still_rows[0])
-            still = [self.position_labels[i] for i in np.flatnonzero(named & held[row])]
-            raise _noted(
-                InputError(
-                    "jammed", f"joints {still} have zero planned velocity, so their error has no sign"
-                ),
-                row if batch else None,
-            )
-        if not np.any(named):
-            raise InputError("jammed", "names no joint")
-        return keep
+        named.flags.writeable = False
+        if key is not None and len(self._jammed_cache) < 256:
+            self._jammed_cache[key] = named
+        return named
 
     def _stacked_values(
         self, values: np.ndarray | Mapping[str, float | np.ndarray], role: Role, what: str, count: int
@@ -506,7 +547,11 @@ class JamAnalyzer:
         return full[:, indices]
 
     def _check_names(self, values: Mapping[str, object], role: Role, what: str) -> None:
-        names = self._names_by_role[Role.POSITION if role is Role.POSITION else Role.EFFORT]
+        key = Role.POSITION if role is Role.POSITION else Role.EFFORT
+        known = self._name_sets[key]
+        if values.keys() == known if role is Role.POSITION else values.keys() <= known:
+            return  # every name known (and, for velocities, every position joint given)
+        names = self._names_by_role[key]
         for name in values:
             if name not in names:
                 raise UnknownNameError(
@@ -523,6 +568,9 @@ class JamAnalyzer:
                 )
 
 
+_FLOATS = (float, np.float64)
+
+
 def _noted(error: Exception, configuration: int | None) -> Exception:
     """``error``, with a note naming the batch configuration it is about (if any)."""
     if configuration is not None and hasattr(error, "add_note"):
@@ -530,11 +578,6 @@ def _noted(error: Exception, configuration: int | None) -> Exception:
     return error
 
 
-def _as_slice(index: np.ndarray) -> slice | np.ndarray:
-    """``index`` as a slice when it is a contiguous increasing range, else unchanged."""
-    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
-        return slice(int(index[0]), int(index[0]) + len(index))
-    return index
 
 
 def _take(array: np.ndarray, index: np.ndarray, count: int) -> np.ndarray:

@@ -54,8 +54,14 @@ class BatchResult:
         self.analyzer = analyzer
         self.n_y = 0 if analyzer.planar else len(layout.sliding)
         buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
-        for name, start, stop, shape in fields:
-            setattr(self, name, buffer[:, start:stop].reshape((count, *shape)))
+        for name, start, stop, shape in fields:  # views of the buffer, shaped (count, *shape)
+            if not shape:
+                view = buffer[:, start]
+            elif len(shape) == 1:
+                view = buffer[:, start:stop]
+            else:
+                view = buffer[:, start:stop].reshape((count, *shape))
+            setattr(self, name, view)
         codes = np.empty((3, count), dtype=int)
         codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
         self.verdict, self.failed, self.method = codes
@@ -94,16 +100,20 @@ class BatchResult:
         self.method[index] = decision.method
         self.witness[index] = decision.witness
         impossible = decision.verdict == 0
-        if impossible.any():
+        if impossible.all():  # the rows are those of `index`, in order
+            weights = decision.certificate / row_scale
+            self.certificate[index] = weights / weights.sum(axis=1, keepdims=True)
+        elif impossible.any():
             rows = np.arange(len(self))[index][impossible]
             weights = decision.certificate[impossible] / row_scale[impossible]
             self.certificate[rows] = weights / weights.sum(axis=1, keepdims=True)
-        rows = np.arange(len(self))[index]
-        for j, status in enumerate(decision.solver_status):
-            if status is not None:
-                self.solver_status[int(rows[j])] = status
+        if any(status is not None for status in decision.solver_status):
+            rows = np.arange(len(self))[index]
+            for j, status in enumerate(decision.solver_status):
+                if status is not None:
+                    self.solver_status[int(rows[j])] = status
         if self.analyzer.tolerances.require_exact:
-            self._require_exact(rows[decision.verdict <= 1])
+            self._require_exact(np.arange(len(self))[index][decision.verdict <= 1])
 
     def _require_exact(self, positions: np.ndarray) -> None:
         """Downgrade to undetermined every decided verdict whose proof fails in rationals.
@@ -144,11 +154,9 @@ class BatchResult:
         if self.failed[i] in (1, 2):
             return None
         analyzer, rows = self.analyzer, self.jammed[i]
-        labels = analyzer.partition.coordinate_labels
-        two = analyzer.partition.group_two
         return JammingMatrix(
             self.values[i][rows],
-            tuple(labels[c] for c in two[rows]),
+            analyzer._row_labels(rows),
             analyzer.column_labels,
             self.n_y,
             self.row_scale[i][rows],
