@@ -19,7 +19,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
 from jampin import JamAnalyzer
 from jampin.scenes import PlanPoint, PlanScene

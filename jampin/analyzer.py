@@ -35,7 +35,6 @@ from .stability import (
     weakest_entries,
 )
 from .tolerances import Tolerances
-from .verdict import Verdict
 
 JointValues = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
 
@@ -576,16 +575,3 @@ def _noted(error: Exception, configuration: int | None) -> Exception:
     if configuration is not None and hasattr(error, "add_note"):
         error.add_note(f"(in configuration {configuration} of the batch)")
     return error
-
-
-
-
-def _take(array: np.ndarray, index: np.ndarray, count: int) -> np.ndarray:
-    """``array[index]``, without a copy when ``index`` is every row."""
-    return array if len(index) == count else array[index]
-
-
-def _with_time(result: JamResult, seconds: float) -> JamResult:
-    from dataclasses import replace
-
-    return replace(result, seconds=seconds)

@@ -72,11 +72,6 @@ class BatchResult:
         self.failures: dict[int, StabilityFailure] = {}
         self.seconds = 0.0
 
-    @classmethod
-    def empty(cls, analyzer: JamAnalyzer, count: int, jammed: np.ndarray) -> BatchResult:
-        """A batch of ``count`` configurations with nothing computed yet."""
-        return cls(analyzer, count, jammed)
-
     def __len__(self) -> int:
         return len(self.verdict)
 

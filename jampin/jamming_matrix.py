@@ -110,32 +110,6 @@ def stacked_jamming(
     return matrix, np.sqrt((size * size).sum(axis=-1))
 
 
-def jamming_matrix(
-    wrench: np.ndarray,
-    conversion: np.ndarray,
-    wrench_one_inverse_conversion: np.ndarray,
-    jammed: np.ndarray,
-    signs: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``X E_J M`` and the per-row cancellation scale of eq. (9).
-
-    Args:
-        wrench: Φ, shape (nv, m).
-        conversion: Φʸᶻ, shape (nv, n_c).
-        wrench_one_inverse_conversion: ``Φ_I⁻¹ Φʸᶻ_I``, shape (m, n_c).
-        jammed: velocity indices of the jammed coordinates (a subset of II), shape (n_J,).
-        signs: sign of the planned velocity of each jammed coordinate (X), shape (n_J,).
-
-    Returns:
-        The matrix, shape (n_J, n_c), and for each row the size of the terms
-        whose difference it is (so rounding-level rows can be recognised).
-    """
-    matrix, scale = stacked_jamming(
-        wrench[jammed][None], conversion[jammed][None], wrench_one_inverse_conversion[None], signs[None]
-    )
-    return matrix[0], scale[0]
-
-
 def rounding_rows(
     values: np.ndarray, size: np.ndarray, condition: np.ndarray, zero_row: float
 ) -> np.ndarray:

@@ -34,7 +34,7 @@ from .contact import (
     off_face_error,
     resolve_body,
 )
-from .exceptions import ContactError, InputError
+from .exceptions import InputError
 
 # skew(p) = p @ SKEW, reshaped to (3, 3): skew(p)_{ij} = −ε_{ijk} p_k.
 SKEW = np.zeros((3, 9))

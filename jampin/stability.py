@@ -227,13 +227,6 @@ def planar_error(name: str, plane: np.ndarray) -> PlanarSystemError:
     )
 
 
-def check_planar(kinematics: ContactKinematics, names: Sequence[str], plane: np.ndarray) -> None:
-    """Refuse a planar analysis of contacts that leave the plane."""
-    bad = stacked_planar_violations(kinematics.normals[None], kinematics.jacobians[None], plane)[0]
-    if bad.any():
-        raise planar_error(names[int(np.argmax(bad))], plane)
-
-
 def detect_planar(kinematics: ContactKinematics) -> np.ndarray | None:
     """A world direction that every contact's normal and motion is orthogonal to, if any."""
     stacked = np.hstack(list(kinematics.jacobians))
@@ -616,21 +609,3 @@ def cone_failure(
     if not bad:
         return None
     return StabilityFailure(3, tuple(bad), "; ".join(details))
-
-
-def cone_failures(
-    intensities: np.ndarray,
-    modes: Sequence[Mode],
-    mu: np.ndarray,
-    names: Sequence[str],
-    planar: bool,
-    tolerance: float,
-) -> StabilityFailure | None:
-    """Condition 3: rolling forces strictly inside their cones, sliding ones compressive.
-
-    Strictness is enforced with a margin of ``tolerance · max|c|``, so a force
-    on the boundary up to rounding counts as failing (the safe side).
-    """
-    layout = ContactLayout.build(modes, mu, planar)
-    pulls, outside = stacked_cones(intensities[None], layout, tolerance)
-    return cone_failure(intensities, pulls[0], outside[0], layout, names)

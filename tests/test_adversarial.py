@@ -30,8 +30,8 @@ from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 
 from jampin import JampinError, NoSlipError, Tolerances, Verdict
-from jampin.certificate import certificate_residual, decide
-from jampin.exact import check_certificate, check_witness, verify_exact
+from jampin.certificate import decide
+from jampin.exact import check_certificate, check_witness
 from oracles import highs_margin, vertex_margin
 from random_scenes import RandomScene, analyze_stable, random_scene
 

@@ -138,7 +138,6 @@ OFFSETS = [sign * 10.0**-k for k in range(1, 13) for sign in (-1.0, 1.0)]
 def test_approach_the_singular_configuration_from_both_sides(length, mass):
     scene = block_in_palm(mu=0.5, alpha=length, beta=2.0 * length, mass=mass, gravity=9.81)
     outcomes = {}
-    previous_condition = None
     for offset in sorted(OFFSETS, key=abs, reverse=True):
         x = length * (0.75 + offset)
         truth = paper_truth(x, 0.5, length, 2.0 * length, mass * 9.81)
