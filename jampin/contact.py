@@ -119,13 +119,18 @@ def parse_mode(mode: Mode | str, contact: str) -> Mode:
 
 def check_mu(mu: float, contact: str) -> float:
     """Return ``mu`` as a float after checking it is finite and ≥ 0."""
+    return nonnegative(mu, contact, "friction coefficient mu")
+
+
+def nonnegative(value: float, contact: str, what: str, unit: str = "") -> float:
+    """``value`` as a float, or a :class:`ContactError` naming the contact if it is not a finite number ≥ 0."""
     try:
-        mu = float(mu)
+        number = float(value)
     except (TypeError, ValueError):
-        raise ContactError(contact, f"friction coefficient mu = {mu!r} is not a number") from None
-    if not math.isfinite(mu) or mu < 0.0:
-        raise ContactError(contact, f"friction coefficient mu = {mu!r} must be finite and >= 0")
-    return mu
+        raise ContactError(contact, f"{what} = {value!r} is not a number") from None
+    if not math.isfinite(number) or number < 0.0:
+        raise ContactError(contact, f"{what} = {number!r} must be finite and >= 0{unit}")
+    return number
 
 
 def unit_vector(vector: Sequence[float], contact: str, what: str = "normal") -> np.ndarray:
@@ -172,13 +177,7 @@ def check_bodies(
 
 def check_tolerance(value: float, contact: str, what: str = "touch_tolerance") -> float:
     """Return ``value`` [m] as a float after checking it is finite and ≥ 0."""
-    try:
-        value = float(value)
-    except (TypeError, ValueError):
-        raise ContactError(contact, f"{what} = {value!r} is not a number") from None
-    if not math.isfinite(value) or value < 0.0:
-        raise ContactError(contact, f"{what} = {value!r} must be finite and >= 0 [m]")
-    return value
+    return nonnegative(value, contact, what, " [m]")
 
 
 @dataclass(frozen=True)

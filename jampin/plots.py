@@ -101,12 +101,15 @@ def plot_jamming_matrix(
         title or f"{scene.name if scene else ''}: jamming-matrix elements (dashed: boundaries)"
     )
     fig.tight_layout(rect=(0, 0.04, 1, 1))
-    _save(plt, fig, path)
+    save_png(plt, fig, path)
     return path
 
 
-def _save(plt, fig, path: Path) -> None:
-    """Write ``fig`` as a palette PNG at 100 dpi (a quarter of the RGBA size, same look)."""
+def save_png(plt, fig, path: Path, colors: int = 128, fast: bool = False) -> None:
+    """Write ``fig`` at 100 dpi as a palette PNG of ``colors`` colours (a quarter of RGBA, same look).
+
+    ``fast`` uses the fast-octree quantizer, which keeps smooth shading (3D pictures).
+    """
     from io import BytesIO
 
     from PIL import Image
@@ -115,7 +118,9 @@ def _save(plt, fig, path: Path) -> None:
     fig.savefig(buffer, format="png", dpi=100)
     plt.close(fig)
     buffer.seek(0)
-    Image.open(buffer).convert("RGB").quantize(colors=128).save(path, optimize=True)
+    image = Image.open(buffer).convert("RGB")
+    method = Image.Quantize.FASTOCTREE if fast else None
+    image.quantize(colors=colors, method=method).save(path, optimize=True)
 
 
 def _shade(ax, search: BoundarySearch) -> None:
@@ -180,7 +185,7 @@ def draw_planar_scene(
     ax.set_title(f"{heading}\nverdict: {result.verdict.value}")
     fig.legend(loc="lower center", ncol=3, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.12, 1, 1))
-    _save(plt, fig, path)
+    save_png(plt, fig, path)
     return path
 
 

@@ -26,7 +26,7 @@ import pinocchio as pin
 from .contact import Mode
 from .exceptions import InputError
 from .geometry import check_geometry_joints
-from .plots import _pyplot
+from .plots import _pyplot, save_png
 from .scenes.scene import PlanScene
 
 WORKPIECE_COLOURS = ("#f4a259", "#8e7cc3", "#5fb49c", "#e06c75")
@@ -114,22 +114,8 @@ def draw_scene_3d(
     ax.set_title(f"{heading}\nverdict: {result.verdict.value}", fontsize=11)
     fig.legend(loc="lower center", ncol=2, fontsize=8, frameon=False)
     fig.subplots_adjust(left=0.0, right=1.0, bottom=0.1, top=0.9)
-    save_png(plt, fig, path)
+    save_png(plt, fig, path, colors=256, fast=True)
     return path
-
-
-def save_png(plt, fig, path: Path) -> None:
-    """Write ``fig`` at 100 dpi as a 256-colour palette PNG (blues survive; 20–30 kB)."""
-    from io import BytesIO
-
-    from PIL import Image
-
-    buffer = BytesIO()
-    fig.savefig(buffer, format="png", dpi=100)
-    plt.close(fig)
-    buffer.seek(0)
-    image = Image.open(buffer).convert("RGB")
-    image.quantize(colors=256, method=Image.Quantize.FASTOCTREE).save(path, optimize=True)
 
 
 def contact_frames(scene: PlanScene, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
