@@ -9,12 +9,13 @@ one). Sweeps read the arrays directly and never build per-configuration objects.
 from __future__ import annotations
 
 from collections.abc import Iterator
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .certificate import METHODS, VERDICT_CODES, BatchDecision
-from .exact import check_certificate, check_witness, require_exact
+from .exact import ExactProof, check_certificate, check_witness
 from .jamming_matrix import JammingMatrix
 from .result import Conditioning, JamResult
 from .stability import StabilityFailure, cone_failure
@@ -70,6 +71,7 @@ class BatchResult:
         self.conditioning = np.full((count, 2), np.inf)
         self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
         self.failures: dict[int, StabilityFailure] = {}
+        self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
         self.seconds = 0.0
 
     def __len__(self) -> int:
@@ -122,6 +124,7 @@ class BatchResult:
                 proof = check_witness(matrix.values, matrix.n_y, self.witness[i])
             else:
                 proof = check_certificate(matrix.values, matrix.n_y, self.certificate[i][self.jammed[i]])
+            self.exact[i] = proof
             if not proof.holds:
                 self.verdict[i] = VERDICT_CODES.index(Verdict.UNDETERMINED)
                 self.margin[i] = np.nan
@@ -200,8 +203,8 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
-        if analyzer.tolerances.require_exact:  # issue 8: the proof must hold in rationals
-            return require_exact(result)
+        if i in self.exact:  # issue 8: the rational check made when the proof was decided
+            return replace(result, exact=self.exact[i])
         return result
 
 

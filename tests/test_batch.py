@@ -258,3 +258,22 @@ def test_custom_contact_source_falls_back_to_locate():
     a, b = plain.analyze_batch(q, np.full((11, 1), -1.0)), wrapped.analyze_batch(q, np.full((11, 1), -1.0))
     np.testing.assert_array_equal(a.verdict, b.verdict)
     np.testing.assert_allclose(a.intensities, b.intensities, rtol=1e-13, equal_nan=True)
+
+
+def test_exact_mode_checks_each_batched_proof_once_and_the_arrays_agree():
+    """With require_exact the rational check runs when the proof is decided, so the verdict
+    arrays (read by sweeps and exit codes) and the results agree, and each result carries it."""
+    from jampin import Tolerances
+
+    analyzer = JamAnalyzer(
+        block_in_palm_model(1.0, 2.0, 1.0, 1.0), block_in_palm_contacts(0.5, 1.0, 2.0),
+        {"finger_joint": "position"}, plane="xy", tolerances=Tolerances(require_exact=True),
+    )
+    xs = np.linspace(0.1, 1.2, 12)
+    qs = np.array([[x, 0.0, 1.0, 0.0, np.arctan2(1.0, x)] for x in xs])
+    batch = analyzer.analyze_batch(qs, np.full((len(xs), 1), -1.0))
+    results = [batch.result(i) for i in range(len(xs))]
+    assert batch.verdicts == tuple(r.verdict for r in results)
+    decided = [r for r in results if r.verdict is Verdict.IMPOSSIBLE]
+    assert len(decided) == int(np.sum(xs < 0.75))
+    assert all(r.exact is not None and r.exact.holds and r.verify(exact=True) for r in decided)
