@@ -234,16 +234,14 @@ def margin_program(normalized: np.ndarray, n_y: int):
     Returns ``(P, q, A, b, cones)``.
     """
     m, k = normalized.shape
-    dense = np.zeros((m + 2 * k, k + 1))
-    dense[:m, :k] = -normalized
-    dense[:m, k] = 1.0
-    dense[m : m + k, :k] = np.eye(k)
-    dense[m + k :, :k] = -np.eye(k)
+    data, indices, indptr = _margin_csc(m, k)
+    _fill_margin_values(data, normalized)
     b = np.concatenate([np.zeros(m), np.ones(k), np.ones(n_y), np.zeros(k - n_y)])
     q = np.zeros(k + 1)
     q[k] = -1.0
+    A = sparse.csc_matrix((data, indices, indptr), shape=(m + 2 * k, k + 1))
     P = sparse.csc_matrix((k + 1, k + 1))
-    return P, q, sparse.csc_matrix(dense), b, [clarabel.NonnegativeConeT(m + 2 * k)]
+    return P, q, A, b, [clarabel.NonnegativeConeT(m + 2 * k)]
 
 
 class MarginPrograms:
@@ -268,17 +266,12 @@ class MarginPrograms:
         key = (m, k, n_y)
         entry = self._solvers.get(key)
         if entry is None:
-            data, indices, indptr = _margin_csc(m, k)
-            _fill_margin_values(data, normalized)
             settings = clarabel.DefaultSettings()
             settings.verbose = False
             settings.presolve_enable = False
-            b = np.concatenate([np.zeros(m), np.ones(k), np.ones(n_y), np.zeros(k - n_y)])
-            q = np.zeros(k + 1)
-            q[k] = -1.0
-            A = sparse.csc_matrix((data, indices, indptr), shape=(m + 2 * k, k + 1))
-            P = sparse.csc_matrix((k + 1, k + 1))
-            solver = clarabel.DefaultSolver(P, q, A, b, [clarabel.NonnegativeConeT(m + 2 * k)], settings)
+            P, q, A, b, cones = margin_program(normalized, n_y)
+            data = A.data  # the solver keeps this pattern; later problems overwrite its values
+            solver = clarabel.DefaultSolver(P, q, A, b, cones, settings)
             self._solvers[key] = (solver, data)
             self.setups += 1
             return solver.solve()

@@ -206,6 +206,14 @@ def _extent(bodies, points: np.ndarray) -> float:
     return float(np.max(np.ptp(stacked, axis=0)))
 
 
+def _cone_edge(ax, point: np.ndarray, direction: np.ndarray, length: float, color: str,
+               width: float, label: str | None) -> None:
+    """A friction-cone edge from ``point`` along ``direction`` (scaled to ``length`` [m])."""
+    edge = direction / np.linalg.norm(direction) * length
+    ax.plot([point[0], point[0] + edge[0]], [point[1], point[1] + edge[1]],
+            color=color, lw=width, label=label)
+
+
 def _draw_contact(ax, point, normal, flip, analyzer, result: JamResult, k, name, arrow) -> None:
     p = point[:2]
     sign = -1.0 if flip else 1.0
@@ -214,27 +222,13 @@ def _draw_contact(ax, point, normal, flip, analyzer, result: JamResult, k, name,
     mu = float(analyzer.mu[k])
     first = k == 0
     for side in (-1.0, 1.0):
-        edge = n + side * mu * tangent
-        edge = edge / np.linalg.norm(edge) * arrow
-        ax.plot(
-            [p[0], p[0] + edge[0]],
-            [p[1], p[1] + edge[1]],
-            color="0.45",
-            lw=1.0,
-            label="friction cone" if first and side < 0 else None,
-        )
+        _cone_edge(ax, p, n + side * mu * tangent, arrow, "0.45", 1.0,
+                   "friction cone" if first and side < 0 else None)
     ax.annotate("", xy=p + arrow * n, xytext=p, arrowprops=dict(arrowstyle="->", color="k", lw=1.6))
     if analyzer.modes[k] is Mode.SLIDING and result.sliding_directions is not None:
         slide = sign * result.sliding_directions[k][:2]
-        edge = n - mu * slide
-        edge = edge / np.linalg.norm(edge) * arrow
-        ax.plot(
-            [p[0], p[0] + edge[0]],
-            [p[1], p[1] + edge[1]],
-            color="tab:red",
-            lw=2.2,
-            label="applicable cone edge" if first else None,
-        )
+        _cone_edge(ax, p, n - mu * slide, arrow, "tab:red", 2.2,
+                   "applicable cone edge" if first else None)
         ax.annotate(
             "",
             xy=p + 0.8 * arrow * slide,
