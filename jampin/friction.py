@@ -54,8 +54,10 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .certificate import certificate_residual
 from .contact import BoundContacts, Mode
 from .exceptions import InputError, UnknownNameError
+from .kinematics import contact_kinematics
 from .result import JamResult
 from .scenes.scene import PlanPoint
+from .stability import tangent_basis
 from .verdict import Verdict
 
 MAX_UNCERTAIN = 12  # 2**12 vertices
@@ -206,23 +208,14 @@ def friction_dependence(
 ) -> FrictionDependence:
     """Build the μ-affine pieces at ``point`` (needs condition 1 to hold in ``nominal``).
 
-    Kinematics are recomputed here from the analyzer's model and bound
-    contacts (an independent implementation of DESIGN.md §2–4); the sliding
-    directions come from ``nominal``.
+    Kinematics come from :func:`jampin.kinematics.contact_kinematics` on the
+    analyzer's model and bound contacts; the sliding directions from ``nominal``.
     """
     model = analyzer.model
     data = model.createData()
     q = np.asarray(point.q, dtype=float)
-    pin.computeJointJacobians(model, data, q)
-    points, normals, jacobians = [], [], []
-    for bound in analyzer.bound_contacts:
-        located_points, located_normals = bound.locate(data)
-        for p, n, ja, jb in zip(located_points, located_normals, bound.joint_a, bound.joint_b):
-            points.append(p)
-            normals.append(n)
-            jacobians.append(
-                _point_jacobian(model, data, jb, p) - _point_jacobian(model, data, ja, p)
-            )
+    kinematics = contact_kinematics(model, data, q, analyzer.bound_contacts)
+    normals, jacobians = kinematics.normals, kinematics.jacobians
     directions = nominal.sliding_directions
     base, slope, column_contact, rolling = [], [], [], []
     conv_base, conv_slope, conv_contact, conv_y = [], [], [], []
@@ -238,7 +231,7 @@ def friction_dependence(
             if not analyzer.planar:
                 conv_y.append((D.T @ np.cross(n, directions[k]), k))
         else:
-            basis = [n] + _tangents(n, analyzer.plane)
+            basis = [n, *tangent_basis(n, analyzer.plane).T]
             rolling.append(tuple(range(len(base), len(base) + len(basis))))
             for direction in basis:
                 base.append(D.T @ direction)
@@ -279,22 +272,6 @@ def _default_jammed(analyzer: JamAnalyzer, nominal: JamResult) -> np.ndarray:
     """Velocity indices of the jammed coordinates by the analyzer's own default rule."""
     two = analyzer.partition.group_two
     return two[analyzer._jammed_mask(nominal.velocity[two], None)]
-
-
-def _point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
-    if joint == 0:
-        return np.zeros((3, model.nv))
-    jacobian = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.WORLD)
-    return jacobian[:3] - pin.skew(point) @ jacobian[3:]
-
-
-def _tangents(normal: np.ndarray, plane: np.ndarray | None) -> list[np.ndarray]:
-    if plane is not None:
-        return [np.cross(plane, normal)]
-    axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
-    t1 = np.cross(normal, axis)
-    t1 /= np.linalg.norm(t1)
-    return [t1, np.cross(normal, t1)]
 
 
 def _efforts(analyzer: JamAnalyzer, tau) -> np.ndarray:
