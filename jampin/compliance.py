@@ -440,11 +440,11 @@ def _try(
 def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
     """How close ``A_I`` and ``Φ_I`` are to singular, scaled by the *whole* system's rows and columns.
 
-    :func:`jampin.stability.equilibrated_condition` scales the columns of
-    ``A_I`` and ``Φ_I`` to unit norm, so a column that is rounding noise (a
-    joint that moves the contact points only tangentially, e.g. a wrist
-    spinning a tool about its face normal) is blown up to unit norm and looks
-    well-conditioned. Here every row of ``A`` is scaled by its norm over all
+    A ranking measure, stricter than the analyzer's singularity test (which
+    scales each coordinate by its largest reach at one contact and compares a
+    condition number with 1e12): a column that is rounding noise (a joint that
+    moves the contact points only tangentially, e.g. a wrist spinning a tool
+    about its face normal) must count against a partition. Here every row of ``A`` is scaled by its norm over all
     ``nv`` coordinates, every column ``j`` of ``A_I`` by the norm of the
     contact-point motion ``‖D[:, :, j]‖`` the coordinate causes, and
     ``Φ_I`` (rows: coordinates, columns: intensities) likewise by the
