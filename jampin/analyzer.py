@@ -386,7 +386,7 @@ class JamAnalyzer:
         values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
         norms = np.sqrt((values * values).sum(axis=-1))
         # Rows of unknown sign are left out of the decision (see decide_batch).
-        noise = keep & rounding_rows(values, size, static_condition, tolerances.zero_row)
+        noise = keep & rounding_rows(norms, size, static_condition, tolerances.zero_row)
         row_scale = np.where(norms > 0.0, norms, 1.0)
         out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.

@@ -111,15 +111,15 @@ def stacked_jamming(
 
 
 def rounding_rows(
-    values: np.ndarray, size: np.ndarray, condition: np.ndarray, zero_row: float
+    norms: np.ndarray, size: np.ndarray, condition: np.ndarray, zero_row: float
 ) -> np.ndarray:
     """Rows of ``X E_J M`` at rounding level: their sign is unknown, shape (B, n_J) bool.
 
-    A row is at rounding level when its norm is at most ``zero_row · size · cond(Φ_I)``
-    (``size`` from :func:`stacked_jamming`, ``condition`` shape (B,)) and its terms are
-    not all zero. So a row that is exactly zero because all its terms are (μ = 0) is
-    a true zero row, while one that is zero because its terms cancelled is noise.
+    A row is at rounding level when its norm (``norms``, shape (B, n_J)) is at most
+    ``zero_row · size · cond(Φ_I)`` (``size`` from :func:`stacked_jamming`,
+    ``condition`` shape (B,)) and its terms are not all zero. So a row that is
+    exactly zero because all its terms are (μ = 0) is a true zero row, while one
+    that is zero because its terms cancelled is noise.
     """
-    norms = np.sqrt((values * values).sum(axis=-1))
     floor = zero_row * size * np.maximum(condition, 1.0)[:, None]
     return (norms <= floor) & (size > 0.0)

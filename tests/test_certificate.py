@@ -124,12 +124,12 @@ def test_a_row_zero_by_cancellation_is_rounding_noise_but_a_zero_row_of_zeros_is
         np.array([[[0.1, 0.1]]]), np.array([[-1.0]]),
     )
     assert np.all(values == 0.0)
-    assert rounding_rows(values, size, np.array([1.0]), 1e-12).tolist() == [[True]]
+    assert rounding_rows(np.linalg.norm(values, axis=-1), size, np.array([1.0]), 1e-12).tolist() == [[True]]
     zeros, size = stacked_jamming(
         np.array([[[3.0]]]), np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), np.array([[-1.0]])
     )
-    assert rounding_rows(zeros, size, np.array([1.0]), 1e-12).tolist() == [[False]]
+    assert rounding_rows(np.linalg.norm(zeros, axis=-1), size, np.array([1.0]), 1e-12).tolist() == [[False]]
     # the floor grows with the condition number of Φ_I
     small, size = np.array([[[1e-9, 0.0]]]), np.array([[1.0]])
-    assert rounding_rows(small, size, np.array([1.0]), 1e-12).tolist() == [[False]]
-    assert rounding_rows(small, size, np.array([1e4]), 1e-12).tolist() == [[True]]
+    assert rounding_rows(np.linalg.norm(small, axis=-1), size, np.array([1.0]), 1e-12).tolist() == [[False]]
+    assert rounding_rows(np.linalg.norm(small, axis=-1), size, np.array([1e4]), 1e-12).tolist() == [[True]]
