@@ -336,6 +336,22 @@ def _certificate_from_duals(normalized: np.ndarray, n_y: int, duals: np.ndarray)
     return weights / total if total > 0 else np.full(len(weights), np.inf)
 
 
+def certificate_support(
+    matrix: np.ndarray, n_y: int, weights: np.ndarray, support: float, active: float, scale: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where an approximate certificate ``λ`` lives: its rows and its (nearly) active columns.
+
+    Rows with ``λ_j > support · max λ``; every free column, and the z-columns with
+    ``(Mᵀλ)_k > −active · scale`` (those a refined certificate must make zero).
+    Returns two boolean masks, over the rows and over the columns of ``matrix``.
+    """
+    rows = weights > support * weights.max()
+    combination = matrix.T @ weights
+    columns = np.ones(matrix.shape[1], dtype=bool)
+    columns[n_y:] = combination[n_y:] > -active * scale
+    return rows, columns
+
+
 def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray) -> np.ndarray:
     """Polish an approximate certificate on its support.
 
@@ -345,10 +361,7 @@ def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray
     """
     if not np.all(np.isfinite(approximate)):
         return approximate
-    support = approximate > 1e-6 * approximate.max()
-    combination = normalized.T @ approximate
-    active = np.ones(normalized.shape[1], dtype=bool)
-    active[n_y:] = combination[n_y:] > -1e-6
+    support, active = certificate_support(normalized, n_y, approximate, 1e-6, 1e-6)
     system = np.vstack([normalized[support][:, active].T, np.ones(support.sum())])
     rhs = np.zeros(system.shape[0])
     rhs[-1] = 1.0

@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .certificate import certificate_support
 from .verdict import Verdict
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -299,12 +300,11 @@ def reconstruct_certificate(
     if weights.max(initial=0.0) <= 0.0:
         return None
     weights = weights / weights.sum()
-    rows = np.flatnonzero(weights > support * weights.max())
     scale = float(weights @ np.max(np.abs(values), axis=1, initial=0.0))
     if not (np.isfinite(scale) and scale > 0.0):
         scale = 1.0
-    combination = values.T @ weights
-    columns = list(range(n_y)) + [n_y + k for k in np.flatnonzero(combination[n_y:] > -active * scale)]
+    row_mask, column_mask = certificate_support(values, n_y, weights, support, active, scale)
+    rows, columns = np.flatnonzero(row_mask), np.flatnonzero(column_mask).tolist()
     sub = values[np.ix_(rows, columns)]
     system = [[Fraction(float(sub[j, i])) for j in range(len(rows))] for i in range(len(columns))]
     system.append([Fraction(1)] * len(rows))
