@@ -94,3 +94,15 @@ class PlanarSystemError(JampinError):
     def __init__(self, message: str, plane_normal: object = None) -> None:
         self.plane_normal = plane_normal
         super().__init__(message)
+
+
+class UrdfError(InputError):
+    """A URDF that jampin refuses to hand to Pinocchio (too large, unsound numbers, missing meshes).
+
+    Attributes:
+        path: the URDF file.
+    """
+
+    def __init__(self, path: object, message: str) -> None:
+        self.path = path
+        super().__init__(f"URDF {str(path)!r}", message)

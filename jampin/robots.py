@@ -1,8 +1,10 @@
 """Robots and scenes: URDF models with their collision geometry, composed into one system.
 
 * :func:`load_urdf` loads a URDF into a ``pin.Model`` and a collision
-  ``pin.GeometryModel`` with meshes resolved (``package://`` paths through
-  ``package_dirs``); collision objects are named after the URDF's
+  ``pin.GeometryModel``, after checking it (:mod:`jampin.urdf_check`: sizes
+  bounded, numbers finite, axes nonzero) and resolving its mesh paths
+  (``package://`` through ``package_dirs``, relative ones from the URDF's
+  folder); collision objects are named after the URDF's
   ``<collision name=...>`` where given, else Pinocchio's ``<link>_<k>``.
 * :func:`load_robot` loads a robot of example-robot-data by name (``"panda"``,
   ``"ur5"``, ``"allegro_right_hand"``, ...; :func:`available_robots` lists them).
@@ -10,27 +12,31 @@
   distribution's file list, never through a Python module.
 * :func:`compose_scene` puts robots, workpieces (a URDF, or a coal primitive
   with mass and inertia) on free-flyer or planar joints, and fixed environment
-  geometry into one model, the way DESIGN.md §1 wants it: everything that moves
-  in one ``pin.Model``, the surroundings on the universe. Inputs are copied,
-  never modified.
+  geometry into one model: everything that moves in one ``pin.Model``, the
+  surroundings on the universe. Inputs are copied, never modified.
+* :func:`lock_joints` fixes some joints at given coordinates (also the
+  ``locked_joints`` argument of :func:`load_urdf`, :func:`load_robot` and
+  :func:`compose_scene`).
 
 All placements are ``pin.SE3`` in [m]; masses in [kg].
 """
 
 from __future__ import annotations
 
-import functools
-import importlib.metadata
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from xml.etree import ElementTree
 
 import coal
 import numpy as np
 import pinocchio as pin
 
+from .contact import finite_vector
+from .primitive import Primitive
+from .example_robots import available_robots, example_robot_data_share, robot_files
 from .exceptions import InputError, UnknownNameError
+from .urdf_check import UrdfLimits, check_urdf
 
 JOINT_TYPES = ("free-flyer", "planar")
 
@@ -67,34 +73,37 @@ def load_urdf(
     root_joint: str | None = None,
     srdf: str | Path | None = None,
     name: str | None = None,
+    locked_joints: Mapping[str, float | Sequence[float]] | None = None,
+    limits: UrdfLimits = UrdfLimits(),
 ) -> Robot:
-    """Load a URDF with its collision geometry.
+    """Load a URDF with its collision geometry, after :func:`jampin.urdf_check.check_urdf`.
 
     Args:
         path: the URDF file.
         package_dirs: folders that contain the packages of ``package://`` mesh
-            paths (the parent of each package folder).
+            paths (the parent of each package folder). Plain relative mesh
+            paths are taken from the URDF's folder.
         root_joint: None (the URDF root is fixed to the world), ``"free-flyer"``
             or ``"planar"`` (the root link moves on that joint).
         srdf: optional SRDF; its disabled collision pairs are ignored here, its
             reference configurations are kept.
         name: robot name (default: the file stem).
+        locked_joints: joints fixed at given coordinates (see :func:`lock_joints`).
+        limits: the sizes of URDF accepted (:class:`jampin.urdf_check.UrdfLimits`).
 
     Raises:
         FileNotFoundError: the URDF or SRDF does not exist.
+        UrdfError: the URDF fails a check (too large, a NaN mass, a zero axis,
+            a missing or too large collision mesh, ...).
         InputError: an unknown ``root_joint``.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"URDF {str(path)!r} does not exist")
-    dirs = [str(Path(d)) for d in package_dirs]
     joint = root_joint_model(root_joint)
-    if joint is None:
-        model = pin.buildModelFromUrdf(str(path))
-    else:
-        model = pin.buildModelFromUrdf(str(path), joint)
-    geometry = pin.buildGeomFromUrdf(model, str(path), pin.GeometryType.COLLISION, None, dirs)
-    name_collisions(geometry, path)
+    checked = check_urdf(path, package_dirs, limits)
+    path = checked.path
+    dirs = [str(Path(d)) for d in package_dirs]
+    model = pin.buildModelFromXML(checked.xml) if joint is None else pin.buildModelFromXML(checked.xml, joint)
+    geometry = pin.buildGeomFromUrdfString(model, checked.xml, pin.GeometryType.COLLISION, None, dirs)
+    name_collisions(geometry, checked.collision_names())
     references: dict[str, np.ndarray] = {}
     if srdf is not None:
         if not Path(srdf).is_file():
@@ -102,29 +111,85 @@ def load_urdf(
         pin.loadReferenceConfigurations(model, str(srdf), False)
         configurations = model.referenceConfigurations
         references = {str(e.key()): np.array(e.data(), dtype=float) for e in configurations}
-    return Robot(name or path.stem, model, geometry, references, path)
+    robot = Robot(name or path.stem, model, geometry, references, path)
+    return robot if not locked_joints else lock_joints(robot, locked_joints)
 
 
-def name_collisions(geometry: pin.GeometryModel, path: Path) -> None:
+def name_collisions(geometry: pin.GeometryModel, given: Mapping[str, str] | str | Path) -> None:
     """Rename collision objects after their URDF ``<collision name="...">`` where given.
 
     Pinocchio names the k-th collision of link L ``"L_k"``; a URDF name, when
     present and unique in the file, is friendlier (``"palm"`` rather than
-    ``"world_0"``). Objects without a URDF name keep Pinocchio's.
+    ``"world_0"``). ``given`` maps Pinocchio's names to the URDF's (or is the
+    URDF file); objects without a URDF name keep Pinocchio's.
     """
-    links = ElementTree.parse(path).getroot().findall("link")
-    given = {
-        f"{link.get('name')}_{k}": collision.get("name")
-        for link in links
-        for k, collision in enumerate(link.findall("collision"))
-        if collision.get("name")
-    }
+    if not isinstance(given, Mapping):
+        given = check_urdf(given).collision_names()
     names = list(given.values())
     taken = {g.name for g in geometry.geometryObjects}
     for obj in geometry.geometryObjects:
         new = given.get(obj.name)
         if new and names.count(new) == 1 and new not in taken:
             obj.name = new
+
+
+def lock_joints(
+    robot: Robot,
+    locked: Mapping[str, float | Sequence[float]] | Sequence[str],
+    q: np.ndarray | None = None,
+) -> Robot:
+    """The robot with some joints fixed (``pin.buildReducedModel``); inputs are not modified.
+
+    Args:
+        robot: the robot or scene.
+        locked: joint name -> its coordinates: one number for a one-dof joint
+            (an angle [rad] for a continuous one), else the joint's nq coordinates
+            in Pinocchio's order; or just joint names, fixed at their coordinates in ``q``.
+        q: configuration the named joints are fixed at, shape (nq,)
+            (default: :meth:`Robot.neutral`); only used with a sequence of names.
+
+    Returns:
+        A :class:`Robot` without those joints; the other joints keep their names
+        and order, reference configurations keep their values for them.
+
+    Raises:
+        UnknownNameError: a name is not a joint with coordinates (valid ones listed).
+        InputError: coordinates of the wrong size, not finite, or not normalized.
+    """
+    model = robot.model
+    full = robot.neutral() if q is None else finite_vector(q, model.nq, "q")
+    full = full.copy()
+    names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
+    values = dict(locked) if isinstance(locked, Mapping) else {name: None for name in locked}
+    for name, value in values.items():
+        if name not in names:
+            raise UnknownNameError("joint", name, names, "locked_joints")
+        joint = model.joints[model.getJointId(name)]
+        if value is not None:
+            full[joint.idx_q : joint.idx_q + joint.nq] = joint_coordinates(joint, value, name)
+    if not pin.isNormalized(model, full, 1e-9):
+        raise InputError("locked_joints", "the coordinates of a locked joint are not normalized")
+    ids = [model.getJointId(name) for name in values]
+    reduced, geometry = pin.buildReducedModel(model, robot.geometry, ids, full)
+    references = {}
+    for key, reference in robot.reference_configurations.items():
+        kept = pin.neutral(reduced)
+        for j in range(1, reduced.njoints):
+            source = model.joints[model.getJointId(reduced.names[j])]
+            target = reduced.joints[j]
+            kept[target.idx_q : target.idx_q + target.nq] = reference[
+                source.idx_q : source.idx_q + source.nq
+            ]
+        references[key] = kept
+    return Robot(robot.name, reduced, geometry, references, robot.urdf)
+
+
+def joint_coordinates(joint: pin.JointModel, value: float | Sequence[float], name: str) -> np.ndarray:
+    """The nq coordinates of ``joint`` from one number (one-dof joints) or its nq coordinates."""
+    if joint.nv == 1 and np.ndim(value) == 0:
+        angle = float(finite_vector([value], 1, f"locked_joints[{name!r}]")[0])
+        return np.array([angle] if joint.nq == 1 else [math.cos(angle), math.sin(angle)])
+    return finite_vector(value, joint.nq, f"locked_joints[{name!r}]")
 
 
 def root_joint_model(root_joint: str | None) -> pin.JointModel | None:
@@ -138,74 +203,18 @@ def root_joint_model(root_joint: str | None) -> pin.JointModel | None:
     raise InputError("root_joint", f"{root_joint!r} is not one of {[None, *JOINT_TYPES]}")
 
 
-@functools.cache
-def example_robot_data_share() -> Path:
-    """The ``share`` folder of example-robot-data (it holds ``example-robot-data/``).
-
-    This is the ``package_dirs`` entry that resolves its ``package://`` paths.
-
-    Raises:
-        FileNotFoundError: example-robot-data is not installed.
-    """
-    try:
-        distribution = importlib.metadata.distribution("example-robot-data")
-    except importlib.metadata.PackageNotFoundError:
-        raise FileNotFoundError(
-            "example-robot-data is not installed (pip install example-robot-data)"
-        ) from None
-    for file in distribution.files or ():
-        if str(file).replace("\\", "/").endswith("share/example-robot-data/package.xml"):
-            return Path(str(distribution.locate_file(file))).parent.parent
-    raise FileNotFoundError(
-        "example-robot-data is installed but has no share/example-robot-data/package.xml"
-    )
-
-
-@functools.cache
-def robot_files() -> dict[str, tuple[Path, Path | None]]:
-    """Every robot of example-robot-data: name -> (URDF, SRDF or None).
-
-    A robot's name is its URDF file stem (``panda``, ``ur5_robot``, ...); a stem
-    ending in ``_robot`` is also known without it (``ur5``). A stem found in two
-    description folders is known only as ``<folder>/<stem>``.
-    """
-    robots = example_robot_data_share() / "example-robot-data" / "robots"
-    urdfs = sorted(robots.glob("*/*/*.urdf"))
-    stems = [urdf.stem for urdf in urdfs]
-    found: dict[str, tuple[Path, Path | None]] = {}
-    for urdf in urdfs:
-        description = urdf.parent.parent
-        entry = (urdf, find_srdf(description, urdf.stem))
-        if stems.count(urdf.stem) > 1:
-            found[f"{description.name.removesuffix('_description')}/{urdf.stem}"] = entry
-            continue
-        found[urdf.stem] = entry
-        alias = urdf.stem.removesuffix("_robot")
-        if alias != urdf.stem and alias not in stems:
-            found[alias] = entry
-    return found
-
-
-def find_srdf(description: Path, stem: str) -> Path | None:
-    """The SRDF of a URDF: same stem, or the stem without ``_robot``, in ``srdf/``."""
-    for candidate in (stem, stem.removesuffix("_robot")):
-        path = description / "srdf" / f"{candidate}.srdf"
-        if path.is_file():
-            return path
-    return None
-
-
-def available_robots() -> tuple[str, ...]:
-    """Names accepted by :func:`load_robot`, sorted."""
-    return tuple(sorted(robot_files()))
-
-
-def load_robot(name: str, root_joint: str | None = None) -> Robot:
+def load_robot(
+    name: str,
+    root_joint: str | None = None,
+    locked_joints: Mapping[str, float | Sequence[float]] | None = None,
+) -> Robot:
     """Load a robot of example-robot-data by name, with collision geometry and SRDF configurations.
 
     Args:
         name: e.g. ``"panda"``, ``"ur5"``, ``"allegro_right_hand"``.
         root_joint: None (fixed base), ``"free-flyer"`` or ``"planar"``.
+        locked_joints: joints fixed at given coordinates (see :func:`lock_joints`),
+            e.g. ``{"panda_finger_joint1": 0.02}``.
 
     Raises:
         UnknownNameError: no such robot; the message lists the available names.
@@ -214,55 +223,7 @@ def load_robot(name: str, root_joint: str | None = None) -> Robot:
     if name not in files:
         raise UnknownNameError("example-robot-data robot", name, files, "load_robot")
     urdf, srdf = files[name]
-    return load_urdf(urdf, [example_robot_data_share()], root_joint, srdf, name)
-
-
-@dataclass(frozen=True)
-class Primitive:
-    """A coal primitive workpiece body with uniform density.
-
-    Attributes:
-        shape: ``"box"`` (size = (lx, ly, lz)), ``"cylinder"`` (size = (radius,
-            length), axis z) or ``"sphere"`` (size = (radius,)), in [m].
-        size: dimensions [m] as above.
-        mass: mass [kg].
-    """
-
-    shape: str
-    size: Sequence[float]
-    mass: float
-
-    def collision_geometry(self) -> coal.CollisionGeometry:
-        """The coal shape, centred on the body frame."""
-        size = self._size()
-        if self.shape == "box":
-            return coal.Box(*size)
-        if self.shape == "cylinder":
-            return coal.Cylinder(size[0], size[1])
-        return coal.Sphere(size[0])
-
-    def inertia(self) -> pin.Inertia:
-        """Spatial inertia of the uniform solid about the body frame."""
-        size = self._size()
-        if not self.mass > 0.0:
-            raise InputError("Primitive.mass", f"must be > 0 [kg], got {self.mass!r}")
-        if self.shape == "box":
-            return pin.Inertia.FromBox(self.mass, *size)
-        if self.shape == "cylinder":
-            return pin.Inertia.FromCylinder(self.mass, size[0], size[1])
-        return pin.Inertia.FromSphere(self.mass, size[0])
-
-    def _size(self) -> tuple[float, ...]:
-        counts = {"box": 3, "cylinder": 2, "sphere": 1}
-        if self.shape not in counts:
-            raise InputError("Primitive.shape", f"{self.shape!r} is not one of {sorted(counts)}")
-        size = tuple(float(s) for s in self.size)
-        if len(size) != counts[self.shape] or not all(s > 0.0 for s in size):
-            raise InputError(
-                "Primitive.size",
-                f"a {self.shape} needs {counts[self.shape]} positive dimensions [m], got {self.size!r}",
-            )
-        return size
+    return load_urdf(urdf, [example_robot_data_share()], root_joint, srdf, name, locked_joints)
 
 
 @dataclass(frozen=True)
@@ -307,6 +268,7 @@ def compose_scene(
     workpieces: Sequence[Workpiece] = (),
     environment: Sequence[Obstacle] = (),
     name: str = "scene",
+    locked_joints: Mapping[str, float | Sequence[float]] | None = None,
 ) -> Robot:
     """One model and geometry holding robots, workpieces and fixed surroundings.
 
@@ -315,6 +277,8 @@ def compose_scene(
         workpieces: bodies on free-flyer or planar joints.
         environment: fixed geometry, attached to the universe.
         name: scene name.
+        locked_joints: joints of the scene fixed at given coordinates (see
+            :func:`lock_joints`), after composing.
 
     Returns:
         A :class:`Robot` whose joints are the robots' joints in order, then the
@@ -346,7 +310,8 @@ def compose_scene(
     if robots:
         first = robots[0][0] if isinstance(robots[0], tuple) else robots[0]
         model.gravity = first.model.gravity
-    return Robot(name, model, geometry, merge_references(model, references))
+    scene = Robot(name, model, geometry, merge_references(model, references))
+    return scene if not locked_joints else lock_joints(scene, locked_joints)
 
 
 def workpiece_model(workpiece: Workpiece) -> tuple[pin.Model, pin.GeometryModel]:
