@@ -3,7 +3,7 @@
 Pinocchio trusts its URDF. Its parser recurses along the kinematic tree (a chain
 of about 5,000 links overflows the stack and kills the process), ``createData``
 allocates memory growing with the cube of the degrees of freedom (about
-64 B·nv³ measured: 0.07 GB at 100, 0.5 GB at 200, 23 GiB at 1,000), its mesh
+64 B·nv³ measured: 0.07 GB at 100, 0.5 GB at 200, 1 GB at 250; 8 GB at 500), its mesh
 loader takes about 0.5 s and 30 MB per MB of STL, a NaN mass loads as a massless
 link and a zero joint axis as a joint that does not move. :func:`check_urdf`
 reads the file once and refuses all of these, before any of that work, with a
@@ -140,6 +140,8 @@ def check_urdf(
         raise UrdfError(path, f"the root element is <{root.tag}>, not <robot>")
     check_numbers(path, root)
     links = [link.get("name") for link in root.findall("link")]
+    if not links:
+        raise UrdfError(path, "it has no <link>")
     if len(links) > limits.links:
         raise UrdfError(path, f"{len(links)} links, more than the limit {limits.links}")
     if len(set(links)) != len(links) or None in links:
@@ -250,7 +252,7 @@ def check_tree(
     if dofs > limits.dofs:
         raise UrdfError(
             path, f"{dofs} degrees of freedom, more than the limit {limits.dofs} "
-            f"(Pinocchio's data would need about {64 * dofs**3 / 1e9:.1f} GB)"
+            "(the memory of Pinocchio's data grows as their cube: 0.5 GB at 200, 8 GB at 500)"
         )
     depth = tree_depth(path, parent_of, limits.depth)
     roots = sorted(links - set(parent_of))
@@ -333,7 +335,7 @@ def mesh_file(filename: str, folder: Path, package_dirs: Sequence[Path]) -> Path
     """The absolute file of a URDF mesh path, or None if it does not exist."""
     scheme, separator, rest = filename.partition("://")
     if separator and scheme in ("package", "model"):
-        candidates = [d / rest for d in package_dirs]
+        candidates = [d / rest.lstrip("/") for d in package_dirs]
     elif separator and scheme == "file":
         candidates = [Path(rest) if Path(rest).is_absolute() else folder / rest]
     elif separator:
