@@ -57,7 +57,9 @@ from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
 from .polytope import (
     Polytope,
+    bounded_hull,
     box_polytope,
+    check_edge_pairs,
     convex_polytope,
     halfspace_polytope,
     polytope_contact,
@@ -213,6 +215,12 @@ class GeometryContacts:
         index_a = private.addGeometryObject(object_a)
         index_b = private.addGeometryObject(object_b)
         private.addCollisionPair(pin.CollisionPair(index_a, index_b))
+        polytope_a = shape_polytope(object_a.geometry, pair.name, pair.object_a)
+        polytope_b = shape_polytope(object_b.geometry, pair.name, pair.object_b)
+        if polytope_a is not None and polytope_b is not None:
+            costly = check_edge_pairs(polytope_a, polytope_b)
+            if costly:
+                raise ContactError(pair.name, f"{pair.object_a!r} and {pair.object_b!r}: {costly}")
         count = pair.count()
         anchors = None
         if pair.anchors is not None:
@@ -228,8 +236,8 @@ class GeometryContacts:
             index_a,
             index_b,
             len(private.collisionPairs) - 1,
-            shape_polytope(object_a.geometry, pair.name, pair.object_a),
-            shape_polytope(object_b.geometry, pair.name, pair.object_b),
+            polytope_a,
+            polytope_b,
             object_a.parentJoint,
             object_b.parentJoint,
             pair.names(),
@@ -284,9 +292,10 @@ def private_object(source: pin.GeometryObject, pair: str, meshes: str) -> pin.Ge
                 "meshes='convex-hull' to GeometryContacts to use its convex hull (only right for "
                 "a convex part), or model the part with primitives (box, sphere, cylinder)",
             )
-        clone = geometry.clone()
-        clone.buildConvexRepresentation(False)
-        copy.geometry = clone.convex
+        try:
+            copy.geometry = bounded_hull(np.asarray(geometry.vertices()), source.name)
+        except ValueError as error:
+            raise ContactError(pair, str(error)) from None
     return copy
 
 

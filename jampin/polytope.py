@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 
 import coal
 import numpy as np
+from scipy.spatial import cKDTree
 
 
 @dataclass(frozen=True)
@@ -104,14 +105,77 @@ def convex_polytope(convex: coal.Convex) -> Polytope:
 
 
 def unique_directions(directions: np.ndarray, signed: bool, tolerance: float = 1e-9) -> np.ndarray:
-    """Unit directions with (near-)duplicates removed; ``signed=False`` also merges ±d."""
-    kept: list[np.ndarray] = []
-    for direction in directions:
-        if not signed and direction[np.argmax(np.abs(direction))] < 0.0:
-            direction = -direction
-        if all(np.linalg.norm(direction - other) > tolerance for other in kept):
-            kept.append(direction)
-    return np.array(kept).reshape(-1, 3)
+    """Unit directions with (near-)duplicates removed; ``signed=False`` also merges ±d.
+
+    Each direction is kept unless an earlier kept one lies within ``tolerance``;
+    neighbours are found with a k-d tree, so the cost is O(n log n).
+    """
+    directions = np.asarray(directions, dtype=float).reshape(-1, 3)
+    if not signed:
+        leading = directions[np.arange(len(directions)), np.argmax(np.abs(directions), axis=1)]
+        directions = np.where((leading < 0.0)[:, None], -directions, directions)
+    if len(directions) < 2:
+        return directions.copy()
+    neighbours = cKDTree(directions).query_ball_point(directions, tolerance)
+    dropped = np.zeros(len(directions), dtype=bool)
+    kept = []
+    for index, close in enumerate(neighbours):
+        if dropped[index]:
+            continue
+        kept.append(index)
+        dropped[close] = True
+    return directions[kept]
+
+
+#: A mesh's convex hull is used with at most this many vertices (the largest hull of a
+#: collision mesh of example-robot-data 6 outside z1's gripper has 220).
+MAX_HULL_VERTICES = 256
+#: ... and is computed from at most this many distinct mesh vertices (qhull takes ~1 s).
+MAX_HULL_INPUT = 100_000
+
+
+#: Two polytopes are searched for their contact only if their edge directions give at
+#: most this many cross products (each a candidate axis projected on every vertex).
+MAX_EDGE_PAIRS = 10_000
+
+
+def check_edge_pairs(a: Polytope, b: Polytope) -> str | None:
+    """Why the contact of ``a`` and ``b`` would be too costly to search, or None."""
+    if a.halfspace or b.halfspace or len(a.edges) * len(b.edges) <= MAX_EDGE_PAIRS:
+        return None
+    return (
+        f"the two convex shapes have {len(a.edges)} and {len(b.edges)} edge directions, whose "
+        f"{len(a.edges) * len(b.edges)} pairs exceed the {MAX_EDGE_PAIRS} the exact contact search "
+        "takes; use a primitive (box, sphere, ...) for one of them or simpler meshes"
+    )
+
+
+def bounded_hull(vertices: np.ndarray, name: str) -> coal.ConvexBase:
+    """The convex hull of a mesh's vertices [m], shape (n, 3), in bounded time.
+
+    Raises:
+        ValueError: naming ``name``, when the mesh has more than ``MAX_HULL_INPUT``
+            distinct vertices or its hull more than ``MAX_HULL_VERTICES`` (the
+            contact search grows with the hull's edges squared), or is flat.
+    """
+    points = np.unique(np.asarray(vertices, dtype=float).reshape(-1, 3), axis=0)
+    if len(points) > MAX_HULL_INPUT:
+        raise ValueError(
+            f"mesh {name!r} has {len(points)} distinct vertices, more than the {MAX_HULL_INPUT} "
+            "whose convex hull jampin computes; simplify the mesh or model the part with primitives"
+        )
+    if len(points) < 4 or np.linalg.matrix_rank(points[1:] - points[0], tol=1e-12) < 3:
+        raise ValueError(f"mesh {name!r} is flat or degenerate: it has no solid convex hull")
+    stacked = coal.StdVec_Vec3s()
+    stacked.extend(points)
+    hull = coal.ConvexBase.convexHull(stacked, True, None)
+    if hull.num_points > MAX_HULL_VERTICES:
+        raise ValueError(
+            f"the convex hull of mesh {name!r} has {hull.num_points} vertices, more than the "
+            f"{MAX_HULL_VERTICES} jampin uses; simplify the mesh (e.g. a decimated collision mesh) "
+            "or model the part with primitives"
+        )
+    return hull
 
 
 @dataclass(frozen=True)
