@@ -294,6 +294,7 @@ class JamAnalyzer:
         out = BatchResult(self, count, keep)
         kinematics = self.kinematics_plan.evaluate(self.model, self.data, qs, check_q)
         errors = dict(kinematics.errors)
+        out.touching = kinematics.touching
         idx = np.arange(count)
         put: slice | np.ndarray = slice(None)  # rows of `out` being computed: all, until some drop out
         jac, normals = kinematics.jacobians, kinematics.normals

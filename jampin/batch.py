@@ -72,6 +72,7 @@ class BatchResult:
         self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
+        self.touching: dict[int, tuple[str, ...]] = {}  # undeclared collision pairs touching, per configuration
         self.seconds = 0.0
 
     def __len__(self) -> int:
@@ -162,6 +163,11 @@ class BatchResult:
 
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
+        result = self._result(i)
+        touching = self.touching.get(i)
+        return result if not touching else replace(result, undeclared_touching=touching)
+
+    def _result(self, i: int) -> JamResult:
         analyzer = self.analyzer
         condition = int(self.failed[i])
         seconds = self.seconds / max(len(self), 1)

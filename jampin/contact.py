@@ -55,6 +55,9 @@ class BoundContacts:
         locate: ``locate(data) -> (points, normals)``, each shape (k, 3) in world
             coordinates [m] and unit vectors, from a ``pin.Data`` with forward
             kinematics done.
+        touching: ``touching()`` after ``locate``: the pairs of collision objects
+            that no contact declares but that touch there (``"A/B"``); a source
+            without collision geometry has none.
     """
 
     names: tuple[str, ...]
@@ -63,6 +66,7 @@ class BoundContacts:
     modes: tuple[Mode, ...]
     mu: np.ndarray
     locate: Callable[[pin.Data], tuple[np.ndarray, np.ndarray]] = field(repr=False)
+    touching: Callable[[], tuple[str, ...]] = field(default=tuple, repr=False)
 
     def __len__(self) -> int:
         return len(self.names)

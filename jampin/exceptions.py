@@ -106,3 +106,23 @@ class UrdfError(InputError):
     def __init__(self, path: object, message: str) -> None:
         self.path = path
         super().__init__(f"URDF {str(path)!r}", message)
+
+
+class PenetrationError(JampinError, ValueError):
+    """Two collision objects that no contact declares penetrate: the geometry contradicts the contacts.
+
+    Attributes:
+        object_a, object_b: the geometry object names.
+        depth: penetration depth [m] (> 0).
+        tolerance: the touch tolerance it exceeds [m].
+    """
+
+    def __init__(self, object_a: str, object_b: str, depth: float, tolerance: float) -> None:
+        self.object_a, self.object_b = object_a, object_b
+        self.depth, self.tolerance = depth, tolerance
+        super().__init__(
+            f"collision objects {object_a!r} and {object_b!r} penetrate by {depth:.6g} m (touch "
+            f"tolerance {tolerance:g} m) but are not a declared contact: the analysis would ignore "
+            "the force between them; declare the contact, move the bodies apart, or list the pair "
+            "in ignored_pairs if it is not a real contact"
+        )

@@ -53,6 +53,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.optimize import linear_sum_assignment
 
+from .clearance import UndeclaredCheck, undeclared_pairs
 from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
 from .polytope import (
@@ -146,6 +147,12 @@ class GeometryContacts:
             coincide when projected onto it are merged.
         meshes: ``"refuse"`` (default) or ``"convex-hull"`` (a mesh object is
             replaced by its convex hull; never right for a concave part).
+        check_undeclared: check the pairs of objects that are not declared
+            contacts at every configuration (:mod:`jampin.clearance`): a
+            penetration deeper than ``touch_tolerance`` is a
+            :class:`PenetrationError`, touching pairs are reported by the bound
+            contacts' ``touching()`` (and listed in each result).
+        ignored_pairs: object name pairs (A, B) left out of that check.
     """
 
     geometry: pin.GeometryModel
@@ -153,6 +160,8 @@ class GeometryContacts:
     touch_tolerance: float = 1e-6
     plane: str | Sequence[float] | None = None
     meshes: str = "refuse"
+    check_undeclared: bool = True
+    ignored_pairs: Sequence[tuple[str, str]] = ()
 
     def bind(self, model: pin.Model) -> BoundContacts:
         """Check names, shapes and joints against ``model``; return the bound contacts.
@@ -179,9 +188,24 @@ class GeometryContacts:
         bound = [self._bind_pair(model, private, pair) for pair in self.pairs]
         geometry_data = pin.GeometryData(private)
         tolerance = float(self.touch_tolerance)
-        locate = functools.partial(
+        located = functools.partial(
             locate_pairs, model, private, geometry_data, tuple(bound), plane, tolerance
         )
+        if not self.check_undeclared:
+            locate, touching = located, tuple
+        else:
+            declared = [(pair.object_a, pair.object_b) for pair in self.pairs]
+            pairs = undeclared_pairs(model, self.geometry, declared, self.ignored_pairs)
+            check = UndeclaredCheck(model, pairs, tolerance)
+
+            def locate(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+                found = located(data)
+                check.check(data)
+                return found
+
+            def touching() -> tuple[str, ...]:
+                return check.touching
+
         return BoundContacts(
             tuple(n for b in bound for n in b.names),
             tuple(b.joint_a for b in bound for _ in b.names),
@@ -189,6 +213,7 @@ class GeometryContacts:
             tuple(m for b in bound for m in b.modes),
             np.concatenate([np.full(len(b.names), b.mu) for b in bound]),
             locate,
+            touching,
         )
 
     def _bind_pair(

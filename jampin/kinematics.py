@@ -21,7 +21,7 @@ Two entry points share one formula:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
@@ -69,6 +69,8 @@ class KinematicsBatch:
         gravity: generalized gravity g(q) [N or N·m], shape (B, nv).
         errors: configuration index -> (contact index, error) of the first contact
             (in contact order) whose location failed there; those rows are garbage.
+        touching: configuration index -> undeclared collision pairs touching there
+            (``BoundContacts.touching``), for the configurations that have some.
     """
 
     points: np.ndarray
@@ -76,6 +78,7 @@ class KinematicsBatch:
     jacobians: np.ndarray
     gravity: np.ndarray
     errors: dict[int, tuple[int, Exception]]
+    touching: dict[int, tuple[str, ...]] = field(default_factory=dict)
 
 
 def point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
@@ -217,6 +220,7 @@ class KinematicsPlan:
         placements = np.empty((count, len(self.slot_joints) + 1, 4, 4))
         placements[:, 0] = _EYE4
         errors: dict[int, tuple[int, Exception]] = {}
+        touching: dict[int, tuple[str, ...]] = {}
         slots = self._slots
         generic = self.generic
         if generic:
@@ -241,6 +245,9 @@ class KinematicsPlan:
                 try:
                     p, n = contacts.locate(data)
                     points[i, part], normals[i, part] = p, n
+                    found = contacts.touching()
+                    if found:
+                        touching[i] = touching.get(i, ()) + found
                 except Exception as error:  # recorded; raised in configuration order
                     if i not in errors:
                         errors[i] = (part.start, error)
@@ -255,7 +262,7 @@ class KinematicsPlan:
             if len(self.checked):
                 self._check_faces(placed, r, errors)
         jacobians = shifted_jacobians(world, self.masks, points)
-        return KinematicsBatch(points, normals, jacobians, gravity, errors)
+        return KinematicsBatch(points, normals, jacobians, gravity, errors, touching)
 
     def _check_faces(self, placed: np.ndarray, r: int, errors: dict[int, tuple[int, Exception]]) -> None:
         """Record a ContactError where a vertex is off its face by more than its tolerance."""

@@ -62,6 +62,8 @@ class JamResult:
         seconds: wall-clock time of the analysis [s].
         exact: the exact rational check of the proof (:class:`jampin.exact.ExactProof`)
             when ``tolerances.require_exact`` was set; else None.
+        undeclared_touching: collision object pairs ``"A/B"`` that touch at this
+            configuration but are no declared contact (their forces are not analysed).
     """
 
     verdict: Verdict
@@ -83,6 +85,7 @@ class JamResult:
     tolerances: Tolerances = field(default_factory=Tolerances)
     seconds: float = 0.0
     exact: ExactProof | None = None
+    undeclared_touching: tuple[str, ...] = ()
 
     def verify(self, exact: bool = False) -> bool:
         """Re-check the proof with numpy: True iff the verdict's proof holds.
@@ -132,6 +135,11 @@ class JamResult:
             lines.append(
                 "neither a witness nor a certificate could be verified "
                 f"(solver status {self.solver_status}); treat jamming as possible"
+            )
+        if self.undeclared_touching:
+            lines.append(
+                "touching but not declared contacts (not analysed): "
+                + ", ".join(self.undeclared_touching)
             )
         if self.exact is not None:
             lines.append(f"exact check: {'holds' if self.exact.holds else 'FAILS'} ({self.exact.detail})")

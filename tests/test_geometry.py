@@ -156,7 +156,9 @@ def test_modes_per_point_and_anchors_fix_contact_identity():
 
 def test_default_order_is_lexicographic_in_b_frame_along_a_path():
     model = block_in_palm_model(1.0, 2.0, 1.0, 1.0)
-    bound = GeometryContacts(block_in_palm_collisions(1.0, 2.0), [PALM], 1e-9, "xy").bind(model)
+    # only the palm is declared; the finger stick cuts through the block at these q
+    contacts = GeometryContacts(block_in_palm_collisions(1.0, 2.0), [PALM], 1e-9, "xy", check_undeclared=False)
+    bound = contacts.bind(model)
     data = model.createData()
     for x in (0.1, 0.7, 1.3):
         pin.forwardKinematics(model, data, np.array([x, 0.0, 1.0, 0.0, 1.0]))
@@ -207,7 +209,8 @@ def test_meshes_are_refused_unless_their_convex_hull_is_asked_for(hand_on_table)
     pair = [ContactPair("hand", "table", "panda_hand_0", 0.5, "sliding")]
     with pytest.raises(ContactError, match=r"'panda_hand_0' is a mesh.*meshes='convex-hull'"):
         GeometryContacts(scene.geometry, pair).bind(scene.model)
-    bound = GeometryContacts(scene.geometry, pair, meshes="convex-hull").bind(scene.model)
+    # the table is at the hand's height, so it cuts through the arm: no undeclared check here
+    bound = GeometryContacts(scene.geometry, pair, meshes="convex-hull", check_undeclared=False).bind(scene.model)
     data = scene.model.createData()
     pin.forwardKinematics(scene.model, data, q)
     points, normals = bound.locate(data)

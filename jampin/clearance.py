@@ -1,0 +1,169 @@
+"""Collision pairs that no contact declares: penetration is refused, touching is reported.
+
+A contact analysis only knows the forces of the declared contacts. If two other
+collision objects penetrate (a shelf cutting into the hand), the real system has
+a force the analysis ignores, and its verdict is about a different system: that
+is a :class:`jampin.exceptions.PenetrationError` naming both objects and the
+depth. Undeclared pairs that merely touch (within the touch tolerance) are
+listed, so that a result can say which contacts it did not analyse.
+
+Checked pairs: every two objects of the geometry model on different joints,
+except declared pairs, pairs given as ``ignored``, two objects of the fixed
+world, and objects on a joint and its parent joint (neighbouring links of a
+robot overlap at their joint by design). Meshes are checked as meshes (coal's
+triangle–shape collision); a bounding-sphere test skips far pairs in numpy first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import PenetrationError, UnknownNameError
+
+#: Contacts coal reports per mesh pair; the deepest one gives the depth.
+MAX_CONTACTS = 64
+
+
+@dataclass(frozen=True)
+class UndeclaredPairs:
+    """The undeclared collision pairs of one geometry model, on a private copy of their objects.
+
+    Attributes:
+        geometry: private geometry model holding the objects of the pairs, with
+            one collision pair per checked pair.
+        pairs: object names (A, B) per checked pair.
+        objects: private object indices (a, b) per pair, shape (p, 2).
+        centres: bounding-sphere centres in each object's frame [m], shape (o, 3).
+        radii: bounding-sphere radii [m], shape (o,); inf for a half-space.
+        planes: for half-spaces, (normal, offset) in the object's frame; else None.
+    """
+
+    geometry: pin.GeometryModel
+    pairs: tuple[tuple[str, str], ...]
+    objects: np.ndarray
+    centres: np.ndarray
+    radii: np.ndarray
+    planes: tuple[tuple[np.ndarray, float] | None, ...]
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+
+def undeclared_pairs(
+    model: pin.Model,
+    geometry: pin.GeometryModel,
+    declared: Collection[tuple[str, str]],
+    ignored: Sequence[tuple[str, str]] = (),
+) -> UndeclaredPairs:
+    """The pairs of ``geometry`` to check (see the module docstring).
+
+    Raises:
+        UnknownNameError: an ignored pair names an object that does not exist.
+    """
+    names = [g.name for g in geometry.geometryObjects]
+    skip = {frozenset(pair) for pair in declared}
+    for pair in ignored:
+        for name in pair:
+            if name not in names:
+                raise UnknownNameError("geometry object", name, names, "ignored_pairs")
+        skip.add(frozenset(pair))
+    objects = geometry.geometryObjects
+    chosen = []
+    for i in range(len(objects)):
+        for j in range(i + 1, len(objects)):
+            joint_i, joint_j = objects[i].parentJoint, objects[j].parentJoint
+            if joint_i == joint_j or frozenset((names[i], names[j])) in skip:
+                continue
+            neighbours = joint_i and joint_j and (
+                model.parents[joint_i] == joint_j or model.parents[joint_j] == joint_i
+            )
+            if not neighbours:
+                chosen.append((i, j))
+    private = pin.GeometryModel()
+    index: dict[int, int] = {}
+    for source in sorted({k for pair in chosen for k in pair}):
+        index[source] = private.addGeometryObject(pin.GeometryObject(objects[source]))
+    for i, j in chosen:
+        private.addCollisionPair(pin.CollisionPair(index[i], index[j]))
+    centres, radii, planes = [], [], []
+    for obj in private.geometryObjects:
+        shape = obj.geometry
+        if isinstance(shape, coal.Halfspace):
+            centres.append(np.zeros(3)), radii.append(np.inf)
+            planes.append((np.array(shape.n, dtype=float), float(shape.d)))
+            continue
+        shape.computeLocalAABB()
+        centres.append(np.array(shape.aabb_center, dtype=float)), radii.append(float(shape.aabb_radius))
+        planes.append(None)
+    return UndeclaredPairs(
+        private,
+        tuple((names[i], names[j]) for i, j in chosen),
+        np.array([(index[i], index[j]) for i, j in chosen], dtype=int).reshape(-1, 2),
+        np.array(centres).reshape(-1, 3),
+        np.array(radii),
+        tuple(planes),
+    )
+
+
+class UndeclaredCheck:
+    """Checks :class:`UndeclaredPairs` at the joint placements of a ``pin.Data``.
+
+    :meth:`check` raises on penetration and returns the touching pairs;
+    :attr:`touching` keeps the last answer (read by :class:`jampin.contact.BoundContacts`).
+    """
+
+    def __init__(self, model: pin.Model, pairs: UndeclaredPairs, tolerance: float) -> None:
+        self.model, self.pairs, self.tolerance = model, pairs, tolerance
+        self.data = pin.GeometryData(pairs.geometry)
+        for request in self.data.collisionRequests:
+            request.enable_contact = True
+            request.num_max_contacts = MAX_CONTACTS
+            request.security_margin = tolerance
+        self.touching: tuple[str, ...] = ()
+
+    def check(self, data: pin.Data) -> tuple[str, ...]:
+        """Names ``"A/B"`` of the undeclared pairs touching at ``data``'s placements.
+
+        Raises:
+            PenetrationError: an undeclared pair penetrates deeper than the tolerance.
+        """
+        pairs = self.pairs
+        self.touching = ()
+        if not len(pairs):
+            return ()
+        geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
+        pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
+        placements = [geometry_data.oMg[k] for k in range(len(pairs.radii))]
+        centres = np.array([p.act(c) for p, c in zip(placements, pairs.centres)])
+        first, second = pairs.objects[:, 0], pairs.objects[:, 1]
+        finite = np.isfinite(pairs.radii)
+        gap = np.full(len(pairs), -np.inf)
+        both = finite[first] & finite[second]
+        gap[both] = (
+            np.linalg.norm(centres[first[both]] - centres[second[both]], axis=1)
+            - pairs.radii[first[both]] - pairs.radii[second[both]]
+        )
+        for k in np.flatnonzero(~both):
+            plane, other = (first[k], second[k]) if not finite[first[k]] else (second[k], first[k])
+            normal, offset = pairs.planes[plane]
+            world_normal = placements[plane].rotation @ normal
+            height = world_normal @ centres[other] - offset - world_normal @ placements[plane].translation
+            gap[k] = height - pairs.radii[other]
+        touching = []
+        for k in np.flatnonzero(gap <= tolerance):
+            result = geometry_data.collisionResults[int(k)]
+            result.clear()
+            if not pin.computeCollision(geometry, geometry_data, int(k)):
+                continue
+            depth = -min(result.getContact(c).penetration_depth for c in range(result.numContacts()))
+            name_a, name_b = pairs.pairs[int(k)]
+            if depth > tolerance:
+                raise PenetrationError(name_a, name_b, depth, tolerance)
+            touching.append(f"{name_a}/{name_b}")
+        self.touching = tuple(touching)
+        return self.touching
