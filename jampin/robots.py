@@ -34,7 +34,7 @@ import pinocchio as pin
 
 from .contact import finite_vector
 from .primitive import Primitive
-from .example_robots import available_robots, example_robot_data_share, robot_files
+from .example_robots import available_robots, example_robot_data_share, robot_files  # noqa: F401 (re-exported)
 from .exceptions import InputError, UnknownNameError
 from .urdf_check import UrdfLimits, check_urdf
 
