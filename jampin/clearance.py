@@ -9,8 +9,9 @@ listed, so that a result can say which contacts it did not analyse.
 
 Checked pairs: every two objects of the geometry model on different joints,
 except declared pairs, pairs given as ``ignored``, two objects of the fixed
-world, and objects on a joint and its parent joint (neighbouring links of a
-robot overlap at their joint by design). Meshes are checked as meshes (coal's
+world, and objects on a joint and its parent joint unless that joint is a
+free-flyer or planar one (neighbouring links of a robot overlap at their
+joint by design; a workpiece does not). Meshes are checked as meshes (coal's
 triangle–shape collision); a bounding-sphere test skips far pairs in numpy first.
 """
 
@@ -79,10 +80,7 @@ def undeclared_pairs(
             joint_i, joint_j = objects[i].parentJoint, objects[j].parentJoint
             if joint_i == joint_j or frozenset((names[i], names[j])) in skip:
                 continue
-            neighbours = joint_i and joint_j and (
-                model.parents[joint_i] == joint_j or model.parents[joint_j] == joint_i
-            )
-            if not neighbours:
+            if not neighbours(model, joint_i, joint_j):
                 chosen.append((i, j))
     private = pin.GeometryModel()
     index: dict[int, int] = {}
@@ -110,6 +108,21 @@ def undeclared_pairs(
     )
 
 
+FREE_JOINTS = ("JointModelFreeFlyer", "JointModelPlanar")
+
+
+def neighbours(model: pin.Model, joint_i: int, joint_j: int) -> bool:
+    """True if one joint is the other's parent, through a joint that is not free-flyer or planar.
+
+    Neighbouring links of a robot overlap at their joint by design; a workpiece on
+    a free joint is not attached to its parent that way and is checked.
+    """
+    for child, parent in ((joint_i, joint_j), (joint_j, joint_i)):
+        if child and model.parents[child] == parent:
+            return model.joints[child].shortname() not in FREE_JOINTS
+    return False
+
+
 class UndeclaredCheck:
     """Checks :class:`UndeclaredPairs` at the joint placements of a ``pin.Data``.
 
@@ -125,6 +138,15 @@ class UndeclaredCheck:
             request.num_max_contacts = MAX_CONTACTS
             request.security_margin = tolerance
         self.touching: tuple[str, ...] = ()
+        finite = np.isfinite(pairs.radii)
+        first, second = pairs.objects[:, 0], pairs.objects[:, 1]
+        self._spheres = np.flatnonzero(finite[first] & finite[second])  # pairs of two bounded shapes
+        self._planes = np.flatnonzero(~(finite[first] & finite[second]))  # a half-space and a shape
+        plane_first = ~finite[first[self._planes]]
+        self._plane = np.where(plane_first, first[self._planes], second[self._planes])
+        self._other = np.where(plane_first, second[self._planes], first[self._planes])
+        self._normals = np.array([pairs.planes[k][0] for k in self._plane]).reshape(-1, 3)
+        self._offsets = np.array([pairs.planes[k][1] for k in self._plane])
 
     def check(self, data: pin.Data) -> tuple[str, ...]:
         """Names ``"A/B"`` of the undeclared pairs touching at ``data``'s placements.
@@ -138,22 +160,18 @@ class UndeclaredCheck:
             return ()
         geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
         pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
-        placements = [geometry_data.oMg[k] for k in range(len(pairs.radii))]
-        centres = np.array([p.act(c) for p, c in zip(placements, pairs.centres)])
-        first, second = pairs.objects[:, 0], pairs.objects[:, 1]
-        finite = np.isfinite(pairs.radii)
-        gap = np.full(len(pairs), -np.inf)
-        both = finite[first] & finite[second]
-        gap[both] = (
-            np.linalg.norm(centres[first[both]] - centres[second[both]], axis=1)
-            - pairs.radii[first[both]] - pairs.radii[second[both]]
-        )
-        for k in np.flatnonzero(~both):
-            plane, other = (first[k], second[k]) if not finite[first[k]] else (second[k], first[k])
-            normal, offset = pairs.planes[plane]
-            world_normal = placements[plane].rotation @ normal
-            height = world_normal @ centres[other] - offset - world_normal @ placements[plane].translation
-            gap[k] = height - pairs.radii[other]
+        placed = np.array([geometry_data.oMg[k].homogeneous for k in range(len(pairs.radii))])
+        rotations, translations = placed[:, :3, :3], placed[:, :3, 3]
+        centres = np.einsum("oij,oj->oi", rotations, pairs.centres) + translations
+        first, second, radii = pairs.objects[:, 0], pairs.objects[:, 1], pairs.radii
+        gap = np.empty(len(pairs))
+        a, b = first[self._spheres], second[self._spheres]
+        gap[self._spheres] = np.linalg.norm(centres[a] - centres[b], axis=1) - radii[a] - radii[b]
+        if len(self._planes):
+            normals = np.einsum("pij,pj->pi", rotations[self._plane], self._normals)
+            offsets = self._offsets + np.einsum("pi,pi->p", normals, translations[self._plane])
+            heights = np.einsum("pi,pi->p", normals, centres[self._other]) - offsets
+            gap[self._planes] = heights - radii[self._other]
         touching = []
         for k in np.flatnonzero(gap <= tolerance):
             result = geometry_data.collisionResults[int(k)]
