@@ -125,3 +125,37 @@ def test_robots_can_be_placed(panda):
     pin.framesForwardKinematics(scene.model, data, panda.neutral())
     link0 = scene.model.getFrameId("panda_link0")
     assert data.oMf[link0].isApprox(base)
+
+
+def test_locked_joints_in_python_fix_the_fingers_where_asked(panda):
+    locked = load_robot("panda", locked_joints={"panda_finger_joint1": 0.02, "panda_finger_joint2": 0.03})
+    assert locked.model.nq == 7 and list(locked.model.names[1:]) == [f"panda_joint{k}" for k in range(1, 8)]
+    np.testing.assert_allclose(locked.neutral(), panda.neutral()[:7])
+    full_q = panda.neutral()
+    full_q[7:] = [0.02, 0.03]
+    placements = {}
+    for robot, q in ((panda, full_q), (locked, locked.neutral())):
+        data, geometry_data = robot.model.createData(), pin.GeometryData(robot.geometry)
+        pin.forwardKinematics(robot.model, data, q)
+        pin.updateGeometryPlacements(robot.model, data, robot.geometry, geometry_data)
+        placements[robot.model.nq] = {
+            g.name: geometry_data.oMg[i].homogeneous for i, g in enumerate(robot.geometry.geometryObjects)
+        }
+    for name in ("panda_leftfinger_3", "panda_rightfinger_3", "panda_hand_0"):
+        np.testing.assert_allclose(placements[7][name], placements[9][name], atol=1e-12)
+    assert panda.model.nq == 9  # the input is not modified
+
+
+def test_locked_joints_of_a_composed_scene_and_bad_values(panda):
+    table = Obstacle("table", coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0))
+    box = Workpiece("box", Primitive("box", (0.05, 0.04, 0.06), 0.2))
+    scene = compose_scene([panda], [box], [table], locked_joints={"panda_joint1": 0.3, "panda_finger_joint1": 0.01})
+    assert scene.model.nq == 9 + 7 - 2 and "box_joint" in scene.model.names
+    with pytest.raises(UnknownNameError, match=r"unknown joint 'panda_joint9' in locked_joints; valid names are: .*panda_joint1"):
+        load_robot("panda", locked_joints={"panda_joint9": 0.0})
+    with pytest.raises(InputError, match=r"locked_joints\['box_joint'\]: expected shape \(7,\)"):
+        compose_scene([panda], [box], locked_joints={"box_joint": [0.0, 0.0, 0.1]})
+    with pytest.raises(InputError, match=r"locked_joints\['panda_joint2'\]: contains NaN"):
+        load_robot("panda", locked_joints={"panda_joint2": float("nan")})
+    with pytest.raises(InputError, match="not normalized"):
+        compose_scene([panda], [box], locked_joints={"box_joint": [0.0, 0.0, 0.1, 0.0, 0.0, 0.0, 2.0]})
