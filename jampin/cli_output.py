@@ -1,0 +1,129 @@
+"""Files the ``jampin`` command writes into ``--out``: sweep CSVs and pictures."""
+
+from __future__ import annotations
+
+import csv
+import sys
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .scene_file import CONFIGURATION, BuiltScene, SceneFile
+from .scenes.scene import PlanScene
+from .sweep import Sweep
+
+
+def write_sweep_files(
+    file: SceneFile,
+    parameter: str,
+    swept: Sweep,
+    labels: Sequence[str],
+    folder: Path,
+    fixed: Mapping[str, float],
+) -> list[Path]:
+    """Write ``<scene>_sweep.csv`` (one row per sample) and the sweep's plot into ``folder``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{file.name}_sweep.csv"
+    entries = [
+        (r, c) for r in range(len(swept.matrix_rows)) for c in range(len(swept.matrix_columns))
+    ]
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(
+            [parameter, "verdict", "margin", "failed_condition", "statics_condition"]
+            + [f"c:{l}" for l in swept.intensity_labels]
+            + [f"tau:{l}" for l in labels]
+            + [f"XEJM:{swept.matrix_rows[r]}:{swept.matrix_columns[c]}" for r, c in entries]
+        )
+        for i in range(len(swept.s)):
+            writer.writerow(
+                [
+                    repr(float(swept.s[i])),
+                    swept.verdicts[i].value,
+                    swept.margins[i],
+                    swept.failed_condition[i],
+                    swept.statics_condition[i],
+                ]
+                + list(swept.intensities[i])
+                + list(swept.position_efforts[i])
+                + [swept.jamming_matrices[i, r, c] for r, c in entries]
+            )
+    written = [path]
+    picture = write_sweep_picture(file, parameter, swept, folder, fixed)
+    if picture is not None:
+        written.append(picture)
+    return written
+
+
+def plan_scene(
+    file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]
+) -> PlanScene:
+    """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer)."""
+    built = file.build(fixed)
+    return PlanScene(
+        file.name,
+        built.analyzer,
+        parameter,
+        lambda s: file.plan(built, {**fixed, parameter: s}),
+        s_range,
+        file.description,
+    )
+
+
+def write_sweep_picture(
+    file: SceneFile, parameter: str, swept: Sweep, folder: Path, fixed: Mapping[str, float]
+) -> Path | None:
+    """``<scene>_sweep.png``: the jamming-matrix elements along the sweep (:mod:`jampin.plots`).
+
+    Written for a plan parameter swept over an interval; a parameter that
+    changes the model (μ, sizes) or a list of configurations gets no picture.
+    """
+    from .plots import plot_jamming_matrix
+
+    file.build(fixed)
+    if parameter == CONFIGURATION or parameter in file.model_parameters or len(swept.s) < 2:
+        return None
+    scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
+    mu = np.unique(scene.analyzer.mu)
+    path = folder / f"{file.name}_sweep.png"
+    title = f"{file.name}: X E_J M along {parameter}" + (
+        "" if len(mu) == 1 else f" (mu {', '.join(f'{m:g}' for m in scene.analyzer.mu)})"
+    )
+    plot_jamming_matrix(
+        lambda _: scene, [float(mu[0])], path, samples=max(len(swept.s), 200), title=title
+    )
+    return path
+
+
+def write_scene_picture(
+    file: SceneFile, built: BuiltScene, values: Mapping[str, float], folder: Path
+) -> Path | None:
+    """``<scene>.png``: a planar scene at its plan, drawn by :func:`jampin.plots.draw_planar_scene`."""
+    from .plots import draw_planar_scene
+
+    if not built.analyzer.planar:
+        print("no picture: jampin draws planar scenes only", file=sys.stderr)
+        return None
+    folder.mkdir(parents=True, exist_ok=True)
+    scene = PlanScene(
+        file.name,
+        built.analyzer,
+        "s",
+        lambda s: file.plan(built, values),
+        (0.0, 1.0),
+        file.description,
+    )
+    path = folder / f"{file.name}.png"
+    swept = file.sweep.parameter if file.sweep is not None else None
+    at = f" at {swept} = {values[swept]:.4g}" if swept in values else ""
+    draw_planar_scene(scene, 0.0, path, title=f"{file.name}{at} (contacts only)")
+    return path
+
+
+def demo_pictures(folder: Path) -> list[Path]:
+    """The main job's pictures: Figure 4 and a drawing for each planar scene, one per 3D scene."""
+    from .plots import write_scene_images
+    from .plots3d import write_3d_scene_images
+
+    return write_scene_images(folder) + write_3d_scene_images(folder)

@@ -1,0 +1,239 @@
+"""``jampin sweep``: the swept parameter, the sweep, its boundaries and its report."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+
+import numpy as np
+
+from .boundaries import BoundarySearch, find_boundaries
+from .cli_exit import EXIT_CODES, UsageError, exit_code
+from .cli_text import WIDTH, clip, header, number, wrap
+from .result import JamResult
+from .scene_file import CONFIGURATION, SceneFile, SceneFileError
+from .sweep import Sweep, sweep
+
+
+def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
+    """``--param`` as (name, values): ``NAME=LO:HI[:N]``, ``NAME=V1,V2,...`` or ``NAME``."""
+    name, sep, spec = text.partition("=")
+    name = name.strip()
+    choices = sorted(file.parameters) + (
+        [CONFIGURATION] if file.sweep and file.sweep.parameter == CONFIGURATION else []
+    )
+    if name not in choices:
+        raise UsageError(
+            f"--param {text!r}: {name!r} is not a parameter of {file.path}; valid: {', '.join(choices) or '(none: add [parameters])'}"
+        )
+    if not sep:
+        if file.sweep is not None and file.sweep.parameter == name:
+            return name, file.sweep.values
+        raise UsageError(
+            f"--param {text!r}: give values, e.g. --param {name}=0.1:1.0:50 or --param {name}=0.1,0.2,0.3"
+        )
+    try:
+        if ":" in spec:
+            parts = [float(p) for p in spec.split(":")]
+            if len(parts) not in (2, 3) or not parts[0] < parts[1]:
+                raise ValueError
+            samples = int(parts[2]) if len(parts) == 3 else 50
+            if samples < 2 or (len(parts) == 3 and parts[2] != samples):
+                raise ValueError
+            return name, np.linspace(parts[0], parts[1], samples)
+        return name, np.array([float(p) for p in spec.split(",")])
+    except ValueError:
+        raise UsageError(
+            f"--param {text!r}: expected {name}=LO:HI (50 samples), {name}=LO:HI:N (N >= 2 an "
+            f"integer, LO < HI) or {name}=V1,V2,..."
+        ) from None
+
+
+def sweep_function(
+    file: SceneFile, parameter: str, fixed: Mapping[str, float]
+) -> Callable[[float], JamResult]:
+    """``file.sweep_function``, its errors saying at which value of ``parameter`` they arose."""
+    analyze = file.sweep_function(parameter, fixed)
+
+    def at(s: float) -> JamResult:
+        try:
+            return analyze(s)
+        except SceneFileError as error:
+            message = f"at {parameter} = {s:.9g}: {error.message}"
+            raise SceneFileError(error.file, error.key, message) from None
+
+    return at
+
+
+def run_sweep(
+    file: SceneFile,
+    parameter: str,
+    s_values: np.ndarray,
+    fixed: Mapping[str, float],
+    progress: bool | None,
+) -> tuple[Sweep, list[JamResult], tuple[str, ...]]:
+    """Analyse the scene at every value of ``parameter``; keep every result."""
+    analyze = sweep_function(file, parameter, fixed)
+    results: list[JamResult] = []
+
+    def record(s: float) -> JamResult:
+        result = analyze(s)
+        results.append(result)
+        return result
+
+    swept = sweep(record, s_values, progress=progress)
+    return swept, results, file.analyzer(fixed).position_labels
+
+
+def boundary_search(
+    file: SceneFile, parameter: str, s_values: np.ndarray, fixed: Mapping[str, float]
+) -> BoundarySearch | None:
+    """Where the verdict or the failed stability condition changes, each to within 1e-9.
+
+    Only for a parameter swept over an interval (not a list of values or of
+    configurations); ``jampin.find_boundaries`` starts from the same samples.
+    """
+    if parameter == CONFIGURATION or len(s_values) < 2:
+        return None
+    if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
+        return None
+    analyze = sweep_function(file, parameter, fixed)
+    return find_boundaries(
+        analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values)
+    )
+
+
+def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:
+    """The refined boundaries, one per line (wrapped at 80 columns)."""
+    lines = [
+        f"boundaries, each to within {search.tol:g} ({search.evaluations} analyses, {search.seconds:.2f} s)"
+    ]
+    if not search.boundaries:
+        lines.append("  none")
+    for boundary in search:
+        text = (
+            f"{parameter} = {boundary.s:.10g}: {boundary.left_state} -> {boundary.right_state} "
+            f"({boundary.cause}{': ' + ', '.join(boundary.signals) if boundary.signals else ''})"
+        )
+        lines += [
+            f"  {part}" if i == 0 else f"      {part}"
+            for i, part in enumerate(wrap(text, WIDTH - 6))
+        ]
+    return lines
+
+
+def sweep_report(
+    file: SceneFile,
+    parameter: str,
+    swept: Sweep,
+    results: Sequence[JamResult],
+    position_labels: Sequence[str],
+    fixed: Mapping[str, float],
+    show_all: bool = False,
+    search: BoundarySearch | None = None,
+    exit_line: bool = True,
+) -> list[str]:
+    """The lines ``jampin sweep`` prints."""
+    lines = header(file, fixed, skip=parameter)
+    lines.append(
+        f"sweep       {parameter} from {swept.s[0]:.6g} to {swept.s[-1]:.6g}, {len(swept.s)} samples, "
+        f"{swept.seconds:.2f} s"
+    )
+    table = sweep_table(parameter, swept, results, position_labels)
+    if show_all or len(swept.s) <= 60:
+        lines += [""] + table
+    else:
+        lines += [
+            "",
+            f"({len(swept.s)} samples: per-sample table with --all, or in --out DIR as CSV)",
+        ]
+    lines += ["", "verdicts along the sweep"] + intervals(parameter, swept, results)
+    for left, right, before, after in swept.changes():
+        lines.append(
+            f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}"
+        )
+    if search is not None:
+        lines += boundary_lines(parameter, search)
+    code = exit_code(swept.verdicts)
+    if exit_line:
+        lines += [
+            f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
+            for i, part in enumerate(wrap(EXIT_CODES[code], WIDTH - 15))
+        ]
+    return lines
+
+
+def sweep_table(
+    parameter: str, result: Sweep, results: Sequence[JamResult], position_labels: Sequence[str]
+) -> list[str]:
+    """One line per sample, at most 80 columns, with a legend.
+
+    Columns: s; verdict; margin (or the failed first-order stability condition);
+    τ_II if at most 2 coordinates; the entries of X E_J M if at most 4 (else the
+    largest); where a not-stable sample fails.
+    """
+    matrices = result.jamming_matrices
+    entries = [(r, c) for r in range(matrices.shape[1]) for c in range(matrices.shape[2])]
+    efforts = list(range(result.position_efforts.shape[1])) if len(position_labels) <= 2 else []
+    name = "config #" if parameter == CONFIGURATION else parameter
+    head = f"{clip(name, 9):>9}  {'verdict':<13}{'margin':>8}"
+    head += "".join(f"{'tau' + (str(k + 1) if len(efforts) > 1 else ''):>10}" for k in efforts)
+    show_entries = len(entries) <= 4
+    head += (
+        "".join(f"{'M' + str(k + 1):>9}" for k in range(len(entries)))
+        if show_entries
+        else f"{'max M':>9}"
+    )
+    lines = [head + "  where"]
+    for i in range(len(result.s)):
+        failure = results[i].failure
+        third = (
+            f"{'cond ' + str(failure.condition):>8}" if failure else number(result.margins[i], 8, 3)
+        )
+        line = f"{number(result.s[i], 9, 5)}  {result.verdicts[i].value:<13}{third}"
+        line += "".join(number(result.position_efforts[i, k], 10, 5) for k in efforts)
+        if show_entries:
+            line += "".join(number(matrices[i, r, c], 9, 4) for r, c in entries)
+        else:
+            finite = matrices[i][np.isfinite(matrices[i])]
+            line += number(float(finite.max()) if finite.size else np.nan, 9, 4)
+        where = ", ".join(failure.where) if failure else ""
+        lines.append(clip(f"{line}  {where}".rstrip(), WIDTH))
+    legend = []
+    if efforts:
+        legend.append(
+            "tau: effort of " + ", ".join(position_labels[k] for k in efforts) + " [N or N m]"
+        )
+    if entries:
+        rows, columns = result.matrix_rows, result.matrix_columns
+        names = [f"{rows[r]}/{columns[c]}" if len(rows) > 1 else columns[c] for r, c in entries]
+        legend.append(
+            ("M1.. = X E_J M entries " + ", ".join(names))
+            if show_entries
+            else f"max M = largest entry of X E_J M ({len(rows)} x {len(columns)})"
+        )
+    legend.append("margin > 0: jamming possible; cond N: first-order stability condition N fails")
+    return lines + [
+        clip(f"  {text}", WIDTH) if len(text) < WIDTH - 2 else f"  {text}" for text in legend
+    ]
+
+
+def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> list[str]:
+    """Runs of equal verdicts along the sweep, with where a not-stable run first fails."""
+    lines, start = [], 0
+    for i in range(1, len(result.s) + 1):
+        if i == len(result.s) or result.verdicts[i] is not result.verdicts[start]:
+            lo, hi = result.s[start], result.s[i - 1]
+            span = (
+                f"{parameter} = {lo:.6g}"
+                if i - 1 == start
+                else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
+            )
+            lines.append(f"  {result.verdicts[start].value:<13}{span}  ({i - start} samples)")
+            failures = [r.failure for r in results[start:i] if r.failure is not None]
+            if failures:
+                conditions = sorted({f.condition for f in failures})
+                where = sorted({w for f in failures for w in f.where})
+                text = f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}"
+                lines += [f"{'':15}{part}" for part in wrap(text, WIDTH - 15)]
+            start = i
+    return lines

@@ -1,0 +1,185 @@
+"""Reading one table of a scene file: typed values, every error quoting file and key.
+
+:class:`Reader` gives numbers (plain or arithmetic expressions, see
+:mod:`jampin.scene_expression`), strings, arrays and sub-tables of a parsed TOML
+table; each mistake is a :class:`SceneFileError` naming the file, the dotted key,
+the offending value and the valid choices.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .exceptions import InputError
+from .scene_expression import ExpressionError, evaluate
+
+MISSING = object()
+
+
+class SceneFileError(InputError):
+    """A scene file that cannot be read, or whose content is wrong.
+
+    Attributes:
+        file: path of the scene file.
+        key: dotted key at fault, e.g. ``contacts[2].mu`` (empty for the whole file).
+        message: what is wrong, with the value and the valid choices.
+        value: the offending value (None if the key is missing).
+        valid: the valid choices, if there is a finite list of them.
+    """
+
+    def __init__(
+        self,
+        file: Path | str,
+        key: str,
+        message: str,
+        value: object = MISSING,
+        valid: Iterable[str] | None = None,
+    ) -> None:
+        self.file = str(file)
+        self.key = key
+        self.value = None if value is MISSING else value
+        self.valid = None if valid is None else list(valid)
+        text = message
+        if value is not MISSING:
+            text += f" (got {value!r})"
+        if self.valid is not None:
+            text += f"; valid: {', '.join(self.valid)}"
+        self.message = text
+        super().__init__(f"{self.file}: {key}" if key else self.file, text)
+
+
+@dataclass
+class Reader:
+    """Typed access to one table of a scene file; every error quotes file and key.
+
+    Attributes:
+        file: the scene file's path.
+        key: dotted key of this table ("" for the document).
+        table: the table's content.
+        parameters: parameter values for expressions.
+        used: names of the parameters read so far (added to).
+    """
+
+    file: Path
+    key: str
+    table: Mapping[str, Any]
+    parameters: Mapping[str, float]
+    used: set[str]
+
+    def where(self, key: str) -> str:
+        """The dotted key of ``key`` in this table."""
+        if not self.key:
+            return key
+        return f"{self.key}{key}" if key.startswith("[") else f"{self.key}.{key}"
+
+    def error(self, key: str, message: str, value: object = MISSING, valid=None) -> SceneFileError:
+        """A :class:`SceneFileError` at ``key`` of this table."""
+        return SceneFileError(self.file, self.where(key), message, value, valid)
+
+    def check_keys(self, allowed: Iterable[str], required: Iterable[str] = ()) -> None:
+        """Refuse keys not in ``allowed`` and missing ``required`` ones."""
+        allowed = list(allowed)
+        for key in self.table:
+            if key not in allowed:
+                raise self.error(key, "unknown key", valid=allowed)
+        for key in required:
+            if key not in self.table:
+                raise self.error(key, "missing required key", valid=allowed)
+
+    def raw(self, key: str, default: object = MISSING) -> Any:
+        """The value at ``key`` as parsed, or ``default``."""
+        if key in self.table:
+            return self.table[key]
+        if default is MISSING:
+            raise self.error(key, "missing required key")
+        return default
+
+    def child(self, key: str, default: object = MISSING) -> Reader:
+        """A reader for the sub-table at ``key``."""
+        value = self.raw(key, {} if default is MISSING else default)
+        if key not in self.table and default is MISSING:
+            raise self.error(key, "missing required table")
+        if not isinstance(value, Mapping):
+            raise self.error(key, "must be a table", value)
+        return Reader(self.file, self.where(key), value, self.parameters, self.used)
+
+    def children(self, key: str) -> list[Reader]:
+        """Readers for an array of tables (``[[key]]``), empty if absent."""
+        value = self.raw(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, Mapping) for v in value):
+            raise self.error(key, f"must be an array of tables ([[{key}]] entries)", value)
+        return [
+            Reader(self.file, self.where(f"{key}[{i}]"), v, self.parameters, self.used)
+            for i, v in enumerate(value)
+        ]
+
+    def number_value(self, value: Any, key: str) -> float:
+        """``value`` (a number or an expression string) as a float."""
+        if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+            raise self.error(key, "must be a number or an arithmetic expression string", value)
+        if isinstance(value, str):
+            try:
+                return evaluate(value, self.parameters, self.used)
+            except ExpressionError as error:
+                raise self.error(key, f"expression {error}", value) from None
+        if not math.isfinite(value):
+            raise self.error(key, "must be finite", value)
+        return float(value)
+
+    def number(self, key: str, default: object = MISSING) -> float:
+        """The number at ``key`` (``default`` if absent and given)."""
+        if key not in self.table and default is not MISSING:
+            return default
+        return self.number_value(self.raw(key), key)
+
+    def numbers(self, key: str, size: int | None = None, default: object = MISSING) -> np.ndarray:
+        """The array of numbers at ``key``, shape (size,) if ``size`` is given (``default`` if absent)."""
+        if key not in self.table and default is not MISSING:
+            return default
+        return self.numbers_value(self.raw(key), key, size)
+
+    def numbers_value(self, value: Any, key: str, size: int | None = None) -> np.ndarray:
+        """``value`` as an array of numbers, shape (size,) if ``size`` is given."""
+        if not isinstance(value, list):
+            raise self.error(key, f"must be an array of {size or 'some'} numbers", value)
+        if size is not None and len(value) != size:
+            raise self.error(key, f"must have {size} numbers, has {len(value)}", value)
+        return np.array(
+            [self.number_value(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float
+        )
+
+    def unit(self, key: str) -> np.ndarray:
+        """The unit 3-vector at ``key`` (norm 1 within 1e-6), shape (3,)."""
+        vector = self.numbers(key, 3)
+        norm = float(np.linalg.norm(vector))
+        if abs(norm - 1.0) > 1e-6:
+            raise self.error(key, f"must be a unit vector, has norm {norm:.6g}", self.raw(key))
+        return vector
+
+    def child_value_string(self, values: list, key: str, choices: Sequence[str]) -> list[str]:
+        """Each element of the array at ``key`` as one of ``choices``."""
+        for i, value in enumerate(values):
+            if value not in choices:
+                raise self.error(f"{key}[{i}]", "is not a valid choice", value, choices)
+        return list(values)
+
+    def string(
+        self, key: str, choices: Sequence[str] | None = None, default: object = MISSING
+    ) -> str:
+        """The string at ``key``, one of ``choices`` if given (``default`` if absent)."""
+        if key not in self.table:
+            if default is not MISSING:
+                return default
+            raise self.error(key, "missing required key", valid=choices)
+        value = self.raw(key)
+        if not isinstance(value, str):
+            raise self.error(key, "must be a string", value, choices)
+        if choices is not None and value not in choices:
+            raise self.error(key, "is not a valid choice", value, choices)
+        return value

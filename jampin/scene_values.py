@@ -1,0 +1,141 @@
+"""Values in scene files: sweep values, configurations and per-joint values.
+
+A configuration is an array of nq numbers or a table by joint name in each
+joint's natural coordinates; velocities and efforts are tables by joint name.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from .scene_reader import Reader
+
+CONFIGURATION = "configuration"
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """What ``jampin sweep`` varies.
+
+    Attributes:
+        parameter: a parameter name, or ``"configuration"`` for a list of configurations.
+        values: the parameter values (configuration indices for a list), shape (N,).
+    """
+
+    parameter: str
+    values: np.ndarray
+
+
+def sweep_values(reader: Reader, range_key: str, samples_key: str, values_key: str) -> np.ndarray:
+    """Parameter values from ``range`` + ``samples`` (default 50) or from ``values``."""
+    if values_key in reader.table:
+        if range_key in reader.table or samples_key in reader.table:
+            raise reader.error(
+                values_key, f"give either {values_key} or {range_key} (+ {samples_key}), not both"
+            )
+        values = reader.numbers(values_key)
+        if values.size == 0:
+            raise reader.error(values_key, "must not be empty", [])
+        return values
+    lo, hi = reader.numbers(range_key, 2)
+    if not lo < hi:
+        raise reader.error(range_key, "must be [low, high] with low < high", reader.raw(range_key))
+    samples = reader.raw(samples_key, 50)
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
+        raise reader.error(samples_key, "must be an integer >= 2", samples)
+    return np.linspace(lo, hi, samples)
+
+
+def configuration_vector(
+    reader: Reader, key: str, value: Any, model: pin.Model, neutral: np.ndarray | None = None
+) -> np.ndarray:
+    """A configuration from a scene file: an array of nq numbers, or a table by joint name.
+
+    In a table, each joint takes its natural coordinates: one number for a
+    revolute or prismatic joint (an angle [rad] for a continuous one),
+    ``[x, y, θ]`` for a planar joint, ``[x, y, z, roll, pitch, yaw]`` or
+    ``[x, y, z, qx, qy, qz, qw]`` for a free-flyer, or the joint's raw nq
+    coordinates. Joints not listed take their value in ``neutral`` (the SRDF
+    ``default`` configuration of a robot that has one, else ``pin.neutral``).
+    """
+    if isinstance(value, list):
+        q = reader.numbers_value(value, key, model.nq)
+        if not pin.isNormalized(model, q, 1e-9):
+            raise reader.error(
+                key,
+                "is not a normalized configuration (a quaternion or a planar cos/sin pair "
+                "is not unit); give the joints by name in a table to use angles instead",
+                value,
+            )
+        return q
+    if not isinstance(value, Mapping):
+        raise reader.error(
+            key, f"must be an array of {model.nq} numbers or a table by joint name", value
+        )
+    q = (pin.neutral(model) if neutral is None else neutral).copy()
+    names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
+    table = Reader(reader.file, reader.where(key), value, reader.parameters, reader.used)
+    for name, entry in value.items():
+        if name not in names:
+            raise table.error(name, "no joint of this name", name, names)
+        joint = model.joints[model.getJointId(name)]
+        q[joint.idx_q : joint.idx_q + joint.nq] = joint_coordinates(table, name, entry, joint)
+    return q
+
+
+def joint_coordinates(reader: Reader, key: str, value: Any, joint: pin.JointModel) -> np.ndarray:
+    """The nq coordinates of ``joint`` from its natural coordinates in a scene file."""
+    kind = joint.shortname()
+    numbers = (
+        np.array([reader.number_value(value, key)])
+        if not isinstance(value, list)
+        else reader.numbers_value(value, key)
+    )
+    if len(numbers) == joint.nq:
+        if kind == "JointModelFreeFlyer":
+            norm = np.linalg.norm(numbers[3:])
+            if abs(norm - 1.0) > 1e-9:
+                raise reader.error(
+                    key, f"the quaternion [qx, qy, qz, qw] has norm {norm:.6g}, not 1", value
+                )
+        if kind == "JointModelPlanar" and abs(np.hypot(*numbers[2:]) - 1.0) > 1e-9:
+            raise reader.error(
+                key, "cos, sin of a planar joint are not unit; give [x, y, theta]", value
+            )
+        return numbers
+    if kind == "JointModelPlanar" and len(numbers) == 3:
+        return np.array([numbers[0], numbers[1], math.cos(numbers[2]), math.sin(numbers[2])])
+    if kind == "JointModelFreeFlyer" and len(numbers) == 6:
+        quaternion = pin.Quaternion(pin.rpy.rpyToMatrix(*numbers[3:])).coeffs()
+        return np.concatenate([numbers[:3], quaternion])
+    if joint.nq == 2 and joint.nv == 1 and len(numbers) == 1:
+        return np.array([math.cos(numbers[0]), math.sin(numbers[0])])
+    forms = {
+        "JointModelPlanar": "[x, y, theta] or [x, y, cos, sin]",
+        "JointModelFreeFlyer": "[x, y, z, roll, pitch, yaw] or [x, y, z, qx, qy, qz, qw]",
+    }
+    expected = forms.get(
+        kind, "an angle" if joint.nq == 2 and joint.nv == 1 else f"{joint.nq} number(s)"
+    )
+    raise reader.error(key, f"a {kind.removeprefix('JointModel')} joint takes {expected}", value)
+
+
+def joint_values(reader: Reader, model: pin.Model) -> dict[str, float | np.ndarray]:
+    """Per-joint values (velocities or efforts) by joint name: a number, or nv numbers."""
+    names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nv > 0]
+    values: dict[str, float | np.ndarray] = {}
+    for name, value in reader.table.items():
+        if name not in names:
+            raise reader.error(name, "no joint with velocity coordinates of this name", name, names)
+        values[name] = (
+            reader.numbers_value(value, name)
+            if isinstance(value, list)
+            else reader.number_value(value, name)
+        )
+    return values
