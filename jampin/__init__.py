@@ -9,6 +9,7 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
+from .clearance import OnSurfaces
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
 from .exceptions import (
@@ -16,9 +17,11 @@ from .exceptions import (
     InputError,
     JampinError,
     NoSlipError,
+    PenetrationError,
     PlanarSystemError,
     RoleError,
     UnknownNameError,
+    UrdfError,
 )
 from .friction import (
     CriticalFriction,
@@ -61,6 +64,8 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "OnSurfaces",
+    "PenetrationError",
     "PlanarSystemError",
     "Role",
     "RoleAssignment",
@@ -69,6 +74,7 @@ __all__ = [
     "Sweep",
     "Tolerances",
     "UnknownNameError",
+    "UrdfError",
     "Verdict",
     "VertexFaceContact",
     "critical_friction",

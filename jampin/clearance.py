@@ -24,7 +24,8 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import PenetrationError, UnknownNameError
+from .contact import BoundContacts, bind_all, check_tolerance
+from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
 
 #: Contacts coal reports per mesh pair; the deepest one gives the depth.
 MAX_CONTACTS = 64
@@ -185,3 +186,103 @@ class UndeclaredCheck:
             touching.append(f"{name_a}/{name_b}")
         self.touching = tuple(touching)
         return self.touching
+
+
+def check_geometry_joints(model: pin.Model, geometry: pin.GeometryModel) -> None:
+    """Refuse a geometry model whose parent joints do not exist in ``model``."""
+    for obj in geometry.geometryObjects:
+        if obj.parentJoint >= model.njoints:
+            raise InputError(
+                "geometry",
+                f"object {obj.name!r} is attached to joint index {obj.parentJoint}, but the model "
+                f"has only {model.njoints} joints ({', '.join(model.names)}): the geometry model "
+                "does not belong to this model",
+            )
+
+
+#: The probe for a contact point: coal has no point shape, a sphere of 0 radius serves.
+POINT = coal.Sphere(0.0)
+
+
+@dataclass(frozen=True)
+class OnSurfaces:
+    """Explicit contacts checked against collision geometry: every point must be on both bodies.
+
+    A :class:`jampin.contact.VertexFaceContact` without ``face_point`` (or a
+    :class:`jampin.contact.Contact`) says nothing about where the bodies' surfaces
+    are; with the collision geometry of the scene, each located point is checked
+    to lie within ``touch_tolerance`` of the surface of body A and of body B
+    (coal's distance from the point to the body's nearest collision object; a
+    body without collision objects, or the universe without any, is not checked).
+    The contacts are otherwise unchanged: same names, modes, friction and points.
+
+    Attributes:
+        geometry: collision geometry of the model passed to :meth:`bind`. Never modified.
+        contacts: the explicit contact sources.
+        touch_tolerance: distance [m] a point may be off a surface.
+    """
+
+    geometry: pin.GeometryModel
+    contacts: Sequence[object]
+    touch_tolerance: float = 1e-6
+
+    def bind(self, model: pin.Model) -> BoundContacts:
+        """Bind the contacts and attach the surface check.
+
+        Raises:
+            InputError: the geometry does not belong to ``model``; a bad tolerance.
+            The errors of the contacts' own ``bind``.
+        """
+        check_geometry_joints(model, self.geometry)
+        tolerance = check_tolerance(self.touch_tolerance, "OnSurfaces")
+        bound = bind_all(model, list(self.contacts))
+        private = pin.GeometryModel()
+        by_joint: dict[int, list[int]] = {}
+        for obj in self.geometry.geometryObjects:
+            by_joint.setdefault(obj.parentJoint, []).append(private.addGeometryObject(pin.GeometryObject(obj)))
+        geometry_data = pin.GeometryData(private)
+        names = tuple(n for b in bound for n in b.names)
+        sides = [(b.joint_a[k], b.joint_b[k]) for b in bound for k in range(len(b))]
+
+        def locate(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+            located = [b.locate(data) for b in bound]
+            points = np.vstack([p for p, _ in located])
+            normals = np.vstack([n for _, n in located])
+            pin.updateGeometryPlacements(model, data, private, geometry_data)
+            for name, point, joints in zip(names, points, sides):
+                for side, joint in zip("AB", joints):
+                    if joint not in by_joint:
+                        continue
+                    gap = surface_distance(private, geometry_data, by_joint[joint], point)
+                    if abs(gap) > tolerance:
+                        objects = [private.geometryObjects[k].name for k in by_joint[joint]]
+                        raise ContactError(
+                            name, f"its point {np.round(point, 9).tolist()} is {abs(gap):.6g} m "
+                            f"{'outside' if gap > 0 else 'inside'} the surface of body {side} "
+                            f"(collision objects {objects}); touch tolerance {tolerance:g} m"
+                        )
+            return points, normals
+
+        return BoundContacts(
+            names,
+            tuple(j for b in bound for j in b.joint_a),
+            tuple(j for b in bound for j in b.joint_b),
+            tuple(m for b in bound for m in b.modes),
+            np.concatenate([b.mu for b in bound]),
+            locate,
+        )
+
+
+def surface_distance(
+    geometry: pin.GeometryModel, geometry_data: pin.GeometryData, objects: Sequence[int], point: np.ndarray
+) -> float:
+    """Signed distance [m] of a world point to the nearest of ``objects`` (negative: inside)."""
+    at = coal.Transform3s(np.eye(3), point)
+    request, best = coal.DistanceRequest(), np.inf
+    for k in objects:
+        result = coal.DistanceResult()
+        placement = geometry_data.oMg[k]
+        shape_at = coal.Transform3s(placement.rotation, placement.translation)
+        distance = coal.distance(geometry.geometryObjects[k].geometry, shape_at, POINT, at, request, result)
+        best = distance if abs(distance) < abs(best) else best
+    return float(best)

@@ -51,7 +51,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .clearance import UndeclaredCheck, undeclared_pairs
+from .clearance import UndeclaredCheck, check_geometry_joints, undeclared_pairs
 from .pair_points import BoundPair, locate_pairs
 from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
@@ -268,18 +268,6 @@ class GeometryContacts:
             check_mu(pair.mu, pair.name),
             anchors,
         )
-
-
-def check_geometry_joints(model: pin.Model, geometry: pin.GeometryModel) -> None:
-    """Refuse a geometry model whose parent joints do not exist in ``model``."""
-    for obj in geometry.geometryObjects:
-        if obj.parentJoint >= model.njoints:
-            raise InputError(
-                "geometry",
-                f"object {obj.name!r} is attached to joint index {obj.parentJoint}, but the model "
-                f"has only {model.njoints} joints ({', '.join(model.names)}): the geometry model "
-                "does not belong to this model",
-            )
 
 
 def private_object(source: pin.GeometryObject, pair: str, meshes: str) -> pin.GeometryObject:

@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import JampinError
+from . import robots
 from .robots import (
     JOINT_TYPES,
     Obstacle,
@@ -204,19 +205,7 @@ def lock_joints(robot: Robot, reader: Reader) -> Robot:
     table = reader.child("locked_joints")
     model = robot.model
     q = configuration_vector(reader, "locked_joints", dict(table.table), model, robot.neutral())
-    ids = [model.getJointId(name) for name in table.table]
-    reduced, geometry = pin.buildReducedModel(model, robot.geometry, ids, q)
-    references = {}
-    for key, full in robot.reference_configurations.items():
-        values = pin.neutral(reduced)
-        for j in range(1, reduced.njoints):
-            source = model.joints[model.getJointId(reduced.names[j])]
-            target = reduced.joints[j]
-            values[target.idx_q : target.idx_q + target.nq] = full[
-                source.idx_q : source.idx_q + source.nq
-            ]
-        references[key] = values
-    return Robot(robot.name, reduced, geometry, references, robot.urdf)
+    return robots.lock_joints(robot, list(table.table), q)
 
 
 def placement_value(reader: Reader, key: str) -> pin.SE3:

@@ -105,3 +105,27 @@ def test_a_large_mesh_hull_is_bounded():
     with pytest.raises(ContactError, match=rf"convex hull of mesh 'ball' has \d+ vertices, more than the {MAX_HULL_VERTICES}"):
         contacts.bind(model)
     assert time.perf_counter() - start < 30.0  # bounded, where the unbounded hull ran for minutes
+
+
+def test_an_explicit_contact_off_its_face_is_named_when_checked_on_the_collision_geometry():
+    from jampin import VertexFaceContact
+    from jampin.clearance import OnSurfaces
+    from jampin.robots import load_urdf
+    from jampin.scenes import urdf_path
+    from jampin.scenes.block_in_palm import block_in_palm, block_in_palm_contacts, block_in_palm_model
+
+    point = block_in_palm().plan(0.3)
+    geometry = load_urdf(urdf_path("block_in_palm.urdf")).geometry
+    model = block_in_palm_model(1.0, 2.0, 1.0, 1.0)
+    good = block_in_palm_contacts(0.5, 1.0, 2.0)
+    roles = {"finger_joint": "position"}
+    checked = JamAnalyzer(model, [OnSurfaces(geometry, good)], roles=roles, plane="xy")
+    plain = JamAnalyzer(model, good, roles=roles, plane="xy")
+    assert checked.analyze(point.q, point.v_plan).verdict == plain.analyze(point.q, point.v_plan).verdict
+    # the finger's vertex 5 cm above the block's corner, with no face_point: nothing says it is off
+    far = VertexFaceContact("finger", "block", (0.0, 1.05, 0.0), face_body="finger", face_normal=(0.0, -1.0, 0.0), mode="sliding", mu=0.5)
+    contacts = [*good[:2], far]
+    assert JamAnalyzer(model, contacts, roles=roles, plane="xy").analyze(point.q, point.v_plan).verdict.value
+    analyzer = JamAnalyzer(model, [OnSurfaces(geometry, contacts)], roles=roles, plane="xy")
+    with pytest.raises(ContactError, match=r"contact 'finger': its point \[0\.3, 1\.05, 0\.0\] is 0\.0\d+ m (inside|outside) the surface of body [AB] \(collision objects \['(finger_stick|block_box)'\]\)"):
+        analyzer.analyze(point.q, point.v_plan)
