@@ -204,3 +204,18 @@ def test_a_large_file_is_refused_before_it_is_read(tmp_path):
     with pytest.raises(UrdfError, match="20000000 bytes, more than the limit 10000000"):
         check_urdf(path)
     assert os.path.getsize(path) == 20_000_000
+
+
+def test_a_scene_file_with_a_nan_mass_exits_2_naming_the_link(tmp_path, capsys):
+    from jampin.cli import main
+    from jampin.scenes import urdf_path
+
+    scene = (Path(__file__).parent.parent / "jampin" / "scenes" / "files" / "block_in_palm.toml").read_text()
+    assert 'bundled_urdf = "block_in_palm.urdf"' in scene
+    (tmp_path / "scene.toml").write_text(scene.replace('bundled_urdf = "block_in_palm.urdf"', 'urdf = "bad.urdf"'))
+    urdf = urdf_path("block_in_palm.urdf").read_text()
+    assert urdf.count('<mass value="1"/>') == 1
+    (tmp_path / "bad.urdf").write_text(urdf.replace('<mass value="1"/>', '<mass value="nan"/>'))
+    assert main(["analyze", str(tmp_path / "scene.toml")]) == 2
+    error = capsys.readouterr().err
+    assert "bad.urdf" in error and "<mass value='nan'> of link 'block' is not a finite number" in error
