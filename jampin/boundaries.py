@@ -62,6 +62,8 @@ from .sweep import Sweep, sweep
 from .verdict import Verdict
 
 GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
+GOLDEN_STEPS = 60
+"""Most narrowing steps of one golden-section search of a dip or peak."""
 SINGULAR_CONDITION = 1e6  # Φ_I condition above which a bracket end counts as near-singular
 
 
@@ -234,8 +236,9 @@ def find_boundaries(
     tol: float = 1e-9,
     samples: int = 201,
     refine: bool = True,
-    max_evaluations: int = 20000,
+    max_evaluations: int | None = None,
     points: Sequence[float] = (),
+    initial: Sweep | None = None,
 ) -> BoundarySearch:
     """Every s in ``[lo, hi]`` where the verdict or first-order stability changes.
 
@@ -245,9 +248,14 @@ def find_boundaries(
         tol: bracket width of every reported boundary [units of s].
         samples: number of equally spaced initial samples (≥ 2), endpoints included.
         refine: also run the dip and peak refinements (module docstring).
-        max_evaluations: upper bound on ``analyze`` calls; exceeding it raises.
+        max_evaluations: upper bound on ``analyze`` calls (samples included);
+            exceeding it raises. Default: a budget that follows the work found
+            after sampling, :func:`refinement_budget` analyses beyond the samples
+            and ``points``, so any number of samples can be refined.
         points: extra parameter values to evaluate besides the grid (e.g. where
             a boundary is expected); those outside ``[lo, hi]`` are ignored.
+        initial: the sweep of ``analyze`` over ``np.linspace(lo, hi, samples)``
+            if already done; it is used instead of analysing the samples again.
 
     Returns:
         A :class:`BoundarySearch` (a sequence of :class:`Boundary`).
@@ -265,15 +273,20 @@ def find_boundaries(
         raise ValueError(f"find_boundaries: samples must be >= 2, got {samples!r}")
     start = time.perf_counter()
     analyze = _noting(analyze)
-    search = _Search(analyze, tol, max_evaluations)
+    search = _Search(analyze, tol, math.inf if max_evaluations is None else max_evaluations)
     grid = np.linspace(lo, hi, samples)
-    initial = sweep(analyze, grid, progress=False)
+    if initial is None:
+        initial = sweep(analyze, grid, progress=False)
+    elif not np.array_equal(initial.s, grid):
+        raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
     search.labels = _signal_labels(initial)
     for i in range(samples):
         search.add(_probe_from_sweep(initial, i))
     search.evaluations = samples
     for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
         search.evaluate(s)
+    if max_evaluations is None:
+        search.budget = search.evaluations + refinement_budget(search, grid, refine)
     search.bisect_all()
     if refine:
         search.refine_dips(grid)
@@ -294,10 +307,25 @@ def find_boundaries(
     )
 
 
+def refinement_budget(search: _Search, grid: np.ndarray, refine: bool) -> int:
+    """Analyses the refinement may take after sampling: a share per bracket and per dip.
+
+    A bracket of the sample spacing h is bisected to ``tol`` in
+    ``ceil(log2(h / tol))`` analyses; each bracket is given four times that
+    (changes found inside a bracket add brackets), each dip or peak a golden
+    search of at most 62 analyses and four bisections after it, plus one spare
+    bracket. The budget grows with the number of brackets, not of samples.
+    """
+    spacing = float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
+    steps = math.ceil(math.log2(max(spacing / search.tol, 2.0))) + 1
+    dips = sum(1 for _ in search.dips(grid)) if refine else 0
+    return 4 * steps * (search.brackets() + 1) + (GOLDEN_STEPS + 2 + 4 * steps) * dips
+
+
 class _Search:
     """The sorted set of evaluated points and the refinement steps on it."""
 
-    def __init__(self, analyze: Callable[[float], JamResult], tol: float, budget: int) -> None:
+    def __init__(self, analyze: Callable[[float], JamResult], tol: float, budget: float) -> None:
         self.analyze = analyze
         self.tol = tol
         self.budget = budget
@@ -340,6 +368,11 @@ class _Search:
 
     def refine_dips(self, grid: np.ndarray) -> None:
         """Golden-section refinement of near-zero dips and condition-number peaks at samples."""
+        for before, here, after, objective in self.dips(grid):
+            self._golden(before.s, after.s, objective, here)
+
+    def dips(self, grid: np.ndarray) -> Iterator[tuple[Probe, Probe, Probe, Callable]]:
+        """``(before, here, after, objective)`` of every dip or peak at a sample of ``grid``."""
         by_s = {p.s: p for p in self.probes}
         grid_probes = [by_s[float(s)] for s in grid]
         for i in range(1, len(grid_probes) - 1):
@@ -347,15 +380,19 @@ class _Search:
             if not (before.state == here.state == after.state):
                 continue
             for k in _dipping_signals(before.signals, here.signals, after.signals):
-                self._golden(before.s, after.s, lambda p, k=k: abs(p.signals[k]), here)
+                yield before, here, after, lambda p, k=k: abs(p.signals[k])
             if _peaks(before.statics_condition, here.statics_condition, after.statics_condition):
-                self._golden(before.s, after.s, lambda p: -_log_condition(p), here)
+                yield before, here, after, lambda p: -_log_condition(p)
+
+    def brackets(self) -> int:
+        """Neighbouring pairs of evaluated points that bisection will refine."""
+        return sum(self._split(a, b) for a, b in zip(self.probes[:-1], self.probes[1:]))
 
     def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
         """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed."""
         x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
         p1, p2 = self.evaluate(x1), self.evaluate(x2)
-        for _ in range(60):
+        for _ in range(GOLDEN_STEPS):
             if _differs(p1, seed) or _differs(p2, seed) or b - a <= self.tol:
                 return
             f1, f2 = objective(p1), objective(p2)

@@ -28,7 +28,14 @@ from .cli_commands import (
     command_scenes,
     command_sweep,
 )
-from .cli_exit import EXIT_CODES, EXIT_IMPOSSIBLE, EXIT_USAGE, UsageError, exit_code
+from .cli_exit import (
+    EXIT_CODES,
+    EXIT_IMPOSSIBLE,
+    EXIT_INTERRUPTED,
+    EXIT_USAGE,
+    UsageError,
+    exit_code,
+)
 from .exceptions import JampinError
 
 __all__ = ["COMMANDS", "EXIT_CODES", "UsageError", "exit_code", "main", "parser"]
@@ -184,13 +191,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jampin`` console script and ``python -m jampin``; returns the exit code."""
     arguments = parser()
     args = arguments.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
     if args.command is None:
-        args = arguments.parse_args(["demo", *([] if argv is None else argv)])
+        words = ["demo", *words]
+        args = arguments.parse_args(words)
+    args.argv = words
     try:
         return args.run(args)
     except (UsageError, JampinError) as error:
         print(f"jampin: error: {error}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:  # files are whole or absent (atomic writes); no traceback
+        print("jampin: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

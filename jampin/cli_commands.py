@@ -6,14 +6,16 @@ import argparse
 import json
 import sys
 from collections.abc import Mapping, Sequence
+from contextlib import AbstractContextManager, nullcontext
 from pathlib import Path
 
 import numpy as np
 
 from . import __version__
 from .cli_exit import UsageError, exit_code
-from .cli_json import result_dict, sweep_dict
-from .cli_output import demo_pictures, write_scene_picture, write_sweep_files
+from .cli_json import plain, result_dict, sweep_dict
+from .cli_manifest import OutputRun
+from .cli_output import demo_pictures, write_scene_picture, write_sweep_csv, write_sweep_picture
 from .cli_sweep import boundary_search, parse_param, run_sweep, sweep_report
 from .cli_text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from .exceptions import JampinError
@@ -68,9 +70,11 @@ def command_analyze(args: argparse.Namespace) -> int:
             "\n".join(lines + friction_lines(built, file.plan(built, values), "at the plan")) + "\n"
         )
     if args.out:
-        written = write_scene_picture(file, built, values, Path(args.out))
-        if written is not None:
-            print(f"wrote {written}", file=sys.stderr)
+        details = {"parameters": values, "exit_code": code}
+        with output_run(args, file.name, {file.name: file.path}, details) as run:
+            written = run.add(write_scene_picture(file, built, values, Path(args.out)))
+            if written is not None:
+                print(f"wrote {written}", file=sys.stderr)
     return code
 
 
@@ -90,27 +94,51 @@ def command_sweep(args: argparse.Namespace) -> int:
     if parameter in fixed and args.set and parameter in parse_assignments(args.set, "--set"):
         raise UsageError(f"--set {parameter}=... and a sweep over {parameter}: choose one")
     progress = False if args.no_progress else None
-    swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress)
-    search = boundary_search(file, parameter, s_values, fixed)
-    code = exit_code(swept.verdicts)
-    if args.json:
-        print(
-            json.dumps(
-                sweep_dict(file, parameter, swept, results, labels, fixed, search, code), indent=1
-            )
-        )
-    else:
-        emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all, search))
-    if args.out:
-        written = write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed)
-        for path in written:
-            print(f"wrote {path}", file=sys.stderr)
-        if not any(path.suffix == ".png" for path in written):
-            print(
-                f"no picture: {parameter} is not a plan parameter swept over an interval",
-                file=sys.stderr,
-            )
+    details = {
+        "parameters": {k: v for k, v in fixed.items() if k != parameter},
+        "sweep": {
+            "parameter": parameter,
+            "samples": len(s_values),
+            "from": float(s_values[0]),
+            "to": float(s_values[-1]),
+        },
+    }
+    with output_run(args, f"{file.name}_sweep", {file.name: file.path}, details) as run:
+        swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress)
+        folder = Path(args.out) if args.out else None
+        if run is not None:  # the table first: it survives whatever the refinement does
+            table = run.add(write_sweep_csv(file, parameter, swept, labels, folder))
+            print(f"wrote {table}", file=sys.stderr)
+        search = boundary_search(file, parameter, s_values, fixed, swept)
+        code = exit_code(swept.verdicts)
+        if args.json:
+            data = sweep_dict(file, parameter, swept, results, labels, fixed, search, code)
+            print(json.dumps(data, indent=1))
+        else:
+            emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all, search))
+        if run is not None:
+            picture = run.add(write_sweep_picture(file, parameter, swept, folder, fixed))
+            if picture is not None:
+                print(f"wrote {picture}", file=sys.stderr)
+            else:
+                print(
+                    f"no picture: {parameter} is not a plan parameter swept over an interval",
+                    file=sys.stderr,
+                )
     return code
+
+
+def output_run(
+    args: argparse.Namespace,
+    name: str,
+    scene_files: Mapping[str, Path],
+    details: Mapping[str, object],
+) -> AbstractContextManager[OutputRun | None]:
+    """The run's manifest in ``--out`` (:class:`OutputRun`), or None without ``--out``."""
+    if not args.out:
+        return nullcontext(None)
+    command = list(getattr(args, "argv", None) or sys.argv[1:])
+    return OutputRun(Path(args.out), name, command, scene_files, plain(details))
 
 
 def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, float]) -> list[str]:
@@ -193,8 +221,28 @@ def command_scenes(args: argparse.Namespace) -> int:
 
 def command_demo(args: argparse.Namespace) -> int:
     """``jampin demo``: every bundled scene along its default sweep (the main job)."""
+    files = bundled_files()
+    with output_run(args, "demo", files, {}) as run:
+        written = demo_scenes(args, files, run)
+        if run is not None:
+            written += [run.add(path) for path in demo_pictures(Path(args.out))]
+            emit(
+                [
+                    "",
+                    "sweep tables (CSV) and pictures (PNG) written to",
+                    f"  {Path(args.out).resolve()}:",
+                ]
+                + [f"  {path.name}" for path in written]
+            )
+    return 0
+
+
+def demo_scenes(
+    args: argparse.Namespace, files: Mapping[str, Path], run: OutputRun | None
+) -> list[Path]:
+    """The demo's report on every bundled scene; returns the files written into ``--out``."""
     written: list[Path] = []
-    for k, (name, path) in enumerate(bundled_files().items()):
+    for k, path in enumerate(files.values()):
         file = load(path)
         fixed = file.values()
         lines = [] if k == 0 else [""]
@@ -209,7 +257,9 @@ def command_demo(args: argparse.Namespace) -> int:
         swept, results, labels = run_sweep(
             file, parameter, s_values, fixed, False if args.no_progress else None
         )
-        search = boundary_search(file, parameter, s_values, fixed)
+        if run is not None:
+            written.append(run.add(write_sweep_csv(file, parameter, swept, labels, run.folder)))
+        search = boundary_search(file, parameter, s_values, fixed, swept)
         lines += sweep_report(
             file, parameter, swept, results, labels, fixed, search=search, exit_line=False
         )
@@ -223,16 +273,8 @@ def command_demo(args: argparse.Namespace) -> int:
                 point = file.plan(built, {**fixed, parameter: s_value})
                 lines += friction_lines(built, point, f"{parameter} = {s_value:.6g}")
         emit(lines)
-        if args.out:
-            written += write_sweep_files(file, parameter, swept, labels, Path(args.out), fixed)
-    if args.out:
-        written += demo_pictures(Path(args.out))
-        emit(
-            [
-                "",
-                "sweep tables (CSV) and pictures (PNG) written to",
-                f"  {Path(args.out).resolve()}:",
-            ]
-            + [f"  {path.name}" for path in written]
-        )
-    return 0
+        if run is not None:
+            picture = write_sweep_picture(file, parameter, swept, run.folder, fixed)
+            if picture is not None:
+                written.append(run.add(picture))
+    return written

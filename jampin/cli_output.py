@@ -1,59 +1,54 @@
-"""Files the ``jampin`` command writes into ``--out``: sweep CSVs and pictures."""
+"""Files the ``jampin`` command writes into ``--out``: sweep CSVs and pictures.
+
+Names come from the scene's name made a safe file stem
+(:func:`jampin.output_files.safe_stem`), so every file stays inside ``--out``;
+every file is written atomically (:mod:`jampin.output_files`).
+"""
 
 from __future__ import annotations
 
-import csv
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
+from .output_files import output_path, write_csv
 from .scene_file import CONFIGURATION, BuiltScene, SceneFile
 from .scenes.scene import PlanScene
 from .sweep import Sweep
 
+PICTURE_SAMPLES = 2000
+"""Most points per curve of a sweep picture (finer than its pixels)."""
 
-def write_sweep_files(
-    file: SceneFile,
-    parameter: str,
-    swept: Sweep,
-    labels: Sequence[str],
-    folder: Path,
-    fixed: Mapping[str, float],
-) -> list[Path]:
-    """Write ``<scene>_sweep.csv`` (one row per sample) and the sweep's plot into ``folder``."""
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{file.name}_sweep.csv"
+
+def write_sweep_csv(
+    file: SceneFile, parameter: str, swept: Sweep, labels: Sequence[str], folder: Path
+) -> Path:
+    """Write ``<scene>_sweep.csv`` (one row per sample) into ``folder``, atomically."""
     entries = [
         (r, c) for r in range(len(swept.matrix_rows)) for c in range(len(swept.matrix_columns))
     ]
-    with path.open("w", newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(
-            [parameter, "verdict", "margin", "failed_condition", "statics_condition"]
-            + [f"c:{l}" for l in swept.intensity_labels]
-            + [f"tau:{l}" for l in labels]
-            + [f"XEJM:{swept.matrix_rows[r]}:{swept.matrix_columns[c]}" for r, c in entries]
-        )
-        for i in range(len(swept.s)):
-            writer.writerow(
-                [
-                    repr(float(swept.s[i])),
-                    swept.verdicts[i].value,
-                    swept.margins[i],
-                    swept.failed_condition[i],
-                    swept.statics_condition[i],
-                ]
-                + list(swept.intensities[i])
-                + list(swept.position_efforts[i])
-                + [swept.jamming_matrices[i, r, c] for r, c in entries]
-            )
-    written = [path]
-    picture = write_sweep_picture(file, parameter, swept, folder, fixed)
-    if picture is not None:
-        written.append(picture)
-    return written
+    header = (
+        [parameter, "verdict", "margin", "failed_condition", "statics_condition"]
+        + [f"c:{l}" for l in swept.intensity_labels]
+        + [f"tau:{l}" for l in labels]
+        + [f"XEJM:{swept.matrix_rows[r]}:{swept.matrix_columns[c]}" for r, c in entries]
+    )
+    rows = (
+        [
+            repr(float(swept.s[i])),
+            swept.verdicts[i].value,
+            swept.margins[i],
+            swept.failed_condition[i],
+            swept.statics_condition[i],
+        ]
+        + list(swept.intensities[i])
+        + list(swept.position_efforts[i])
+        + [swept.jamming_matrices[i, r, c] for r, c in entries]
+        for i in range(len(swept.s))
+    )
+    return write_csv(output_path(folder, file.name, "_sweep.csv"), header, rows)
 
 
 def plan_scene(
@@ -86,13 +81,12 @@ def write_sweep_picture(
         return None
     scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
     mu = np.unique(scene.analyzer.mu)
-    path = folder / f"{file.name}_sweep.png"
+    path = output_path(folder, file.name, "_sweep.png")
     title = f"{file.name}: X E_J M along {parameter}" + (
         "" if len(mu) == 1 else f" (mu {', '.join(f'{m:g}' for m in scene.analyzer.mu)})"
     )
-    plot_jamming_matrix(
-        lambda _: scene, [float(mu[0])], path, samples=max(len(swept.s), 200), title=title
-    )
+    samples = min(max(len(swept.s), 200), PICTURE_SAMPLES)
+    plot_jamming_matrix(lambda _: scene, [float(mu[0])], path, samples=samples, title=title)
     return path
 
 
@@ -105,7 +99,6 @@ def write_scene_picture(
     if not built.analyzer.planar:
         print("no picture: jampin draws planar scenes only", file=sys.stderr)
         return None
-    folder.mkdir(parents=True, exist_ok=True)
     scene = PlanScene(
         file.name,
         built.analyzer,
@@ -114,7 +107,7 @@ def write_scene_picture(
         (0.0, 1.0),
         file.description,
     )
-    path = folder / f"{file.name}.png"
+    path = output_path(folder, file.name, ".png")
     swept = file.sweep.parameter if file.sweep is not None else None
     at = f" at {swept} = {values[swept]:.4g}" if swept in values else ""
     draw_planar_scene(scene, 0.0, path, title=f"{file.name}{at} (contacts only)")

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+import sys
 from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
@@ -11,6 +13,7 @@ from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, header, number, wrap
 from .result import JamResult
 from .scene_file import CONFIGURATION, SceneFile, SceneFileError
+from .scene_values import check_count
 from .sweep import Sweep, sweep
 
 
@@ -32,20 +35,28 @@ def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
             f"--param {text!r}: give values, e.g. --param {name}=0.1:1.0:50 or --param {name}=0.1,0.2,0.3"
         )
     try:
+        parts = [float(p) for p in spec.split(":" if ":" in spec else ",")]
+        if not all(math.isfinite(p) for p in parts):
+            raise ValueError
         if ":" in spec:
-            parts = [float(p) for p in spec.split(":")]
             if len(parts) not in (2, 3) or not parts[0] < parts[1]:
                 raise ValueError
             samples = int(parts[2]) if len(parts) == 3 else 50
             if samples < 2 or (len(parts) == 3 and parts[2] != samples):
                 raise ValueError
-            return name, np.linspace(parts[0], parts[1], samples)
-        return name, np.array([float(p) for p in spec.split(",")])
+        else:
+            samples = len(parts)
     except ValueError:
         raise UsageError(
             f"--param {text!r}: expected {name}=LO:HI (50 samples), {name}=LO:HI:N (N >= 2 an "
-            f"integer, LO < HI) or {name}=V1,V2,..."
+            f"integer, LO < HI, all finite) or {name}=V1,V2,..."
         ) from None
+    refused = check_count(samples, "samples")
+    if refused:
+        raise UsageError(f"--param {text!r}: {refused}")
+    if ":" in spec:
+        return name, np.linspace(parts[0], parts[1], samples)
+    return name, np.array(parts)
 
 
 def sweep_function(
@@ -85,21 +96,32 @@ def run_sweep(
 
 
 def boundary_search(
-    file: SceneFile, parameter: str, s_values: np.ndarray, fixed: Mapping[str, float]
+    file: SceneFile,
+    parameter: str,
+    s_values: np.ndarray,
+    fixed: Mapping[str, float],
+    swept: Sweep | None = None,
 ) -> BoundarySearch | None:
     """Where the verdict or the failed stability condition changes, each to within 1e-9.
 
     Only for a parameter swept over an interval (not a list of values or of
-    configurations); ``jampin.find_boundaries`` starts from the same samples.
+    configurations); ``jampin.find_boundaries`` starts from the same samples,
+    reusing ``swept`` when it is their sweep. Its budget follows the number of
+    brackets; should it still run out, a line on stderr says so and None is returned.
     """
     if parameter == CONFIGURATION or len(s_values) < 2:
         return None
     if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
         return None
     analyze = sweep_function(file, parameter, fixed)
-    return find_boundaries(
-        analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values)
-    )
+    lo, hi, samples = float(s_values[0]), float(s_values[-1]), len(s_values)
+    if swept is not None and not np.array_equal(swept.s, np.linspace(lo, hi, samples)):
+        swept = None
+    try:
+        return find_boundaries(analyze, lo, hi, tol=1e-9, samples=samples, initial=swept)
+    except RuntimeError as error:  # the evaluation budget: report, keep the sweep
+        print(f"jampin: boundaries not refined: {error}", file=sys.stderr)
+        return None
 
 
 def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:

@@ -17,6 +17,7 @@ import pinocchio as pin
 
 from .boundaries import BoundarySearch, find_boundaries
 from .contact import Mode
+from .output_files import atomic_file
 from .result import JamResult
 from .scenes.scene import PlanScene
 from .sweep import sweep
@@ -120,7 +121,8 @@ def save_png(plt, fig, path: Path, colors: int = 128, fast: bool = False) -> Non
     buffer.seek(0)
     image = Image.open(buffer).convert("RGB")
     method = Image.Quantize.FASTOCTREE if fast else None
-    image.quantize(colors=colors, method=method).save(path, optimize=True)
+    with atomic_file(path, "wb") as handle:  # whole or not at all
+        image.quantize(colors=colors, method=method).save(handle, format="PNG", optimize=True)
 
 
 def _shade(ax, search: BoundarySearch) -> None:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import coal
 import numpy as np
 import pinocchio as pin
 
@@ -58,13 +59,12 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
     contacts = read_contacts(top, model)
     pairs = read_pairs(top)
     if pairs:
+        meshes = analysis.string("meshes", MESH_POLICIES, "refuse")
+        if meshes == "refuse":
+            refuse_meshes(top, pairs, robot.geometry)
         contacts.append(
             GeometryContacts(
-                robot.geometry,
-                pairs,
-                analysis.number("touch_tolerance", 1e-6),
-                plane,
-                analysis.string("meshes", MESH_POLICIES, "refuse"),
+                robot.geometry, pairs, analysis.number("touch_tolerance", 1e-6), plane, meshes
             )
         )
     if not contacts:
@@ -131,6 +131,24 @@ def read_pairs(top: Reader) -> list[ContactPair]:
     return pairs
 
 
+def refuse_meshes(top: Reader, pairs: list[ContactPair], geometry: pin.GeometryModel) -> None:
+    """Refuse a contact pair on a mesh object, telling how a scene file allows its convex hull."""
+    for i, pair in enumerate(pairs):
+        for side, name in (("a", pair.object_a), ("b", pair.object_b)):
+            if not geometry.existGeometryName(name):
+                continue  # reported by the analyzer, with the names there are
+            shape = geometry.geometryObjects[geometry.getGeometryId(name)].geometry
+            if isinstance(shape, coal.BVHModelBase):
+                raise top.error(
+                    f"contact_pairs[{i}].{side}",
+                    f"object {name!r} is a mesh ({type(shape).__name__}); coal gives meshes no "
+                    "signed distance, so penetration cannot be checked. Add meshes = "
+                    '"convex-hull" to [analysis] to use its convex hull (only right for a '
+                    "convex part), or model the part with primitives (box, sphere, cylinder)",
+                    name,
+                )
+
+
 def read_contacts(top: Reader, model: pin.Model) -> list[ContactSource]:
     """The explicit ``[[contacts]]``, with distinct names."""
     contacts: list[ContactSource] = []
@@ -148,9 +166,6 @@ def read_contact(entry: Reader, model: pin.Model) -> ContactSource:
     """One ``[[contacts]]`` entry: a vertex-face contact or a fixed contact point [m]."""
     kind = entry.string("kind", CONTACT_KINDS)
     common = ("name", "kind", "mode", "mu")
-    name = entry.string("name")
-    mode = entry.string("mode", [m.value for m in Mode])
-    mu = friction_coefficient(entry)
     if kind == "vertex-face":
         entry.check_keys(
             common
@@ -162,8 +177,17 @@ def read_contact(entry: Reader, model: pin.Model) -> ContactSource:
                 "face_point",
                 "touch_tolerance",
             ),
-            required=("vertex_body", "vertex", "face_body", "face_normal"),
+            required=common + ("vertex_body", "vertex", "face_body", "face_normal"),
         )
+    else:
+        entry.check_keys(
+            common + ("body_a", "body_b", "point", "normal"),
+            required=common + ("body_a", "body_b", "point", "normal"),
+        )
+    name = entry.string("name")
+    mode = entry.string("mode", [m.value for m in Mode])
+    mu = friction_coefficient(entry)
+    if kind == "vertex-face":
         for key in ("vertex_body", "face_body"):
             check_body(model, entry, key)
         return VertexFaceContact(
@@ -177,10 +201,6 @@ def read_contact(entry: Reader, model: pin.Model) -> ContactSource:
             None if "face_point" not in entry.table else tuple(entry.numbers("face_point", 3)),
             entry.number("touch_tolerance", 1e-6),
         )
-    entry.check_keys(
-        common + ("body_a", "body_b", "point", "normal"),
-        required=("body_a", "body_b", "point", "normal"),
-    )
     for key in ("body_a", "body_b"):
         check_body(model, entry, key)
     return Contact(
@@ -198,7 +218,7 @@ def friction_coefficient(entry: Reader) -> float:
     """The friction coefficient μ ≥ 0 at ``mu`` of a contact entry."""
     mu = entry.number("mu")
     if mu < 0:
-        raise entry.error("mu", "a friction coefficient must be >= 0", entry.raw("mu"))
+        raise entry.number_error("mu", "a friction coefficient must be >= 0", mu)
     return mu
 
 

@@ -6,6 +6,12 @@ or ``"beta / 2"``. Only arithmetic (``+ - * / ** %``, unary ``-``), numbers,
 parameter names, the constants ``pi``, ``tau`` and ``e`` and the functions in
 :data:`FUNCTIONS` are allowed; anything else is refused, so a scene file cannot
 run code.
+
+The work is bounded before it is done: an expression has at most
+:data:`MAX_LENGTH` characters and its syntax tree at most :data:`MAX_DEPTH`
+levels; every number is a float and every intermediate value must be finite,
+so ``9 ** 9 ** 9`` or ``10 ** 400`` overflow at once instead of building huge
+integers, and ``(-8) ** 0.5`` is a domain error instead of a complex number.
 """
 
 from __future__ import annotations
@@ -35,13 +41,17 @@ FUNCTIONS: dict[str, Callable[..., float]] = {
 }
 CONSTANTS: dict[str, float] = {"pi": math.pi, "tau": math.tau, "e": math.e}
 RESERVED = frozenset(FUNCTIONS) | frozenset(CONSTANTS)
+MAX_LENGTH = 500
+"""Longest expression [characters]: far beyond any formula of a plan, short enough to parse at once."""
+MAX_DEPTH = 40
+"""Deepest syntax tree [levels] (a level per operator, call or parenthesized term)."""
 
 _BINARY = {
     ast.Add: operator.add,
     ast.Sub: operator.sub,
     ast.Mult: operator.mul,
     ast.Div: operator.truediv,
-    ast.Pow: operator.pow,
+    ast.Pow: math.pow,
     ast.Mod: operator.mod,
 }
 _UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
@@ -61,27 +71,71 @@ def evaluate(text: str, parameters: Mapping[str, float], used: set[str] | None =
 
     Raises:
         ExpressionError: naming what is wrong (unknown name, listing the known ones;
-            a construct that is not arithmetic; a math domain error).
+            a construct that is not arithmetic; a math domain error or overflow;
+            an expression longer than :data:`MAX_LENGTH` or deeper than :data:`MAX_DEPTH`).
     """
+    text = text.strip()
+    if len(text) > MAX_LENGTH:
+        raise ExpressionError(
+            f"is {len(text)} characters long; at most {MAX_LENGTH} are allowed "
+            "(split it into [parameters])"
+        )
     try:
-        tree = ast.parse(text.strip(), mode="eval")
+        tree = ast.parse(text, mode="eval")
     except SyntaxError as error:
         raise ExpressionError(f"not an arithmetic expression ({error.msg})") from None
+    except (RecursionError, MemoryError):
+        raise ExpressionError(f"nests deeper than {MAX_DEPTH} levels") from None
+    depth = _depth(tree.body)
+    if depth > MAX_DEPTH:
+        raise ExpressionError(f"nests {depth} levels deep; at most {MAX_DEPTH} are allowed")
     try:
-        value = _eval(tree.body, parameters, used)
+        return _eval(tree.body, parameters, used)
+    except ExpressionError:
+        raise
     except (ArithmeticError, ValueError, TypeError) as error:
-        if isinstance(error, ExpressionError):
-            raise
         raise ExpressionError(f"cannot be evaluated: {error}") from None
-    value = float(value)
+
+
+def _depth(root: ast.AST) -> int:
+    """Levels of the tree under ``root`` (iterative, so any depth is measured safely)."""
+    deepest, stack = 0, [(root, 1)]
+    while stack:
+        node, level = stack.pop()
+        deepest = max(deepest, level)
+        stack.extend((child, level + 1) for child in ast.iter_child_nodes(node))
+    return deepest
+
+
+def _apply(function: Callable[..., float], arguments: list[float], node: ast.AST) -> float:
+    """``function(*arguments)`` as a finite float; an overflow or domain error names ``node``."""
+    try:
+        value = float(function(*arguments))
+    except OverflowError:
+        value = math.inf
+    except ZeroDivisionError:
+        raise ExpressionError(
+            f"cannot be evaluated: {ast.unparse(node)!r} divides by zero"
+        ) from None
+    except ValueError as error:
+        raise ExpressionError(
+            f"cannot be evaluated: {ast.unparse(node)!r} is undefined ({error})"
+        ) from None
     if not math.isfinite(value):
-        raise ExpressionError(f"evaluates to {value}, not a finite number")
+        raise ExpressionError(
+            f"cannot be evaluated: {ast.unparse(node)!r} is not a finite number "
+            "(it overflows 1.8e308 or is NaN)"
+        )
     return value
 
 
 def _eval(node: ast.AST, parameters: Mapping[str, float], used: set[str] | None) -> float:
     if isinstance(node, ast.Constant) and type(node.value) in (int, float):
-        return node.value
+        if (isinstance(node.value, int) and node.value.bit_length() > 1024) or not math.isfinite(
+            node.value
+        ):
+            raise ExpressionError("has a number too large for a float (above 1.8e308)")
+        return float(node.value)
     if isinstance(node, ast.Name):
         if node.id in parameters:
             if used is not None:
@@ -95,9 +149,8 @@ def _eval(node: ast.AST, parameters: Mapping[str, float], used: set[str] | None)
             "(declare parameters in [parameters])"
         )
     if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
-        return _BINARY[type(node.op)](
-            _eval(node.left, parameters, used), _eval(node.right, parameters, used)
-        )
+        left, right = _eval(node.left, parameters, used), _eval(node.right, parameters, used)
+        return _apply(_BINARY[type(node.op)], [left, right], node)
     if isinstance(node, ast.UnaryOp) and type(node.op) in _UNARY:
         return _UNARY[type(node.op)](_eval(node.operand, parameters, used))
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
@@ -105,7 +158,8 @@ def _eval(node: ast.AST, parameters: Mapping[str, float], used: set[str] | None)
             raise ExpressionError(
                 f"unknown function {node.func.id!r}; allowed: {', '.join(sorted(FUNCTIONS))}"
             )
-        return FUNCTIONS[node.func.id](*(_eval(a, parameters, used) for a in node.args))
+        arguments = [_eval(a, parameters, used) for a in node.args]
+        return _apply(FUNCTIONS[node.func.id], arguments, node)
     raise ExpressionError(
         f"{ast.unparse(node)!r} is not allowed: only numbers, parameter names, + - * / ** %, "
         f"and the functions {', '.join(sorted(FUNCTIONS))}"

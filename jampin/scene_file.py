@@ -22,7 +22,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 
 from .analyzer import JamAnalyzer
 from .exceptions import JampinError
@@ -32,10 +31,12 @@ from .scene_expression import RESERVED
 from .scene_reader import Reader, SceneFileError
 from .scene_values import (
     CONFIGURATION,
+    MAX_SAMPLES,
     SweepSpec,
+    check_count,
     configuration_vector,
     joint_values,
-    sweep_values,
+    sweep_spec,
 )
 from .scenes.scene import PlanPoint
 
@@ -46,6 +47,7 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 
 __all__ = [
     "CONFIGURATION",
+    "MAX_SAMPLES",
     "BuiltScene",
     "SceneFile",
     "SceneFileError",
@@ -144,9 +146,13 @@ class SceneFile:
                 raise reader.error(
                     "configurations", "must be a non-empty array of configurations", configurations
                 )
-            return SweepSpec(CONFIGURATION, np.arange(len(configurations), dtype=float))
+            if check_count(len(configurations), "configurations"):
+                raise reader.error(
+                    "configurations", check_count(len(configurations), "configurations")
+                )
+            return SweepSpec(CONFIGURATION, len(configurations))
         name = reader.string("parameter", sorted(parameters))
-        return SweepSpec(name, sweep_values(reader, "range", "samples", "values"))
+        return sweep_spec(reader, name, "range", "samples", "values")
 
     def values(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
         """The parameter values: the file's defaults with ``overrides`` applied.
@@ -300,6 +306,12 @@ def load(path: str | Path) -> SceneFile:
             document = tomllib.load(handle)
     except tomllib.TOMLDecodeError as error:
         raise SceneFileError(path, "", f"is not valid TOML: {error}") from None
+    except ValueError as error:  # an integer of more than 4300 digits
+        raise SceneFileError(path, "", f"is not valid TOML: {error}") from None
+    except RecursionError:  # arrays or inline tables nested about a thousand deep
+        raise SceneFileError(
+            path, "", "is not valid TOML: arrays or inline tables nested too deeply"
+        ) from None
     return SceneFile(path, document)
 
 

@@ -8,7 +8,9 @@ the offending value and the valid choices.
 
 from __future__ import annotations
 
+import difflib
 import math
+import reprlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -20,6 +22,17 @@ from .exceptions import InputError
 from .scene_expression import ExpressionError, evaluate
 
 MISSING = object()
+
+
+def quoting() -> reprlib.Repr:
+    """How an offending value is quoted in a message: bounded in length and depth, whatever the value."""
+    shown = reprlib.Repr()
+    shown.maxlevel, shown.maxlist, shown.maxtuple, shown.maxdict = 3, 8, 8, 8
+    shown.maxstring, shown.maxlong, shown.maxother = 120, 40, 120
+    return shown
+
+
+SHOWN = quoting()
 
 
 class SceneFileError(InputError):
@@ -47,7 +60,7 @@ class SceneFileError(InputError):
         self.valid = None if valid is None else list(valid)
         text = message
         if value is not MISSING:
-            text += f" (got {value!r})"
+            text += f" (got {SHOWN.repr(value)})"
         if self.valid is not None:
             text += f"; valid: {', '.join(self.valid)}"
         self.message = text
@@ -83,28 +96,49 @@ class Reader:
         return SceneFileError(self.file, self.where(key), message, value, valid)
 
     def check_keys(self, allowed: Iterable[str], required: Iterable[str] = ()) -> None:
-        """Refuse keys not in ``allowed`` and missing ``required`` ones."""
+        """Refuse keys not in ``allowed`` and missing ``required`` ones, naming both at once.
+
+        An unknown key is reported with the allowed keys it is close to (a misspelling),
+        and with the required keys that are missing.
+        """
         allowed = list(allowed)
-        for key in self.table:
-            if key not in allowed:
-                raise self.error(key, "unknown key", valid=allowed)
-        for key in required:
-            if key not in self.table:
-                raise self.error(key, "missing required key", valid=allowed)
+        unknown = [key for key in self.table if key not in allowed]
+        missing = [key for key in required if key not in self.table]
+        if unknown:
+            key = unknown[0]
+            message = "unknown key" + self.close_to(key, allowed)
+            if missing:
+                message += f"; missing required {', '.join(map(repr, missing))}"
+            raise self.error(key, message, valid=allowed)
+        if missing:
+            raise self.error(missing[0], "missing required key", valid=allowed)
+
+    def close_to(self, key: str, choices: Iterable[str]) -> str:
+        """`` (did you mean 'x'?)`` for the choices close to ``key`` ('' if none)."""
+        close = difflib.get_close_matches(key, list(choices), n=3, cutoff=0.6)
+        return f" (did you mean {' or '.join(map(repr, close))}?)" if close else ""
+
+    def missing(self, key: str, what: str = "key", valid=None) -> SceneFileError:
+        """The error for a missing required ``key``, naming unknown keys close to it."""
+        unknown = [k for k in self.table if difflib.get_close_matches(k, [key], n=1, cutoff=0.6)]
+        hint = (
+            f" (found the unknown {', '.join(map(repr, unknown))}: misspelled?)" if unknown else ""
+        )
+        return self.error(key, f"missing required {what}{hint}", valid=valid)
 
     def raw(self, key: str, default: object = MISSING) -> Any:
         """The value at ``key`` as parsed, or ``default``."""
         if key in self.table:
             return self.table[key]
         if default is MISSING:
-            raise self.error(key, "missing required key")
+            raise self.missing(key)
         return default
 
     def child(self, key: str, default: object = MISSING) -> Reader:
         """A reader for the sub-table at ``key``."""
         value = self.raw(key, {} if default is MISSING else default)
         if key not in self.table and default is MISSING:
-            raise self.error(key, "missing required table")
+            raise self.missing(key, "table")
         if not isinstance(value, Mapping):
             raise self.error(key, "must be a table", value)
         return Reader(self.file, self.where(key), value, self.parameters, self.used)
@@ -128,9 +162,19 @@ class Reader:
                 return evaluate(value, self.parameters, self.used)
             except ExpressionError as error:
                 raise self.error(key, f"expression {error}", value) from None
+        if isinstance(value, int) and value.bit_length() > 1024:
+            raise self.error(key, "is too large for a float (above 1.8e308)", value)
         if not math.isfinite(value):
             raise self.error(key, "must be finite", value)
         return float(value)
+
+    def number_error(self, key: str, message: str, value: float) -> SceneFileError:
+        """The error for the number ``value`` read at ``key``: an expression shows its value too."""
+        raw = self.table.get(key)
+        if isinstance(raw, str):
+            shown = f"{value:.6g} from the expression {SHOWN.repr(raw)}"
+            return self.error(key, f"{message} (got {shown})")
+        return self.error(key, message, raw)
 
     def number(self, key: str, default: object = MISSING) -> float:
         """The number at ``key`` (``default`` if absent and given)."""
@@ -176,7 +220,7 @@ class Reader:
         if key not in self.table:
             if default is not MISSING:
                 return default
-            raise self.error(key, "missing required key", valid=choices)
+            raise self.missing(key, valid=choices)
         value = self.raw(key)
         if not isinstance(value, str):
             raise self.error(key, "must be a string", value, choices)

@@ -235,7 +235,7 @@ def primitive(entry: Reader) -> Primitive:
     primitive_geometry(entry, shape, size)
     mass = entry.number("mass")
     if not mass > 0:
-        raise entry.error("mass", "must be > 0 [kg]", entry.raw("mass"))
+        raise entry.number_error("mass", "must be > 0 [kg]", mass)
     return Primitive(shape, tuple(size), mass)
 
 

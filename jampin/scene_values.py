@@ -17,39 +17,68 @@ import pinocchio as pin
 from .scene_reader import Reader
 
 CONFIGURATION = "configuration"
+MAX_SAMPLES = 100_000
+"""Most values a sweep may have: a few minutes and about a gigabyte of results on one core."""
 
 
 @dataclass(frozen=True)
 class SweepSpec:
-    """What ``jampin sweep`` varies.
+    """What ``jampin sweep`` varies; the values are made only when asked for.
 
     Attributes:
         parameter: a parameter name, or ``"configuration"`` for a list of configurations.
-        values: the parameter values (configuration indices for a list), shape (N,).
+        samples: number of values, 1 to :data:`MAX_SAMPLES`.
+        span: ``(low, high)`` of evenly spaced values, endpoints included; None otherwise.
+        listed: the values given one by one; None otherwise (neither: configuration indices).
     """
 
     parameter: str
-    values: np.ndarray
+    samples: int
+    span: tuple[float, float] | None = None
+    listed: tuple[float, ...] | None = None
+
+    @property
+    def values(self) -> np.ndarray:
+        """The parameter values (configuration indices for a list), shape (samples,)."""
+        if self.listed is not None:
+            return np.array(self.listed, dtype=float)
+        if self.span is None:
+            return np.arange(self.samples, dtype=float)
+        return np.linspace(self.span[0], self.span[1], self.samples)
 
 
-def sweep_values(reader: Reader, range_key: str, samples_key: str, values_key: str) -> np.ndarray:
-    """Parameter values from ``range`` + ``samples`` (default 50) or from ``values``."""
+def check_count(count: int, what: str) -> str | None:
+    """Why ``count`` values of ``what`` are refused (more than :data:`MAX_SAMPLES`), or None."""
+    if count > MAX_SAMPLES:
+        return f"{count} {what} are more than the {MAX_SAMPLES} a sweep may have"
+    return None
+
+
+def sweep_spec(
+    reader: Reader, parameter: str, range_key: str, samples_key: str, values_key: str
+) -> SweepSpec:
+    """The sweep of ``parameter`` from ``range`` + ``samples`` (default 50) or from ``values``."""
     if values_key in reader.table:
         if range_key in reader.table or samples_key in reader.table:
             raise reader.error(
                 values_key, f"give either {values_key} or {range_key} (+ {samples_key}), not both"
             )
+        raw = reader.raw(values_key)
+        if isinstance(raw, list) and check_count(len(raw), "values"):
+            raise reader.error(values_key, check_count(len(raw), "values"))
         values = reader.numbers(values_key)
         if values.size == 0:
             raise reader.error(values_key, "must not be empty", [])
-        return values
+        return SweepSpec(parameter, len(values), listed=tuple(values.tolist()))
     lo, hi = reader.numbers(range_key, 2)
     if not lo < hi:
         raise reader.error(range_key, "must be [low, high] with low < high", reader.raw(range_key))
     samples = reader.raw(samples_key, 50)
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 2:
         raise reader.error(samples_key, "must be an integer >= 2", samples)
-    return np.linspace(lo, hi, samples)
+    if check_count(samples, "samples"):
+        raise reader.error(samples_key, check_count(samples, "samples"), samples)
+    return SweepSpec(parameter, samples, span=(float(lo), float(hi)))
 
 
 def configuration_vector(

@@ -265,7 +265,11 @@ def test_describe_shows_names_roles_and_places():
             ('finger_joint = "position"', 'finger = "position"'),
             "roles.finger: no joint with velocity coordinates of this name (got 'finger'); valid: block_planar, finger_joint",
         ),
-        (("[plan]", "[plans]"), "plans: unknown key; valid: scene, parameters, robot"),
+        (
+            ("[plan]", "[plans]"),
+            "plans: unknown key (did you mean 'plan'?); missing required 'plan'; "
+            "valid: scene, parameters, robot",
+        ),
     ],
 )
 def test_broken_scene_files_exit_2(tmp_path, replace, message):
