@@ -356,15 +356,19 @@ class _Search:
         return left.state != right.state or _sign_differs(left.signals, right.signals).any()
 
     def bisect_all(self) -> None:
-        """Insert midpoints until no neighbouring pair differs over more than tol."""
-        pending = True
-        while pending:
-            pending = False
-            pairs = list(zip(self.probes[:-1], self.probes[1:]))
-            for left, right in pairs:
-                if self._split(left, right):
-                    self.evaluate(0.5 * (left.s + right.s))
-                    pending = True
+        """Insert midpoints until no neighbouring pair differs over more than tol.
+
+        Only the pairs that need a midpoint, and the halves they are split into,
+        are looked at again: the cost follows the brackets, not the samples.
+        """
+        flags = _pair_flags(self.probes, self.tol)
+        work = [(self.probes[i], self.probes[i + 1]) for i in np.flatnonzero(flags)]
+        while work:
+            halves = []
+            for left, right in work:
+                mid = self.evaluate(0.5 * (left.s + right.s))
+                halves += [pair for pair in ((left, mid), (mid, right)) if self._split(*pair)]
+            work = halves
 
     def refine_dips(self, grid: np.ndarray) -> None:
         """Golden-section refinement of near-zero dips and condition-number peaks at samples."""
@@ -372,21 +376,36 @@ class _Search:
             self._golden(before.s, after.s, objective, here)
 
     def dips(self, grid: np.ndarray) -> Iterator[tuple[Probe, Probe, Probe, Callable]]:
-        """``(before, here, after, objective)`` of every dip or peak at a sample of ``grid``."""
+        """``(before, here, after, objective)`` of every dip or peak at a sample of ``grid``.
+
+        A dip: a signal whose magnitude has a strict local minimum at a sample,
+        without a sign change; a peak: a strict local maximum of cond(Φ_I); both
+        where the sample and its two neighbours have the same state.
+        """
         by_s = {p.s: p for p in self.probes}
-        grid_probes = [by_s[float(s)] for s in grid]
-        for i in range(1, len(grid_probes) - 1):
-            before, here, after = grid_probes[i - 1 : i + 2]
+        probes = [by_s[float(s)] for s in grid]
+        if len(probes) < 3:
+            return
+        signals = np.array([p.signals for p in probes])
+        condition = np.array([p.statics_condition for p in probes])
+        before, here, after = signals[:-2], signals[1:-1], signals[2:]
+        with np.errstate(invalid="ignore"):
+            dipping = (before * here > 0.0) & (here * after > 0.0)
+            dipping &= (np.abs(here) < np.abs(before)) & (np.abs(here) < np.abs(after))
+        c0, c1, c2 = condition[:-2], condition[1:-1], condition[2:]
+        peaks = np.isfinite(c0) & np.isfinite(c1) & np.isfinite(c2) & (c1 > c0) & (c1 > c2)
+        for i in np.flatnonzero(dipping.any(axis=1) | peaks):
+            before, here, after = probes[i : i + 3]
             if not (before.state == here.state == after.state):
                 continue
-            for k in _dipping_signals(before.signals, here.signals, after.signals):
-                yield before, here, after, lambda p, k=k: abs(p.signals[k])
-            if _peaks(before.statics_condition, here.statics_condition, after.statics_condition):
+            for k in np.flatnonzero(dipping[i]):
+                yield before, here, after, lambda p, k=int(k): abs(p.signals[k])
+            if peaks[i]:
                 yield before, here, after, lambda p: -_log_condition(p)
 
     def brackets(self) -> int:
         """Neighbouring pairs of evaluated points that bisection will refine."""
-        return sum(self._split(a, b) for a, b in zip(self.probes[:-1], self.probes[1:]))
+        return int(_pair_flags(self.probes, self.tol).sum())
 
     def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
         """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed."""
@@ -415,22 +434,41 @@ class _Search:
         return found
 
     def sign_changes(self) -> list[SignChange]:
+        signals = np.array([p.signals for p in self.probes])
+        if len(self.probes) < 2 or signals.shape[1] == 0:
+            return []
+        typical: dict[int, float] = {}
         changes = []
-        for left, right in zip(self.probes[:-1], self.probes[1:]):
-            for k in np.flatnonzero(_sign_differs(left.signals, right.signals)):
-                small = max(abs(left.signals[k]), abs(right.signals[k]))
-                neighbours = self._typical(k, left.s)
-                kind = "zero" if small <= max(neighbours, 1e-300) else "pole"
-                changes.append(
-                    SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
-                )
+        for i, k in zip(*np.nonzero(_sign_differs(signals[:-1], signals[1:]))):
+            left, right = self.probes[i], self.probes[i + 1]
+            small = max(abs(left.signals[k]), abs(right.signals[k]))
+            if k not in typical:
+                typical[k] = _typical(signals[:, k])
+            kind = "zero" if small <= max(typical[k], 1e-300) else "pole"
+            changes.append(
+                SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
+            )
         return changes
 
-    def _typical(self, k: int, s: float) -> float:
-        """Median magnitude of signal k over the evaluated points (a scale for zero vs pole)."""
-        values = np.abs([p.signals[k] for p in self.probes])
-        values = values[np.isfinite(values)]
-        return float(np.median(values)) if values.size else 0.0
+
+def _typical(values: np.ndarray) -> float:
+    """Median magnitude of a signal over the evaluated points (a scale for zero vs pole)."""
+    values = np.abs(values)
+    values = values[np.isfinite(values)]
+    return float(np.median(values)) if values.size else 0.0
+
+
+def _pair_flags(probes: Sequence[Probe], tol: float) -> np.ndarray:
+    """For each neighbouring pair, whether it needs a midpoint (:meth:`_Search._split`), shape (n - 1,)."""
+    if len(probes) < 2:
+        return np.zeros(0, dtype=bool)
+    s = np.array([p.s for p in probes])
+    mid = 0.5 * (s[:-1] + s[1:])
+    wide = (s[1:] - s[:-1] > tol) & (s[:-1] < mid) & (mid < s[1:])
+    differ = np.array([a.state != b.state for a, b in zip(probes[:-1], probes[1:])])
+    signals = np.array([p.signals for p in probes])
+    signs = _sign_differs(signals[:-1], signals[1:]).any(axis=1)
+    return wide & (differ | signs)
 
 
 def _noting(analyze: Callable[[float], JamResult]) -> Callable[[float], JamResult]:
@@ -492,22 +530,9 @@ def _differs(probe: Probe, seed: Probe) -> bool:
     return probe.state != seed.state or bool(_sign_differs(probe.signals, seed.signals).any())
 
 
-def _dipping_signals(before: np.ndarray, here: np.ndarray, after: np.ndarray) -> list[int]:
-    """Signals whose magnitude has a strict local minimum at ``here`` without a sign change."""
-    with np.errstate(invalid="ignore"):
-        same = (before * here > 0.0) & (here * after > 0.0)
-        dip = (np.abs(here) < np.abs(before)) & (np.abs(here) < np.abs(after))
-    return [int(k) for k in np.flatnonzero(same & dip)]
-
-
 def _log_condition(probe: Probe) -> float:
     value = probe.statics_condition
     return math.log(value) if math.isfinite(value) and value > 0 else math.inf
-
-
-def _peaks(before: float, here: float, after: float) -> bool:
-    values = (before, here, after)
-    return all(math.isfinite(v) for v in values) and here > before and here > after
 
 
 def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
