@@ -43,8 +43,8 @@ CONSTANTS: dict[str, float] = {"pi": math.pi, "tau": math.tau, "e": math.e}
 RESERVED = frozenset(FUNCTIONS) | frozenset(CONSTANTS)
 MAX_LENGTH = 500
 """Longest expression [characters]: far beyond any formula of a plan, short enough to parse at once."""
-MAX_DEPTH = 40
-"""Deepest syntax tree [levels] (a level per operator, call or parenthesized term)."""
+MAX_DEPTH = 100
+"""Deepest syntax tree [levels]: a level per operator or call (a sum of n terms has n)."""
 
 _BINARY = {
     ast.Add: operator.add,

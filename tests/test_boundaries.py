@@ -9,6 +9,7 @@ from scipy.optimize import brentq
 from jampin import NoSlipError, Verdict
 from jampin.boundaries import State, find_boundaries
 from jampin.scenes import PegGeometry, block_in_palm, peg_in_hole
+from jampin.sweep import sweep
 
 
 def state_of(result):
@@ -153,3 +154,17 @@ def test_an_error_of_analyze_says_where_it_happened():
     with pytest.raises(NoSlipError, match="corner") as caught:
         find_boundaries(scene.analyze, 0.2, start, samples=5)
     assert any("find_boundaries" in note for note in caught.value.__notes__)
+
+
+def test_the_refinement_budget_follows_the_brackets_not_the_samples(block):
+    """25,001 samples (the old fixed budget was 20,000 analyses in all): refined all the same.
+
+    The samples' sweep is given (``initial``), so only the refinement analyses run.
+    """
+    grid = np.linspace(0.05, 1.5, 25_001)
+    initial = sweep(block, grid, progress=False)
+    found = find_boundaries(block.analyze, 0.05, 1.5, samples=len(grid), initial=initial)
+    assert [round(b.s, 8) for b in found] == [0.75]
+    assert len(grid) < found.evaluations < len(grid) + 200
+    with pytest.raises(ValueError, match="initial"):
+        find_boundaries(block.analyze, 0.05, 1.4, samples=len(grid), initial=initial)

@@ -34,3 +34,36 @@ def test_expressions_evaluate_with_parameters_and_record_use():
 def test_bad_expressions_are_named(text, message):
     with pytest.raises(ExpressionError, match=message):
         evaluate(text, {"alpha": 1.0})
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("9 ** 9 ** 9", r"'9 \*\* 9 \*\* 9' is not a finite number"),  # no huge integer built
+        ("10 ** 400", r"is not a finite number \(it overflows"),
+        ("2 ** 1024", r"is not a finite number \(it overflows"),
+        ("(-8) ** 0.5", r"'\(-8\) \*\* 0.5' is undefined"),  # not a complex number
+        ("1" * 400, r"a number too large for a float"),
+        ("1e400", r"a number too large for a float"),
+        ("x/0", r"'x / 0' divides by zero"),
+        ("1e308 * 10 - 1e308 * 10", r"'1e\+308 \* 10' is not a finite number"),
+        ("+".join(["x"] * 1000), r"1999 characters long; at most 500"),
+        ("-" * 1000 + "1", r"1001 characters long; at most 500"),
+        ("-" * 200 + "1", r"nests 201 levels deep; at most 100"),
+        ("max()", r"cannot be evaluated"),
+    ],
+)
+def test_expressions_that_would_hang_or_crash_are_refused_before_the_work(text, message):
+    with pytest.raises(ExpressionError, match=message):
+        evaluate(text, {"x": 1.0})
+
+
+def test_limits_leave_ordinary_arithmetic_alone():
+    from jampin.scene_expression import MAX_DEPTH, MAX_LENGTH
+
+    assert evaluate("-" * (MAX_DEPTH - 1) + "1", {}) == -1.0
+    assert evaluate("+".join(["x"] * (MAX_DEPTH - 1)), {"x": 0.5}) == (MAX_DEPTH - 1) / 2
+    assert evaluate("(" * 200 + "x" + ")" * 200, {"x": 2.0}) == 2.0  # parentheses add no level
+    assert len("(" * 200 + "x" + ")" * 200) <= MAX_LENGTH
+    assert evaluate("2 ** 10 + 7 % 3 - -7 % 3", {}) == 1023.0
+    assert evaluate("2 ** -1074", {}) == 5e-324  # underflow to a subnormal is a finite number

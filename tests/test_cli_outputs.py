@@ -1,0 +1,161 @@
+"""What ``jampin`` writes into ``--out`` can be relied on; hostile input exits 2 at once.
+
+Scene names that try to leave ``--out``, the manifest, and sizes or expressions
+that used to exhaust memory or hang run through :func:`jampin.cli.main` in this
+process; Ctrl-C and two sweeps into one folder run ``python -m jampin`` in
+subprocesses, as a user runs it.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jampin.scene_file import MAX_SAMPLES, bundled_files
+
+BLOCK = bundled_files()["block_in_palm"]
+
+
+def jampin(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "jampin", *args],
+        capture_output=True,
+        text=True,
+        cwd=tempfile.gettempdir(),
+        check=False,
+        timeout=300,
+    )
+
+
+def run_main(capsys, *args: str) -> subprocess.CompletedProcess:
+    """``jampin ARGS`` through :func:`jampin.cli.main` here; output captured."""
+    from jampin.cli import main
+
+    code = main(list(args))
+    captured = capsys.readouterr()
+    return subprocess.CompletedProcess(list(args), code, captured.out, captured.err)
+
+
+def start(*args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "jampin", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tempfile.gettempdir(),
+    )
+
+
+def renamed(tmp_path: Path, name: str) -> Path:
+    path = tmp_path / "scene.toml"
+    path.write_text(BLOCK.read_text().replace('name = "block_in_palm"', f"name = {name!r}", 1))
+    return path
+
+
+def digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@pytest.mark.parametrize(
+    "name, stem", [("../x", "x"), ("/absolute/x", "absolute_x"), ("sub/dir/x", "sub_dir_x")]
+)
+def test_scene_names_cannot_leave_out(tmp_path, capsys, name, stem):
+    out = tmp_path / "a" / "out"
+    (tmp_path / "files").mkdir()
+    scene = renamed(tmp_path / "files", name)
+    run = run_main(capsys, "sweep", str(scene), "--param", "x=0.3:0.4:3", "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    written = sorted(p.name for p in out.iterdir())
+    assert written == [f"{stem}_sweep.csv", f"{stem}_sweep.manifest.json", f"{stem}_sweep.png"]
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["out"]  # nothing beside out
+    assert not Path("/absolute").exists()
+    if name == "../x":
+        run = run_main(capsys, "analyze", str(scene), "--out", str(out))
+        assert run.returncode == 0, run.stderr
+        assert (out / f"{stem}.png").is_file() and (out / f"{stem}.manifest.json").is_file()
+        assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["out"]
+
+
+def test_the_manifest_lists_version_scene_hash_parameters_and_files(tmp_path, capsys):
+    run = run_main(capsys, "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path))
+    assert run.returncode == 5, run.stderr
+    manifest = json.loads((tmp_path / "block_in_palm_sweep.manifest.json").read_text())
+    assert manifest["jampin"] == "0.1.0" and manifest["status"] == "complete"
+    assert manifest["command"] == [
+        "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path)
+    ]
+    assert manifest["scene_files"]["block_in_palm"]["sha256"] == digest(BLOCK)
+    assert manifest["parameters"] == {"mu": 0.5, "alpha": 1.0, "beta": 2.0}
+    assert manifest["sweep"] == {"parameter": "x", "samples": 8, "from": 0.2, "to": 0.9}
+    files = {f["name"]: f for f in manifest["files"]}
+    assert set(files) == {"block_in_palm_sweep.csv", "block_in_palm_sweep.png"}
+    for name, entry in files.items():
+        assert entry["sha256"] == digest(tmp_path / name)
+        assert entry["bytes"] == (tmp_path / name).stat().st_size
+
+
+def test_ctrl_c_exits_130_with_one_line_and_no_partial_file(tmp_path):
+    earlier = jampin("sweep", "block_in_palm", "--param", "x=0.2:0.9:4", "--out", str(tmp_path))
+    assert earlier.returncode == 5, earlier.stderr
+    table = tmp_path / "block_in_palm_sweep.csv"
+    manifest = tmp_path / "block_in_palm_sweep.manifest.json"
+    before = digest(table)
+    started = json.loads(manifest.read_text())["started"]
+    run = start("sweep", "block_in_palm", "--param", "x=0.05:1.5:5000", "--out", str(tmp_path))
+    deadline = time.monotonic() + 120
+    while json.loads(manifest.read_text())["status"] != "running":  # the new run has begun
+        assert run.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    time.sleep(0.5)  # into the sweep (5000 samples take several seconds)
+    run.send_signal(signal.SIGINT)
+    out, err = run.communicate(timeout=120)
+    assert run.returncode == 130
+    assert err == "jampin: interrupted\n" and out == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        ["block_in_palm_sweep.csv", "block_in_palm_sweep.png", manifest.name]
+    )  # no temporary or partial file
+    assert digest(table) == before  # the earlier table, whole
+    record = json.loads(manifest.read_text())
+    assert record["status"] == "interrupted" and record["started"] >= started
+    assert record["files"] == []  # so the earlier files are marked as not this run's
+
+
+def test_concurrent_sweeps_into_one_folder_never_interleave_rows(tmp_path):
+    for trial in range(2):  # unprotected writes interleaved in 3 of 10 trials
+        runs = [
+            start("sweep", "block_in_palm", "--param", f"x=0.1:0.7:{n}", "--out", str(tmp_path))
+            for n in (40, 41)
+        ]
+        for run in runs:
+            run.communicate(timeout=300)
+            assert run.returncode == 0
+        rows = list(csv.DictReader((tmp_path / "block_in_palm_sweep.csv").open()))
+        assert len(rows) in (40, 41)
+        expected = np.linspace(0.1, 0.7, len(rows))
+        assert [float(r["x"]) for r in rows] == expected.tolist()
+        assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_sizes_and_expressions_that_exhausted_memory_or_hung_exit_2(tmp_path, capsys):
+    run = run_main(capsys, "sweep", "block_in_palm", "--param", "x=0.1:0.5:1e12")
+    assert run.returncode == 2
+    assert f"1000000000000 samples are more than the {MAX_SAMPLES}" in run.stderr
+    path = tmp_path / "big.toml"
+    path.write_text(BLOCK.read_text().replace("samples = 30", "samples = 1000000000000"))
+    for command in ("analyze", "describe"):  # the file is refused as it loads, without the values
+        run = run_main(capsys, command, str(path))
+        assert run.returncode == 2 and "sweep.samples: 1000000000000 samples" in run.stderr
+    path.write_text(BLOCK.read_text().replace('mu = "mu"', 'mu = "9 ** 9 ** 9"', 1))
+    run = run_main(capsys, "analyze", str(path))
+    assert run.returncode == 2 and "contacts[0].mu: expression" in run.stderr, run.stderr
+    assert run.stderr.count("\n") == 1 and "Traceback" not in run.stderr
