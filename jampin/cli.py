@@ -202,7 +202,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"jampin: error: {error}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:  # files are whole or absent (atomic writes); no traceback
-        print("jampin: interrupted", file=sys.stderr)
+        ending = "\n" if sys.stderr.isatty() else ""  # after a progress bar's line
+        print(f"{ending}jampin: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         devnull = os.open(os.devnull, os.O_WRONLY)

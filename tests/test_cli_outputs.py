@@ -87,12 +87,19 @@ def test_scene_names_cannot_leave_out(tmp_path, capsys, name, stem):
 
 
 def test_the_manifest_lists_version_scene_hash_parameters_and_files(tmp_path, capsys):
-    run = run_main(capsys, "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path))
+    run = run_main(
+        capsys, "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path)
+    )
     assert run.returncode == 5, run.stderr
     manifest = json.loads((tmp_path / "block_in_palm_sweep.manifest.json").read_text())
     assert manifest["jampin"] == "0.1.0" and manifest["status"] == "complete"
     assert manifest["command"] == [
-        "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path)
+        "sweep",
+        "block_in_palm",
+        "--param",
+        "x=0.2:0.9:8",
+        "--out",
+        str(tmp_path),
     ]
     assert manifest["scene_files"]["block_in_palm"]["sha256"] == digest(BLOCK)
     assert manifest["parameters"] == {"mu": 0.5, "alpha": 1.0, "beta": 2.0}
@@ -159,3 +166,26 @@ def test_sizes_and_expressions_that_exhausted_memory_or_hung_exit_2(tmp_path, ca
     run = run_main(capsys, "analyze", str(path))
     assert run.returncode == 2 and "contacts[0].mu: expression" in run.stderr, run.stderr
     assert run.stderr.count("\n") == 1 and "Traceback" not in run.stderr
+
+
+def test_the_table_is_written_before_the_refinement(tmp_path, capsys, monkeypatch):
+    """Ctrl-C during the boundary refinement: the sweep's CSV is already whole and listed."""
+    import jampin.cli_sweep
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(jampin.cli_sweep, "find_boundaries", interrupted)
+    run = run_main(
+        capsys, "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path)
+    )
+    assert run.returncode == 130
+    assert run.stderr.splitlines() == [
+        f"wrote {tmp_path / 'block_in_palm_sweep.csv'}",
+        "jampin: interrupted",
+    ]
+    rows = list(csv.DictReader((tmp_path / "block_in_palm_sweep.csv").open()))
+    assert [float(r["x"]) for r in rows] == np.linspace(0.2, 0.9, 8).tolist()
+    manifest = json.loads((tmp_path / "block_in_palm_sweep.manifest.json").read_text())
+    assert manifest["status"] == "interrupted"
+    assert [f["name"] for f in manifest["files"]] == ["block_in_palm_sweep.csv"]
