@@ -71,7 +71,7 @@ def command_analyze(args: argparse.Namespace) -> int:
         )
     if args.out:
         details = {"parameters": values, "exit_code": code}
-        with output_run(args, file.name, {file.name: file.path}, details) as run:
+        with output_run(args, file.name, "", {file.name: file.path}, details) as run:
             written = run.add(write_scene_picture(file, built, values, Path(args.out)))
             if written is not None:
                 print(f"wrote {written}", file=sys.stderr)
@@ -103,7 +103,7 @@ def command_sweep(args: argparse.Namespace) -> int:
             "to": float(s_values[-1]),
         },
     }
-    with output_run(args, f"{file.name}_sweep", {file.name: file.path}, details) as run:
+    with output_run(args, file.name, "_sweep", {file.name: file.path}, details) as run:
         swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress)
         folder = Path(args.out) if args.out else None
         if run is not None:  # the table first: it survives whatever the refinement does
@@ -131,6 +131,7 @@ def command_sweep(args: argparse.Namespace) -> int:
 def output_run(
     args: argparse.Namespace,
     name: str,
+    suffix: str,
     scene_files: Mapping[str, Path],
     details: Mapping[str, object],
 ) -> AbstractContextManager[OutputRun | None]:
@@ -138,7 +139,7 @@ def output_run(
     if not args.out:
         return nullcontext(None)
     command = list(getattr(args, "argv", None) or sys.argv[1:])
-    return OutputRun(Path(args.out), name, command, scene_files, plain(details))
+    return OutputRun(Path(args.out), name, suffix, command, scene_files, plain(details))
 
 
 def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, float]) -> list[str]:
@@ -222,7 +223,7 @@ def command_scenes(args: argparse.Namespace) -> int:
 def command_demo(args: argparse.Namespace) -> int:
     """``jampin demo``: every bundled scene along its default sweep (the main job)."""
     files = bundled_files()
-    with output_run(args, "demo", files, {}) as run:
+    with output_run(args, "demo", "", files, {}) as run:
         written = demo_scenes(args, files, run)
         if run is not None:
             written += [run.add(path) for path in demo_pictures(Path(args.out))]

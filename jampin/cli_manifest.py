@@ -30,7 +30,8 @@ class OutputRun:
 
     Args:
         folder: the ``--out`` folder.
-        name: the manifest's stem, e.g. ``"block_in_palm_sweep"`` (made a safe file stem).
+        name: the scene's (or the run's) name, made a safe file stem.
+        suffix: after the stem, e.g. ``"_sweep"`` (``<name>_sweep.manifest.json``).
         command: the command line's words after ``jampin``.
         scene_files: the scene files the run reads, by scene name.
         details: what else identifies the run (parameters, the swept values).
@@ -40,12 +41,13 @@ class OutputRun:
         self,
         folder: str | Path,
         name: str,
+        suffix: str,
         command: list[str],
         scene_files: Mapping[str, Path],
         details: Mapping[str, object],
     ) -> None:
         self.folder = Path(folder)
-        self.path = output_path(self.folder, name, ".manifest.json")
+        self.path = output_path(self.folder, name, f"{suffix}.manifest.json")
         self.files: list[Path] = []
         self.record = {
             "jampin": __version__,

@@ -67,7 +67,13 @@ def digest(path: Path) -> str:
 
 
 @pytest.mark.parametrize(
-    "name, stem", [("../x", "x"), ("/absolute/x", "absolute_x"), ("sub/dir/x", "sub_dir_x")]
+    "name, stem",
+    [
+        ("../x", "x"),
+        ("/absolute/x", "absolute_x"),
+        ("sub/dir/x", "sub_dir_x"),
+        ("y" * 300, "y" * 100),
+    ],
 )
 def test_scene_names_cannot_leave_out(tmp_path, capsys, name, stem):
     out = tmp_path / "a" / "out"
