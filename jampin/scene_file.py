@@ -22,7 +22,6 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-
 from .analyzer import JamAnalyzer
 from .exceptions import JampinError
 from .result import JamResult
