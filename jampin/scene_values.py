@@ -18,7 +18,7 @@ from .scene_reader import Reader
 
 CONFIGURATION = "configuration"
 MAX_SAMPLES = 100_000
-"""Most values a sweep may have: a few minutes and about a gigabyte of results on one core."""
+"""Most values a sweep may have (block-in-palm: about a minute of CPU and 0.4 GB of results)."""
 
 
 @dataclass(frozen=True)
