@@ -34,6 +34,7 @@ from .roles import Role
 from .sweep import Sweep, sweep
 from .stability import StabilityFailure
 from .tolerances import Tolerances
+from .trajectory import Interval, Phase, TrajectoryReport, check_trajectory
 from .verdict import Verdict
 
 __version__ = "0.1.0"
@@ -54,6 +55,7 @@ __all__ = [
     "ExactProof",
     "GeometryContacts",
     "InputError",
+    "Interval",
     "IntervalVerdict",
     "JamAnalyzer",
     "JammingMatrix",
@@ -61,6 +63,7 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "Phase",
     "PlanarSystemError",
     "Role",
     "RoleAssignment",
@@ -68,9 +71,11 @@ __all__ = [
     "StabilityFailure",
     "Sweep",
     "Tolerances",
+    "TrajectoryReport",
     "UnknownNameError",
     "Verdict",
     "VertexFaceContact",
+    "check_trajectory",
     "critical_friction",
     "diagnose",
     "find_boundaries",

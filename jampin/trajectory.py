@@ -1,0 +1,396 @@
+"""Trajectories in, verdict intervals out: :func:`check_trajectory`.
+
+A planner's trajectory is a path ``q(t)``, given as samples at strictly
+increasing times or as a callable. The planned velocities of the
+position-controlled joints are the path's own derivative
+(:mod:`jampin.trajectory_path`), never the caller's; a joint that stands still
+at a point is not jammed there. Every point is analysed through
+:meth:`jampin.JamAnalyzer.analyze_batch` (Pinocchio per configuration, the
+rest stacked), phase by phase, so that roles, efforts and the jammed joints
+may change along the plan (:class:`Phase`).
+
+For samples the verdict is known at the samples only: a change of verdict
+lies between the two neighbouring samples that bracket it. For a callable
+path a grid is evaluated first, then every neighbouring pair with different
+verdicts is bisected, all pairs in one batch per step, until it is at most
+``tol`` wide. A change that happens and reverts between two grid points goes
+unseen; pass a finer grid through ``times`` where that matters.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .analyzer import JamAnalyzer
+from .batch import BatchResult
+from .certificate import VERDICT_CODES
+from .exceptions import InputError, JampinError, UnknownNameError
+from .result import JamResult
+from .roles import Role
+from .trajectory_path import (
+    Path,
+    configuration_samples,
+    difference_step,
+    path_velocities,
+    sample_times,
+    sample_velocities,
+)
+from .verdict import Verdict
+
+IMPOSSIBLE = VERDICT_CODES.index(Verdict.IMPOSSIBLE)
+DEFAULT_GRID = 101  # evaluation points of a callable path when no times are given
+MAX_EVALUATIONS = 100_000
+HELD = 1e-12  # a coordinate slower than this fraction of the plan's fastest one stands still
+
+Efforts = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
+
+
+@dataclass(frozen=True)
+class Phase:
+    """A part of the plan with its own analysis settings, from ``t_start`` to the next phase.
+
+    Attributes:
+        t_start: time the phase begins [s].
+        analyzer: the analyzer of this phase (its roles and contacts); None:
+            the analyzer passed to :func:`check_trajectory`. Its model must have
+            the same joints as that analyzer's.
+        tau: efforts of the passive and effort-controlled joints [N, N·m], as
+            for :meth:`JamAnalyzer.analyze_batch`; None: ``check_trajectory``'s ``tau``.
+        jammed: names of the position-controlled joints that may jam; None:
+            ``check_trajectory``'s ``jammed``.
+    """
+
+    t_start: float
+    analyzer: JamAnalyzer | None = None
+    tau: Efforts | None = None
+    jammed: Sequence[str] | None = None
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A stretch of the trajectory with one verdict at every point evaluated in it.
+
+    Attributes:
+        start, end: the first and last evaluated times with this verdict [s];
+            the change to the neighbouring interval lies in the gap between
+            this ``end`` and the next ``start`` (at most ``tol`` wide for a
+            callable path, one sample step for samples).
+        verdict: the verdict throughout.
+    """
+
+    start: float
+    end: float
+    verdict: Verdict
+
+    def __str__(self) -> str:
+        return f"[{self.start:.9g}, {self.end:.9g}] s: {self.verdict.value}"
+
+
+@dataclass(frozen=True)
+class TrajectoryReport:
+    """The verdicts along a trajectory.
+
+    Attributes:
+        times: evaluated times [s], increasing, shape (N,) (the samples, or for
+            a callable the grid and every bisection point).
+        verdicts: verdict per time, length N.
+        intervals: maximal runs of equal verdict, in time order.
+        first_unsafe: earliest evaluated time whose verdict is not
+            ``impossible`` [s]; None when jamming is impossible throughout.
+        configurations: q per time, shape (N, nq).
+        velocities: planned generalized velocity per time, from the path,
+            shape (N, nv) [m/s, rad/s; free-flyer and planar body-local].
+        phases: the phase index of each time, shape (N,).
+        tol: time tolerance of refined changes [s] (callable paths).
+        source: ``"samples"`` or ``"path"``.
+    """
+
+    times: np.ndarray
+    verdicts: tuple[Verdict, ...]
+    intervals: tuple[Interval, ...]
+    first_unsafe: float | None
+    configurations: np.ndarray = field(repr=False)
+    velocities: np.ndarray = field(repr=False)
+    phases: np.ndarray = field(repr=False)
+    tol: float
+    source: str
+    _rows: tuple[tuple[BatchResult, int], ...] = field(repr=False)
+
+    @cached_property
+    def results(self) -> tuple[JamResult, ...]:
+        """The :class:`JamResult` at each time (built on first access)."""
+        return tuple(batch.result(i) for batch, i in self._rows)
+
+    @property
+    def margins(self) -> np.ndarray:
+        """Jam margin per time, shape (N,) (NaN where it does not apply)."""
+        return np.array([batch.margin[i] for batch, i in self._rows])
+
+    @property
+    def failed_conditions(self) -> np.ndarray:
+        """First-order stability condition that failed per time (0: none), shape (N,)."""
+        return np.array([batch.failed[i] for batch, i in self._rows], dtype=int)
+
+    def matrix_entries(self) -> dict[str, np.ndarray]:
+        """Every entry of ``X E_J M`` over time, by ``"row/column"`` label, each shape (N,).
+
+        NaN where the entry does not exist at a time (the joint is not jammed
+        there, or conditions 1 or 2 failed).
+        """
+        entries: dict[str, np.ndarray] = {}
+        for k, (batch, i) in enumerate(self._rows):
+            matrix = batch.jamming_matrix(i)
+            if matrix is None:
+                continue
+            for r, row in enumerate(matrix.rows):
+                for c, column in enumerate(matrix.columns):
+                    label = f"{row}/{column}"
+                    if label not in entries:
+                        entries[label] = np.full(len(self._rows), np.nan)
+                    entries[label][k] = matrix.values[r, c]
+        return entries
+
+    def explain(self) -> str:
+        """A few readable lines: the intervals, and why the first unsafe point is unsafe."""
+        kind = "samples" if self.source == "samples" else f"points (changes refined to {self.tol:.2g} s)"
+        lines = [f"trajectory: {len(self.times)} {kind} over [{self.times[0]:.9g}, {self.times[-1]:.9g}] s"]
+        lines += [f"  {interval}" for interval in self.intervals]
+        if self.first_unsafe is None:
+            lines.append("jamming is impossible at every evaluated point")
+            return "\n".join(lines)
+        i = int(np.searchsorted(self.times, self.first_unsafe))
+        before = f" (after t = {self.times[i - 1]:.9g} s)" if i > 0 else ""
+        lines.append(f"first unsafe at t = {self.first_unsafe:.9g} s{before}:")
+        lines += ["  " + line for line in self.results[i].explain().splitlines()]
+        return "\n".join(lines)
+
+
+def check_trajectory(
+    analyzer: JamAnalyzer,
+    trajectory: np.ndarray | Mapping[str, object] | Path,
+    *,
+    times: Sequence[float] | np.ndarray | None = None,
+    t_range: tuple[float, float] | None = None,
+    tau: Efforts | None = None,
+    jammed: Sequence[str] | None = None,
+    phases: Sequence[Phase] | None = None,
+    tol: float = 1e-9,
+) -> TrajectoryReport:
+    """Whether jamming is impossible along a planned trajectory, as verdict intervals.
+
+    Args:
+        analyzer: the analyzer (model, contacts, roles) of the plan.
+        trajectory: configurations, shape (T, nq) in Pinocchio's order or a
+            mapping from joint name to samples, with ``times``; or a callable
+            ``t -> q`` (shape (nq,)) with ``t_range``.
+        times: sample times [s], strictly increasing, uneven spacing allowed;
+            for a callable, the initial evaluation grid inside ``t_range``
+            (default 101 equally spaced times).
+        t_range: ``(t0, t1)`` [s] of a callable path.
+        tau: efforts of the passive and effort-controlled joints (default 0).
+        jammed: the position-controlled joints that may jam (default: the
+            moving ones). At a point where one of them stands still it is not
+            jammed there.
+        phases: optional phases with their own analyzer, efforts or jammed
+            joints; the first must start at or before the trajectory's start.
+        tol: width [s] to which each change of verdict of a callable path is refined.
+
+    Returns:
+        A :class:`TrajectoryReport`.
+
+    Raises:
+        InputError: malformed trajectory, times, range, phases or tolerance,
+            or a point where no position-controlled joint moves (the error
+            names the time).
+        The analyzer's errors (e.g. :class:`jampin.NoSlipError`), with a note
+        naming the time.
+    """
+    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0.0):
+        raise InputError("tol", f"must be a positive number of seconds, got {tol!r}")
+    model = analyzer.model
+    if callable(trajectory):
+        if t_range is None:
+            raise InputError("t_range", "a callable trajectory needs t_range=(t0, t1)")
+        lo, hi = _time_range(t_range)
+        grid = np.linspace(lo, hi, DEFAULT_GRID) if times is None else sample_times(times, len(times))
+        if grid[0] < lo or grid[-1] > hi:
+            raise InputError("times", f"the evaluation grid must lie inside t_range = ({lo!r}, {hi!r})")
+        plan = _Plan(analyzer, phases, tau, jammed, lo, hi)
+        step = difference_step((lo, hi), tol)
+        return _refine(plan, trajectory, np.union1d(grid, plan.edges(tol)), (lo, hi), step, float(tol))
+    if t_range is not None:
+        raise InputError("t_range", "only a callable trajectory takes t_range; samples take times")
+    if times is None:
+        raise InputError("times", "sampled configurations need their times")
+    q = configuration_samples(model, trajectory)
+    t = sample_times(times, len(q))
+    plan = _Plan(analyzer, phases, tau, jammed, float(t[0]), float(t[-1]))
+    v = sample_velocities(model, t, q)
+    phase = plan.phase_of(t)
+    rows = plan.analyze(t, q, v, phase)
+    return _report(t, q, v, phase, rows, float(tol), "samples")
+
+
+class _Plan:
+    """The phases of a trajectory, resolved: one (analyzer, tau, jammed) per phase."""
+
+    def __init__(
+        self,
+        analyzer: JamAnalyzer,
+        phases: Sequence[Phase] | None,
+        tau: Efforts | None,
+        jammed: Sequence[str] | None,
+        lo: float,
+        hi: float,
+    ) -> None:
+        phases = [Phase(lo)] if not phases else list(phases)
+        starts = [float(p.t_start) for p in phases]
+        if not all(math.isfinite(s) for s in starts) or any(b <= a for a, b in zip(starts, starts[1:])):
+            raise InputError("phases", f"t_start must be finite and strictly increasing, got {starts}")
+        if starts[0] > lo:
+            raise InputError("phases", f"the first phase starts at t = {starts[0]!r}, after the trajectory (t = {lo!r})")
+        self.starts = np.array(starts)
+        self.settings = []
+        for k, p in enumerate(phases):
+            own = p.analyzer or analyzer
+            if own is not analyzer and list(own.model.names) != list(analyzer.model.names):
+                raise InputError(f"phases[{k}].analyzer", "its model has other joints than the trajectory's analyzer")
+            self.settings.append((own, tau if p.tau is None else p.tau, jammed if p.jammed is None else p.jammed))
+        self.lo, self.hi = lo, hi
+
+    def edges(self, tol: float) -> np.ndarray:
+        """Times where each inner phase begins, and its predecessor's last point ``tol/2`` before."""
+        inner = self.starts[(self.starts > self.lo) & (self.starts < self.hi)]
+        return np.concatenate([inner, inner - tol / 2.0])
+
+    def phase_of(self, t: np.ndarray) -> np.ndarray:
+        """Phase index of each time, shape (len(t),)."""
+        return np.searchsorted(self.starts, t, side="right") - 1
+
+    def analyze(self, t: np.ndarray, q: np.ndarray, v: np.ndarray, phase: np.ndarray) -> list[tuple[BatchResult, int]]:
+        """Analyse every point in batches (one per phase and jammed set); (batch, row) per point."""
+        rows: list[tuple[BatchResult, int] | None] = [None] * len(t)
+        for k in np.unique(phase).tolist():
+            analyzer, tau, jammed = self.settings[k]
+            members = np.flatnonzero(phase == k)
+            v_two = v[members][:, analyzer.partition.group_two]
+            groups = _jammed_groups(analyzer, t[members], v_two, jammed)
+            for names, where in groups.items():
+                picked = members[where]
+                try:
+                    batch = analyzer.analyze_batch(q[picked], v_two[where], tau, None if names is None else list(names))
+                except JampinError as error:
+                    raise _at_time(error, t[picked]) from None
+                for row, i in enumerate(picked.tolist()):
+                    rows[i] = (batch, row)
+        return rows
+
+
+def _jammed_groups(
+    analyzer: JamAnalyzer, t: np.ndarray, v_two: np.ndarray, jammed: Sequence[str] | None
+) -> dict[tuple[str, ...] | None, np.ndarray]:
+    """The points grouped by their jammed joints: names (None: the moving ones) -> indices."""
+    speed = np.abs(v_two)
+    moving = speed > HELD * speed.max(axis=1, keepdims=True)
+    idle = ~moving.any(axis=1)
+    if idle.any():
+        raise InputError(
+            "trajectory",
+            f"at t = {float(t[int(np.argmax(idle))])!r} s no position-controlled joint moves, so nothing can "
+            "jam and no sliding contact slips; start the trajectory after the rest or split it into phases",
+        )
+    if jammed is None:
+        return {None: np.arange(len(t))}
+    if isinstance(jammed, str):
+        raise InputError("jammed", f"expected a list of joint names, got the string {jammed!r}")
+    labels = analyzer.position_labels
+    names = analyzer.partition.joints_with_role(Role.POSITION)
+    columns = {}
+    for name in jammed:
+        if name not in names:
+            raise UnknownNameError("position-controlled joint", name, names, "jammed")
+        columns[name] = [c for c, label in enumerate(labels) if label == name or label.startswith(f"{name}[")]
+    keys = [tuple(n for n in jammed if moving[i, columns[n]].all()) for i in range(len(t))]
+    groups: dict[tuple[str, ...] | None, list[int]] = {}
+    for i, key in enumerate(keys):
+        if not key:
+            raise InputError("jammed", f"at t = {float(t[i])!r} s none of the jammed joints {list(jammed)} moves")
+        groups.setdefault(key, []).append(i)
+    return {key: np.array(indices) for key, indices in groups.items()}
+
+
+def _at_time(error: JampinError, t: np.ndarray) -> JampinError:
+    """``error`` with its batch-configuration note replaced by the time it is about."""
+    notes = getattr(error, "__notes__", [])
+    for k, note in enumerate(notes):
+        found = re.search(r"configuration (\d+) of the batch", note)
+        if found and int(found.group(1)) < len(t):
+            notes[k] = f"(at t = {float(t[int(found.group(1))])!r} s of the trajectory)"
+    return error
+
+
+def _time_range(t_range: object) -> tuple[float, float]:
+    try:
+        lo, hi = (float(x) for x in t_range)  # type: ignore[union-attr]
+    except (TypeError, ValueError):
+        raise InputError("t_range", f"expected (t0, t1) in seconds, got {t_range!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise InputError("t_range", f"need finite t0 < t1, got ({lo!r}, {hi!r})")
+    return lo, hi
+
+
+def _refine(
+    plan: _Plan, path: Callable, grid: np.ndarray, t_range: tuple[float, float], step: float, tol: float
+) -> TrajectoryReport:
+    """Evaluate ``grid``, then bisect every change of verdict within a phase to ``tol``."""
+    model = plan.settings[0][0].model
+    t = grid
+    q, v = path_velocities(model, path, t, t_range, step)
+    phase = plan.phase_of(t)
+    rows = plan.analyze(t, q, v, phase)
+    while True:
+        order = np.argsort(t, kind="stable")
+        t, q, v, phase = t[order], q[order], v[order], phase[order]
+        rows = [rows[i] for i in order.tolist()]
+        codes = np.array([batch.verdict[i] for batch, i in rows])
+        split = (codes[1:] != codes[:-1]) & (phase[1:] == phase[:-1]) & (np.diff(t) > tol)
+        if not split.any():
+            break
+        if len(t) > MAX_EVALUATIONS:
+            raise InputError("trajectory", f"more than {MAX_EVALUATIONS} evaluations needed to refine its changes")
+        left = np.flatnonzero(split)
+        middle = 0.5 * (t[left] + t[left + 1])
+        q_new, v_new = path_velocities(model, path, middle, t_range, step)
+        phase_new = phase[left]
+        rows += plan.analyze(middle, q_new, v_new, phase_new)
+        t = np.concatenate([t, middle])
+        q, v, phase = np.concatenate([q, q_new]), np.concatenate([v, v_new]), np.concatenate([phase, phase_new])
+    return _report(t, q, v, phase, rows, tol, "path")
+
+
+def _report(
+    t: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    phase: np.ndarray,
+    rows: list[tuple[BatchResult, int]],
+    tol: float,
+    source: str,
+) -> TrajectoryReport:
+    verdicts = tuple(VERDICT_CODES[int(batch.verdict[i])] for batch, i in rows)
+    intervals: list[Interval] = []
+    start = 0
+    for k in range(1, len(t) + 1):
+        if k == len(t) or verdicts[k] is not verdicts[start]:
+            intervals.append(Interval(float(t[start]), float(t[k - 1]), verdicts[start]))
+            start = k
+    unsafe = next((float(t[k]) for k, verdict in enumerate(verdicts) if verdict is not Verdict.IMPOSSIBLE), None)
+    return TrajectoryReport(
+        t, verdicts, tuple(intervals), unsafe, q, v, phase, tol, source, tuple(rows)
+    )

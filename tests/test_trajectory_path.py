@@ -1,0 +1,103 @@
+"""Velocities from a path on the configuration manifold (free-flyer, planar, continuous joints)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from jampin import InputError, UnknownNameError
+from jampin.trajectory_path import (
+    configuration_samples,
+    difference_step,
+    path_velocities,
+    sample_times,
+    sample_velocities,
+)
+
+
+@pytest.fixture(scope="module")
+def model():
+    """A free-flyer, a planar joint, a continuous joint and a revolute joint, in a chain."""
+    model = pin.Model()
+    parent = 0
+    for joint, name in (
+        (pin.JointModelFreeFlyer(), "free"),
+        (pin.JointModelPlanar(), "planar"),
+        (pin.JointModelRUBZ(), "wheel"),
+        (pin.JointModelRY(), "elbow"),
+    ):
+        parent = model.addJoint(parent, joint, pin.SE3(np.eye(3), np.array([0.1, 0.0, 0.0])), name)
+        model.appendBodyToJoint(parent, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    return model
+
+
+TWIST = np.array([0.3, -0.2, 0.5, 1.1, -0.7, 2.0, 0.4, 0.1, -1.5, 4.0, 0.8])  # nv = 6 + 3 + 1 + 1
+
+
+def uniform_motion(model, t):
+    """A constant generalized velocity (a one-parameter subgroup: each step is TWIST · Δt exactly)."""
+    q0 = pin.neutral(model)
+    q0[11:13] = [np.cos(3.0), np.sin(3.0)]  # the wheel starts near π, so it wraps
+    return np.array([pin.integrate(model, q0, TWIST * value) for value in t])
+
+
+def test_uniform_motion_gives_its_velocity_for_uneven_samples(model):
+    t = np.array([0.0, 0.05, 0.07, 0.2, 0.21, 0.5, 0.9, 1.0])
+    q = uniform_motion(model, t)
+    assert np.any(q[:, 12] < 0) and np.any(q[:, 12] > 0)  # the wheel passes π
+    v = sample_velocities(model, t, q)
+    np.testing.assert_allclose(v, np.tile(TWIST, (len(t), 1)), atol=1e-9)
+
+
+def test_uniform_motion_from_a_callable(model):
+    t = np.array([0.0, 0.3, 0.99999, 1.0])
+    step = difference_step((0.0, 1.0), 1e-9)
+    q, v = path_velocities(model, lambda s: uniform_motion(model, [s])[0], t, (0.0, 1.0), step)
+    np.testing.assert_allclose(v, np.tile(TWIST, (len(t), 1)), atol=1e-7)
+    np.testing.assert_allclose(q, uniform_motion(model, t))
+
+
+def test_quadratic_motion_is_exact_and_odd_under_reversal(model):
+    """Revolute coordinate θ(t) = 1 + 2t − 3t²: Bessel's tangents are exact for parabolas."""
+    t = np.array([0.0, 0.1, 0.35, 0.4, 0.8, 1.0])
+    q = np.tile(pin.neutral(model), (len(t), 1))
+    q[:, -1] = 1.0 + 2.0 * t - 3.0 * t**2
+    v = sample_velocities(model, t, q)
+    np.testing.assert_allclose(v[:, -1], 2.0 - 6.0 * t, atol=1e-12)
+    np.testing.assert_allclose(v[:, :-1], 0.0, atol=1e-12)
+    back = sample_velocities(model, 1.0 - t[::-1], q[::-1])
+    np.testing.assert_allclose(back, -v[::-1], atol=1e-12)
+
+
+def test_two_samples_give_the_secant(model):
+    q = uniform_motion(model, [0.0, 0.5])
+    np.testing.assert_allclose(sample_velocities(model, np.array([0.0, 0.5]), q), np.tile(TWIST, (2, 1)), atol=1e-12)
+
+
+def test_difference_step_follows_the_tolerance():
+    assert difference_step((0.0, 1.0), 1e-9) == pytest.approx(np.sqrt(1e-9))
+    assert difference_step((0.0, 1.0), 1e-30) == pytest.approx(np.finfo(float).eps ** (1 / 3))
+    assert difference_step((0.0, 2.0), 1.0) == pytest.approx(2e-3)
+
+
+def test_malformed_samples_are_named(model):
+    q = uniform_motion(model, [0.0, 0.5, 1.0])
+    with pytest.raises(InputError, match=r"times: must be strictly increasing: t\[1\] = 0.5"):
+        sample_times([0.0, 0.5, 0.5], 3)
+    with pytest.raises(InputError, match=r"expected shape \(3,\)"):
+        sample_times([0.0, 1.0], 3)
+    with pytest.raises(InputError, match="at least 2 samples"):
+        configuration_samples(model, q[:1])
+    bad = q.copy()
+    bad[1, 3] = 0.9
+    with pytest.raises(InputError, match="sample 1 is not normalized"):
+        configuration_samples(model, bad)
+    with pytest.raises(UnknownNameError, match="unknown joint 'nope'.*valid names are: elbow, free"):
+        configuration_samples(model, {"nope": q[:, 0]})
+    with pytest.raises(InputError, match=r"no samples for joints \['planar', 'wheel', 'elbow'\]"):
+        configuration_samples(model, {"free": q[:, :7]})
+    with pytest.raises(InputError, match=r"trajectory\['elbow'\]: expected shape \(3, 1\)"):
+        configuration_samples(
+            model, {"free": q[:, :7], "planar": q[:, 7:11], "wheel": q[:, 11:13], "elbow": q[:2, 13]}
+        )
