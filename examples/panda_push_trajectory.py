@@ -1,0 +1,95 @@
+"""A planner's straight-line push, checked for jamming along the way.
+
+The Panda of example-robot-data holds a box between its fingertips and drags
+it along a straight Cartesian line on a table (world +x, 4 cm/s for 5 s),
+starting close to its base. The trajectory is what a planner would produce: a
+differential inverse-kinematics loop on the hand frame's Pinocchio Jacobian
+(damped least squares with feedback on the SE(3) error, 100 Hz), the box
+riding in the grasp. ``jampin.check_trajectory`` then reads the joint
+velocities off the samples and gives the verdict intervals.
+
+Scene (``jampin.scenes.panda_push``): the fingertips roll on two side faces
+of the box (coal finds the contacts), one bottom corner of the box slides on
+the table; the right finger squeezes with a force-controlled 10 N, the arm
+and the left finger are position-controlled. The jammed joints are the arm
+joints that move in the arm's vertical plane (2, 4 and 6). A box lying flat
+on the table would need face contacts; a box tilted in the grasp touches the
+table with one corner, which point contacts model exactly.
+
+Result: close to the base (hand x below about 0.33 m) jamming is possible;
+from there on it is impossible: that is where the push is safe.
+
+Run: ``python examples/panda_push_trajectory.py [OUT_DIR]`` (writes
+``panda_push_trajectory.png`` and ``panda_push_trajectory.csv``).
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+import jampin
+from jampin.scenes.panda_push import ARM_JOINTS, HAND, RIGHT_FINGER, Grasp, hand_height, panda_push, place_box
+from jampin.trajectory_output import plot_trajectory, write_report_csv
+
+START = (0.28, 0.0)  # hand (x, y) at t = 0 [m]
+SPEED = 0.04  # [m/s] along world +x
+DURATION = 5.0  # [s]
+RATE = 100.0  # [Hz] of the differential-IK loop
+GRIP = 10.0  # [N], right finger
+
+
+def straight_line_ik(model: pin.Model, q0: np.ndarray, relative: pin.SE3) -> tuple[np.ndarray, np.ndarray]:
+    """Samples of the push: times (T,) and configurations (T, nq) from differential IK.
+
+    Each step solves ``J_arm q̇ = V + K log(hand⁻¹ target)`` in the hand's local
+    frame by damped least squares, integrates ``q̇ / RATE`` on the manifold and
+    places the box in the grasp.
+    """
+    data = model.createData()
+    hand = model.getFrameId(HAND)
+    arm = [model.joints[model.getJointId(n)].idx_v for n in ARM_JOINTS]
+    pin.framesForwardKinematics(model, data, q0)
+    start = data.oMf[hand].copy()
+    times = np.arange(int(DURATION * RATE) + 1) / RATE
+    q, samples = q0.copy(), []
+    for t in times:
+        samples.append(q.copy())
+        target = pin.SE3(start.rotation, start.translation + np.array([SPEED * (t + 1.0 / RATE), 0.0, 0.0]))
+        pin.framesForwardKinematics(model, data, q)
+        error = pin.log6(data.oMf[hand].actInv(target)).vector  # local twist to the next target
+        jacobian = pin.computeFrameJacobian(model, data, q, hand, pin.LOCAL)[:, arm]
+        rates = np.zeros(model.nv)
+        rates[arm] = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + 1e-12 * np.eye(6), error * RATE)
+        q = pin.integrate(model, q, rates / RATE)
+        place_box(model, q, relative)
+    return times, np.array(samples)
+
+
+def main(out: Path = Path(".")) -> jampin.TrajectoryReport:
+    grasp = Grasp()
+    scene = panda_push(start=START, grip=GRIP, grasp=grasp)  # the analyzer, and a first configuration
+    model = scene.analyzer.model
+    relative = pin.SE3(pin.rpy.rpyToMatrix(*grasp.rpy), np.array(grasp.offset))
+    times, q = straight_line_ik(model, scene.plan(0.0).q, relative)
+    report = jampin.check_trajectory(
+        scene.analyzer, q, times=times, tau={RIGHT_FINGER: -GRIP},
+        jammed=["panda_joint2", "panda_joint4", "panda_joint6"],
+    )
+    data = model.createData()
+    for interval in report.intervals:
+        pin.framesForwardKinematics(model, data, q[np.searchsorted(times, interval.start)])
+        x = data.oMf[model.getFrameId(HAND)].translation[0]
+        print(f"{interval}  (hand x from {x:.4f} m, height {hand_height(grasp, relative):.4f} m)")
+    print(f"first unsafe: t = {report.first_unsafe}")
+    out.mkdir(parents=True, exist_ok=True)
+    write_report_csv(report, out / "panda_push_trajectory.csv")
+    print(f"picture: {plot_trajectory(report, out / 'panda_push_trajectory.png', 'Panda drags a box along +x')}")
+    return report
+
+
+if __name__ == "__main__":
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else Path("."))
