@@ -158,14 +158,14 @@ def _check_samples(path: Path, model: pin.Model, t: np.ndarray, q: np.ndarray, p
         raise TrajectoryFileError(path, f"has {len(t)} sample(s); a trajectory needs at least 2")
     for i in range(len(t)):
         if not math.isfinite(t[i]):
-            raise TrajectoryFileError(path, f"time is {t[i]!r}", **place(i, "t"))
+            raise TrajectoryFileError(path, f"time is {float(t[i])!r}", **place(i, "t"))
         if i and t[i] <= t[i - 1]:
             raise TrajectoryFileError(
-                path, f"times must increase strictly: {t[i]!r} s follows {t[i - 1]!r} s", **place(i, "t")
+                path, f"times must increase strictly: {float(t[i])!r} s follows {float(t[i - 1])!r} s", **place(i, "t")
             )
         bad = np.flatnonzero(~np.isfinite(q[i]))
         if bad.size:
-            raise TrajectoryFileError(path, f"value is {q[i, bad[0]]!r}", **place(i, names[bad[0]]))
+            raise TrajectoryFileError(path, f"value is {float(q[i, bad[0]])!r}", **place(i, names[bad[0]]))
         if not pin.isNormalized(model, q[i], 1e-9):
             joint = _unnormalized_joint(model, q[i])
             raise TrajectoryFileError(
@@ -220,6 +220,9 @@ def write_atomically(path: Path, write) -> Path:
     temporary = Path(name)
     try:
         write(temporary)
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(temporary, 0o666 & ~mask)  # mkstemp makes it private; give it a normal file's mode
         os.replace(temporary, path)
     except BaseException:
         temporary.unlink(missing_ok=True)
