@@ -6,6 +6,7 @@ Subcommands (``jampin --help``, ``docs/cli.md``):
 * ``jampin sweep SCENE [--param NAME=LO:HI[:N]]``: verdicts along a parameter;
 * ``jampin scenes [NAME]``: list the bundled scene files, or print one;
 * ``jampin describe SCENE``: joints, roles, collision objects and contacts at the plan;
+* ``jampin trajectory SCENE [TRAJECTORY]``: verdict intervals along a trajectory file;
 * ``jampin demo`` (also ``jampin`` alone): the main job on every bundled scene.
 
 SCENE is a path to a TOML scene file or the name of a bundled one.
@@ -30,6 +31,7 @@ from .cli_commands import (
 )
 from .cli_exit import EXIT_CODES, EXIT_IMPOSSIBLE, EXIT_USAGE, UsageError, exit_code
 from .exceptions import JampinError
+from .trajectory_command import command_trajectory, trajectory_arguments
 
 __all__ = ["COMMANDS", "EXIT_CODES", "UsageError", "exit_code", "main", "parser"]
 
@@ -135,6 +137,12 @@ COMMANDS: tuple[Command, ...] = (
         command_describe,
         description="joints (type, role, q, world position), collision objects and contact "
         "points of a scene at its plan: the names and places a scene file can use",
+    ),
+    Command(
+        "trajectory",
+        "verdict intervals along a trajectory file (CSV or .npz of t, q)",
+        trajectory_arguments,
+        command_trajectory,
     ),
     Command(
         "scenes",

@@ -30,6 +30,7 @@ from .result import JamResult
 from .scene_build import BuiltScene, build_scene
 from .scene_expression import RESERVED
 from .scene_reader import Reader, SceneFileError
+from .scene_robot import scene_path
 from .scene_values import (
     CONFIGURATION,
     SweepSpec,
@@ -57,7 +58,7 @@ __all__ = [
 ]
 
 FORMAT = 1
-PLAN_KEYS = ("q", "v", "tau", "jammed")
+PLAN_KEYS = ("q", "v", "tau", "jammed", "trajectory")
 SECTIONS = {
     "scene": "name, description and format of the file",
     "parameters": "named numbers that values elsewhere may use",
@@ -227,13 +228,24 @@ class SceneFile:
             if "tau" in source("tau").table
             else None
         )
-        jammed = None
-        if "jammed" in source("jammed").table:
-            reader = source("jammed")
-            jammed = reader.raw("jammed")
-            if not isinstance(jammed, list) or not all(isinstance(j, str) for j in jammed):
-                raise reader.error("jammed", "must be an array of joint names", jammed)
-        return PlanPoint(q, v, tau, jammed)
+        return PlanPoint(q, v, tau, _jammed(source("jammed")))
+
+    def trajectory_plan(
+        self, built: BuiltScene, overrides: Mapping[str, float] | None = None
+    ) -> tuple[Path | None, dict[str, float | np.ndarray] | None, list[str] | None]:
+        """``[plan] trajectory`` (a trajectory file relative to this file, or None), ``tau`` and ``jammed``.
+
+        ``q`` and ``v`` are not needed: the trajectory gives both.
+
+        Raises:
+            SceneFileError: a key of ``plan`` is wrong, or the trajectory file does not exist.
+        """
+        plan = self._reader(self.document, self.values(overrides)).child("plan")
+        plan.check_keys(PLAN_KEYS)
+        path = scene_path(plan, "trajectory") if "trajectory" in plan.table else None
+        model = built.analyzer.model
+        tau = joint_values(plan.child("tau"), model) if "tau" in plan.table else None
+        return path, tau, _jammed(plan)
 
     def analyze(self, overrides: Mapping[str, float] | None = None) -> JamResult:
         """Analyse the file's ``[plan]`` at the given parameter values."""
@@ -283,6 +295,16 @@ class SceneFile:
             return self.analyze_plan(built, self.plan(built, values))
 
         return analyze
+
+
+def _jammed(reader: Reader) -> list[str] | None:
+    """``jammed`` of a plan table: a list of joint names, or None when absent."""
+    if "jammed" not in reader.table:
+        return None
+    jammed = reader.raw("jammed")
+    if not isinstance(jammed, list) or not all(isinstance(j, str) for j in jammed):
+        raise reader.error("jammed", "must be an array of joint names", jammed)
+    return jammed
 
 
 def load(path: str | Path) -> SceneFile:

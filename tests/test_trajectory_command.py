@@ -1,0 +1,100 @@
+"""``jampin trajectory SCENE TRAJECTORY``: intervals, files, JSON, exit codes, and a scene's [plan] trajectory."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from jampin.cli import main
+from jampin.cli_exit import EXIT_IMPOSSIBLE, EXIT_NOT_STABLE, EXIT_USAGE
+from jampin.scene_file import bundled_files
+from jampin.scenes import block_in_palm
+from jampin.trajectory_files import write_trajectory
+
+T_STAR = 0.45 / 0.7
+
+
+def samples(t):
+    x = 0.3 + 0.7 * np.asarray(t)
+    return np.column_stack([x, 0 * x, 1 + 0 * x, 0 * x, np.arctan2(1.0, x)])
+
+
+@pytest.fixture()
+def push_file(tmp_path):
+    t = np.linspace(0.0, 1.0, 27)
+    return write_trajectory(tmp_path / "push.csv", block_in_palm().analyzer.model, t, samples(t)), t
+
+
+def test_prints_intervals_and_writes_files(push_file, tmp_path, capsys):
+    path, t = push_file
+    code = main(["trajectory", "block_in_palm", str(path), "--out", str(tmp_path / "out")])
+    out, err = capsys.readouterr()
+    assert code == EXIT_NOT_STABLE
+    k = int(np.searchsorted(t, T_STAR))
+    assert f"{t[k - 1]:14.6g} {'impossible'}" not in out  # an interval ends, not starts, there
+    assert f"{0.0:14.6g} {t[k - 1]:14.6g}  impossible" in out
+    assert f"{t[k]:14.6g} {1.0:14.6g}  not-stable" in out
+    assert f"first unsafe t = {t[k]:.6g} s (the change lies after t = {t[k - 1]:.6g} s)" in out
+    table = (tmp_path / "out" / "block_in_palm_trajectory.csv").read_text().splitlines()
+    assert table[0].startswith("t,phase,verdict,failed_condition,margin,finger_joint/left_palm:z")
+    assert len(table) == len(t) + 1 and table[1].split(",")[2] == "impossible"
+    assert (tmp_path / "out" / "block_in_palm_trajectory.png").stat().st_size > 10_000
+    assert "wrote" in err
+
+
+def test_json(push_file, capsys):
+    path, t = push_file
+    assert main(["trajectory", "block_in_palm", str(path), "--json"]) == EXIT_NOT_STABLE
+    document = json.loads(capsys.readouterr().out)
+    assert document["exit_code"] == EXIT_NOT_STABLE
+    assert [i["verdict"] for i in document["intervals"]] == ["impossible", "not-stable"]
+    assert len(document["points"]) == len(t) and document["first_unsafe"] > T_STAR
+
+
+def test_safe_part_exits_0(tmp_path, capsys):
+    t = np.linspace(0.0, 0.6, 7)
+    path = write_trajectory(tmp_path / "early.npz", block_in_palm().analyzer.model, t, samples(t))
+    assert main(["trajectory", "block_in_palm", str(path)]) == EXIT_IMPOSSIBLE
+    assert "jamming is impossible at every sample" in capsys.readouterr().out
+
+
+def test_scene_file_names_its_trajectory(push_file, tmp_path, capsys):
+    path, _ = push_file
+    scene = bundled_files()["block_in_palm"].read_text()
+    (tmp_path / "scene.toml").write_text(scene.replace("[plan]\n", '[plan]\ntrajectory = "push.csv"\n'))
+    assert main(["trajectory", str(tmp_path / "scene.toml")]) == EXIT_NOT_STABLE
+    assert "push.csv" in capsys.readouterr().out
+    assert main(["analyze", str(tmp_path / "scene.toml")]) == EXIT_IMPOSSIBLE  # [plan] q, v still work
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda text: text.replace("0.5,", "0.5,x,", 1), "line"),
+        (lambda text: text.replace("finger_joint", "finger"), "column 'finger'"),
+    ],
+)
+def test_bad_files_exit_2_without_output(push_file, tmp_path, capsys, edit, message):
+    path, _ = push_file
+    path.write_text(edit(path.read_text()))
+    assert main(["trajectory", "block_in_palm", str(path), "--out", str(tmp_path / "out")]) == EXIT_USAGE
+    err = capsys.readouterr().err
+    assert err.startswith("jampin: error: ") and message in err and "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_no_trajectory_and_a_standstill_are_named(tmp_path, capsys):
+    assert main(["trajectory", "block_in_palm"]) == EXIT_USAGE
+    assert "give a TRAJECTORY file" in capsys.readouterr().err
+    t = np.linspace(0.0, 1.0, 5)
+    q = samples(t)
+    q[1:4] = q[1]
+    path = write_trajectory(tmp_path / "dwell.csv", block_in_palm().analyzer.model, t, q)
+    assert main(["trajectory", "block_in_palm", str(path)]) == EXIT_USAGE
+    assert "at t = 0.5 s no position-controlled joint moves" in capsys.readouterr().err
+    scene = bundled_files()["block_in_palm"].read_text()
+    (tmp_path / "scene.toml").write_text(scene.replace("[plan]\n", '[plan]\ntrajectory = "none.csv"\n'))
+    assert main(["trajectory", str(tmp_path / "scene.toml")]) == EXIT_USAGE
+    assert "plan.trajectory" in capsys.readouterr().err
