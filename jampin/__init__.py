@@ -30,6 +30,7 @@ from .friction import (
 from .jamming_matrix import JammingMatrix
 from .report import plan_report
 from .result import Conditioning, JamResult
+from .role_advice import EffortProposal, explain_search, propose_efforts
 from .roles import Role
 from .sweep import Sweep, sweep
 from .stability import StabilityFailure
@@ -52,6 +53,7 @@ __all__ = [
     "ContactSource",
     "CriticalFriction",
     "Diagnosis",
+    "EffortProposal",
     "ExactProof",
     "GeometryContacts",
     "InputError",
@@ -78,9 +80,11 @@ __all__ = [
     "check_trajectory",
     "critical_friction",
     "diagnose",
+    "explain_search",
     "find_boundaries",
     "holding_efforts",
     "plan_report",
+    "propose_efforts",
     "require_exact",
     "search_roles",
     "sweep",

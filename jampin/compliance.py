@@ -51,6 +51,7 @@ from .contact import BoundContacts, ContactSource, Mode, bind_all
 from .exceptions import InputError, JampinError, UnknownNameError
 from .kinematics import contact_kinematics
 from .result import JamResult
+from .role_advice import explain_search, propose_efforts
 from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
 from .stability import (
     constraint_matrix,
@@ -94,6 +95,10 @@ class RoleAssignment:
             ranked.
         conditioning: ``1/σ_min`` of ``A_I`` and ``Φ_I`` scaled by the whole
             system (:func:`scaled_conditioning`).
+        proposed_tau: with ``search_roles(..., propose_efforts=True)``, the
+            efforts :func:`jampin.propose_efforts` found for an assignment that
+            was not first-order stable with the given ones (``result`` is then
+            the analysis with them); else None.
     """
 
     effort: tuple[str, ...]
@@ -104,6 +109,7 @@ class RoleAssignment:
     error: str | None = None
     well_conditioned: bool = False
     conditioning: tuple[float, float] = (np.inf, np.inf)
+    proposed_tau: dict[str, float] | None = None
 
     @property
     def verdict(self) -> Verdict | None:
@@ -128,6 +134,7 @@ class ComplianceSearch:
         effort_coordinates: number of effort coordinates every assignment has.
         candidates: the joints that were searched.
         seconds: wall-clock time of the search [s].
+        tau: the efforts the search was given, by joint name.
     """
 
     impossible: tuple[RoleAssignment, ...]
@@ -136,6 +143,7 @@ class ComplianceSearch:
     effort_coordinates: int
     candidates: tuple[str, ...]
     seconds: float
+    tau: dict[str, float] = field(default_factory=dict)
 
     @property
     def best(self) -> RoleAssignment | None:
@@ -154,7 +162,11 @@ class ComplianceSearch:
                 f"  effort {list(assignment.effort)}: impossible, impossibility margin "
                 f"{assignment.impossibility_margin:.4g}, stability slack {assignment.stability_slack:.3g}"
             )
-        return "\n".join(lines)
+        return "\n".join(lines + ([self.explain()] if not self.impossible else []))
+
+    def explain(self) -> str:
+        """Why no assignment was found: the dominant failure, its contact and numbers ("" if found)."""
+        return explain_search(self)
 
 
 def assignment_count(n_candidates: int, n_effort: int) -> int:
@@ -176,6 +188,7 @@ def search_roles(
     tolerances: Tolerances = Tolerances(),
     limit: int = DEFAULT_LIMIT,
     max_condition: float = DEFAULT_MAX_CONDITION,
+    propose_efforts: bool = False,
 ) -> ComplianceSearch:
     """Try every effort/position partition of ``candidates`` at one configuration.
 
@@ -201,6 +214,9 @@ def search_roles(
         limit: refuse to try more than this many assignments.
         max_condition: rank only assignments whose ``A_I`` and ``Φ_I`` have
             equilibrated condition numbers at most this.
+        propose_efforts: for an assignment whose contacts leave their cones
+            with ``tau`` (condition 3), analyse it again with the efforts of
+            :func:`jampin.propose_efforts` (recorded as ``proposed_tau``).
 
     Returns:
         A :class:`ComplianceSearch`.
@@ -244,7 +260,8 @@ def search_roles(
             "fix the roles of some candidate joints or raise the limit",
         )
     tried = [
-        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition)
+        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition,
+             propose_efforts)
         for effort in itertools.combinations(candidates, n_effort)
     ]
     impossible = sorted(
@@ -262,7 +279,7 @@ def search_roles(
         for a in tried
     )
     return ComplianceSearch(
-        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start
+        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start, tau
     )
 
 
@@ -410,6 +427,7 @@ def _try(
     plane: str | Sequence[float] | None,
     tolerances: Tolerances,
     max_condition: float,
+    propose: bool = False,
 ) -> RoleAssignment:
     roles = dict(fixed)
     roles.update({name: Role.EFFORT if name in effort else Role.POSITION for name in candidates})
@@ -425,6 +443,11 @@ def _try(
             if name in tau
         }
         result = analyzer.analyze(q, v_plan, efforts)
+        proposed = None
+        if propose and result.failure is not None and result.failure.condition == 3:
+            proposal = propose_efforts(analyzer, q, v_plan, tau=efforts)
+            if proposal.tau is not None:
+                result, proposed = proposal.result, proposal.tau
     except JampinError as error:
         return RoleAssignment(effort, roles, None, error=str(error))
     margin = np.nan
@@ -434,7 +457,10 @@ def _try(
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
     conditioning = scaled_conditioning(analyzer, q, result)
     well = max(conditioning) <= max_condition
-    return RoleAssignment(effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning)
+    return RoleAssignment(
+        effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning,
+        proposed_tau=proposed,
+    )
 
 
 def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
