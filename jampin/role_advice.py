@@ -113,7 +113,7 @@ def propose_efforts(
     rows = np.tile(base[group_one], (len(efforts) + 1, 1))
     rows[np.arange(1, len(efforts) + 1), columns] += 1.0
     q = np.asarray(q, dtype=float)
-    batch = analyzer.analyze_batch(np.tile(q, (len(rows), 1)), _stack(analyzer, v_plan), rows, jammed)
+    batch = analyzer.analyze_batch(np.tile(q, (len(rows), 1)), _stack(v_plan), rows, jammed)
     if batch.failed[0] in (1, 2):
         failure = batch.failure(0)
         return EffortProposal(None, np.nan, None, f"efforts cannot help: {failure.detail}")
@@ -145,7 +145,8 @@ def propose_efforts(
     return EffortProposal(proposal, target, result)
 
 
-def _stack(analyzer: JamAnalyzer, v_plan: JointValues) -> JointValues:
+def _stack(v_plan: JointValues) -> JointValues:
+    """``v_plan`` as :meth:`JamAnalyzer.analyze_batch` broadcasts it to every row."""
     return v_plan if isinstance(v_plan, Mapping) else np.asarray(v_plan, dtype=float)
 
 

@@ -22,16 +22,13 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
-from functools import cached_property
+from dataclasses import dataclass
 
 import numpy as np
 
 from .analyzer import JamAnalyzer
 from .batch import BatchResult
-from .certificate import VERDICT_CODES
 from .exceptions import InputError, JampinError, UnknownNameError
-from .result import JamResult
 from .roles import Role
 from .trajectory_path import (
     Path,
@@ -41,9 +38,10 @@ from .trajectory_path import (
     sample_times,
     sample_velocities,
 )
-from .verdict import Verdict
+from .trajectory_report import Interval, TrajectoryReport, trajectory_report
 
-IMPOSSIBLE = VERDICT_CODES.index(Verdict.IMPOSSIBLE)
+__all__ = ["Interval", "Phase", "TrajectoryReport", "check_trajectory"]
+
 DEFAULT_GRID = 101  # evaluation points of a callable path when no times are given
 MAX_EVALUATIONS = 100_000
 HELD = 1e-12  # a coordinate slower than this fraction of the plan's fastest one stands still
@@ -72,105 +70,6 @@ class Phase:
     jammed: Sequence[str] | None = None
 
 
-@dataclass(frozen=True)
-class Interval:
-    """A stretch of the trajectory with one verdict at every point evaluated in it.
-
-    Attributes:
-        start, end: the first and last evaluated times with this verdict [s];
-            the change to the neighbouring interval lies in the gap between
-            this ``end`` and the next ``start`` (at most ``tol`` wide for a
-            callable path, one sample step for samples).
-        verdict: the verdict throughout.
-    """
-
-    start: float
-    end: float
-    verdict: Verdict
-
-    def __str__(self) -> str:
-        return f"[{self.start:.9g}, {self.end:.9g}] s: {self.verdict.value}"
-
-
-@dataclass(frozen=True)
-class TrajectoryReport:
-    """The verdicts along a trajectory.
-
-    Attributes:
-        times: evaluated times [s], increasing, shape (N,) (the samples, or for
-            a callable the grid and every bisection point).
-        verdicts: verdict per time, length N.
-        intervals: maximal runs of equal verdict, in time order.
-        first_unsafe: earliest evaluated time whose verdict is not
-            ``impossible`` [s]; None when jamming is impossible throughout.
-        configurations: q per time, shape (N, nq).
-        velocities: planned generalized velocity per time, from the path,
-            shape (N, nv) [m/s, rad/s; free-flyer and planar body-local].
-        phases: the phase index of each time, shape (N,).
-        tol: time tolerance of refined changes [s] (callable paths).
-        source: ``"samples"`` or ``"path"``.
-    """
-
-    times: np.ndarray
-    verdicts: tuple[Verdict, ...]
-    intervals: tuple[Interval, ...]
-    first_unsafe: float | None
-    configurations: np.ndarray = field(repr=False)
-    velocities: np.ndarray = field(repr=False)
-    phases: np.ndarray = field(repr=False)
-    tol: float
-    source: str
-    _rows: tuple[tuple[BatchResult, int], ...] = field(repr=False)
-
-    @cached_property
-    def results(self) -> tuple[JamResult, ...]:
-        """The :class:`JamResult` at each time (built on first access)."""
-        return tuple(batch.result(i) for batch, i in self._rows)
-
-    @property
-    def margins(self) -> np.ndarray:
-        """Jam margin per time, shape (N,) (NaN where it does not apply)."""
-        return np.array([batch.margin[i] for batch, i in self._rows])
-
-    @property
-    def failed_conditions(self) -> np.ndarray:
-        """First-order stability condition that failed per time (0: none), shape (N,)."""
-        return np.array([batch.failed[i] for batch, i in self._rows], dtype=int)
-
-    def matrix_entries(self) -> dict[str, np.ndarray]:
-        """Every entry of ``X E_J M`` over time, by ``"row/column"`` label, each shape (N,).
-
-        NaN where the entry does not exist at a time (the joint is not jammed
-        there, or conditions 1 or 2 failed).
-        """
-        entries: dict[str, np.ndarray] = {}
-        for k, (batch, i) in enumerate(self._rows):
-            matrix = batch.jamming_matrix(i)
-            if matrix is None:
-                continue
-            for r, row in enumerate(matrix.rows):
-                for c, column in enumerate(matrix.columns):
-                    label = f"{row}/{column}"
-                    if label not in entries:
-                        entries[label] = np.full(len(self._rows), np.nan)
-                    entries[label][k] = matrix.values[r, c]
-        return entries
-
-    def explain(self) -> str:
-        """A few readable lines: the intervals, and why the first unsafe point is unsafe."""
-        kind = "samples" if self.source == "samples" else f"points (changes refined to {self.tol:.2g} s)"
-        lines = [f"trajectory: {len(self.times)} {kind} over [{self.times[0]:.9g}, {self.times[-1]:.9g}] s"]
-        lines += [f"  {interval}" for interval in self.intervals]
-        if self.first_unsafe is None:
-            lines.append("jamming is impossible at every evaluated point")
-            return "\n".join(lines)
-        i = int(np.searchsorted(self.times, self.first_unsafe))
-        before = f" (after t = {self.times[i - 1]:.9g} s)" if i > 0 else ""
-        lines.append(f"first unsafe at t = {self.first_unsafe:.9g} s{before}:")
-        lines += ["  " + line for line in self.results[i].explain().splitlines()]
-        return "\n".join(lines)
-
-
 def check_trajectory(
     analyzer: JamAnalyzer,
     trajectory: np.ndarray | Mapping[str, object] | Path,
@@ -193,7 +92,9 @@ def check_trajectory(
             for a callable, the initial evaluation grid inside ``t_range``
             (default 101 equally spaced times).
         t_range: ``(t0, t1)`` [s] of a callable path.
-        tau: efforts of the passive and effort-controlled joints (default 0).
+        tau: efforts of the passive and effort-controlled joints [N, N·m], constant
+            (numbers by joint name, or shape (n_I,) in group-I order; default 0);
+            efforts that change along the plan are phases.
         jammed: the position-controlled joints that may jam (default: the
             moving ones). At a point where one of them stands still it is not
             jammed there.
@@ -234,7 +135,7 @@ def check_trajectory(
     v = sample_velocities(model, t, q)
     phase = plan.phase_of(t)
     rows = plan.analyze(t, q, v, phase)
-    return _report(t, q, v, phase, rows, float(tol), "samples")
+    return trajectory_report(t, q, v, phase, rows, float(tol), "samples")
 
 
 class _Plan:
@@ -261,7 +162,14 @@ class _Plan:
             own = p.analyzer or analyzer
             if own is not analyzer and list(own.model.names) != list(analyzer.model.names):
                 raise InputError(f"phases[{k}].analyzer", "its model has other joints than the trajectory's analyzer")
-            self.settings.append((own, tau if p.tau is None else p.tau, jammed if p.jammed is None else p.jammed))
+            efforts = tau if p.tau is None else p.tau
+            if _varying(own, efforts):
+                raise InputError(
+                    f"phases[{k}].tau" if p.tau is not None else "tau",
+                    "efforts are constant within a phase (numbers by joint name, or shape (n_I,)); "
+                    "give efforts that change along the plan as phases",
+                )
+            self.settings.append((own, efforts, jammed if p.jammed is None else p.jammed))
         self.lo, self.hi = lo, hi
 
     def edges(self, tol: float) -> np.ndarray:
@@ -290,6 +198,19 @@ class _Plan:
                 for row, i in enumerate(picked.tolist()):
                     rows[i] = (batch, row)
         return rows
+
+
+def _varying(analyzer: JamAnalyzer, efforts: Efforts | None) -> bool:
+    """True if ``efforts`` has a value per point (shape (B, ...)) rather than one per coordinate."""
+    if efforts is None:
+        return False
+    if not isinstance(efforts, Mapping):
+        return np.ndim(efforts) > 1
+    model = analyzer.model
+    return any(
+        np.ndim(value) > 1 or (np.ndim(value) == 1 and name in model.names and model.joints[model.getJointId(name)].nv == 1)
+        for name, value in efforts.items()
+    )
 
 
 def _jammed_groups(
@@ -371,26 +292,4 @@ def _refine(
         rows += plan.analyze(middle, q_new, v_new, phase_new)
         t = np.concatenate([t, middle])
         q, v, phase = np.concatenate([q, q_new]), np.concatenate([v, v_new]), np.concatenate([phase, phase_new])
-    return _report(t, q, v, phase, rows, tol, "path")
-
-
-def _report(
-    t: np.ndarray,
-    q: np.ndarray,
-    v: np.ndarray,
-    phase: np.ndarray,
-    rows: list[tuple[BatchResult, int]],
-    tol: float,
-    source: str,
-) -> TrajectoryReport:
-    verdicts = tuple(VERDICT_CODES[int(batch.verdict[i])] for batch, i in rows)
-    intervals: list[Interval] = []
-    start = 0
-    for k in range(1, len(t) + 1):
-        if k == len(t) or verdicts[k] is not verdicts[start]:
-            intervals.append(Interval(float(t[start]), float(t[k - 1]), verdicts[start]))
-            start = k
-    unsafe = next((float(t[k]) for k, verdict in enumerate(verdicts) if verdict is not Verdict.IMPOSSIBLE), None)
-    return TrajectoryReport(
-        t, verdicts, tuple(intervals), unsafe, q, v, phase, tol, source, tuple(rows)
-    )
+    return trajectory_report(t, q, v, phase, rows, tol, "path")

@@ -22,7 +22,8 @@ from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, emit, header, wrap
 from .exceptions import InputError, JampinError
 from .scene_file import load, resolve
-from .trajectory import TrajectoryReport, check_trajectory
+from .trajectory import check_trajectory
+from .trajectory_report import TrajectoryReport
 from .trajectory_files import read_trajectory
 from .trajectory_output import plot_trajectory, report_dict, write_report_csv
 

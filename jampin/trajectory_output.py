@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .trajectory import TrajectoryReport
+from .trajectory_report import TrajectoryReport
 from .trajectory_files import write_atomically
 from .verdict import Verdict
 

@@ -193,3 +193,15 @@ def test_explain_names_the_first_unsafe_point(analyzer):
     assert set(entries) == {"finger_joint/left_palm:z", "finger_joint/right_palm:z", "finger_joint/finger:z"}
     x03 = int(np.argmin(np.abs(block_x(report.times) - 0.3)))
     assert entries["finger_joint/left_palm:z"][x03] == pytest.approx(-2.4222, abs=1e-4)  # eq. (21)
+
+
+def test_efforts_are_constant_within_a_phase(analyzer):
+    t = np.linspace(0.0, 1.0, 5)
+    with pytest.raises(InputError, match="tau: efforts are constant within a phase"):
+        check_trajectory(analyzer, push_samples(t), times=t, tau=np.zeros((5, 3)))
+    with pytest.raises(InputError, match=r"phases\[1\].tau: efforts are constant"):
+        check_trajectory(
+            analyzer, push_samples(t), times=t, phases=[Phase(0.0), Phase(0.5, tau={"block_planar": np.zeros((5, 3))})]
+        )
+    moved = check_trajectory(analyzer, push_samples(t), times=t, tau={"block_planar": [0.0, 0.0, 0.0]})
+    assert moved.verdicts == check_trajectory(analyzer, push_samples(t), times=t).verdicts
