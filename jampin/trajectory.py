@@ -175,7 +175,8 @@ class _Plan:
     def edges(self, tol: float) -> np.ndarray:
         """Times where each inner phase begins, and its predecessor's last point ``tol/2`` before."""
         inner = self.starts[(self.starts > self.lo) & (self.starts < self.hi)]
-        return np.concatenate([inner, inner - tol / 2.0])
+        before = inner - tol / 2.0
+        return np.concatenate([inner, before[before > self.lo]])
 
     def phase_of(self, t: np.ndarray) -> np.ndarray:
         """Phase index of each time, shape (len(t),)."""
