@@ -17,10 +17,11 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .cli_commands import parse_assignments
+from .cli_commands import output_run, parse_assignments
 from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, emit, header, wrap
 from .exceptions import InputError, JampinError
+from .output_files import output_path, sha256
 from .scene_file import load, resolve
 from .trajectory import check_trajectory
 from .trajectory_report import TrajectoryReport
@@ -61,13 +62,19 @@ def command_trajectory(args: argparse.Namespace) -> int:
         print(json.dumps(document | report_dict(report), indent=1))
     else:
         emit(header(file, values) + report_lines(report, path, code))
-    if args.out:
+    if args.out:  # names made safe (inside --out), files atomic, a manifest of the run
         folder = Path(args.out)
-        for written in (
-            write_report_csv(report, folder / f"{file.name}_trajectory.csv"),
-            plot_trajectory(report, folder / f"{file.name}_trajectory.png", f"{file.name}: {path.name}"),
-        ):
-            print(f"wrote {written}", file=sys.stderr)
+        details = {
+            "parameters": values,
+            "trajectory": {"path": str(path.resolve()), "sha256": sha256(path)},
+            "exit_code": code,
+        }
+        with output_run(args, file.name, "_trajectory", {file.name: file.path}, details) as run:
+            table = write_report_csv(report, output_path(folder, file.name, "_trajectory.csv"))
+            print(f"wrote {run.add(table)}", file=sys.stderr)
+            picture = output_path(folder, file.name, "_trajectory.png")
+            plot_trajectory(report, picture, f"{file.name}: {path.name}")
+            print(f"wrote {run.add(picture)}", file=sys.stderr)
     return code
 
 

@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import csv
 import math
-import os
-import tempfile
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -27,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import InputError
+from .output_files import atomic_file, write_text
 
 SUFFIXES = (".csv", ".npz")
 
@@ -198,33 +197,9 @@ def write_trajectory(path: str | Path, model: pin.Model, times: Sequence[float] 
     if q.shape != (len(times), len(names)):
         raise InputError("q", f"expected shape ({len(times)}, {len(names)}), got {q.shape}")
     if path.suffix.lower() == ".npz":
-        def write(temporary: Path) -> None:
-            with temporary.open("wb") as handle:  # savez would append .npz to a path
-                np.savez(handle, t=times, q=q, names=np.array(names))
-    else:
-        def write(temporary: Path) -> None:
-            lines = [",".join(["t", *names])]
-            lines += [",".join(repr(float(x)) for x in (t, *row)) for t, row in zip(times, q)]
-            temporary.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    return write_atomically(path, write)
-
-
-def write_atomically(path: Path, write) -> Path:
-    """Call ``write(temporary path)`` for a file beside ``path``, then rename it to ``path``.
-
-    A reader never sees a partial file, and a failure leaves no file behind.
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(handle)
-    temporary = Path(name)
-    try:
-        write(temporary)
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(temporary, 0o666 & ~mask)  # mkstemp makes it private; give it a normal file's mode
-        os.replace(temporary, path)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-    return path
+        with atomic_file(path, "wb") as handle:  # savez would append .npz to a path
+            np.savez(handle, t=times, q=q, names=np.array(names))
+        return path
+    lines = [",".join(["t", *names])]
+    lines += [",".join(repr(float(x)) for x in (t, *row)) for t, row in zip(times, q)]
+    return write_text(path, "\n".join(lines) + "\n")

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .output_files import write_text
 from .trajectory_report import TrajectoryReport
-from .trajectory_files import write_atomically
 from .verdict import Verdict
 
 
@@ -33,7 +33,7 @@ def write_report_csv(report: TrajectoryReport, path: str | Path) -> Path:
     writer = csv.writer(text, lineterminator="\n")
     writer.writerow(header)
     writer.writerows(rows)
-    return write_atomically(Path(path), lambda temporary: temporary.write_text(text.getvalue(), encoding="utf-8"))
+    return write_text(Path(path), text.getvalue())
 
 
 def report_dict(report: TrajectoryReport) -> dict[str, object]:
@@ -93,4 +93,5 @@ def plot_trajectory(report: TrajectoryReport, path: str | Path, title: str = "")
     if entries:
         axes[2].legend(fontsize=7, ncol=3, loc="best")
     fig.tight_layout()
-    return write_atomically(Path(path), lambda temporary: save_png(plt, fig, temporary))
+    save_png(plt, fig, Path(path))  # atomic: jampin.output_files
+    return Path(path)

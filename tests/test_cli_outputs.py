@@ -195,3 +195,27 @@ def test_the_table_is_written_before_the_refinement(tmp_path, capsys, monkeypatc
     manifest = json.loads((tmp_path / "block_in_palm_sweep.manifest.json").read_text())
     assert manifest["status"] == "interrupted"
     assert [f["name"] for f in manifest["files"]] == ["block_in_palm_sweep.csv"]
+
+
+def test_trajectory_files_stay_in_out_and_have_a_manifest(tmp_path, capsys):
+    from jampin.scenes import block_in_palm
+    from jampin.trajectory_files import write_trajectory
+
+    t = np.linspace(0.0, 0.5, 6)
+    x = 0.3 + 0.7 * t
+    q = np.column_stack([x, 0 * x, 1 + 0 * x, 0 * x, np.arctan2(1.0, x)])
+    trajectory = write_trajectory(tmp_path / "push.npz", block_in_palm().analyzer.model, t, q)
+    scene = renamed(tmp_path, "../x")
+    out = tmp_path / "a" / "out"
+    run = run_main(capsys, "trajectory", str(scene), str(trajectory), "--out", str(out))
+    assert run.returncode == 0, run.stderr
+    assert sorted(p.name for p in out.iterdir()) == [
+        "x_trajectory.csv",
+        "x_trajectory.manifest.json",
+        "x_trajectory.png",
+    ]
+    assert sorted(p.name for p in (tmp_path / "a").iterdir()) == ["out"]
+    manifest = json.loads((out / "x_trajectory.manifest.json").read_text())
+    assert manifest["status"] == "complete"
+    assert manifest["trajectory"]["sha256"] == digest(trajectory)
+    assert {f["name"] for f in manifest["files"]} == {"x_trajectory.csv", "x_trajectory.png"}
