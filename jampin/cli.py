@@ -6,6 +6,7 @@ Subcommands (``jampin --help``, ``docs/cli.md``):
 * ``jampin sweep SCENE [--param NAME=LO:HI[:N]]``: verdicts along a parameter;
 * ``jampin scenes [NAME]``: list the bundled scene files, or print one;
 * ``jampin describe SCENE``: joints, roles, collision objects and contacts at the plan;
+* ``jampin trajectory SCENE [TRAJECTORY]``: verdict intervals along a trajectory file;
 * ``jampin demo`` (also ``jampin`` alone): the main job on every bundled scene.
 
 SCENE is a path to a TOML scene file or the name of a bundled one.
@@ -28,8 +29,16 @@ from .cli_commands import (
     command_scenes,
     command_sweep,
 )
-from .cli_exit import EXIT_CODES, EXIT_IMPOSSIBLE, EXIT_USAGE, UsageError, exit_code
+from .cli_exit import (
+    EXIT_CODES,
+    EXIT_IMPOSSIBLE,
+    EXIT_INTERRUPTED,
+    EXIT_USAGE,
+    UsageError,
+    exit_code,
+)
 from .exceptions import JampinError
+from .trajectory_command import command_trajectory, trajectory_arguments
 
 __all__ = ["COMMANDS", "EXIT_CODES", "UsageError", "exit_code", "main", "parser"]
 
@@ -137,6 +146,12 @@ COMMANDS: tuple[Command, ...] = (
         "points of a scene at its plan: the names and places a scene file can use",
     ),
     Command(
+        "trajectory",
+        "verdict intervals along a trajectory file (CSV or .npz of t, q)",
+        trajectory_arguments,
+        command_trajectory,
+    ),
+    Command(
         "scenes",
         "list the bundled scene files, or print one",
         scenes_arguments,
@@ -184,13 +199,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jampin`` console script and ``python -m jampin``; returns the exit code."""
     arguments = parser()
     args = arguments.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
     if args.command is None:
-        args = arguments.parse_args(["demo", *([] if argv is None else argv)])
+        words = ["demo", *words]
+        args = arguments.parse_args(words)
+    args.argv = words
     try:
         return args.run(args)
     except (UsageError, JampinError) as error:
         print(f"jampin: error: {error}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:  # files are whole or absent (atomic writes); no traceback
+        ending = "\n" if sys.stderr.isatty() else ""  # after a progress bar's line
+        print(f"{ending}jampin: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())

@@ -22,20 +22,21 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .analyzer import JamAnalyzer
 from .exceptions import JampinError
 from .result import JamResult
 from .scene_build import BuiltScene, build_scene
 from .scene_expression import RESERVED
 from .scene_reader import Reader, SceneFileError
+from .scene_robot import scene_path
 from .scene_values import (
     CONFIGURATION,
+    MAX_SAMPLES,
     SweepSpec,
+    check_count,
     configuration_vector,
     joint_values,
-    sweep_values,
+    sweep_spec,
 )
 from .scenes.scene import PlanPoint
 
@@ -46,6 +47,7 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 
 __all__ = [
     "CONFIGURATION",
+    "MAX_SAMPLES",
     "BuiltScene",
     "SceneFile",
     "SceneFileError",
@@ -57,7 +59,7 @@ __all__ = [
 ]
 
 FORMAT = 1
-PLAN_KEYS = ("q", "v", "tau", "jammed")
+PLAN_KEYS = ("q", "v", "tau", "jammed", "trajectory")
 SECTIONS = {
     "scene": "name, description and format of the file",
     "parameters": "named numbers that values elsewhere may use",
@@ -144,9 +146,13 @@ class SceneFile:
                 raise reader.error(
                     "configurations", "must be a non-empty array of configurations", configurations
                 )
-            return SweepSpec(CONFIGURATION, np.arange(len(configurations), dtype=float))
+            if check_count(len(configurations), "configurations"):
+                raise reader.error(
+                    "configurations", check_count(len(configurations), "configurations")
+                )
+            return SweepSpec(CONFIGURATION, len(configurations))
         name = reader.string("parameter", sorted(parameters))
-        return SweepSpec(name, sweep_values(reader, "range", "samples", "values"))
+        return sweep_spec(reader, name, "range", "samples", "values")
 
     def values(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
         """The parameter values: the file's defaults with ``overrides`` applied.
@@ -227,13 +233,24 @@ class SceneFile:
             if "tau" in source("tau").table
             else None
         )
-        jammed = None
-        if "jammed" in source("jammed").table:
-            reader = source("jammed")
-            jammed = reader.raw("jammed")
-            if not isinstance(jammed, list) or not all(isinstance(j, str) for j in jammed):
-                raise reader.error("jammed", "must be an array of joint names", jammed)
-        return PlanPoint(q, v, tau, jammed)
+        return PlanPoint(q, v, tau, _jammed(source("jammed")))
+
+    def trajectory_plan(
+        self, built: BuiltScene, overrides: Mapping[str, float] | None = None
+    ) -> tuple[Path | None, dict[str, float | np.ndarray] | None, list[str] | None]:
+        """``[plan] trajectory`` (a trajectory file relative to this file, or None), ``tau`` and ``jammed``.
+
+        ``q`` and ``v`` are not needed: the trajectory gives both.
+
+        Raises:
+            SceneFileError: a key of ``plan`` is wrong, or the trajectory file does not exist.
+        """
+        plan = self._reader(self.document, self.values(overrides)).child("plan")
+        plan.check_keys(PLAN_KEYS)
+        path = scene_path(plan, "trajectory") if "trajectory" in plan.table else None
+        model = built.analyzer.model
+        tau = joint_values(plan.child("tau"), model) if "tau" in plan.table else None
+        return path, tau, _jammed(plan)
 
     def analyze(self, overrides: Mapping[str, float] | None = None) -> JamResult:
         """Analyse the file's ``[plan]`` at the given parameter values."""
@@ -285,6 +302,16 @@ class SceneFile:
         return analyze
 
 
+def _jammed(reader: Reader) -> list[str] | None:
+    """``jammed`` of a plan table: a list of joint names, or None when absent."""
+    if "jammed" not in reader.table:
+        return None
+    jammed = reader.raw("jammed")
+    if not isinstance(jammed, list) or not all(isinstance(j, str) for j in jammed):
+        raise reader.error("jammed", "must be an array of joint names", jammed)
+    return jammed
+
+
 def load(path: str | Path) -> SceneFile:
     """Read and check a scene file.
 
@@ -300,6 +327,12 @@ def load(path: str | Path) -> SceneFile:
             document = tomllib.load(handle)
     except tomllib.TOMLDecodeError as error:
         raise SceneFileError(path, "", f"is not valid TOML: {error}") from None
+    except ValueError as error:  # an integer of more than 4300 digits
+        raise SceneFileError(path, "", f"is not valid TOML: {error}") from None
+    except RecursionError:  # arrays or inline tables nested about a thousand deep
+        raise SceneFileError(
+            path, "", "is not valid TOML: arrays or inline tables nested too deeply"
+        ) from None
     return SceneFile(path, document)
 
 
