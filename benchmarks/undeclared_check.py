@@ -1,8 +1,8 @@
 """Cost of checking the undeclared collision pairs (GeometryContacts(check_undeclared=...)).
 
 Runs the panda_push analysis (129 undeclared pairs: the Panda's link meshes, the
-finger boxes, the box and the table) with the check on and off, side by side,
-and prints the median time per analysis and their ratio.
+finger boxes, the box and the table) with the check on and off, interleaved,
+and prints the median CPU time per analysis and their ratio.
 
     python benchmarks/undeclared_check.py
 """
@@ -17,21 +17,8 @@ import jampin.geometry as geometry
 from jampin.scenes.panda_push import panda_push
 
 
-def median_microseconds(repeats: int = 300) -> float:
-    scene = panda_push()
-    point, analyzer = scene.plan(0.0), scene.analyzer
-    for _ in range(20):
-        analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
-        times.append(time.perf_counter() - start)
-    return float(np.median(times)) * 1e6
-
-
-def main() -> None:
-    on = median_microseconds()
+def scene_without_check():
+    """panda_push with ``check_undeclared=False`` in its GeometryContacts."""
     original = geometry.GeometryContacts.__init__
 
     def without_check(self, *args, **options):
@@ -40,10 +27,24 @@ def main() -> None:
 
     geometry.GeometryContacts.__init__ = without_check
     try:
-        off = median_microseconds()
+        return panda_push()
     finally:
         geometry.GeometryContacts.__init__ = original
-    print(f"panda_push analyze: check on {on:.0f} us, off {off:.0f} us, ratio {on / off:.2f}")
+
+
+def main(repeats: int = 400) -> None:
+    scenes = {"on": panda_push(), "off": scene_without_check()}
+    point = scenes["on"].plan(0.0)
+    times: dict[str, list[float]] = {"on": [], "off": []}
+    for k in range(repeats + 20):  # interleaved, so both see the same machine load
+        for name, scene in scenes.items():
+            start = time.thread_time()  # CPU time of this thread: robust to a shared machine
+            scene.analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
+            if k >= 20:
+                times[name].append(time.thread_time() - start)
+    on, off = (float(np.median(times[n])) * 1e6 for n in ("on", "off"))
+    print(f"panda_push analyze (median CPU time of {repeats}, interleaved): check on {on:.0f} us, "
+          f"off {off:.0f} us, ratio {on / off:.2f}")
 
 
 if __name__ == "__main__":
