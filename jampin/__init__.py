@@ -20,13 +20,8 @@ from .exceptions import (
     RoleError,
     UnknownNameError,
 )
-from .friction import (
-    CriticalFriction,
-    IntervalVerdict,
-    critical_friction,
-    verdict_over_intervals,
-    with_friction,
-)
+from .friction import CriticalFriction, critical_friction, with_friction
+from .friction_box import IntervalVerdict, verdict_over_intervals
 from .jamming_matrix import JammingMatrix
 from .report import plan_report
 from .result import Conditioning, JamResult

@@ -18,13 +18,13 @@ problem can get both.
 
 from __future__ import annotations
 
-import time
+import functools
 from dataclasses import dataclass
 
-import clarabel
 import numpy as np
-from scipy import sparse
 
+from . import solvers
+from .solvers import LinearProgram, SolverCache
 from .tolerances import Tolerances
 from .verdict import Verdict
 
@@ -226,99 +226,54 @@ def _checked_witness(
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, claimed, method, status, seconds)
 
 
-def margin_program(normalized: np.ndarray, n_y: int):
-    """The margin LP in Clarabel's form: variables ``[c, t]``, minimize ``−t``.
+@functools.lru_cache(maxsize=256)
+def _margin_constants(m: int, k: int, n_y: int) -> tuple[np.ndarray, ...]:
+    """Cost, right-hand side and bounds of the margin LP (read-only, shared by identity)."""
+    cost = np.zeros(k + 1)
+    cost[k] = -1.0
+    lower = np.concatenate([-np.ones(n_y), np.zeros(k - n_y), [-np.inf]])
+    upper = np.concatenate([np.ones(k), [np.inf]])
+    empty = np.zeros((0, k + 1))
+    arrays = (cost, np.zeros(m), empty, np.zeros(0), lower, upper)
+    for array in arrays:
+        array.flags.writeable = False
+    return arrays
 
-    Constraints ``A x + s = b``, ``s ≥ 0``: ``t − N c ≤ 0`` (rows, whose duals
-    are the certificate), ``c ≤ 1``, ``−c_y ≤ 1``, ``−c_z ≤ 0``.
-    Returns ``(P, q, A, b, cones)``.
+
+def margin_problem(normalized: np.ndarray, n_y: int) -> LinearProgram:
+    """The margin LP: variables ``[c, t]``, minimize ``−t``.
+
+    ``t − N c ≤ 0`` (the rows, whose duals are the certificate), ``−1 ≤ c_y ≤ 1``,
+    ``0 ≤ c_z ≤ 1``, ``t`` free. ``normalized`` is N, shape (m, k).
     """
     m, k = normalized.shape
-    data, indices, indptr = _margin_csc(m, k)
-    _fill_margin_values(data, normalized)
-    b = np.concatenate([np.zeros(m), np.ones(k), np.ones(n_y), np.zeros(k - n_y)])
-    q = np.zeros(k + 1)
-    q[k] = -1.0
-    A = sparse.csc_matrix((data, indices, indptr), shape=(m + 2 * k, k + 1))
-    P = sparse.csc_matrix((k + 1, k + 1))
-    return P, q, A, b, [clarabel.NonnegativeConeT(m + 2 * k)]
+    cost, b_ub, a_eq, b_eq, lower, upper = _margin_constants(m, k, n_y)
+    a_ub = np.empty((m, k + 1))
+    np.negative(normalized, out=a_ub[:, :k])
+    a_ub[:, k] = 1.0
+    return LinearProgram(cost, a_ub, b_ub, a_eq, b_eq, lower, upper)
 
 
-class MarginPrograms:
-    """Clarabel solvers of the margin LP, set up once per shape and then updated.
-
-    The LP of :func:`margin_program` has a sparsity pattern fixed by
-    ``(rows, columns, n_y)`` when the ``−N`` block is stored dense (explicit
-    zeros kept: the CSC arrays are built here, not by scipy, which would drop
-    them). So each shape is set up once and later problems only overwrite the
-    values of ``A`` (``solver.update(A=...)``; presolve is off so updates are
-    allowed; with no infinite bounds it would remove nothing).
-    """
-
-    def __init__(self) -> None:
-        self._solvers: dict[tuple[int, int, int], tuple[object, np.ndarray]] = {}
-        self.setups = 0
-        self.updates = 0
-
-    def solve(self, normalized: np.ndarray, n_y: int):
-        """Solve the margin LP of ``normalized`` (m, k); returns Clarabel's solution."""
-        m, k = normalized.shape
-        key = (m, k, n_y)
-        entry = self._solvers.get(key)
-        if entry is None:
-            settings = clarabel.DefaultSettings()
-            settings.verbose = False
-            settings.presolve_enable = False
-            P, q, A, b, cones = margin_program(normalized, n_y)
-            data = A.data  # the solver keeps this pattern; later problems overwrite its values
-            solver = clarabel.DefaultSolver(P, q, A, b, cones, settings)
-            self._solvers[key] = (solver, data)
-            self.setups += 1
-            return solver.solve()
-        solver, data = entry
-        _fill_margin_values(data, normalized)
-        solver.update(A=data)
-        self.updates += 1
-        return solver.solve()
-
-
-def _margin_csc(m: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """CSC arrays of the margin LP's A with every entry of the ``−N`` block stored."""
-    indices = np.concatenate(
-        [np.concatenate([np.arange(m), [m + j, m + k + j]]) for j in range(k)] + [np.arange(m)]
-    ).astype(np.int64)
-    indptr = np.concatenate([np.arange(k + 1) * (m + 2), [k * (m + 2) + m]]).astype(np.int64)
-    data = np.ones(len(indices))
-    data[: k * (m + 2)].reshape(k, m + 2)[:, m + 1] = -1.0
-    return data, indices, indptr
-
-
-def _fill_margin_values(data: np.ndarray, normalized: np.ndarray) -> None:
-    m, k = normalized.shape
-    data[: k * (m + 2)].reshape(k, m + 2)[:, :m] = -normalized.T
+class MarginPrograms(SolverCache):
+    """The analyzer's Clarabel setups of the margin LP, one per shape (a :class:`SolverCache`)."""
 
 
 def _decide_by_lp(
-    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: MarginPrograms | None = None
+    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: SolverCache | None = None
 ) -> Decision:
+    """The margin LP (Clarabel), its witness or certificate re-checked here by numpy."""
     m, k = normalized.shape
-    start = time.perf_counter()
-    if programs is None:
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        solution = clarabel.DefaultSolver(*margin_program(normalized, n_y), settings).solve()
-    else:
-        solution = programs.solve(normalized, n_y)
-    seconds = time.perf_counter() - start
-    status = str(solution.status)
-    x, z = np.asarray(solution.x), np.asarray(solution.z)
+    solution = solvers.solve(margin_problem(normalized, n_y), programs)
+    seconds = solution.setup_seconds + solution.solve_seconds
+    status = solution.raw_status
+    x = solution.x
     if x.shape != (k + 1,) or not np.isfinite(x).all():
         return Decision(Verdict.UNDETERMINED, np.nan, None, None, np.inf, "lp", status, seconds)
     witness = np.clip(x[:k], -1.0, 1.0)
     witness[n_y:] = np.maximum(witness[n_y:], 0.0)
     if witness_margin(normalized, n_y, witness) >= tolerances.witness_margin:
         return _checked_witness(normalized, n_y, witness, tolerances, "lp", status, seconds, x[k])
-    certificate = _certificate_from_duals(normalized, n_y, z[:m])
+    certificate = _certificate_from_duals(normalized, n_y, solution.ub_duals)
     residual = certificate_residual(normalized, n_y, certificate)
     if not residual <= tolerances.certificate_residual:
         for polished in (refine_certificate(normalized, n_y, certificate), nonnegative_certificate(normalized, n_y)):

@@ -41,26 +41,33 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-import clarabel
 import numpy as np
 import pinocchio as pin
-from scipy import sparse
 
 from .analyzer import JamAnalyzer
-from .contact import BoundContacts, ContactSource, Mode, bind_all
+from .contact import BoundContacts, ContactSource, bind_all
 from .exceptions import InputError, JampinError, UnknownNameError
+from .holding import bound_holding_efforts, holding_efforts
 from .kinematics import contact_kinematics
+from .ranking import impossibility_margin, scaled_conditioning, stability_slack
 from .result import JamResult
 from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
-from .stability import (
-    constraint_matrix,
-    plane_normal,
-    rows_per_contact,
-    sliding_directions,
-    wrench_matrix,
-)
+from .solvers import SolverCache
+from .stability import constraint_matrix, plane_normal
 from .tolerances import Tolerances
 from .verdict import Verdict
+
+__all__ = [
+    "ComplianceSearch",
+    "RoleAssignment",
+    "assignment_count",
+    "bound_holding_efforts",
+    "holding_efforts",
+    "impossibility_margin",
+    "scaled_conditioning",
+    "search_roles",
+    "stability_slack",
+]
 
 DEFAULT_LIMIT = 5000
 DEFAULT_MAX_CONDITION = 1e6
@@ -243,8 +250,9 @@ def search_roles(
             f"{count} assignments (C({len(candidates)}, {n_effort})) exceed limit={limit}; "
             "fix the roles of some candidate joints or raise the limit",
         )
+    cache = SolverCache()  # every assignment's impossibility-margin LP has the same shape
     tried = [
-        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition)
+        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition, cache)
         for effort in itertools.combinations(candidates, n_effort)
     ]
     impossible = sorted(
@@ -266,138 +274,6 @@ def search_roles(
     )
 
 
-def holding_efforts(
-    model: pin.Model,
-    contacts: Sequence[ContactSource],
-    q: Sequence[float] | np.ndarray,
-    v: Sequence[float] | np.ndarray,
-    intensities: Sequence[float] | np.ndarray,
-    plane: str | Sequence[float] | None = None,
-) -> dict[str, float]:
-    """Efforts that hold the system in equilibrium with given contact intensities.
-
-    ``τ = g(q) − Φ c`` (eq. 2) for every joint with one velocity coordinate,
-    with Φ built for the sliding directions of the motion ``v``. Used as
-    ``tau`` in :func:`search_roles`, every first-order stable assignment then
-    has exactly the intensities ``c`` (the effort joints supply their part of
-    ``τ``, the position joints the rest), so assignments differ only in their
-    jamming matrix.
-
-    Args:
-        intensities: desired applicable intensities c_A [N], in the order of
-            :attr:`JamAnalyzer.intensity_labels` (3 per rolling contact, 2 in
-            a plane, 1 per sliding contact).
-    """
-    return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)
-
-
-def bound_holding_efforts(
-    model: pin.Model,
-    bound: Sequence[BoundContacts],
-    q: Sequence[float] | np.ndarray,
-    v: Sequence[float] | np.ndarray,
-    intensities: Sequence[float] | np.ndarray,
-    plane: str | Sequence[float] | None = None,
-) -> dict[str, float]:
-    """:func:`holding_efforts` for contacts already bound to ``model`` (no re-binding)."""
-    modes = [m for c in bound for m in c.modes]
-    names = [n for c in bound for n in c.names]
-    mu = np.concatenate([c.mu for c in bound])
-    normal = plane_normal(plane)
-    data = model.createData()
-    q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-    kinematics = contact_kinematics(model, data, q, bound)
-    directions = sliding_directions(kinematics, v, modes, names, Tolerances().slip)
-    wrench = wrench_matrix(kinematics, modes, mu, directions, normal)
-    c = np.asarray(intensities, dtype=float)
-    if c.shape != (wrench.shape[1],):
-        raise InputError("intensities", f"expected shape ({wrench.shape[1]},), got {c.shape}")
-    efforts = pin.computeGeneralizedGravity(model, data, q) - wrench @ c
-    return {
-        model.names[j]: float(efforts[model.joints[j].idx_v])
-        for j in joints_with_velocity(model)
-        if model.joints[j].nv == 1
-    }
-
-
-def impossibility_margin(normalized: np.ndarray, n_y: int) -> float:
-    """``s* = max { s : λ ≥ 0, Σλ = 1, N_yᵀλ = 0, N_zᵀλ ≤ −s }`` (NaN if the LP fails).
-
-    ``s* ≥ 0`` iff jamming is impossible for the row-normalized jamming
-    matrix ``N`` (Motzkin); ``−inf`` if no ``λ`` has ``N_yᵀλ = 0``.
-    Variables ``[λ, s]``; Clarabel minimizes ``−s``.
-    """
-    m, k = normalized.shape
-    n_z = k - n_y
-    rows = [
-        np.hstack([np.ones((1, m)), np.zeros((1, 1))]),  # Σλ = 1
-        np.hstack([normalized[:, :n_y].T, np.zeros((n_y, 1))]),  # N_yᵀλ = 0
-        np.hstack([normalized[:, n_y:].T, np.ones((n_z, 1))]),  # N_zᵀλ + s ≤ 0
-        np.hstack([-np.eye(m), np.zeros((m, 1))]),  # λ ≥ 0
-    ]
-    A = sparse.csc_matrix(np.vstack(rows))
-    b = np.concatenate([[1.0], np.zeros(n_y + n_z + m)])
-    cones = [clarabel.ZeroConeT(1 + n_y), clarabel.NonnegativeConeT(n_z + m)]
-    q = np.zeros(m + 1)
-    q[m] = -1.0
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    solution = clarabel.DefaultSolver(sparse.csc_matrix((m + 1, m + 1)), q, A, b, cones, settings).solve()
-    if solution.status == clarabel.SolverStatus.PrimalInfeasible:
-        return -np.inf
-    if solution.status not in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
-        return np.nan
-    weights = _polish(normalized, n_y, np.asarray(solution.x[:m]), float(solution.x[m]))
-    combined = normalized.T @ weights
-    # the value the λ actually achieves, not the solver's claim
-    if np.abs(combined[:n_y]).sum() > 1e-9:
-        return np.nan
-    return float(-np.max(combined[n_y:]))
-
-
-def _polish(normalized: np.ndarray, n_y: int, weights: np.ndarray, value: float) -> np.ndarray:
-    """Solve the optimal face exactly: support of λ, y-columns zero, active z-columns at −s."""
-    weights = np.maximum(weights, 0.0)
-    weights /= weights.sum()
-    support = weights > 1e-7 * weights.max()
-    combined = normalized.T @ weights
-    active = np.flatnonzero(combined[n_y:] > -value - 1e-6) + n_y
-    columns = list(range(n_y)) + list(active)
-    k = int(support.sum())
-    # unknowns [λ_S, s]: N_yᵀλ = 0, N_activeᵀλ + s = 0, Σλ = 1
-    system = np.zeros((len(columns) + 1, k + 1))
-    system[: len(columns), :k] = normalized[support][:, columns].T
-    system[n_y : len(columns), k] = 1.0
-    system[-1, :k] = 1.0
-    rhs = np.zeros(len(columns) + 1)
-    rhs[-1] = 1.0
-    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
-    polished = np.zeros_like(weights)
-    polished[support] = solution[:k]
-    if np.any(polished < 0.0) or abs(polished.sum() - 1.0) > 1e-12:
-        return weights
-    better = normalized.T @ polished
-    if np.abs(better[:n_y]).sum() <= np.abs(combined[:n_y]).sum() + 1e-12 and np.max(better[n_y:]) <= np.max(combined[n_y:]) + 1e-12:
-        return polished
-    return weights
-
-
-def stability_slack(result: JamResult, modes: Sequence[Mode], mu: np.ndarray, planar: bool) -> float:
-    """Smallest cone slack ``μ c_n − ‖c_t‖`` (rolling) or ``c_n`` (sliding) over ``max|c|``."""
-    c = result.intensities
-    if c is None:
-        return np.nan
-    scale = float(np.max(np.abs(c))) or 1.0
-    slack, start = np.inf, 0
-    for mode, m in zip(modes, mu):
-        count = rows_per_contact(mode, planar)
-        normal, tangential = c[start], c[start + 1 : start + count]
-        start += count
-        value = normal if mode is Mode.SLIDING else min(normal, m * normal - np.linalg.norm(tangential))
-        slack = min(slack, value / scale)
-    return float(slack)
-
-
 def _try(
     model: pin.Model,
     contacts: Sequence[ContactSource],
@@ -410,6 +286,7 @@ def _try(
     plane: str | Sequence[float] | None,
     tolerances: Tolerances,
     max_condition: float,
+    cache: SolverCache | None = None,
 ) -> RoleAssignment:
     roles = dict(fixed)
     roles.update({name: Role.EFFORT if name in effort else Role.POSITION for name in candidates})
@@ -430,58 +307,11 @@ def _try(
     margin = np.nan
     if result.verdict in (Verdict.IMPOSSIBLE, Verdict.UNDETERMINED):
         matrix = result.jamming_matrix
-        margin = impossibility_margin(matrix.normalized, matrix.n_y)
+        margin = impossibility_margin(matrix.normalized, matrix.n_y, cache)
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
     conditioning = scaled_conditioning(analyzer, q, result)
     well = max(conditioning) <= max_condition
     return RoleAssignment(effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning)
-
-
-def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
-    """How close ``A_I`` and ``Φ_I`` are to singular, scaled by the *whole* system's rows and columns.
-
-    A ranking measure, stricter than the analyzer's singularity test (which
-    scales each coordinate by its largest reach at one contact and compares a
-    condition number with 1e12): a column that is rounding noise (a joint that
-    moves the contact points only tangentially, e.g. a wrist spinning a tool
-    about its face normal) must count against a partition. Here every row of ``A`` is scaled by its norm over all
-    ``nv`` coordinates, every column ``j`` of ``A_I`` by the norm of the
-    contact-point motion ``‖D[:, :, j]‖`` the coordinate causes, and
-    ``Φ_I`` (rows: coordinates, columns: intensities) likewise by the
-    coordinate's ``‖D[:, :, j]‖`` and the intensity's column norm over all
-    coordinates; all scalings are by positive per-unit factors, so the figure
-    is still independent of units, but a negligible column stays negligible.
-    The figure is ``1 / σ_min`` of the scaled block (its entries are ≤ 1, so
-    ``σ_max ≤ √n``): unlike a condition number it also sees a block that is
-    rounding noise as a whole (a joint whose axis lies in the plane of all
-    contact forces feels none of them).
-
-    Returns:
-        ``(kinematics, statics)``; ``inf`` when a scale is zero.
-    """
-    bound = analyzer.bound_contacts
-    kinematics = contact_kinematics(analyzer.model, analyzer.model.createData(), q, bound)
-    constraints = constraint_matrix(kinematics, analyzer.modes, analyzer.plane)
-    one = analyzer.partition.group_one
-    motion = np.sqrt(np.sum(kinematics.jacobians**2, axis=(0, 1)))  # per coordinate, shape (nv,)
-    rows = np.linalg.norm(constraints, axis=1)
-    if np.any(rows == 0.0) or np.any(motion[one] == 0.0):
-        return np.inf, np.inf
-    kinematic = _inverse_smallest_singular_value(constraints[:, one] / rows[:, None] / motion[one])
-    if result.sliding_directions is None:
-        return kinematic, np.inf
-    wrench = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, result.sliding_directions, analyzer.plane)
-    columns = np.linalg.norm(wrench / np.where(motion > 0, motion, 1.0)[:, None], axis=0)
-    if np.any(columns == 0.0):
-        return kinematic, np.inf
-    static = _inverse_smallest_singular_value(wrench[one] / motion[one][:, None] / columns)
-    return kinematic, static
-
-
-def _inverse_smallest_singular_value(scaled: np.ndarray) -> float:
-    """``1 / σ_min`` of a block whose entries are at most 1 after whole-system scaling."""
-    smallest = float(np.linalg.svd(scaled, compute_uv=False)[-1])
-    return np.inf if smallest == 0.0 else 1.0 / smallest
 
 
 @dataclass(frozen=True)

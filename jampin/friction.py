@@ -17,21 +17,8 @@ every column of Φ_I and Φʸᶻ is affine in the μ of its own contact
 
 A multi-affine function on a box takes its minimum and maximum at vertices. So
 checking the 2ⁿ vertices of the box of the n uncertain coefficients proves a
-sign over the **whole** box. :func:`verdict_over_intervals` uses this:
-
-* ``impossible`` only when Δ has one strict sign at every vertex (so Φ_I is
-  invertible on the box), the stability conditions hold at every vertex in the
-  form above (sliding intensities compressive; planar rolling contacts
-  ``μ c_n ± c_t > 0``; in 3D the sufficient ``μ c_n ± c_t1 ± c_t2 > 0``), and one
-  λ ≥ 0, Σλ = 1 satisfies the Motzkin conditions at every vertex (found by an
-  LP and re-checked). This is a proof for every μ in the box, up to the same
-  rounding tolerance as the core's certificates.
-* ``possible`` when some μ in the box (a vertex or a sampled point) has a
-  verified witness; ``everywhere`` is True when one witness c works at every
-  vertex, hence on the whole box.
-* ``not-stable`` when Δ changes sign between vertices (Φ_I is singular
-  somewhere in the box) or some vertex or sample is not first-order stable.
-* ``undetermined`` otherwise; never ``impossible`` from samples.
+sign over the **whole** box: :mod:`jampin.friction_box` builds verdicts over
+friction intervals on this.
 
 Along the friction scale k (all μ multiplied by k), the same quantities are
 polynomials in k of degree at most n + 1, so the verdict of the row test and
@@ -41,7 +28,6 @@ first-order stability can change only at their real roots;
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
@@ -51,7 +37,6 @@ import pinocchio as pin
 
 from .analyzer import JamAnalyzer
 from .boundaries import Boundary, BoundarySearch, find_boundaries
-from .certificate import certificate_residual
 from .contact import BoundContacts, Mode
 from .exceptions import InputError, UnknownNameError
 from .kinematics import contact_kinematics
@@ -60,8 +45,6 @@ from .scenes.scene import PlanPoint
 from .stability import tangent_basis
 from .verdict import Verdict
 
-MAX_UNCERTAIN = 12  # 2**12 vertices
-SIGN_MARGIN = 1e-10  # relative margin for a strict sign of a vertex value
 
 
 # --------------------------------------------------------------------------- analyzers
@@ -286,271 +269,6 @@ def _efforts(analyzer: JamAnalyzer, tau) -> np.ndarray:
         joint = analyzer.model.joints[analyzer.model.getJointId(name)]
         full[joint.idx_v : joint.idx_v + joint.nv] = np.atleast_1d(np.asarray(value, dtype=float))
     return full[one]
-
-
-# --------------------------------------------------------------------------- interval verdicts
-
-
-@dataclass(frozen=True)
-class IntervalVerdict:
-    """A verdict for every friction coefficient in per-contact intervals.
-
-    Attributes:
-        verdict: ``impossible`` (proven for every μ in the box), ``possible``
-            (proven for at least one μ in the box: ``example_mu``), ``not-stable``
-            (some μ in the box is not first-order stable: ``example_mu``, or Φ_I
-            is singular somewhere in the box), ``undetermined`` (nothing proven).
-        mu_lo, mu_hi: the box, per contact point, shape (k,).
-        proof: how the verdict was established, one sentence.
-        everywhere: for ``possible``, True if one witness works on the whole box.
-        stable_on_box: first-order stability proven on the whole box.
-        certificate: for ``impossible``, λ over the rows of ``X E_J M`` valid at every μ.
-        witness: for ``possible`` everywhere, c valid at every μ.
-        example_mu: a μ in the box where the verdict (possible / not-stable) holds.
-        vertex_verdicts: the analyzer's verdict at each vertex (vertex order of ``vertices``).
-        vertices: the vertices examined, shape (V, k).
-        samples: number of interior points analysed (sampling only adds
-            ``possible`` / ``not-stable`` evidence, never ``impossible``).
-    """
-
-    verdict: Verdict
-    mu_lo: np.ndarray
-    mu_hi: np.ndarray
-    proof: str
-    everywhere: bool = False
-    stable_on_box: bool = False
-    certificate: np.ndarray | None = None
-    witness: np.ndarray | None = None
-    example_mu: np.ndarray | None = None
-    vertex_verdicts: tuple[Verdict, ...] = ()
-    vertices: np.ndarray | None = field(default=None, repr=False)
-    samples: int = 0
-
-
-def verdict_over_intervals(
-    analyzer: JamAnalyzer,
-    point: PlanPoint,
-    mu_lo: float | Sequence[float] | Mapping[str, float],
-    mu_hi: float | Sequence[float] | Mapping[str, float],
-    samples: int = 64,
-    seed: int = 0,
-) -> IntervalVerdict:
-    """The verdict at ``point`` valid for every μ with ``mu_lo ≤ μ ≤ mu_hi`` per contact.
-
-    Args:
-        analyzer: the analyzer (its own μ is not used).
-        point: configuration, plan and efforts (``scene.plan(s)``).
-        mu_lo, mu_hi: interval ends per contact point (scalar, sequence in
-            ``analyzer.contact_names`` order, or mapping by name).
-        samples: interior points analysed when the vertices prove nothing.
-        seed: seed of the interior sampling.
-
-    Returns:
-        An :class:`IntervalVerdict`; ``impossible`` only with a proof that covers the box.
-    """
-    lo, hi = friction_vector(analyzer, mu_lo), friction_vector(analyzer, mu_hi)
-    if np.any(lo > hi):
-        bad = [n for n, a, b in zip(analyzer.contact_names, lo, hi) if a > b]
-        raise InputError("mu_lo", f"lower ends exceed upper ends at {bad}")
-    free = np.flatnonzero(hi > lo)
-    if len(free) > MAX_UNCERTAIN:
-        raise InputError(
-            "mu_lo", f"at most {MAX_UNCERTAIN} uncertain coefficients ({len(free)} given)"
-        )
-    vertices = np.repeat(lo[None], 2 ** len(free), axis=0)
-    for row, corner in enumerate(itertools.product((0, 1), repeat=len(free))):
-        vertices[row, free] = np.where(np.array(corner, dtype=bool), hi[free], lo[free])
-    results = [analyze_point(with_friction(analyzer, mu), point) for mu in vertices]
-    verdicts = tuple(r.verdict for r in results)
-    common = dict(mu_lo=lo, mu_hi=hi, vertex_verdicts=verdicts, vertices=vertices)
-    kinematic = next(
-        (r for r in results if r.failure is not None and r.failure.condition == 1), None
-    )
-    if kinematic is not None:
-        return IntervalVerdict(
-            Verdict.NOT_STABLE,
-            proof="A_I is singular; kinematics do not depend on mu, so for every mu",
-            example_mu=lo,
-            **common,
-        )
-    reference = next((r for r in results if r.jamming_matrix is not None), results[0])
-    dependence = friction_dependence(analyzer, point, reference)
-    values = dependence.evaluate(vertices)
-    det = values["det"]
-    if not (
-        np.all(det > SIGN_MARGIN * values["hadamard"])
-        or np.all(det < -SIGN_MARGIN * values["hadamard"])
-    ):
-        return IntervalVerdict(
-            Verdict.NOT_STABLE,
-            proof="det Phi_I changes sign (or vanishes) between vertices, so Phi_I is singular "
-            "at some mu in the box",
-            example_mu=vertices[int(np.argmin(np.abs(det) / values["hadamard"]))],
-            **common,
-        )
-    unstable = [i for i, r in enumerate(results) if r.verdict is Verdict.NOT_STABLE]
-    if unstable:
-        return IntervalVerdict(
-            Verdict.NOT_STABLE,
-            proof="the analyzer finds a vertex of the box not first-order stable",
-            example_mu=vertices[unstable[0]],
-            **common,
-        )
-    stable = _stable_on_box(dependence, values, vertices, analyzer.tolerances.cone)
-    certificate = _box_certificate(values, dependence.n_y, analyzer.tolerances.certificate_residual)
-    if stable and certificate is not None:
-        return IntervalVerdict(
-            Verdict.IMPOSSIBLE,
-            proof="one Motzkin certificate holds at every vertex and det Phi_I keeps its sign; "
-            "both are multi-affine in mu, so it holds on the whole box",
-            stable_on_box=True,
-            certificate=certificate,
-            **common,
-        )
-    witness = _box_witness(values, dependence.n_y, analyzer.tolerances.witness_margin)
-    possible = [i for i, r in enumerate(results) if r.verdict is Verdict.POSSIBLE and r.verify()]
-    if possible:
-        return IntervalVerdict(
-            Verdict.POSSIBLE,
-            proof="verified witness at a vertex"
-            + (
-                "; one witness holds at every vertex, hence on the whole box"
-                if witness is not None
-                else ""
-            ),
-            everywhere=witness is not None and stable,
-            stable_on_box=stable,
-            witness=witness,
-            example_mu=vertices[possible[0]],
-            **common,
-        )
-    rng = np.random.default_rng(seed)
-    interior = lo + (hi - lo) * rng.random((samples, len(lo)))
-    for count, mu in enumerate(interior, start=1):
-        result = analyze_point(with_friction(analyzer, mu), point)
-        if result.verdict in (Verdict.POSSIBLE, Verdict.NOT_STABLE) and (
-            result.verdict is Verdict.NOT_STABLE or result.verify()
-        ):
-            return IntervalVerdict(
-                result.verdict,
-                proof=f"found at a sampled interior mu ({count} samples)",
-                stable_on_box=stable,
-                example_mu=mu,
-                samples=count,
-                **common,
-            )
-    reason = (
-        "first-order stability could not be proven on the box"
-        if not stable
-        else ("no single certificate covers every vertex")
-    )
-    return IntervalVerdict(
-        Verdict.UNDETERMINED,
-        proof=f"{reason}; no sampled mu ({samples}) gave possible or not-stable "
-        "(sampling never proves impossible)",
-        stable_on_box=stable,
-        samples=samples,
-        **common,
-    )
-
-
-def _stable_on_box(
-    dependence: FrictionDependence, values, vertices: np.ndarray, cone: float
-) -> bool:
-    """Conditions 2–3 at every vertex in multi-affine form (sufficient for the whole box)."""
-    sign = np.sign(values["det"][0])
-    scaled = values["intensities"] * values["det"][:, None] * sign  # c·|Δ|, multi-affine
-    margin = cone * np.max(np.abs(scaled), axis=1)
-    column = 0
-    for k, rolling in enumerate(dependence.rolling):
-        if rolling is None:
-            if np.any(scaled[:, column] <= margin):
-                return False
-            column += 1
-            continue
-        normal, tangents = scaled[:, rolling[0]], scaled[:, list(rolling[1:])]
-        for signs in itertools.product((-1.0, 1.0), repeat=tangents.shape[1]):
-            if np.any(vertices[:, k] * normal + tangents @ np.array(signs) <= margin):
-                return False
-        column += len(rolling)
-    return True
-
-
-def _box_certificate(values, n_y: int, residual: float) -> np.ndarray | None:
-    """λ ≥ 0, Σλ = 1 with λᵀ N_y(v) = 0 and λᵀ N_z(v) ≤ 0 at every vertex v, or None.
-
-    Works on ``N(v) |Δ(v)| / max|Δ|`` so that ``λᵀ N Δ`` (multi-affine) is what is
-    bounded; a row test is tried first, then an LP (HiGHS). The result is
-    re-checked: inside the box ``λᵀ N(μ) = λᵀ N Δ / Δ(μ)`` exceeds the vertex residual
-    by at most ``max|Δ| / min|Δ|`` (both extremes are at vertices), so the vertex
-    residual times that spread must stay within the tolerance times the largest row scale.
-    """
-    matrix = values["matrix"]  # (V, J, C)
-    magnitude = np.abs(values["det"])
-    weight = magnitude / np.max(magnitude)
-    scaled = matrix * weight[:, None, None]
-    scale = float(np.max(values["scale"])) / (np.max(magnitude) / np.min(magnitude))
-    n_rows = matrix.shape[1]
-    for j in range(n_rows):
-        candidate = np.zeros(n_rows)
-        candidate[j] = 1.0
-        if _certificate_residual(scaled, n_y, candidate) <= residual * scale:
-            return candidate
-    if n_rows == 1:
-        return None
-    from scipy.optimize import linprog  # heavy import, only for multi-row boxes
-
-    V, J, C = scaled.shape
-    equalities = [scaled[v, :, :n_y].T for v in range(V)]
-    a_eq = np.vstack(equalities + [np.ones((1, J))])
-    b_eq = np.concatenate([np.zeros(V * n_y), [1.0]])
-    a_ub = np.vstack([scaled[v, :, n_y:].T for v in range(V)])
-    solution = linprog(
-        np.zeros(J),
-        A_ub=a_ub,
-        b_ub=np.zeros(len(a_ub)),
-        A_eq=a_eq,
-        b_eq=b_eq,
-        bounds=[(0, None)] * J,
-        method="highs",
-    )
-    if solution.status != 0:
-        return None
-    candidate = np.maximum(solution.x, 0.0)
-    candidate /= candidate.sum()
-    if _certificate_residual(scaled, n_y, candidate) <= residual * scale:
-        return candidate
-    return None
-
-
-def _certificate_residual(scaled: np.ndarray, n_y: int, weights: np.ndarray) -> float:
-    """The largest residual of one certificate over the vertex matrices ``scaled`` (V, J, n_c)."""
-    return max(certificate_residual(matrix, n_y, weights) for matrix in scaled)
-
-
-def _box_witness(values, n_y: int, margin: float) -> np.ndarray | None:
-    """c (|c| ≤ 1, c_z ≥ 0) with N(v) c |Δ(v)| > 0 at every vertex, or None."""
-    from scipy.optimize import linprog  # heavy import, only when a box witness is sought
-
-    matrix = values["matrix"]
-    weight = np.abs(values["det"]) / np.max(np.abs(values["det"]))
-    norms = np.maximum(values["scale"], 1e-300)
-    rows = (matrix / norms[:, :, None] * weight[:, None, None]).reshape(-1, matrix.shape[2])
-    k = matrix.shape[2]
-    bounds = [(-1.0, 1.0)] * n_y + [(0.0, 1.0)] * (k - n_y) + [(None, None)]
-    a_ub = np.hstack([-rows, np.ones((len(rows), 1))])
-    objective = np.zeros(k + 1)
-    objective[-1] = -1.0
-    solution = linprog(
-        objective, A_ub=a_ub, b_ub=np.zeros(len(rows)), bounds=bounds, method="highs"
-    )
-    if solution.status != 0:
-        return None
-    witness = np.clip(solution.x[:k], -1.0, 1.0)
-    witness[n_y:] = np.maximum(witness[n_y:], 0.0)
-    if float(np.min(rows @ witness)) >= margin * float(np.min(weight)):
-        return witness
-    return None
 
 
 # --------------------------------------------------------------------------- friction scale

@@ -12,9 +12,9 @@ from jampin.friction import (
     analyze_point,
     critical_friction,
     friction_dependence,
-    verdict_over_intervals,
     with_friction,
 )
+from jampin.friction_box import verdict_over_intervals
 from jampin.scenes import block_in_palm, peg_in_hole
 
 
@@ -138,7 +138,7 @@ def test_interval_arguments(block):
 def test_box_certificate_combines_rows_when_no_single_row_works():
     # Two jammed rows, two vertices (pure linear algebra on the vertex values; no scene has two
     # jammed joints yet). Neither row is nonpositive, their average is, at both vertices.
-    from jampin.friction import _box_certificate
+    from jampin.friction_box import _box_certificate
 
     matrix = np.array([[[1.0, -2.0], [-2.0, 1.0]], [[0.5, -3.0], [-3.0, 0.5]]])
     values = dict(matrix=matrix, det=np.array([2.0, 1.0]), scale=np.ones((2, 2)))
@@ -162,7 +162,7 @@ def test_box_certificate_combines_rows_when_no_single_row_works():
 def test_stability_on_box_uses_the_inner_pyramid_for_3d_rolling_contacts():
     from types import SimpleNamespace
 
-    from jampin.friction import _stable_on_box
+    from jampin.friction_box import _stable_on_box
 
     dependence = SimpleNamespace(rolling=(None, (1, 2, 3)))
     vertices = np.array([[0.3, 0.5], [0.3, 0.9]])  # mu of the rolling contact: 0.5 and 0.9

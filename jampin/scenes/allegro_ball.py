@@ -38,12 +38,13 @@ from collections.abc import Mapping
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import linprog
 
+from .. import solvers
 from ..analyzer import JamAnalyzer
-from ..compliance import holding_efforts
+from ..holding import holding_efforts
 from ..exceptions import InputError
 from ..kinematics import contact_kinematics, point_jacobian
+from ..solvers import LinearProgram
 from ..stability import wrench_matrix
 from .fingertip import FingertipOnBall
 from .robot_data import load_example_robot
@@ -163,7 +164,8 @@ def grasp_intensities(analyzer: JamAnalyzer, q: np.ndarray, v: np.ndarray) -> np
 
     Maximizes ``t`` subject to the ball's equilibrium ``Φ_ball c = g_ball``,
     sliding intensities ``≥ t``, rolling ones ``μ c_n − |c_t1| − |c_t2| ≥ t``
-    (a pyramid inside the cone) and ``c_n ≤ MAX_GRASP_FORCE`` (HiGHS LP).
+    (a pyramid inside the cone) and ``c_n ≤ MAX_GRASP_FORCE`` (an LP of
+    :mod:`jampin.solvers`; its point is re-checked against the constraints).
 
     Returns:
         c [N] in ``analyzer.intensity_labels`` order.
@@ -201,16 +203,18 @@ def grasp_intensities(analyzer: JamAnalyzer, q: np.ndarray, v: np.ndarray) -> np
         inequalities.append(row)  # t − μ c_n + u_t1 + u_t2 ≤ 0  (sliding: t − c_n ≤ 0)
         bounds_rhs.append(0.0)
     equality = np.hstack([wrench[rows], np.zeros((6, m + 1))])
-    bounds = [
-        (0.0, MAX_GRASP_FORCE) if label.endswith(":n") else (-MAX_GRASP_FORCE, MAX_GRASP_FORCE)
-        for label in labels
-    ] + [(0.0, None)] * m + [(None, None)]
-    solution = linprog(
-        cost, A_ub=np.array(inequalities), b_ub=np.array(bounds_rhs), A_eq=equality,
-        b_eq=gravity[rows], bounds=bounds, method="highs",
+    normal = np.array([label.endswith(":n") for label in labels])
+    lower = np.r_[np.where(normal, 0.0, -MAX_GRASP_FORCE), np.zeros(m), -np.inf]
+    upper = np.r_[np.full(m, MAX_GRASP_FORCE), np.full(m + 1, np.inf)]
+    problem = LinearProgram.build(
+        cost, np.array(inequalities), np.array(bounds_rhs), equality, gravity[rows], lower, upper
     )
-    if solution.status != 0 or -solution.fun <= 0.0:
-        raise InputError("grasp", f"no grasp force holds the ball inside the friction cones ({solution.message})")
+    solution = solvers.solve(problem)
+    if not solution.found or problem.violation(solution.x) > 1e-7 or solution.x[-1] <= 0.0:
+        raise InputError(
+            "grasp",
+            f"no grasp force holds the ball inside the friction cones (solver: {solution.status.value})",
+        )
     return solution.x[:m]
 
 

@@ -1,0 +1,360 @@
+"""Linear programs: a problem in, a :class:`Solution` with its evidence out (Clarabel).
+
+Every linear program of the package goes through :func:`solve`: the margin LP
+of the decision (:mod:`jampin.certificate`), the impossibility margin of the
+role search (:mod:`jampin.compliance`), the certificates and witnesses over
+friction boxes (:mod:`jampin.friction_box`) and the grasp forces of the
+Allegro scene. A problem is
+
+    minimize costᵀx  subject to  A_eq x = b_eq,  A_ub x ≤ b_ub,  lower ≤ x ≤ upper
+
+(infinite bounds allowed). It is handed to Clarabel as ``A x + s = b`` with
+the rows ``[A_eq; A_ub; x ≤ upper (finite); −x ≤ −lower (finite)]``, the
+first block in the zero cone, the rest in the nonnegative cone. The ``A_eq``
+and ``A_ub`` blocks are stored dense (explicit zeros kept), so the sparsity
+pattern depends only on the problem's :attr:`LinearProgram.structure`; a
+:class:`SolverCache` keeps one set-up Clarabel solver per structure and later
+problems of the same structure only overwrite values (``solver.update``;
+presolve is off so updates are allowed).
+
+Every Clarabel status is mapped to a :class:`Status` explicitly. A status is
+evidence, never a verdict: callers re-check what they use with numpy.
+"""
+
+from __future__ import annotations
+
+import enum
+import time
+from dataclasses import dataclass, field
+
+import clarabel
+import numpy as np
+from scipy import sparse
+
+
+class Status(enum.Enum):
+    """What the solver says about a problem (Clarabel's status, by name)."""
+
+    SOLVED = "solved"
+    ALMOST_SOLVED = "almost solved"  # to the reduced accuracy of Clarabel's 'reduced' tolerances
+    INFEASIBLE = "infeasible"  # the duals are a Farkas certificate (to be re-checked)
+    ALMOST_INFEASIBLE = "almost infeasible"
+    UNBOUNDED = "unbounded"  # dual infeasible
+    ALMOST_UNBOUNDED = "almost unbounded"
+    ITERATION_LIMIT = "iteration limit"
+    TIME_LIMIT = "time limit"
+    NUMERICAL_ERROR = "numerical error"
+    INSUFFICIENT_PROGRESS = "insufficient progress"
+    INTERRUPTED = "interrupted"  # a termination callback stopped it
+    UNSOLVED = "unsolved"
+    UNKNOWN = "unknown"  # a status this mapping does not know (a newer Clarabel)
+
+
+_CLARABEL_STATUS = {
+    "Solved": Status.SOLVED,
+    "AlmostSolved": Status.ALMOST_SOLVED,
+    "PrimalInfeasible": Status.INFEASIBLE,
+    "AlmostPrimalInfeasible": Status.ALMOST_INFEASIBLE,
+    "DualInfeasible": Status.UNBOUNDED,
+    "AlmostDualInfeasible": Status.ALMOST_UNBOUNDED,
+    "MaxIterations": Status.ITERATION_LIMIT,
+    "MaxTime": Status.TIME_LIMIT,
+    "NumericalError": Status.NUMERICAL_ERROR,
+    "InsufficientProgress": Status.INSUFFICIENT_PROGRESS,
+    "CallbackTerminated": Status.INTERRUPTED,
+    "Unsolved": Status.UNSOLVED,
+}
+
+
+def map_status(raw: str) -> Status:
+    """The :class:`Status` of Clarabel's status name (``str(solution.status)``)."""
+    return _CLARABEL_STATUS.get(raw, Status.UNKNOWN)
+
+
+@dataclass(frozen=True)
+class LinearProgram:
+    """``min costᵀx`` s.t. ``A_eq x = b_eq``, ``A_ub x ≤ b_ub``, ``lower ≤ x ≤ upper``.
+
+    Attributes:
+        cost: shape (n,).
+        A_ub, b_ub: shape (m, n) and (m,) (m may be 0).
+        A_eq, b_eq: shape (p, n) and (p,) (p may be 0).
+        lower, upper: shape (n,); ``-inf`` / ``inf`` where unbounded.
+    """
+
+    cost: np.ndarray
+    A_ub: np.ndarray
+    b_ub: np.ndarray
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @classmethod
+    def build(
+        cls,
+        cost: np.ndarray,
+        A_ub: np.ndarray | None = None,
+        b_ub: np.ndarray | None = None,
+        A_eq: np.ndarray | None = None,
+        b_eq: np.ndarray | None = None,
+        lower: np.ndarray | float | None = None,
+        upper: np.ndarray | float | None = None,
+    ) -> LinearProgram:
+        """A problem with missing blocks empty and missing bounds infinite."""
+        cost = np.asarray(cost, dtype=float)
+        n = len(cost)
+
+        def block(matrix, rhs):
+            if matrix is None:
+                return np.zeros((0, n)), np.zeros(0)
+            return np.asarray(matrix, dtype=float).reshape(-1, n), np.asarray(rhs, dtype=float)
+
+        def bound(value, default):
+            return np.full(n, default) if value is None else np.broadcast_to(np.asarray(value, dtype=float), (n,))
+
+        A_ub, b_ub = block(A_ub, b_ub)
+        A_eq, b_eq = block(A_eq, b_eq)
+        return cls(cost, A_ub, b_ub, A_eq, b_eq, bound(lower, -np.inf), bound(upper, np.inf))
+
+    @property
+    def structure(self) -> tuple:
+        """What fixes the Clarabel sparsity pattern: sizes and which bounds are finite."""
+        return (
+            len(self.cost),
+            len(self.b_eq),
+            len(self.b_ub),
+            np.isfinite(self.upper).tobytes(),
+            np.isfinite(self.lower).tobytes(),
+        )
+
+    def violation(self, x: np.ndarray) -> float:
+        """The largest violation of any constraint at ``x`` (0 when feasible), by numpy."""
+        parts = [
+            np.abs(self.A_eq @ x - self.b_eq),
+            self.A_ub @ x - self.b_ub,
+            x - self.upper,
+            self.lower - x,
+        ]
+        return float(max((float(np.max(p)) for p in parts if len(p)), default=0.0))
+
+
+@dataclass(frozen=True)
+class Solution:
+    """The answer of one solve and its evidence.
+
+    Attributes:
+        status: the mapped solver status.
+        raw_status: Clarabel's own status name.
+        x: the primal point, shape (n,) (meaningful only when :attr:`found`).
+        duals: Clarabel's ``z`` over the rows ``[A_eq; A_ub; finite upper; finite lower]``
+            (see :attr:`eq_duals` and the others); for an infeasible problem, a Farkas
+            certificate (to be re-checked).
+        objective: ``costᵀx`` as the solver reports it.
+        primal_residual, dual_residual: Clarabel's scaled residuals.
+        duality_gap: ``|primal objective − dual objective|``.
+        iterations: interior-point iterations.
+        setup_seconds, solve_seconds: time building (or updating) the solver, and solving [s].
+        reused: the set-up solver of a :class:`SolverCache` was updated instead of built.
+        problem: the problem solved.
+    """
+
+    status: Status
+    raw_status: str
+    x: np.ndarray
+    duals: np.ndarray
+    objective: float
+    primal_residual: float
+    dual_residual: float
+    duality_gap: float
+    iterations: int
+    setup_seconds: float
+    solve_seconds: float
+    reused: bool
+    problem: LinearProgram = field(repr=False)
+
+    @property
+    def found(self) -> bool:
+        """Solved (or almost) with a finite primal point of the right size."""
+        return (
+            self.status in (Status.SOLVED, Status.ALMOST_SOLVED)
+            and self.x.shape == self.problem.cost.shape
+            and bool(np.isfinite(self.x).all())
+        )
+
+    @property
+    def eq_duals(self) -> np.ndarray:
+        """Multipliers of ``A_eq x = b_eq``, shape (p,)."""
+        return self.duals[: len(self.problem.b_eq)]
+
+    @property
+    def ub_duals(self) -> np.ndarray:
+        """Multipliers of ``A_ub x ≤ b_ub`` (≥ 0), shape (m,)."""
+        p = len(self.problem.b_eq)
+        return self.duals[p : p + len(self.problem.b_ub)]
+
+    @property
+    def upper_duals(self) -> np.ndarray:
+        """Multipliers of ``x ≤ upper``, shape (n,), 0 where the bound is infinite."""
+        return self._bound_duals(upper=True)
+
+    @property
+    def lower_duals(self) -> np.ndarray:
+        """Multipliers of ``lower ≤ x``, shape (n,), 0 where the bound is infinite."""
+        return self._bound_duals(upper=False)
+
+    def _bound_duals(self, upper: bool) -> np.ndarray:
+        problem = self.problem
+        finite_upper, finite_lower = np.isfinite(problem.upper), np.isfinite(problem.lower)
+        start = len(problem.b_eq) + len(problem.b_ub)
+        if not upper:
+            start += int(finite_upper.sum())
+        finite = finite_upper if upper else finite_lower
+        out = np.zeros(len(problem.cost))
+        out[finite] = self.duals[start : start + int(finite.sum())]
+        return out
+
+
+@dataclass
+class _Setup:
+    solver: object
+    data: np.ndarray  # CSC values of A, in the pattern the solver was set up with
+    dense: np.ndarray  # positions of the A_eq/A_ub entries in ``data``, column-major
+    b: np.ndarray
+    q: np.ndarray
+    problem: LinearProgram  # the last problem solved (its right-hand sides are in the solver)
+
+
+class SolverCache:
+    """Set-up Clarabel solvers, one per :attr:`LinearProgram.structure`, updated in place.
+
+    Attributes:
+        setups: solvers built; updates: solves that reused one.
+    """
+
+    def __init__(self) -> None:
+        self._setups: dict[tuple, _Setup] = {}
+        self.setups = 0
+        self.updates = 0
+
+    def solve(self, problem: LinearProgram) -> Solution:
+        """Solve ``problem``, reusing the solver of its structure when there is one."""
+        start = time.perf_counter()
+        key = problem.structure
+        setup = self._setups.get(key)
+        if setup is None:
+            setup = _set_up(problem)
+            self._setups[key] = setup
+            self.setups += 1
+            return _solve(setup, problem, start, reused=False)
+        data = setup.data
+        data[setup.dense] = _dense_block(problem).T.ravel()
+        changes = {"A": data}
+        last = setup.problem
+        if not (
+            problem.b_ub is last.b_ub
+            and problem.b_eq is last.b_eq
+            and problem.upper is last.upper
+            and problem.lower is last.lower
+        ):
+            b = _rhs(problem)
+            if not np.array_equal(b, setup.b):
+                changes["b"] = setup.b = b
+        if problem.cost is not last.cost and not np.array_equal(problem.cost, setup.q):
+            changes["q"] = setup.q = problem.cost.copy()
+        setup.problem = problem
+        setup.solver.update(**changes)
+        self.updates += 1
+        return _solve(setup, problem, start, reused=True)
+
+
+def solve(problem: LinearProgram, cache: SolverCache | None = None) -> Solution:
+    """Solve ``problem`` with Clarabel (a fresh setup, or ``cache``'s)."""
+    if cache is not None:
+        return cache.solve(problem)
+    start = time.perf_counter()
+    return _solve(_set_up(problem), problem, start, reused=False)
+
+
+def _settings():
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    settings.presolve_enable = False  # keeps the pattern fixed, so updates are allowed
+    return settings
+
+
+def _dense_block(problem: LinearProgram) -> np.ndarray:
+    if len(problem.b_eq) == 0:
+        return problem.A_ub
+    if len(problem.b_ub) == 0:
+        return problem.A_eq
+    return np.vstack([problem.A_eq, problem.A_ub])
+
+
+def _rhs(problem: LinearProgram) -> np.ndarray:
+    upper, lower = problem.upper, problem.lower
+    return np.concatenate(
+        [problem.b_eq, problem.b_ub, upper[np.isfinite(upper)], -lower[np.isfinite(lower)]]
+    )
+
+
+def _set_up(problem: LinearProgram) -> _Setup:
+    """CSC arrays of ``[A_eq; A_ub; I_upper; −I_lower]`` with the dense block fully stored."""
+    n, p, m = len(problem.cost), len(problem.b_eq), len(problem.b_ub)
+    has_upper, has_lower = np.isfinite(problem.upper), np.isfinite(problem.lower)
+    upper_row = p + m + np.cumsum(has_upper) - 1
+    lower_row = p + m + int(has_upper.sum()) + np.cumsum(has_lower) - 1
+    indices, values, indptr, dense = [], [], [0], []
+    for j in range(n):
+        dense.append(len(values) + np.arange(p + m))
+        column_rows, column_values = list(range(p + m)), [0.0] * (p + m)
+        if has_upper[j]:
+            column_rows.append(int(upper_row[j]))
+            column_values.append(1.0)
+        if has_lower[j]:
+            column_rows.append(int(lower_row[j]))
+            column_values.append(-1.0)
+        indices += column_rows
+        values += column_values
+        indptr.append(len(values))
+    data = np.array(values)
+    dense = np.concatenate(dense).astype(np.int64) if n else np.zeros(0, dtype=np.int64)
+    data[dense] = _dense_block(problem).T.ravel()
+    rows = p + m + int(has_upper.sum()) + int(has_lower.sum())
+    A = sparse.csc_matrix(
+        (data, np.array(indices, dtype=np.int64), np.array(indptr, dtype=np.int64)), shape=(rows, n)
+    )
+    cones = []
+    if p:
+        cones.append(clarabel.ZeroConeT(p))
+    if rows - p:
+        cones.append(clarabel.NonnegativeConeT(rows - p))
+    b = _rhs(problem)
+    q = problem.cost.copy()
+    solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, A, b, cones, _settings())
+    return _Setup(solver, A.data, dense, b, q, problem)
+
+
+def _solve(setup: _Setup, problem: LinearProgram, start: float, reused: bool) -> Solution:
+    ready = time.perf_counter()
+    raw = setup.solver.solve()
+    solved = time.perf_counter()
+    duals = np.array(raw.z, dtype=float)
+    if duals.shape != setup.b.shape:  # no duals of the expected size: NaN rather than a guess
+        duals = np.full(setup.b.shape, np.nan)
+    raw_status = str(raw.status)
+    return Solution(
+        _CLARABEL_STATUS.get(raw_status, Status.UNKNOWN),
+        raw_status,
+        np.array(raw.x, dtype=float),
+        duals,
+        raw.obj_val,
+        raw.r_prim,
+        raw.r_dual,
+        abs(raw.obj_val - raw.obj_val_dual),
+        raw.iterations,
+        ready - start,
+        solved - ready,
+        reused,
+        problem,
+    )
