@@ -23,7 +23,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import solvers
+from . import kernel, solvers
+from .motzkin import (
+    VERTEX_LIMIT,
+    _certificate_from_duals,
+    certificate_residual,
+    certificate_support,
+    nonnegative_certificate,
+    refine_certificate,
+    vertex_certificate,
+    vertex_subsets,
+)
 from .solvers import LinearProgram, SolverCache
 from .tolerances import Tolerances
 from .verdict import Verdict
@@ -39,7 +49,8 @@ class Decision:
         witness: ``c = [c_y; c_z]`` with ``c_z ≥ 0`` and ``X E_J M c > 0`` (possible only).
         certificate: ``λ`` over the rows of the *normalized* matrix (impossible only).
         proof_value: the verified witness margin, or the certificate residual δ.
-        method: ``"rows"`` (exact row test, no LP) or ``"lp"`` (Clarabel).
+        method: ``"rows"`` (exact row test, no LP), ``"vertices"`` (a certificate at a
+            vertex of the Motzkin system, found by enumeration, no LP) or ``"lp"`` (Clarabel).
         solver_status: Clarabel's status when the LP ran, else None.
         solve_seconds: time spent in the solver [s].
     """
@@ -61,14 +72,6 @@ def witness_margin(normalized: np.ndarray, n_y: int, witness: np.ndarray) -> flo
     return float(np.min(normalized @ witness))
 
 
-def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
-    """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
-    if not np.all(np.isfinite(weights)) or np.any(weights < 0.0) or abs(weights.sum() - 1.0) > 1e-12:
-        return np.inf
-    combination = normalized.T @ weights
-    return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
-
-
 def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
     """Each row's own best value over the box (any leading stack axes): ``‖N_y,j‖₁ + Σ max(N_z,j, 0)``.
 
@@ -80,8 +83,24 @@ def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
     )
 
 
+__all__ = [
+    "BatchDecision",
+    "Decision",
+    "MarginPrograms",
+    "certificate_residual",
+    "certificate_support",
+    "decide",
+    "decide_batch",
+    "margin_problem",
+    "nonnegative_certificate",
+    "refine_certificate",
+    "row_margins",
+    "vertex_certificate",
+    "witness_margin",
+]
+
 VERDICT_CODES = tuple(Verdict)  # verdict code i is VERDICT_CODES[i]
-METHODS = ("rows", "lp", "stability")
+METHODS = ("rows", "lp", "stability", "vertices")
 
 
 @dataclass(frozen=True)
@@ -164,12 +183,8 @@ def decide_batch(
         return decision
     count, width = normalized.shape[0], normalized.shape[2]
     index = np.arange(count)
-    margins = row_margins(normalized, n_y)
     all_rows = rows.all()
-    if not all_rows:
-        margins = np.where(rows, margins, np.inf)
-    best = margins.argmin(axis=1)
-    best_margin = margins.min(axis=1)  # margins[index, best]
+    best, best_margin = kernel.best_rows(normalized, rows, n_y)  # row_margins' masked argmin
     impossible = best_margin <= tolerances.certificate_residual
     floats = np.full((count, 2 + width + rows.shape[1]), np.nan)
     margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
@@ -197,6 +212,9 @@ def decide_batch(
     status: list = [None] * count
     needs_lp = ~impossible & ~single & rows.any(axis=1)
     if needs_lp.any():
+        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
+        needs_lp &= verdict == 2
+    if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
             decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
             verdict[i] = VERDICT_CODES.index(decision.verdict)
@@ -208,6 +226,41 @@ def decide_batch(
                 certificate[i] = 0.0
                 certificate[i, rows[i]] = decision.certificate
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
+
+
+def _decide_by_vertices(
+    normalized: np.ndarray,
+    rows: np.ndarray,
+    n_y: int,
+    tolerances: Tolerances,
+    candidates: np.ndarray,
+    verdict: np.ndarray,
+    margin: np.ndarray,
+    certificate: np.ndarray,
+    proof: np.ndarray,
+    method: np.ndarray,
+) -> None:
+    """Certificates at vertices (:func:`jampin.kernel.vertex_certificates`) for small systems.
+
+    Writes ``impossible`` where one is found and re-checked by numpy
+    (:func:`certificate_residual`); leaves the others (still undetermined) to the LP.
+    """
+    sizes = rows.sum(axis=1)
+    width = normalized.shape[2]
+    small = [
+        i for i in np.flatnonzero(candidates) if vertex_subsets(int(sizes[i]), width, n_y) <= VERTEX_LIMIT
+    ]
+    if not small:
+        return
+    systems = np.array(small, dtype=np.int64)
+    found = kernel.vertex_certificates(normalized, rows, n_y, tolerances.certificate_residual, systems)
+    for weights, i in zip(found, small):
+        if not np.isfinite(weights).all():
+            continue
+        residual = certificate_residual(normalized[i][rows[i]], n_y, weights[rows[i]])
+        if residual <= tolerances.certificate_residual:  # the numpy re-check decides
+            verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
+            certificate[i] = weights
 
 
 def _checked_witness(
@@ -284,71 +337,3 @@ def _decide_by_lp(
         return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, residual, "lp", status, seconds)
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)
 
-
-def _certificate_from_duals(normalized: np.ndarray, n_y: int, duals: np.ndarray) -> np.ndarray:
-    weights = np.maximum(np.nan_to_num(duals, nan=0.0), 0.0)
-    total = weights.sum()
-    return weights / total if total > 0 else np.full(len(weights), np.inf)
-
-
-def certificate_support(
-    matrix: np.ndarray, n_y: int, weights: np.ndarray, support: float, active: float, scale: float = 1.0
-) -> tuple[np.ndarray, np.ndarray]:
-    """Where an approximate certificate ``λ`` lives: its rows and its (nearly) active columns.
-
-    Rows with ``λ_j > support · max λ``; every free column, and the z-columns with
-    ``(Mᵀλ)_k > −active · scale`` (those a refined certificate must make zero).
-    Returns two boolean masks, over the rows and over the columns of ``matrix``.
-    """
-    rows = weights > support * weights.max()
-    combination = matrix.T @ weights
-    columns = np.ones(matrix.shape[1], dtype=bool)
-    columns[n_y:] = combination[n_y:] > -active * scale
-    return rows, columns
-
-
-def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray) -> np.ndarray:
-    """Polish an approximate certificate on its support.
-
-    Keeps the rows where ``λ`` is not negligible and the z-columns that are
-    (nearly) active, and solves ``N_Sᵀ λ_S = 0`` on those columns with
-    ``Σ λ_S = 1`` by least squares. The caller re-checks the result.
-    """
-    if not np.all(np.isfinite(approximate)):
-        return approximate
-    support, active = certificate_support(normalized, n_y, approximate, 1e-6, 1e-6)
-    system = np.vstack([normalized[support][:, active].T, np.ones(support.sum())])
-    rhs = np.zeros(system.shape[0])
-    rhs[-1] = 1.0
-    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
-    refined = np.zeros_like(approximate)
-    refined[support] = np.maximum(solution, 0.0)
-    total = refined.sum()
-    return refined / total if total > 0 else approximate
-
-
-def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
-    """A Motzkin certificate by nonnegative least squares, if one exists.
-
-    Solves ``[N_yᵀ 0; N_zᵀ I; 1ᵀ 0] [λ; s] = [0; 0; 1]`` with ``λ, s ≥ 0``
-    (``s`` the slack of ``N_zᵀλ ≤ 0``) by Lawson–Hanson NNLS, an active-set
-    method whose answer sits on a vertex-like support, so it is accurate to
-    rounding where the interior-point duals are only accurate to the solver's
-    tolerance (degenerate optima with ``t* = 0``). The caller re-checks it.
-    """
-    from scipy.optimize import nnls
-
-    m, k = normalized.shape
-    system = np.zeros((k + 1, m + k - n_y))
-    system[:k, :m] = normalized.T
-    system[n_y:k, m:] = np.eye(k - n_y)
-    system[k, :m] = 1.0
-    rhs = np.zeros(k + 1)
-    rhs[k] = 1.0
-    try:
-        solution, _ = nnls(system, rhs)
-    except (RuntimeError, ValueError):
-        return np.full(m, np.inf)
-    weights = solution[:m]
-    total = weights.sum()
-    return weights / total if total > 0 else np.full(m, np.inf)

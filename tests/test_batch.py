@@ -10,7 +10,7 @@ import pytest
 
 import jampin
 from jampin import ContactError, InputError, JamAnalyzer, Verdict
-from jampin.certificate import MarginPrograms, _decide_by_lp, decide_batch
+from jampin.certificate import METHODS, MarginPrograms, _decide_by_lp, decide_batch
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model, slider_finger_model
 from jampin.stability import condition_screen, equilibrated_condition
@@ -142,14 +142,29 @@ def test_two_jammed_rows_use_the_lp_and_agree():
         methods.add(batched.method)
         if batched.verdict in (Verdict.IMPOSSIBLE, Verdict.POSSIBLE):
             assert batched.verify()
-    assert "lp" in methods and "rows" in methods
-    assert analyzer.margin_programs.updates > 0  # the LP setup was reused
+    # two-row systems no single row decides: certificates at vertices, before any LP
+    assert "vertices" in methods and "rows" in methods
+
+
+def test_vertex_certificates_decide_like_the_lp():
+    """Where the vertex enumeration decided, the margin LP alone gives the same verdict."""
+    analyzer, qs, vs = slider_grid()
+    batch = analyzer.analyze_batch(qs, vs)
+    decided = np.flatnonzero(batch.method == METHODS.index("vertices"))
+    assert len(decided) >= 3
+    programs = MarginPrograms()
+    for i in decided:
+        result = batch.result(int(i))
+        assert result.verify()
+        lp = _decide_by_lp(result.jamming_matrix.normalized, result.jamming_matrix.n_y, analyzer.tolerances, programs)
+        assert lp.verdict is result.verdict is Verdict.IMPOSSIBLE
+    assert programs.updates == len(decided) - 1  # the LP setup was reused
 
 
 def test_reused_lp_setup_decides_like_a_fresh_setup():
     analyzer, qs, vs = slider_grid()
     batch = analyzer.analyze_batch(qs, vs)
-    lp = np.flatnonzero(batch.method == 1)
+    lp = np.flatnonzero(np.isin(batch.method, [METHODS.index("lp"), METHODS.index("vertices")]))
     assert len(lp) >= 3
     programs = MarginPrograms()
     tolerances = analyzer.tolerances

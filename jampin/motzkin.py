@@ -1,0 +1,147 @@
+"""Motzkin certificates found without trusting a solver's tolerances.
+
+A certificate for the row-normalized ``N`` (first ``n_y`` columns free) is
+``λ ≥ 0``, ``Σλ = 1`` with ``N_yᵀλ = 0`` and ``N_zᵀλ ≤ 0``; its residual δ
+(:func:`certificate_residual`) bounds the margin of every witness. This module
+proposes certificates exactly to rounding: at a vertex of their polytope
+(:func:`vertex_certificate`, enumerated, for small systems), by NNLS
+(:func:`nonnegative_certificate`), or by polishing an interior-point dual on its
+support (:func:`refine_certificate`). Callers re-check every proposal.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+
+def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
+    """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
+    if not np.all(np.isfinite(weights)) or np.any(weights < 0.0) or abs(weights.sum() - 1.0) > 1e-12:
+        return np.inf
+    combination = normalized.T @ weights
+    return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
+
+
+VERTEX_LIMIT = 600  # systems with at most this many column subsets are enumerated before any LP
+
+
+def vertex_subsets(m: int, k: int, n_y: int) -> int:
+    """Column subsets :func:`vertex_certificate` may try for an (m, k) system."""
+    columns = m + k - n_y
+    return sum(math.comb(columns, size) for size in range(1, min(k + 1, columns) + 1))
+
+
+def vertex_certificate(normalized: np.ndarray, n_y: int, tolerance: float) -> np.ndarray:
+    """A Motzkin certificate at a vertex of its polytope, or NaN (m,) if none is found.
+
+    In ``[λ; s] ≥ 0`` with ``[N_yᵀ 0; N_zᵀ I; 1ᵀ 0] [λ; s] = [0; 0; 1]`` the
+    certificates form a bounded polytope; if it is not empty it has a vertex,
+    the unique solution on its support. So trying every column subset (by size,
+    then in lexicographic order) with independent columns (QR pivots above
+    ``1e-10`` of the largest) and a consistent nonnegative solution finds one
+    exactly, to rounding; the first whose λ has residual δ ≤ ``tolerance`` is
+    returned. The numpy reference of :func:`jampin.kernel.vertex_certificate`.
+    """
+    m, k = normalized.shape
+    system = np.zeros((k + 1, m + k - n_y))
+    system[:k, :m] = normalized.T
+    system[n_y:k, m:] = np.eye(k - n_y)
+    system[k, :m] = 1.0
+    columns = system.shape[1]
+    for size in range(1, min(k + 1, columns) + 1):
+        for basis in itertools.combinations(range(columns), size):
+            if basis[0] >= m:
+                continue
+            block = system[:, basis]
+            q, r = np.linalg.qr(block)
+            pivots = np.abs(np.diag(r))
+            if np.any(pivots <= 1e-10 * pivots.max()):
+                continue
+            x = np.linalg.solve(np.triu(r), q[-1])
+            terms = np.abs(block * x)
+            scale = max(1.0, float(terms.max()))
+            error = block @ x
+            error[-1] -= 1.0
+            if np.abs(error).max() > 1e-12 * scale or np.any(x < -1e-12 * scale):
+                continue
+            weights = np.zeros(m)
+            chosen = np.array(basis) < m
+            weights[np.array(basis)[chosen]] = np.maximum(x[chosen], 0.0)
+            if weights.sum() <= 0.0:
+                continue
+            weights /= weights.sum()
+            if certificate_residual(normalized, n_y, weights) <= tolerance:
+                return weights
+    return np.full(m, np.nan)
+
+
+def _certificate_from_duals(normalized: np.ndarray, n_y: int, duals: np.ndarray) -> np.ndarray:
+    weights = np.maximum(np.nan_to_num(duals, nan=0.0), 0.0)
+    total = weights.sum()
+    return weights / total if total > 0 else np.full(len(weights), np.inf)
+
+
+def certificate_support(
+    matrix: np.ndarray, n_y: int, weights: np.ndarray, support: float, active: float, scale: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """Where an approximate certificate ``λ`` lives: its rows and its (nearly) active columns.
+
+    Rows with ``λ_j > support · max λ``; every free column, and the z-columns with
+    ``(Mᵀλ)_k > −active · scale`` (those a refined certificate must make zero).
+    Returns two boolean masks, over the rows and over the columns of ``matrix``.
+    """
+    rows = weights > support * weights.max()
+    combination = matrix.T @ weights
+    columns = np.ones(matrix.shape[1], dtype=bool)
+    columns[n_y:] = combination[n_y:] > -active * scale
+    return rows, columns
+
+
+def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray) -> np.ndarray:
+    """Polish an approximate certificate on its support.
+
+    Keeps the rows where ``λ`` is not negligible and the z-columns that are
+    (nearly) active, and solves ``N_Sᵀ λ_S = 0`` on those columns with
+    ``Σ λ_S = 1`` by least squares. The caller re-checks the result.
+    """
+    if not np.all(np.isfinite(approximate)):
+        return approximate
+    support, active = certificate_support(normalized, n_y, approximate, 1e-6, 1e-6)
+    system = np.vstack([normalized[support][:, active].T, np.ones(support.sum())])
+    rhs = np.zeros(system.shape[0])
+    rhs[-1] = 1.0
+    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
+    refined = np.zeros_like(approximate)
+    refined[support] = np.maximum(solution, 0.0)
+    total = refined.sum()
+    return refined / total if total > 0 else approximate
+
+
+def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
+    """A Motzkin certificate by nonnegative least squares, if one exists.
+
+    Solves ``[N_yᵀ 0; N_zᵀ I; 1ᵀ 0] [λ; s] = [0; 0; 1]`` with ``λ, s ≥ 0``
+    (``s`` the slack of ``N_zᵀλ ≤ 0``) by Lawson–Hanson NNLS, an active-set
+    method whose answer sits on a vertex-like support, so it is accurate to
+    rounding where the interior-point duals are only accurate to the solver's
+    tolerance (degenerate optima with ``t* = 0``). The caller re-checks it.
+    """
+    from scipy.optimize import nnls
+
+    m, k = normalized.shape
+    system = np.zeros((k + 1, m + k - n_y))
+    system[:k, :m] = normalized.T
+    system[n_y:k, m:] = np.eye(k - n_y)
+    system[k, :m] = 1.0
+    rhs = np.zeros(k + 1)
+    rhs[k] = 1.0
+    try:
+        solution, _ = nnls(system, rhs)
+    except (RuntimeError, ValueError):
+        return np.full(m, np.inf)
+    weights = solution[:m]
+    total = weights.sum()
+    return weights / total if total > 0 else np.full(m, np.inf)
