@@ -9,7 +9,8 @@
 Sections: ``analyze`` (analyze() per configuration vs the hand-written floor,
 per registered scene), ``sweep`` (looped vs batched throughput), ``lp`` (the
 jam LP in Clarabel, fresh and with setup reuse, vs HiGHS through
-``scipy.optimize.linprog``, verdicts compared), ``memory`` (RSS over a 10⁶-
+``highspy`` directly, verdicts compared), ``decide`` (the decision alone on
+``panda_push``'s systems: vertex certificates vs the margin LP), ``memory`` (RSS over a 10⁶-
 configuration sweep), ``scaling`` (cost vs contacts and joints: table and
 ``benchmarks/scaling.png``), ``mujoco`` (time to a verdict vs simulating the
 push, when ``benchmarks/mujoco_block_in_palm.py`` is present).
@@ -38,12 +39,13 @@ sys.path.insert(0, str(HERE))
 
 import jampin  # noqa: E402
 from jampin import Verdict  # noqa: E402
-from jampin.certificate import MarginPrograms, _decide_by_lp  # noqa: E402
+from jampin.certificate import METHODS, MarginPrograms, _decide_by_lp  # noqa: E402
 from jampin.scenes import block_in_palm  # noqa: E402
 
 import scenes as registry  # noqa: E402
 
 RESULTS: dict[str, dict] = {}
+FLOOR: dict[str, float] = {}  # the pure-Python floor of this run [µs], once measured
 
 
 def timed(function, number: int, repeats: int, warmup: int = 1) -> dict:
@@ -77,7 +79,7 @@ def line(label: str, measured: float, target: float | None = None, unit: str = "
 
 def section_analyze(quick: bool) -> None:
     """analyze() per configuration, vs the floor where one is written."""
-    from floor import block_in_palm_floor
+    from floor import block_in_palm_floor, block_in_palm_python_floor
 
     print("\n== analyze() per configuration (µs) ==")
     number, repeats = (200, 5) if quick else (1000, 9)
@@ -119,24 +121,38 @@ def section_analyze(quick: bool) -> None:
             line(f"{name}: scene.analyze_batch (plan_batch + analysis) per configuration", stats["plan_batch_us_per_config"], unit="µs")
         if name == "block_in_palm":
             floor = block_in_palm_floor(scene)
-            for x in np.linspace(lo, hi, 16):  # the floor answers like analyze()
-                result, hand = scene.analyze(float(x)), floor(float(x))
-                assert np.allclose(hand[0], result.intensities, rtol=1e-9, equal_nan=True)
+            python_floor = block_in_palm_python_floor(scene)
             xs = np.linspace(lo, hi, 16)
+            for x in xs:  # both floors answer like analyze()
+                result, hand, plain = scene.analyze(float(x)), floor(float(x)), python_floor(float(x))
+                assert np.allclose(hand[0], result.intensities, rtol=1e-9, equal_nan=True)
+                assert np.allclose(plain[0], result.intensities, rtol=1e-9, equal_nan=True)
+                assert plain[3] == (result.verdict is Verdict.IMPOSSIBLE)
+            qs = [tuple(float(v) for v in p.q) for p in points]  # planned, like analyze()'s points
             cycle2 = iter(range(10**12))
             floor_stats = timed(lambda: floor(float(xs[next(cycle2) % 16])), number, repeats)
-            stats["floor"] = floor_stats
-            line("block_in_palm: hand-written floor median", floor_stats["median_us"], unit="µs")
-            ratio = stats["median_us"] / floor_stats["median_us"]
-            stats["ratio_to_floor"] = ratio
-            stats["cpu_ratio_to_floor"] = stats["cpu_median_us"] / floor_stats["cpu_median_us"]
-            line("block_in_palm: analyze() / floor (wall)", ratio, 1.5, "x", better="lower")
-            line("block_in_palm: analyze() / floor (cpu)", stats["cpu_ratio_to_floor"], 1.5, "x", better="lower")
-            line("block_in_palm: scene.analyze_batch per config / floor", stats["plan_batch_us_per_config"] / floor_stats["median_us"], unit="x")
+            cycle3 = iter(range(10**12))
+            plain_stats = timed(lambda: python_floor.at_q(qs[next(cycle3) % 16]), number, repeats)
+            stats["floor"], stats["python_floor"] = floor_stats, plain_stats
+            line("block_in_palm: numpy floor (hand-written, Pinocchio + numpy) median", floor_stats["median_us"], unit="µs")
+            line("block_in_palm: pure-Python floor (hand-derived, plain floats) median", plain_stats["median_us"], unit="µs")
+            FLOOR["us"], FLOOR["cpu_us"] = plain_stats["median_us"], plain_stats["cpu_median_us"]
+            stats["ratio_to_floor"] = stats["median_us"] / FLOOR["us"]
+            stats["cpu_ratio_to_floor"] = stats["cpu_median_us"] / FLOOR["cpu_us"]
+            line("TARGET block_in_palm: analyze() / pure-Python floor (wall)", stats["ratio_to_floor"], 1.0, "x", better="lower")
+            line("TARGET block_in_palm: analyze() / pure-Python floor (cpu)", stats["cpu_ratio_to_floor"], 1.0, "x", better="lower")
+            line("block_in_palm: analyze() / numpy floor (wall)", stats["median_us"] / floor_stats["median_us"], unit="x")
+            if "plan_batch_us_per_config" in stats:
+                stats["batched_ratio_to_floor"] = stats["plan_batch_us_per_config"] / FLOOR["us"]
+                line("TARGET block_in_palm: scene.analyze_batch per config / pure-Python floor",
+                     stats["batched_ratio_to_floor"], 0.1, "x", better="lower")
+        elif name == "panda_push" and "us" in FLOOR:
+            stats["ratio_to_floor"] = stats["median_us"] / FLOOR["us"]
+            line("TARGET panda_push: analyze() / pure-Python floor (wall)", stats["ratio_to_floor"], 6.0, "x", better="lower")
         out[name] = stats
     for panda in ("panda_push", "panda_peg_in_hole"):
         if panda in out and "median_us" in out[panda]:
-            line(f"{panda}: analyses per second per core", 1e6 / out[panda]["median_us"], 5000, "1/s")
+            line(f"TARGET {panda}: analyses per second per core", 1e6 / out[panda]["median_us"], 5000, "1/s")
     RESULTS["analyze"] = out
 
 
@@ -153,13 +169,35 @@ def section_sweep(quick: bool) -> None:
     batch_time = min(jampin.sweep(scene, np.linspace(lo, hi, n_batch), progress=False).seconds for _ in range(3))
     looped, batched = n_loop / loop_time, n_batch / batch_time
     line("looped analyze()", looped, unit="1/s")
-    line("batched sweep(scene) (chunks of 4096)", batched, 100000, "1/s")
+    line("TARGET batched sweep(scene) (chunks of 4096)", batched, 300000, "1/s")
+    if "us" in FLOOR:
+        line("TARGET batched sweep per configuration / pure-Python floor", 1e6 / batched / FLOOR["us"], 0.1, "x", better="lower")
     line("batched / looped", batched / looped, 20, "x")
-    RESULTS["sweep"] = {"looped_per_s": looped, "batched_per_s": batched, "speedup": batched / looped}
+    count = 10**5 if quick else 10**6
+    command = cli_sweep_seconds(count)
+    line(f"TARGET jampin sweep of {count} block-in-palm samples with its CSV (s, scaled to 10^6)",
+         command * 10**6 / count, 10.0, "s", better="lower")
+    RESULTS["sweep"] = {"looped_per_s": looped, "batched_per_s": batched, "speedup": batched / looped,
+                        "cli_seconds": command, "cli_samples": count}
+
+
+def cli_sweep_seconds(count: int) -> float:
+    """Wall time of ``jampin sweep block_in_palm --param x=0.05:1.5:count --out DIR`` (a process)."""
+    import subprocess
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        start = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "jampin", "sweep", "block_in_palm", f"--param=x=0.05:1.5:{count}",
+             "--out", folder, "--no-progress"],
+            check=False, capture_output=True,
+        )
+        return time.perf_counter() - start
 
 
 def lp_problems(count: int) -> list[tuple[np.ndarray, int, Verdict]]:
-    """Margin LPs that analyses actually solved: 2-row systems from the slider-finger scene
+    """Margin LPs of systems analyses had to solve (no row decided): 2-row systems from the slider-finger scene
     and n-row systems from the arm scenes of the scaling section."""
     import scaling
 
@@ -172,29 +210,46 @@ def lp_problems(count: int) -> list[tuple[np.ndarray, int, Verdict]]:
         q = np.array([pivot, math.atan2(1.0, x - pivot), x, 0.0, 1.0, 0.0])
         v = rng.choice([-1.0, 1.0], 2) * rng.uniform(0.2, 2.0, 2)
         result = analyzer.analyze(q, v)
-        if result.method == "lp":
+        if result.method in ("lp", "vertices"):  # the systems no single row decides
             problems.append((result.jamming_matrix.normalized, result.jamming_matrix.n_y, result.verdict))
     seed = 0
     while len(problems) < count:
         analyzer, q, v, tau = scaling.arm(3 + seed % 6, seed)
         seed += 1
         result = analyzer.analyze(q, v, tau)
-        if result.method == "lp":
+        if result.method in ("lp", "vertices"):  # the systems no single row decides
             problems.append((result.jamming_matrix.normalized, result.jamming_matrix.n_y, result.verdict))
     return problems
 
 
-def highs_margin(normalized: np.ndarray, n_y: int) -> float:
-    """The margin t* of the same LP by HiGHS (scipy.optimize.linprog)."""
-    from scipy.optimize import linprog
+def highs_margin(normalized: np.ndarray, n_y: int, highs=None) -> float:
+    """The margin t* of the same LP by HiGHS through highspy directly (no scipy wrapper).
+
+    ``highs``: a ``highspy.Highs`` to reuse (its model is replaced), else a fresh one.
+    """
+    import highspy
 
     m, k = normalized.shape
-    cost = np.zeros(k + 1)
-    cost[k] = -1.0
-    a_ub = np.hstack([-normalized, np.ones((m, 1))])
-    bounds = [(-1.0, 1.0)] * n_y + [(0.0, 1.0)] * (k - n_y) + [(None, None)]
-    solution = linprog(cost, A_ub=a_ub, b_ub=np.zeros(m), bounds=bounds, method="highs")
-    return float(solution.x[k]) if solution.status == 0 else math.nan
+    if highs is None:
+        highs = highspy.Highs()
+        highs.setOptionValue("output_flag", False)
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = k + 1, m
+    lp.col_cost_ = np.r_[np.zeros(k), -1.0]
+    lp.col_lower_ = np.r_[-np.ones(n_y), np.zeros(k - n_y), -highspy.kHighsInf]
+    lp.col_upper_ = np.r_[np.ones(k), highspy.kHighsInf]
+    lp.row_lower_ = np.full(m, -highspy.kHighsInf)
+    lp.row_upper_ = np.zeros(m)
+    dense = np.hstack([-normalized, np.ones((m, 1))])
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = np.arange(0, m * (k + 2), m, dtype=np.int32)
+    lp.a_matrix_.index_ = np.tile(np.arange(m, dtype=np.int32), k + 1)
+    lp.a_matrix_.value_ = dense.T.ravel()
+    highs.passModel(lp)
+    highs.run()
+    if highs.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return math.nan
+    return float(highs.getSolution().col_value[k])
 
 
 def section_lp(quick: bool) -> None:
@@ -203,7 +258,11 @@ def section_lp(quick: bool) -> None:
     problems = lp_problems(40 if quick else 200)
     tolerances = jampin.Tolerances()
     programs = MarginPrograms()
-    times = {"clarabel_fresh": [], "clarabel_reuse": [], "highs": []}
+    import highspy
+
+    reused_highs = highspy.Highs()
+    reused_highs.setOptionValue("output_flag", False)
+    times = {"clarabel_fresh": [], "clarabel_reuse": [], "highs": [], "highs_reuse": []}
     agree = {"fresh_vs_analysis": 0, "reuse_vs_analysis": 0, "highs_vs_clarabel": 0}
     for normalized, n_y, verdict in problems:
         t = time.perf_counter()
@@ -215,6 +274,9 @@ def section_lp(quick: bool) -> None:
         t = time.perf_counter()
         margin = highs_margin(normalized, n_y)
         times["highs"].append(time.perf_counter() - t)
+        t = time.perf_counter()
+        highs_margin(normalized, n_y, reused_highs)
+        times["highs_reuse"].append(time.perf_counter() - t)
         highs_verdict = (
             Verdict.POSSIBLE if margin >= tolerances.witness_margin
             else Verdict.IMPOSSIBLE if margin <= tolerances.certificate_residual
@@ -228,12 +290,42 @@ def section_lp(quick: bool) -> None:
     print(f"  {len(problems)} LPs, shapes {shapes[:6]}{' ...' if len(shapes) > 6 else ''}")
     for key, value in medians.items():
         line(f"{key} (decide incl. proof check) median", value, unit="µs/LP")
-    line("HiGHS / Clarabel-reuse time", medians["highs"] / medians["clarabel_reuse"], unit="x")
+    line("HiGHS (highspy, margin only, no proof) / Clarabel-reuse time", medians["highs"] / medians["clarabel_reuse"], unit="x")
     line("Clarabel fresh / reuse time", medians["clarabel_fresh"] / medians["clarabel_reuse"], unit="x")
     for key, value in agree.items():
         line(f"verdicts agree: {key}", value / len(problems), 1.0, "fraction")
     RESULTS["lp"] = {"count": len(problems), "median_us": medians, "agreement": {k: v / len(problems) for k, v in agree.items()},
                      "setups": programs.setups, "updates": programs.updates}
+
+
+def section_decide(quick: bool) -> None:
+    """The decision alone on panda_push's jamming systems: vertex certificates vs the LP."""
+    from jampin.certificate import decide_batch
+
+    print("\n== the decision alone, panda_push (µs per system) ==")
+    scene = registry.load("panda_push")
+    lo, hi = scene.default_range
+    systems = [scene.analyze(float(s)).jamming_matrix for s in np.linspace(lo, hi, 16)]
+    systems = [m for m in systems if m is not None]
+    tolerances = jampin.Tolerances()
+    programs = MarginPrograms()
+    number, repeats = (100, 3) if quick else (500, 7)
+    cycle = iter(range(10**12))
+    stacks = [(m.normalized[None], np.ones((1, m.shape[0]), dtype=bool), m.n_y) for m in systems]
+
+    def batch_of_one():
+        stack, rows, n_y = stacks[next(cycle) % len(stacks)]
+        return decide_batch(stack, rows, n_y, tolerances, programs)
+
+    methods = {METHODS[int(batch_of_one().method[0])] for _ in stacks}
+    fast = timed(batch_of_one, number, repeats)
+    cycle2 = iter(range(10**12))
+    lp = timed(lambda: _decide_by_lp(systems[next(cycle2) % len(systems)].normalized,
+                                     systems[0].n_y, tolerances, programs), number, repeats)
+    line(f"decide_batch (batch of one; methods {sorted(methods)}) median", fast["median_us"], unit="µs")
+    line("the margin LP with setup reuse and its proof check (before) median", lp["median_us"], unit="µs")
+    line("LP / decide_batch", lp["median_us"] / fast["median_us"], unit="x")
+    RESULTS["decide"] = {"decide_batch": fast, "lp": lp, "methods": sorted(methods)}
 
 
 def rss_mb() -> float:
@@ -312,7 +404,12 @@ def section_scaling(quick: bool) -> None:
     for r in rows:
         print(f"  {r['family']:<14}{r['size']:>5}{r['nv']:>5}{r['contacts']:>4}{r['jammed']:>6}{r['columns']:>6}  "
               f"{r['verdict']:<12}{r['method']:<7}{r['analyze_us']:>12.1f}{r['batched_us']:>12.1f}")
+    analyzer, q, v, tau = scaling.hand(30)
+    hand30 = timed(lambda: analyzer.analyze(q, v, tau), 10 if quick else 50, 3)
+    result = analyzer.analyze(q, v, tau)
+    line(f"TARGET hand, 30 contacts: analyze() ({result.verdict.value}, {result.method})", hand30["median_us"], 1500, "µs", better="lower")
     RESULTS["scaling"] = rows
+    RESULTS["hand30"] = hand30
     try:
         import matplotlib
 
@@ -349,11 +446,14 @@ def section_mujoco(quick: bool) -> None:
         print(f"  pending: benchmarks/mujoco_block_in_palm.py not available here ({type(error).__name__}: {error})")
         RESULTS["mujoco"] = {"pending": str(error)}
         return
-    outcome = simulate(settings)
+    repeats = 1 if quick else 3  # the same repeat policy for MuJoCo and jampin: median of repeats
+    outcomes = sorted((simulate(settings) for _ in range(repeats)), key=lambda o: o.wall_time)
+    outcome = outcomes[len(outcomes) // 2]
     scene = block_in_palm(mu=getattr(settings, "mu", 0.5))
     x0, x_end = getattr(settings, "x0", 0.3), getattr(settings, "x_end", 2.0)
     xs = np.arange(x0, x_end, 1e-3)
-    result = min((jampin.sweep(scene, xs, progress=False) for _ in range(3)), key=lambda r: r.seconds)
+    runs = sorted((jampin.sweep(scene, xs, progress=False) for _ in range(repeats)), key=lambda r: r.seconds)
+    result = runs[len(runs) // 2]
     leaves = next((a for a, b, va, vb in result.changes() if va is Verdict.IMPOSSIBLE), math.nan)
     line("MuJoCo simulate() wall time to a stall verdict", outcome.wall_time, unit="s")
     line(f"MuJoCo stall x ({outcome.reason})", outcome.x_stall if outcome.x_stall is not None else math.nan, unit="m")
@@ -361,7 +461,7 @@ def section_mujoco(quick: bool) -> None:
     line("jampin: last x with jamming impossible", leaves, unit="m")
     line("MuJoCo time / jampin time (1 mm grid)", outcome.wall_time / result.seconds, 1000, "x")
     coarse = np.arange(x0, x_end, 1e-2)
-    coarse_time = min(jampin.sweep(scene, coarse, progress=False).seconds for _ in range(3))
+    coarse_time = float(np.median([jampin.sweep(scene, coarse, progress=False).seconds for _ in range(repeats)]))
     line(f"jampin sweep of {len(coarse)} points (1 cm) wall time", coarse_time, unit="s")
     line("MuJoCo time / jampin time (1 cm grid)", outcome.wall_time / coarse_time, 1000, "x")
     RESULTS["mujoco"] = {"mujoco_s": outcome.wall_time, "x_stall": outcome.x_stall, "jampin_s": result.seconds,
@@ -373,6 +473,7 @@ SECTIONS = {
     "analyze": section_analyze,
     "sweep": section_sweep,
     "lp": section_lp,
+    "decide": section_decide,
     "memory": section_memory,
     "scaling": section_scaling,
     "mujoco": section_mujoco,

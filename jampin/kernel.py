@@ -91,14 +91,45 @@ def _basic_solution(system: np.ndarray, basis: np.ndarray, m: int) -> np.ndarray
     block = np.empty((rows, size))
     for i in range(size):
         block[:, i] = system[:, basis[i]]
-    q, r = np.linalg.qr(block)
+    # Householder QR of the block, applied to e_last on the way (Qᵀ e_last)
+    r = block.copy()
+    rhs = np.zeros(rows)
+    rhs[rows - 1] = 1.0
+    reflector = np.empty(rows)
+    for i in range(size):
+        norm = 0.0
+        for row in range(i, rows):
+            norm += r[row, i] * r[row, i]
+        norm = np.sqrt(norm)
+        if norm == 0.0:
+            return np.empty(0)
+        alpha = -norm if r[i, i] >= 0.0 else norm
+        length = 0.0
+        for row in range(i, rows):
+            reflector[row] = r[row, i]
+        reflector[i] -= alpha
+        for row in range(i, rows):
+            length += reflector[row] * reflector[row]
+        if length > 0.0:
+            for column in range(i, size):
+                dot = 0.0
+                for row in range(i, rows):
+                    dot += reflector[row] * r[row, column]
+                factor = 2.0 * dot / length
+                for row in range(i, rows):
+                    r[row, column] -= factor * reflector[row]
+            dot = 0.0
+            for row in range(i, rows):
+                dot += reflector[row] * rhs[row]
+            factor = 2.0 * dot / length
+            for row in range(i, rows):
+                rhs[row] -= factor * reflector[row]
     largest = 0.0
     for i in range(size):
         largest = max(largest, abs(r[i, i]))
     for i in range(size):
         if abs(r[i, i]) <= RANK * largest:
             return np.empty(0)
-    rhs = q[rows - 1, :].copy()  # Qᵀ e_last
     x = np.empty(size)
     for i in range(size - 1, -1, -1):
         total = rhs[i]

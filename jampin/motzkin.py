@@ -11,6 +11,7 @@ support (:func:`refine_certificate`). Callers re-check every proposal.
 
 from __future__ import annotations
 
+import functools
 import itertools
 import math
 
@@ -19,7 +20,8 @@ import numpy as np
 
 def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
-    if not np.all(np.isfinite(weights)) or np.any(weights < 0.0) or abs(weights.sum() - 1.0) > 1e-12:
+    total = float(weights.sum())  # NaN or inf in λ ≥ 0 makes the sum non-finite
+    if not (math.isfinite(total) and abs(total - 1.0) <= 1e-12 and weights.min() >= 0.0):
         return np.inf
     combination = normalized.T @ weights
     return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
@@ -28,6 +30,7 @@ def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) 
 VERTEX_LIMIT = 600  # systems with at most this many column subsets are enumerated before any LP
 
 
+@functools.lru_cache(maxsize=1024)
 def vertex_subsets(m: int, k: int, n_y: int) -> int:
     """Column subsets :func:`vertex_certificate` may try for an (m, k) system."""
     columns = m + k - n_y
