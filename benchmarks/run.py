@@ -262,6 +262,7 @@ def section_lp(quick: bool) -> None:
 
     reused_highs = highspy.Highs()
     reused_highs.setOptionValue("output_flag", False)
+    highs_margin(*problems[0][:2], reused_highs)  # the banner of HiGHS's first run, before timing
     times = {"clarabel_fresh": [], "clarabel_reuse": [], "highs": [], "highs_reuse": []}
     agree = {"fresh_vs_analysis": 0, "reuse_vs_analysis": 0, "highs_vs_clarabel": 0}
     for normalized, n_y, verdict in problems:
@@ -289,7 +290,8 @@ def section_lp(quick: bool) -> None:
     shapes = sorted({p[0].shape for p in problems})
     print(f"  {len(problems)} LPs, shapes {shapes[:6]}{' ...' if len(shapes) > 6 else ''}")
     for key, value in medians.items():
-        line(f"{key} (decide incl. proof check) median", value, unit="µs/LP")
+        what = "margin only, highspy" if key.startswith("highs") else "decide incl. proof check"
+        line(f"{key} ({what}) median", value, unit="µs/LP")
     line("HiGHS (highspy, margin only, no proof) / Clarabel-reuse time", medians["highs"] / medians["clarabel_reuse"], unit="x")
     line("Clarabel fresh / reuse time", medians["clarabel_fresh"] / medians["clarabel_reuse"], unit="x")
     for key, value in agree.items():

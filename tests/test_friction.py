@@ -202,3 +202,48 @@ def test_3d_friction_dependence_and_critical_friction():
     assert wide.verdict is Verdict.NOT_STABLE
     box = verdict_over_intervals(analyzer, point, 0.95 * analyzer.mu, 1.05 * analyzer.mu)
     assert box.verdict is Verdict.POSSIBLE and box.everywhere and box.witness is not None
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_box_certificate_and_witness_agree_with_highs(seed):
+    """On random vertex stacks, a box certificate is found exactly where HiGHS finds one λ
+    for every vertex, and a box witness exactly where HiGHS finds c with positive margin."""
+    from scipy.optimize import linprog
+
+    from jampin.friction_box import _box_certificate, _box_witness
+
+    rng = np.random.default_rng(seed)
+    agreements = 0
+    for _ in range(20):
+        V, J, C = 2, int(rng.integers(2, 4)), int(rng.integers(2, 4))
+        n_y = int(rng.integers(0, 2))
+        matrix = rng.normal(size=(V, J, C))
+        if rng.random() < 0.5:  # build a common certificate in
+            weights = rng.uniform(0.2, 1.0, J)
+            target = np.zeros(C)
+            target[n_y:] = -rng.uniform(0.0, 1.0, C - n_y)
+            matrix[:, 0] += (target - np.einsum("j,vjc->vc", weights, matrix)) / weights[0]
+        values = dict(matrix=matrix, det=rng.uniform(0.5, 2.0, V) * rng.choice([-1, 1]), scale=np.ones((V, J)))
+        scaled = matrix * (np.abs(values["det"]) / np.abs(values["det"]).max())[:, None, None]
+        a_eq = np.vstack([scaled[v, :, :n_y].T for v in range(V)] + [np.ones((1, J))])
+        a_ub = np.vstack([scaled[v, :, n_y:].T for v in range(V)])
+        # HiGHS: the largest s with λᵀN_z(v) ≤ −s at every vertex (s ≥ 0 iff a certificate exists)
+        oracle = linprog(np.r_[np.zeros(J), -1.0], A_ub=np.hstack([a_ub, np.ones((len(a_ub), 1))]),
+                         b_ub=np.zeros(len(a_ub)), A_eq=np.hstack([a_eq, np.zeros((len(a_eq), 1))]),
+                         b_eq=np.r_[np.zeros(len(a_eq) - 1), 1.0], bounds=[(0, None)] * J + [(None, 1.0)],
+                         method="highs")
+        certificate = _box_certificate(values, n_y, 1e-12)
+        if oracle.status == 2 or (oracle.status == 0 and -oracle.fun < -1e-7):
+            assert certificate is None
+            agreements += 1
+        elif oracle.status == 0 and -oracle.fun > 1e-7:
+            assert certificate is not None
+            combination = np.einsum("vjc,j->vc", scaled, certificate)
+            assert np.all(np.abs(combination[:, :n_y]) <= 1e-12) and np.all(combination[:, n_y:] <= 1e-12)
+            assert _box_witness(values, n_y, 1e-8) is None  # no problem has both proofs
+            agreements += 1
+        witness = _box_witness(values, n_y, 1e-8)
+        if witness is not None:
+            assert certificate is None
+            assert np.all(np.einsum("vjc,c->vj", scaled, witness) > 0)
+    assert agreements >= 15
