@@ -212,3 +212,53 @@ def vertex_certificates(
             for i in range(len(chosen)):
                 out[index, chosen[i]] = weights[i]
     return out
+
+
+@njit(cache=True)
+def jamming_rows(
+    wrench_two: np.ndarray,
+    conversion_two: np.ndarray,
+    wrench_one_inverse_conversion: np.ndarray,
+    signs: np.ndarray,
+    keep: np.ndarray,
+    condition: np.ndarray,
+    zero_row: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``X E_J M``, its row scales, its rounding-level rows and its normalized rows, batched.
+
+    The compiled form of :func:`jampin.jamming_matrix.stacked_jamming` followed by
+    the row norms, :func:`jampin.jamming_matrix.rounding_rows` (on the rows in
+    ``keep``) and the division by the row norms (1 where a row is zero), as the
+    analysis does them. Shapes: ``wrench_two`` (B, n_J, m), ``conversion_two``
+    (B, n_J, n_c), ``wrench_one_inverse_conversion`` (B, m, n_c), ``signs`` and
+    ``keep`` (B, n_J), ``condition`` (B,). Returns ``(values (B, n_J, n_c),
+    row_scale (B, n_J), noise (B, n_J) bool, normalized (B, n_J, n_c))``.
+    """
+    count, rows, m = wrench_two.shape
+    width = conversion_two.shape[2]
+    values = np.empty((count, rows, width))
+    normalized = np.empty((count, rows, width))
+    row_scale = np.empty((count, rows))
+    noise = np.zeros((count, rows), dtype=np.bool_)
+    for b in range(count):
+        for j in range(rows):
+            norm = 0.0
+            size = 0.0
+            for c in range(width):
+                through = 0.0
+                magnitude = abs(conversion_two[b, j, c])
+                for i in range(m):
+                    through += wrench_two[b, j, i] * wrench_one_inverse_conversion[b, i, c]
+                    magnitude += abs(wrench_two[b, j, i]) * abs(wrench_one_inverse_conversion[b, i, c])
+                value = -signs[b, j] * (conversion_two[b, j, c] - through)
+                values[b, j, c] = value
+                norm += value * value
+                size += magnitude * magnitude
+            norm, size = np.sqrt(norm), np.sqrt(size)
+            floor = zero_row * size * max(condition[b], 1.0)
+            noise[b, j] = keep[b, j] and norm <= floor and size > 0.0
+            scale = norm if norm > 0.0 else 1.0
+            row_scale[b, j] = scale
+            for c in range(width):
+                normalized[b, j, c] = values[b, j, c] / scale
+    return values, row_scale, noise, normalized

@@ -133,3 +133,35 @@ def test_kernels_are_cached_on_disk():
         assert function.signatures, f"{function.__name__} was not compiled"
         files = os.listdir(function._cache._cache_path)
         assert any(f.startswith(f"kernel.{function.__name__}-") and f.endswith(".nbi") for f in files)
+
+
+def test_jamming_rows_equal_the_numpy_jamming_matrix():
+    """The compiled X E_J M, row scales, rounding rows and normalized rows against
+    jampin.jamming_matrix's numpy functions, as the analysis composes them."""
+    from jampin.jamming_matrix import rounding_rows, stacked_jamming
+
+    rng = np.random.default_rng(9)
+    noisy = 0
+    for _ in range(40):
+        count, rows, m, width = (int(v) for v in rng.integers(1, 5, 4))
+        wrench_two = rng.normal(size=(count, rows, m))
+        conversion_two = rng.normal(size=(count, rows, width))
+        solved = rng.normal(size=(count, m, width))
+        conversion_two[:, 0] = (wrench_two @ solved)[:, 0] * (1 + 1e-15)  # a row that cancels
+        signs = rng.choice([-1.0, 0.0, 1.0], size=(count, rows))
+        keep = signs != 0.0
+        condition = rng.uniform(1.0, 1e4, count)
+        values, row_scale, noise, normalized = kernel.jamming_rows(
+            wrench_two, conversion_two, solved, signs, keep, condition, 1e-12
+        )
+        reference, size = stacked_jamming(wrench_two, conversion_two, solved, signs)
+        norms = np.sqrt((reference * reference).sum(axis=-1))
+        scale = np.where(norms > 0.0, norms, 1.0)
+        np.testing.assert_allclose(values, reference, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(row_scale, scale, rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(noise, keep & rounding_rows(norms, size, condition, 1e-12))
+        # a cancelled row's direction is rounding noise (it is left out of the decision)
+        clear = norms > 1e-9 * size
+        np.testing.assert_allclose(normalized[clear], (reference / scale[..., None])[clear], rtol=0, atol=1e-12)
+        noisy += int(noise.sum())
+    assert noisy > 0  # the cancelled rows were seen as rounding noise
