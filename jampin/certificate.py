@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import kernel, solvers
+from . import solvers
 from .motzkin import (
     VERTEX_LIMIT,
     _certificate_from_duals,
@@ -183,8 +183,12 @@ def decide_batch(
         return decision
     count, width = normalized.shape[0], normalized.shape[2]
     index = np.arange(count)
+    margins = row_margins(normalized, n_y)
     all_rows = rows.all()
-    best, best_margin = kernel.best_rows(normalized, rows, n_y)  # row_margins' masked argmin
+    if not all_rows:
+        margins = np.where(rows, margins, np.inf)
+    best = margins.argmin(axis=1)
+    best_margin = margins.min(axis=1)  # margins[index, best]
     impossible = best_margin <= tolerances.certificate_residual
     floats = np.full((count, 2 + width + rows.shape[1]), np.nan)
     margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
@@ -252,8 +256,16 @@ def _decide_by_vertices(
     ]
     if not small:
         return
+    from . import kernel  # numba loads its compiled cache only when a system needs it
+
     systems = np.array(small, dtype=np.int64)
-    found = kernel.vertex_certificates(normalized, rows, n_y, tolerances.certificate_residual, systems)
+    found = kernel.vertex_certificates(
+        np.ascontiguousarray(normalized, dtype=float),
+        np.ascontiguousarray(rows, dtype=bool),
+        int(n_y),
+        float(tolerances.certificate_residual),
+        systems,
+    )
     for weights, i in zip(found, small):
         if not np.isfinite(weights).all():
             continue

@@ -1,11 +1,13 @@
 """Compiled kernels (numba) for the decision's small linear algebra, batched over systems.
 
-Each kernel has its numpy reference in :mod:`jampin.certificate`
-(:func:`~jampin.certificate.row_margins` with the masked argmin of
-:func:`~jampin.certificate.decide_batch`, and
-:func:`~jampin.motzkin.vertex_certificate`); the tests hold the two equal
-to 1e-12 with identical verdicts. Kernels are compiled on first use and cached
-on disk (``cache=True``), so later processes load them instead of compiling.
+Each kernel has its numpy reference (:func:`jampin.certificate.row_margins`
+with the masked argmin of :func:`jampin.certificate.decide_batch`;
+:func:`jampin.motzkin.vertex_certificate`; :mod:`jampin.jamming_matrix`); the
+tests hold the two equal to 1e-12 with identical verdicts. Kernels are compiled
+on first use and cached on disk (``cache=True``), so later processes load them
+instead of compiling. The decision uses :func:`vertex_certificates` (imported
+when a system first needs it, so analyses that rows decide never load numba);
+:func:`best_rows` and :func:`jamming_rows` are ready for a compiled pipeline.
 A kernel only proposes; every certificate it returns is re-checked by
 :func:`jampin.motzkin.certificate_residual` before it is used.
 """
