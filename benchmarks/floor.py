@@ -130,7 +130,6 @@ def block_in_palm_python_floor(scene):
         a = [tuple(n[0] * d[0][j] + n[1] * d[1][j] for j in range(4)) for n, d in zip(normals, jac)]
         a_one = tuple(row[:3] for row in a)
         a_inv, _ = _inverse3(a_one)
-        rows = [math.sqrt(r[0] ** 2 + r[1] ** 2 + r[2] ** 2) for r in a_one]
         kinematic = _norm1(a_one) * _norm1(a_inv)  # unequilibrated κ₁ (the floor's cheap bound)
         rhs = tuple(-row[3] * speed for row in a)
         v = tuple(sum(a_inv[i][j] * rhs[j] for j in range(3)) for i in range(3)) + (speed,)

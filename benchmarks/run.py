@@ -148,7 +148,9 @@ def section_analyze(quick: bool) -> None:
                      stats["batched_ratio_to_floor"], 0.1, "x", better="lower")
         elif name == "panda_push" and "us" in FLOOR:
             stats["ratio_to_floor"] = stats["median_us"] / FLOOR["us"]
+            stats["cpu_ratio_to_floor"] = stats["cpu_median_us"] / FLOOR["cpu_us"]
             line("TARGET panda_push: analyze() / pure-Python floor (wall)", stats["ratio_to_floor"], 6.0, "x", better="lower")
+            line("TARGET panda_push: analyze() / pure-Python floor (cpu)", stats["cpu_ratio_to_floor"], 6.0, "x", better="lower")
         out[name] = stats
     for panda in ("panda_push", "panda_peg_in_hole"):
         if panda in out and "median_us" in out[panda]:

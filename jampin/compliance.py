@@ -1,4 +1,4 @@
-"""Which joints to make compliant: searching role partitions (issue 5, item 4).
+"""Which joints to make compliant: searching role partitions.
 
 First-order stability (the paper's §3) presumes that "the joints of the
 manipulator have been partitioned into position- and effort-controlled
