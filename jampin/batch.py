@@ -44,7 +44,7 @@ class BatchResult:
         row_scale: the jamming matrix's row normalization, (B, n_II).
         margin, proof_value: (B,). witness: (B, n_c). certificate: λ over the
             group-II rows (0 outside E_J), (B, n_II). method: index into
-            ``("rows", "lp", "stability")``, (B,). solver_status: length B.
+            ``("rows", "lp", "stability", "vertices")``, (B,). solver_status: length B.
         conditioning: condition numbers of A_I and Φ_I, (B, 2) (inf if not computed).
         seconds: wall-clock time of the whole batch [s].
     """

@@ -55,7 +55,8 @@ class JamResult:
         certificate: for ``impossible``, ``λ ≥ 0`` with ``Σλ = 1``,
             ``(X E_J M)_yᵀ λ = 0`` and ``(X E_J M)_zᵀ λ ≤ 0``, up to ``proof_value``; else None.
         proof_value: the witness's normalized margin, or the certificate's residual δ.
-        method: how the verdict was reached: ``"rows"``, ``"lp"`` or ``"stability"``.
+        method: how the verdict was reached: ``"rows"``, ``"vertices"`` (a certificate at a
+            vertex of the Motzkin system, no LP), ``"lp"`` or ``"stability"``.
         solver_status: Clarabel's status if the LP ran.
         conditioning: condition numbers of ``A_I`` and ``Φ_I``.
         tolerances: the tolerances used.
