@@ -46,14 +46,14 @@ import pinocchio as pin
 
 from .analyzer import JamAnalyzer
 from .contact import BoundContacts, ContactSource, bind_all
-from .exceptions import InputError, JampinError, UnknownNameError
+from .exceptions import InputError, JampinError
 from .holding import bound_holding_efforts, holding_efforts
-from .kinematics import contact_kinematics
 from .ranking import impossibility_margin, scaled_conditioning, stability_slack
 from .result import JamResult
-from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
+from .role_advice import explain_search, propose_efforts
+from .roles import Role, joints_with_velocity
+from .search_inputs import check_candidates, check_joint, check_plan, default_candidates, group_one_size
 from .solvers import SolverCache
-from .stability import constraint_matrix, plane_normal
 from .tolerances import Tolerances
 from .verdict import Verdict
 
@@ -101,6 +101,10 @@ class RoleAssignment:
             ranked.
         conditioning: ``1/σ_min`` of ``A_I`` and ``Φ_I`` scaled by the whole
             system (:func:`scaled_conditioning`).
+        proposed_tau: with ``search_roles(..., propose_efforts=True)``, the
+            efforts :func:`jampin.propose_efforts` found for an assignment that
+            was not first-order stable with the given ones (``result`` is then
+            the analysis with them); else None.
     """
 
     effort: tuple[str, ...]
@@ -111,6 +115,7 @@ class RoleAssignment:
     error: str | None = None
     well_conditioned: bool = False
     conditioning: tuple[float, float] = (np.inf, np.inf)
+    proposed_tau: dict[str, float] | None = None
 
     @property
     def verdict(self) -> Verdict | None:
@@ -135,6 +140,7 @@ class ComplianceSearch:
         effort_coordinates: number of effort coordinates every assignment has.
         candidates: the joints that were searched.
         seconds: wall-clock time of the search [s].
+        tau: the efforts the search was given, by joint name.
     """
 
     impossible: tuple[RoleAssignment, ...]
@@ -143,6 +149,7 @@ class ComplianceSearch:
     effort_coordinates: int
     candidates: tuple[str, ...]
     seconds: float
+    tau: dict[str, float] = field(default_factory=dict)
 
     @property
     def best(self) -> RoleAssignment | None:
@@ -161,7 +168,11 @@ class ComplianceSearch:
                 f"  effort {list(assignment.effort)}: impossible, impossibility margin "
                 f"{assignment.impossibility_margin:.4g}, stability slack {assignment.stability_slack:.3g}"
             )
-        return "\n".join(lines)
+        return "\n".join(lines + ([self.explain()] if not self.impossible else []))
+
+    def explain(self) -> str:
+        """Why no assignment was found: the dominant failure, its contact and numbers ("" if found)."""
+        return explain_search(self)
 
 
 def assignment_count(n_candidates: int, n_effort: int) -> int:
@@ -183,6 +194,7 @@ def search_roles(
     tolerances: Tolerances = Tolerances(),
     limit: int = DEFAULT_LIMIT,
     max_condition: float = DEFAULT_MAX_CONDITION,
+    propose_efforts: bool = False,
 ) -> ComplianceSearch:
     """Try every effort/position partition of ``candidates`` at one configuration.
 
@@ -208,6 +220,9 @@ def search_roles(
         limit: refuse to try more than this many assignments.
         max_condition: rank only assignments whose ``A_I`` and ``Φ_I`` have
             equilibrated condition numbers at most this.
+        propose_efforts: for an assignment whose contacts leave their cones
+            with ``tau`` (condition 3), analyse it again with the efforts of
+            :func:`jampin.propose_efforts` (recorded as ``proposed_tau``).
 
     Returns:
         A :class:`ComplianceSearch`.
@@ -222,21 +237,21 @@ def search_roles(
     fixed_roles = {name: Role(role) for name, role in dict(fixed or {}).items()}
     joint_names = [model.names[j] for j in joints_with_velocity(model)]
     for name in fixed_roles:
-        _check_joint(name, joint_names, "fixed")
+        check_joint(name, joint_names, "fixed")
     candidates = tuple(
-        _default_candidates(model, fixed_roles) if candidates is None else candidates
+        default_candidates(model, fixed_roles) if candidates is None else candidates
     )
-    _check_candidates(model, candidates, fixed_roles, joint_names)
+    check_candidates(model, candidates, fixed_roles, joint_names)
     tau = dict(tau or {})
     for name in tau:
-        _check_joint(name, joint_names, "tau")
+        check_joint(name, joint_names, "tau")
     q = np.asarray(q, dtype=float)
     v = np.asarray(v, dtype=float)
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
     contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
-    constraint_rows = _check_plan(model, contacts, q, v, plane)
-    n_effort = constraint_rows - _group_one_size(model, fixed_roles, candidates)
+    constraint_rows = check_plan(model, contacts, q, v, plane)
+    n_effort = constraint_rows - group_one_size(model, fixed_roles, candidates)
     count = assignment_count(len(candidates), n_effort)
     if count == 0:
         raise InputError(
@@ -252,7 +267,8 @@ def search_roles(
         )
     cache = SolverCache()  # every assignment's impossibility-margin LP has the same shape
     tried = [
-        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition, cache)
+        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition,
+             cache, propose_efforts)
         for effort in itertools.combinations(candidates, n_effort)
     ]
     impossible = sorted(
@@ -270,7 +286,7 @@ def search_roles(
         for a in tried
     )
     return ComplianceSearch(
-        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start
+        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start, tau
     )
 
 
@@ -287,6 +303,7 @@ def _try(
     tolerances: Tolerances,
     max_condition: float,
     cache: SolverCache | None = None,
+    propose: bool = False,
 ) -> RoleAssignment:
     roles = dict(fixed)
     roles.update({name: Role.EFFORT if name in effort else Role.POSITION for name in candidates})
@@ -302,6 +319,11 @@ def _try(
             if name in tau
         }
         result = analyzer.analyze(q, v_plan, efforts)
+        proposed = None
+        if propose and result.failure is not None and result.failure.condition == 3:
+            proposal = propose_efforts(analyzer, q, v_plan, tau=efforts)
+            if proposal.tau is not None:
+                result, proposed = proposal.result, proposal.tau
     except JampinError as error:
         return RoleAssignment(effort, roles, None, error=str(error))
     margin = np.nan
@@ -311,7 +333,10 @@ def _try(
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
     conditioning = scaled_conditioning(analyzer, q, result)
     well = max(conditioning) <= max_condition
-    return RoleAssignment(effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning)
+    return RoleAssignment(
+        effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning,
+        proposed_tau=proposed,
+    )
 
 
 @dataclass(frozen=True)
@@ -331,70 +356,3 @@ def _joint_slice(model: pin.Model, name: str, values: np.ndarray) -> float | np.
     joint = model.joints[model.getJointId(name)]
     part = values[joint.idx_v : joint.idx_v + joint.nv]
     return float(part[0]) if joint.nv == 1 else part
-
-
-def _check_joint(name: str, joint_names: list[str], where: str) -> None:
-    if name not in joint_names:
-        raise UnknownNameError("joint with velocity coordinates", name, joint_names, where)
-
-
-def _default_candidates(model: pin.Model, fixed: dict[str, Role]) -> list[str]:
-    return [
-        model.names[j]
-        for j in joints_with_velocity(model)
-        if model.names[j] not in fixed and model.joints[j].shortname() not in UNACTUATED_JOINT_TYPES
-    ]
-
-
-def _check_candidates(
-    model: pin.Model, candidates: tuple[str, ...], fixed: dict[str, Role], joint_names: list[str]
-) -> None:
-    if not candidates:
-        raise InputError("candidates", "no candidate joint to search")
-    for name in candidates:
-        _check_joint(name, joint_names, "candidates")
-        if name in fixed:
-            raise InputError("candidates", f"joint {name!r} is both a candidate and fixed")
-        if model.joints[model.getJointId(name)].nv != 1:
-            raise InputError("candidates", f"joint {name!r} has more than one velocity coordinate")
-    if len(set(candidates)) != len(candidates):
-        raise InputError("candidates", f"repeated names in {list(candidates)}")
-
-
-def _group_one_size(model: pin.Model, fixed: dict[str, Role], candidates: tuple[str, ...]) -> int:
-    """Velocity coordinates that are passive or effort before the search."""
-    size = 0
-    for j in joints_with_velocity(model):
-        name, joint = model.names[j], model.joints[j]
-        if name in candidates:
-            continue
-        role = fixed.get(name)
-        if role is None and joint.shortname() in UNACTUATED_JOINT_TYPES:
-            role = Role.PASSIVE
-        if role in (Role.PASSIVE, Role.EFFORT):
-            size += joint.nv
-    return size
-
-
-def _check_plan(
-    model: pin.Model,
-    contacts: Sequence[ContactSource],
-    q: np.ndarray,
-    v: np.ndarray,
-    plane: str | Sequence[float] | None,
-) -> int:
-    """Check ``A v = 0`` and return the number of constraint rows."""
-    bound = bind_all(model, contacts)
-    modes = [m for c in bound for m in c.modes]
-    kinematics = contact_kinematics(model, model.createData(), q, bound)
-    constraints = constraint_matrix(kinematics, modes, plane_normal(plane))
-    residual = constraints @ v
-    scale = np.abs(constraints) @ np.abs(v)
-    if np.any(np.abs(residual) > 1e-8 * np.maximum(scale, 1e-300)):
-        worst = int(np.argmax(np.abs(residual)))
-        raise InputError(
-            "v",
-            f"the planned motion violates the contact constraints (A v has entry {residual[worst]:.3g} "
-            f"in row {worst}); v must keep every contact in its planned mode",
-        )
-    return constraints.shape[0]
