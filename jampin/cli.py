@@ -29,7 +29,14 @@ from .cli_commands import (
     command_scenes,
     command_sweep,
 )
-from .cli_exit import EXIT_CODES, EXIT_IMPOSSIBLE, EXIT_USAGE, UsageError, exit_code
+from .cli_exit import (
+    EXIT_CODES,
+    EXIT_IMPOSSIBLE,
+    EXIT_INTERRUPTED,
+    EXIT_USAGE,
+    UsageError,
+    exit_code,
+)
 from .exceptions import JampinError
 from .trajectory_command import command_trajectory, trajectory_arguments
 
@@ -192,13 +199,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jampin`` console script and ``python -m jampin``; returns the exit code."""
     arguments = parser()
     args = arguments.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
     if args.command is None:
-        args = arguments.parse_args(["demo", *([] if argv is None else argv)])
+        words = ["demo", *words]
+        args = arguments.parse_args(words)
+    args.argv = words
     try:
         return args.run(args)
     except (UsageError, JampinError) as error:
         print(f"jampin: error: {error}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:  # files are whole or absent (atomic writes); no traceback
+        ending = "\n" if sys.stderr.isatty() else ""  # after a progress bar's line
+        print(f"{ending}jampin: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     except BrokenPipeError:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
