@@ -11,6 +11,7 @@ from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceCont
 from .diagnosis import Diagnosis, diagnose
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
+from .executor import ProcessPool, map_chunks
 from .exceptions import (
     ContactError,
     InputError,
@@ -19,6 +20,7 @@ from .exceptions import (
     PlanarSystemError,
     RoleError,
     UnknownNameError,
+    WorkerError,
 )
 from .friction import (
     CriticalFriction,
@@ -28,6 +30,7 @@ from .friction import (
     with_friction,
 )
 from .jamming_matrix import JammingMatrix
+from .recipes import SceneRecipe
 from .report import plan_report
 from .result import Conditioning, JamResult
 from .roles import Role
@@ -62,19 +65,23 @@ __all__ = [
     "Mode",
     "NoSlipError",
     "PlanarSystemError",
+    "ProcessPool",
     "Role",
     "RoleAssignment",
     "RoleError",
+    "SceneRecipe",
     "StabilityFailure",
     "Sweep",
     "Tolerances",
     "UnknownNameError",
     "Verdict",
+    "WorkerError",
     "VertexFaceContact",
     "critical_friction",
     "diagnose",
     "find_boundaries",
     "holding_efforts",
+    "map_chunks",
     "plan_report",
     "require_exact",
     "search_roles",

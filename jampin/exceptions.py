@@ -11,7 +11,22 @@ from collections.abc import Iterable
 
 
 class JampinError(Exception):
-    """Base class of every error jampin raises on purpose."""
+    """Base class of every error jampin raises on purpose.
+
+    Errors pickle with their fields, so that an error raised in a worker
+    process (see :mod:`jampin.executor`) reaches the caller unchanged.
+    """
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _rebuild, (type(self), self.args, self.__dict__)
+
+
+def _rebuild(cls: type, args: tuple, fields: dict) -> JampinError:
+    """An error of class ``cls`` with ``args`` and ``fields``, without calling its ``__init__``."""
+    error = cls.__new__(cls)
+    error.args = args
+    error.__dict__.update(fields)
+    return error
 
 
 class UnknownNameError(JampinError, KeyError):
@@ -94,3 +109,21 @@ class PlanarSystemError(JampinError):
     def __init__(self, message: str, plane_normal: object = None) -> None:
         self.plane_normal = plane_normal
         super().__init__(message)
+
+
+class WorkerError(JampinError):
+    """Work sent to an executor was lost: a worker process died and could not be replaced.
+
+    Attributes:
+        chunk: index of the chunk that was lost.
+        done: how many chunks had completed.
+        total: how many chunks there were.
+    """
+
+    def __init__(self, chunk: int, done: int, total: int, cause: str) -> None:
+        self.chunk = chunk
+        self.done = done
+        self.total = total
+        super().__init__(
+            f"chunk {chunk} of {total} was lost ({done} done): {cause}"
+        )

@@ -1,18 +1,26 @@
-"""Sweeps: analyse a plan at many values of its parameter, into plain arrays."""
+"""Sweeps: analyse a plan at many values of its parameter, into plain arrays.
+
+Chunks of values are analysed here or on any :class:`concurrent.futures.Executor`
+(:mod:`jampin.executor`); the chunks' arrays (:mod:`jampin.sweep_parts`) are
+assembled in order, in memory or streamed into ``.npy`` files.
+"""
 
 from __future__ import annotations
 
-import sys
+import math
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
+from functools import partial
+from pathlib import Path
 
 import numpy as np
 
+from .executor import map_chunks
 from .result import JamResult
+from .sweep_parts import VERDICTS, Assembly, SweepPart, part_of_batch, part_of_results
 from .verdict import Verdict
-
-VERDICTS = tuple(Verdict)
 
 
 @dataclass(frozen=True)
@@ -61,26 +69,10 @@ class Sweep:
             if self.verdicts[i] is not self.verdicts[i + 1]
         ]
 
-
-class Progress:
-    """A one-line progress bar on stderr, shown only when stderr is a terminal."""
-
-    def __init__(self, total: int, enabled: bool | None = None, label: str = "sweep") -> None:
-        self.total = total
-        self.enabled = sys.stderr.isatty() if enabled is None else enabled
-        self.label = label
-        self._last = 0.0
-
-    def update(self, done: int) -> None:
-        now = time.monotonic()
-        if not self.enabled or (now - self._last < 0.1 and done < self.total):
-            return
-        self._last = now
-        filled = int(30 * done / max(self.total, 1))
-        sys.stderr.write(f"\r{self.label} [{'#' * filled}{'.' * (30 - filled)}] {done}/{self.total}")
-        if done >= self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+    @classmethod
+    def load(cls, folder: str | Path) -> Sweep:
+        """A sweep streamed to ``folder`` by ``sweep(..., out=folder)`` (arrays memory-mapped)."""
+        return Assembly.load(Path(folder), cls)
 
 
 def sweep(
@@ -88,36 +80,68 @@ def sweep(
     s_values: Sequence[float] | np.ndarray,
     progress: bool | None = None,
     chunk: int = 4096,
+    executor: Executor | None = None,
+    out: str | Path | None = None,
 ) -> Sweep:
     """Analyse ``analyze(s)`` for every ``s`` in ``s_values`` and collect arrays.
 
     When ``analyze`` is a scene (anything with ``analyze_batch(s_values)``, such
-    as :class:`jampin.scenes.PlanScene`) or such a scene's bound ``analyze``
-    method, the sweep runs batched: ``chunk`` values at a time through
-    :meth:`jampin.JamAnalyzer.analyze_batch` (Pinocchio per configuration, the
-    linear algebra stacked), straight into preallocated arrays, so the memory
-    beyond the result arrays stays that of one chunk. Any other callable is
-    called once per value. Both give the same arrays.
+    as :class:`jampin.scenes.PlanScene` or :class:`jampin.SceneRecipe`) or such
+    a scene's bound ``analyze`` method, the sweep runs batched: ``chunk`` values
+    at a time through :meth:`jampin.JamAnalyzer.analyze_batch` (Pinocchio per
+    configuration, the linear algebra stacked). Any other callable is called
+    once per value. Both give the same arrays.
+
+    With an ``executor`` the chunks run on its workers and come back in order;
+    the work must pickle, so give a :class:`jampin.SceneRecipe` (the scene is
+    rebuilt in each worker) or a picklable callable. The result is identical to
+    the serial one (see :mod:`jampin.executor` for what happens when a worker dies).
 
     Args:
         analyze: returns a :class:`JamResult` for a parameter value, e.g.
             ``scene.analyze``; or a scene.
         s_values: parameter values, shape (N,).
-        progress: show a progress bar (default: when stderr is a terminal),
-            updated per value (loop) or per chunk (batched).
-        chunk: configurations per batch [-] (batched path only).
+        progress: show a progress bar with rate and time left (default: when
+            stderr is a terminal).
+        chunk: configurations per batch [-] (for a per-value callable, at most
+            this many, and at least 100 chunks when there are enough values).
+        executor: where to analyse the chunks (None: in this process).
+        out: a folder to stream the arrays into as each chunk arrives (``.npy``
+            files, read back with :meth:`Sweep.load`); the returned sweep's
+            arrays are then memory-mapped from it. None keeps them in memory.
     """
     start = time.perf_counter()
     s = np.asarray(s_values, dtype=float).ravel()
-    bar = Progress(len(s), progress)
     scene = batched_scene(analyze)
     if scene is not None:
-        return _batched_sweep(scene, s, bar, int(chunk), start)
-    results = []
-    for i, value in enumerate(s):
-        results.append(analyze(float(value)))
-        bar.update(i + 1)
-    return collect(s, results, time.perf_counter() - start)
+        work, size = partial(analyze_part, scene), max(int(chunk), 1)
+    else:
+        work = partial(call_part, analyze)
+        size = max(1, min(int(chunk), math.ceil(len(s) / 100)))
+    assembly = Assembly(s, None if out is None else Path(out))
+    try:
+        pieces = chunked(s, size)
+        for first, part in zip(range(0, len(s), size), map_chunks(executor, work, pieces, progress=progress)):
+            assembly.add(first, part)
+    except BaseException:
+        assembly.discard()
+        raise
+    return assembly.finish(Sweep, time.perf_counter() - start)
+
+
+def chunked(s: np.ndarray, size: int) -> list[np.ndarray]:
+    """``s`` cut into consecutive pieces of ``size`` values (the last may be shorter)."""
+    return [s[first : first + size] for first in range(0, len(s), max(int(size), 1))]
+
+
+def analyze_part(scene: object, s: np.ndarray) -> SweepPart:
+    """The arrays of ``scene.analyze_batch(s)`` (picklable; runs in a worker)."""
+    return part_of_batch(scene.analyze_batch(s))
+
+
+def call_part(analyze: Callable[[float], JamResult], s: np.ndarray) -> SweepPart:
+    """The arrays of ``analyze(s_i)`` for each value (picklable if ``analyze`` is)."""
+    return part_of_results([analyze(float(value)) for value in s])
 
 
 def batched_scene(analyze: object) -> object | None:
@@ -141,89 +165,9 @@ def sweep_chunks(scene: object, s_values: Sequence[float] | np.ndarray, chunk: i
         yield first, scene.analyze_batch(s[first : first + chunk])
 
 
-def _batched_sweep(scene: object, s: np.ndarray, bar: Progress, chunk: int, start: float) -> Sweep:
-    n = len(s)
-    margins = np.full(n, np.nan)
-    failed = np.zeros(n, dtype=int)
-    statics = np.full(n, np.inf)
-    codes = np.zeros(n, dtype=int)
-    intensities = efforts = matrices = None
-    labels: tuple[str, ...] = ()
-    rows: tuple[str, ...] = ()
-    columns: tuple[str, ...] = ()
-    template = None
-    for first, batch in sweep_chunks(scene, s, chunk):
-        part = slice(first, first + len(batch))
-        if intensities is None:
-            analyzer = batch.analyzer
-            labels, columns = analyzer.intensity_labels, analyzer.column_labels
-            intensities = np.full((n, batch.intensities.shape[1]), np.nan)
-            efforts = np.full((n, batch.efforts.shape[1]), np.nan)
-        codes[part], margins[part], failed[part] = batch.verdict, batch.margin, batch.failed
-        statics[part] = batch.conditioning[:, 1]
-        intensities[part], efforts[part] = batch.intensities, batch.efforts
-        has_matrix = (batch.failed != 1) & (batch.failed != 2)
-        if template is None and has_matrix.any():
-            i = int(np.argmax(has_matrix))
-            template = batch.jammed[i].copy()
-            matrix = batch.jamming_matrix(i)
-            rows = matrix.rows
-            matrices = np.full((n, len(rows), len(columns)), np.nan)
-        if template is not None:
-            same = has_matrix & (batch.jammed.sum(axis=1) == template.sum())
-            for pattern in np.unique(batch.jammed[same], axis=0):
-                members = same & np.all(batch.jammed == pattern, axis=1)
-                matrices[first + np.flatnonzero(members)] = batch.values[members][:, pattern]
-        bar.update(part.stop)
-    if matrices is None:
-        matrices = np.full((n, 0, 0), np.nan)
-    if intensities is None:
-        intensities, efforts = np.full((n, 0), np.nan), np.full((n, 0), np.nan)
-    return Sweep(
-        s,
-        tuple(VERDICTS[c] for c in codes.tolist()),
-        margins,
-        intensities,
-        labels,
-        efforts,
-        matrices,
-        rows,
-        columns,
-        failed,
-        statics,
-        time.perf_counter() - start,
-    )
-
-
 def collect(s: np.ndarray, results: Sequence[JamResult], seconds: float) -> Sweep:
     """Arrange per-configuration results into a :class:`Sweep`."""
-    template = next((r for r in results if r.jamming_matrix is not None), None)
-    rows = template.jamming_matrix.rows if template else ()
-    columns = template.jamming_matrix.columns if template else ()
-    labels = results[0].intensity_labels if results else ()
-    n = len(results)
-    intensities = np.full((n, len(labels)), np.nan)
-    n_two = max((len(r.position_efforts) for r in results if r.position_efforts is not None), default=0)
-    efforts = np.full((n, n_two), np.nan)
-    matrices = np.full((n, len(rows), len(columns)), np.nan)
-    for i, result in enumerate(results):
-        if result.intensities is not None:
-            intensities[i] = result.intensities
-            efforts[i] = result.position_efforts
-        matrix = result.jamming_matrix
-        if matrix is not None and matrix.shape == matrices.shape[1:]:
-            matrices[i] = matrix.values
-    return Sweep(
-        s,
-        tuple(r.verdict for r in results),
-        np.array([r.margin for r in results]),
-        intensities,
-        labels,
-        efforts,
-        matrices,
-        rows,
-        columns,
-        np.array([r.failure.condition if r.failure else 0 for r in results], dtype=int),
-        np.array([r.conditioning.statics for r in results]),
-        seconds,
-    )
+    assembly = Assembly(np.asarray(s, dtype=float))
+    if len(results):
+        assembly.add(0, part_of_results(results))
+    return assembly.finish(Sweep, seconds)

@@ -1,0 +1,95 @@
+"""Picklable recipes that rebuild a scene inside each worker process.
+
+A :class:`jampin.JamAnalyzer` holds bound contacts (closures) and coal
+geometry, so it does not pickle; a recipe holds only how to build the scene —
+a module-level builder and its arguments, or a scene file's path and parameter
+values — and builds it once per process, on first use.
+"""
+
+from __future__ import annotations
+
+import pickle
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .batch import BatchResult
+from .result import JamResult
+
+CACHED = 8  # scenes kept per process
+_BUILT: dict[bytes, Any] = {}
+
+
+def built(key: object, build: Callable[[], Any]) -> Any:
+    """``build()``, made once per process for each ``key`` (a picklable value)."""
+    name = pickle.dumps(key)
+    if name not in _BUILT:
+        if len(_BUILT) >= CACHED:
+            _BUILT.pop(next(iter(_BUILT)))
+        _BUILT[name] = build()
+    return _BUILT[name]
+
+
+@dataclass(frozen=True)
+class SceneRecipe:
+    """A scene (e.g. :class:`jampin.scenes.PlanScene`) as ``build(**arguments)``.
+
+    It analyses like the scene it builds (``analyze``, ``analyze_batch``), so
+    :func:`jampin.sweep` takes it in place of the scene, and sends it to workers.
+
+    Attributes:
+        build: a module-level function returning the scene, e.g.
+            ``jampin.scenes.peg_in_hole``.
+        arguments: its keyword arguments (picklable values).
+    """
+
+    build: Callable[..., Any]
+    arguments: Mapping[str, Any] = field(default_factory=dict)
+
+    def scene(self) -> Any:
+        """The scene, built on first use in this process."""
+        key = (self.build, sorted(self.arguments.items()))
+        return built(key, lambda: self.build(**self.arguments))
+
+    def analyze(self, s: float) -> JamResult:
+        return self.scene().analyze(s)
+
+    def analyze_batch(self, s_values: Sequence[float] | np.ndarray) -> BatchResult:
+        return self.scene().analyze_batch(s_values)
+
+
+@dataclass(frozen=True)
+class SceneFileSweep:
+    """``analyze(s)`` of a scene file with ``parameter`` set to s, rebuilt in each process.
+
+    The same function as :meth:`jampin.scene_file.SceneFile.sweep_function`;
+    its errors say at which value of ``parameter`` they arose.
+
+    Attributes:
+        path: the scene file.
+        parameter: the swept parameter (or ``"configuration"``).
+        fixed: values of the other parameters.
+    """
+
+    path: Path
+    parameter: str
+    fixed: Mapping[str, float]
+
+    def function(self) -> Callable[[float], JamResult]:
+        """The file's sweep function, built on first use in this process."""
+        from .scene_file import load
+
+        key = (str(self.path), self.parameter, sorted(self.fixed.items()))
+        return built(key, lambda: load(self.path).sweep_function(self.parameter, self.fixed))
+
+    def __call__(self, s: float) -> JamResult:
+        from .scene_file import SceneFileError
+
+        try:
+            return self.function()(s)
+        except SceneFileError as error:
+            message = f"at {self.parameter} = {s:.9g}: {error.message}"
+            raise SceneFileError(error.file, error.key, message) from None
