@@ -39,7 +39,9 @@ import itertools
 import math
 import time
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from functools import partial
 
 import clarabel
 import numpy as np
@@ -49,6 +51,7 @@ from scipy import sparse
 from .analyzer import JamAnalyzer
 from .contact import BoundContacts, ContactSource, Mode, bind_all
 from .exceptions import InputError, JampinError, UnknownNameError
+from .executor import map_chunks
 from .kinematics import contact_kinematics
 from .result import JamResult
 from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
@@ -176,6 +179,7 @@ def search_roles(
     tolerances: Tolerances = Tolerances(),
     limit: int = DEFAULT_LIMIT,
     max_condition: float = DEFAULT_MAX_CONDITION,
+    executor: Executor | None = None,
 ) -> ComplianceSearch:
     """Try every effort/position partition of ``candidates`` at one configuration.
 
@@ -201,6 +205,9 @@ def search_roles(
         limit: refuse to try more than this many assignments.
         max_condition: rank only assignments whose ``A_I`` and ``Φ_I`` have
             equilibrated condition numbers at most this.
+        executor: try the assignments in chunks on this
+            :class:`concurrent.futures.Executor` (``contacts`` must pickle;
+            see :mod:`jampin.executor`); None tries them here.
 
     Returns:
         A :class:`ComplianceSearch`.
@@ -227,6 +234,7 @@ def search_roles(
     v = np.asarray(v, dtype=float)
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
+    sources = contacts
     contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
     constraint_rows = _check_plan(model, contacts, q, v, plane)
     n_effort = constraint_rows - _group_one_size(model, fixed_roles, candidates)
@@ -243,10 +251,14 @@ def search_roles(
             f"{count} assignments (C({len(candidates)}, {n_effort})) exceed limit={limit}; "
             "fix the roles of some candidate joints or raise the limit",
         )
-    tried = [
-        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition)
-        for effort in itertools.combinations(candidates, n_effort)
-    ]
+    efforts = list(itertools.combinations(candidates, n_effort))
+    work = partial(
+        _try_sources, model, tuple(sources), q, v, candidates, fixed_roles, tau, plane,
+        tolerances, max_condition,
+    )
+    size = len(efforts) if executor is None else max(1, math.ceil(len(efforts) / 64))
+    pieces = [efforts[first : first + size] for first in range(0, len(efforts), size)]
+    tried = [a for part in map_chunks(executor, work, pieces, progress=False) for a in part]
     impossible = sorted(
         (a for a in tried if a.verdict is Verdict.IMPOSSIBLE and a.well_conditioned),
         key=lambda a: (
@@ -396,6 +408,27 @@ def stability_slack(result: JamResult, modes: Sequence[Mode], mu: np.ndarray, pl
         value = normal if mode is Mode.SLIDING else min(normal, m * normal - np.linalg.norm(tangential))
         slack = min(slack, value / scale)
     return float(slack)
+
+
+def _try_sources(
+    model: pin.Model,
+    sources: Sequence[ContactSource],
+    q: np.ndarray,
+    v: np.ndarray,
+    candidates: tuple[str, ...],
+    fixed_roles: Mapping[str, Role],
+    tau: Mapping[str, float],
+    plane: str | Sequence[float] | None,
+    tolerances: Tolerances,
+    max_condition: float,
+    efforts: Sequence[tuple[str, ...]],
+) -> list[RoleAssignment]:
+    """:func:`_try` for each of ``efforts``, binding ``sources`` here (in a worker)."""
+    contacts = [_PreBound(model, bound) for bound in bind_all(model, sources)]
+    return [
+        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition)
+        for effort in efforts
+    ]
 
 
 def _try(

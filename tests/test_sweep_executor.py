@@ -18,6 +18,7 @@ import jampin
 from jampin.recipes import SceneFileSweep
 from jampin.scene_file import resolve
 from jampin.scenes import peg_in_hole
+from test_compliance import wiping  # noqa: F401  (the UR5 wiping scene, a fixture)
 
 RECIPE = jampin.SceneRecipe(peg_in_hole, {"mu": 0.3, "compliance_height": 0.25})
 CHUNK = 250
@@ -168,3 +169,17 @@ def test_dask_retries_the_chunk_of_a_killed_worker(dask_client, tilts, serial, t
     killer.join(1)
     assert int(marker.read_text()) in workers  # a worker process of the cluster was killed
     assert_same(run, serial)
+
+
+def test_role_search_on_a_process_pool_equals_serial(wiping):
+    model, contacts, q, v, tau = wiping
+    serial = jampin.search_roles(model, contacts, q, v, tau=tau)
+    with ProcessPoolExecutor(2) as executor:
+        run = jampin.search_roles(model, contacts, q, v, tau=tau, executor=executor)
+    assert [a.effort for a in run.tried] == [a.effort for a in serial.tried]
+    assert [a.verdict for a in run.tried] == [a.verdict for a in serial.tried]
+    np.testing.assert_array_equal(
+        [a.impossibility_margin for a in run.tried], [a.impossibility_margin for a in serial.tried]
+    )
+    assert [a.effort for a in run.impossible] == [a.effort for a in serial.impossible]
+    assert run.counts == serial.counts and serial.counts["impossible"] > 0
