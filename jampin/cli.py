@@ -98,6 +98,15 @@ def sweep_arguments(sub: argparse.ArgumentParser) -> None:
     )
     sub.add_argument("--all", action="store_true", help="print every sample, however many")
     progress_argument(sub)
+    where = sub.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers", type=int, metavar="N", help="analyse in N worker processes on this machine"
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="analyse on the workers of this Dask scheduler, e.g. tcp://10.0.0.5:8786",
+    )
 
 
 def describe_arguments(sub: argparse.ArgumentParser) -> None:

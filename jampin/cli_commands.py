@@ -14,7 +14,7 @@ from . import __version__
 from .cli_exit import UsageError, exit_code
 from .cli_json import result_dict, sweep_dict
 from .cli_output import demo_pictures, write_scene_picture, write_sweep_files
-from .cli_sweep import boundary_search, parse_param, run_sweep, sweep_report
+from .cli_sweep import boundary_search, parse_param, run_sweep, sweep_executor, sweep_report
 from .cli_text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from .exceptions import JampinError
 from .scene_file import BuiltScene, SceneFile, bundled_files, load, resolve
@@ -90,7 +90,8 @@ def command_sweep(args: argparse.Namespace) -> int:
     if parameter in fixed and args.set and parameter in parse_assignments(args.set, "--set"):
         raise UsageError(f"--set {parameter}=... and a sweep over {parameter}: choose one")
     progress = False if args.no_progress else None
-    swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress)
+    with sweep_executor(args.workers, args.scheduler) as executor:
+        swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress, executor)
     search = boundary_search(file, parameter, s_values, fixed)
     code = exit_code(swept.verdicts)
     if args.json:

@@ -2,7 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+import math
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import Executor
+from contextlib import contextmanager
+from functools import partial
 
 import numpy as np
 
@@ -10,8 +15,10 @@ from .boundaries import BoundarySearch, find_boundaries
 from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, header, number, wrap
 from .result import JamResult
-from .scene_file import CONFIGURATION, SceneFile, SceneFileError
-from .sweep import Sweep, sweep
+from .executor import ProcessPool, map_chunks
+from .recipes import SceneFileSweep
+from .scene_file import CONFIGURATION, SceneFile
+from .sweep import Sweep, analyze_values, chunked, collect
 
 
 def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
@@ -51,17 +58,8 @@ def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
 def sweep_function(
     file: SceneFile, parameter: str, fixed: Mapping[str, float]
 ) -> Callable[[float], JamResult]:
-    """``file.sweep_function``, its errors saying at which value of ``parameter`` they arose."""
-    analyze = file.sweep_function(parameter, fixed)
-
-    def at(s: float) -> JamResult:
-        try:
-            return analyze(s)
-        except SceneFileError as error:
-            message = f"at {parameter} = {s:.9g}: {error.message}"
-            raise SceneFileError(error.file, error.key, message) from None
-
-    return at
+    """``file.sweep_function`` (picklable), its errors saying at which value of ``parameter`` they arose."""
+    return SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
 
 
 def run_sweep(
@@ -70,18 +68,51 @@ def run_sweep(
     s_values: np.ndarray,
     fixed: Mapping[str, float],
     progress: bool | None,
+    executor: Executor | None = None,
 ) -> tuple[Sweep, list[JamResult], tuple[str, ...]]:
-    """Analyse the scene at every value of ``parameter``; keep every result."""
+    """Analyse the scene at every value of ``parameter``; keep every result.
+
+    With an ``executor`` the values go to its workers in chunks (the scene
+    file is loaded and built once per worker) and come back in order.
+    """
+    start = time.perf_counter()
     analyze = sweep_function(file, parameter, fixed)
-    results: list[JamResult] = []
-
-    def record(s: float) -> JamResult:
-        result = analyze(s)
-        results.append(result)
-        return result
-
-    swept = sweep(record, s_values, progress=progress)
+    s = np.asarray(s_values, dtype=float).ravel()
+    pieces = chunked(s, max(1, math.ceil(len(s) / 100)))
+    results = [
+        result
+        for part in map_chunks(executor, partial(analyze_values, analyze), pieces, progress=progress)
+        for result in part
+    ]
+    swept = collect(s, results, time.perf_counter() - start)
     return swept, results, file.analyzer(fixed).position_labels
+
+
+@contextmanager
+def sweep_executor(workers: int | None, scheduler: str | None) -> Iterator[Executor | None]:
+    """The executor of ``--workers N`` (a renewable process pool) or ``--scheduler ADDRESS``
+    (Dask), shut down (and the Dask client closed) on exit; None for neither."""
+    if workers is not None:
+        if workers < 1:
+            raise UsageError(f"--workers {workers}: must be at least 1")
+        with ProcessPool(workers) as pool:
+            yield pool
+        return
+    if scheduler is None:
+        yield None
+        return
+    try:
+        import distributed
+    except ImportError:
+        raise UsageError(
+            "--scheduler needs Dask's distributed scheduler: pip install 'jampin[distributed]'"
+        ) from None
+    try:
+        client = distributed.Client(scheduler, timeout=10)
+    except (OSError, ValueError, TypeError) as error:
+        raise UsageError(f"--scheduler {scheduler}: cannot connect ({error})") from None
+    with client, client.get_executor() as executor:
+        yield executor
 
 
 def boundary_search(

@@ -24,6 +24,7 @@ reach the caller unchanged and are never retried.
 
 from __future__ import annotations
 
+import os
 import pickle
 import sys
 from collections.abc import Callable, Iterator, Sequence
@@ -79,9 +80,19 @@ def progress_bar(total: int, enabled: bool | None = None, label: str = "sweep") 
     """
     shown = sys.stderr.isatty() if enabled is None else bool(enabled)
     return tqdm(
-        total=total, desc=label, unit="config", unit_scale=True, disable=not shown,
-        file=sys.stderr, mininterval=0.2, dynamic_ncols=True,
+        total=total, desc=label, unit="config", unit_scale=total >= 10_000, disable=not shown,
+        file=sys.stderr, mininterval=0.2, **_screen(),
     )
+
+
+def _screen() -> dict[str, int]:
+    """Size of the terminal on stderr; 80 × 24 where unknown or reported as 0 (a bare pty),
+    which would make tqdm print nothing."""
+    try:
+        size = os.get_terminal_size(sys.stderr.fileno())
+        return {"ncols": size.columns or 80, "nrows": size.lines or 24}
+    except (OSError, ValueError):
+        return {"ncols": 80, "nrows": 24}
 
 
 def map_chunks(

@@ -8,6 +8,7 @@ values — and builds it once per process, on first use.
 
 from __future__ import annotations
 
+import os
 import pickle
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -82,7 +83,8 @@ class SceneFileSweep:
         """The file's sweep function, built on first use in this process."""
         from .scene_file import load
 
-        key = (str(self.path), self.parameter, sorted(self.fixed.items()))
+        stat = os.stat(self.path)  # a rewritten file is built again
+        key = (str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter, sorted(self.fixed.items()))
         return built(key, lambda: load(self.path).sweep_function(self.parameter, self.fixed))
 
     def __call__(self, s: float) -> JamResult:

@@ -139,9 +139,14 @@ def analyze_part(scene: object, s: np.ndarray) -> SweepPart:
     return part_of_batch(scene.analyze_batch(s))
 
 
+def analyze_values(analyze: Callable[[float], JamResult], s: np.ndarray) -> list[JamResult]:
+    """``analyze(s_i)`` for each value (picklable if ``analyze`` is; runs in a worker)."""
+    return [analyze(float(value)) for value in s]
+
+
 def call_part(analyze: Callable[[float], JamResult], s: np.ndarray) -> SweepPart:
     """The arrays of ``analyze(s_i)`` for each value (picklable if ``analyze`` is)."""
-    return part_of_results([analyze(float(value)) for value in s])
+    return part_of_results(analyze_values(analyze, s))
 
 
 def batched_scene(analyze: object) -> object | None:

@@ -219,8 +219,10 @@ def test_sweep_progress_bar_only_on_a_terminal():
     shown = os.read(controller, 65536).decode()
     os.close(controller)
     assert run.returncode == 0
-    assert "sweep [##############################] 40/40" in shown
-    assert "sweep [" not in run.stdout
+    final = shown.replace("\r", "\n").strip().splitlines()[-1]
+    assert final.startswith("sweep: 100%") and "40/40" in final  # tqdm: done, count
+    assert "config/s]" in final  # and the rate
+    assert "sweep:" not in run.stdout
 
 
 # -- scenes ------------------------------------------------------------------------

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import sys
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 
 import jampin
+from jampin.cli import main
 from jampin.recipes import SceneFileSweep
 from jampin.scene_file import resolve
 from jampin.scenes import peg_in_hole
@@ -183,3 +185,24 @@ def test_role_search_on_a_process_pool_equals_serial(wiping):
     )
     assert [a.effort for a in run.impossible] == [a.effort for a in serial.impossible]
     assert run.counts == serial.counts and serial.counts["impossible"] > 0
+
+
+def sweep_json(capsys, *options: str) -> tuple[int, dict]:
+    code = main(["sweep", "peg_in_hole", "--param", "phi=0.02:0.3:40", "--json", "--no-progress", *options])
+    document = json.loads(capsys.readouterr().out)
+    document.pop("seconds")
+    for result in document["results"]:
+        result.pop("seconds", None)
+    return code, document
+
+
+def test_command_with_workers_and_with_a_scheduler_prints_the_serial_sweep(capsys, dask_client):
+    reference = sweep_json(capsys)
+    assert {"impossible", "possible"} <= set(reference[1]["verdicts"])
+    assert sweep_json(capsys, "--workers", "2") == reference
+    assert sweep_json(capsys, "--scheduler", dask_client.scheduler.address) == reference
+
+
+def test_command_refuses_zero_workers(capsys):
+    assert main(["sweep", "peg_in_hole", "--workers", "0"]) == 2
+    assert "--workers 0: must be at least 1" in capsys.readouterr().err
