@@ -227,8 +227,7 @@ def sweep_table(
         else:
             finite = matrices[i][np.isfinite(matrices[i])]
             line += number(float(finite.max()) if finite.size else np.nan, 9, 4)
-        where = ", ".join(failure.where) if failure else ""
-        lines.append(clip(f"{line}  {where}".rstrip(), WIDTH))
+        lines += where_lines(line, failure.where if failure else ())
     legend = []
     if efforts:
         legend.append(
@@ -246,6 +245,15 @@ def sweep_table(
     return lines + [
         clip(f"  {text}", WIDTH) if len(text) < WIDTH - 2 else f"  {text}" for text in legend
     ]
+
+
+def where_lines(line: str, where: Sequence[str]) -> list[str]:
+    """``line`` with the contacts ``where`` after it, or on the next lines (names never cut)."""
+    text = ", ".join(where)
+    if not text or len(line) + 2 + len(text) <= WIDTH:
+        return [f"{line}  {text}".rstrip()]
+    return [line] + [f"{'    where: ' if k == 0 else ' ' * 11}{part}"
+                     for k, part in enumerate(wrap(text, WIDTH - 11))]
 
 
 def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> list[str]:

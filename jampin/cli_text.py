@@ -64,39 +64,54 @@ def wrap(text: str, width: int) -> list[str]:
     return lines + ([line] if line else [])
 
 
+def keyed(labels: Sequence[str], width: int, prefix: str) -> tuple[list[str], list[str]]:
+    """``labels`` as they fit in ``width`` characters, and the key lines for any replaced.
+
+    If every label fits it is kept; otherwise every label becomes ``prefix`` + its
+    number (``c1``, ``c2``, ...) and the key lists the full names, wrapped.
+    """
+    if all(len(label) <= width for label in labels):
+        return list(labels), []
+    short = [f"{prefix}{k + 1}" for k in range(len(labels))]
+    key = ", ".join(f"{s} = {label}" for s, label in zip(short, labels))
+    return short, wrap(key, WIDTH - 2)
+
+
 def matrix_table(
     values: np.ndarray, rows: Sequence[str], columns: Sequence[str], width: int = WIDTH
 ) -> list[str]:
     """A labelled matrix in blocks of columns that fit in ``width`` characters.
 
     A matrix with more columns than fit on a line and fewer rows than columns
-    is printed transposed (one line per column), under a note saying so.
+    is printed transposed (one line per column), under a note saying so. Labels
+    too long for their cell are replaced by numbered keys listed below the table
+    (never cut: a cut name could hide which contact it is).
     """
-    label = min(max([len(r) for r in rows] + [6]), 24) + 1
+    label = min(max([len(r) for r in rows] + [6]), 32) + 1
     wide = min(max([len(c) for c in columns] + [10]) + 2, 22)
     if len(columns) > max((width - label) // wide, 1) and len(rows) < len(columns):
         return ["(transposed: one line per column)"] + matrix_table(
             np.asarray(values).T, columns, rows, width
         )
+    row_names, row_key = keyed(rows, label - 1, "r")
+    label = min(label, max(len(r) for r in row_names) + 1) if row_names else label
     cell = min(max([len(c) for c in columns] + [10]) + 2, 22)
+    column_names, column_key = keyed(columns, cell - 2, "c")
     per_block = max((width - label) // cell, 1)
     lines = []
     for start in range(0, len(columns), per_block):
         block = range(start, min(start + per_block, len(columns)))
-        lines.append(
-            " " * label + "".join(f" {clip(columns[j], cell - 2):>{cell - 1}}" for j in block)
-        )
-        for i, row in enumerate(rows):
+        lines.append(" " * label + "".join(f" {column_names[j]:>{cell - 1}}" for j in block))
+        for i, row in enumerate(row_names):
             lines.append(
-                f"{clip(row, label - 1):<{label}}"
-                + "".join(" " + number(values[i, j], cell - 1, 6) for j in block)
+                f"{row:<{label}}" + "".join(" " + number(values[i, j], cell - 1, 6) for j in block)
             )
-    return lines
+    return lines + [f"  {line}" for line in row_key + column_key]
 
 
 def labelled_values(labels: Sequence[str], values: np.ndarray, width: int = WIDTH) -> list[str]:
-    """``label value`` pairs, as many per line as fit in ``width`` characters."""
-    cells = [f"{clip(l, 22)} {number(v, 10).strip()}" for l, v in zip(labels, values)]
+    """``label value`` pairs, as many per line as fit in ``width`` characters (labels whole)."""
+    cells = [f"{l} {number(v, 10).strip()}" for l, v in zip(labels, values)]
     cell = max(len(c) for c in cells) + 3
     per_line = max((width - 2) // cell, 1)
     return [
