@@ -87,9 +87,7 @@ def write_sweep_picture(
     scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
     mu = np.unique(scene.analyzer.mu)
     path = folder / f"{file.name}_sweep.png"
-    title = f"{file.name}: X E_J M along {parameter}" + (
-        "" if len(mu) == 1 else f" (mu {', '.join(f'{m:g}' for m in scene.analyzer.mu)})"
-    )
+    title = f"{file.name}: X E_J M along {parameter}"
     plot_jamming_matrix(
         lambda _: scene, [float(mu[0])], path, samples=max(len(swept.s), 200), title=title
     )
