@@ -22,7 +22,7 @@ def test_jamming_matrix_plot(tmp_path):
     path = plot_jamming_matrix(
         lambda mu: peg_in_hole(mu=mu), (0.1, 0.3), tmp_path / "peg.png", samples=80
     )
-    check_png(path, 800, 560)  # 8 in x (2.4 * 2 + 0.8) in at 100 dpi
+    check_png(path, 1000, 580)  # 10 in x (2.4 * 2 + 1.0) in at 100 dpi
 
 
 @pytest.mark.parametrize("scene, s", [(block_in_palm(), 0.5), (peg_in_hole(), 0.2)])
@@ -62,4 +62,70 @@ def test_write_scene_images(tmp_path):
         "peg_in_hole_scene.png",
     ]
     for path in written[:2]:
-        check_png(path, 800, 320)
+        check_png(path, 1000, 340)
+
+
+def test_zx_scene_is_drawn_in_x_and_z_without_warnings(tmp_path):
+    # ur5_forearm_push is analysed in the zx plane: its contacts differ in x and z, not in y.
+    import warnings
+
+    from jampin.cli_output import plan_scene
+    from jampin.plots import drawing_plane
+    from jampin.scene_file import load, resolve
+
+    file = load(resolve("ur5_forearm_push"))
+    fixed = file.values()
+    scene = plan_scene(file, "x", fixed, (0.0, 0.1))
+    axes, names = drawing_plane(scene.analyzer.plane, np.asarray(scene.analyzer.model.gravity.linear))
+    assert names == ("x", "z")
+    from jampin.plots import _contact_frames
+
+    points, _, _ = _contact_frames(scene.analyzer, scene.plan(0.03).q)
+    drawn = points @ axes.T
+    assert np.ptp(drawn[:, 1]) > 0.05  # the forearm is drawn above the supports
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        draw_planar_scene(scene, 0.03, tmp_path / "ur5.png")
+
+
+def test_drawing_plane_of_each_world_plane_and_of_a_tilted_one():
+    from jampin.plots import drawing_plane
+
+    down_z, down_y = np.array([0.0, 0.0, -9.81]), np.array([0.0, -9.81, 0.0])
+    assert drawing_plane(None, down_y)[1] == ("x", "y")
+    assert drawing_plane(np.array([0.0, 1.0, 0.0]), down_z)[1] == ("x", "z")
+    assert drawing_plane(np.array([1.0, 0.0, 0.0]), down_z)[1] == ("y", "z")
+    normal = np.array([0.0, np.sin(0.3), np.cos(0.3)])
+    axes, _ = drawing_plane(normal, down_z)
+    np.testing.assert_allclose(axes @ axes.T, np.eye(2), atol=1e-12)  # orthonormal
+    np.testing.assert_allclose(axes @ normal, 0.0, atol=1e-12)  # in the plane
+    assert axes[1] @ -down_z > 0.0  # up is drawn up
+
+
+def test_labels_of_coincident_contacts_are_grouped():
+    from jampin.plots import contact_labels
+
+    points = np.array([[0.0, 0.0], [1e-4, 0.0], [1.0, 0.0]])
+    labels = contact_labels(points, ["forearm", "left_support", "right_support"], 0.01)
+    assert [text for _, text in labels] == ["forearm\nleft_support", "right_support"]
+
+
+def test_sweep_plot_with_many_elements_names_only_the_largest():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jampin.plots import SHOWN, _element_curves
+    from jampin.scenes import stacked_boxes
+    from jampin.sweep import sweep
+
+    scene = stacked_boxes()
+    values = sweep(scene.analyze, np.linspace(0.0, 0.1, 5), progress=False)
+    elements = values.jamming_matrices.shape[1] * values.jamming_matrices.shape[2]
+    assert elements > 40
+    figure, ax = plt.subplots()
+    _element_curves(ax, values)
+    labels = [line.get_label() for line in ax.get_lines() if not line.get_label().startswith("_")]
+    plt.close(figure)
+    assert len(labels) == SHOWN + 1 and labels[0] == f"{elements - SHOWN} other elements"
