@@ -2,11 +2,13 @@
 
 * :func:`draw_scene_3d`: one configuration of a 3D :class:`~jampin.scenes.PlanScene`:
   the collision geometry near the contacts (boxes, cylinders, convex prisms,
-  spheres, half-spaces of a ``pin.GeometryModel`` at their ``oMg`` placements),
-  a skeleton through the joint origins for the rest of the robot, the contact
+  spheres, half-spaces and link meshes of a ``pin.GeometryModel`` at their
+  ``oMg`` placements; :mod:`jampin.shapes3d`), a skeleton through the joint
+  origins only for links without geometry, the contact
   points, their normals (the force on body B), friction cones and sliding
   directions (B relative to A), with the verdict in the title.
-* :func:`bundled_geometry`: the collision geometry of the bundled 3D scenes.
+* :func:`jampin.scenes.collision_geometry.bundled_geometry`: the collision
+  geometry of the bundled 3D scenes.
 * :func:`write_3d_scene_images`: one picture per bundled 3D scene.
 
 The view is zoomed on the contacts: everything is clipped to a cube around
@@ -27,30 +29,14 @@ from .contact import Mode
 from .exceptions import InputError
 from .geometry import check_geometry_joints
 from .plots import _pyplot, save_png
+from .scenes.collision_geometry import bundled_geometry
 from .scenes.scene import PlanScene
+from .shapes3d import Focus, clip_polygon, clip_segment, pad_polygons, shape_faces
 
 WORKPIECE_COLOURS = ("#f4a259", "#8e7cc3", "#5fb49c", "#e06c75")
 ROBOT_COLOUR = "#a6bddb"
 WORLD_COLOUR = "#bdbdbd"
 ROOT_JOINTS = ("JointModelFreeFlyer", "JointModelPlanar")
-
-
-@dataclass(frozen=True)
-class Focus:
-    """The cube the picture shows: centre [m], shape (3,), and half side [m]."""
-
-    centre: np.ndarray
-    half: float
-
-    def planes(self) -> list[tuple[np.ndarray, float]]:
-        """The six faces as ``(n, d)`` with the inside ``n·x ≤ d``."""
-        planes = []
-        for axis in range(3):
-            n = np.zeros(3)
-            n[axis] = 1.0
-            planes.append((n, self.centre[axis] + self.half))
-            planes.append((-n, -(self.centre[axis] - self.half)))
-        return planes
 
 
 def draw_scene_3d(
@@ -74,7 +60,8 @@ def draw_scene_3d(
         geometry: collision geometry of ``scene.analyzer.model`` (joint
             indices of that model). None: :func:`bundled_geometry` for the
             bundled scenes; a scene it does not know is drawn as its skeleton
-            and contacts only. Meshes are not drawn (the skeleton stands for them).
+            and contacts only. Meshes are drawn as their triangles (the files
+            at the objects' ``meshPath``, loaded with trimesh).
         view: camera ``(elevation, azimuth)`` [deg].
         half: half side of the cube shown [m] (default: from the spread of the
             contact points).
@@ -105,9 +92,8 @@ def draw_scene_3d(
     focus = contact_focus(points, half)
     fig = plt.figure(figsize=(7.0, 5.6))
     ax = fig.add_subplot(projection="3d", computed_zorder=False)  # contacts stay on top
-    if geometry is not None:
-        draw_geometry(ax, model, data, geometry, focus, axes, cut)
-    draw_skeleton(ax, model, data, focus, axes)
+    drawn = set() if geometry is None else draw_geometry(ax, model, data, geometry, focus, axes, cut)
+    draw_skeleton(ax, model, data, focus, axes, drawn)
     draw_contacts(ax, scene, points, normals, slides, focus, labels)
     set_cube(ax, focus, view, names)
     heading = title or f"{scene.name} at {scene.parameter.split(' [')[0]} = {s:.4g}"
@@ -168,15 +154,18 @@ def draw_geometry(
     focus: Focus,
     axes: np.ndarray,
     cut: tuple[Sequence[float], float] | None = None,
-) -> None:
-    """Draw every primitive of ``geometry`` that reaches into the focus cube, clipped to it.
+) -> set[int]:
+    """Draw every shape and mesh of ``geometry`` that reaches into the focus cube, clipped to it.
+
+    Returns the joints that carry geometry (their links need no skeleton).
 
     ``focus`` is in display coordinates ``axes @ world`` (see :func:`display_axes`);
     ``cut`` in world coordinates. Colours: grey the world, orange, purple, ...
     the workpieces (bodies on free-flyer or planar joints), blue the robots. All faces go
     into one collection, so mplot3d sorts them by depth together. ``cut``
     ``(n, d)`` keeps of the world's objects only the part with ``n·x ≤ d``
-    (a cutaway that opens a hole's wall towards the camera).
+    (a cutaway that opens a hole's wall towards the camera). Faces are shaded by
+    their angle to a light above the camera, so that meshes read as solids.
     """
     from matplotlib.colors import to_rgba
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
@@ -186,7 +175,8 @@ def draw_geometry(
     workpieces = [j for j in range(1, model.njoints) if model.joints[j].shortname() in ROOT_JOINTS]
     planes = focus.planes()
     world_focus = Focus(axes.T @ focus.centre, focus.half)
-    faces, colours, edges = [], [], []
+    faces, colours, edges, carriers = [], [], [], set()
+    light = light_direction(ax)
     for index, obj in enumerate(geometry.geometryObjects):
         joint = obj.parentJoint
         bounds = (
@@ -194,18 +184,20 @@ def draw_geometry(
             if cut is None or joint != 0
             else [*planes, (axes @ np.asarray(cut[0], float), float(cut[1]))]
         )
+        mesh = (obj.meshPath, tuple(float(x) for x in obj.meshScale))
         shape_polygons = [
             face @ axes.T
-            for face in shape_faces(obj.geometry, geometry_data.oMg[index], world_focus)
+            for face in shape_faces(obj.geometry, geometry_data.oMg[index], world_focus, mesh)
         ]
         clipped = [clip_polygon(face, bounds) for face in shape_polygons]
         clipped = [face for face in clipped if len(face) >= 3]
         if not clipped:
             continue
-        colour = body_colour(joint, workpieces)
+        carriers.add(joint)
+        colour = np.array(to_rgba(body_colour(joint, workpieces), 0.4 if joint == 0 else 0.6))
         curved = isinstance(obj.geometry, (coal.Sphere, coal.Cylinder)) or len(shape_polygons) > 30
         faces += clipped
-        colours += [to_rgba(colour, 0.4 if joint == 0 else 0.6)] * len(clipped)
+        colours += [np.r_[colour[:3] * shade(face, light), colour[3]] for face in clipped]
         edges += [(0, 0, 0, 0) if curved else to_rgba("0.3", 0.8)] * len(clipped)
     if faces:
         ax.add_collection3d(
@@ -214,21 +206,21 @@ def draw_geometry(
             ),
             autolim=False,  # the limits are the focus cube's
         )
+    return carriers
 
 
-def pad_polygons(polygons: Sequence[np.ndarray]) -> np.ndarray:
-    """Polygons as one array, shape (p, n, 3), each padded by repeating its last vertex.
+def light_direction(ax) -> np.ndarray:
+    """Unit vector towards a light above and behind the camera, display coordinates."""
+    elevation, azimuth = np.radians(ax.elev + 25.0), np.radians(ax.azim - 20.0)
+    return np.array([np.cos(elevation) * np.cos(azimuth), np.cos(elevation) * np.sin(azimuth),
+                     np.sin(elevation)])
 
-    matplotlib 3.11 pads ragged polygon lists itself with uninitialised values
-    that reached its autoscaling and projection (overflow, NaN limits).
-    """
-    count = max(len(polygon) for polygon in polygons)
-    return np.array(
-        [
-            np.vstack([polygon, np.repeat(polygon[-1:], count - len(polygon), axis=0)])
-            for polygon in polygons
-        ]
-    )
+
+def shade(face: np.ndarray, light: np.ndarray) -> float:
+    """Brightness factor in [0.55, 1] of a planar polygon lit from ``light`` (either side)."""
+    normal = np.cross(face[1] - face[0], face[2] - face[0])
+    size = np.linalg.norm(normal)
+    return 0.55 + 0.45 * (abs(normal @ light) / size if size > 0.0 else 1.0)
 
 
 def body_colour(joint: int, workpieces: Sequence[int]) -> str:
@@ -262,134 +254,18 @@ def display_axes(model: pin.Model) -> tuple[np.ndarray, tuple[str, str, str]]:
     return axes, tuple(names)
 
 
-def shape_faces(
-    shape: coal.CollisionGeometry, placement: pin.SE3, focus: Focus
-) -> list[np.ndarray]:
-    """World polygons [m] of a coal shape at ``placement``, each shape (n, 3); [] for meshes."""
-    rotation, translation = placement.rotation, placement.translation
-    if isinstance(shape, coal.Halfspace):
-        return [
-            halfspace_patch(
-                rotation @ shape.n, shape.d + shape.n @ (rotation.T @ translation), focus
-            )
-        ]
-    if isinstance(shape, coal.Box):
-        local = box_faces(np.asarray(shape.halfSide))
-    elif isinstance(shape, coal.Cylinder):
-        local = cylinder_faces(shape.radius, shape.halfLength)
-    elif isinstance(shape, coal.Sphere):
-        local = sphere_faces(shape.radius)
-    elif isinstance(shape, coal.ConvexBase):
-        local = convex_faces(np.array([shape.point(i) for i in range(shape.num_points)]))
-    else:  # meshes and other shapes: the skeleton stands for them
-        return []
-    return [face @ rotation.T + translation for face in local]
-
-
-def box_faces(half: np.ndarray) -> list[np.ndarray]:
-    """The six faces of a centred box with half sides ``half`` [m]."""
-    faces = []
-    for axis in range(3):
-        u, v = (axis + 1) % 3, (axis + 2) % 3
-        for side in (-1.0, 1.0):
-            square = []
-            for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1)):
-                corner = np.zeros(3)
-                corner[axis], corner[u], corner[v] = side * half[axis], a * half[u], b * half[v]
-                square.append(corner)
-            faces.append(np.array(square))
-    return faces
-
-
-def cylinder_faces(radius: float, half_length: float, sides: int = 32) -> list[np.ndarray]:
-    """Side quads and the two caps of a centred cylinder, axis z."""
-    angles = 2.0 * np.pi * np.arange(sides + 1) / sides
-    ring = np.column_stack([radius * np.cos(angles), radius * np.sin(angles), np.zeros(sides + 1)])
-    bottom, top = ring - [0, 0, half_length], ring + [0, 0, half_length]
-    quads = [np.array([bottom[i], bottom[i + 1], top[i + 1], top[i]]) for i in range(sides)]
-    return quads + [bottom[:-1], top[:-1]]
-
-
-def sphere_faces(radius: float, meridians: int = 16, parallels: int = 10) -> list[np.ndarray]:
-    """Latitude–longitude quads of a centred sphere."""
-    theta = np.linspace(0.0, np.pi, parallels + 1)
-    phi = np.linspace(0.0, 2.0 * np.pi, meridians + 1)
-
-    def point(i: int, j: int) -> np.ndarray:
-        return radius * np.array(
-            [np.sin(theta[i]) * np.cos(phi[j]), np.sin(theta[i]) * np.sin(phi[j]), np.cos(theta[i])]
-        )
-
-    return [
-        np.array([point(i, j), point(i, j + 1), point(i + 1, j + 1), point(i + 1, j)])
-        for i in range(parallels)
-        for j in range(meridians)
-    ]
-
-
-def convex_faces(vertices: np.ndarray) -> list[np.ndarray]:
-    """Triangles of the convex hull of ``vertices`` (shape (n, 3))."""
-    from scipy.spatial import ConvexHull
-
-    return [vertices[simplex] for simplex in ConvexHull(vertices).simplices]
-
-
-def halfspace_patch(normal: np.ndarray, offset: float, focus: Focus) -> np.ndarray:
-    """A square on the plane ``normal·x = offset`` covering the focus cube (clipped later)."""
-    foot = focus.centre - (normal @ focus.centre - offset) * normal
-    u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
-    u /= np.linalg.norm(u)
-    v = np.cross(normal, u)
-    size = 2.0 * focus.half
-    return np.array(
-        [foot + size * (a * u + b * v) for a, b in ((-1, -1), (1, -1), (1, 1), (-1, 1))]
-    )
-
-
-def clip_polygon(polygon: np.ndarray, planes: Sequence[tuple[np.ndarray, float]]) -> np.ndarray:
-    """The part of a planar convex polygon inside all ``planes`` ``(n, d)``: ``n·x ≤ d``
-    (Sutherland–Hodgman), shape (m, 3)."""
-    vertices = list(polygon)
-    for normal, offset in planes:
-        if not vertices:
-            break
-        kept = []
-        for current, following in zip(vertices, vertices[1:] + vertices[:1]):
-            a, b = normal @ current - offset, normal @ following - offset
-            if a <= 0.0:
-                kept.append(current)
-            if (a <= 0.0) != (b <= 0.0):
-                kept.append(current + (a / (a - b)) * (following - current))
-        vertices = kept
-    return np.array(vertices).reshape(-1, 3)
-
-
-def clip_segment(
-    a: np.ndarray, b: np.ndarray, focus: Focus
-) -> tuple[np.ndarray, np.ndarray] | None:
-    """The part of segment ab inside the focus cube, or None (Liang–Barsky)."""
-    low, high = 0.0, 1.0
-    for normal, offset in focus.planes():
-        da, db = normal @ a - offset, normal @ b - offset
-        if da > 0.0 and db > 0.0:
-            return None
-        if da > 0.0:
-            low = max(low, da / (da - db))
-        elif db > 0.0:
-            high = min(high, da / (da - db))
-    if low > high:
-        return None
-    return a + low * (b - a), a + high * (b - a)
-
-
 # --- skeleton and contacts -------------------------------------------------------------------
 
 
-def skeleton_segments(model: pin.Model, data: pin.Data) -> list[tuple[np.ndarray, np.ndarray]]:
-    """Links as segments [m]: parent joint origin → joint origin, and joint → body frames.
+def skeleton_segments(
+    model: pin.Model, data: pin.Data, drawn: set[int] = frozenset()
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Links without drawn geometry as segments [m]: parent joint origin → joint origin,
+    and joint → body frames.
 
-    Free-flyer and planar joints (workpieces) and non-revolute joints on the
-    world (e.g. a prismatic pusher, whose origin moves) get no segment from the world.
+    Free-flyer and planar joints (workpieces), non-revolute joints on the world
+    (e.g. a prismatic pusher, whose origin moves) and the joints in ``drawn``
+    (their shapes or meshes are drawn) get no segment.
     """
     segments = []
     skipped = {0}
@@ -397,7 +273,7 @@ def skeleton_segments(model: pin.Model, data: pin.Data) -> list[tuple[np.ndarray
         kind = model.joints[j].shortname()
         parent = model.parents[j]
         revolute = kind.startswith("JointModelR") or "Revolute" in kind  # RX, RY, RZ, RUB*, ...
-        if kind in ROOT_JOINTS or (parent == 0 and not revolute):
+        if kind in ROOT_JOINTS or (parent == 0 and not revolute) or j in drawn:
             skipped.add(j)
             continue
         segments.append((data.oMi[parent].translation, data.oMi[j].translation))
@@ -410,10 +286,13 @@ def skeleton_segments(model: pin.Model, data: pin.Data) -> list[tuple[np.ndarray
     return segments
 
 
-def draw_skeleton(ax, model: pin.Model, data: pin.Data, focus: Focus, axes: np.ndarray) -> None:
-    """Draw the skeleton in display coordinates ``axes @ world``, clipped to the focus cube."""
+def draw_skeleton(
+    ax, model: pin.Model, data: pin.Data, focus: Focus, axes: np.ndarray, drawn: set[int] = frozenset()
+) -> None:
+    """Draw the links without geometry as a skeleton in display coordinates ``axes @ world``,
+    clipped to the focus cube."""
     first = True
-    for a, b in skeleton_segments(model, data):
+    for a, b in skeleton_segments(model, data, drawn):
         clipped = clip_segment(axes @ a, axes @ b, focus)
         if clipped is None:
             continue
@@ -425,7 +304,7 @@ def draw_skeleton(ax, model: pin.Model, data: pin.Data, focus: Focus, axes: np.n
             marker="o",
             ms=2.5,
             zorder=2,
-            label="links (joint origins)" if first else None,
+            label="links without geometry (joint origins)" if first else None,
         )
         first = False
 
@@ -503,56 +382,6 @@ def draw_cone(ax, point, normal, mu: float, length: float, first: bool) -> None:
 
 
 # --- bundled scenes --------------------------------------------------------------------------
-
-
-def bundled_geometry(scene: PlanScene) -> pin.GeometryModel | None:
-    """Collision geometry of a bundled 3D scene, for ``scene.analyzer.model``; None if not bundled.
-
-    * ``panda_push``: the Panda (its fingers are boxes; its links are meshes,
-      not drawn), the box, the table half-space (default ``Grasp``);
-    * ``panda_peg_in_hole`` (and ``_planar``): the peg prism and the hole's ring of boxes;
-    * ``allegro_ball``: the hand's collision boxes and fingertip spheres from the
-      URDF and the ball as a sphere on ``ball_joint``;
-    * ``stacked_boxes``: the boxes, floor, fence and pusher rods of its URDF.
-    """
-    model = scene.analyzer.model
-    if scene.name == "panda_push":
-        from .scenes.panda_push import panda_push_world
-
-        return panda_push_world().geometry
-    if scene.name.startswith("panda_peg_in_hole"):
-        from .scenes.panda_peg_in_hole import peg_geometry
-
-        return peg_geometry(model)
-    if scene.name == "allegro_ball":
-        return allegro_geometry(model)
-    if scene.name == "stacked_boxes":
-        from .robots import name_collisions
-        from .scenes.scene import urdf_path
-
-        urdf = urdf_path("stacked_boxes.urdf")
-        geometry = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION)
-        name_collisions(geometry, urdf)  # floor, fence, lower_box, upper_box, pusher_*_rod
-        return geometry
-    return None
-
-
-def allegro_geometry(model: pin.Model) -> pin.GeometryModel:
-    """The Allegro hand's URDF collision geometry plus the ball (sphere on ``ball_joint``)."""
-    from .robots import example_robot_data_share
-    from .scenes.allegro_ball import HAND_URDF, allegro_ball_model
-    from .scenes.robot_data import example_robot_urdf
-
-    urdf = str(example_robot_urdf(HAND_URDF))
-    geometry = pin.buildGeomFromUrdf(
-        model, urdf, pin.GeometryType.COLLISION, None, [str(example_robot_data_share())]
-    )
-    radius = allegro_ball_model()[1]
-    ball = pin.GeometryObject(
-        "ball", model.getJointId("ball_joint"), pin.SE3.Identity(), coal.Sphere(radius)
-    )
-    geometry.addGeometryObject(ball)
-    return geometry
 
 
 @dataclass(frozen=True)

@@ -128,3 +128,40 @@ def test_pictures_doc_example_runs(tmp_path, monkeypatch):
     for name in written:
         check_png(tmp_path / "docs" / "images" / name)
         assert f"](images/{name})" in DOC.read_text()
+
+
+def test_link_meshes_are_drawn_from_their_files_and_replace_the_skeleton():
+    # The Panda's links in panda_push are collision meshes (STL); trimesh's triangles of the file
+    # must be coal's triangles of the same mesh (same area and bounds), and the links whose
+    # meshes are drawn get no skeleton segment.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jampin.plots3d import contact_focus, draw_geometry, skeleton_segments
+    from jampin.scenes import panda_push
+    from jampin.shapes3d import bvh_triangles, mesh_triangles
+
+    scene = panda_push()
+    geometry = bundled_geometry(scene)
+    meshes = [o for o in geometry.geometryObjects if isinstance(o.geometry, coal.BVHModelBase)]
+    assert len(meshes) >= 8
+    for obj in meshes:
+        from_file = mesh_triangles(obj.meshPath, tuple(obj.meshScale))
+        from_coal = bvh_triangles(obj.geometry)
+        area = lambda t: 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1).sum()  # noqa: E731
+        assert len(from_file) == len(from_coal) > 50
+        np.testing.assert_allclose(area(from_file), area(from_coal), rtol=1e-6)
+        np.testing.assert_allclose(from_file.reshape(-1, 3).min(0), from_coal.reshape(-1, 3).min(0), atol=1e-7)
+    model = scene.analyzer.model
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, scene.plan(0.05).q)
+    points, _ = contact_frames(scene, data)
+    figure = plt.figure()
+    ax = figure.add_subplot(projection="3d")
+    drawn = draw_geometry(ax, model, data, geometry, contact_focus(points, 0.2), np.eye(3))
+    plt.close(figure)
+    hand = model.frames[model.getFrameId("panda_hand")].parentJoint
+    assert hand in drawn  # the hand's mesh reaches into the cube
+    assert len(skeleton_segments(model, data, drawn)) < len(skeleton_segments(model, data))
