@@ -3,13 +3,14 @@
 A :class:`jampin.JamAnalyzer` holds bound contacts (closures) and coal
 geometry, so it does not pickle; a recipe holds only how to build the scene —
 a module-level builder and its arguments, or a scene file's path and parameter
-values — and builds it once per process, on first use.
+values — and builds it once per process (per thread), on first use.
 """
 
 from __future__ import annotations
 
 import os
 import pickle
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,18 +21,19 @@ import numpy as np
 from .batch import BatchResult
 from .result import JamResult
 
-CACHED = 8  # scenes kept per process
-_BUILT: dict[bytes, Any] = {}
+CACHED = 8  # scenes kept per thread
+_LOCAL = threading.local()  # an analyzer owns its pin.Data: one scene per thread, never shared
 
 
 def built(key: object, build: Callable[[], Any]) -> Any:
-    """``build()``, made once per process for each ``key`` (a picklable value)."""
+    """``build()``, made once per thread of each process for each ``key`` (a picklable value)."""
+    cache: dict[bytes, Any] = _LOCAL.__dict__.setdefault("scenes", {})
     name = pickle.dumps(key)
-    if name not in _BUILT:
-        if len(_BUILT) >= CACHED:
-            _BUILT.pop(next(iter(_BUILT)))
-        _BUILT[name] = build()
-    return _BUILT[name]
+    if name not in cache:
+        if len(cache) >= CACHED:
+            cache.pop(next(iter(cache)))
+        cache[name] = build()
+    return cache[name]
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ import signal
 import sys
 import threading
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -90,6 +90,13 @@ def test_process_pool_sweep_equals_serial_and_streams_to_disk(tilts, serial, tmp
         run = jampin.sweep(RECIPE, tilts, chunk=CHUNK, progress=False, executor=executor, out=tmp_path)
     assert_same(run, serial)
     assert_same(jampin.Sweep.load(tmp_path), serial)
+
+
+def test_thread_pool_sweep_equals_serial(tilts, serial):
+    # Each thread builds its own scene (an analyzer owns its pin.Data).
+    with ThreadPoolExecutor(3) as executor:
+        run = jampin.sweep(RECIPE, tilts, chunk=CHUNK, progress=False, executor=executor)
+    assert_same(run, serial)
 
 
 def test_scene_file_sweep_on_a_process_pool_equals_serial():
