@@ -108,6 +108,7 @@ def map_chunks(
 
     Args:
         executor: where to run the work; None runs it here, one chunk after the other.
+            A ``distributed.Client`` stands for its ``get_executor()``.
         work: a picklable callable (a module-level function or a
             :func:`functools.partial` of one) taking one chunk.
         chunks: picklable pieces of work.
@@ -129,6 +130,8 @@ def map_chunks(
                 bar.update(size)
                 yield part
             return
+        if not isinstance(executor, Executor) and callable(getattr(executor, "get_executor", None)):
+            executor = executor.get_executor()  # a distributed.Client
         if isinstance(executor, (ProcessPool, ProcessPoolExecutor)) and chunks:
             _check_pickles(work, chunks[0])
         yield from _in_order(executor, work, chunks, sizes, bar, retries)

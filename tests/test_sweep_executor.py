@@ -167,6 +167,7 @@ def dask_client():
 def test_dask_sweep_equals_serial(dask_client, tilts, serial):
     run = jampin.sweep(RECIPE, tilts, chunk=CHUNK, progress=False, executor=dask_client.get_executor())
     assert_same(run, serial)
+    assert_same(jampin.sweep(RECIPE, tilts, chunk=CHUNK, progress=False, executor=dask_client), serial)
 
 
 def test_dask_retries_the_chunk_of_a_killed_worker(dask_client, tilts, serial, tmp_path):
