@@ -152,7 +152,7 @@ def _in_order(
     try:
         for index in range(len(chunks)):
             while following < len(chunks) and following < index + IN_FLIGHT:
-                futures[following] = executor.submit(work, chunks[following])
+                futures[following] = _submit(executor, work, chunks[following])
                 following += 1
             while index not in done:
                 finished, _ = wait(list(futures.values()), return_when=FIRST_COMPLETED)
@@ -179,12 +179,23 @@ def _in_order(
                     renewals += 1
                     executor.renew()
                     for position in list(futures):
-                        futures[position] = executor.submit(work, chunks[position])
+                        futures[position] = _submit(executor, work, chunks[position])
             futures.pop(index, None)
             yield done.pop(index)
     finally:
         for future in futures.values():
             future.cancel()
+
+
+def _submit(executor: Executor, work: Callable, chunk: object) -> Future:
+    """``executor.submit(work, chunk)``; a pool found broken gives a failed future instead,
+    so that a break noticed at submission is handled like one noticed in a result."""
+    try:
+        return executor.submit(work, chunk)
+    except BrokenExecutor as error:
+        failed: Future = Future()
+        failed.set_exception(error)
+        return failed
 
 
 def _worker_lost(error: BaseException) -> bool:
