@@ -17,7 +17,6 @@ import pinocchio as pin
 
 from .boundaries import BoundarySearch, find_boundaries
 from .contact import Mode
-from .result import JamResult
 from .scenes.scene import PlanScene
 from .sweep import sweep
 from .verdict import Verdict

@@ -25,12 +25,12 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from .contact import Mode
 from .exceptions import InputError
 from .geometry import check_geometry_joints
 from .plots import _pyplot, save_png
 from .scenes.collision_geometry import bundled_geometry
 from .scenes.scene import PlanScene
+from .contacts3d import draw_contacts
 from .shapes3d import Focus, clip_polygon, clip_segment, pad_polygons, shape_faces
 
 WORKPIECE_COLOURS = ("#f4a259", "#8e7cc3", "#5fb49c", "#e06c75")
@@ -254,7 +254,7 @@ def display_axes(model: pin.Model) -> tuple[np.ndarray, tuple[str, str, str]]:
     return axes, tuple(names)
 
 
-# --- skeleton and contacts -------------------------------------------------------------------
+# --- skeleton --------------------------------------------------------------------------------
 
 
 def skeleton_segments(
@@ -307,78 +307,6 @@ def draw_skeleton(
             label="links without geometry (joint origins)" if first else None,
         )
         first = False
-
-
-def draw_contacts(
-    ax, scene: PlanScene, points, normals, slides, focus: Focus, labels: bool
-) -> None:
-    """Contact points, normals (force on B, black), cones (grey), sliding of B (blue).
-
-    Names are written beside each point, away from the centre of the contacts.
-    """
-    analyzer = scene.analyzer
-    length = 0.35 * focus.half
-    ax.scatter(*points.T, color="k", s=14, depthshade=False, zorder=5, label="contact point")
-    ax.quiver(
-        *points.T,
-        *normals.T,
-        length=length,
-        color="k",
-        lw=2.0,
-        arrow_length_ratio=0.25,
-        zorder=4,
-        label="normal (force on B)",
-    )
-    for k, (point, normal) in enumerate(zip(points, normals)):
-        draw_cone(ax, point, normal, float(analyzer.mu[k]), length, first=k == 0)
-        if labels:
-            ax.text(
-                *label_position(point, normal, points.mean(axis=0), length),
-                analyzer.contact_names[k],
-                fontsize=7,
-                color="0.1",
-                zorder=6,
-            )
-    if slides is None:
-        return
-    sliding = [k for k, mode in enumerate(analyzer.modes) if mode is Mode.SLIDING]
-    if sliding:
-        ax.quiver(
-            *points[sliding].T,
-            *slides[sliding].T,
-            length=length,
-            color="#0a58ca",
-            lw=2.4,
-            arrow_length_ratio=0.3,
-            zorder=4,
-            label="sliding direction (B relative to A)",
-        )
-
-
-def label_position(
-    point: np.ndarray, normal: np.ndarray, centre: np.ndarray, length: float
-) -> np.ndarray:
-    """Where a contact's name goes: off the point, away from the contacts' centre and the normal."""
-    away = point - centre
-    away = away - (away @ normal) * normal
-    size = np.linalg.norm(away)
-    away = away / size if size > 1e-9 else np.zeros(3)
-    return point + length * (0.3 * away - 0.25 * normal)
-
-
-def draw_cone(ax, point, normal, mu: float, length: float, first: bool) -> None:
-    """The friction cone's rim at the normal's tip and four of its generators."""
-    u = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
-    u /= np.linalg.norm(u)
-    v = np.cross(normal, u)
-    scale = length / np.sqrt(1.0 + mu**2)
-    angles = np.linspace(0.0, 2.0 * np.pi, 41)
-    rim = point + scale * (
-        normal + mu * (np.outer(np.cos(angles), u) + np.outer(np.sin(angles), v))
-    )
-    ax.plot(*rim.T, color="0.55", lw=0.8, zorder=3, label="friction cone" if first else None)
-    for i in (0, 10, 20, 30):
-        ax.plot(*np.array([point, rim[i]]).T, color="0.55", lw=0.6, zorder=3)
 
 
 # --- bundled scenes --------------------------------------------------------------------------
