@@ -33,10 +33,12 @@ from .jamming_matrix import JammingMatrix
 from .recipes import SceneRecipe
 from .report import plan_report
 from .result import Conditioning, JamResult
+from .role_advice import EffortProposal, explain_search, propose_efforts
 from .roles import Role
 from .sweep import Sweep, sweep
 from .stability import StabilityFailure
 from .tolerances import Tolerances
+from .trajectory import Interval, Phase, TrajectoryReport, check_trajectory
 from .verdict import Verdict
 
 __version__ = "0.1.0"
@@ -54,9 +56,11 @@ __all__ = [
     "ContactSource",
     "CriticalFriction",
     "Diagnosis",
+    "EffortProposal",
     "ExactProof",
     "GeometryContacts",
     "InputError",
+    "Interval",
     "IntervalVerdict",
     "JamAnalyzer",
     "JammingMatrix",
@@ -64,6 +68,7 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "Phase",
     "PlanarSystemError",
     "ProcessPool",
     "Role",
@@ -73,16 +78,20 @@ __all__ = [
     "StabilityFailure",
     "Sweep",
     "Tolerances",
+    "TrajectoryReport",
     "UnknownNameError",
     "Verdict",
     "WorkerError",
     "VertexFaceContact",
+    "check_trajectory",
     "critical_friction",
     "diagnose",
+    "explain_search",
     "find_boundaries",
     "holding_efforts",
     "map_chunks",
     "plan_report",
+    "propose_efforts",
     "require_exact",
     "search_roles",
     "sweep",

@@ -53,178 +53,28 @@ import math
 import time
 from bisect import insort
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 
+from .boundary_results import (
+    Boundary,
+    BoundarySearch,
+    Probe,
+    SignChange,
+    State,
+    attribute_bands,
+    boundary_between,
+    merge,
+    sign_differs,
+)
 from .result import JamResult
 from .sweep import Sweep, sweep
-from .verdict import Verdict
+
+__all__ = ["Boundary", "BoundarySearch", "Probe", "SignChange", "State", "find_boundaries"]
 
 GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
-SINGULAR_CONDITION = 1e6  # Φ_I condition above which a bracket end counts as near-singular
-
-
-@dataclass(frozen=True)
-class State:
-    """The verdict at a configuration and the stability condition that failed (0: none)."""
-
-    verdict: Verdict
-    condition: int
-
-    def __str__(self) -> str:
-        if self.verdict is Verdict.NOT_STABLE:
-            return f"not-stable (condition {self.condition})"
-        return self.verdict.value
-
-
-@dataclass(frozen=True)
-class Probe:
-    """One evaluated point: parameter, state and the monitored signals.
-
-    Attributes:
-        s: parameter value.
-        state: verdict and failed condition.
-        signals: jamming-matrix elements then intensities, shape (n,) (NaN where
-            not computed).
-        statics_condition: condition number of Φ_I (inf when not computed).
-        kinematics_condition: condition number of A_I (NaN for sweep samples,
-            which do not record it).
-        where: the contacts or coordinates of a stability failure (empty for
-            sweep samples).
-    """
-
-    s: float
-    state: State
-    signals: np.ndarray = field(repr=False)
-    statics_condition: float
-    kinematics_condition: float = np.nan
-    where: tuple[str, ...] = ()
-
-    def __lt__(self, other: Probe) -> bool:
-        return self.s < other.s
-
-
-@dataclass(frozen=True)
-class Boundary:
-    """A change of state between two evaluated points at most ``tol`` apart (2 ``tol`` if joined).
-
-    Attributes:
-        s: midpoint of the bracket.
-        lo, hi: bracket ends; ``analyze`` was evaluated at both.
-        left, right: verdicts at ``lo`` and ``hi``.
-        left_state, right_state: verdict and failed condition at ``lo`` and ``hi``.
-        cause: what changes across the bracket: ``"singular kinematics"`` (A_I
-            is near-singular at a bracket end: the plan's velocities blow up and
-            the sliding directions reverse, so Φ jumps), ``"singular statics"``
-            (Φ_I is near-singular at a bracket end: intensities and
-            jamming-matrix elements pass through infinity),
-            ``"jamming matrix"`` (elements change sign, listed in ``signals``),
-            ``"intensity"`` (intensities change sign or reach the stability
-            tolerance; the contacts are listed) or ``"margin"``
-            (none of these; e.g. an undetermined band around a zero crossing).
-        signals: labels of the jamming-matrix elements and intensities whose
-            sign differs between ``lo`` and ``hi``.
-    """
-
-    s: float
-    lo: float
-    hi: float
-    left_state: State
-    right_state: State
-    cause: str
-    signals: tuple[str, ...] = ()
-
-    @property
-    def left(self) -> Verdict:
-        return self.left_state.verdict
-
-    @property
-    def right(self) -> Verdict:
-        return self.right_state.verdict
-
-    def __str__(self) -> str:
-        where = f" ({', '.join(self.signals)})" if self.signals else ""
-        return (
-            f"s = {self.s:.10g} (+-{(self.hi - self.lo) / 2:.1e}): {self.left_state} -> "
-            f"{self.right_state}; {self.cause}{where}"
-        )
-
-
-@dataclass(frozen=True)
-class SignChange:
-    """A sign change of one monitored signal, bracketed to ``tol``.
-
-    Attributes:
-        label: the element (``"row/column"``) or intensity label.
-        lo, hi: bracket ends.
-        kind: ``"zero"`` (the signal is small at the bracket ends) or ``"pole"``
-            (it is large: Φ_I is singular in between).
-        state_changes: True if the state differs between ``lo`` and ``hi``.
-    """
-
-    label: str
-    lo: float
-    hi: float
-    kind: str
-    state_changes: bool
-
-    @property
-    def s(self) -> float:
-        return 0.5 * (self.lo + self.hi)
-
-
-@dataclass(frozen=True)
-class BoundarySearch(Sequence):
-    """The boundaries found along ``[lo, hi]``; iterates over :class:`Boundary`.
-
-    Attributes:
-        boundaries: state changes in increasing s.
-        sign_changes: every bracketed sign change of a monitored signal,
-            including those across which the state does not change.
-        samples: the initial sweep (from :func:`jampin.sweep`).
-        lo, hi, tol: the search interval and tolerance.
-        spacing: sample spacing; guarantee 2 of the module docstring uses it.
-        evaluations: number of ``analyze`` calls, samples included.
-        seconds: wall-clock time [s].
-    """
-
-    boundaries: tuple[Boundary, ...]
-    sign_changes: tuple[SignChange, ...]
-    samples: Sweep = field(repr=False)
-    lo: float
-    hi: float
-    tol: float
-    spacing: float
-    evaluations: int
-    seconds: float
-
-    def __getitem__(self, index):
-        return self.boundaries[index]
-
-    def __len__(self) -> int:
-        return len(self.boundaries)
-
-    def __iter__(self) -> Iterator[Boundary]:
-        return iter(self.boundaries)
-
-    def regions(self) -> list[tuple[float, float, State]]:
-        """Intervals of constant state: ``(start, end, state)`` covering ``[lo, hi]``."""
-        states = [self.boundaries[0].left_state] if self.boundaries else []
-        if not self.boundaries:
-            first = self.samples
-            state = State(first.verdicts[0], int(first.failed_condition[0]))
-            return [(self.lo, self.hi, state)]
-        edges = [self.lo] + [b.s for b in self.boundaries] + [self.hi]
-        states += [b.right_state for b in self.boundaries]
-        return [(edges[i], edges[i + 1], states[i]) for i in range(len(states))]
-
-    def __str__(self) -> str:
-        head = (
-            f"{len(self.boundaries)} boundaries in [{self.lo:.6g}, {self.hi:.6g}] "
-            f"(tol {self.tol:g}, {self.evaluations} analyses, {self.seconds:.3f} s)"
-        )
-        return "\n".join([head] + [f"  {b}" for b in self.boundaries])
+GOLDEN_STEPS = 60
+"""Most narrowing steps of one golden-section search of a dip or peak."""
 
 
 def find_boundaries(
@@ -234,8 +84,9 @@ def find_boundaries(
     tol: float = 1e-9,
     samples: int = 201,
     refine: bool = True,
-    max_evaluations: int = 20000,
+    max_evaluations: int | None = None,
     points: Sequence[float] = (),
+    initial: Sweep | None = None,
 ) -> BoundarySearch:
     """Every s in ``[lo, hi]`` where the verdict or first-order stability changes.
 
@@ -245,9 +96,14 @@ def find_boundaries(
         tol: bracket width of every reported boundary [units of s].
         samples: number of equally spaced initial samples (≥ 2), endpoints included.
         refine: also run the dip and peak refinements (module docstring).
-        max_evaluations: upper bound on ``analyze`` calls; exceeding it raises.
+        max_evaluations: upper bound on ``analyze`` calls (samples included);
+            exceeding it raises. Default: a budget that follows the work found
+            after sampling, :func:`refinement_budget` analyses beyond the samples
+            and ``points``, so any number of samples can be refined.
         points: extra parameter values to evaluate besides the grid (e.g. where
             a boundary is expected); those outside ``[lo, hi]`` are ignored.
+        initial: the sweep of ``analyze`` over ``np.linspace(lo, hi, samples)``
+            if already done; it is used instead of analysing the samples again.
 
     Returns:
         A :class:`BoundarySearch` (a sequence of :class:`Boundary`).
@@ -265,22 +121,27 @@ def find_boundaries(
         raise ValueError(f"find_boundaries: samples must be >= 2, got {samples!r}")
     start = time.perf_counter()
     analyze = _noting(analyze)
-    search = _Search(analyze, tol, max_evaluations)
+    search = _Search(analyze, tol, math.inf if max_evaluations is None else max_evaluations)
     grid = np.linspace(lo, hi, samples)
-    initial = sweep(analyze, grid, progress=False)
+    if initial is None:
+        initial = sweep(analyze, grid, progress=False)
+    elif not np.array_equal(initial.s, grid):
+        raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
     search.labels = _signal_labels(initial)
     for i in range(samples):
         search.add(_probe_from_sweep(initial, i))
     search.evaluations = samples
     for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
         search.evaluate(s)
+    if max_evaluations is None:
+        search.budget = search.evaluations + refinement_budget(search, grid, refine)
     search.bisect_all()
     if refine:
         search.refine_dips(grid)
         search.bisect_all()
-    boundaries = _merge(search.boundaries(), tol)
+    boundaries = merge(search.boundaries(), tol)
     changes = search.sign_changes()
-    boundaries = _attribute_bands(boundaries, changes)
+    boundaries = attribute_bands(boundaries, changes)
     return BoundarySearch(
         tuple(boundaries),
         tuple(changes),
@@ -294,10 +155,25 @@ def find_boundaries(
     )
 
 
+def refinement_budget(search: _Search, grid: np.ndarray, refine: bool) -> int:
+    """Analyses the refinement may take after sampling: a share per bracket and per dip.
+
+    A bracket of the sample spacing h is bisected to ``tol`` in
+    ``ceil(log2(h / tol))`` analyses; each bracket is given four times that
+    (changes found inside a bracket add brackets), each dip or peak a golden
+    search of at most 62 analyses and four bisections after it, plus one spare
+    bracket. The budget grows with the number of brackets, not of samples.
+    """
+    spacing = float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
+    steps = math.ceil(math.log2(max(spacing / search.tol, 2.0))) + 1
+    dips = sum(1 for _ in search.dips(grid)) if refine else 0
+    return 4 * steps * (search.brackets() + 1) + (GOLDEN_STEPS + 2 + 4 * steps) * dips
+
+
 class _Search:
     """The sorted set of evaluated points and the refinement steps on it."""
 
-    def __init__(self, analyze: Callable[[float], JamResult], tol: float, budget: int) -> None:
+    def __init__(self, analyze: Callable[[float], JamResult], tol: float, budget: float) -> None:
         self.analyze = analyze
         self.tol = tol
         self.budget = budget
@@ -325,37 +201,65 @@ class _Search:
         mid = 0.5 * (left.s + right.s)
         if not left.s < mid < right.s:
             return False
-        return left.state != right.state or _sign_differs(left.signals, right.signals).any()
+        return left.state != right.state or sign_differs(left.signals, right.signals).any()
 
     def bisect_all(self) -> None:
-        """Insert midpoints until no neighbouring pair differs over more than tol."""
-        pending = True
-        while pending:
-            pending = False
-            pairs = list(zip(self.probes[:-1], self.probes[1:]))
-            for left, right in pairs:
-                if self._split(left, right):
-                    self.evaluate(0.5 * (left.s + right.s))
-                    pending = True
+        """Insert midpoints until no neighbouring pair differs over more than tol.
+
+        Only the pairs that need a midpoint, and the halves they are split into,
+        are looked at again: the cost follows the brackets, not the samples.
+        """
+        flags = _pair_flags(self.probes, self.tol)
+        work = [(self.probes[i], self.probes[i + 1]) for i in np.flatnonzero(flags)]
+        while work:
+            halves = []
+            for left, right in work:
+                mid = self.evaluate(0.5 * (left.s + right.s))
+                halves += [pair for pair in ((left, mid), (mid, right)) if self._split(*pair)]
+            work = halves
 
     def refine_dips(self, grid: np.ndarray) -> None:
         """Golden-section refinement of near-zero dips and condition-number peaks at samples."""
+        for before, here, after, objective in self.dips(grid):
+            self._golden(before.s, after.s, objective, here)
+
+    def dips(self, grid: np.ndarray) -> Iterator[tuple[Probe, Probe, Probe, Callable]]:
+        """``(before, here, after, objective)`` of every dip or peak at a sample of ``grid``.
+
+        A dip: a signal whose magnitude has a strict local minimum at a sample,
+        without a sign change; a peak: a strict local maximum of cond(Φ_I); both
+        where the sample and its two neighbours have the same state.
+        """
         by_s = {p.s: p for p in self.probes}
-        grid_probes = [by_s[float(s)] for s in grid]
-        for i in range(1, len(grid_probes) - 1):
-            before, here, after = grid_probes[i - 1 : i + 2]
+        probes = [by_s[float(s)] for s in grid]
+        if len(probes) < 3:
+            return
+        signals = np.array([p.signals for p in probes])
+        condition = np.array([p.statics_condition for p in probes])
+        before, here, after = signals[:-2], signals[1:-1], signals[2:]
+        with np.errstate(invalid="ignore"):
+            dipping = (before * here > 0.0) & (here * after > 0.0)
+            dipping &= (np.abs(here) < np.abs(before)) & (np.abs(here) < np.abs(after))
+        c0, c1, c2 = condition[:-2], condition[1:-1], condition[2:]
+        peaks = np.isfinite(c0) & np.isfinite(c1) & np.isfinite(c2) & (c1 > c0) & (c1 > c2)
+        for i in np.flatnonzero(dipping.any(axis=1) | peaks):
+            before, here, after = probes[i : i + 3]
             if not (before.state == here.state == after.state):
                 continue
-            for k in _dipping_signals(before.signals, here.signals, after.signals):
-                self._golden(before.s, after.s, lambda p, k=k: abs(p.signals[k]), here)
-            if _peaks(before.statics_condition, here.statics_condition, after.statics_condition):
-                self._golden(before.s, after.s, lambda p: -_log_condition(p), here)
+            for k in np.flatnonzero(dipping[i]):
+                yield before, here, after, lambda p, k=int(k): abs(p.signals[k])
+            if peaks[i]:
+                yield before, here, after, lambda p: -_log_condition(p)
+
+    def brackets(self) -> int:
+        """Neighbouring pairs of evaluated points that bisection will refine."""
+        return int(_pair_flags(self.probes, self.tol).sum())
 
     def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
         """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed."""
         x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
         p1, p2 = self.evaluate(x1), self.evaluate(x2)
-        for _ in range(60):
+        for _ in range(GOLDEN_STEPS):
             if _differs(p1, seed) or _differs(p2, seed) or b - a <= self.tol:
                 return
             f1, f2 = objective(p1), objective(p2)
@@ -374,26 +278,45 @@ class _Search:
         found = []
         for left, right in zip(self.probes[:-1], self.probes[1:]):
             if left.state != right.state:
-                found.append(_boundary(left, right, self.labels))
+                found.append(boundary_between(left, right, self.labels))
         return found
 
     def sign_changes(self) -> list[SignChange]:
+        signals = np.array([p.signals for p in self.probes])
+        if len(self.probes) < 2 or signals.shape[1] == 0:
+            return []
+        typical: dict[int, float] = {}
         changes = []
-        for left, right in zip(self.probes[:-1], self.probes[1:]):
-            for k in np.flatnonzero(_sign_differs(left.signals, right.signals)):
-                small = max(abs(left.signals[k]), abs(right.signals[k]))
-                neighbours = self._typical(k, left.s)
-                kind = "zero" if small <= max(neighbours, 1e-300) else "pole"
-                changes.append(
-                    SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
-                )
+        for i, k in zip(*np.nonzero(sign_differs(signals[:-1], signals[1:]))):
+            left, right = self.probes[i], self.probes[i + 1]
+            small = max(abs(left.signals[k]), abs(right.signals[k]))
+            if k not in typical:
+                typical[k] = _typical(signals[:, k])
+            kind = "zero" if small <= max(typical[k], 1e-300) else "pole"
+            changes.append(
+                SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
+            )
         return changes
 
-    def _typical(self, k: int, s: float) -> float:
-        """Median magnitude of signal k over the evaluated points (a scale for zero vs pole)."""
-        values = np.abs([p.signals[k] for p in self.probes])
-        values = values[np.isfinite(values)]
-        return float(np.median(values)) if values.size else 0.0
+
+def _typical(values: np.ndarray) -> float:
+    """Median magnitude of a signal over the evaluated points (a scale for zero vs pole)."""
+    values = np.abs(values)
+    values = values[np.isfinite(values)]
+    return float(np.median(values)) if values.size else 0.0
+
+
+def _pair_flags(probes: Sequence[Probe], tol: float) -> np.ndarray:
+    """For each neighbouring pair, whether it needs a midpoint (:meth:`_Search._split`), shape (n - 1,)."""
+    if len(probes) < 2:
+        return np.zeros(0, dtype=bool)
+    s = np.array([p.s for p in probes])
+    mid = 0.5 * (s[:-1] + s[1:])
+    wide = (s[1:] - s[:-1] > tol) & (s[:-1] < mid) & (mid < s[1:])
+    differ = np.array([a.state != b.state for a, b in zip(probes[:-1], probes[1:])])
+    signals = np.array([p.signals for p in probes])
+    signs = sign_differs(signals[:-1], signals[1:]).any(axis=1)
+    return wide & (differ | signs)
 
 
 def _noting(analyze: Callable[[float], JamResult]) -> Callable[[float], JamResult]:
@@ -445,126 +368,10 @@ def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
     )
 
 
-def _sign_differs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Signals that are finite and nonzero on both sides with opposite signs."""
-    with np.errstate(invalid="ignore"):
-        return np.isfinite(a) & np.isfinite(b) & (a * b < 0.0)
-
-
 def _differs(probe: Probe, seed: Probe) -> bool:
-    return probe.state != seed.state or bool(_sign_differs(probe.signals, seed.signals).any())
-
-
-def _dipping_signals(before: np.ndarray, here: np.ndarray, after: np.ndarray) -> list[int]:
-    """Signals whose magnitude has a strict local minimum at ``here`` without a sign change."""
-    with np.errstate(invalid="ignore"):
-        same = (before * here > 0.0) & (here * after > 0.0)
-        dip = (np.abs(here) < np.abs(before)) & (np.abs(here) < np.abs(after))
-    return [int(k) for k in np.flatnonzero(same & dip)]
+    return probe.state != seed.state or bool(sign_differs(probe.signals, seed.signals).any())
 
 
 def _log_condition(probe: Probe) -> float:
     value = probe.statics_condition
     return math.log(value) if math.isfinite(value) and value > 0 else math.inf
-
-
-def _peaks(before: float, here: float, after: float) -> bool:
-    values = (before, here, after)
-    return all(math.isfinite(v) for v in values) and here > before and here > after
-
-
-def _boundary(left: Probe, right: Probe, labels: Sequence[str]) -> Boundary:
-    flipped = tuple(labels[k] for k in np.flatnonzero(_sign_differs(left.signals, right.signals)))
-    n_intensity_start = next((i for i, label in enumerate(labels) if "/" not in label), len(labels))
-    conditions = (left.state.condition, right.state.condition)
-    kinematics = np.nanmax([left.kinematics_condition, right.kinematics_condition, 0.0])
-    if 1 in conditions or kinematics > SINGULAR_CONDITION:
-        cause = "singular kinematics"
-    elif (
-        2 in conditions or max(left.statics_condition, right.statics_condition) > SINGULAR_CONDITION
-    ):
-        cause = "singular statics"
-    elif any(labels.index(f) < n_intensity_start for f in flipped):
-        cause = "jamming matrix"
-    elif flipped:
-        cause = "intensity"
-    elif 3 in conditions:
-        # an intensity reached zero or a cone edge within the stability tolerance, just
-        # before its sign changes
-        cause = "intensity"
-        flipped = left.where if left.state.condition == 3 else right.where
-    else:
-        cause = "margin"
-    return Boundary(
-        0.5 * (left.s + right.s), left.s, right.s, left.state, right.state, cause, flipped
-    )
-
-
-def _merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
-    """Join a boundary pair around a state that holds only inside one tolerance window.
-
-    At a singular point sampled exactly (e.g. x = 3/4 on a grid), the state
-    there ("not stable, condition 2") differs from both neighbours; the two
-    resulting boundaries are reported as one across that point, with a bracket
-    of at most ``2 tol``. A state met only inside such a window between two
-    equal states is kept as two boundaries.
-    """
-    merged: list[Boundary] = []
-    for boundary in boundaries:
-        previous = merged[-1] if merged else None
-        if (
-            previous is not None
-            and boundary.hi - previous.lo <= 2.0 * tol
-            and previous.left_state != boundary.right_state
-        ):
-            signals = tuple(dict.fromkeys(previous.signals + boundary.signals))
-            cause = previous.cause if previous.cause.startswith("singular") else boundary.cause
-            merged[-1] = Boundary(
-                0.5 * (previous.lo + boundary.hi),
-                previous.lo,
-                boundary.hi,
-                previous.left_state,
-                boundary.right_state,
-                cause,
-                signals,
-            )
-            continue
-        merged.append(boundary)
-    return merged
-
-
-def _attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> list[Boundary]:
-    """Name the cause of the two edges of a narrow ``undetermined`` band.
-
-    Where an element crosses zero, the margin is near zero on both sides, so
-    the verdict passes through ``undetermined`` over a band a few ``tol`` wide
-    and the sign change lies inside the band or within one band width of it
-    (a certificate tolerates a residual), not across either edge. Edges whose
-    cause is ``"margin"`` get the sign changes that lie there.
-    """
-    result = list(boundaries)
-    for i in range(len(result) - 1):
-        first, second = result[i], result[i + 1]
-        if (
-            first.right_state.verdict is not Verdict.UNDETERMINED
-            or first.right_state != second.left_state
-        ):
-            continue
-        width = second.hi - first.lo
-        inside = [c for c in changes if first.lo - width <= c.lo and c.hi <= second.hi + width]
-        if not inside:
-            continue
-        labels = tuple(dict.fromkeys(c.label for c in inside))
-        cause = "jamming matrix" if any("/" in label for label in labels) else "intensity"
-        for j in (i, i + 1):
-            if result[j].cause == "margin":
-                result[j] = Boundary(
-                    result[j].s,
-                    result[j].lo,
-                    result[j].hi,
-                    result[j].left_state,
-                    result[j].right_state,
-                    cause,
-                    labels,
-                )
-    return result

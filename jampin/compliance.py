@@ -54,6 +54,7 @@ from .exceptions import InputError, JampinError, UnknownNameError
 from .executor import map_chunks
 from .kinematics import contact_kinematics
 from .result import JamResult
+from .role_advice import explain_search, propose_efforts
 from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
 from .stability import (
     constraint_matrix,
@@ -97,6 +98,10 @@ class RoleAssignment:
             ranked.
         conditioning: ``1/σ_min`` of ``A_I`` and ``Φ_I`` scaled by the whole
             system (:func:`scaled_conditioning`).
+        proposed_tau: with ``search_roles(..., propose_efforts=True)``, the
+            efforts :func:`jampin.propose_efforts` found for an assignment that
+            was not first-order stable with the given ones (``result`` is then
+            the analysis with them); else None.
     """
 
     effort: tuple[str, ...]
@@ -107,6 +112,7 @@ class RoleAssignment:
     error: str | None = None
     well_conditioned: bool = False
     conditioning: tuple[float, float] = (np.inf, np.inf)
+    proposed_tau: dict[str, float] | None = None
 
     @property
     def verdict(self) -> Verdict | None:
@@ -131,6 +137,7 @@ class ComplianceSearch:
         effort_coordinates: number of effort coordinates every assignment has.
         candidates: the joints that were searched.
         seconds: wall-clock time of the search [s].
+        tau: the efforts the search was given, by joint name.
     """
 
     impossible: tuple[RoleAssignment, ...]
@@ -139,6 +146,7 @@ class ComplianceSearch:
     effort_coordinates: int
     candidates: tuple[str, ...]
     seconds: float
+    tau: dict[str, float] = field(default_factory=dict)
 
     @property
     def best(self) -> RoleAssignment | None:
@@ -157,7 +165,11 @@ class ComplianceSearch:
                 f"  effort {list(assignment.effort)}: impossible, impossibility margin "
                 f"{assignment.impossibility_margin:.4g}, stability slack {assignment.stability_slack:.3g}"
             )
-        return "\n".join(lines)
+        return "\n".join(lines + ([self.explain()] if not self.impossible else []))
+
+    def explain(self) -> str:
+        """Why no assignment was found: the dominant failure, its contact and numbers ("" if found)."""
+        return explain_search(self)
 
 
 def assignment_count(n_candidates: int, n_effort: int) -> int:
@@ -179,6 +191,7 @@ def search_roles(
     tolerances: Tolerances = Tolerances(),
     limit: int = DEFAULT_LIMIT,
     max_condition: float = DEFAULT_MAX_CONDITION,
+    propose_efforts: bool = False,
     executor: Executor | None = None,
 ) -> ComplianceSearch:
     """Try every effort/position partition of ``candidates`` at one configuration.
@@ -205,6 +218,9 @@ def search_roles(
         limit: refuse to try more than this many assignments.
         max_condition: rank only assignments whose ``A_I`` and ``Φ_I`` have
             equilibrated condition numbers at most this.
+        propose_efforts: for an assignment whose contacts leave their cones
+            with ``tau`` (condition 3), analyse it again with the efforts of
+            :func:`jampin.propose_efforts` (recorded as ``proposed_tau``).
         executor: try the assignments in chunks on this
             :class:`concurrent.futures.Executor` (``contacts`` must pickle;
             see :mod:`jampin.executor`); None tries them here.
@@ -254,7 +270,7 @@ def search_roles(
     efforts = list(itertools.combinations(candidates, n_effort))
     work = partial(
         _try_sources, model, tuple(sources), q, v, candidates, fixed_roles, tau, plane,
-        tolerances, max_condition,
+        tolerances, max_condition, propose_efforts,
     )
     size = len(efforts) if executor is None else max(1, math.ceil(len(efforts) / 64))
     pieces = [efforts[first : first + size] for first in range(0, len(efforts), size)]
@@ -274,7 +290,7 @@ def search_roles(
         for a in tried
     )
     return ComplianceSearch(
-        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start
+        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start, tau
     )
 
 
@@ -421,12 +437,14 @@ def _try_sources(
     plane: str | Sequence[float] | None,
     tolerances: Tolerances,
     max_condition: float,
+    propose: bool,
     efforts: Sequence[tuple[str, ...]],
 ) -> list[RoleAssignment]:
     """:func:`_try` for each of ``efforts``, binding ``sources`` here (in a worker)."""
     contacts = [_PreBound(model, bound) for bound in bind_all(model, sources)]
     return [
-        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition)
+        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances,
+             max_condition, propose)
         for effort in efforts
     ]
 
@@ -443,6 +461,7 @@ def _try(
     plane: str | Sequence[float] | None,
     tolerances: Tolerances,
     max_condition: float,
+    propose: bool = False,
 ) -> RoleAssignment:
     roles = dict(fixed)
     roles.update({name: Role.EFFORT if name in effort else Role.POSITION for name in candidates})
@@ -458,6 +477,11 @@ def _try(
             if name in tau
         }
         result = analyzer.analyze(q, v_plan, efforts)
+        proposed = None
+        if propose and result.failure is not None and result.failure.condition == 3:
+            proposal = propose_efforts(analyzer, q, v_plan, tau=efforts)
+            if proposal.tau is not None:
+                result, proposed = proposal.result, proposal.tau
     except JampinError as error:
         return RoleAssignment(effort, roles, None, error=str(error))
     margin = np.nan
@@ -467,7 +491,10 @@ def _try(
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
     conditioning = scaled_conditioning(analyzer, q, result)
     well = max(conditioning) <= max_condition
-    return RoleAssignment(effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning)
+    return RoleAssignment(
+        effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning,
+        proposed_tau=proposed,
+    )
 
 
 def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
