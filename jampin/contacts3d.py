@@ -23,16 +23,7 @@ def draw_contacts(
     analyzer = scene.analyzer
     length = 0.35 * focus.half
     ax.scatter(*points.T, color="k", s=14, depthshade=False, zorder=5, label="contact point")
-    ax.quiver(
-        *points.T,
-        *normals.T,
-        length=length,
-        color="k",
-        lw=2.0,
-        arrow_length_ratio=0.25,
-        zorder=4,
-        label="normal (force on B)",
-    )
+    arrows(ax, points, normals, length, "k", 2.0, 0.25, "normal (force on B)")
     for k, (point, normal) in enumerate(zip(points, normals)):
         draw_cone(ax, point, normal, float(analyzer.mu[k]), length, first=k == 0)
         if labels:
@@ -47,16 +38,15 @@ def draw_contacts(
         return
     sliding = [k for k, mode in enumerate(analyzer.modes) if mode is Mode.SLIDING]
     if sliding:
-        ax.quiver(
-            *points[sliding].T,
-            *slides[sliding].T,
-            length=length,
-            color="#0a58ca",
-            lw=2.4,
-            arrow_length_ratio=0.3,
-            zorder=4,
-            label="sliding direction (B relative to A)",
-        )
+        arrows(ax, points[sliding], slides[sliding], length, "#0a58ca", 2.4, 0.3,
+               "sliding direction (B relative to A)")
+
+
+def arrows(ax, points, directions, length: float, colour: str, width: float, head: float,
+           label: str) -> None:
+    """Arrows of ``length`` [m] from ``points`` along unit ``directions``, shapes (k, 3)."""
+    ax.quiver(*points.T, *directions.T, length=length, color=colour, lw=width,
+              arrow_length_ratio=head, zorder=4, label=label)
 
 
 def label_position(
