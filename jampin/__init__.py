@@ -9,6 +9,7 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
+from .clearance import OnSurfaces
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
 from .executor import ProcessPool, map_chunks
@@ -17,9 +18,11 @@ from .exceptions import (
     InputError,
     JampinError,
     NoSlipError,
+    PenetrationError,
     PlanarSystemError,
     RoleError,
     UnknownNameError,
+    UrdfError,
     WorkerError,
 )
 from .friction import (
@@ -68,6 +71,8 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "OnSurfaces",
+    "PenetrationError",
     "Phase",
     "PlanarSystemError",
     "ProcessPool",
@@ -80,6 +85,7 @@ __all__ = [
     "Tolerances",
     "TrajectoryReport",
     "UnknownNameError",
+    "UrdfError",
     "Verdict",
     "WorkerError",
     "VertexFaceContact",

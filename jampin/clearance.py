@@ -1,0 +1,288 @@
+"""Collision pairs that no contact declares: penetration is refused, touching is reported.
+
+A contact analysis only knows the forces of the declared contacts. If two other
+collision objects penetrate (a shelf cutting into the hand), the real system has
+a force the analysis ignores, and its verdict is about a different system: that
+is a :class:`jampin.exceptions.PenetrationError` naming both objects and the
+depth. Undeclared pairs that merely touch (within the touch tolerance) are
+listed, so that a result can say which contacts it did not analyse.
+
+Checked pairs: every two objects of the geometry model on different joints,
+except declared pairs, pairs given as ``ignored``, two objects of the fixed
+world, and objects on a joint and its parent joint unless that joint is a
+free-flyer or planar one (neighbouring links of a robot overlap at their
+joint by design; a workpiece does not). Meshes are checked as meshes (coal's
+triangle–shape collision); a bounding-sphere test skips far pairs in numpy first.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
+
+import coal
+import numpy as np
+import pinocchio as pin
+
+from .contact import BoundContacts, bind_all, check_tolerance
+from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
+
+#: Contacts coal reports per mesh pair; the deepest one gives the depth.
+MAX_CONTACTS = 64
+
+
+@dataclass(frozen=True)
+class UndeclaredPairs:
+    """The undeclared collision pairs of one geometry model, on a private copy of their objects.
+
+    Attributes:
+        geometry: private geometry model holding the objects of the pairs, with
+            one collision pair per checked pair.
+        pairs: object names (A, B) per checked pair.
+        objects: private object indices (a, b) per pair, shape (p, 2).
+        centres: bounding-sphere centres in each object's frame [m], shape (o, 3).
+        radii: bounding-sphere radii [m], shape (o,); inf for a half-space.
+        planes: for half-spaces, (normal, offset) in the object's frame; else None.
+    """
+
+    geometry: pin.GeometryModel
+    pairs: tuple[tuple[str, str], ...]
+    objects: np.ndarray
+    centres: np.ndarray
+    radii: np.ndarray
+    planes: tuple[tuple[np.ndarray, float] | None, ...]
+
+    def __len__(self) -> int:
+        return len(self.pairs)
+
+
+def undeclared_pairs(
+    model: pin.Model,
+    geometry: pin.GeometryModel,
+    declared: Collection[tuple[str, str]],
+    ignored: Sequence[tuple[str, str]] = (),
+) -> UndeclaredPairs:
+    """The pairs of ``geometry`` to check (see the module docstring).
+
+    Raises:
+        UnknownNameError: an ignored pair names an object that does not exist.
+    """
+    names = [g.name for g in geometry.geometryObjects]
+    skip = {frozenset(pair) for pair in declared}
+    for pair in ignored:
+        for name in pair:
+            if name not in names:
+                raise UnknownNameError("geometry object", name, names, "ignored_pairs")
+        skip.add(frozenset(pair))
+    objects = geometry.geometryObjects
+    chosen = []
+    for i in range(len(objects)):
+        for j in range(i + 1, len(objects)):
+            joint_i, joint_j = objects[i].parentJoint, objects[j].parentJoint
+            if joint_i == joint_j or frozenset((names[i], names[j])) in skip:
+                continue
+            if not neighbours(model, joint_i, joint_j):
+                chosen.append((i, j))
+    private = pin.GeometryModel()
+    index: dict[int, int] = {}
+    for source in sorted({k for pair in chosen for k in pair}):
+        index[source] = private.addGeometryObject(pin.GeometryObject(objects[source]))
+    for i, j in chosen:
+        private.addCollisionPair(pin.CollisionPair(index[i], index[j]))
+    centres, radii, planes = [], [], []
+    for obj in private.geometryObjects:
+        shape = obj.geometry
+        if isinstance(shape, coal.Halfspace):
+            centres.append(np.zeros(3)), radii.append(np.inf)
+            planes.append((np.array(shape.n, dtype=float), float(shape.d)))
+            continue
+        shape.computeLocalAABB()
+        centres.append(np.array(shape.aabb_center, dtype=float)), radii.append(float(shape.aabb_radius))
+        planes.append(None)
+    return UndeclaredPairs(
+        private,
+        tuple((names[i], names[j]) for i, j in chosen),
+        np.array([(index[i], index[j]) for i, j in chosen], dtype=int).reshape(-1, 2),
+        np.array(centres).reshape(-1, 3),
+        np.array(radii),
+        tuple(planes),
+    )
+
+
+FREE_JOINTS = ("JointModelFreeFlyer", "JointModelPlanar")
+
+
+def neighbours(model: pin.Model, joint_i: int, joint_j: int) -> bool:
+    """True if one joint is the other's parent, through a joint that is not free-flyer or planar.
+
+    Neighbouring links of a robot overlap at their joint by design; a workpiece on
+    a free joint is not attached to its parent that way and is checked.
+    """
+    for child, parent in ((joint_i, joint_j), (joint_j, joint_i)):
+        if child and model.parents[child] == parent:
+            return model.joints[child].shortname() not in FREE_JOINTS
+    return False
+
+
+class UndeclaredCheck:
+    """Checks :class:`UndeclaredPairs` at the joint placements of a ``pin.Data``.
+
+    :meth:`check` raises on penetration and returns the touching pairs;
+    :attr:`touching` keeps the last answer (read by :class:`jampin.contact.BoundContacts`).
+    """
+
+    def __init__(self, model: pin.Model, pairs: UndeclaredPairs, tolerance: float) -> None:
+        self.model, self.pairs, self.tolerance = model, pairs, tolerance
+        self.data = pin.GeometryData(pairs.geometry)
+        for request in self.data.collisionRequests:
+            request.enable_contact = True
+            request.num_max_contacts = MAX_CONTACTS
+            request.security_margin = tolerance
+        self.touching: tuple[str, ...] = ()
+        finite = np.isfinite(pairs.radii)
+        first, second = pairs.objects[:, 0], pairs.objects[:, 1]
+        self._spheres = np.flatnonzero(finite[first] & finite[second])  # pairs of two bounded shapes
+        self._planes = np.flatnonzero(~(finite[first] & finite[second]))  # a half-space and a shape
+        plane_first = ~finite[first[self._planes]]
+        self._plane = np.where(plane_first, first[self._planes], second[self._planes])
+        self._other = np.where(plane_first, second[self._planes], first[self._planes])
+        self._normals = np.array([pairs.planes[k][0] for k in self._plane]).reshape(-1, 3)
+        self._offsets = np.array([pairs.planes[k][1] for k in self._plane])
+
+    def check(self, data: pin.Data) -> tuple[str, ...]:
+        """Names ``"A/B"`` of the undeclared pairs touching at ``data``'s placements.
+
+        Raises:
+            PenetrationError: an undeclared pair penetrates deeper than the tolerance.
+        """
+        pairs = self.pairs
+        self.touching = ()
+        if not len(pairs):
+            return ()
+        geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
+        pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
+        placed = np.array([geometry_data.oMg[k].homogeneous for k in range(len(pairs.radii))])
+        rotations, translations = placed[:, :3, :3], placed[:, :3, 3]
+        centres = np.einsum("oij,oj->oi", rotations, pairs.centres) + translations
+        first, second, radii = pairs.objects[:, 0], pairs.objects[:, 1], pairs.radii
+        gap = np.empty(len(pairs))
+        a, b = first[self._spheres], second[self._spheres]
+        gap[self._spheres] = np.linalg.norm(centres[a] - centres[b], axis=1) - radii[a] - radii[b]
+        if len(self._planes):
+            normals = np.einsum("pij,pj->pi", rotations[self._plane], self._normals)
+            offsets = self._offsets + np.einsum("pi,pi->p", normals, translations[self._plane])
+            heights = np.einsum("pi,pi->p", normals, centres[self._other]) - offsets
+            gap[self._planes] = heights - radii[self._other]
+        touching = []
+        for k in np.flatnonzero(gap <= tolerance):
+            result = geometry_data.collisionResults[int(k)]
+            result.clear()
+            if not pin.computeCollision(geometry, geometry_data, int(k)):
+                continue
+            depth = -min(result.getContact(c).penetration_depth for c in range(result.numContacts()))
+            name_a, name_b = pairs.pairs[int(k)]
+            if depth > tolerance:
+                raise PenetrationError(name_a, name_b, depth, tolerance)
+            touching.append(f"{name_a}/{name_b}")
+        self.touching = tuple(touching)
+        return self.touching
+
+
+def check_geometry_joints(model: pin.Model, geometry: pin.GeometryModel) -> None:
+    """Refuse a geometry model whose parent joints do not exist in ``model``."""
+    for obj in geometry.geometryObjects:
+        if obj.parentJoint >= model.njoints:
+            raise InputError(
+                "geometry",
+                f"object {obj.name!r} is attached to joint index {obj.parentJoint}, but the model "
+                f"has only {model.njoints} joints ({', '.join(model.names)}): the geometry model "
+                "does not belong to this model",
+            )
+
+
+#: The probe for a contact point: coal has no point shape, a sphere of 0 radius serves.
+POINT = coal.Sphere(0.0)
+
+
+@dataclass(frozen=True)
+class OnSurfaces:
+    """Explicit contacts checked against collision geometry: every point must be on both bodies.
+
+    A :class:`jampin.contact.VertexFaceContact` without ``face_point`` (or a
+    :class:`jampin.contact.Contact`) says nothing about where the bodies' surfaces
+    are; with the collision geometry of the scene, each located point is checked
+    to lie within ``touch_tolerance`` of the surface of body A and of body B
+    (coal's distance from the point to the body's nearest collision object; a
+    body without collision objects, or the universe without any, is not checked).
+    The contacts are otherwise unchanged: same names, modes, friction and points.
+
+    Attributes:
+        geometry: collision geometry of the model passed to :meth:`bind`. Never modified.
+        contacts: the explicit contact sources.
+        touch_tolerance: distance [m] a point may be off a surface.
+    """
+
+    geometry: pin.GeometryModel
+    contacts: Sequence[object]
+    touch_tolerance: float = 1e-6
+
+    def bind(self, model: pin.Model) -> BoundContacts:
+        """Bind the contacts and attach the surface check.
+
+        Raises:
+            InputError: the geometry does not belong to ``model``; a bad tolerance.
+            The errors of the contacts' own ``bind``.
+        """
+        check_geometry_joints(model, self.geometry)
+        tolerance = check_tolerance(self.touch_tolerance, "OnSurfaces")
+        bound = bind_all(model, list(self.contacts))
+        private = pin.GeometryModel()
+        by_joint: dict[int, list[int]] = {}
+        for obj in self.geometry.geometryObjects:
+            by_joint.setdefault(obj.parentJoint, []).append(private.addGeometryObject(pin.GeometryObject(obj)))
+        geometry_data = pin.GeometryData(private)
+        names = tuple(n for b in bound for n in b.names)
+        sides = [(b.joint_a[k], b.joint_b[k]) for b in bound for k in range(len(b))]
+
+        def locate(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+            located = [b.locate(data) for b in bound]
+            points = np.vstack([p for p, _ in located])
+            normals = np.vstack([n for _, n in located])
+            pin.updateGeometryPlacements(model, data, private, geometry_data)
+            for name, point, joints in zip(names, points, sides):
+                for side, joint in zip("AB", joints):
+                    if joint not in by_joint:
+                        continue
+                    gap = surface_distance(private, geometry_data, by_joint[joint], point)
+                    if abs(gap) > tolerance:
+                        objects = [private.geometryObjects[k].name for k in by_joint[joint]]
+                        raise ContactError(
+                            name, f"its point {np.round(point, 9).tolist()} is {abs(gap):.6g} m "
+                            f"{'outside' if gap > 0 else 'inside'} the surface of body {side} "
+                            f"(collision objects {objects}); touch tolerance {tolerance:g} m"
+                        )
+            return points, normals
+
+        return BoundContacts(
+            names,
+            tuple(j for b in bound for j in b.joint_a),
+            tuple(j for b in bound for j in b.joint_b),
+            tuple(m for b in bound for m in b.modes),
+            np.concatenate([b.mu for b in bound]),
+            locate,
+        )
+
+
+def surface_distance(
+    geometry: pin.GeometryModel, geometry_data: pin.GeometryData, objects: Sequence[int], point: np.ndarray
+) -> float:
+    """Signed distance [m] of a world point to the nearest of ``objects`` (negative: inside)."""
+    at = coal.Transform3s(np.eye(3), point)
+    request, best = coal.DistanceRequest(), np.inf
+    for k in objects:
+        result = coal.DistanceResult()
+        placement = geometry_data.oMg[k]
+        shape_at = coal.Transform3s(placement.rotation, placement.translation)
+        distance = coal.distance(geometry.geometryObjects[k].geometry, shape_at, POINT, at, request, result)
+        best = distance if abs(distance) < abs(best) else best
+    return float(best)
