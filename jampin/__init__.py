@@ -12,6 +12,7 @@ from .diagnosis import Diagnosis, diagnose
 from .clearance import OnSurfaces
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
+from .executor import ProcessPool, map_chunks
 from .exceptions import (
     ContactError,
     InputError,
@@ -22,10 +23,12 @@ from .exceptions import (
     RoleError,
     UnknownNameError,
     UrdfError,
+    WorkerError,
 )
 from .friction import CriticalFriction, critical_friction, with_friction
 from .friction_box import IntervalVerdict, verdict_over_intervals
 from .jamming_matrix import JammingMatrix
+from .recipes import SceneRecipe
 from .report import plan_report
 from .result import Conditioning, JamResult
 from .role_advice import EffortProposal, explain_search, propose_efforts
@@ -67,9 +70,11 @@ __all__ = [
     "PenetrationError",
     "Phase",
     "PlanarSystemError",
+    "ProcessPool",
     "Role",
     "RoleAssignment",
     "RoleError",
+    "SceneRecipe",
     "StabilityFailure",
     "Sweep",
     "Tolerances",
@@ -77,6 +82,7 @@ __all__ = [
     "UnknownNameError",
     "UrdfError",
     "Verdict",
+    "WorkerError",
     "VertexFaceContact",
     "check_trajectory",
     "critical_friction",
@@ -84,6 +90,7 @@ __all__ = [
     "explain_search",
     "find_boundaries",
     "holding_efforts",
+    "map_chunks",
     "plan_report",
     "propose_efforts",
     "require_exact",
