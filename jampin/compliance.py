@@ -278,7 +278,10 @@ def search_roles(
         _try_sources, model, tuple(sources), q, v, candidates, fixed_roles, tau, plane,
         tolerances, max_condition, propose_efforts,
     )
-    size = len(efforts) if executor is None else max(1, math.ceil(len(efforts) / 64))
+    # the same chunks with or without an executor: a chunk shares one solver setup, and a margin
+    # from a reused setup depends (~1e-11) on the problems solved in it before, so serial and
+    # parallel runs agree to the last bit only if they chunk alike
+    size = max(1, math.ceil(len(efforts) / 64))
     pieces = [efforts[first : first + size] for first in range(0, len(efforts), size)]
     tried = [a for part in map_chunks(executor, work, pieces, progress=False) for a in part]
     impossible = sorted(
