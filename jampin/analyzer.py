@@ -11,9 +11,10 @@ import pinocchio as pin
 
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
-from .contact import ContactSource, Mode, bind_all, finite_vector
+from .contact import ContactSource, Mode, bind_all
+from .inputs import check_model, finite_vector, numeric_array
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
-from .jamming_matrix import rounding_rows, stacked_jamming
+from .jamming_matrix import rounding_rows, row_norms, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
 from .result import JamResult
 from .roles import Role, partition_roles
@@ -21,8 +22,10 @@ from .stability import (
     ContactLayout,
     StabilityFailure,
     equilibrated_solve,
+    equilibration,
     detect_planar,
     intensity_labels,
+    nonfinite_failure,
     planar_error,
     plane_normal,
     row_vectors,
@@ -73,10 +76,15 @@ class JamAnalyzer:
         plane: str | Sequence[float] | None = None,
         tolerances: Tolerances = Tolerances(),
     ) -> None:
+        check_model(model)
+        if not isinstance(tolerances, Tolerances):
+            raise InputError("tolerances", f"expected a jampin.Tolerances, got {tolerances!r}")
         self.model = model
         self.data = model.createData()
         self.tolerances = tolerances
         self.plane = plane_normal(plane)
+        if roles is not None and not isinstance(roles, Mapping):
+            raise InputError("roles", f"expected a mapping of joint names to roles, got {roles!r}")
         self.partition = partition_roles(model, roles)
         self.bound_contacts = bind_all(model, contacts)
         self.contact_names = tuple(n for c in self.bound_contacts for n in c.names)
@@ -219,7 +227,7 @@ class JamAnalyzer:
             that has one; the error carries a note naming that configuration.
         """
         start = time.perf_counter()
-        qs = np.asarray(q, dtype=float)
+        qs = numeric_array(q, "q")
         if qs.ndim != 2 or qs.shape[1] != self.model.nq:
             raise InputError("q", f"expected shape (B, {self.model.nq}), got {qs.shape}")
         if not np.all(np.isfinite(qs)):
@@ -246,8 +254,10 @@ class JamAnalyzer:
         start = time.perf_counter()
         qs, v_two, tau_one, keep = [], [], [], []
         failure: Exception | None = None
-        for i, point in enumerate(points):
+        for i, point in enumerate(_iterable(points, "points")):
             try:
+                if not all(hasattr(point, name) for name in ("q", "v_plan", "tau", "jammed")):
+                    raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
                 q = self._configuration(point.q)
                 v = self._values(point.v_plan, Role.POSITION, "v_plan")
                 tau = np.zeros(len(self.partition.group_one)) if point.tau is None else self._values(
@@ -272,6 +282,7 @@ class JamAnalyzer:
         batch.seconds = time.perf_counter() - start
         return batch
 
+    @np.errstate(divide="ignore", invalid="ignore", over="ignore")  # non-finite data is refused, not warned about
     def _analyze_stack(
         self,
         qs: np.ndarray,
@@ -321,15 +332,24 @@ class JamAnalyzer:
         reach = column_norms.max(axis=1)[:, one]
         solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
         out.conditioning[put, 0] = kinematic_condition
+        singular |= ~np.isfinite(solved).all(axis=(1, 2))  # also non-finite A, D or v_I: never decided
         if singular.any():
+            labels = [self.partition.coordinate_labels[c] for c in self.partition.group_one]
             for j in np.flatnonzero(singular):
                 i = int(idx[j])
+                failure = nonfinite_failure(1, [
+                    ("contact kinematics (D, n)", np.concatenate([jac[j], normals[j][..., None]], axis=2),
+                     self.contact_names),
+                    ("velocity v_I", solved[j], labels),
+                ])
+                if failure is not None:
+                    out.fail(i, failure)
+                    continue
                 try:
                     self._refuse_if_planar(ContactKinematics(kinematics.points[i], normals[j], jac[j]))
                 except PlanarSystemError as error:
                     errors[i] = (0, error)
                     continue
-                labels = [self.partition.coordinate_labels[c] for c in self.partition.group_one]
                 where = weakest_entries(a_one[j], labels, "right")
                 detail = (
                     f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned "
@@ -346,8 +366,14 @@ class JamAnalyzer:
         velocity[:, two] = v_two
         velocity[:, one] = -solved[..., 0]
         slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip, column_norms)
+        stuck |= ~(np.isfinite(speed) & np.isfinite(scale))  # an overflowing slip is never decided
         if stuck.any():
             for j in np.flatnonzero(stuck.any(axis=1)):
+                speeds = np.stack([speed[j], scale[j]], axis=1)
+                failure = nonfinite_failure(1, [("slip speed and speed scale", speeds, self.sliding_names)])
+                if failure is not None:
+                    out.fail(int(idx[j]), failure)
+                    continue
                 first = int(np.argmax(stuck[j]))
                 name = self.contact_names[layout.sliding[first]]
                 errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
@@ -358,35 +384,47 @@ class JamAnalyzer:
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         out.velocity[put] = velocity
         out.slip[put] = slip
-        # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
+        # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I); then X E_J M (eq. 9) over all group-II rows.
         wrenches = stacked_wrenches(jac, directions, normals, slip, layout, difference=True)
-        phi_one = wrenches[:, one, :m]
+        phi_one, phi_two = wrenches[:, one, :m], wrenches[:, two, :m]
         rhs = wrenches[:, one, m - 1 :].copy()  # (a view when `one` is a slice)
         rhs[..., 0] = gravity[:, one] - tau_one
         solved, static_condition, singular = equilibrated_solve(phi_one, rhs, threshold, reach, "rows")
+        intensities = solved[..., 0]
+        efforts = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
+        _, intensity_scale = equilibration(phi_one, reach, "rows")
+        signs = np.sign(v_two) * keep  # rows outside E_J are masked (zero)
+        values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs, intensity_scale)
+        values = np.where(keep[..., None], values, 0.0)  # 0 · inf would be NaN outside E_J
+        data = (gravity, intensities, efforts, values)
+        singular |= ~np.logical_and.reduce([np.isfinite(a).all(axis=tuple(range(1, a.ndim))) for a in data])
         out.conditioning[put, 1] = static_condition
         if singular.any():
+            coordinates = self.partition.coordinate_labels
             for j in np.flatnonzero(singular):
-                where = weakest_entries(phi_one[j], self.intensity_labels, "right")
-                detail = (
-                    f"Phi_I is singular (condition {static_condition[j]:.3g}): the intensities "
-                    f"{', '.join(where)} are not determined by the applied efforts"
-                )
-                out.fail(int(idx[j]), StabilityFailure(2, where, detail))
+                failure = nonfinite_failure(2, [
+                    ("wrench matrix Phi_I", phi_one[j], [coordinates[c] for c in self.partition.group_one]),
+                    ("generalized gravity g(q)", gravity[j], coordinates),
+                    ("contact intensities c", intensities[j], self.intensity_labels),
+                    ("efforts tau_II", efforts[j], self.position_labels),
+                    ("jamming matrix X E_J M", values[j], self.position_labels),
+                ])
+                if failure is None:
+                    where = weakest_entries(phi_one[j], self.intensity_labels, "right")
+                    failure = StabilityFailure(2, where, (
+                        f"Phi_I is singular (condition {static_condition[j]:.3g}): the intensities "
+                        f"{', '.join(where)} are not determined by the applied efforts"
+                    ))
+                out.fail(int(idx[j]), failure)
             ok = ~singular
-            idx, wrenches, solved, static_condition = idx[ok], wrenches[ok], solved[ok], static_condition[ok]
+            idx, static_condition, intensities, efforts = idx[ok], static_condition[ok], intensities[ok], efforts[ok]
+            values, size, keep = values[ok], size[ok], keep[ok]
             put = idx
-            gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
-        intensities = solved[..., 0]
-        phi_two = wrenches[:, two, :m]
-        out.intensities[put] = intensities
-        out.efforts[put] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
-        # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
-        signs = np.sign(v_two) * keep
-        values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs)
-        norms = np.sqrt((values * values).sum(axis=-1))
+        out.intensities[put], out.efforts[put] = intensities, efforts
+        norms = row_norms(values)
         # Rows of unknown sign are left out of the decision (see decide_batch).
-        noise = keep & rounding_rows(norms, size, static_condition, tolerances.zero_row)
+        condition = np.maximum(static_condition, out.conditioning[idx, 0])
+        noise = keep & rounding_rows(norms, size, condition, tolerances.zero_row)
         row_scale = np.where(norms > 0.0, norms, 1.0)
         out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.
@@ -439,7 +477,7 @@ class JamAnalyzer:
                 full[start] = value
                 continue
             full[start : start + nv] = finite_vector(
-                np.atleast_1d(np.asarray(value, dtype=float)), nv, f"{what}[{name!r}]"
+                np.atleast_1d(numeric_array(value, f"{what}[{name!r}]")), nv, f"{what}[{name!r}]"
             )
         return full[indices]
 
@@ -488,8 +526,8 @@ class JamAnalyzer:
         """E_J of the named joints, shape (n_II,) bool (read-only; remembered per list of names)."""
         try:
             given = tuple(jammed)
-        except TypeError:  # not iterable: the loop below raises as it always did
-            given = jammed
+        except TypeError:
+            raise InputError("jammed", f"expected a list of joint names, got {jammed!r}") from None
         try:
             key = given if isinstance(given, tuple) else None
             cached = None if key is None else self._jammed_cache.get(key)
@@ -516,7 +554,7 @@ class JamAnalyzer:
         """Per-coordinate values of a stack for group II (``role`` position) or group I, (B, n)."""
         indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
         if not isinstance(values, Mapping):
-            array = np.asarray(values, dtype=float)
+            array = numeric_array(values, what)
             if array.shape == (len(indices),):
                 array = np.broadcast_to(array, (count, len(indices)))
             if array.shape != (count, len(indices)):
@@ -530,7 +568,7 @@ class JamAnalyzer:
         full = np.zeros((count, self.model.nv))
         for name, value in values.items():
             joint = self.model.joints[self.model.getJointId(name)]
-            array = np.asarray(value, dtype=float)
+            array = numeric_array(value, f"{what}[{name!r}]")
             if array.ndim == 1 and array.shape == (count,) and joint.nv == 1 or array.ndim == 0:
                 array = np.broadcast_to(array.reshape(-1, 1), (count, joint.nv))
             elif array.shape == (joint.nv,):
@@ -568,6 +606,14 @@ class JamAnalyzer:
 
 
 _FLOATS = (float, np.float64)
+
+
+def _iterable(values: object, what: str) -> object:
+    try:
+        iter(values)
+    except TypeError:
+        raise InputError(what, f"expected a sequence, got {values!r}") from None
+    return values
 
 
 def _noted(error: Exception, configuration: int | None) -> Exception:

@@ -256,6 +256,8 @@ def result_report(result: JamResult, position_labels: Sequence[str]) -> list[str
         f"conditioning A_I {number(result.conditioning.kinematics, 0, 3).strip()}, "
         f"Phi_I {number(result.conditioning.statics, 0, 3).strip()}; {result.seconds * 1e3:.2f} ms"
     )
+    if result.tolerances.changed():
+        lines += [("tolerances  " if i == 0 else " " * 12) + part for i, part in enumerate(wrap(result.tolerances.describe(), WIDTH - 12))]
     lines += [
         f"what next   {part}" if i == 0 else f"            {part}"
         for i, part in enumerate(wrap(ADVICE[result.verdict], WIDTH - 12))

@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import ContactError, InputError, UnknownNameError
+from .inputs import NOT_NUMBERS, finite_vector, short_repr
 
 UNIVERSE_NAMES = ("universe", "world")
 
@@ -123,11 +124,16 @@ def check_mu(mu: float, contact: str) -> float:
 
 
 def nonnegative(value: float, contact: str, what: str, unit: str = "") -> float:
-    """``value`` as a float, or a :class:`ContactError` naming the contact if it is not a finite number ≥ 0."""
+    """``value`` as a float, or a :class:`ContactError` naming the contact if it is not a finite number ≥ 0.
+
+    Booleans, complex numbers and strings are not numbers here (``True`` is not μ = 1).
+    """
     try:
+        if isinstance(value, NOT_NUMBERS):
+            raise TypeError
         number = float(value)
     except (TypeError, ValueError):
-        raise ContactError(contact, f"{what} = {value!r} is not a number") from None
+        raise ContactError(contact, f"{what} = {short_repr(value)} is not a number") from None
     if not math.isfinite(number) or number < 0.0:
         raise ContactError(contact, f"{what} = {number!r} must be finite and >= 0{unit}")
     return number
@@ -144,19 +150,6 @@ def unit_vector(vector: Sequence[float], contact: str, what: str = "normal") -> 
     if abs(norm - 1.0) > 1e-6:
         raise ContactError(contact, f"{what} {array.tolist()} has norm {norm:.6g}, not 1")
     return array / norm
-
-
-def finite_vector(vector: Sequence[float] | np.ndarray, size: int, what: str) -> np.ndarray:
-    """Return ``vector`` as a float array of shape (size,), or raise naming ``what``."""
-    try:
-        array = np.asarray(vector, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError(what, f"expected {size} numbers, got {vector!r}") from None
-    if array.shape != (size,):
-        raise InputError(what, f"expected shape ({size},), got {array.shape}")
-    if not np.isfinite(array).all():
-        raise InputError(what, f"contains NaN or infinite values: {array.tolist()}")
-    return array
 
 
 def check_bodies(
@@ -295,7 +288,7 @@ class VertexFaceContact:
             normal = face_placement.rotation @ normal_in_joint
             if face_point_in_joint is not None:
                 distance = float(normal @ (point - face_placement.act(face_point_in_joint)))
-                if abs(distance) > tolerance:
+                if not abs(distance) <= tolerance:  # NaN-safe
                     raise off_face_error(name, distance, tolerance)
             return point.reshape(1, 3), normal.reshape(1, 3)
 
@@ -311,6 +304,8 @@ class VertexFaceContact:
 
 def bind_all(model: pin.Model, sources: Sequence[ContactSource]) -> list[BoundContacts]:
     """Bind every source, checking that contact names are unique."""
+    if isinstance(sources, (str, bytes)) or not isinstance(sources, Sequence):
+        raise InputError("contacts", f"expected a list of contact sources, got {short_repr(sources)}")
     if len(sources) == 0:
         raise InputError("contacts", "at least one contact is needed")
     bound = []

@@ -91,23 +91,48 @@ def stacked_jamming(
     conversion_two: np.ndarray,
     wrench_one_inverse_conversion: np.ndarray,
     signs: np.ndarray,
+    intensity_scale: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """``X E_J M`` of a stack of configurations and the per-row cancellation scale of eq. (9).
+    """``X E_J M`` of a stack of configurations and the per-row size of its terms (eq. 9).
+
+    The size is taken *before* any cancellation, including the one inside the
+    solve ``Φ_I⁻¹ Φʸᶻ_I``: entry (j, k) is bounded by
+    ``|Φʸᶻ_II[j, k]| + ‖(Φ_II C⁻¹)_j‖ ‖(C Φ_I⁻¹ Φʸᶻ_I)_k‖``, with ``C`` the
+    intensity scales of the equilibration of ``Φ_I``, so the bound does not
+    depend on units, frames or the choice of tangent directions (beyond a
+    bounded factor). A rounding error of the solve of relative size ε moves the
+    through-term by at most ε times the second part, whatever the direction.
 
     Args:
         wrench_two: rows of Φ of the jammed coordinates, shape (B, n_J, m).
         conversion_two: the same rows of Φʸᶻ, shape (B, n_J, n_c).
         wrench_one_inverse_conversion: ``Φ_I⁻¹ Φʸᶻ_I``, shape (B, m, n_c).
         signs: sign of the planned velocity of each jammed coordinate (X), shape (B, n_J).
+        intensity_scale: ``C``, the column scales of Φ_I's equilibration, shape (B, m).
 
     Returns:
-        The matrices, shape (B, n_J, n_c), and for each row the size of the terms
-        whose difference it is (so rounding-level rows can be recognised), (B, n_J).
+        The matrices, shape (B, n_J, n_c), and for each row the norm of its
+        entries' term sizes, (B, n_J).
     """
     through = wrench_two @ wrench_one_inverse_conversion
     matrix = -signs[..., None] * (conversion_two - through)
-    size = np.abs(conversion_two) + np.abs(wrench_two) @ np.abs(wrench_one_inverse_conversion)
-    return matrix, np.sqrt((size * size).sum(axis=-1))
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        left = row_norms(wrench_two / intensity_scale[:, None, :])
+        right = row_norms(np.swapaxes(wrench_one_inverse_conversion * intensity_scale[..., None], -1, -2))
+        size = np.abs(conversion_two) + left[..., None] * right[:, None, :]
+    return matrix, row_norms(size)
+
+
+def row_norms(values: np.ndarray) -> np.ndarray:
+    """Euclidean norms over the last axis, without overflow or underflow of the squares."""
+    with np.errstate(over="ignore", under="ignore"):
+        norms = np.sqrt((values * values).sum(axis=-1))
+    if np.all((norms < 1e150) & (norms > 1e-150)):
+        return norms
+    peak = np.abs(values).max(axis=-1, initial=0.0)
+    safe = np.where((peak > 0.0) & np.isfinite(peak), peak, 1.0)
+    scaled = values / safe[..., None]
+    return np.where(np.isfinite(peak), safe * np.sqrt((scaled * scaled).sum(axis=-1)), peak) * (peak > 0.0)
 
 
 def rounding_rows(
@@ -116,10 +141,12 @@ def rounding_rows(
     """Rows of ``X E_J M`` at rounding level: their sign is unknown, shape (B, n_J) bool.
 
     A row is at rounding level when its norm (``norms``, shape (B, n_J)) is at most
-    ``zero_row · size · cond(Φ_I)`` (``size`` from :func:`stacked_jamming`,
-    ``condition`` shape (B,)) and its terms are not all zero. So a row that is
-    exactly zero because all its terms are (μ = 0) is a true zero row, while one
-    that is zero because its terms cancelled is noise.
+    ``zero_row · size · cond`` (``size`` from :func:`stacked_jamming`, ``condition``
+    shape (B,): the larger equilibrated condition number of ``A_I`` and ``Φ_I``)
+    and its terms are not all zero. So a row that is exactly zero because all its
+    terms are (planar μ = 0) is a true zero row, while one that is (nearly) zero
+    because its terms cancelled, in the solve or after it, is noise. A non-finite
+    size counts as noise.
     """
     floor = zero_row * size * np.maximum(condition, 1.0)[:, None]
-    return (norms <= floor) & (size > 0.0)
+    return ~(norms > floor) & (size != 0.0)

@@ -89,16 +89,17 @@ class JamResult:
 
         ``possible``: the witness makes every normalized row of ``X E_J M`` at
         least ``witness_margin`` positive. ``impossible``: the certificate's
-        residual is at most ``certificate_residual``. Other verdicts carry no proof.
+        residual is at most ``certificate_residual``. Other verdicts carry no
+        proof, and no proof holds on non-finite data (:meth:`finite`).
         With ``exact=True`` the proof is checked in rational arithmetic instead
         (:func:`jampin.exact.verify_exact`).
         """
+        if self.jamming_matrix is None or not self.finite():
+            return False
         if exact:
             from .exact import verify_exact
 
             return verify_exact(self).holds
-        if self.jamming_matrix is None:
-            return False
         normalized, n_y = self.jamming_matrix.normalized, self.jamming_matrix.n_y
         if self.verdict is Verdict.POSSIBLE and self.witness is not None:
             return witness_margin(normalized, n_y, self.witness) >= self.tolerances.witness_margin
@@ -108,6 +109,14 @@ class JamResult:
             residual = certificate_residual(normalized, n_y, weights)
             return residual <= self.tolerances.certificate_residual
         return False
+
+    def finite(self) -> bool:
+        """True iff every number the verdict rests on (v, c, τ_II, X E_J M, its proof) is finite."""
+        matrix = self.jamming_matrix
+        arrays = [self.velocity, self.intensities, self.position_efforts, self.witness, self.certificate]
+        if matrix is not None:
+            arrays += [matrix.values, matrix.row_scale]
+        return all(a is None or bool(np.isfinite(a).all()) for a in arrays)
 
     def explain(self) -> str:
         """A few readable lines: the verdict, why, and what to look at."""
@@ -144,4 +153,6 @@ class JamResult:
         lines.append(
             f"conditioning: A_I {self.conditioning.kinematics:.3g}, Phi_I {self.conditioning.statics:.3g}"
         )
+        if self.tolerances.changed():
+            lines.append(f"non-default tolerances: {self.tolerances.describe()}")
         return "\n".join(lines)

@@ -24,6 +24,7 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
+from .inputs import numeric_array
 from .kinematics import SKEW, ContactKinematics, as_slice
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
@@ -55,7 +56,7 @@ def plane_normal(plane: str | Sequence[float] | None) -> np.ndarray | None:
         if plane not in PLANES:
             raise InputError("plane", f"{plane!r} is not one of {sorted(PLANES)} or a unit vector")
         return np.array(PLANES[plane])
-    normal = np.asarray(plane, dtype=float)
+    normal = numeric_array(plane, "plane", "a unit vector of shape (3,)")
     if normal.shape != (3,) or not np.all(np.isfinite(normal)):
         raise InputError("plane", f"expected a unit vector of shape (3,), got {plane!r}")
     if abs(np.linalg.norm(normal) - 1.0) > 1e-6:
@@ -421,6 +422,30 @@ def _guarded(operation, *arrays):
         return operation(*arrays)
 
 
+def nonfinite_failure(
+    condition: int, quantities: Sequence[tuple[str, np.ndarray, Sequence[str]]]
+) -> StabilityFailure | None:
+    """The failure of a configuration whose data is NaN or infinite (e.g. after an overflow).
+
+    Args:
+        condition: the condition whose data it is (1 kinematics, 2 statics).
+        quantities: ``(what, values, labels)``: ``values`` has one entry (or row)
+            per label; the first quantity with a non-finite entry is named.
+
+    Returns:
+        None if every value is finite.
+    """
+    for what, values, labels in quantities:
+        if len(labels) == 0:
+            continue
+        bad = ~np.isfinite(np.asarray(values)).reshape(len(labels), -1).all(axis=1)
+        if bad.any():
+            where = tuple(labels[i] for i in np.flatnonzero(bad))
+            detail = f"non-finite {what} (NaN or infinite, e.g. an overflow) at {', '.join(where)}"
+            return StabilityFailure(condition, where, detail + "; nothing is decided on such data")
+    return None
+
+
 def weakest_entries(matrix: np.ndarray, labels: Sequence[str], side: str) -> tuple[str, ...]:
     """Labels of the largest entries of the (near-)null vector of ``matrix``.
 
@@ -568,17 +593,19 @@ def stacked_cones(
 
     ``pulls``: the normal intensity is ``≤ tolerance · max|c|``; ``outside``: a
     rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
-    its cone). The margin makes a force on the boundary up to rounding fail.
+    its cone). The margin makes a force on the boundary up to rounding fail, and
+    a NaN intensity fails both tests.
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
     normal = intensities[:, layout.normal_take]
-    pulls = normal <= margin[:, None]
-    outside = np.zeros_like(pulls)
-    if len(layout.rolling):
-        tangential = intensities[:, layout.tangent_rows]
-        size = np.sqrt((tangential * tangential).sum(axis=-1))
-        bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
-        outside[:, layout.rolling] = ~pulls[:, layout.rolling] & (size >= bound)
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN-safe: a NaN never passes a test
+        pulls = ~(normal > margin[:, None])
+        outside = np.zeros_like(pulls)
+        if len(layout.rolling):
+            tangential = intensities[:, layout.tangent_rows]
+            size = np.sqrt((tangential * tangential).sum(axis=-1))
+            bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
+            outside[:, layout.rolling] = ~pulls[:, layout.rolling] & ~(size < bound)
     return pulls, outside
 
 

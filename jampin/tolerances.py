@@ -1,11 +1,36 @@
-"""The numerical tolerances of an analysis, in one place (DESIGN.md §5)."""
+"""The numerical tolerances of an analysis, in one place (docs/reliability.md).
+
+Every tolerance has a documented safe range (:data:`SAFE_RANGES`): outside it a
+value could let rounding noise decide a verdict, or let a certificate through
+for a matrix that has a witness. Values outside the range are refused with an
+:class:`~jampin.exceptions.InputError` naming the tolerance.
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from .exceptions import InputError
+
+# (smallest, largest) accepted value of each numerical tolerance, and why (docs/reliability.md).
+SAFE_RANGES: dict[str, tuple[float, float]] = {
+    # Above 1e13 a solve keeps fewer than ~3 correct digits (κ·eps ≈ 2e-3): signs become unsafe.
+    "singular_condition": (1e2, 1e13),
+    # Below 1e-12 a slip made of rounding noise would count as sliding and pick s.
+    "slip": (1e-12, 1e-3),
+    # Below 1e-12 an intensity on the cone boundary up to rounding would count as inside it.
+    "cone": (1e-12, 1e-2),
+    # Below 1e-13 (≈ 500 eps) rounding-level rows would be decided by their noise.
+    "zero_row": (1e-13, 1e-6),
+    # A witness margin above 1e-2 is no longer "positive up to rounding" but a design margin.
+    "witness_margin": (1e-12, 1e-2),
+    # A residual above 1e-9 could certify a matrix whose witnesses have a visible margin.
+    "certificate_residual": (1e-300, 1e-9),
+}
+
+# witness_margin must be at least this many times certificate_residual.
+MARGIN_FACTOR = 1e3
 
 
 @dataclass(frozen=True)
@@ -20,15 +45,17 @@ class Tolerances:
         cone: the strict cone and compression conditions need a margin of this
             fraction of ``max|c|``.
         zero_row: a nonzero jamming-matrix row smaller than this fraction of the
-            terms it is the difference of, times the condition number of ``Φ_I``,
-            is at rounding level: its sign is unknown, so it is left out of the
-            decision, and a system that is not impossible without it is
-            ``undetermined``. (Rows that are exactly zero, e.g. for μ = 0, stay.)
+            size of the terms it is computed from (before the solve cancels them,
+            see :func:`jampin.jamming_matrix.stacked_jamming`), times the condition
+            numbers of ``A_I`` and ``Φ_I``, is at rounding level: its sign is
+            unknown, so it is left out of the decision, and a system that is not
+            impossible without it is ``undetermined``. (Rows that are exactly zero
+            because all their terms are, e.g. planar μ = 0, stay.)
         witness_margin: a witness ``c`` (``|c| ≤ 1``, ``c_z ≥ 0``) must make every
             unit-normalized row of ``X E_J M`` at least this positive.
         certificate_residual: a certificate ``λ`` must bound every witness's
             normalized margin by at most this (see :func:`jampin.certificate.certificate_residual`).
-            Must be smaller than ``witness_margin`` so no case can be both.
+            Must be at most ``witness_margin / MARGIN_FACTOR`` so no case can be both.
         require_exact: re-check every ``possible``/``impossible`` proof in exact
             rational arithmetic (:mod:`jampin.exact`); a proof that does not hold
             exactly for the computed jamming matrix makes the verdict ``undetermined``.
@@ -43,15 +70,35 @@ class Tolerances:
     require_exact: bool = False
 
     def __post_init__(self) -> None:
-        for name in ("singular_condition", "slip", "cone", "zero_row", "witness_margin", "certificate_residual"):
+        for name, (low, high) in SAFE_RANGES.items():
             value = getattr(self, name)
-            if not isinstance(value, (int, float)) or not math.isfinite(value) or not value > 0:
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not (
+                math.isfinite(value) and value > 0
+            ):
                 raise InputError(f"Tolerances.{name}", f"must be a finite positive number, got {value!r}")
+            if not low <= value <= high:
+                raise InputError(
+                    f"Tolerances.{name}",
+                    f"{value!r} is outside its safe range [{low:g}, {high:g}] (docs/reliability.md)",
+                )
         if not isinstance(self.require_exact, bool):
             raise InputError("Tolerances.require_exact", f"must be True or False, got {self.require_exact!r}")
-        if not self.certificate_residual < self.witness_margin:
+        if not self.certificate_residual * MARGIN_FACTOR <= self.witness_margin:
             raise InputError(
                 "Tolerances.certificate_residual",
-                f"must be smaller than witness_margin (so no case can have both proofs), "
-                f"got {self.certificate_residual} >= {self.witness_margin}",
+                f"must be at most witness_margin / {MARGIN_FACTOR:g} (so no case can have both "
+                f"proofs), got {self.certificate_residual!r} with witness_margin {self.witness_margin!r}",
             )
+
+    def changed(self) -> dict[str, float | bool]:
+        """The tolerances that differ from their defaults, by name."""
+        default = Tolerances()
+        return {
+            f.name: getattr(self, f.name)
+            for f in fields(self)
+            if getattr(self, f.name) != getattr(default, f.name)
+        }
+
+    def describe(self) -> str:
+        """``"name=value, ..."`` of the non-default tolerances, or ``""`` if all are defaults."""
+        return ", ".join(f"{name}={value!r}" for name, value in self.changed().items())

@@ -121,12 +121,12 @@ def test_a_row_zero_by_cancellation_is_rounding_noise_but_a_zero_row_of_zeros_is
     # 0.30000000000000004 − 3 · 0.1 is exactly 0 in floats but 2.8e-17 in exact arithmetic
     values, size = stacked_jamming(
         np.array([[[3.0]]]), np.array([[[0.30000000000000004, 0.30000000000000004]]]),
-        np.array([[[0.1, 0.1]]]), np.array([[-1.0]]),
+        np.array([[[0.1, 0.1]]]), np.array([[-1.0]]), np.ones((1, 1)),
     )
     assert np.all(values == 0.0)
     assert rounding_rows(np.linalg.norm(values, axis=-1), size, np.array([1.0]), 1e-12).tolist() == [[True]]
     zeros, size = stacked_jamming(
-        np.array([[[3.0]]]), np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), np.array([[-1.0]])
+        np.array([[[3.0]]]), np.zeros((1, 1, 2)), np.zeros((1, 1, 2)), np.array([[-1.0]]), np.ones((1, 1))
     )
     assert rounding_rows(np.linalg.norm(zeros, axis=-1), size, np.array([1.0]), 1e-12).tolist() == [[False]]
     # the floor grows with the condition number of Φ_I

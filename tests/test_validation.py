@@ -386,8 +386,8 @@ def test_tolerances_must_be_finite_and_positive(name, value):
 
 
 def test_tolerances_residual_below_witness_margin():
-    with pytest.raises(InputError, match=r"Tolerances.certificate_residual: must be smaller than witness_margin"):
-        Tolerances(certificate_residual=1e-6, witness_margin=1e-7)
+    with pytest.raises(InputError, match=r"Tolerances.certificate_residual: must be at most witness_margin / 1000"):
+        Tolerances(certificate_residual=1e-10, witness_margin=1e-8)
 
 
 def test_tolerances_require_exact_is_a_bool():
