@@ -13,8 +13,13 @@ from dataclasses import dataclass, fields
 
 from .exceptions import InputError
 
-# (smallest, largest) accepted value of each numerical tolerance, and why (docs/reliability.md).
+# (smallest, largest) accepted value of each numerical tolerance, and why (docs/reliability.md);
+# checked in this order, the one that guards `impossible` first.
 SAFE_RANGES: dict[str, tuple[float, float]] = {
+    # A residual above 1e-9 could certify a matrix whose witnesses have a visible margin.
+    "certificate_residual": (1e-300, 1e-9),
+    # A witness margin above 1e-2 is no longer "positive up to rounding" but a design margin.
+    "witness_margin": (1e-12, 1e-2),
     # Above 1e13 a solve keeps fewer than ~3 correct digits (κ·eps ≈ 2e-3): signs become unsafe.
     "singular_condition": (1e2, 1e13),
     # Below 1e-12 a slip made of rounding noise would count as sliding and pick s.
@@ -23,10 +28,6 @@ SAFE_RANGES: dict[str, tuple[float, float]] = {
     "cone": (1e-12, 1e-2),
     # Below 1e-13 (≈ 500 eps) rounding-level rows would be decided by their noise.
     "zero_row": (1e-13, 1e-6),
-    # A witness margin above 1e-2 is no longer "positive up to rounding" but a design margin.
-    "witness_margin": (1e-12, 1e-2),
-    # A residual above 1e-9 could certify a matrix whose witnesses have a visible margin.
-    "certificate_residual": (1e-300, 1e-9),
 }
 
 # witness_margin must be at least this many times certificate_residual.
