@@ -225,3 +225,55 @@ def analyze_stable(scene: RandomScene, analyzer: JamAnalyzer) -> tuple[JamResult
     if tau is None or not np.all(np.isfinite(tau)):
         return result, None
     return analyzer.analyze(scene.q, scene.v_plan, tau=tau), tau
+
+
+def random_case(rng: np.random.Generator) -> RandomScene:
+    """A random scene with random counts (planar or 3D, 0–2 workpieces, 1–3 arm joints,
+    rolling contacts up to what the rows allow) and length and mass units over 5 and 6 decades."""
+    planar = bool(rng.integers(2))
+    n_work = int(rng.integers(0, (2 if planar else 1) + 1))
+    n_arm = int(rng.integers(1, 4))
+    n_effort = int(rng.integers(0, n_arm))
+    free = (3 if planar else 6) * n_work + n_effort
+    if free == 0:
+        n_effort, n_arm, free = 1, max(n_arm, 2), 1
+    n_rolling = int(rng.integers(0, free // (2 if planar else 3) + 1))
+    length = float(rng.choice([1.0, 1.0, 1e-3, 1e2]))
+    mass = float(rng.choice([1.0, 1.0, 1e-3, 1e3]))
+    scene = random_scene(int(rng.integers(0, 2**31 - 1)), planar, n_work, n_arm, n_effort, n_rolling, length, mass)
+    assert scene is not None
+    return scene
+
+
+MATRIX_KINDS = ("gaussian", "rank-deficient", "near-zero-row", "scaled", "signed", "duplicate", "boundary", "integer")
+
+
+def random_matrix(rng: np.random.Generator) -> tuple[np.ndarray, int, str]:
+    """A raw jamming matrix (values, n_y, kind) of one of :data:`MATRIX_KINDS`, up to 6 × 6
+    (duplicates up to 12 rows): Gaussian, rank-deficient, with a near-zero row, rows and columns
+    scaled over ±150 decades, mostly non-positive z-columns, duplicated and negated rows, built
+    to sit 10⁻ᵏ from the boundary of impossibility, or small integers."""
+    m, k = int(rng.integers(1, 7)), int(rng.integers(1, 7))
+    n_y = int(rng.integers(0, k + 1))
+    kind = str(rng.choice(MATRIX_KINDS))
+    values = rng.normal(size=(m, k))
+    if kind == "rank-deficient":
+        rank = int(rng.integers(1, max(1, min(m, k)) + 1))
+        values = rng.normal(size=(m, rank)) @ rng.normal(size=(rank, k))
+    elif kind == "near-zero-row":
+        values[int(rng.integers(m))] *= 10.0 ** -rng.integers(8, 300)
+    elif kind == "scaled":
+        values *= 10.0 ** rng.integers(-150, 150, size=(m, 1))
+        values *= 10.0 ** rng.integers(-8, 8, size=(1, k))
+    elif kind == "signed":  # mostly non-positive z-columns: impossible is likely
+        values[:, n_y:] = -np.abs(values[:, n_y:]) * (rng.random((m, k - n_y)) < 0.9)
+    elif kind == "duplicate":
+        values = np.vstack([values, values[: int(rng.integers(1, m + 1))] * -1.0])
+    elif kind == "boundary":  # λᵀ values = −ε [0_y; 1_z] for a random λ > 0
+        weights = rng.random(m) + 0.1
+        epsilon = float(rng.choice([-1, 1])) * 10.0 ** -rng.integers(1, 15)
+        target = np.concatenate([np.zeros(n_y), -epsilon * np.ones(k - n_y)])
+        values = values - np.outer(weights, weights @ values - target) / (weights @ weights)
+    elif kind == "integer":
+        values = rng.integers(-2, 3, size=(m, k)).astype(float)
+    return values, n_y, kind
