@@ -16,7 +16,8 @@ import pinocchio as pin
 import pytest
 
 from jampin import InputError, JamAnalyzer, Verdict
-from jampin.cli import EXIT_NOT_STABLE, main
+from jampin.cli import main
+from jampin.cli_exit import EXIT_NOT_STABLE
 from jampin.scene_file import bundled_files
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model

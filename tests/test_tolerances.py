@@ -14,7 +14,8 @@ import pytest
 
 from jampin import InputError, Tolerances, Verdict
 from jampin.certificate import decide
-from jampin.cli import EXIT_POSSIBLE, main
+from jampin.cli import main
+from jampin.cli_exit import EXIT_POSSIBLE
 from jampin.scene_file import bundled_files, load
 from jampin.tolerances import MARGIN_FACTOR, SAFE_RANGES
 
