@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping, Sequence
 
@@ -12,7 +11,7 @@ import pinocchio as pin
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all
-from .inputs import check_model, finite_vector, numeric_array
+from .inputs import CoordinateValues, check_model, finite_vector, numeric_array
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, row_norms, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
@@ -105,19 +104,9 @@ class JamAnalyzer:
         self.margin_programs = MarginPrograms()
         self._one = as_slice(self.partition.group_one)
         self._two = as_slice(self.partition.group_two)
-        self._joint_columns = {  # joint name -> (first velocity column, nv), looked up once
-            name: (model.joints[model.getJointId(name)].idx_v, model.joints[model.getJointId(name)].nv)
-            for name in self.partition.joint_roles
-        }
+        self._read = CoordinateValues(model, self.partition)
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
         self._jammed_labels: dict[bytes, tuple[str, ...]] = {}  # E_J bytes -> row labels
-        self._names_by_role = {
-            role: [n for n, r in self.partition.joint_roles.items() if r in wanted]
-            for role, wanted in (
-                (Role.POSITION, {Role.POSITION}), (Role.EFFORT, {Role.PASSIVE, Role.EFFORT})
-            )
-        }
-        self._name_sets = {role: frozenset(names) for role, names in self._names_by_role.items()}
 
     def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
         """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
@@ -186,8 +175,8 @@ class JamAnalyzer:
         """
         start = time.perf_counter()
         q = self._configuration(q)
-        v_two = self._values(v_plan, Role.POSITION, "v_plan")
-        tau_one = np.zeros(len(self.partition.group_one)) if tau is None else self._values(
+        v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
+        tau_one = np.zeros(len(self.partition.group_one)) if tau is None else self._read.one(
             tau, Role.EFFORT, "tau"
         )
         keep = self._jammed_mask(v_two, jammed)
@@ -233,11 +222,11 @@ class JamAnalyzer:
         if not np.all(np.isfinite(qs)):
             raise InputError("q", f"contains NaN or infinite values in rows {np.flatnonzero(~np.all(np.isfinite(qs), axis=1)).tolist()}")
         count = len(qs)
-        v_two = self._stacked_values(v_plan, Role.POSITION, "v_plan", count)
+        v_two = self._read.stacked(v_plan, Role.POSITION, "v_plan", count)
         tau_one = (
             np.zeros((count, len(self.partition.group_one)))
             if tau is None
-            else self._stacked_values(tau, Role.EFFORT, "tau", count)
+            else self._read.stacked(tau, Role.EFFORT, "tau", count)
         )
         keep = self._stacked_jammed(v_two, jammed)
         batch = self._analyze_stack(qs, v_two, tau_one, keep, True)
@@ -259,8 +248,8 @@ class JamAnalyzer:
                 if not all(hasattr(point, name) for name in ("q", "v_plan", "tau", "jammed")):
                     raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
                 q = self._configuration(point.q)
-                v = self._values(point.v_plan, Role.POSITION, "v_plan")
-                tau = np.zeros(len(self.partition.group_one)) if point.tau is None else self._values(
+                v = self._read.one(point.v_plan, Role.POSITION, "v_plan")
+                tau = np.zeros(len(self.partition.group_one)) if point.tau is None else self._read.one(
                     point.tau, Role.EFFORT, "tau"
                 )
                 jam = self._jammed_mask(v, point.jammed)
@@ -292,7 +281,7 @@ class JamAnalyzer:
         check_q: bool,
         noted: bool | None = None,
     ) -> BatchResult:
-        """The analysis of Theorem 1 on a stack of B configurations (DESIGN.md §3–5).
+        """The analysis of Theorem 1 on a stack of B configurations (docs/theory.md §3–5).
 
         Args:
             qs: configurations, (B, nq). v_two: planned group-II velocities, (B, n_II).
@@ -464,23 +453,6 @@ class JamAnalyzer:
             raise normalization_error(self.model, q)
         return q
 
-    def _values(self, values: JointValues, role: Role, what: str) -> np.ndarray:
-        """Per-coordinate values for group II (``role`` position) or group I."""
-        indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
-        if not isinstance(values, Mapping):
-            return finite_vector(values, len(indices), what)
-        self._check_names(values, role, what)
-        full = np.zeros(self.model.nv)
-        for name, value in values.items():
-            start, nv = self._joint_columns[name]
-            if nv == 1 and type(value) in _FLOATS and math.isfinite(value):  # what finite_vector accepts
-                full[start] = value
-                continue
-            full[start : start + nv] = finite_vector(
-                np.atleast_1d(numeric_array(value, f"{what}[{name!r}]")), nv, f"{what}[{name!r}]"
-            )
-        return full[indices]
-
     def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
         """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
         keep = self._stacked_jammed(v_two[None], jammed, batch=False)
@@ -548,64 +520,7 @@ class JamAnalyzer:
             self._jammed_cache[key] = named
         return named
 
-    def _stacked_values(
-        self, values: np.ndarray | Mapping[str, float | np.ndarray], role: Role, what: str, count: int
-    ) -> np.ndarray:
-        """Per-coordinate values of a stack for group II (``role`` position) or group I, (B, n)."""
-        indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
-        if not isinstance(values, Mapping):
-            array = numeric_array(values, what)
-            if array.shape == (len(indices),):
-                array = np.broadcast_to(array, (count, len(indices)))
-            if array.shape != (count, len(indices)):
-                raise InputError(
-                    what, f"expected shape ({count}, {len(indices)}) or ({len(indices)},), got {array.shape}"
-                )
-            if not np.all(np.isfinite(array)):
-                raise InputError(what, "contains NaN or infinite values")
-            return np.ascontiguousarray(array)
-        self._check_names(values, role, what)
-        full = np.zeros((count, self.model.nv))
-        for name, value in values.items():
-            joint = self.model.joints[self.model.getJointId(name)]
-            array = numeric_array(value, f"{what}[{name!r}]")
-            if array.ndim == 1 and array.shape == (count,) and joint.nv == 1 or array.ndim == 0:
-                array = np.broadcast_to(array.reshape(-1, 1), (count, joint.nv))
-            elif array.shape == (joint.nv,):
-                array = np.broadcast_to(array, (count, joint.nv))
-            if array.shape != (count, joint.nv):
-                raise InputError(
-                    f"{what}[{name!r}]",
-                    f"expected a scalar or shape ({count},) or ({count}, {joint.nv}), got {array.shape}",
-                )
-            if not np.all(np.isfinite(array)):
-                raise InputError(f"{what}[{name!r}]", "contains NaN or infinite values")
-            full[:, joint.idx_v : joint.idx_v + joint.nv] = array
-        return full[:, indices]
 
-    def _check_names(self, values: Mapping[str, object], role: Role, what: str) -> None:
-        key = Role.POSITION if role is Role.POSITION else Role.EFFORT
-        known = self._name_sets[key]
-        if values.keys() == known if role is Role.POSITION else values.keys() <= known:
-            return  # every name known (and, for velocities, every position joint given)
-        names = self._names_by_role[key]
-        for name in values:
-            if name not in names:
-                raise UnknownNameError(
-                    f"{'position-controlled' if role is Role.POSITION else 'passive or effort'} joint",
-                    name,
-                    names,
-                    what,
-                )
-        if role is Role.POSITION:
-            missing = [n for n in names if n not in values]
-            if missing:
-                raise InputError(
-                    what, f"no planned velocity for position-controlled joints {missing} (give 0 for a held joint)"
-                )
-
-
-_FLOATS = (float, np.float64)
 
 
 def _iterable(values: object, what: str) -> object:

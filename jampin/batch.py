@@ -203,7 +203,7 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
-        if i in self.exact:  # issue 8: the rational check made when the proof was decided
+        if i in self.exact:  # the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
         return result
 

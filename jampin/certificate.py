@@ -1,4 +1,4 @@
-"""Deciding Theorem 1 with a proof that numpy alone can re-check (DESIGN.md §5).
+"""Deciding Theorem 1 with a proof that numpy alone can re-check (docs/theory.md §5).
 
 Let ``N`` be ``X E_J M`` with rows scaled to unit norm, its first ``n_y``
 columns free (``c_y``) and the rest sign-constrained (``c_z ≥ 0``).

@@ -4,7 +4,7 @@ A contact source yields, at any configuration, contact points ``p`` and unit
 normals ``n`` in world coordinates, the bodies A and B that touch there, the
 planned mode (rolling or sliding) and the Coulomb friction coefficient.
 ``n`` is the direction of the contact force on body B, so it points from A
-into B (DESIGN.md §2). Either body may be the universe, never both.
+into B (docs/theory.md §2). Either body may be the universe, never both.
 
 The protocol is two steps, so that names are validated once and the hot path
 does no look-ups:

@@ -1,4 +1,4 @@
-"""Exact verification of a verdict's proof in rational arithmetic (issue 8).
+"""Exact verification of a verdict's proof in rational arithmetic.
 
 Every float is a rational number (a dyadic one, ``n / 2^k``), so the jamming
 matrix ``X E_J M`` that an analysis computed and the proof it returned can be

@@ -7,12 +7,14 @@ conversion: a complex number losing its imaginary part, ``True`` becoming 1).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import InputError
+from .exceptions import InputError, UnknownNameError
+from .roles import Role, RolePartition
 
 NOT_NUMBERS = (bool, np.bool_, complex, np.complexfloating, str, bytes)
 
@@ -64,3 +66,107 @@ def check_model(model: pin.Model) -> None:
         if not all(np.isfinite(a).all() for a in numbers):
             part = "placement" if not np.isfinite(numbers[0]).all() else "inertia (mass, centre, inertia)"
             raise InputError(f"model joint {model.names[j]!r}", f"its {part} has NaN or infinite entries")
+
+
+_FLOATS = (float, np.float64)
+
+
+class CoordinateValues:
+    """Per-coordinate values of a plan, given by joint name or as arrays, checked.
+
+    Velocities of the position-controlled coordinates (group II, every such
+    joint named) and efforts of the passive and effort-controlled ones (group I,
+    unnamed joints 0). Names are validated against the role partition.
+
+    Args:
+        model: the analysed model.
+        partition: its role partition.
+    """
+
+    def __init__(self, model: pin.Model, partition: RolePartition) -> None:
+        self.model = model
+        self.partition = partition
+        self._joint_columns = {  # joint name -> (first velocity column, nv), looked up once
+            name: (model.joints[model.getJointId(name)].idx_v, model.joints[model.getJointId(name)].nv)
+            for name in partition.joint_roles
+        }
+        self._names_by_role = {
+            role: [n for n, r in partition.joint_roles.items() if r in wanted]
+            for role, wanted in (
+                (Role.POSITION, {Role.POSITION}), (Role.EFFORT, {Role.PASSIVE, Role.EFFORT})
+            )
+        }
+        self._name_sets = {role: frozenset(names) for role, names in self._names_by_role.items()}
+
+    def one(self, values: Mapping[str, object] | Sequence[float] | np.ndarray, role: Role, what: str) -> np.ndarray:
+        """Per-coordinate values for group II (``role`` position) or group I."""
+        indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
+        if not isinstance(values, Mapping):
+            return finite_vector(values, len(indices), what)
+        self._check_names(values, role, what)
+        full = np.zeros(self.model.nv)
+        for name, value in values.items():
+            start, nv = self._joint_columns[name]
+            if nv == 1 and type(value) in _FLOATS and math.isfinite(value):  # what finite_vector accepts
+                full[start] = value
+                continue
+            full[start : start + nv] = finite_vector(
+                np.atleast_1d(numeric_array(value, f"{what}[{name!r}]")), nv, f"{what}[{name!r}]"
+            )
+        return full[indices]
+
+    def stacked(
+        self, values: np.ndarray | Mapping[str, float | np.ndarray], role: Role, what: str, count: int
+    ) -> np.ndarray:
+        """Per-coordinate values of a stack for group II (``role`` position) or group I, (B, n)."""
+        indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
+        if not isinstance(values, Mapping):
+            array = numeric_array(values, what)
+            if array.shape == (len(indices),):
+                array = np.broadcast_to(array, (count, len(indices)))
+            if array.shape != (count, len(indices)):
+                raise InputError(
+                    what, f"expected shape ({count}, {len(indices)}) or ({len(indices)},), got {array.shape}"
+                )
+            if not np.all(np.isfinite(array)):
+                raise InputError(what, "contains NaN or infinite values")
+            return np.ascontiguousarray(array)
+        self._check_names(values, role, what)
+        full = np.zeros((count, self.model.nv))
+        for name, value in values.items():
+            joint = self.model.joints[self.model.getJointId(name)]
+            array = numeric_array(value, f"{what}[{name!r}]")
+            if array.ndim == 1 and array.shape == (count,) and joint.nv == 1 or array.ndim == 0:
+                array = np.broadcast_to(array.reshape(-1, 1), (count, joint.nv))
+            elif array.shape == (joint.nv,):
+                array = np.broadcast_to(array, (count, joint.nv))
+            if array.shape != (count, joint.nv):
+                raise InputError(
+                    f"{what}[{name!r}]",
+                    f"expected a scalar or shape ({count},) or ({count}, {joint.nv}), got {array.shape}",
+                )
+            if not np.all(np.isfinite(array)):
+                raise InputError(f"{what}[{name!r}]", "contains NaN or infinite values")
+            full[:, joint.idx_v : joint.idx_v + joint.nv] = array
+        return full[:, indices]
+
+    def _check_names(self, values: Mapping[str, object], role: Role, what: str) -> None:
+        key = Role.POSITION if role is Role.POSITION else Role.EFFORT
+        known = self._name_sets[key]
+        if values.keys() == known if role is Role.POSITION else values.keys() <= known:
+            return  # every name known (and, for velocities, every position joint given)
+        names = self._names_by_role[key]
+        for name in values:
+            if name not in names:
+                raise UnknownNameError(
+                    f"{'position-controlled' if role is Role.POSITION else 'passive or effort'} joint",
+                    name,
+                    names,
+                    what,
+                )
+        if role is Role.POSITION:
+            missing = [n for n in names if n not in values]
+            if missing:
+                raise InputError(
+                    what, f"no planned velocity for position-controlled joints {missing} (give 0 for a held joint)"
+                )

@@ -1,4 +1,4 @@
-"""The jamming matrix (the paper's eqs. 3–9, DESIGN.md §4).
+"""The jamming matrix (the paper's eqs. 3–9, docs/theory.md §4).
 
 If a sliding contact converted to rolling, its force could move off the
 friction-cone edge that opposes sliding: towards the opposite edge

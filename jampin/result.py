@@ -32,7 +32,7 @@ class Conditioning:
 
 @dataclass(frozen=True)
 class JamResult:
-    """Everything one analysis found at one configuration (DESIGN.md §3–5).
+    """Everything one analysis found at one configuration (docs/theory.md §3–5).
 
     Attributes:
         verdict: ``impossible``, ``possible``, ``undetermined`` or ``not-stable``.

@@ -1,4 +1,4 @@
-"""First-order stability of a planned contact mode (the paper's §3, DESIGN.md §3).
+"""First-order stability of a planned contact mode (the paper's §3, docs/theory.md §3).
 
 Three conditions, checked in order:
 

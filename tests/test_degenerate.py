@@ -1,4 +1,4 @@
-"""Near-degenerate configurations of the block-in-palm (issue 8, item 2).
+"""Near-degenerate configurations of the block-in-palm.
 
 The truth comes from the paper's own matrices (eqs. 15–19), evaluated in
 60-digit decimal arithmetic for the exact float inputs, independently of

@@ -1,4 +1,4 @@
-"""Every input path is validated, and the error names the offending item (issue 8, item 1).
+"""Every input path is validated, and the error names the offending item.
 
 Each test feeds one malformed input to the real block-in-palm model (or a small
 model built in code) and checks the exception type and that its message names
