@@ -152,7 +152,19 @@ def decide_batch(
             They are left out of the system: a certificate on the other rows is
             still a certificate, but a witness for the other rows says nothing
             about them, so such a system is ``undetermined`` instead of ``possible``.
+
+    A system with a NaN or infinite entry in its rows is ``undetermined``.
     """
+    finite = np.isfinite(normalized).all(axis=2) | ~rows
+    if not finite.all():  # non-finite entries are never decided: the system is undetermined
+        broken = ~finite.all(axis=1)
+        decision = decide_batch(np.where(finite[..., None], normalized, 0.0), rows & finite, n_y, tolerances,
+                                programs, noise)
+        decision.verdict[broken], decision.margin[broken] = VERDICT_CODES.index(Verdict.UNDETERMINED), np.nan
+        decision.witness[broken], decision.certificate[broken] = np.nan, np.nan
+        for i in np.flatnonzero(broken):
+            decision.solver_status[i] = "not decided: X E_J M has NaN or infinite entries"
+        return decision
     if noise is not None and noise.any():
         decision = decide_batch(normalized, rows & ~noise, n_y, tolerances, programs)
         unsure = noise.any(axis=1) & (decision.verdict != 0)

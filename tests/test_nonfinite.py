@@ -110,3 +110,13 @@ def test_verify_is_false_on_non_finite_data():
         assert not replace(result, **{field: broken}).verify()
     matrix = replace(result.jamming_matrix, values=result.jamming_matrix.values * np.inf)
     assert not replace(result, jamming_matrix=matrix).verify(exact=True)
+
+
+def test_the_decision_never_decides_a_non_finite_matrix():
+    from jampin import Tolerances
+    from jampin.certificate import decide
+
+    for matrix in ([[np.nan, -1.0]], [[-1.0, -1.0], [np.inf, 0.0]], [[-np.inf, -1.0], [-1.0, -1.0]]):
+        decision = decide(np.array(matrix), 1, Tolerances())
+        assert decision.verdict is Verdict.UNDETERMINED and decision.certificate is None and decision.witness is None
+        assert "NaN or infinite" in decision.solver_status
