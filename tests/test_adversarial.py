@@ -28,6 +28,7 @@ import pytest
 from hypothesis import HealthCheck, Phase, given, note, settings
 from hypothesis import strategies as st
 
+import fuzz_checks
 from fuzz_checks import (
     TOLERANCES, assert_minimums, check_boundary, check_matrix, check_scene, real_analyzer,
 )
@@ -159,21 +160,28 @@ def broken(cls):
     return factory
 
 
+def always_impossible(normalized, n_y, tolerances):
+    """A broken decision: every verdict ``impossible``, with a uniform "certificate"."""
+    decision = decide(normalized, n_y, tolerances)
+    weights = np.full(len(normalized), 1.0 / len(normalized))
+    return replace(decision, verdict=Verdict.IMPOSSIBLE, certificate=weights, witness=None)
+
+
 @pytest.mark.parametrize("cls", [RaisingAnalyzer, MatrixlessAnalyzer, AlwaysImpossibleAnalyzer])
-def test_the_scene_and_boundary_checks_fail_on_a_broken_analyzer(cls):
-    examples = 40
-    for run, kind in ((run_scenes, "scenes"), (run_boundaries, "boundaries")):
-        with pytest.raises(AssertionError):
-            tally = run(broken(cls), examples, shrink=False)
-            assert_minimums(tally, kind, examples)
+def test_the_scene_check_fails_on_a_broken_analyzer(cls):
+    """The same derandomized examples that pass with jampin's analyzer (see the short run
+    below) fail with a broken one: by a failed check or by too little exercised."""
+    with pytest.raises(AssertionError):
+        assert_minimums(run_scenes(broken(cls), 40, shrink=False), "scenes", 40)
 
 
-def test_the_matrix_check_fails_on_a_broken_decision():
-    def always_impossible(normalized, n_y, tolerances):
-        decision = decide(normalized, n_y, tolerances)
-        weights = np.full(len(normalized), 1.0 / len(normalized))
-        return replace(decision, verdict=Verdict.IMPOSSIBLE, certificate=weights, witness=None)
+@pytest.mark.parametrize("cls", [RaisingAnalyzer, MatrixlessAnalyzer])
+def test_the_boundary_check_fails_on_a_broken_analyzer(cls):
+    with pytest.raises(AssertionError):
+        assert_minimums(run_boundaries(broken(cls), EXAMPLES, shrink=False), "boundaries", EXAMPLES)
 
+
+def test_the_boundary_and_matrix_checks_fail_on_a_broken_decision(monkeypatch):
     def raising(normalized, n_y, tolerances):
         raise InputError("matrix", "broken on purpose")
 
@@ -181,6 +189,9 @@ def test_the_matrix_check_fails_on_a_broken_decision():
         run_matrices(always_impossible, 40, shrink=False)
     with pytest.raises(InputError):
         run_matrices(raising, 5, shrink=False)
+    monkeypatch.setattr(fuzz_checks, "decide", always_impossible)  # the boundary check decides with it
+    with pytest.raises(AssertionError):
+        assert_minimums(run_boundaries(examples=EXAMPLES, shrink=False), "boundaries", EXAMPLES)
 
 
 def test_a_real_analyzer_reaches_the_minimums_in_a_short_run():
