@@ -321,6 +321,7 @@ class JamAnalyzer:
         reach = column_norms.max(axis=1)[:, one]
         solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
         out.conditioning[put, 0] = kinematic_condition
+        ill = singular.copy()  # the derived v_I is named only where A_I is regular
         singular |= ~np.isfinite(solved).all(axis=(1, 2))  # also non-finite A, D or v_I: never decided
         if singular.any():
             labels = [self.partition.coordinate_labels[c] for c in self.partition.group_one]
@@ -329,8 +330,7 @@ class JamAnalyzer:
                 failure = nonfinite_failure(1, [
                     ("contact kinematics (D, n)", np.concatenate([jac[j], normals[j][..., None]], axis=2),
                      self.contact_names),
-                    ("velocity v_I", solved[j], labels),
-                ])
+                ] + ([] if ill[j] else [("velocity v_I", solved[j], labels)]))
                 if failure is not None:
                     out.fail(i, failure)
                     continue
@@ -386,6 +386,7 @@ class JamAnalyzer:
         values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs, intensity_scale)
         values = np.where(keep[..., None], values, 0.0)  # 0 · inf would be NaN outside E_J
         data = (gravity, intensities, efforts, values)
+        ill = singular.copy()  # the derived c, τ_II and X E_J M are named only where Φ_I is regular
         singular |= ~np.logical_and.reduce([np.isfinite(a).all(axis=tuple(range(1, a.ndim))) for a in data])
         out.conditioning[put, 1] = static_condition
         if singular.any():
@@ -394,10 +395,11 @@ class JamAnalyzer:
                 failure = nonfinite_failure(2, [
                     ("wrench matrix Phi_I", phi_one[j], [coordinates[c] for c in self.partition.group_one]),
                     ("generalized gravity g(q)", gravity[j], coordinates),
+                ] + ([] if ill[j] else [
                     ("contact intensities c", intensities[j], self.intensity_labels),
                     ("efforts tau_II", efforts[j], self.position_labels),
                     ("jamming matrix X E_J M", values[j], self.position_labels),
-                ])
+                ]))
                 if failure is None:
                     where = weakest_entries(phi_one[j], self.intensity_labels, "right")
                     failure = StabilityFailure(2, where, (
