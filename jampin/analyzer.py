@@ -12,6 +12,7 @@ from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all
 from .inputs import CoordinateValues, check_model, finite_vector, numeric_array
+from .failures import nonfinite_failure, weakest_entries
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, row_norms, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
@@ -24,7 +25,6 @@ from .stability import (
     equilibration,
     detect_planar,
     intensity_labels,
-    nonfinite_failure,
     planar_error,
     plane_normal,
     row_vectors,
@@ -34,7 +34,6 @@ from .stability import (
     stacked_planar_violations,
     stacked_slip,
     stacked_wrenches,
-    weakest_entries,
 )
 from .tolerances import Tolerances
 

@@ -18,7 +18,8 @@ from .certificate import METHODS, VERDICT_CODES, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
 from .jamming_matrix import JammingMatrix
 from .result import Conditioning, JamResult
-from .stability import StabilityFailure, cone_failure
+from .failures import cone_failure
+from .stability import StabilityFailure
 from .verdict import Verdict
 
 if TYPE_CHECKING:  # pragma: no cover
