@@ -105,7 +105,9 @@ def command_sweep(args: argparse.Namespace) -> int:
     }
     with output_run(args, file.name, "_sweep", {file.name: file.path}, details) as run:
         with sweep_executor(args.workers, args.scheduler) as executor:
-            swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress, executor)
+            swept, failures, results, labels = run_sweep(
+                file, parameter, s_values, fixed, progress, executor, keep=args.json
+            )
         folder = Path(args.out) if args.out else None
         if run is not None:  # the table first: it survives whatever the refinement does
             table = run.add(write_sweep_csv(file, parameter, swept, labels, folder))
@@ -116,7 +118,7 @@ def command_sweep(args: argparse.Namespace) -> int:
             data = sweep_dict(file, parameter, swept, results, labels, fixed, search, code)
             print(json.dumps(data, indent=1))
         else:
-            emit(sweep_report(file, parameter, swept, results, labels, fixed, args.all, search))
+            emit(sweep_report(file, parameter, swept, failures, labels, fixed, args.all, search))
         if run is not None:
             picture = run.add(write_sweep_picture(file, parameter, swept, folder, fixed))
             if picture is not None:
@@ -256,14 +258,14 @@ def demo_scenes(
             )
             continue
         parameter, s_values = file.sweep.parameter, file.sweep.values
-        swept, results, labels = run_sweep(
+        swept, failures, _, labels = run_sweep(
             file, parameter, s_values, fixed, False if args.no_progress else None
         )
         if run is not None:
             written.append(run.add(write_sweep_csv(file, parameter, swept, labels, run.folder)))
         search = boundary_search(file, parameter, s_values, fixed, swept)
         lines += sweep_report(
-            file, parameter, swept, results, labels, fixed, search=search, exit_line=False
+            file, parameter, swept, failures, labels, fixed, search=search, exit_line=False
         )
         built = file.build(fixed)
         if search is not None and built.analyzer.planar:

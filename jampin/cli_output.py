@@ -35,20 +35,26 @@ def write_sweep_csv(
         + [f"tau:{l}" for l in labels]
         + [f"XEJM:{swept.matrix_rows[r]}:{swept.matrix_columns[c]}" for r, c in entries]
     )
-    rows = (
-        [
-            repr(float(swept.s[i])),
-            swept.verdicts[i].value,
-            swept.margins[i],
-            swept.failed_condition[i],
-            swept.statics_condition[i],
-        ]
-        + list(swept.intensities[i])
-        + list(swept.position_efforts[i])
-        + [swept.jamming_matrices[i, r, c] for r, c in entries]
-        for i in range(len(swept.s))
+    return write_csv(
+        output_path(folder, file.name, "_sweep.csv"), header, sweep_rows(swept, entries)
     )
-    return write_csv(output_path(folder, file.name, "_sweep.csv"), header, rows)
+
+
+def sweep_rows(swept: Sweep, entries: Sequence[tuple[int, int]], chunk: int = 8192):
+    """The CSV rows of ``swept``, made a chunk of samples at a time (plain Python numbers)."""
+    rows, columns = zip(*entries) if entries else ((), ())
+    for first in range(0, len(swept.s), chunk):
+        part = slice(first, first + chunk)
+        matrices = swept.jamming_matrices[part][:, list(rows), list(columns)] if entries else None
+        yield from (
+            [repr(s), verdict.value, margin, failed, statics] + c + tau + (m if entries else [])
+            for s, verdict, margin, failed, statics, c, tau, m in zip(
+                swept.s[part].tolist(), swept.verdicts[part], swept.margins[part].tolist(),
+                swept.failed_condition[part].tolist(), swept.statics_condition[part].tolist(),
+                swept.intensities[part].tolist(), swept.position_efforts[part].tolist(),
+                matrices.tolist() if entries else [None] * len(swept.s[part]),
+            )
+        )
 
 
 def plan_scene(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import sys
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from functools import partial
@@ -16,11 +16,16 @@ from .boundaries import BoundarySearch, find_boundaries
 from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, header, number, wrap
 from .result import JamResult
+from .stability import StabilityFailure
 from .executor import ProcessPool, map_chunks
 from .recipes import SceneFileSweep
 from .scene_file import CONFIGURATION, SceneFile
 from .scene_values import check_count
-from .sweep import Sweep, analyze_values, chunked, collect
+
+CHUNK = 4096
+"""Most values analysed in one batch (and sent to a worker at once)."""
+from .sweep import Sweep, chunked
+from .sweep_parts import Assembly
 
 
 def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
@@ -79,23 +84,48 @@ def run_sweep(
     fixed: Mapping[str, float],
     progress: bool | None,
     executor: Executor | None = None,
-) -> tuple[Sweep, list[JamResult], tuple[str, ...]]:
-    """Analyse the scene at every value of ``parameter``; keep every result.
+    keep: bool = False,
+) -> tuple[Sweep, SweepFailures, list[JamResult] | None, tuple[str, ...]]:
+    """Analyse the scene at every value of ``parameter``, in batches of :data:`CHUNK` values.
 
-    With an ``executor`` the values go to its workers in chunks (the scene
-    file is loaded and built once per worker) and come back in order.
+    Returns the sweep, each value's failed condition and contacts, every
+    :class:`JamResult` if ``keep`` (else None), and the position labels. With
+    an ``executor`` the chunks go to its workers (the scene file is loaded and
+    built once per worker) and come back in order. Memory holds the sweep's
+    arrays and one chunk's results, whatever the number of values (unless ``keep``).
     """
     start = time.perf_counter()
-    analyze = sweep_function(file, parameter, fixed)
+    recipe = SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
     s = np.asarray(s_values, dtype=float).ravel()
-    pieces = chunked(s, max(1, math.ceil(len(s) / 100)))
-    results = [
-        result
-        for part in map_chunks(executor, partial(analyze_values, analyze), pieces, progress=progress)
-        for result in part
-    ]
-    swept = collect(s, results, time.perf_counter() - start)
-    return swept, results, file.analyzer(fixed).position_labels
+    pieces = chunked(s, min(CHUNK, max(1, math.ceil(len(s) / 100))))
+    assembly, failures = Assembly(s), SweepFailures()
+    results: list[JamResult] | None = [] if keep else None
+    first = 0
+    for chunk in map_chunks(executor, partial(SceneFileSweep.chunk, recipe, keep=keep), pieces, progress=progress):
+        assembly.add(first, chunk.part)
+        first += len(chunk.part)
+        failures.extend(chunk.failures)
+        if results is not None:
+            results += chunk.results
+    swept = assembly.finish(Sweep, time.perf_counter() - start)
+    return swept, failures, results, file.analyzer(fixed).position_labels
+
+
+class SweepFailures(list):
+    """Per sweep value, the failed first-order stability condition and where, or None.
+
+    Equal failures are one shared object, so a long sweep costs a reference per value.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self._shared: dict[tuple[int, tuple[str, ...]], StabilityFailure] = {}
+
+    def extend(self, failures: Iterable[StabilityFailure | None]) -> None:
+        shared = self._shared
+        super().extend(
+            None if f is None else shared.setdefault((f.condition, f.where), f) for f in failures
+        )
 
 
 @contextmanager
@@ -177,7 +207,7 @@ def sweep_report(
     file: SceneFile,
     parameter: str,
     swept: Sweep,
-    results: Sequence[JamResult],
+    failures: Sequence[StabilityFailure | None],
     position_labels: Sequence[str],
     fixed: Mapping[str, float],
     show_all: bool = False,
@@ -190,7 +220,7 @@ def sweep_report(
         f"sweep       {parameter} from {swept.s[0]:.6g} to {swept.s[-1]:.6g}, {len(swept.s)} samples, "
         f"{swept.seconds:.2f} s"
     )
-    table = sweep_table(parameter, swept, results, position_labels)
+    table = sweep_table(parameter, swept, failures, position_labels)
     if show_all or len(swept.s) <= 60:
         lines += [""] + table
     else:
@@ -198,7 +228,7 @@ def sweep_report(
             "",
             f"({len(swept.s)} samples: per-sample table with --all, or in --out DIR as CSV)",
         ]
-    lines += ["", "verdicts along the sweep"] + intervals(parameter, swept, results)
+    lines += ["", "verdicts along the sweep"] + intervals(parameter, swept, failures)
     for left, right, before, after in swept.changes():
         lines.append(
             f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}"
@@ -215,7 +245,10 @@ def sweep_report(
 
 
 def sweep_table(
-    parameter: str, result: Sweep, results: Sequence[JamResult], position_labels: Sequence[str]
+    parameter: str,
+    result: Sweep,
+    failures: Sequence[StabilityFailure | None],
+    position_labels: Sequence[str],
 ) -> list[str]:
     """One line per sample, at most 80 columns, with a legend.
 
@@ -237,7 +270,7 @@ def sweep_table(
     )
     lines = [head + "  where"]
     for i in range(len(result.s)):
-        failure = results[i].failure
+        failure = failures[i]
         third = (
             f"{'cond ' + str(failure.condition):>8}" if failure else number(result.margins[i], 8, 3)
         )
@@ -277,7 +310,9 @@ def where_lines(line: str, where: Sequence[str]) -> list[str]:
                      for k, part in enumerate(wrap(text, WIDTH - 11))]
 
 
-def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> list[str]:
+def intervals(
+    parameter: str, result: Sweep, failures: Sequence[StabilityFailure | None]
+) -> list[str]:
     """Runs of equal verdicts along the sweep, with where a not-stable run first fails."""
     lines, start = [], 0
     for i in range(1, len(result.s) + 1):
@@ -289,10 +324,10 @@ def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> li
                 else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
             )
             lines.append(f"  {result.verdicts[start].value:<13}{span}  ({i - start} samples)")
-            failures = [r.failure for r in results[start:i] if r.failure is not None]
-            if failures:
-                conditions = sorted({f.condition for f in failures})
-                where = sorted({w for f in failures for w in f.where})
+            failed = {f for f in failures[start:i] if f is not None}
+            if failed:
+                conditions = sorted({f.condition for f in failed})
+                where = sorted({w for f in failed for w in f.where})
                 text = f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}"
                 lines += [f"{'':15}{part}" for part in wrap(text, WIDTH - 15)]
             start = i

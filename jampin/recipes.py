@@ -14,12 +14,17 @@ import threading
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .batch import BatchResult
 from .result import JamResult
+from .stability import StabilityFailure
+from .sweep_parts import SweepPart, part_of_batch, part_of_results
+
+if TYPE_CHECKING:
+    from .scene_batch import SceneFileBatch
 
 CACHED = 8  # scenes kept per thread
 _LOCAL = threading.local()  # an analyzer owns its pin.Data: one scene per thread, never shared
@@ -65,6 +70,27 @@ class SceneRecipe:
 
 
 @dataclass(frozen=True)
+class SweepChunk:
+    """A chunk of a scene file's sweep: its arrays, its failures and, if kept, its results.
+
+    Attributes:
+        part: the arrays of the chunk's values.
+        failures: per value, the failed first-order stability condition and where
+            (``detail`` left empty), or None.
+        results: every :class:`JamResult`, or None when not kept.
+    """
+
+    part: SweepPart
+    failures: list[StabilityFailure | None]
+    results: list[JamResult] | None = None
+
+
+def _brief(failure: StabilityFailure | None) -> StabilityFailure | None:
+    """``failure`` without its sentence (a sweep keeps only condition and contacts)."""
+    return None if failure is None else StabilityFailure(failure.condition, failure.where, "")
+
+
+@dataclass(frozen=True)
 class SceneFileSweep:
     """``analyze(s)`` of a scene file with ``parameter`` set to s, rebuilt in each process.
 
@@ -88,6 +114,37 @@ class SceneFileSweep:
         stat = os.stat(self.path)  # a rewritten file is built again
         key = (str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter, sorted(self.fixed.items()))
         return built(key, lambda: load(self.path).sweep_function(self.parameter, self.fixed))
+
+    def batch(self) -> SceneFileBatch:
+        """The file's batched sweep, built on first use in this process."""
+        from .scene_batch import SceneFileBatch
+        from .scene_file import load
+
+        self.function()  # the per-value function's checks of the parameter come first
+        stat = os.stat(self.path)
+        key = ("batch", str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter,
+               sorted(self.fixed.items()))
+        return built(key, lambda: SceneFileBatch(load(self.path), self.parameter, self.fixed))
+
+    def chunk(self, s: np.ndarray, keep: bool = False) -> SweepChunk:
+        """The values ``s`` analysed in one batch (value by value where they cannot be stacked).
+
+        Args:
+            s: parameter values, shape (B,).
+            keep: also return every :class:`JamResult` (for ``--json``).
+        """
+        batch = self.batch().analyze(s)
+        if batch is None:
+            results = [self(float(value)) for value in s]
+            return SweepChunk(
+                part_of_results(results), [_brief(r.failure) for r in results],
+                results if keep else None,
+            )
+        failures: list[StabilityFailure | None] = [None] * len(batch)
+        for i in np.flatnonzero(batch.failed).tolist():
+            failures[i] = _brief(batch.failure(i))
+        results = [batch.result(i) for i in range(len(batch))] if keep else None
+        return SweepChunk(part_of_batch(batch), failures, results)
 
     def __call__(self, s: float) -> JamResult:
         from .scene_file import SceneFileError

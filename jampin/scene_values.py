@@ -17,8 +17,8 @@ import pinocchio as pin
 from .scene_reader import Reader
 
 CONFIGURATION = "configuration"
-MAX_SAMPLES = 100_000
-"""Most values a sweep may have (block-in-palm: about a minute of CPU and 0.4 GB of results)."""
+MAX_SAMPLES = 1_000_000
+"""Most values a sweep may have (block-in-palm: its arrays take about 0.1 GB; streamed in batches)."""
 
 
 @dataclass(frozen=True)

@@ -124,12 +124,12 @@ def test_ctrl_c_exits_130_with_one_line_and_no_partial_file(tmp_path):
     manifest = tmp_path / "block_in_palm_sweep.manifest.json"
     before = digest(table)
     started = json.loads(manifest.read_text())["started"]
-    run = start("sweep", "block_in_palm", "--param", "x=0.05:1.5:5000", "--out", str(tmp_path))
+    run = start("sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000", "--out", str(tmp_path))
     deadline = time.monotonic() + 120
     while json.loads(manifest.read_text())["status"] != "running":  # the new run has begun
         assert run.poll() is None and time.monotonic() < deadline
         time.sleep(0.05)
-    time.sleep(0.5)  # into the sweep (5000 samples take several seconds)
+    time.sleep(0.5)  # into the sweep (a million samples take many seconds)
     run.send_signal(signal.SIGINT)
     out, err = run.communicate(timeout=120)
     assert run.returncode == 130

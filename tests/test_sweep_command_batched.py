@@ -1,0 +1,62 @@
+"""``jampin sweep`` in batches gives what the per-value path gave, on every bundled scene file."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from jampin.cli_sweep import run_sweep
+from jampin.recipes import SceneFileSweep
+from jampin.scene_batch import SceneFileBatch
+from jampin.scene_file import CONFIGURATION, bundled_files, load
+from jampin.sweep import collect
+
+FIELDS = ("s", "margins", "intensities", "position_efforts", "jamming_matrices",
+          "failed_condition", "statics_condition")
+
+
+def short_sweep(name: str) -> tuple[str, np.ndarray]:
+    """The file's own sweep parameter over at most 12 of its values."""
+    spec = load(bundled_files()[name]).sweep
+    values = spec.values
+    return spec.parameter, values[np.linspace(0, len(values) - 1, min(12, len(values))).astype(int)]
+
+
+@pytest.mark.parametrize("name", sorted(bundled_files()))
+def test_batched_sweep_equals_per_value(name: str) -> None:
+    file = load(bundled_files()[name])
+    parameter, s = short_sweep(name)
+    swept, failures, results, _ = run_sweep(file, parameter, s, {}, False, keep=True)
+    one_by_one = SceneFileSweep(file.path.resolve(), parameter, {})
+    expected = [one_by_one(float(v)) for v in s]
+    reference = collect(s, expected, 0.0)
+    assert swept.verdicts == reference.verdicts
+    for field in FIELDS:
+        np.testing.assert_array_equal(getattr(swept, field), getattr(reference, field), err_msg=field)
+    assert (swept.matrix_rows, swept.matrix_columns) == (reference.matrix_rows, reference.matrix_columns)
+    assert [None if f is None else (f.condition, f.where) for f in failures] == [
+        None if r.failure is None else (r.failure.condition, r.failure.where) for r in expected
+    ]
+    for got, want in zip(results, expected):
+        assert got.verdict is want.verdict and got.failure == want.failure
+        for name in ("witness", "certificate", "intensities"):
+            a, b = getattr(got, name), getattr(want, name)
+            assert (a is None and b is None) or np.array_equal(a, b), name
+        assert got.proof_value == want.proof_value or np.isnan(want.proof_value)
+        assert got.method == want.method and got.undeclared_touching == want.undeclared_touching
+    # the batched path is the one taken (the analyzer of these sweeps does not depend on s)
+    batch = SceneFileBatch(file, parameter, file.values({}))
+    assert batch.batched == (parameter == CONFIGURATION or parameter not in file.model_parameters)
+    if batch.batched:
+        assert batch.analyze(s) is not None
+
+
+def test_model_parameter_sweep_goes_value_by_value() -> None:
+    file = load(bundled_files()["block_in_palm"])
+    s = np.array([0.3, 0.5, 0.8])
+    assert not SceneFileBatch(file, "mu", file.values({})).batched
+    swept, failures, _, _ = run_sweep(file, "mu", s, {}, False)
+    one_by_one = SceneFileSweep(file.path.resolve(), "mu", {})
+    reference = collect(s, [one_by_one(float(v)) for v in s], 0.0)
+    assert swept.verdicts == reference.verdicts
+    np.testing.assert_array_equal(swept.margins, reference.margins)
