@@ -19,6 +19,7 @@ from __future__ import annotations
 import ast
 import math
 import operator
+from functools import lru_cache
 from collections.abc import Callable, Mapping
 
 FUNCTIONS: dict[str, Callable[..., float]] = {
@@ -74,7 +75,18 @@ def evaluate(text: str, parameters: Mapping[str, float], used: set[str] | None =
             a construct that is not arithmetic; a math domain error or overflow;
             an expression longer than :data:`MAX_LENGTH` or deeper than :data:`MAX_DEPTH`).
     """
-    text = text.strip()
+    tree = _parsed(text.strip())
+    try:
+        return _eval(tree.body, parameters, used)
+    except ExpressionError:
+        raise
+    except (ArithmeticError, ValueError, TypeError) as error:
+        raise ExpressionError(f"cannot be evaluated: {error}") from None
+
+
+@lru_cache(maxsize=1024)
+def _parsed(text: str) -> ast.Expression:
+    """The checked syntax tree of ``text`` (parsed once per distinct text; never mutated)."""
     if len(text) > MAX_LENGTH:
         raise ExpressionError(
             f"is {len(text)} characters long; at most {MAX_LENGTH} are allowed "
@@ -89,12 +101,7 @@ def evaluate(text: str, parameters: Mapping[str, float], used: set[str] | None =
     depth = _depth(tree.body)
     if depth > MAX_DEPTH:
         raise ExpressionError(f"nests {depth} levels deep; at most {MAX_DEPTH} are allowed")
-    try:
-        return _eval(tree.body, parameters, used)
-    except ExpressionError:
-        raise
-    except (ArithmeticError, ValueError, TypeError) as error:
-        raise ExpressionError(f"cannot be evaluated: {error}") from None
+    return tree
 
 
 def _depth(root: ast.AST) -> int:
