@@ -87,6 +87,7 @@ def find_boundaries(
     max_evaluations: int | None = None,
     points: Sequence[float] = (),
     initial: Sweep | None = None,
+    analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None,
 ) -> BoundarySearch:
     """Every s in ``[lo, hi]`` where the verdict or first-order stability changes.
 
@@ -104,6 +105,9 @@ def find_boundaries(
             a boundary is expected); those outside ``[lo, hi]`` are ignored.
         initial: the sweep of ``analyze`` over ``np.linspace(lo, hi, samples)``
             if already done; it is used instead of analysing the samples again.
+        analyze_many: ``[analyze(s) for s in values]`` computed at once (e.g. in a
+            batch); each bisection round then evaluates all its midpoints in one
+            call. Same result as without it.
 
     Returns:
         A :class:`BoundarySearch` (a sequence of :class:`Boundary`).
@@ -122,6 +126,7 @@ def find_boundaries(
     start = time.perf_counter()
     analyze = _noting(analyze)
     search = _Search(analyze, tol, math.inf if max_evaluations is None else max_evaluations)
+    search.analyze_many = analyze_many
     grid = np.linspace(lo, hi, samples)
     if initial is None:
         initial = sweep(analyze, grid, progress=False)
@@ -180,6 +185,7 @@ class _Search:
         self.probes: list[Probe] = []
         self.labels: tuple[str, ...] = ()
         self.evaluations = 0
+        self.analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None
 
     def add(self, probe: Probe) -> Probe:
         insort(self.probes, probe)
@@ -193,6 +199,21 @@ class _Search:
             )
         self.evaluations += 1
         return self.add(_probe_from_result(s, self.analyze(s), len(self.labels)))
+
+    def evaluate_many(self, values: list[float]) -> list[Probe]:
+        """:meth:`evaluate` of each value, through ``analyze_many`` when there is one.
+
+        Within the budget and without errors the values go in one call; else one
+        by one, so the budget and any error are met exactly where they were.
+        """
+        if self.analyze_many is None or len(values) < 2 or self.evaluations + len(values) > self.budget:
+            return [self.evaluate(s) for s in values]
+        try:
+            results = self.analyze_many(values)
+        except Exception:
+            return [self.evaluate(s) for s in values]
+        self.evaluations += len(values)
+        return [self.add(_probe_from_result(s, r, len(self.labels))) for s, r in zip(values, results)]
 
     def _split(self, left: Probe, right: Probe) -> bool:
         """True if the pair needs a midpoint: wider than tol and differing in state or signs."""
@@ -213,8 +234,8 @@ class _Search:
         work = [(self.probes[i], self.probes[i + 1]) for i in np.flatnonzero(flags)]
         while work:
             halves = []
-            for left, right in work:
-                mid = self.evaluate(0.5 * (left.s + right.s))
+            mids = self.evaluate_many([0.5 * (left.s + right.s) for left, right in work])
+            for (left, right), mid in zip(work, mids):
                 halves += [pair for pair in ((left, mid), (mid, right)) if self._split(*pair)]
             work = halves
 

@@ -72,7 +72,7 @@ def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
 
 def sweep_function(
     file: SceneFile, parameter: str, fixed: Mapping[str, float]
-) -> Callable[[float], JamResult]:
+) -> SceneFileSweep:
     """``file.sweep_function`` (picklable), its errors saying at which value of ``parameter`` they arose."""
     return SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
 
@@ -95,7 +95,7 @@ def run_sweep(
     arrays and one chunk's results, whatever the number of values (unless ``keep``).
     """
     start = time.perf_counter()
-    recipe = SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
+    recipe = sweep_function(file, parameter, fixed)
     s = np.asarray(s_values, dtype=float).ravel()
     pieces = chunked(s, min(CHUNK, max(1, math.ceil(len(s) / 100))))
     assembly, failures = Assembly(s), SweepFailures()
@@ -178,7 +178,10 @@ def boundary_search(
     if swept is not None and not np.array_equal(swept.s, np.linspace(lo, hi, samples)):
         swept = None
     try:
-        return find_boundaries(analyze, lo, hi, tol=1e-9, samples=samples, initial=swept)
+        return find_boundaries(
+            analyze, lo, hi, tol=1e-9, samples=samples, initial=swept,
+            analyze_many=lambda values: analyze.chunk(np.array(values), keep=True).results,
+        )
     except RuntimeError as error:  # the evaluation budget: report, keep the sweep
         print(f"jampin: boundaries not refined: {error}", file=sys.stderr)
         return None

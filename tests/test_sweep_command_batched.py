@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from jampin.cli_sweep import run_sweep
+from jampin.boundaries import find_boundaries
+from jampin.cli_sweep import boundary_search, run_sweep
 from jampin.recipes import SceneFileSweep
 from jampin.scene_batch import SceneFileBatch
 from jampin.scene_file import CONFIGURATION, bundled_files, load
@@ -60,3 +61,20 @@ def test_model_parameter_sweep_goes_value_by_value() -> None:
     reference = collect(s, [one_by_one(float(v)) for v in s], 0.0)
     assert swept.verdicts == reference.verdicts
     np.testing.assert_array_equal(swept.margins, reference.margins)
+
+
+@pytest.mark.parametrize("name", ["block_in_palm", "peg_in_hole"])
+def test_batched_bisection_finds_what_the_serial_one_finds(name: str) -> None:
+    file = load(bundled_files()[name])
+    spec = file.sweep
+    swept, _, _, _ = run_sweep(file, spec.parameter, spec.values, {}, False)
+    batched = boundary_search(file, spec.parameter, spec.values, {}, swept)
+    serial = find_boundaries(
+        SceneFileSweep(file.path.resolve(), spec.parameter, {}),
+        spec.span[0], spec.span[1], tol=1e-9, samples=spec.samples, initial=swept,
+    )
+    assert batched.evaluations == serial.evaluations
+    assert [(b.lo, b.hi, b.left_state, b.right_state, b.cause) for b in batched] == [
+        (b.lo, b.hi, b.left_state, b.right_state, b.cause) for b in serial
+    ]
+    assert batched.sign_changes == serial.sign_changes
