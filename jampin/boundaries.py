@@ -133,8 +133,7 @@ def find_boundaries(
     elif not np.array_equal(initial.s, grid):
         raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
     search.labels = _signal_labels(initial)
-    for i in range(samples):
-        search.add(_probe_from_sweep(initial, i))
+    search.probes = _probes_from_sweep(initial)  # sorted: the grid is increasing
     search.evaluations = samples
     for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
         search.evaluate(s)
@@ -201,11 +200,8 @@ class _Search:
         return self.add(_probe_from_result(s, self.analyze(s), len(self.labels)))
 
     def evaluate_many(self, values: list[float]) -> list[Probe]:
-        """:meth:`evaluate` of each value, through ``analyze_many`` when there is one.
-
-        Within the budget and without errors the values go in one call; else one
-        by one, so the budget and any error are met exactly where they were.
-        """
+        """:meth:`evaluate` of each value: in one ``analyze_many`` call within the budget and
+        without errors, else one by one (so the budget and errors are met where they were)."""
         if self.analyze_many is None or len(values) < 2 or self.evaluations + len(values) > self.budget:
             return [self.evaluate(s) for s in values]
         try:
@@ -359,10 +355,20 @@ def _signal_labels(initial: Sweep) -> tuple[str, ...]:
     return elements + tuple(initial.intensity_labels)
 
 
-def _probe_from_sweep(initial: Sweep, i: int) -> Probe:
-    signals = np.concatenate([initial.jamming_matrices[i].ravel(), initial.intensities[i]])
-    state = State(initial.verdicts[i], int(initial.failed_condition[i]))
-    return Probe(float(initial.s[i]), state, signals, float(initial.statics_condition[i]))
+def _probes_from_sweep(initial: Sweep) -> list[Probe]:
+    """A probe per sample; the signals are rows of one array and equal states one object."""
+    n = len(initial.s)
+    signals = np.concatenate(
+        [initial.jamming_matrices.reshape(n, -1), initial.intensities.reshape(n, -1)], axis=1
+    )
+    states: dict[tuple, State] = {}
+    return [
+        Probe(s, states.setdefault((verdict, condition), State(verdict, condition)), row, statics)
+        for s, verdict, condition, row, statics in zip(
+            initial.s.tolist(), initial.verdicts, initial.failed_condition.tolist(), signals,
+            initial.statics_condition.tolist(),
+        )
+    ]
 
 
 def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:

@@ -35,7 +35,7 @@ class State:
         return self.verdict.value
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Probe:
     """One evaluated point: parameter, state and the monitored signals.
 
