@@ -12,6 +12,7 @@ import pinocchio as pin
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
+from .face_contact import centres_of_pressure, placed_patches, refuse_planar_polygons, spinning_faces
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
@@ -22,11 +23,9 @@ from .stability import (
     StabilityFailure,
     equilibrated_solve,
     detect_planar,
-    intensity_labels,
     planar_error,
     plane_normal,
     row_vectors,
-    rows_per_contact,
     stacked_cones,
     stacked_constraints,
     stacked_planar_violations,
@@ -82,7 +81,10 @@ class JamAnalyzer:
         self.contact_names = tuple(n for c in self.bound_contacts for n in c.names)
         self.modes = tuple(m for c in self.bound_contacts for m in c.modes)
         self.mu = np.concatenate([c.mu for c in self.bound_contacts])
-        self.intensity_labels = intensity_labels(self.contact_names, self.modes, self.planar)
+        self.layout = ContactLayout.build(self.modes, self.mu, self.planar, placed_patches(self.bound_contacts))
+        if self.planar:
+            refuse_planar_polygons(self.layout)
+        self.intensity_labels = self.layout.intensity_labels(self.contact_names)
         self.sliding_names = tuple(
             n for n, m in zip(self.contact_names, self.modes) if m is Mode.SLIDING
         )
@@ -92,7 +94,6 @@ class JamAnalyzer:
         self.column_labels = tuple(
             [] if self.planar else [f"{n}:y" for n in self.sliding_names]
         ) + tuple(f"{n}:z" for n in self.sliding_names)
-        self.layout = ContactLayout.build(self.modes, self.mu, self.planar)
         self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
         self.margin_programs = MarginPrograms()
         self._one = as_slice(self.partition.group_one)
@@ -128,7 +129,7 @@ class JamAnalyzer:
         return self.plane is not None
 
     def _check_counts(self) -> None:
-        constraints = sum(rows_per_contact(m, self.planar) for m in self.modes)
+        constraints = self.layout.rows
         free = len(self.partition.group_one)
         if constraints != free:
             hint = (
@@ -139,7 +140,8 @@ class JamAnalyzer:
             raise RoleError(
                 f"first-order stability needs as many passive + effort coordinates as contact "
                 f"constraints: the contacts impose {constraints} "
-                f"(3 per rolling contact in 3D, 2 in a plane, 1 per sliding contact) but "
+                f"(3 per rolling contact in 3D, 2 in a plane, 1 per sliding contact, 3 per sliding "
+                f"face, 2 per sliding edge) but "
                 f"{free} coordinates are passive or effort-controlled "
                 f"({', '.join(self.partition.joints_with_role(Role.PASSIVE, Role.EFFORT)) or 'none'})"
                 f"{hint}; make {abs(constraints - free)} coordinate(s) "
@@ -354,8 +356,19 @@ class JamAnalyzer:
             ok = ~stuck.any(axis=1)
             idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
             put = idx
-            velocity, slip = velocity[ok], slip[ok]
+            velocity, slip, speed, scale = velocity[ok], slip[ok], speed[ok], scale[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
+        if layout.patches:
+            spinning = spinning_faces(layout, slip, speed, scale, tolerances.slip)
+            if spinning:
+                for j, error in spinning.items():
+                    errors[int(idx[j])] = (0, error)
+                ok = np.ones(len(idx), dtype=bool)
+                ok[list(spinning)] = False
+                idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
+                put = idx
+                velocity, slip = velocity[ok], slip[ok]
+                gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         out.velocity[put] = velocity
         out.slip[put] = slip
         # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I).
@@ -379,7 +392,9 @@ class JamAnalyzer:
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         intensities = solved[..., 0]
         phi_two = wrenches[:, two, :m]
-        out.intensities[put] = intensities
+        out.intensities[put] = layout.reported(intensities)
+        if layout.patches:
+            out.centres[put] = centres_of_pressure(layout, intensities, kinematics.points[idx])
         out.efforts[put] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
         # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
         signs = np.sign(v_two) * keep

@@ -46,6 +46,8 @@ class BatchResult:
             group-II rows (0 outside E_J), (B, n_II). method: index into
             ``("rows", "lp", "stability")``, (B,). solver_status: length B.
         conditioning: condition numbers of A_I and Φ_I, (B, 2) (inf if not computed).
+        centres: centre of pressure of each face contact [m], world, (B, faces, 3)
+            (NaN where condition 2 failed).
         seconds: wall-clock time of the whole batch [s].
     """
 
@@ -70,6 +72,7 @@ class BatchResult:
         self.solver_status: list = [None] * count
         self.conditioning = np.full((count, 2), np.inf)
         self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
+        self.centres = np.full((count, len(layout.patches), 3), np.nan)  # faces' CoP [m], world
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
         self.seconds = 0.0
@@ -203,6 +206,9 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
+        if analyzer.layout.patches:
+            centres = {patch.name: self.centres[i, f].copy() for f, (_, _, patch) in enumerate(analyzer.layout.patches)}
+            result = replace(result, centres_of_pressure=centres)
         if i in self.exact:  # issue 8: the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
         return result

@@ -55,6 +55,9 @@ class BoundContacts:
         locate: ``locate(data) -> (points, normals)``, each shape (k, 3) in world
             coordinates [m] and unit vectors, from a ``pin.Data`` with forward
             kinematics done.
+        patches: the faces among these points (:class:`jampin.face_contact.Patch`,
+            in point order, each over consecutive points); every other point is a
+            point contact.
     """
 
     names: tuple[str, ...]
@@ -63,6 +66,7 @@ class BoundContacts:
     modes: tuple[Mode, ...]
     mu: np.ndarray
     locate: Callable[[pin.Data], tuple[np.ndarray, np.ndarray]] = field(repr=False)
+    patches: tuple = ()
 
     def __len__(self) -> int:
         return len(self.names)

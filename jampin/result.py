@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .certificate import certificate_residual, witness_margin
+from .exceptions import UnknownNameError
 from .jamming_matrix import JammingMatrix
 from .stability import StabilityFailure
 from .tolerances import Tolerances
@@ -62,6 +64,8 @@ class JamResult:
         seconds: wall-clock time of the analysis [s].
         exact: the exact rational check of the proof (:class:`jampin.exact.ExactProof`)
             when ``tolerances.require_exact`` was set; else None.
+        centres_of_pressure: world centre of pressure [m], shape (3,), of each face
+            contact by name (see :meth:`centre_of_pressure`).
     """
 
     verdict: Verdict
@@ -83,6 +87,19 @@ class JamResult:
     tolerances: Tolerances = field(default_factory=Tolerances)
     seconds: float = 0.0
     exact: ExactProof | None = None
+    centres_of_pressure: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    def centre_of_pressure(self, name: str) -> np.ndarray:
+        """Centre of pressure of face contact ``name`` in world coordinates [m], shape (3,).
+
+        NaN if the intensities are not known (condition 1 or 2 failed).
+
+        Raises:
+            UnknownNameError: ``name`` is not a face contact of the analysis.
+        """
+        if name not in self.centres_of_pressure:
+            raise UnknownNameError("face contact", name, list(self.centres_of_pressure), "centre_of_pressure")
+        return self.centres_of_pressure[name]
 
     def verify(self, exact: bool = False) -> bool:
         """Re-check the proof with numpy: True iff the verdict's proof holds.
@@ -138,6 +155,8 @@ class JamResult:
         if self.intensities is not None:
             pairs = ", ".join(f"{l}={v:.4g}" for l, v in zip(self.intensity_labels, self.intensities))
             lines.append(f"contact intensities [N]: {pairs}")
+        for name, centre in self.centres_of_pressure.items():
+            lines.append(f"centre of pressure of {name} [m, world]: {np.round(centre, 6).tolist()}")
         if self.jamming_matrix is not None:
             lines.append("jamming matrix X E_J M:")
             lines.append(str(self.jamming_matrix))

@@ -24,6 +24,7 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
+from .face_contact import patch_failure
 from .kinematics import SKEW, ContactKinematics, as_slice
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
@@ -111,19 +112,33 @@ def intensity_labels(names: Sequence[str], modes: Sequence[Mode], planar: bool) 
 class ContactLayout:
     """Index arrays fixing, once per analyzer, where each contact's rows go.
 
-    Rows of ``A`` (and columns of ``Φ``) are ordered by contact: a rolling
-    contact has the normal then its tangents, a sliding contact one entry.
+    Every contact declares its rows, intensities, Φ columns, conversion columns
+    and condition-3 test in one vocabulary, over its points (a point contact has
+    one, a face its vertices):
+
+    * a rolling point: rows and Φ columns ``Dᵀn, Dᵀt…``; a cone test;
+    * a sliding point: a face with one vertex;
+    * a sliding face (:mod:`jampin.face_contact`): rows ``nᵀD_j`` and Φ columns
+      ``D_jᵀ(n − μ s)`` at its d + 1 basis vertices; its patch's edge test.
+
+    Every sliding point (face vertices included) has a y and a z column. Rows of
+    ``A`` (and columns of ``Φ``) are ordered by point.
 
     Attributes:
-        modes: planned mode per contact, length k.
-        mu: friction coefficients, shape (k,).
+        modes: planned mode per point, length k.
+        mu: friction coefficients per point, shape (k,).
         planar: True for a planar analysis (1 tangent per rolling contact).
-        row_contact: contact of each row, shape (m,).
+        row_contact: point of each row, shape (m,).
         row_kind: 0 for a normal row, 1 or 2 for the first or second tangent, shape (m,).
-        sliding: indices of the sliding contacts, shape (k_s,).
-        normal_row: row of each contact's normal intensity, shape (k,).
-        rolling: indices of the rolling contacts, shape (k_r,).
-        tangent_rows: rows of the rolling contacts' tangential intensities, shape (k_r, r).
+        sliding: indices of the sliding points, shape (k_s,).
+        normal_row: row of each point's normal intensity (−1 for a face vertex
+            outside its basis), shape (k,).
+        rolling: indices of the rolling points, shape (k_r,).
+        tangent_rows: rows of the rolling points' tangential intensities, shape (k_r, r).
+        patches: the faces, as ``(first point, first row, patch)``.
+        single: points that are point contacts (not face vertices), shape (k_p,).
+        edge_rows: rows whose Φ column is the cone edge ``n − μ s``, shape (e,).
+        edge_pick: the positions of those rows' points in ``sliding``.
     """
 
     modes: tuple[Mode, ...]
@@ -135,12 +150,35 @@ class ContactLayout:
     normal_row: np.ndarray
     rolling: np.ndarray
     tangent_rows: np.ndarray
+    patches: tuple = ()
+    single: np.ndarray | None = None
+    edge_rows: np.ndarray | None = None
+    edge_pick: slice | np.ndarray | None = None
 
     @classmethod
-    def build(cls, modes: Sequence[Mode], mu: np.ndarray, planar: bool) -> ContactLayout:
-        """Lay out the rows of ``modes`` (with friction ``mu``, shape (k,))."""
-        row_contact, row_kind, normal_row, tangent_rows = [], [], [], []
+    def build(
+        cls, modes: Sequence[Mode], mu: np.ndarray, planar: bool, patches: Sequence = ()
+    ) -> ContactLayout:
+        """Lay out the rows of ``modes`` (with friction ``mu``, shape (k,)).
+
+        ``patches``: ``(first point, patch)`` of each face among the points.
+        """
+        basis_of = {}
+        for first, patch in patches:
+            for i in range(patch.points):
+                basis_of[first + i] = patch
+            if any(modes[first + i] is not Mode.SLIDING for i in range(patch.points)):
+                raise InputError("contacts", f"face {patch.name!r} must be sliding")
+        row_contact, row_kind, normal_row, tangent_rows, starts = [], [], [], [], {}
         for k, mode in enumerate(modes):
+            patch = basis_of.get(k)
+            if patch is not None:
+                first = next(f for f, p in patches if p is patch)
+                if k == first:
+                    starts[first] = len(row_contact)
+                if k - first not in patch.basis:
+                    normal_row.append(-1)
+                    continue
             normal_row.append(len(row_contact))
             count = rows_per_contact(mode, planar)
             if mode is not Mode.SLIDING:
@@ -148,16 +186,23 @@ class ContactLayout:
             row_contact += [k] * count
             row_kind += list(range(count))
         tangents = 1 if planar else 2
+        sliding = np.array([k for k, m in enumerate(modes) if m is Mode.SLIDING], dtype=int)
+        normal_row = np.array(normal_row, dtype=int)
+        edge_pick = np.flatnonzero(normal_row[sliding] >= 0)
         return cls(
             tuple(modes),
             np.asarray(mu, dtype=float),
             planar,
             np.array(row_contact, dtype=int),
             np.array(row_kind, dtype=int),
-            np.array([k for k, m in enumerate(modes) if m is Mode.SLIDING], dtype=int),
-            np.array(normal_row, dtype=int),
+            sliding,
+            normal_row,
             np.array([k for k, m in enumerate(modes) if m is not Mode.SLIDING], dtype=int),
             np.array(tangent_rows, dtype=int).reshape(-1, tangents),
+            tuple((first, starts[first], patch) for first, patch in patches),
+            np.array([k for k in range(len(modes)) if k not in basis_of], dtype=int),
+            normal_row[sliding[edge_pick]],
+            as_slice(edge_pick) if len(edge_pick) else edge_pick,
         )
 
     @property
@@ -182,15 +227,36 @@ class ContactLayout:
 
     @cached_property
     def wrench_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """For :func:`stacked_wrenches`: μ of the sliding contacts, their normal rows, column contacts."""
+        """For :func:`stacked_wrenches`: μ of the sliding points, the cone-edge rows, column points."""
         extra = 1 if self.planar else 2
         contacts = np.concatenate([self.row_contact, *([self.sliding] * extra)]) if len(self.sliding) else self.row_contact
-        return self.mu[self.sliding], self.normal_row[self.sliding], contacts
+        edge_rows = self.normal_row[self.sliding] if self.edge_rows is None else self.edge_rows
+        return self.mu[self.sliding], edge_rows, contacts
 
     @property
     def columns(self) -> int:
         """Number of conversion columns Φʸᶻ: n_y + n_z."""
         return len(self.sliding) * (1 if self.planar else 2)
+
+    def intensity_labels(self, names: Sequence[str]) -> tuple[str, ...]:
+        """Labels of the reported intensities, in row order (``names`` per point)."""
+        if not self.patches:
+            return intensity_labels(names, self.modes, self.planar)
+        carried = np.flatnonzero(self.normal_row >= 0)
+        labels = list(intensity_labels([names[k] for k in carried], [self.modes[k] for k in carried], self.planar))
+        for _, row, patch in self.patches:
+            labels[row : row + patch.rows] = [f"{patch.name}:{suffix}" for suffix in patch.suffixes]
+        return tuple(labels)
+
+    def reported(self, intensities: np.ndarray) -> np.ndarray:
+        """Intensities as reported, (B, m): a face's ``c_j`` become ``[N, N·a, N·b]``."""
+        if not self.patches:
+            return intensities
+        out = intensities.copy()
+        for _, row, patch in self.patches:
+            part = slice(row, row + patch.rows)
+            out[:, part] = intensities[:, part] @ patch.report.T
+        return out
 
 
 def row_vectors(normals: np.ndarray, layout: ContactLayout, plane: np.ndarray | None) -> np.ndarray:
@@ -534,7 +600,8 @@ def stacked_wrenches(
         normal, s = normals[:, sliding], slip[:, sliding]
         friction = mu[None, :, None] * s
         vectors = row_directions.copy()
-        vectors[:, edge_rows] = normal - friction
+        edges = normal - friction
+        vectors[:, edge_rows] = edges if layout.edge_pick is None else edges[:, layout.edge_pick]
         inward = 2.0 * friction if difference else normal + friction
         extra = [inward] if layout.planar else [cross(normal, s), inward]
         vectors = np.concatenate([vectors, *extra], axis=1)
@@ -568,9 +635,14 @@ def stacked_cones(
 
     ``pulls``: the normal intensity is ``≤ tolerance · max|c|``; ``outside``: a
     rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
-    its cone). The margin makes a force on the boundary up to rounding fail.
+    its cone), or a face's centre of pressure not strictly inside its patch
+    (some edge's ``N·h_e(CoP)/w_e ≤ tolerance · max|c|``). A face's entries sit
+    at its first vertex. The margin makes a force on the boundary up to
+    rounding fail.
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
+    if layout.patches:
+        return _patched_cones(intensities, layout, margin)
     normal = intensities[:, layout.normal_take]
     pulls = normal <= margin[:, None]
     outside = np.zeros_like(pulls)
@@ -582,6 +654,29 @@ def stacked_cones(
     return pulls, outside
 
 
+def _patched_cones(
+    intensities: np.ndarray, layout: ContactLayout, margin: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`stacked_cones` where some contacts are faces."""
+    count, k = intensities.shape[0], len(layout.modes)
+    pulls = np.zeros((count, k), dtype=bool)
+    outside = np.zeros((count, k), dtype=bool)
+    single = layout.single
+    normal = intensities[:, layout.normal_row[single]]
+    pulls[:, single] = normal <= margin[:, None]
+    rolling = layout.rolling
+    if len(rolling):
+        tangential = intensities[:, layout.tangent_rows]
+        size = np.sqrt((tangential * tangential).sum(axis=-1))
+        bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
+        outside[:, rolling] = ~pulls[:, rolling] & (size >= bound)
+    for first, row, patch in layout.patches:
+        part = intensities[:, row : row + patch.rows]
+        pulls[:, first] = part.sum(axis=-1) <= margin
+        outside[:, first] = ~pulls[:, first] & ((part @ patch.edges.T).min(axis=-1) <= margin)
+    return pulls, outside
+
+
 def cone_failure(
     intensities: np.ndarray,
     pulls: np.ndarray,
@@ -589,9 +684,18 @@ def cone_failure(
     layout: ContactLayout,
     names: Sequence[str],
 ) -> StabilityFailure | None:
-    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows."""
+    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows.
+
+    ``intensities`` as reported (:meth:`ContactLayout.reported`).
+    """
+    faces = {first: (row, patch) for first, row, patch in layout.patches}
     bad, details = [], []
     for k, name in enumerate(names):
+        if k in faces and (pulls[k] or outside[k]):
+            row, patch = faces[k]
+            bad.append(patch.name)
+            details.append(patch_failure(patch.name, intensities[row : row + patch.rows], patch))
+            continue
         normal_force = intensities[layout.normal_row[k]]
         if pulls[k]:
             bad.append(name)
