@@ -9,6 +9,7 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
+from .face_contact import FaceContact
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
 from .exceptions import (
@@ -52,6 +53,7 @@ __all__ = [
     "CriticalFriction",
     "Diagnosis",
     "ExactProof",
+    "FaceContact",
     "GeometryContacts",
     "InputError",
     "IntervalVerdict",
