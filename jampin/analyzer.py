@@ -12,7 +12,7 @@ import pinocchio as pin
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
-from .face_contact import centres_of_pressure, placed_patches, refuse_planar_polygons, spinning_faces
+from .face_contact import all_face_matrices, centres_of_pressure, placed_patches, refuse_planar_polygons, spinning_faces
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
@@ -392,9 +392,12 @@ class JamAnalyzer:
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         intensities = solved[..., 0]
         phi_two = wrenches[:, two, :m]
-        out.intensities[put] = layout.reported(intensities)
+        faces = ()
         if layout.patches:
-            out.centres[put] = centres_of_pressure(layout, intensities, kinematics.points[idx])
+            points = kinematics.points[idx]
+            faces = all_face_matrices(layout, points, kinematics.normals[idx])
+            out.centres[put] = centres_of_pressure(layout, intensities, points)
+        out.intensities[put] = layout.reported(intensities, faces)
         out.efforts[put] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
         # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
         signs = np.sign(v_two) * keep
@@ -405,7 +408,7 @@ class JamAnalyzer:
         row_scale = np.where(norms > 0.0, norms, 1.0)
         out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.
-        pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
+        pulls, outside = stacked_cones(intensities, layout, tolerances.cone, faces)
         cone_bad = (pulls | outside).any(axis=1)
         out.pulls[put], out.outside[put] = pulls, outside
         if cone_bad.any():

@@ -50,15 +50,14 @@ from .exceptions import ContactError
 class Patch:
     """How the points of one source form a planar patch (the bound form of a face).
 
+    The patch's edge test and reported moments are computed from the located
+    vertices at each configuration (:func:`face_matrices`), so a patch found by
+    coal may change shape along a path; its vertex count and basis may not.
+
     Attributes:
         name: the face contact's name.
         points: number of vertices k (the source's points, in order).
         basis: local indices of the d + 1 basis vertices carrying the rows.
-        edges: ``h_e(r_j) / w_e`` per edge e and basis vertex j, shape (E, d + 1),
-            dimensionless (``w_e`` the patch's width across edge e), so
-            ``edges @ c`` is ``N·h_e(CoP) / w_e`` [N].
-        report: ``[N; N·a; N·b] = report @ c``, shape (d + 1, d + 1): rows in
-            [1] and [m] (the basis vertices' coordinates about the vertex mean).
         suffixes: labels of the reported intensities (``"n"``, ``"m1"``, ``"m2"``).
         start: index of the first vertex among the points of its source.
     """
@@ -66,8 +65,6 @@ class Patch:
     name: str
     points: int
     basis: tuple[int, ...]
-    edges: np.ndarray = field(repr=False)
-    report: np.ndarray = field(repr=False)
     suffixes: tuple[str, ...] = ("n", "m1", "m2")
     start: int = 0
 
@@ -158,22 +155,49 @@ def build_patch(
     simplex = np.hstack([np.ones((d + 1, 1)), coordinates[list(chosen)]])
     if abs(np.linalg.det(simplex)) <= 1e-9 * np.abs(coordinates).max() ** d:
         raise ContactError(name, f"basis vertices {list(chosen)} are affinely dependent")
+    return Patch(name, k, chosen, ("n", "m1", "m2")[: d + 1])
+
+
+def face_matrices(
+    patch: Patch, points: np.ndarray, normals: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """A face's edge test and reporting map at a stack of configurations.
+
+    Args:
+        points: the face's world vertices [m], shape (B, k, 3).
+        normals: its world normal, shape (B, 3).
+
+    Returns:
+        ``edges`` (B, E, d + 1): ``h_e(r_j) / w_e`` per edge e and basis vertex j
+        (``h_e`` the inward distance to edge e, ``w_e`` the patch's width across
+        it), so ``edges @ c = N·h_e(CoP) / w_e`` [N] with c the basis intensities;
+        ``report`` (B, d + 1, d + 1): ``[N; N·a; N·b] = report @ c``, a and b the
+        CoP's coordinates about the vertex mean along ``e₁`` (the first edge's
+        direction) and ``e₂ = n × e₁``.
+    """
+    d = patch.rows - 1
+    centred = points - points.mean(axis=1, keepdims=True)
+    first = points[:, 1] - points[:, 0]
+    e1 = first / np.linalg.norm(first, axis=-1, keepdims=True)
+    axes = e1[:, None] if d == 1 else np.stack([e1, np.cross(normals, e1)], axis=1)
+    coordinates = centred @ axes.transpose(0, 2, 1)  # (B, k, d)
+    basis = list(patch.basis)
+    report = np.concatenate([np.ones((len(points), 1, d + 1)), coordinates[:, basis].transpose(0, 2, 1)], axis=1)
     if d == 1:
-        # The edge's two ends: the CoP is beyond each end towards the other.
-        lengths = coordinates[:, 0] - coordinates[:, 0].min()
-        span = lengths.max()
-        distance = np.stack([lengths / span, 1.0 - lengths / span])
+        along = coordinates[..., 0] - coordinates[..., 0].min(axis=1, keepdims=True)
+        along = along / along.max(axis=1, keepdims=True)
+        distance = np.stack([along, 1.0 - along], axis=1)  # beyond each end, towards the other
     else:
-        ends = np.roll(coordinates, -1, axis=0) - coordinates
-        inward = np.stack([-ends[:, 1], ends[:, 0]], axis=1)
-        inward /= np.linalg.norm(inward, axis=1, keepdims=True)
-        # h_e(r_i) for every edge e and vertex i; orient so the polygon is inside.
-        distance = ((coordinates[None, :, :] - coordinates[:, None, :]) * inward[:, None, :]).sum(axis=-1)
-        distance *= np.sign(distance.sum(axis=1, keepdims=True))
-        distance /= distance.max(axis=1, keepdims=True)
-    edges = distance[:, list(chosen)]
-    report = np.vstack([np.ones(d + 1), coordinates[list(chosen)].T])
-    return Patch(name, k, chosen, edges, report, ("n", "m1", "m2")[: d + 1])
+        # Convex order by angle about the vertex mean; h_e(r_i) for every edge e and vertex i.
+        order = np.argsort(np.arctan2(coordinates[..., 1], coordinates[..., 0]), axis=1)
+        ring = np.take_along_axis(coordinates, order[..., None], axis=1)
+        ends = np.roll(ring, -1, axis=1) - ring
+        inward = np.stack([-ends[..., 1], ends[..., 0]], axis=-1)
+        inward /= np.linalg.norm(inward, axis=-1, keepdims=True)
+        distance = ((coordinates[:, None, :, :] - ring[:, :, None, :]) * inward[:, :, None, :]).sum(axis=-1)
+        distance *= np.sign(distance.sum(axis=-1, keepdims=True))
+        distance /= distance.max(axis=-1, keepdims=True)
+    return distance[:, :, basis], report
 
 
 @dataclass(frozen=True)
@@ -232,7 +256,7 @@ class FaceContact:
         if local.ndim != 2 or local.shape[1] != 3 or not np.isfinite(local).all():
             raise ContactError(self.name, f"vertices must be a finite (k, 3) array, got shape {local.shape}")
         tolerance = check_tolerance(self.touch_tolerance, self.name)
-        patch = build_patch(self.name, local, tolerance, self.basis)
+        patch = build_patch(self.name, local, tolerance, self.basis)  # validates the vertices
         vertices_in_joint = np.array([body.joint_from_frame.act(v) for v in local])
         normal_in_joint = face.joint_from_frame.rotation @ unit_vector(self.face_normal, self.name, "face normal")
         point_in_joint = (
@@ -280,7 +304,7 @@ def spin_error(name: str, spread: float, speed: float) -> ContactError:
     )
 
 
-def patch_failure(name: str, reported: np.ndarray, patch: Patch) -> str:
+def patch_failure(name: str, reported: np.ndarray) -> str:
     """Condition 3 of a face in words, from its reported intensities ``[N, N·a, N·b]``."""
     total = float(reported[0])
     if total <= 0.0:
@@ -334,6 +358,14 @@ def spinning_faces(
         for j in np.flatnonzero(spread > tolerance * scale[:, columns[0]]):
             found.setdefault(int(j), spin_error(patch.name, float(spread[j]), float(speed[j, columns[0]])))
     return found
+
+
+def all_face_matrices(layout, points: np.ndarray, normals: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
+    """:func:`face_matrices` of every face of ``layout``, from points and normals (B, k, 3)."""
+    return [
+        face_matrices(patch, points[:, first : first + patch.points], normals[:, first])
+        for first, _, patch in layout.patches
+    ]
 
 
 def centres_of_pressure(layout, intensities: np.ndarray, points: np.ndarray) -> np.ndarray:

@@ -55,6 +55,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
+from .face_contact import Patch
 from .polytope import (
     Polytope,
     box_polytope,
@@ -80,7 +81,10 @@ class ContactPair:
         mode: ``"rolling"`` or ``"sliding"`` for every point, or a sequence with
             one mode per point.
         points: how many contact points the pair has (after planar merging);
-            default: ``len(mode)`` for a sequence, else 1.
+            default: ``len(mode)`` for a sequence, else 1. ``"face"``: the patch
+            is one sliding :class:`jampin.FaceContact` in a 3D analysis (its
+            ``len(anchors)`` vertices, default 4: a box face), and its two
+            determinate points (an edge) in a planar one.
         point_names: one name per point (default ``"<name>:0"``, ...).
         anchors: optional, one point per contact in object B's frame [m],
             shape (points, 3); found points are assigned to the nearest anchors,
@@ -93,21 +97,32 @@ class ContactPair:
     object_b: str
     mu: float
     mode: Mode | str | Sequence[Mode | str] = "sliding"
-    points: int | None = None
+    points: int | str | None = None
     point_names: Sequence[str] | None = None
     anchors: Sequence[Sequence[float]] | np.ndarray | None = None
 
-    def count(self) -> int:
-        """Number of contact points the pair declares."""
+    @property
+    def face(self) -> bool:
+        """True when the pair's patch is one face contact (``points="face"``)."""
+        return self.points == "face"
+
+    def count(self, planar: bool = False) -> int:
+        """Number of contact points the pair declares (a face: 2 in a planar analysis)."""
+        if self.face:
+            if planar:
+                return 2
+            return 4 if self.anchors is None else len(self.anchors)
         if self.points is not None:
-            if int(self.points) != self.points or self.points < 1:
-                raise ContactError(self.name, f"points = {self.points!r} must be a positive integer")
+            if isinstance(self.points, str) or int(self.points) != self.points or self.points < 1:
+                raise ContactError(self.name, f"points = {self.points!r} must be a positive integer or \"face\"")
             return int(self.points)
         return 1 if isinstance(self.mode, (str, Mode)) else len(self.mode)
 
-    def modes(self) -> tuple[Mode, ...]:
+    def modes(self, planar: bool = False) -> tuple[Mode, ...]:
         """One mode per point."""
-        count = self.count()
+        count = self.count(planar)
+        if self.face and (not isinstance(self.mode, (str, Mode)) or parse_mode(self.mode, self.name) is not Mode.SLIDING):
+            raise ContactError(self.name, 'points = "face" needs mode = "sliding" (faces only slide)')
         if isinstance(self.mode, (str, Mode)):
             return (parse_mode(self.mode, self.name),) * count
         modes = tuple(parse_mode(m, self.name) for m in self.mode)
@@ -117,9 +132,9 @@ class ContactPair:
             )
         return modes
 
-    def names(self) -> tuple[str, ...]:
+    def names(self, planar: bool = False) -> tuple[str, ...]:
         """One name per point."""
-        count = self.count()
+        count = self.count(planar)
         if self.point_names is None:
             return tuple(f"{self.name}:{k}" for k in range(count))
         names = tuple(self.point_names)
@@ -174,7 +189,7 @@ class GeometryContacts:
         if repeated:
             raise InputError("pairs", f"pair names must be unique; repeated: {repeated}")
         private = pin.GeometryModel()
-        bound = [self._bind_pair(model, private, pair) for pair in self.pairs]
+        bound = [self._bind_pair(model, private, pair, plane is not None) for pair in self.pairs]
         geometry_data = pin.GeometryData(private)
         tolerance = float(self.touch_tolerance)
         locate = functools.partial(
@@ -187,10 +202,11 @@ class GeometryContacts:
             tuple(m for b in bound for m in b.modes),
             np.concatenate([np.full(len(b.names), b.mu) for b in bound]),
             locate,
+            face_patches(self.pairs, bound, plane is not None),
         )
 
     def _bind_pair(
-        self, model: pin.Model, private: pin.GeometryModel, pair: ContactPair
+        self, model: pin.Model, private: pin.GeometryModel, pair: ContactPair, planar: bool
     ) -> BoundPair:
         objects = []
         for role, name in (("A", pair.object_a), ("B", pair.object_b)):
@@ -213,9 +229,9 @@ class GeometryContacts:
         index_a = private.addGeometryObject(object_a)
         index_b = private.addGeometryObject(object_b)
         private.addCollisionPair(pin.CollisionPair(index_a, index_b))
-        count = pair.count()
+        count = pair.count(planar)
         anchors = None
-        if pair.anchors is not None:
+        if pair.anchors is not None and not (pair.face and planar):
             anchors = np.asarray(pair.anchors, dtype=float)
             if anchors.shape != (count, 3) or not np.all(np.isfinite(anchors)):
                 raise ContactError(
@@ -232,8 +248,8 @@ class GeometryContacts:
             shape_polytope(object_b.geometry, pair.name, pair.object_b),
             object_a.parentJoint,
             object_b.parentJoint,
-            pair.names(),
-            pair.modes(),
+            pair.names(planar),
+            pair.modes(planar),
             check_mu(pair.mu, pair.name),
             anchors,
         )
@@ -257,6 +273,22 @@ class BoundPair:
     modes: tuple[Mode, ...]
     mu: float
     anchors: np.ndarray | None
+
+
+def face_patches(pairs: Sequence[ContactPair], bound: Sequence[BoundPair], planar: bool) -> tuple:
+    """The patches of the ``points="face"`` pairs of a 3D analysis (a planar one keeps points).
+
+    The vertices come in lexicographic order in B's frame (or the anchors'), so
+    for a rectangle the first three span it and carry the face's rows.
+    """
+    if planar:
+        return ()
+    patches, start = [], 0
+    for pair, placed in zip(pairs, bound):
+        if pair.face:
+            patches.append(Patch(pair.name, len(placed.names), (0, 1, 2), start=start))
+        start += len(placed.names)
+    return tuple(patches)
 
 
 def check_geometry_joints(model: pin.Model, geometry: pin.GeometryModel) -> None:

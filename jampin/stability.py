@@ -248,14 +248,17 @@ class ContactLayout:
             labels[row : row + patch.rows] = [f"{patch.name}:{suffix}" for suffix in patch.suffixes]
         return tuple(labels)
 
-    def reported(self, intensities: np.ndarray) -> np.ndarray:
-        """Intensities as reported, (B, m): a face's ``c_j`` become ``[N, N·a, N·b]``."""
+    def reported(self, intensities: np.ndarray, faces: Sequence = ()) -> np.ndarray:
+        """Intensities as reported, (B, m): a face's ``c_j`` become ``[N, N·a, N·b]``.
+
+        ``faces``: :func:`jampin.face_contact.all_face_matrices` at these configurations.
+        """
         if not self.patches:
             return intensities
         out = intensities.copy()
-        for _, row, patch in self.patches:
+        for (_, row, patch), (_, report) in zip(self.patches, faces):
             part = slice(row, row + patch.rows)
-            out[:, part] = intensities[:, part] @ patch.report.T
+            out[:, part] = (report @ intensities[:, part, None])[..., 0]
         return out
 
 
@@ -629,7 +632,7 @@ def wrench_matrix(
 
 
 def stacked_cones(
-    intensities: np.ndarray, layout: ContactLayout, tolerance: float
+    intensities: np.ndarray, layout: ContactLayout, tolerance: float, faces: Sequence = ()
 ) -> tuple[np.ndarray, np.ndarray]:
     """Condition 3 over a stack: ``(pulls, outside)``, each (B, k) bool.
 
@@ -637,12 +640,12 @@ def stacked_cones(
     rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
     its cone), or a face's centre of pressure not strictly inside its patch
     (some edge's ``N·h_e(CoP)/w_e ≤ tolerance · max|c|``). A face's entries sit
-    at its first vertex. The margin makes a force on the boundary up to
-    rounding fail.
+    at its first vertex (``faces``: :func:`jampin.face_contact.all_face_matrices`).
+    The margin makes a force on the boundary up to rounding fail.
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
     if layout.patches:
-        return _patched_cones(intensities, layout, margin)
+        return _patched_cones(intensities, layout, margin, faces)
     normal = intensities[:, layout.normal_take]
     pulls = normal <= margin[:, None]
     outside = np.zeros_like(pulls)
@@ -655,7 +658,7 @@ def stacked_cones(
 
 
 def _patched_cones(
-    intensities: np.ndarray, layout: ContactLayout, margin: np.ndarray
+    intensities: np.ndarray, layout: ContactLayout, margin: np.ndarray, faces: Sequence
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`stacked_cones` where some contacts are faces."""
     count, k = intensities.shape[0], len(layout.modes)
@@ -670,10 +673,10 @@ def _patched_cones(
         size = np.sqrt((tangential * tangential).sum(axis=-1))
         bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
         outside[:, rolling] = ~pulls[:, rolling] & (size >= bound)
-    for first, row, patch in layout.patches:
+    for (first, row, patch), (edges, _) in zip(layout.patches, faces):
         part = intensities[:, row : row + patch.rows]
         pulls[:, first] = part.sum(axis=-1) <= margin
-        outside[:, first] = ~pulls[:, first] & ((part @ patch.edges.T).min(axis=-1) <= margin)
+        outside[:, first] = ~pulls[:, first] & ((edges @ part[..., None])[..., 0].min(axis=-1) <= margin)
     return pulls, outside
 
 
@@ -694,7 +697,7 @@ def cone_failure(
         if k in faces and (pulls[k] or outside[k]):
             row, patch = faces[k]
             bad.append(patch.name)
-            details.append(patch_failure(patch.name, intensities[row : row + patch.rows], patch))
+            details.append(patch_failure(patch.name, intensities[row : row + patch.rows]))
             continue
         normal_force = intensities[layout.normal_row[k]]
         if pulls[k]:
