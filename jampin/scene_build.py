@@ -97,10 +97,10 @@ def read_pairs(top: Reader) -> list[ContactPair]:
             mode = entry.string("mode", modes)
         mu = friction_coefficient(entry)
         points = entry.raw("points", None)
-        if points is not None and (
+        if points is not None and points != "face" and (
             isinstance(points, bool) or not isinstance(points, int) or points < 1
         ):
-            raise entry.error("points", "must be a positive integer", points)
+            raise entry.error("points", 'must be a positive integer or "face"', points)
         names = entry.raw("point_names", None)
         if names is not None and (
             not isinstance(names, list) or not all(isinstance(n, str) for n in names)

@@ -70,23 +70,7 @@ def panda_face_push(
     model = world.model
     tip_in_hand = fingertip_in_hand(world)
     half = 0.5 * np.array(BOX.size)
-    contacts = [
-        GeometryContacts(
-            world.geometry,
-            [ContactPair("table", "table", "box", mu_table, "sliding", points="face")],
-            touch_tolerance=1e-7,
-        ),
-        VertexFaceContact(
-            "fingertip", "panda_leftfinger", fingertip_in_finger(world, tip_in_hand), "box",
-            (-1.0, 0.0, 0.0), "sliding", mu_finger, face_point=(-half[0], 0.0, 0.0), touch_tolerance=1e-7,
-        ),
-    ] + [
-        VertexFaceContact(
-            f"fence_{side}", "box", (x, half[1], 0.01 - half[2]), "universe", (0.0, -1.0, 0.0),
-            "sliding", mu_fence, face_point=(0.0, FENCE_Y, 0.0), touch_tolerance=1e-7,
-        )
-        for side, x in (("back", -half[0]), ("front", half[0]))
-    ]
+    contacts = face_push_contacts(world, mu_table, mu_fence, mu_finger)
     analyzer = JamAnalyzer(model, contacts, roles={name: "position" for name in (*ARM_JOINTS, LEFT_FINGER, RIGHT_FINGER)})
     direction = np.array([1.0, slant, 0.0]) / np.hypot(1.0, slant)
     tip_start = np.array([start, FENCE_Y - half[1], PUSH_HEIGHT])
@@ -110,9 +94,33 @@ def panda_face_push(
         analyzer,
         "s [m]",
         plan,
-        (-0.04, 0.04),
+        (-0.04, 0.02),
         "the Panda's fingertip pushes a box lying flat on the table along a fence (one sliding face)",
     )
+
+
+def face_push_contacts(world, mu_table: float, mu_fence: float, mu_finger: float) -> list:
+    """The fingertip, the two fence points and the table face (from coal), in the scene file's order."""
+    half = 0.5 * np.array(BOX.size)
+    tip = fingertip_in_finger(world, fingertip_in_hand(world))
+    return [
+        VertexFaceContact(
+            "fingertip", "panda_leftfinger", tip, "box", (-1.0, 0.0, 0.0), "sliding", mu_finger,
+            face_point=(-half[0], 0.0, 0.0), touch_tolerance=1e-7,
+        ),
+    ] + [
+        VertexFaceContact(
+            f"fence_{side}", "box", (x, half[1], 0.01 - half[2]), "universe", (0.0, -1.0, 0.0),
+            "sliding", mu_fence, face_point=(0.0, FENCE_Y, 0.0), touch_tolerance=1e-7,
+        )
+        for side, x in (("back", -half[0]), ("front", half[0]))
+    ] + [
+        GeometryContacts(
+            world.geometry,
+            [ContactPair("table", "table", "box", mu_table, "sliding", points="face")],
+            touch_tolerance=1e-7,
+        )
+    ]
 
 
 def fingertip_in_hand(world) -> np.ndarray:
