@@ -12,7 +12,7 @@ import pinocchio as pin
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
-from .face_contact import all_face_matrices, centres_of_pressure, placed_patches, refuse_planar_polygons, spinning_faces
+from .patch import all_face_states, centres_of_pressure, placed_patches, refuse_planar_polygons, spinning_faces
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
@@ -314,7 +314,7 @@ class JamAnalyzer:
             put = idx
             gravity, v_two, tau_one, keep = gravity[alive], v_two[alive], tau_one[alive], keep[alive]
         # Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II.
-        directions = row_vectors(normals, layout, self.plane)
+        directions = row_vectors(normals, layout, self.plane, kinematics.points[idx] if layout.transverse else None)
         constraints = stacked_constraints(jac, directions, layout)
         a_one = constraints[:, :, one]
         rhs = constraints[:, :, two] @ v_two[:, :, None]
@@ -394,10 +394,11 @@ class JamAnalyzer:
         phi_two = wrenches[:, two, :m]
         faces = ()
         if layout.patches:
-            points = kinematics.points[idx]
-            faces = all_face_matrices(layout, points, kinematics.normals[idx])
-            out.centres[put] = centres_of_pressure(layout, intensities, points)
-        out.intensities[put] = layout.reported(intensities, faces)
+            points, face_normals = kinematics.points[idx], kinematics.normals[idx]
+            faces = all_face_states(layout, points, face_normals, row_vectors(face_normals, layout, self.plane, points))
+        out.intensities[put] = reported = layout.reported(intensities, faces)
+        if layout.patches:
+            out.centres[put] = centres_of_pressure(layout, reported, faces)
         out.efforts[put] = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
         # The jamming matrix X E_J M over all group-II rows (rows outside E_J are masked).
         signs = np.sign(v_two) * keep

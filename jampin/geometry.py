@@ -55,7 +55,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
-from .face_contact import Patch
+from .patch import Patch
 from .polytope import (
     Polytope,
     box_polytope,

@@ -24,7 +24,8 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
-from .face_contact import patch_failure
+from .patch import TRANSVERSE, patch_failure
+from .wrench_cone import edge_inside, polygon_inside
 from .kinematics import SKEW, ContactKinematics, as_slice
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
@@ -139,6 +140,8 @@ class ContactLayout:
         single: points that are point contacts (not face vertices), shape (k_p,).
         edge_rows: rows whose Φ column is the cone edge ``n − μ s``, shape (e,).
         edge_pick: the positions of those rows' points in ``sliding``.
+        transverse: rows along ``n × (p_b − p_a)`` (a rolling face's torsion row), as
+            ``(row, point a, point b)``.
     """
 
     modes: tuple[Mode, ...]
@@ -154,6 +157,7 @@ class ContactLayout:
     single: np.ndarray | None = None
     edge_rows: np.ndarray | None = None
     edge_pick: slice | np.ndarray | None = None
+    transverse: tuple = ()
 
     @classmethod
     def build(
@@ -163,23 +167,26 @@ class ContactLayout:
 
         ``patches``: ``(first point, patch)`` of each face among the points.
         """
-        basis_of = {}
-        for first, patch in patches:
-            for i in range(patch.points):
-                basis_of[first + i] = patch
-            if any(modes[first + i] is not Mode.SLIDING for i in range(patch.points)):
-                raise InputError("contacts", f"face {patch.name!r} must be sliding")
-        row_contact, row_kind, normal_row, tangent_rows, starts = [], [], [], [], {}
+        owner = {first + i: (first, patch) for first, patch in patches for i in range(patch.points)}
+        row_contact, row_kind, tangent_rows, starts, transverse = [], [], [], {}, []
+        normal_row = [-1] * len(modes)
         for k, mode in enumerate(modes):
-            patch = basis_of.get(k)
-            if patch is not None:
-                first = next(f for f, p in patches if p is patch)
-                if k == first:
-                    starts[first] = len(row_contact)
-                if k - first not in patch.basis:
-                    normal_row.append(-1)
+            if k in owner:
+                first, patch = owner[k]
+                if any(modes[first + i] is not patch.mode for i in range(patch.points)):
+                    raise InputError("contacts", f"the vertices of face {patch.name!r} must all be {patch.mode.value}")
+                if k != first:
                     continue
-            normal_row.append(len(row_contact))
+                starts[first] = len(row_contact)
+                for vertex, kind in patch.row_terms(planar):
+                    if kind == TRANSVERSE:
+                        transverse.append((len(row_contact), first + patch.basis[0], first + vertex))
+                    elif patch.mode is Mode.SLIDING:
+                        normal_row[first + vertex] = len(row_contact)
+                    row_contact.append(first + vertex)
+                    row_kind.append(0 if kind == TRANSVERSE else kind)
+                continue
+            normal_row[k] = len(row_contact)
             count = rows_per_contact(mode, planar)
             if mode is not Mode.SLIDING:
                 tangent_rows.append(list(range(len(row_contact) + 1, len(row_contact) + count)))
@@ -197,18 +204,24 @@ class ContactLayout:
             np.array(row_kind, dtype=int),
             sliding,
             normal_row,
-            np.array([k for k, m in enumerate(modes) if m is not Mode.SLIDING], dtype=int),
+            np.array([k for k, m in enumerate(modes) if m is not Mode.SLIDING and k not in owner], dtype=int),
             np.array(tangent_rows, dtype=int).reshape(-1, tangents),
             tuple((first, starts[first], patch) for first, patch in patches),
-            np.array([k for k in range(len(modes)) if k not in basis_of], dtype=int),
+            np.array([k for k in range(len(modes)) if k not in owner], dtype=int),
             normal_row[sliding[edge_pick]],
             as_slice(edge_pick) if len(edge_pick) else edge_pick,
+            tuple(transverse),
         )
 
     @property
     def rows(self) -> int:
         """Number of constraint rows m."""
         return len(self.row_contact)
+
+    @cached_property
+    def normal_only(self) -> bool:
+        """True when every row is along its point's normal (no rolling contact)."""
+        return not (self.row_kind.any() or self.transverse)
 
     @cached_property
     def row_take(self) -> slice | np.ndarray:
@@ -251,23 +264,32 @@ class ContactLayout:
     def reported(self, intensities: np.ndarray, faces: Sequence = ()) -> np.ndarray:
         """Intensities as reported, (B, m): a face's ``c_j`` become ``[N, N·a, N·b]``.
 
-        ``faces``: :func:`jampin.face_contact.all_face_matrices` at these configurations.
+        ``faces``: :func:`jampin.patch.all_face_states` at these configurations.
         """
         if not self.patches:
             return intensities
         out = intensities.copy()
-        for (_, row, patch), (_, report) in zip(self.patches, faces):
+        for (_, row, patch), state in zip(self.patches, faces):
             part = slice(row, row + patch.rows)
-            out[:, part] = (report @ intensities[:, part, None])[..., 0]
+            out[:, part] = (state.report @ intensities[:, part, None])[..., 0]
         return out
 
 
-def row_vectors(normals: np.ndarray, layout: ContactLayout, plane: np.ndarray | None) -> np.ndarray:
-    """The unit row directions ``[n, t₁, t₂]`` of every row, shape (B, m, 3)."""
-    if len(layout.rolling) == 0:
+def row_vectors(
+    normals: np.ndarray, layout: ContactLayout, plane: np.ndarray | None, points: np.ndarray | None = None
+) -> np.ndarray:
+    """The unit row directions ``[n, t₁, t₂]`` of every row, shape (B, m, 3).
+
+    A rolling face's torsion row is along ``n × (p_b − p_a)``, from ``points`` (B, k, 3).
+    """
+    if layout.normal_only:
         return normals[:, layout.row_take]
     candidates = np.concatenate([normals[..., None, :], tangent_bases(normals, plane)], axis=-2)
-    return candidates[:, layout.row_contact, layout.row_kind]
+    directions = candidates[:, layout.row_contact, layout.row_kind]
+    for row, a, b in layout.transverse:
+        across = cross(normals[:, b], points[:, b] - points[:, a])
+        directions[:, row] = across / np.sqrt((across * across).sum(axis=-1, keepdims=True))
+    return directions
 
 
 def stacked_constraints(
@@ -640,7 +662,8 @@ def stacked_cones(
     rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
     its cone), or a face's centre of pressure not strictly inside its patch
     (some edge's ``N·h_e(CoP)/w_e ≤ tolerance · max|c|``). A face's entries sit
-    at its first vertex (``faces``: :func:`jampin.face_contact.all_face_matrices`).
+    at its first vertex (``faces``: :func:`jampin.patch.all_face_states`); a rolling
+    face's wrench must be strictly inside its contact wrench cone (:mod:`jampin.wrench_cone`).
     The margin makes a force on the boundary up to rounding fail.
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
@@ -673,10 +696,21 @@ def _patched_cones(
         size = np.sqrt((tangential * tangential).sum(axis=-1))
         bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
         outside[:, rolling] = ~pulls[:, rolling] & (size >= bound)
-    for (first, row, patch), (edges, _) in zip(layout.patches, faces):
+    for (first, row, patch), state in zip(layout.patches, faces):
         part = intensities[:, row : row + patch.rows]
-        pulls[:, first] = part.sum(axis=-1) <= margin
-        outside[:, first] = ~pulls[:, first] & ((edges @ part[..., None])[..., 0].min(axis=-1) <= margin)
+        if patch.mode is Mode.SLIDING:
+            pulls[:, first] = part.sum(axis=-1) <= margin
+            outside[:, first] = ~pulls[:, first] & ((state.edges @ part[..., None])[..., 0].min(axis=-1) <= margin)
+            continue
+        wrench = (state.report @ part[..., None])[..., 0]
+        pulls[:, first] = wrench[:, 0] <= margin
+        basis, mu = list(patch.basis), layout.mu[first]
+        for i in np.flatnonzero(~pulls[:, first]):
+            if patch.rows == 3:
+                inside = edge_inside(wrench[i], state.coordinates[i, basis, 0], mu, margin[i])
+            else:
+                inside = polygon_inside(wrench[i], state.coordinates[i], mu, margin[i])[0]
+            outside[i, first] = not inside
     return pulls, outside
 
 
@@ -697,7 +731,7 @@ def cone_failure(
         if k in faces and (pulls[k] or outside[k]):
             row, patch = faces[k]
             bad.append(patch.name)
-            details.append(patch_failure(patch.name, intensities[row : row + patch.rows]))
+            details.append(patch_failure(patch, intensities[row : row + patch.rows], float(layout.mu[k])))
             continue
         normal_force = intensities[layout.normal_row[k]]
         if pulls[k]:

@@ -284,5 +284,3 @@ def test_face_must_lie_on_its_plane():
     analyzer, q, v = pushed("face", floor_offset=0.01)
     with pytest.raises(ContactError, match="'floor'.*off the face"):
         analyzer.analyze(q, v)
-    with pytest.raises(ContactError, match="only sliding"):
-        FaceContact("floor", "box", TRIANGLE, "universe", (0, 0, 1), mode="rolling").bind(analyzer.model)
