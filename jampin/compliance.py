@@ -50,6 +50,7 @@ from .analyzer import JamAnalyzer
 from .contact import BoundContacts, ContactSource, Mode, bind_all
 from .exceptions import InputError, JampinError, UnknownNameError
 from .kinematics import contact_kinematics
+from .patch import refuse_faces
 from .result import JamResult
 from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
 from .stability import (
@@ -227,7 +228,9 @@ def search_roles(
     v = np.asarray(v, dtype=float)
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
-    contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
+    bound_contacts = bind_all(model, contacts)
+    refuse_faces(bound_contacts, "the role search")
+    contacts = [_PreBound(model, bound) for bound in bound_contacts]  # bind once
     constraint_rows = _check_plan(model, contacts, q, v, plane)
     n_effort = constraint_rows - _group_one_size(model, fixed_roles, candidates)
     count = assignment_count(len(candidates), n_effort)
@@ -288,7 +291,9 @@ def holding_efforts(
             :attr:`JamAnalyzer.intensity_labels` (3 per rolling contact, 2 in
             a plane, 1 per sliding contact).
     """
-    return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)
+    bound = bind_all(model, contacts)
+    refuse_faces(bound, "holding_efforts")
+    return bound_holding_efforts(model, bound, q, v, intensities, plane)
 
 
 def bound_holding_efforts(

@@ -55,6 +55,7 @@ from .certificate import certificate_residual
 from .contact import BoundContacts, Mode
 from .exceptions import InputError, UnknownNameError
 from .kinematics import contact_kinematics
+from .patch import refuse_faces
 from .result import JamResult
 from .scenes.scene import PlanPoint
 from .stability import tangent_basis
@@ -211,6 +212,7 @@ def friction_dependence(
     Kinematics come from :func:`jampin.kinematics.contact_kinematics` on the
     analyzer's model and bound contacts; the sliding directions from ``nominal``.
     """
+    refuse_faces(analyzer.bound_contacts, "the friction analysis")
     model = analyzer.model
     data = model.createData()
     q = np.asarray(point.q, dtype=float)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contact import BoundContacts, Mode
-from .exceptions import ContactError
+from .exceptions import ContactError, InputError
 
 TRANSVERSE = 3  # row kind of a rolling face's torsion row: along n × (p_b − p_a)
 
@@ -275,6 +275,13 @@ def placed_patches(bound: Sequence[BoundContacts]) -> tuple[tuple[int, Patch], .
         placed += [(start + patch.start, patch) for patch in contacts.patches]
         start += len(contacts)
     return tuple(placed)
+
+
+def refuse_faces(bound: Sequence[BoundContacts], what: str) -> None:
+    """Refuse face contacts in a computation that models every contact as a point."""
+    faces = [patch.name for contacts in bound for patch in contacts.patches]
+    if faces:
+        raise InputError("contacts", f"{what} handles point contacts only; face contacts {faces} are not supported there yet")
 
 
 def refuse_planar_polygons(layout) -> None:

@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import ContactError, FaceContact, JamAnalyzer, Verdict, VertexFaceContact
+from jampin import ContactError, FaceContact, InputError, JamAnalyzer, Verdict, VertexFaceContact
 from jampin.kinematics import contact_kinematics
 from jampin.stability import row_vectors, stacked_wrenches
 from jampin.scenes.block_in_palm import block_in_palm, block_in_palm_contacts
@@ -284,3 +284,14 @@ def test_face_must_lie_on_its_plane():
     analyzer, q, v = pushed("face", floor_offset=0.01)
     with pytest.raises(ContactError, match="'floor'.*off the face"):
         analyzer.analyze(q, v)
+
+
+def test_point_only_analyses_refuse_faces():
+    from jampin import critical_friction, holding_efforts
+    from jampin.scenes.scene import PlanPoint
+
+    analyzer, q, v = pushed("face")
+    with pytest.raises(InputError, match="face contacts \\['floor'\\]"):
+        critical_friction(analyzer, PlanPoint(q, v))
+    with pytest.raises(InputError, match="face contacts"):
+        holding_efforts(analyzer.model, [FaceContact("floor", "box", TRIANGLE, "universe", (0, 0, 1))], q, np.zeros(7), [1.0])

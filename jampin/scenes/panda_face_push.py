@@ -32,6 +32,7 @@ from .panda_push import (
     LEFT_TIP,
     RIGHT_FINGER,
     Grasp,
+    arm_velocities,
     hand_ik,
     joint_q,
     panda_push_world,
@@ -84,7 +85,7 @@ def panda_face_push(
         box = model.joints[model.getJointId("box_joint")]
         centre = np.array([tip[0] + half[0], FENCE_Y - half[1], half[2]])
         q[box.idx_q : box.idx_q + 7] = np.concatenate([centre, [0.0, 0.0, 0.0, 1.0]])
-        rates = hand_rates(model, q, speed * direction)
+        rates = arm_velocities(model, q, speed, tuple(direction))
         largest = max(abs(rate) for rate in rates.values())
         moving = [name for name, rate in rates.items() if abs(rate) > 1e-6 * largest]
         return PlanPoint(q, rates | {LEFT_FINGER: 0.0, RIGHT_FINGER: 0.0}, None, moving)
@@ -144,13 +145,3 @@ def fingertip_in_finger(world, tip_in_hand: np.ndarray) -> np.ndarray:
 def hand_target(tip: np.ndarray, tip_in_hand: np.ndarray) -> pin.SE3:
     """The hand pose, fingers down, that puts the fingertip corner at world ``tip``."""
     return pin.SE3(DOWN, tip - DOWN @ tip_in_hand)
-
-
-def hand_rates(model: pin.Model, q: np.ndarray, velocity: np.ndarray) -> dict[str, float]:
-    """Arm joint rates [rad/s] translating the hand at ``velocity`` [m/s] (world), no rotation."""
-    data = model.createData()
-    frame = model.getFrameId(HAND)
-    arm = [model.joints[model.getJointId(n)].idx_v for n in ARM_JOINTS]
-    jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)[:, arm]
-    rates = np.linalg.lstsq(jacobian, np.concatenate([velocity, np.zeros(3)]), rcond=None)[0]
-    return {name: float(rate) for name, rate in zip(ARM_JOINTS, rates)}

@@ -249,10 +249,13 @@ def place_box(model: pin.Model, q: np.ndarray, relative: pin.SE3) -> None:
     q[joint.idx_q : joint.idx_q + 7] = pin.SE3ToXYZQUAT(world)
 
 
-def arm_velocities(model: pin.Model, q: np.ndarray, speed: float) -> dict[str, float]:
-    """Arm joint velocities [rad/s] that move the hand at ``speed`` [m/s] along world x, no rotation.
+def arm_velocities(
+    model: pin.Model, q: np.ndarray, speed: float, direction: tuple[float, float, float] = (1.0, 0.0, 0.0)
+) -> dict[str, float]:
+    """Arm joint velocities [rad/s] that move the hand at ``speed`` [m/s] along ``direction``, no rotation.
 
-    Least-norm solution of ``J_hand q̇ = (speed, 0, 0, 0, 0, 0)`` in world-aligned axes.
+    ``direction``: a unit vector, world (default x). Least-norm solution of
+    ``J_hand q̇ = (speed · direction, 0, 0, 0)`` in world-aligned axes.
     """
     data = model.createData()
     frame = model.getFrameId(HAND)
@@ -260,6 +263,6 @@ def arm_velocities(model: pin.Model, q: np.ndarray, speed: float) -> dict[str, f
     jacobian = pin.computeFrameJacobian(
         model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
     )[:, arm]
-    twist = np.array([speed, 0.0, 0.0, 0.0, 0.0, 0.0])
+    twist = np.concatenate([speed * np.asarray(direction, dtype=float), np.zeros(3)])
     rates = np.linalg.lstsq(jacobian, twist, rcond=None)[0]
     return {name: float(rate) for name, rate in zip(ARM_JOINTS, rates)}
