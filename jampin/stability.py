@@ -689,21 +689,24 @@ def _patched_cones(
     outside = np.zeros((count, k), dtype=bool)
     single = layout.single
     normal = intensities[:, layout.normal_row[single]]
-    pulls[:, single] = normal <= margin[:, None]
-    rolling = layout.rolling
-    if len(rolling):
-        tangential = intensities[:, layout.tangent_rows]
-        size = np.sqrt((tangential * tangential).sum(axis=-1))
-        bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
-        outside[:, rolling] = ~pulls[:, rolling] & (size >= bound)
+    with np.errstate(invalid="ignore", over="ignore"):  # a NaN never passes a test
+        pulls[:, single] = ~(normal > margin[:, None])
+        rolling = layout.rolling
+        if len(rolling):
+            tangential = intensities[:, layout.tangent_rows]
+            size = np.sqrt((tangential * tangential).sum(axis=-1))
+            bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
+            outside[:, rolling] = ~pulls[:, rolling] & ~(size < bound)
     for (first, row, patch), state in zip(layout.patches, faces):
         part = intensities[:, row : row + patch.rows]
-        if patch.mode is Mode.SLIDING:
-            pulls[:, first] = part.sum(axis=-1) <= margin
-            outside[:, first] = ~pulls[:, first] & ((state.edges @ part[..., None])[..., 0].min(axis=-1) <= margin)
-            continue
-        wrench = (state.report @ part[..., None])[..., 0]
-        pulls[:, first] = wrench[:, 0] <= margin
+        with np.errstate(invalid="ignore", over="ignore"):
+            if patch.mode is Mode.SLIDING:
+                pulls[:, first] = ~(part.sum(axis=-1) > margin)
+                nearest = (state.edges @ part[..., None])[..., 0].min(axis=-1)
+                outside[:, first] = ~pulls[:, first] & ~(nearest > margin)
+                continue
+            wrench = (state.report @ part[..., None])[..., 0]
+            pulls[:, first] = ~(wrench[:, 0] > margin)
         basis, mu = list(patch.basis), layout.mu[first]
         for i in np.flatnonzero(~pulls[:, first]):
             if patch.rows == 3:

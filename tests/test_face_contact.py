@@ -295,3 +295,18 @@ def test_point_only_analyses_refuse_faces():
         critical_friction(analyzer, PlanPoint(q, v))
     with pytest.raises(InputError, match="face contacts"):
         holding_efforts(analyzer.model, [FaceContact("floor", "box", TRIANGLE, "universe", (0, 0, 1))], q, np.zeros(7), [1.0])
+
+
+@pytest.mark.parametrize("mu", [0.45, 0.5, 0.55])
+def test_block_in_palm_with_a_palm_face_is_the_planar_model(mu):
+    """The paper's example in 3D (palm face, finger edge) gives the planar two-point answers."""
+    from jampin.scenes.block_in_palm_face import block_in_palm_face
+
+    spatial, planar = block_in_palm_face(mu=mu), block_in_palm(mu=mu)
+    for x in (0.3, 0.5, 0.6, 0.7, 0.8, 1.0, 1.4):
+        a, b = spatial.analyze(x), planar.analyze(x)
+        assert a.verdict is b.verdict
+        np.testing.assert_allclose(a.position_efforts, b.position_efforts, rtol=1e-9)
+        assert a.intensities[0] == pytest.approx(b.intensities[:2].sum(), rel=1e-9)
+        if a.verdict is Verdict.IMPOSSIBLE:
+            assert a.verify()
