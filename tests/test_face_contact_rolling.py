@@ -123,3 +123,47 @@ def test_rolling_edge_in_3d_is_refused():
     edge = FaceContact("edge", "rider", [(0, 0, 0), (0.1, 0, 0)], "box", (0, 0, 1), mode="rolling")
     with pytest.raises(ContactError, match="'edge'.*rolling edge"):
         JamAnalyzer(riding.model, [*_contacts(riding), edge], roles={"pusher0_joint": "position"})
+
+
+def planar_rolling_edge(weld: bool, mu_palm: float = 0.5):
+    """The block in palm with its bottom edge stuck on the palm (a rolling edge), the finger
+    pivot on a position-controlled slider, the finger torque-controlled; or the block welded."""
+    from jampin import VertexFaceContact
+    from jampin.scenes.block_in_palm import slider_finger_model
+
+    model = slider_finger_model()
+    finger = VertexFaceContact(
+        "finger", "universe" if weld else "block", (1.0, 1.0, 0.0) if weld else (0.0, 1.0, 0.0),
+        face_body="finger", face_normal=(0.0, -1.0, 0.0), face_point=(0.0, 0.0, 0.0), mode="sliding", mu=0.5,
+    )
+    contacts = [finger]
+    roles = {"slider": "position", "finger_joint": "effort"}
+    if not weld:
+        contacts.insert(0, FaceContact(
+            "palm", "block", [(0.0, 0.0, 0.0), (2.0, 0.0, 0.0)], "universe", (0.0, 1.0, 0.0), (0.0, 0.0, 0.0),
+            mode="rolling", mu=mu_palm,
+        ))
+        roles["block_planar"] = "passive"
+    else:  # the block is gone: its joint is held still by position control
+        roles["block_planar"] = "position"
+    analyzer = JamAnalyzer(model, contacts, roles=roles, plane="xy")
+    q = np.array([0.2, np.arctan2(1.0, 1.0 - 0.2), 1.0, 0.0, 1.0, 0.0])
+    v = {"slider": 1.0} | ({} if not weld else {"block_planar": np.zeros(3)})
+    return analyzer, q, v
+
+
+def test_planar_rolling_edge_is_a_weld():
+    rolling, q, v = planar_rolling_edge(weld=False)
+    welded, _, v_weld = planar_rolling_edge(weld=True)
+    tau = {"finger_joint": -0.3}  # clockwise: the finger presses on the corner
+    a = rolling.analyze(q, v, tau)
+    b = welded.analyze(q, v_weld, tau, jammed=["slider"])
+    assert rolling.intensity_labels[:3] == ("palm:n", "palm:t", "palm:m")
+    assert a.verdict is b.verdict and a.verdict is not Verdict.NOT_STABLE and a.verify()
+    assert a.position_efforts[0] == pytest.approx(b.position_efforts[0], rel=1e-9)
+    np.testing.assert_allclose(np.asarray(a.jamming_matrix), np.asarray(b.jamming_matrix), rtol=1e-9, atol=1e-12)
+    # Little palm friction: the finger's push exceeds mu N and the edge would slip.
+    slippery, _, _ = planar_rolling_edge(weld=False, mu_palm=0.01)
+    result = slippery.analyze(q, v, tau)
+    assert result.verdict is Verdict.NOT_STABLE and result.failure.where == ("palm",)
+    assert abs(result.intensities[1]) >= 0.01 * result.intensities[0]
