@@ -310,3 +310,18 @@ def test_block_in_palm_with_a_palm_face_is_the_planar_model(mu):
         assert a.intensities[0] == pytest.approx(b.intensities[:2].sum(), rel=1e-9)
         if a.verdict is Verdict.IMPOSSIBLE:
             assert a.verify()
+
+
+def test_batch_equals_single_analyses_with_faces():
+    analyzer, q, v = pushed("face", vertices=RECTANGLE)
+    torques = np.array([0.0, 1.0, 40.0])  # the last tips the box over its front edge
+    tau = np.zeros((3, 6))
+    tau[:, 4] = torques
+    batch = analyzer.analyze_batch(np.stack([q] * 3), np.array([list(v.values())] * 3), tau)
+    for i in range(3):
+        single = analyzer.analyze(q, v, tau={"box_joint": tau[i]})
+        result = batch.result(i)
+        assert result.verdict is single.verdict
+        np.testing.assert_allclose(result.intensities, single.intensities, rtol=1e-12)
+        np.testing.assert_allclose(result.centre_of_pressure("floor"), single.centre_of_pressure("floor"), rtol=1e-12)
+    assert batch.result(2).failure.where == ("floor",)

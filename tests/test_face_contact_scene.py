@@ -73,3 +73,25 @@ def test_face_pair_must_slide(scene):
     geometry = _sources(scene)[-1].geometry
     with pytest.raises(ContactError, match="faces only slide"):
         GeometryContacts(geometry, [ContactPair("table", "table", "box", 0.3, "rolling", points="face")]).bind(model)
+
+
+def test_planar_face_pair_keeps_two_points():
+    """points = "face" in a planar analysis is today's two determinate points."""
+    from jampin.scenes.block_in_palm import block_in_palm_model
+    from jampin.scenes.block_in_palm_geometry import block_in_palm_collisions, block_in_palm_geometry
+
+    reference = block_in_palm_geometry()
+    contacts = GeometryContacts(
+        block_in_palm_collisions(1.0, 2.0),
+        [
+            ContactPair("palm", "palm", "block_box", 0.5, "sliding", "face", ("left_palm", "right_palm")),
+            ContactPair("finger", "finger_stick", "block_box", 0.5, "sliding", 1, ("finger",)),
+        ],
+        touch_tolerance=1e-9,
+        plane="xy",
+    )
+    analyzer = JamAnalyzer(block_in_palm_model(1.0, 2.0, 1.0, 1.0), [contacts], roles={"finger_joint": "position"}, plane="xy")
+    assert analyzer.intensity_labels == reference.analyzer.intensity_labels
+    for x in (0.3, 0.6, 1.0):
+        point = reference.plan(x)
+        assert_same_result(analyzer.analyze(point.q, point.v_plan), reference.analyze(x), tol=1e-12)
