@@ -24,9 +24,8 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
-from .patch import TRANSVERSE, patch_failure
-from .wrench_cone import edge_inside, polygon_inside
 from .kinematics import SKEW, ContactKinematics, as_slice
+from .patch import TRANSVERSE, face_cones, patch_failure
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
 
@@ -120,7 +119,9 @@ class ContactLayout:
     * a rolling point: rows and Φ columns ``Dᵀn, Dᵀt…``; a cone test;
     * a sliding point: a face with one vertex;
     * a sliding face (:mod:`jampin.face_contact`): rows ``nᵀD_j`` and Φ columns
-      ``D_jᵀ(n − μ s)`` at its d + 1 basis vertices; its patch's edge test.
+      ``D_jᵀ(n − μ s)`` at its d + 1 basis vertices; its patch's edge test;
+    * a rolling face: the 6 rows (3 in a plane) of :meth:`jampin.patch.Patch.row_terms`,
+      Φ columns along them; its wrench strictly inside the contact wrench cone.
 
     Every sliding point (face vertices included) has a y and a z column. Rows of
     ``A`` (and columns of ``Φ``) are ordered by point.
@@ -668,7 +669,7 @@ def stacked_cones(
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
     if layout.patches:
-        return _patched_cones(intensities, layout, margin, faces)
+        return face_cones(intensities, layout, margin, faces)
     normal = intensities[:, layout.normal_take]
     pulls = normal <= margin[:, None]
     outside = np.zeros_like(pulls)
@@ -677,43 +678,6 @@ def stacked_cones(
         size = np.sqrt((tangential * tangential).sum(axis=-1))
         bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
         outside[:, layout.rolling] = ~pulls[:, layout.rolling] & (size >= bound)
-    return pulls, outside
-
-
-def _patched_cones(
-    intensities: np.ndarray, layout: ContactLayout, margin: np.ndarray, faces: Sequence
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`stacked_cones` where some contacts are faces."""
-    count, k = intensities.shape[0], len(layout.modes)
-    pulls = np.zeros((count, k), dtype=bool)
-    outside = np.zeros((count, k), dtype=bool)
-    single = layout.single
-    normal = intensities[:, layout.normal_row[single]]
-    with np.errstate(invalid="ignore", over="ignore"):  # a NaN never passes a test
-        pulls[:, single] = ~(normal > margin[:, None])
-        rolling = layout.rolling
-        if len(rolling):
-            tangential = intensities[:, layout.tangent_rows]
-            size = np.sqrt((tangential * tangential).sum(axis=-1))
-            bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
-            outside[:, rolling] = ~pulls[:, rolling] & ~(size < bound)
-    for (first, row, patch), state in zip(layout.patches, faces):
-        part = intensities[:, row : row + patch.rows]
-        with np.errstate(invalid="ignore", over="ignore"):
-            if patch.mode is Mode.SLIDING:
-                pulls[:, first] = ~(part.sum(axis=-1) > margin)
-                nearest = (state.edges @ part[..., None])[..., 0].min(axis=-1)
-                outside[:, first] = ~pulls[:, first] & ~(nearest > margin)
-                continue
-            wrench = (state.report @ part[..., None])[..., 0]
-            pulls[:, first] = ~(wrench[:, 0] > margin)
-        basis, mu = list(patch.basis), layout.mu[first]
-        for i in np.flatnonzero(~pulls[:, first]):
-            if patch.rows == 3:
-                inside = edge_inside(wrench[i], state.coordinates[i, basis, 0], mu, margin[i])
-            else:
-                inside = polygon_inside(wrench[i], state.coordinates[i], mu, margin[i])[0]
-            outside[i, first] = not inside
     return pulls, outside
 
 
