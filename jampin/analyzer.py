@@ -12,7 +12,7 @@ import pinocchio as pin
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
-from .patch import all_face_states, centres_of_pressure, placed_patches, refuse_planar_polygons, spinning_faces
+from .patch import all_face_states, centres_of_pressure, face_of, placed_patches, refuse_planar_polygons, spinning_faces
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
@@ -351,7 +351,7 @@ class JamAnalyzer:
         if stuck.any():
             for j in np.flatnonzero(stuck.any(axis=1)):
                 first = int(np.argmax(stuck[j]))
-                name = self.contact_names[layout.sliding[first]]
+                name = face_of(layout, int(layout.sliding[first])) or self.contact_names[layout.sliding[first]]
                 errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
             ok = ~stuck.any(axis=1)
             idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]

@@ -239,6 +239,14 @@ def face_state(
     return FaceState(origin, axes, coordinates, report, distance[:, :, basis])
 
 
+def face_of(layout, point: int) -> str | None:
+    """The name of the face whose vertex ``point`` is, or None for a point contact."""
+    for first, _, patch in layout.patches:
+        if first <= point < first + patch.points:
+            return patch.name
+    return None
+
+
 def spin_error(name: str, spread: float, speed: float) -> ContactError:
     """The error for a sliding face that turns about its normal under the plan."""
     return ContactError(

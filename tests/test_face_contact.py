@@ -325,3 +325,10 @@ def test_batch_equals_single_analyses_with_faces():
         np.testing.assert_allclose(result.intensities, single.intensities, rtol=1e-12)
         np.testing.assert_allclose(result.centre_of_pressure("floor"), single.centre_of_pressure("floor"), rtol=1e-12)
     assert batch.result(2).failure.where == ("floor",)
+
+
+def test_face_vertices_belong_to_their_face():
+    from jampin.patch import face_of
+
+    analyzer, _, _ = pushed("face", vertices=RECTANGLE)
+    assert [face_of(analyzer.layout, k) for k in range(len(analyzer.contact_names))] == ["floor"] * 4 + [None] * 3
