@@ -2,6 +2,7 @@
 
 from .allegro_ball import allegro_ball
 from .block_in_palm import block_in_palm
+from .block_in_palm_face import block_in_palm_face
 from .block_in_palm_geometry import block_in_palm_geometry
 from .panda_face_push import panda_face_push
 from .panda_peg_in_hole import panda_peg_in_hole
@@ -17,6 +18,7 @@ __all__ = [
     "PlanScene",
     "allegro_ball",
     "block_in_palm",
+    "block_in_palm_face",
     "block_in_palm_geometry",
     "panda_face_push",
     "panda_peg_in_hole",
