@@ -9,6 +9,7 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
+from .clearance import OnSurfaces
 from .face_contact import FaceContact
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
@@ -17,9 +18,11 @@ from .exceptions import (
     InputError,
     JampinError,
     NoSlipError,
+    PenetrationError,
     PlanarSystemError,
     RoleError,
     UnknownNameError,
+    UrdfError,
 )
 from .friction import (
     CriticalFriction,
@@ -67,6 +70,8 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "OnSurfaces",
+    "PenetrationError",
     "Phase",
     "PlanarSystemError",
     "Role",
@@ -77,6 +82,7 @@ __all__ = [
     "Tolerances",
     "TrajectoryReport",
     "UnknownNameError",
+    "UrdfError",
     "Verdict",
     "VertexFaceContact",
     "check_trajectory",

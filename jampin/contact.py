@@ -55,7 +55,10 @@ class BoundContacts:
         locate: ``locate(data) -> (points, normals)``, each shape (k, 3) in world
             coordinates [m] and unit vectors, from a ``pin.Data`` with forward
             kinematics done.
-        patches: the faces among these points (:class:`jampin.face_contact.Patch`,
+        touching: ``touching()`` after ``locate``: the pairs of collision objects
+            that no contact declares but that touch there (``"A/B"``); a source
+            without collision geometry has none.
+        patches: the faces among these points (:class:`jampin.patch.Patch`,
             in point order, each over consecutive points); every other point is a
             point contact.
     """
@@ -66,6 +69,7 @@ class BoundContacts:
     modes: tuple[Mode, ...]
     mu: np.ndarray
     locate: Callable[[pin.Data], tuple[np.ndarray, np.ndarray]] = field(repr=False)
+    touching: Callable[[], tuple[str, ...]] = field(default=tuple, repr=False)
     patches: tuple = ()
 
     def __len__(self) -> int:

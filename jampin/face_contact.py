@@ -130,5 +130,5 @@ class FaceContact:
             (mode,) * k,
             np.full(k, check_mu(self.mu, self.name)),
             locate,
-            (patch,),
+            patches=(patch,),
         )

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from test_scene_file import assert_same_result
 
-from jampin import ContactError, ContactPair, FaceContact, GeometryContacts, JamAnalyzer, Verdict
+from jampin import ContactError, ContactPair, FaceContact, GeometryContacts, JamAnalyzer, OnSurfaces, Verdict
 from jampin.scene_file import bundled_files, load
 from jampin.scenes import panda_face_push
 from jampin.scenes.panda_face_push import BOX, FENCE_Y, face_push_contacts
@@ -40,7 +40,9 @@ def test_geometry_face_equals_explicit_face(scene):
     corners = [(-half[0], -half[1], -half[2]), (half[0], -half[1], -half[2]), (half[0], half[1], -half[2]), (-half[0], half[1], -half[2])]
     explicit = FaceContact("table", "box", corners, "universe", (0, 0, 1), (0, 0, 0), mu=0.3, touch_tolerance=1e-7)
     others = [c for c in _sources(scene) if not isinstance(c, GeometryContacts)]
-    twin = JamAnalyzer(analyzer.model, [*others, explicit], roles=dict(analyzer.partition.joint_roles))
+    checked = OnSurfaces(panda_push_world(BOX).geometry, [explicit], touch_tolerance=1e-7)  # keeps the face
+    twin = JamAnalyzer(analyzer.model, [*others, checked], roles=dict(analyzer.partition.joint_roles))
+    assert twin.intensity_labels == analyzer.intensity_labels
     for s in S_VALUES:
         point = scene.plan(float(s))
         a = scene.analyze(float(s))

@@ -5,10 +5,11 @@ z ≤ 0): coal finds its bottom face as a patch of 4 corners, which
 ``ContactPair(..., points="face")`` makes one sliding :class:`jampin.FaceContact`
 (3 rows: normal translation and two tilt rates). The box's back face slides
 along a fence (the plane y = ``FENCE_Y``; two sliding points, which fix its
-sideways motion and its turning), and the Panda's left fingertip (the lowest
-front corner of ``panda_leftfinger_3``) pushes its left face while sliding up
+sideways motion and its turning), and the Panda's left fingertip (the leading
+corner of ``panda_leftfinger_3``) pushes its left face while sliding up
 it towards the fence: the hand moves along (1, ``slant``, 0), fingers pointing
-down, fingers held.
+down (tipped forward and turned a little, so that only that corner of the hand
+touches the box), fingers held.
 
 Rows 3 (face) + 2 (fence) + 1 (fingertip) = 6 box coordinates; all nine Panda
 joints are position-controlled. The plan is parametrized by the hand's
@@ -44,7 +45,9 @@ BOX = Grasp(size=(0.1, 0.1, 0.06), mass=0.3)
 FENCE_Y = 0.08  # [m] the fence plane y = FENCE_Y; the box's back face slides on it
 PUSH_HEIGHT = 0.02  # [m] height of the fingertip corner above the table
 OPENING = 0.01  # [m] both fingers held at this opening
-DOWN = pin.rpy.rpyToMatrix(np.pi, 0.0, 0.0)  # hand orientation: fingers pointing down
+# Hand orientation: fingers down, tipped 0.15 rad forward and turned 0.1 rad about z, so that
+# one corner of the left fingertip leads and no other part of the hand reaches the box.
+DOWN = pin.rpy.rpyToMatrix(0.0, 0.0, 0.1) @ pin.rpy.rpyToMatrix(0.0, -0.15, 0.0) @ pin.rpy.rpyToMatrix(np.pi, 0.0, 0.0)
 
 
 def panda_face_push(
@@ -125,10 +128,9 @@ def face_push_contacts(world, mu_table: float, mu_fence: float, mu_finger: float
 
 
 def fingertip_in_hand(world) -> np.ndarray:
-    """The left fingertip's lowest front corner in the hand frame [m] at the held opening."""
+    """The left fingertip's corner that leads in world +x, in the hand frame [m] at the held opening."""
     corners = tip_corners_in_hand(world, OPENING)[LEFT_TIP]
-    lowest = corners[np.isclose(corners[:, 2], corners[:, 2].max())]  # hand z points down
-    return lowest[np.argmax(lowest[:, 0])]
+    return corners[np.argmax((corners @ DOWN.T)[:, 0])]
 
 
 def fingertip_in_finger(world, tip_in_hand: np.ndarray) -> np.ndarray:
@@ -143,5 +145,5 @@ def fingertip_in_finger(world, tip_in_hand: np.ndarray) -> np.ndarray:
 
 
 def hand_target(tip: np.ndarray, tip_in_hand: np.ndarray) -> pin.SE3:
-    """The hand pose, fingers down, that puts the fingertip corner at world ``tip``."""
+    """The hand pose, oriented ``DOWN``, that puts the fingertip corner at world ``tip``."""
     return pin.SE3(DOWN, tip - DOWN @ tip_in_hand)
