@@ -12,10 +12,10 @@ import pinocchio as pin
 from .batch import BatchResult
 from .certificate import MarginPrograms, decide_batch
 from .contact import ContactSource, Mode, bind_all, finite_vector
-from .patch import all_face_states, centres_of_pressure, face_of, placed_patches, refuse_planar_polygons, spinning_faces
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
+from .patch import all_face_states, centres_of_pressure, face_of, placed_patches, refuse_planar_polygons, spinning_faces
 from .result import JamResult
 from .roles import Role, partition_roles
 from .stability import (

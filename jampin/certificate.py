@@ -1,4 +1,4 @@
-"""Deciding Theorem 1 with a proof that numpy alone can re-check (DESIGN.md §5).
+"""Deciding Theorem 1 with a proof that numpy alone can re-check (docs/theory.md §5).
 
 Let ``N`` be ``X E_J M`` with rows scaled to unit norm, its first ``n_y``
 columns free (``c_y``) and the rest sign-constrained (``c_z ≥ 0``).
@@ -18,13 +18,23 @@ problem can get both.
 
 from __future__ import annotations
 
-import time
+import functools
 from dataclasses import dataclass
 
-import clarabel
 import numpy as np
-from scipy import sparse
 
+from . import solvers
+from .motzkin import (
+    VERTEX_LIMIT,
+    _certificate_from_duals,
+    certificate_residual,
+    certificate_support,
+    nonnegative_certificate,
+    refine_certificate,
+    vertex_certificate,
+    vertex_subsets,
+)
+from .solvers import LinearProgram, SolverCache
 from .tolerances import Tolerances
 from .verdict import Verdict
 
@@ -39,7 +49,8 @@ class Decision:
         witness: ``c = [c_y; c_z]`` with ``c_z ≥ 0`` and ``X E_J M c > 0`` (possible only).
         certificate: ``λ`` over the rows of the *normalized* matrix (impossible only).
         proof_value: the verified witness margin, or the certificate residual δ.
-        method: ``"rows"`` (exact row test, no LP) or ``"lp"`` (Clarabel).
+        method: ``"rows"`` (exact row test, no LP), ``"vertices"`` (a certificate at a
+            vertex of the Motzkin system, found by enumeration, no LP) or ``"lp"`` (Clarabel).
         solver_status: Clarabel's status when the LP ran, else None.
         solve_seconds: time spent in the solver [s].
     """
@@ -61,14 +72,6 @@ def witness_margin(normalized: np.ndarray, n_y: int, witness: np.ndarray) -> flo
     return float(np.min(normalized @ witness))
 
 
-def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
-    """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
-    if not np.all(np.isfinite(weights)) or np.any(weights < 0.0) or abs(weights.sum() - 1.0) > 1e-12:
-        return np.inf
-    combination = normalized.T @ weights
-    return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
-
-
 def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
     """Each row's own best value over the box (any leading stack axes): ``‖N_y,j‖₁ + Σ max(N_z,j, 0)``.
 
@@ -80,8 +83,24 @@ def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
     )
 
 
+__all__ = [
+    "BatchDecision",
+    "Decision",
+    "MarginPrograms",
+    "certificate_residual",
+    "certificate_support",
+    "decide",
+    "decide_batch",
+    "margin_problem",
+    "nonnegative_certificate",
+    "refine_certificate",
+    "row_margins",
+    "vertex_certificate",
+    "witness_margin",
+]
+
 VERDICT_CODES = tuple(Verdict)  # verdict code i is VERDICT_CODES[i]
-METHODS = ("rows", "lp", "stability")
+METHODS = ("rows", "lp", "stability", "vertices")
 
 
 @dataclass(frozen=True)
@@ -197,6 +216,9 @@ def decide_batch(
     status: list = [None] * count
     needs_lp = ~impossible & ~single & rows.any(axis=1)
     if needs_lp.any():
+        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
+        needs_lp &= verdict == 2
+    if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
             decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
             verdict[i] = VERDICT_CODES.index(decision.verdict)
@@ -208,6 +230,49 @@ def decide_batch(
                 certificate[i] = 0.0
                 certificate[i, rows[i]] = decision.certificate
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
+
+
+def _decide_by_vertices(
+    normalized: np.ndarray,
+    rows: np.ndarray,
+    n_y: int,
+    tolerances: Tolerances,
+    candidates: np.ndarray,
+    verdict: np.ndarray,
+    margin: np.ndarray,
+    certificate: np.ndarray,
+    proof: np.ndarray,
+    method: np.ndarray,
+) -> None:
+    """Certificates at vertices (:func:`jampin.kernel.vertex_certificates`) for small systems.
+
+    Writes ``impossible`` where one is found and re-checked by numpy
+    (:func:`certificate_residual`); leaves the others (still undetermined) to the LP.
+    """
+    sizes = rows.sum(axis=1)
+    width = normalized.shape[2]
+    small = [
+        i for i in np.flatnonzero(candidates) if vertex_subsets(int(sizes[i]), width, n_y) <= VERTEX_LIMIT
+    ]
+    if not small:
+        return
+    from . import kernel  # numba loads its compiled cache only when a system needs it
+
+    systems = np.array(small, dtype=np.int64)
+    found = kernel.vertex_certificates(
+        np.ascontiguousarray(normalized, dtype=float),
+        np.ascontiguousarray(rows, dtype=bool),
+        int(n_y),
+        float(tolerances.certificate_residual),
+        systems,
+    )
+    for weights, i in zip(found, small):
+        if not np.isfinite(weights).all():
+            continue
+        residual = certificate_residual(normalized[i][rows[i]], n_y, weights[rows[i]])
+        if residual <= tolerances.certificate_residual:  # the numpy re-check decides
+            verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
+            certificate[i] = weights
 
 
 def _checked_witness(
@@ -226,99 +291,54 @@ def _checked_witness(
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, claimed, method, status, seconds)
 
 
-def margin_program(normalized: np.ndarray, n_y: int):
-    """The margin LP in Clarabel's form: variables ``[c, t]``, minimize ``−t``.
+@functools.lru_cache(maxsize=256)
+def _margin_constants(m: int, k: int, n_y: int) -> tuple[np.ndarray, ...]:
+    """Cost, right-hand side and bounds of the margin LP (read-only, shared by identity)."""
+    cost = np.zeros(k + 1)
+    cost[k] = -1.0
+    lower = np.concatenate([-np.ones(n_y), np.zeros(k - n_y), [-np.inf]])
+    upper = np.concatenate([np.ones(k), [np.inf]])
+    empty = np.zeros((0, k + 1))
+    arrays = (cost, np.zeros(m), empty, np.zeros(0), lower, upper)
+    for array in arrays:
+        array.flags.writeable = False
+    return arrays
 
-    Constraints ``A x + s = b``, ``s ≥ 0``: ``t − N c ≤ 0`` (rows, whose duals
-    are the certificate), ``c ≤ 1``, ``−c_y ≤ 1``, ``−c_z ≤ 0``.
-    Returns ``(P, q, A, b, cones)``.
+
+def margin_problem(normalized: np.ndarray, n_y: int) -> LinearProgram:
+    """The margin LP: variables ``[c, t]``, minimize ``−t``.
+
+    ``t − N c ≤ 0`` (the rows, whose duals are the certificate), ``−1 ≤ c_y ≤ 1``,
+    ``0 ≤ c_z ≤ 1``, ``t`` free. ``normalized`` is N, shape (m, k).
     """
     m, k = normalized.shape
-    data, indices, indptr = _margin_csc(m, k)
-    _fill_margin_values(data, normalized)
-    b = np.concatenate([np.zeros(m), np.ones(k), np.ones(n_y), np.zeros(k - n_y)])
-    q = np.zeros(k + 1)
-    q[k] = -1.0
-    A = sparse.csc_matrix((data, indices, indptr), shape=(m + 2 * k, k + 1))
-    P = sparse.csc_matrix((k + 1, k + 1))
-    return P, q, A, b, [clarabel.NonnegativeConeT(m + 2 * k)]
+    cost, b_ub, a_eq, b_eq, lower, upper = _margin_constants(m, k, n_y)
+    a_ub = np.empty((m, k + 1))
+    np.negative(normalized, out=a_ub[:, :k])
+    a_ub[:, k] = 1.0
+    return LinearProgram(cost, a_ub, b_ub, a_eq, b_eq, lower, upper)
 
 
-class MarginPrograms:
-    """Clarabel solvers of the margin LP, set up once per shape and then updated.
-
-    The LP of :func:`margin_program` has a sparsity pattern fixed by
-    ``(rows, columns, n_y)`` when the ``−N`` block is stored dense (explicit
-    zeros kept: the CSC arrays are built here, not by scipy, which would drop
-    them). So each shape is set up once and later problems only overwrite the
-    values of ``A`` (``solver.update(A=...)``; presolve is off so updates are
-    allowed; with no infinite bounds it would remove nothing).
-    """
-
-    def __init__(self) -> None:
-        self._solvers: dict[tuple[int, int, int], tuple[object, np.ndarray]] = {}
-        self.setups = 0
-        self.updates = 0
-
-    def solve(self, normalized: np.ndarray, n_y: int):
-        """Solve the margin LP of ``normalized`` (m, k); returns Clarabel's solution."""
-        m, k = normalized.shape
-        key = (m, k, n_y)
-        entry = self._solvers.get(key)
-        if entry is None:
-            settings = clarabel.DefaultSettings()
-            settings.verbose = False
-            settings.presolve_enable = False
-            P, q, A, b, cones = margin_program(normalized, n_y)
-            data = A.data  # the solver keeps this pattern; later problems overwrite its values
-            solver = clarabel.DefaultSolver(P, q, A, b, cones, settings)
-            self._solvers[key] = (solver, data)
-            self.setups += 1
-            return solver.solve()
-        solver, data = entry
-        _fill_margin_values(data, normalized)
-        solver.update(A=data)
-        self.updates += 1
-        return solver.solve()
-
-
-def _margin_csc(m: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """CSC arrays of the margin LP's A with every entry of the ``−N`` block stored."""
-    indices = np.concatenate(
-        [np.concatenate([np.arange(m), [m + j, m + k + j]]) for j in range(k)] + [np.arange(m)]
-    ).astype(np.int64)
-    indptr = np.concatenate([np.arange(k + 1) * (m + 2), [k * (m + 2) + m]]).astype(np.int64)
-    data = np.ones(len(indices))
-    data[: k * (m + 2)].reshape(k, m + 2)[:, m + 1] = -1.0
-    return data, indices, indptr
-
-
-def _fill_margin_values(data: np.ndarray, normalized: np.ndarray) -> None:
-    m, k = normalized.shape
-    data[: k * (m + 2)].reshape(k, m + 2)[:, :m] = -normalized.T
+class MarginPrograms(SolverCache):
+    """The analyzer's Clarabel setups of the margin LP, one per shape (a :class:`SolverCache`)."""
 
 
 def _decide_by_lp(
-    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: MarginPrograms | None = None
+    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: SolverCache | None = None
 ) -> Decision:
+    """The margin LP (Clarabel), its witness or certificate re-checked here by numpy."""
     m, k = normalized.shape
-    start = time.perf_counter()
-    if programs is None:
-        settings = clarabel.DefaultSettings()
-        settings.verbose = False
-        solution = clarabel.DefaultSolver(*margin_program(normalized, n_y), settings).solve()
-    else:
-        solution = programs.solve(normalized, n_y)
-    seconds = time.perf_counter() - start
-    status = str(solution.status)
-    x, z = np.asarray(solution.x), np.asarray(solution.z)
+    solution = solvers.solve(margin_problem(normalized, n_y), programs)
+    seconds = solution.setup_seconds + solution.solve_seconds
+    status = solution.raw_status
+    x = solution.x
     if x.shape != (k + 1,) or not np.isfinite(x).all():
         return Decision(Verdict.UNDETERMINED, np.nan, None, None, np.inf, "lp", status, seconds)
     witness = np.clip(x[:k], -1.0, 1.0)
     witness[n_y:] = np.maximum(witness[n_y:], 0.0)
     if witness_margin(normalized, n_y, witness) >= tolerances.witness_margin:
         return _checked_witness(normalized, n_y, witness, tolerances, "lp", status, seconds, x[k])
-    certificate = _certificate_from_duals(normalized, n_y, z[:m])
+    certificate = _certificate_from_duals(normalized, n_y, solution.ub_duals)
     residual = certificate_residual(normalized, n_y, certificate)
     if not residual <= tolerances.certificate_residual:
         for polished in (refine_certificate(normalized, n_y, certificate), nonnegative_certificate(normalized, n_y)):
@@ -329,71 +349,3 @@ def _decide_by_lp(
         return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, residual, "lp", status, seconds)
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)
 
-
-def _certificate_from_duals(normalized: np.ndarray, n_y: int, duals: np.ndarray) -> np.ndarray:
-    weights = np.maximum(np.nan_to_num(duals, nan=0.0), 0.0)
-    total = weights.sum()
-    return weights / total if total > 0 else np.full(len(weights), np.inf)
-
-
-def certificate_support(
-    matrix: np.ndarray, n_y: int, weights: np.ndarray, support: float, active: float, scale: float = 1.0
-) -> tuple[np.ndarray, np.ndarray]:
-    """Where an approximate certificate ``λ`` lives: its rows and its (nearly) active columns.
-
-    Rows with ``λ_j > support · max λ``; every free column, and the z-columns with
-    ``(Mᵀλ)_k > −active · scale`` (those a refined certificate must make zero).
-    Returns two boolean masks, over the rows and over the columns of ``matrix``.
-    """
-    rows = weights > support * weights.max()
-    combination = matrix.T @ weights
-    columns = np.ones(matrix.shape[1], dtype=bool)
-    columns[n_y:] = combination[n_y:] > -active * scale
-    return rows, columns
-
-
-def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray) -> np.ndarray:
-    """Polish an approximate certificate on its support.
-
-    Keeps the rows where ``λ`` is not negligible and the z-columns that are
-    (nearly) active, and solves ``N_Sᵀ λ_S = 0`` on those columns with
-    ``Σ λ_S = 1`` by least squares. The caller re-checks the result.
-    """
-    if not np.all(np.isfinite(approximate)):
-        return approximate
-    support, active = certificate_support(normalized, n_y, approximate, 1e-6, 1e-6)
-    system = np.vstack([normalized[support][:, active].T, np.ones(support.sum())])
-    rhs = np.zeros(system.shape[0])
-    rhs[-1] = 1.0
-    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
-    refined = np.zeros_like(approximate)
-    refined[support] = np.maximum(solution, 0.0)
-    total = refined.sum()
-    return refined / total if total > 0 else approximate
-
-
-def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
-    """A Motzkin certificate by nonnegative least squares, if one exists.
-
-    Solves ``[N_yᵀ 0; N_zᵀ I; 1ᵀ 0] [λ; s] = [0; 0; 1]`` with ``λ, s ≥ 0``
-    (``s`` the slack of ``N_zᵀλ ≤ 0``) by Lawson–Hanson NNLS, an active-set
-    method whose answer sits on a vertex-like support, so it is accurate to
-    rounding where the interior-point duals are only accurate to the solver's
-    tolerance (degenerate optima with ``t* = 0``). The caller re-checks it.
-    """
-    from scipy.optimize import nnls
-
-    m, k = normalized.shape
-    system = np.zeros((k + 1, m + k - n_y))
-    system[:k, :m] = normalized.T
-    system[n_y:k, m:] = np.eye(k - n_y)
-    system[k, :m] = 1.0
-    rhs = np.zeros(k + 1)
-    rhs[k] = 1.0
-    try:
-        solution, _ = nnls(system, rhs)
-    except (RuntimeError, ValueError):
-        return np.full(m, np.inf)
-    weights = solution[:m]
-    total = weights.sum()
-    return weights / total if total > 0 else np.full(m, np.inf)
