@@ -18,7 +18,8 @@ from .certificate import METHODS, VERDICT_CODES, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
 from .jamming_matrix import JammingMatrix
 from .result import Conditioning, JamResult
-from .stability import StabilityFailure, cone_failure
+from .failures import cone_failure
+from .stability import StabilityFailure
 from .verdict import Verdict
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -167,6 +168,10 @@ class BatchResult:
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
         result = self._result(i)
+        patches = self.analyzer.layout.patches
+        if patches:  # NaN where condition 1 or 2 failed
+            centres = {patch.name: self.centres[i, f].copy() for f, (_, _, patch) in enumerate(patches)}
+            result = replace(result, centres_of_pressure=centres)
         touching = self.touching.get(i)
         return result if not touching else replace(result, undeclared_touching=touching)
 
@@ -212,10 +217,7 @@ class BatchResult:
             analyzer.tolerances,
             seconds,
         )
-        if analyzer.layout.patches:
-            centres = {patch.name: self.centres[i, f].copy() for f, (_, _, patch) in enumerate(analyzer.layout.patches)}
-            result = replace(result, centres_of_pressure=centres)
-        if i in self.exact:  # issue 8: the rational check made when the proof was decided
+        if i in self.exact:  # the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
         return result
 
