@@ -65,6 +65,7 @@ def result_dict(result: JamResult, position_labels: Sequence[str]) -> dict[str, 
             "sliding_directions": result.sliding_directions,
             "conditioning": asdict(result.conditioning),
             "tolerances": asdict(result.tolerances),
+            "undeclared_touching": result.undeclared_touching,
             "seconds": result.seconds,
         }
     )

@@ -161,6 +161,9 @@ def result_report(result: JamResult, position_labels: Sequence[str]) -> list[str
     )
     if result.tolerances.changed():
         lines += [("tolerances  " if i == 0 else " " * 12) + part for i, part in enumerate(wrap(result.tolerances.describe(), WIDTH - 12))]
+    if result.undeclared_touching:
+        touching = "touching but not declared contacts (not analysed): " + ", ".join(result.undeclared_touching)
+        lines += [("warning     " if i == 0 else " " * 12) + part for i, part in enumerate(wrap(touching, WIDTH - 12))]
     lines += [
         f"what next   {part}" if i == 0 else f"            {part}"
         for i, part in enumerate(wrap(ADVICE[result.verdict], WIDTH - 12))

@@ -52,7 +52,9 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
             ``contacts``, ``contact_pairs``, ``roles`` or ``analysis`` is wrong.
     """
     analysis = top.child("analysis", {})
-    analysis.check_keys(("plane", "touch_tolerance", "meshes", "tolerances"))
+    analysis.check_keys(
+        ("plane", "touch_tolerance", "meshes", "tolerances", "check_undeclared", "ignored_pairs")
+    )
     plane = read_plane(analysis)
     robot = read_robot(top, name)
     model = robot.model
@@ -64,7 +66,13 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
             refuse_meshes(top, pairs, robot.geometry)
         contacts.append(
             GeometryContacts(
-                robot.geometry, pairs, analysis.number("touch_tolerance", 1e-6), plane, meshes
+                robot.geometry,
+                pairs,
+                analysis.number("touch_tolerance", 1e-6),
+                plane,
+                meshes,
+                check_undeclared=analysis.boolean("check_undeclared", True),
+                ignored_pairs=read_ignored_pairs(analysis, robot.geometry),
             )
         )
     if not contacts:
@@ -79,6 +87,25 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
         section = section_of(error, {pair.name for pair in pairs})
         raise SceneFileError(top.file, section, str(error)) from None
     return BuiltScene(analyzer, robot)
+
+
+def read_ignored_pairs(analysis: Reader, geometry: pin.GeometryModel) -> tuple[tuple[str, str], ...]:
+    """``ignored_pairs = ["A/B", ...]``: collision object pairs left out of the undeclared-pair check."""
+    names = {g.name for g in geometry.geometryObjects}
+    pairs = []
+    listed = analysis.raw("ignored_pairs", [])
+    if not isinstance(listed, list):
+        raise analysis.error("ignored_pairs", "must be an array of 'objectA/objectB' strings", listed)
+    for i, text in enumerate(listed):
+        key = f"ignored_pairs[{i}]"
+        parts = text.split("/") if isinstance(text, str) else []
+        if len(parts) != 2:
+            raise analysis.error(key, f"must be a string 'objectA/objectB', got {text!r}")
+        for part in parts:
+            if part not in names:
+                raise analysis.error(key, f"unknown collision object {part!r}; known: {', '.join(sorted(names))}")
+        pairs.append((parts[0], parts[1]))
+    return tuple(pairs)
 
 
 def read_pairs(top: Reader) -> list[ContactPair]:
@@ -260,10 +287,7 @@ def read_tolerances(reader: Reader) -> Tolerances:
     values = {}
     for key in reader.table:
         if key == "require_exact":
-            flag = reader.raw(key)
-            if not isinstance(flag, bool):
-                raise reader.error(key, "must be true or false", flag, ["true", "false"])
-            values[key] = flag
+            values[key] = reader.boolean(key)
         else:
             values[key] = reader.number(key)
     try:

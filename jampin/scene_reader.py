@@ -206,6 +206,13 @@ class Reader:
             raise self.error(key, f"must be a unit vector, has norm {norm:.6g}", self.raw(key))
         return vector
 
+    def boolean(self, key: str, default: object = MISSING) -> bool:
+        """The ``true``/``false`` at ``key`` (``default`` if absent)."""
+        flag = self.raw(key, default)
+        if not isinstance(flag, bool):
+            raise self.error(key, "must be true or false", flag, ["true", "false"])
+        return flag
+
     def child_value_string(self, values: list, key: str, choices: Sequence[str]) -> list[str]:
         """Each element of the array at ``key`` as one of ``choices``."""
         for i, value in enumerate(values):
