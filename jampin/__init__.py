@@ -9,25 +9,26 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
+from .clearance import OnSurfaces
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
+from .executor import ProcessPool, map_chunks
 from .exceptions import (
     ContactError,
     InputError,
     JampinError,
     NoSlipError,
+    PenetrationError,
     PlanarSystemError,
     RoleError,
     UnknownNameError,
+    UrdfError,
+    WorkerError,
 )
-from .friction import (
-    CriticalFriction,
-    IntervalVerdict,
-    critical_friction,
-    verdict_over_intervals,
-    with_friction,
-)
+from .friction import CriticalFriction, critical_friction, with_friction
+from .friction_box import IntervalVerdict, verdict_over_intervals
 from .jamming_matrix import JammingMatrix
+from .recipes import SceneRecipe
 from .report import plan_report
 from .result import Conditioning, JamResult
 from .role_advice import EffortProposal, explain_search, propose_efforts
@@ -65,17 +66,23 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "OnSurfaces",
+    "PenetrationError",
     "Phase",
     "PlanarSystemError",
+    "ProcessPool",
     "Role",
     "RoleAssignment",
     "RoleError",
+    "SceneRecipe",
     "StabilityFailure",
     "Sweep",
     "Tolerances",
     "TrajectoryReport",
     "UnknownNameError",
+    "UrdfError",
     "Verdict",
+    "WorkerError",
     "VertexFaceContact",
     "check_trajectory",
     "critical_friction",
@@ -83,6 +90,7 @@ __all__ = [
     "explain_search",
     "find_boundaries",
     "holding_efforts",
+    "map_chunks",
     "plan_report",
     "propose_efforts",
     "require_exact",

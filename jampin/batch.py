@@ -45,7 +45,7 @@ class BatchResult:
         row_scale: the jamming matrix's row normalization, (B, n_II).
         margin, proof_value: (B,). witness: (B, n_c). certificate: λ over the
             group-II rows (0 outside E_J), (B, n_II). method: index into
-            ``("rows", "lp", "stability")``, (B,). solver_status: length B.
+            ``("rows", "lp", "stability", "vertices")``, (B,). solver_status: length B.
         conditioning: condition numbers of A_I and Φ_I, (B, 2) (inf if not computed).
         seconds: wall-clock time of the whole batch [s].
     """
@@ -73,6 +73,7 @@ class BatchResult:
         self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
+        self.touching: dict[int, tuple[str, ...]] = {}  # undeclared collision pairs touching, per configuration
         self.seconds = 0.0
 
     def __len__(self) -> int:
@@ -163,6 +164,11 @@ class BatchResult:
 
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
+        result = self._result(i)
+        touching = self.touching.get(i)
+        return result if not touching else replace(result, undeclared_touching=touching)
+
+    def _result(self, i: int) -> JamResult:
         analyzer = self.analyzer
         condition = int(self.failed[i])
         seconds = self.seconds / max(len(self), 1)

@@ -2,7 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+import math
+import sys
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import Executor
+from contextlib import contextmanager
+from functools import partial
 
 import numpy as np
 
@@ -10,8 +16,11 @@ from .boundaries import BoundarySearch, find_boundaries
 from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, header, number, wrap
 from .result import JamResult
-from .scene_file import CONFIGURATION, SceneFile, SceneFileError
-from .sweep import Sweep, sweep
+from .executor import ProcessPool, map_chunks
+from .recipes import SceneFileSweep
+from .scene_file import CONFIGURATION, SceneFile
+from .scene_values import check_count
+from .sweep import Sweep, analyze_values, chunked, collect
 
 
 def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
@@ -32,36 +41,35 @@ def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
             f"--param {text!r}: give values, e.g. --param {name}=0.1:1.0:50 or --param {name}=0.1,0.2,0.3"
         )
     try:
+        parts = [float(p) for p in spec.split(":" if ":" in spec else ",")]
+        if not all(math.isfinite(p) for p in parts):
+            raise ValueError
         if ":" in spec:
-            parts = [float(p) for p in spec.split(":")]
             if len(parts) not in (2, 3) or not parts[0] < parts[1]:
                 raise ValueError
             samples = int(parts[2]) if len(parts) == 3 else 50
             if samples < 2 or (len(parts) == 3 and parts[2] != samples):
                 raise ValueError
-            return name, np.linspace(parts[0], parts[1], samples)
-        return name, np.array([float(p) for p in spec.split(",")])
+        else:
+            samples = len(parts)
     except ValueError:
         raise UsageError(
             f"--param {text!r}: expected {name}=LO:HI (50 samples), {name}=LO:HI:N (N >= 2 an "
-            f"integer, LO < HI) or {name}=V1,V2,..."
+            f"integer, LO < HI, all finite) or {name}=V1,V2,..."
         ) from None
+    refused = check_count(samples, "samples")
+    if refused:
+        raise UsageError(f"--param {text!r}: {refused}")
+    if ":" in spec:
+        return name, np.linspace(parts[0], parts[1], samples)
+    return name, np.array(parts)
 
 
 def sweep_function(
     file: SceneFile, parameter: str, fixed: Mapping[str, float]
 ) -> Callable[[float], JamResult]:
-    """``file.sweep_function``, its errors saying at which value of ``parameter`` they arose."""
-    analyze = file.sweep_function(parameter, fixed)
-
-    def at(s: float) -> JamResult:
-        try:
-            return analyze(s)
-        except SceneFileError as error:
-            message = f"at {parameter} = {s:.9g}: {error.message}"
-            raise SceneFileError(error.file, error.key, message) from None
-
-    return at
+    """``file.sweep_function`` (picklable), its errors saying at which value of ``parameter`` they arose."""
+    return SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
 
 
 def run_sweep(
@@ -70,36 +78,80 @@ def run_sweep(
     s_values: np.ndarray,
     fixed: Mapping[str, float],
     progress: bool | None,
+    executor: Executor | None = None,
 ) -> tuple[Sweep, list[JamResult], tuple[str, ...]]:
-    """Analyse the scene at every value of ``parameter``; keep every result."""
+    """Analyse the scene at every value of ``parameter``; keep every result.
+
+    With an ``executor`` the values go to its workers in chunks (the scene
+    file is loaded and built once per worker) and come back in order.
+    """
+    start = time.perf_counter()
     analyze = sweep_function(file, parameter, fixed)
-    results: list[JamResult] = []
-
-    def record(s: float) -> JamResult:
-        result = analyze(s)
-        results.append(result)
-        return result
-
-    swept = sweep(record, s_values, progress=progress)
+    s = np.asarray(s_values, dtype=float).ravel()
+    pieces = chunked(s, max(1, math.ceil(len(s) / 100)))
+    results = [
+        result
+        for part in map_chunks(executor, partial(analyze_values, analyze), pieces, progress=progress)
+        for result in part
+    ]
+    swept = collect(s, results, time.perf_counter() - start)
     return swept, results, file.analyzer(fixed).position_labels
 
 
+@contextmanager
+def sweep_executor(workers: int | None, scheduler: str | None) -> Iterator[Executor | None]:
+    """The executor of ``--workers N`` (a renewable process pool) or ``--scheduler ADDRESS``
+    (Dask), shut down (and the Dask client closed) on exit; None for neither."""
+    if workers is not None:
+        if workers < 1:
+            raise UsageError(f"--workers {workers}: must be at least 1")
+        with ProcessPool(workers) as pool:
+            yield pool
+        return
+    if scheduler is None:
+        yield None
+        return
+    try:
+        import distributed
+    except ImportError:
+        raise UsageError(
+            "--scheduler needs Dask's distributed scheduler: pip install 'jampin[distributed]'"
+        ) from None
+    try:
+        client = distributed.Client(scheduler, timeout=10)
+    except (OSError, ValueError, TypeError) as error:
+        raise UsageError(f"--scheduler {scheduler}: cannot connect ({error})") from None
+    with client, client.get_executor() as executor:
+        yield executor
+
+
 def boundary_search(
-    file: SceneFile, parameter: str, s_values: np.ndarray, fixed: Mapping[str, float]
+    file: SceneFile,
+    parameter: str,
+    s_values: np.ndarray,
+    fixed: Mapping[str, float],
+    swept: Sweep | None = None,
 ) -> BoundarySearch | None:
     """Where the verdict or the failed stability condition changes, each to within 1e-9.
 
     Only for a parameter swept over an interval (not a list of values or of
-    configurations); ``jampin.find_boundaries`` starts from the same samples.
+    configurations); ``jampin.find_boundaries`` starts from the same samples,
+    reusing ``swept`` when it is their sweep. Its budget follows the number of
+    brackets; should it still run out, a line on stderr says so and None is returned.
     """
     if parameter == CONFIGURATION or len(s_values) < 2:
         return None
     if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
         return None
     analyze = sweep_function(file, parameter, fixed)
-    return find_boundaries(
-        analyze, float(s_values[0]), float(s_values[-1]), tol=1e-9, samples=len(s_values)
-    )
+    lo, hi, samples = float(s_values[0]), float(s_values[-1]), len(s_values)
+    if swept is not None and not np.array_equal(swept.s, np.linspace(lo, hi, samples)):
+        swept = None
+    try:
+        return find_boundaries(analyze, lo, hi, tol=1e-9, samples=samples, initial=swept)
+    except RuntimeError as error:  # the evaluation budget: report, keep the sweep
+        print(f"jampin: boundaries not refined: {error}", file=sys.stderr)
+        return None
 
 
 def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:
@@ -196,8 +248,7 @@ def sweep_table(
         else:
             finite = matrices[i][np.isfinite(matrices[i])]
             line += number(float(finite.max()) if finite.size else np.nan, 9, 4)
-        where = ", ".join(failure.where) if failure else ""
-        lines.append(clip(f"{line}  {where}".rstrip(), WIDTH))
+        lines += where_lines(line, failure.where if failure else ())
     legend = []
     if efforts:
         legend.append(
@@ -215,6 +266,15 @@ def sweep_table(
     return lines + [
         clip(f"  {text}", WIDTH) if len(text) < WIDTH - 2 else f"  {text}" for text in legend
     ]
+
+
+def where_lines(line: str, where: Sequence[str]) -> list[str]:
+    """``line`` with the contacts ``where`` after it, or on the next lines (names never cut)."""
+    text = ", ".join(where)
+    if not text or len(line) + 2 + len(text) <= WIDTH:
+        return [f"{line}  {text}".rstrip()]
+    return [line] + [f"{'    where: ' if k == 0 else ' ' * 11}{part}"
+                     for k, part in enumerate(wrap(text, WIDTH - 11))]
 
 
 def intervals(parameter: str, result: Sweep, results: Sequence[JamResult]) -> list[str]:

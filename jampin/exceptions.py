@@ -11,7 +11,22 @@ from collections.abc import Iterable
 
 
 class JampinError(Exception):
-    """Base class of every error jampin raises on purpose."""
+    """Base class of every error jampin raises on purpose.
+
+    Errors pickle with their fields, so that an error raised in a worker
+    process (see :mod:`jampin.executor`) reaches the caller unchanged.
+    """
+
+    def __reduce__(self) -> tuple[object, ...]:
+        return _rebuild, (type(self), self.args, self.__dict__)
+
+
+def _rebuild(cls: type, args: tuple, fields: dict) -> JampinError:
+    """An error of class ``cls`` with ``args`` and ``fields``, without calling its ``__init__``."""
+    error = cls.__new__(cls)
+    error.args = args
+    error.__dict__.update(fields)
+    return error
 
 
 class UnknownNameError(JampinError, KeyError):
@@ -94,3 +109,53 @@ class PlanarSystemError(JampinError):
     def __init__(self, message: str, plane_normal: object = None) -> None:
         self.plane_normal = plane_normal
         super().__init__(message)
+
+
+class UrdfError(InputError):
+    """A URDF that jampin refuses to hand to Pinocchio (too large, unsound numbers, missing meshes).
+
+    Attributes:
+        path: the URDF file.
+    """
+
+    def __init__(self, path: object, message: str) -> None:
+        self.path = path
+        super().__init__(f"URDF {str(path)!r}", message)
+
+
+class PenetrationError(JampinError, ValueError):
+    """Two collision objects that no contact declares penetrate: the geometry contradicts the contacts.
+
+    Attributes:
+        object_a, object_b: the geometry object names.
+        depth: penetration depth [m] (> 0).
+        tolerance: the touch tolerance it exceeds [m].
+    """
+
+    def __init__(self, object_a: str, object_b: str, depth: float, tolerance: float) -> None:
+        self.object_a, self.object_b = object_a, object_b
+        self.depth, self.tolerance = depth, tolerance
+        super().__init__(
+            f"collision objects {object_a!r} and {object_b!r} penetrate by {depth:.6g} m (touch "
+            f"tolerance {tolerance:g} m) but are not a declared contact: the analysis would ignore "
+            "the force between them; declare the contact, move the bodies apart, or list the pair "
+            "in ignored_pairs if it is not a real contact"
+        )
+
+
+class WorkerError(JampinError):
+    """Work sent to an executor was lost: a worker process died and could not be replaced.
+
+    Attributes:
+        chunk: index of the chunk that was lost.
+        done: how many chunks had completed.
+        total: how many chunks there were.
+    """
+
+    def __init__(self, chunk: int, done: int, total: int, cause: str) -> None:
+        self.chunk = chunk
+        self.done = done
+        self.total = total
+        super().__init__(
+            f"chunk {chunk} of {total} was lost ({done} done): {cause}"
+        )

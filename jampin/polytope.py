@@ -26,6 +26,9 @@ from dataclasses import dataclass, field
 
 import coal
 import numpy as np
+from scipy.spatial import cKDTree
+
+from .polygon import intersect_features
 
 
 @dataclass(frozen=True)
@@ -104,14 +107,77 @@ def convex_polytope(convex: coal.Convex) -> Polytope:
 
 
 def unique_directions(directions: np.ndarray, signed: bool, tolerance: float = 1e-9) -> np.ndarray:
-    """Unit directions with (near-)duplicates removed; ``signed=False`` also merges ±d."""
-    kept: list[np.ndarray] = []
-    for direction in directions:
-        if not signed and direction[np.argmax(np.abs(direction))] < 0.0:
-            direction = -direction
-        if all(np.linalg.norm(direction - other) > tolerance for other in kept):
-            kept.append(direction)
-    return np.array(kept).reshape(-1, 3)
+    """Unit directions with (near-)duplicates removed; ``signed=False`` also merges ±d.
+
+    Each direction is kept unless an earlier kept one lies within ``tolerance``;
+    neighbours are found with a k-d tree, so the cost is O(n log n).
+    """
+    directions = np.asarray(directions, dtype=float).reshape(-1, 3)
+    if not signed:
+        leading = directions[np.arange(len(directions)), np.argmax(np.abs(directions), axis=1)]
+        directions = np.where((leading < 0.0)[:, None], -directions, directions)
+    if len(directions) < 2:
+        return directions.copy()
+    neighbours = cKDTree(directions).query_ball_point(directions, tolerance)
+    dropped = np.zeros(len(directions), dtype=bool)
+    kept = []
+    for index, close in enumerate(neighbours):
+        if dropped[index]:
+            continue
+        kept.append(index)
+        dropped[close] = True
+    return directions[kept]
+
+
+#: A mesh's convex hull is used with at most this many vertices (the largest hull of a
+#: collision mesh of example-robot-data 6 outside z1's gripper has 220).
+MAX_HULL_VERTICES = 256
+#: ... and is computed from at most this many distinct mesh vertices (qhull takes ~1 s).
+MAX_HULL_INPUT = 100_000
+
+
+#: Two polytopes are searched for their contact only if their edge directions give at
+#: most this many cross products (each a candidate axis projected on every vertex).
+MAX_EDGE_PAIRS = 10_000
+
+
+def check_edge_pairs(a: Polytope, b: Polytope) -> str | None:
+    """Why the contact of ``a`` and ``b`` would be too costly to search, or None."""
+    if a.halfspace or b.halfspace or len(a.edges) * len(b.edges) <= MAX_EDGE_PAIRS:
+        return None
+    return (
+        f"the two convex shapes have {len(a.edges)} and {len(b.edges)} edge directions, whose "
+        f"{len(a.edges) * len(b.edges)} pairs exceed the {MAX_EDGE_PAIRS} the exact contact search "
+        "takes; use a primitive (box, sphere, ...) for one of them or simpler meshes"
+    )
+
+
+def bounded_hull(vertices: np.ndarray, name: str) -> coal.ConvexBase:
+    """The convex hull of a mesh's vertices [m], shape (n, 3), in bounded time.
+
+    Raises:
+        ValueError: naming ``name``, when the mesh has more than ``MAX_HULL_INPUT``
+            distinct vertices or its hull more than ``MAX_HULL_VERTICES`` (the
+            contact search grows with the hull's edges squared), or is flat.
+    """
+    points = np.unique(np.asarray(vertices, dtype=float).reshape(-1, 3), axis=0)
+    if len(points) > MAX_HULL_INPUT:
+        raise ValueError(
+            f"mesh {name!r} has {len(points)} distinct vertices, more than the {MAX_HULL_INPUT} "
+            "whose convex hull jampin computes; simplify the mesh or model the part with primitives"
+        )
+    if len(points) < 4 or np.linalg.matrix_rank(points[1:] - points[0], tol=1e-12) < 3:
+        raise ValueError(f"mesh {name!r} is flat or degenerate: it has no solid convex hull")
+    stacked = coal.StdVec_Vec3s()
+    stacked.extend(points)
+    hull = coal.ConvexBase.convexHull(stacked, True, None)
+    if hull.num_points > MAX_HULL_VERTICES:
+        raise ValueError(
+            f"the convex hull of mesh {name!r} has {hull.num_points} vertices, more than the "
+            f"{MAX_HULL_VERTICES} jampin uses; simplify the mesh (e.g. a decimated collision mesh) "
+            "or model the part with primitives"
+        )
+    return hull
 
 
 @dataclass(frozen=True)
@@ -275,155 +341,3 @@ def plane_basis(normal: np.ndarray) -> np.ndarray:
     length = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
     t0, t1, t2 = t[0] / length, t[1] / length, t[2] / length
     return np.array([[t0, n1 * t2 - n2 * t1], [t1, n2 * t0 - n0 * t2], [t2, n0 * t1 - n1 * t0]])
-
-
-Point2 = tuple[float, float]
-
-
-def intersect_features(
-    feature_a: np.ndarray | None, feature_b: np.ndarray | None, tolerance: float
-) -> np.ndarray:
-    """Vertices of the intersection of two convex features in the contact plane, shape (k, 2).
-
-    A feature is its vertices in plane coordinates (a point, a segment or a
-    polygon), or None for a half-space's whole plane. The 2D work is done on
-    Python floats: with at most a few dozen vertices that is far cheaper than
-    numpy calls.
-    """
-    hull_a = None if feature_a is None else hull_2d(feature_a.tolist(), tolerance)
-    hull_b = None if feature_b is None else hull_2d(feature_b.tolist(), tolerance)
-    if hull_a is None:
-        result = hull_b
-    elif hull_b is None or len(hull_a) == 1:
-        result = hull_a
-    elif len(hull_b) == 1:
-        result = hull_b
-    elif len(hull_a) >= 3 and len(hull_b) >= 3:
-        result = dedupe(clip_polygon(hull_b, hull_a, tolerance), tolerance)
-    elif len(hull_a) == 2 and len(hull_b) == 2:
-        result = segment_segment(hull_a, hull_b, tolerance)
-    else:
-        segment, polygon = (hull_a, hull_b) if len(hull_a) == 2 else (hull_b, hull_a)
-        result = clip_segment(segment, polygon, tolerance)
-    return np.array(result, dtype=float).reshape(-1, 2)
-
-
-def hull_2d(points: list[list[float]], tolerance: float) -> list[Point2]:
-    """Convex hull of 2D points, counter-clockwise, collinear points dropped.
-
-    Returns one point when all lie within ``tolerance`` of each other and the
-    two extreme points when they are collinear within ``tolerance``.
-    """
-    unique = dedupe([(p[0], p[1]) for p in points], tolerance)
-    if len(unique) <= 2:
-        return unique
-    ordered = sorted(unique)
-
-    def half(sequence: list[Point2]) -> list[Point2]:
-        chain: list[Point2] = []
-        for px, py in sequence:
-            while len(chain) >= 2:
-                (ox, oy), (ax, ay) = chain[-2], chain[-1]
-                left = (ax - ox) * (py - oy) - (ay - oy) * (px - ox)
-                if left > tolerance * math.hypot(px - ox, py - oy):
-                    break
-                chain.pop()
-            chain.append((px, py))
-        return chain
-
-    hull = half(ordered)[:-1] + half(ordered[::-1])[:-1]
-    if len(hull) < 3:
-        return extreme_pair(unique)
-    return hull
-
-
-def distance(first: Point2, second: Point2) -> float:
-    """Euclidean distance of two 2D points."""
-    return math.hypot(first[0] - second[0], first[1] - second[1])
-
-
-def turn(o: Point2, a: Point2, b: Point2) -> float:
-    """z component of ``(a − o) × (b − o)`` (positive for a left turn)."""
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-
-def extreme_pair(points: list[Point2]) -> list[Point2]:
-    """The two points farthest apart, in their input order."""
-    pairs = [(distance(p, q), i, j) for i, p in enumerate(points) for j, q in enumerate(points) if i < j]
-    _, i, j = max(pairs)
-    return [points[i], points[j]]
-
-
-def dedupe(points: list[Point2], tolerance: float) -> list[Point2]:
-    """Points with those within ``tolerance`` of an earlier one removed, order kept."""
-    kept: list[Point2] = []
-    for x, y in points:
-        for kx, ky in kept:
-            if abs(x - kx) <= tolerance and abs(y - ky) <= tolerance and math.hypot(x - kx, y - ky) <= tolerance:
-                break
-        else:
-            kept.append((x, y))
-    return kept
-
-
-def signed_offset(start: Point2, end: Point2, point: Point2) -> float:
-    """Distance of ``point`` to the left of the directed line ``start → end``."""
-    return turn(start, end, point) / distance(start, end)
-
-
-def clip_polygon(subject: list[Point2], clip: list[Point2], tolerance: float) -> list[Point2]:
-    """Sutherland–Hodgman: ``subject`` clipped by the convex CCW polygon ``clip``."""
-    output = subject
-    for k in range(len(clip)):
-        if not output:
-            break
-        start, end = clip[k], clip[(k + 1) % len(clip)]
-        inside = [signed_offset(start, end, p) for p in output]
-        kept: list[Point2] = []
-        for i, point in enumerate(output):
-            j = (i + 1) % len(output)
-            if inside[i] >= -tolerance:
-                kept.append(point)
-            if (inside[i] >= -tolerance) != (inside[j] >= -tolerance):
-                fraction = inside[i] / (inside[i] - inside[j])
-                other = output[j]
-                kept.append(
-                    (point[0] + fraction * (other[0] - point[0]), point[1] + fraction * (other[1] - point[1]))
-                )
-        output = kept
-    return output
-
-
-def clip_segment(segment: list[Point2], polygon: list[Point2], tolerance: float) -> list[Point2]:
-    """The part of ``segment`` inside the convex CCW ``polygon``, as its endpoints."""
-    (x0, y0), (x1, y1) = segment
-    low, high = 0.0, 1.0
-    for k in range(len(polygon)):
-        start, end = polygon[k], polygon[(k + 1) % len(polygon)]
-        inside_start = signed_offset(start, end, (x0, y0))
-        rate = signed_offset(start, end, (x1, y1)) - inside_start
-        if abs(rate) < 1e-15:
-            continue
-        bound = -(inside_start + tolerance) / rate
-        if rate > 0.0:
-            low = max(low, bound)
-        else:
-            high = min(high, bound)
-    ends = [(x0 + t * (x1 - x0), y0 + t * (y1 - y0)) for t in (max(low, 0.0), min(high, 1.0))]
-    return dedupe(ends, tolerance)
-
-
-def segment_segment(first: list[Point2], second: list[Point2], tolerance: float) -> list[Point2]:
-    """Intersection of two segments: their crossing point, or the overlap's endpoints."""
-    (ax, ay), (bx, by) = first
-    (cx, cy), (dx, dy) = second
-    d1, d2 = (bx - ax, by - ay), (dx - cx, dy - cy)
-    cross_value = d1[0] * d2[1] - d1[1] * d2[0]
-    length_1, length_2 = math.hypot(*d1), math.hypot(*d2)
-    if abs(cross_value) > tolerance * min(length_1, length_2):
-        along = ((cx - ax) * d2[1] - (cy - ay) * d2[0]) / cross_value
-        return [(ax + along * d1[0], ay + along * d1[1])]
-    ux, uy = d1[0] / length_1, d1[1] / length_1
-    ends = [(cx - ax) * ux + (cy - ay) * uy, (dx - ax) * ux + (dy - ay) * uy]
-    low, high = max(0.0, min(ends)), min(length_1, max(ends))
-    return dedupe([(ax + low * ux, ay + low * uy), (ax + high * ux, ay + high * uy)], tolerance)

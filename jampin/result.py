@@ -55,13 +55,16 @@ class JamResult:
         certificate: for ``impossible``, ``λ ≥ 0`` with ``Σλ = 1``,
             ``(X E_J M)_yᵀ λ = 0`` and ``(X E_J M)_zᵀ λ ≤ 0``, up to ``proof_value``; else None.
         proof_value: the witness's normalized margin, or the certificate's residual δ.
-        method: how the verdict was reached: ``"rows"``, ``"lp"`` or ``"stability"``.
+        method: how the verdict was reached: ``"rows"``, ``"vertices"`` (a certificate at a
+            vertex of the Motzkin system, no LP), ``"lp"`` or ``"stability"``.
         solver_status: Clarabel's status if the LP ran.
         conditioning: condition numbers of ``A_I`` and ``Φ_I``.
         tolerances: the tolerances used.
         seconds: wall-clock time of the analysis [s].
         exact: the exact rational check of the proof (:class:`jampin.exact.ExactProof`)
             when ``tolerances.require_exact`` was set; else None.
+        undeclared_touching: collision object pairs ``"A/B"`` that touch at this
+            configuration but are no declared contact (their forces are not analysed).
     """
 
     verdict: Verdict
@@ -83,6 +86,7 @@ class JamResult:
     tolerances: Tolerances = field(default_factory=Tolerances)
     seconds: float = 0.0
     exact: ExactProof | None = None
+    undeclared_touching: tuple[str, ...] = ()
 
     def verify(self, exact: bool = False) -> bool:
         """Re-check the proof with numpy: True iff the verdict's proof holds.
@@ -141,6 +145,11 @@ class JamResult:
             lines.append(
                 "neither a witness nor a certificate could be verified "
                 f"(solver status {self.solver_status}); treat jamming as possible"
+            )
+        if self.undeclared_touching:
+            lines.append(
+                "touching but not declared contacts (not analysed): "
+                + ", ".join(self.undeclared_touching)
             )
         if self.exact is not None:
             lines.append(f"exact check: {'holds' if self.exact.holds else 'FAILS'} ({self.exact.detail})")

@@ -33,16 +33,16 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import clarabel
 import numpy as np
 import pinocchio as pin
-from scipy import sparse
 
+from . import solvers
 from .analyzer import JamAnalyzer, JointValues
 from .contact import Mode
 from .exceptions import InputError
 from .result import JamResult
 from .roles import Role
+from .solvers import LinearProgram, Status
 
 if TYPE_CHECKING:  # pragma: no cover
     from .compliance import ComplianceSearch
@@ -199,16 +199,11 @@ def _cone_rows(analyzer: JamAnalyzer, c0: np.ndarray, gain: np.ndarray) -> tuple
 
 
 def _solve(p_size: int, cost: np.ndarray, g: np.ndarray, h: np.ndarray):
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    solver = clarabel.DefaultSolver(
-        sparse.csc_matrix((p_size, p_size)), cost, sparse.csc_matrix(g), h,
-        [clarabel.NonnegativeConeT(len(h))], settings,
-    )
-    solution = solver.solve()
-    if solution.status != clarabel.SolverStatus.Solved:
+    """``argmin costᵀx`` s.t. ``g x ≤ h`` (:mod:`jampin.solvers`), or None unless solved."""
+    solution = solvers.solve(LinearProgram.build(cost, g, h))
+    if solution.status is not Status.SOLVED or solution.x.shape != (p_size,):
         return None
-    return np.asarray(solution.x)
+    return solution.x
 
 
 def _max_slack(g: np.ndarray, h: np.ndarray, start: np.ndarray, bounds: np.ndarray):

@@ -219,8 +219,10 @@ def test_sweep_progress_bar_only_on_a_terminal():
     shown = os.read(controller, 65536).decode()
     os.close(controller)
     assert run.returncode == 0
-    assert "sweep [##############################] 40/40" in shown
-    assert "sweep [" not in run.stdout
+    final = shown.replace("\r", "\n").strip().splitlines()[-1]
+    assert final.startswith("sweep: 100%") and "40/40" in final  # tqdm: done, count
+    assert "config/s]" in final  # and the rate
+    assert "sweep:" not in run.stdout
 
 
 # -- scenes ------------------------------------------------------------------------
@@ -265,7 +267,11 @@ def test_describe_shows_names_roles_and_places():
             ('finger_joint = "position"', 'finger = "position"'),
             "roles.finger: no joint with velocity coordinates of this name (got 'finger'); valid: block_planar, finger_joint",
         ),
-        (("[plan]", "[plans]"), "plans: unknown key; valid: scene, parameters, robot"),
+        (
+            ("[plan]", "[plans]"),
+            "plans: unknown key (did you mean 'plan'?); missing required 'plan'; "
+            "valid: scene, parameters, robot",
+        ),
     ],
 )
 def test_broken_scene_files_exit_2(tmp_path, replace, message):
