@@ -222,6 +222,7 @@ def jamming_rows(
     conversion_two: np.ndarray,
     wrench_one_inverse_conversion: np.ndarray,
     signs: np.ndarray,
+    intensity_scale: np.ndarray,
     keep: np.ndarray,
     condition: np.ndarray,
     zero_row: float,
@@ -233,7 +234,7 @@ def jamming_rows(
     ``keep``) and the division by the row norms (1 where a row is zero), as the
     analysis does them. Shapes: ``wrench_two`` (B, n_J, m), ``conversion_two``
     (B, n_J, n_c), ``wrench_one_inverse_conversion`` (B, m, n_c), ``signs`` and
-    ``keep`` (B, n_J), ``condition`` (B,). Returns ``(values (B, n_J, n_c),
+    ``keep`` (B, n_J), ``intensity_scale`` (B, m), ``condition`` (B,). Returns ``(values (B, n_J, n_c),
     row_scale (B, n_J), noise (B, n_J) bool, normalized (B, n_J, n_c))``.
     """
     count, rows, m = wrench_two.shape
@@ -242,23 +243,34 @@ def jamming_rows(
     normalized = np.empty((count, rows, width))
     row_scale = np.empty((count, rows))
     noise = np.zeros((count, rows), dtype=np.bool_)
+    right = np.empty(width)  # ‖(C Φ_I⁻¹ Φʸᶻ_I)_c‖ per column
     for b in range(count):
+        for c in range(width):
+            total = 0.0
+            for i in range(m):
+                scaled = wrench_one_inverse_conversion[b, i, c] * intensity_scale[b, i]
+                total += scaled * scaled
+            right[c] = np.sqrt(total)
         for j in range(rows):
+            left = 0.0  # ‖(Φ_II C⁻¹)_j‖
+            for i in range(m):
+                scaled = wrench_two[b, j, i] / intensity_scale[b, i]
+                left += scaled * scaled
+            left = np.sqrt(left)
             norm = 0.0
             size = 0.0
             for c in range(width):
                 through = 0.0
-                magnitude = abs(conversion_two[b, j, c])
                 for i in range(m):
                     through += wrench_two[b, j, i] * wrench_one_inverse_conversion[b, i, c]
-                    magnitude += abs(wrench_two[b, j, i]) * abs(wrench_one_inverse_conversion[b, i, c])
+                magnitude = abs(conversion_two[b, j, c]) + left * right[c]
                 value = -signs[b, j] * (conversion_two[b, j, c] - through)
                 values[b, j, c] = value
                 norm += value * value
                 size += magnitude * magnitude
             norm, size = np.sqrt(norm), np.sqrt(size)
             floor = zero_row * size * max(condition[b], 1.0)
-            noise[b, j] = keep[b, j] and norm <= floor and size > 0.0
+            noise[b, j] = keep[b, j] and not norm > floor and size != 0.0
             scale = norm if norm > 0.0 else 1.0
             row_scale[b, j] = scale
             for c in range(width):

@@ -151,10 +151,11 @@ def test_jamming_rows_equal_the_numpy_jamming_matrix():
         signs = rng.choice([-1.0, 0.0, 1.0], size=(count, rows))
         keep = signs != 0.0
         condition = rng.uniform(1.0, 1e4, count)
+        intensity_scale = rng.uniform(0.5, 2.0, size=(count, m))
         values, row_scale, noise, normalized = kernel.jamming_rows(
-            wrench_two, conversion_two, solved, signs, keep, condition, 1e-12
+            wrench_two, conversion_two, solved, signs, intensity_scale, keep, condition, 1e-12
         )
-        reference, size = stacked_jamming(wrench_two, conversion_two, solved, signs)
+        reference, size = stacked_jamming(wrench_two, conversion_two, solved, signs, intensity_scale)
         norms = np.sqrt((reference * reference).sum(axis=-1))
         scale = np.where(norms > 0.0, norms, 1.0)
         np.testing.assert_allclose(values, reference, rtol=0, atol=1e-12)
