@@ -1,0 +1,410 @@
+"""The interactive view in the browser: ``jampin view SCENE`` and :func:`view`.
+
+Built on `viser <https://viser.studio>`_ through Pinocchio's own
+``pinocchio.visualize.ViserVisualizer``, which draws the model's visual and
+collision geometry (meshes included) and moves it with ``display(q)``; jampin
+adds the contacts and the controls. The page is served on 127.0.0.1 only.
+
+At each slider position the view shows the configuration, each contact as a
+ball coloured by the verdict there (larger where a failed stability condition
+names it), its normal (the force on body B, black), its friction cone (in the
+verdict's colour, half-angle atan μ) and, for sliding contacts, the sliding
+direction of B relative to A (blue). Everything the slider shows is computed
+before serving (:mod:`jampin.view_frames`), so moving it only sends new poses
+and colours. Needs the optional extra ``view`` (``pip install 'jampin[view]'``).
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from .contact import Mode
+from .exceptions import JampinError
+from .plots3d import skeleton_segments
+from .scene_file import SceneFile, load, resolve
+from .verdict import Verdict
+from .view_frames import ViewFrames, scene_frames
+from .view_scene import (
+    ViewGeometry,
+    camera_pose,
+    cone_mesh,
+    scene_points,
+    slab_pose,
+    turn_z_to,
+    up_axis,
+    view_geometry,
+)
+
+HOST = "127.0.0.1"
+VERDICT_RGB = {
+    Verdict.IMPOSSIBLE: (46, 158, 79),
+    Verdict.POSSIBLE: (214, 40, 40),
+    Verdict.UNDETERMINED: (230, 170, 0),
+    Verdict.NOT_STABLE: (142, 68, 173),
+}
+NORMAL_RGB = (20, 20, 20)
+SLIDE_RGB = (10, 88, 202)
+FOV = math.radians(45.0)
+
+
+class ViewerUnavailableError(JampinError, ImportError):
+    """The browser view needs packages that are not installed (the ``view`` extra)."""
+
+    def __init__(self, missing: str) -> None:
+        self.missing = missing
+        super().__init__(
+            f"the browser view needs {missing}, which is not installed: "
+            "pip install 'jampin[view]' (viser)"
+        )
+
+
+def _viser():
+    """viser and Pinocchio's ViserVisualizer, or a :class:`ViewerUnavailableError`."""
+    try:
+        import viser
+    except ImportError:
+        raise ViewerUnavailableError("viser") from None
+    from pinocchio.visualize import ViserVisualizer
+
+    return viser, ViserVisualizer
+
+
+class Viewer:
+    """A scene served to the browser, with a slider along its frames.
+
+    Args:
+        frames: what each slider position shows.
+        model: the model the frames' configurations belong to.
+        geometry: the bodies to draw.
+        title: shown at the top of the control panel.
+        plane: normal of the plane of a planar analysis (the camera looks across it), or None.
+        port: TCP port on 127.0.0.1 (0: any free port).
+        fps: positions per second when playing.
+
+    Attributes:
+        server: the ``viser.ViserServer`` (its scene and GUI handles hold the state).
+        index: the slider position shown, in ``range(len(frames))``.
+    """
+
+    def __init__(
+        self,
+        frames: ViewFrames,
+        model,
+        geometry: ViewGeometry,
+        title: str,
+        plane: np.ndarray | None = None,
+        port: int = 8080,
+        fps: float = 10.0,
+    ) -> None:
+        viser, visualizer_class = _viser()
+        self.frames, self.model, self.geometry = frames, model, geometry
+        self.fps = float(fps)
+        self.index = 0
+        self._lock = threading.RLock()
+        self._playing = threading.Event()
+        self._closed = threading.Event()
+        self.server = server = viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
+        server.gui.configure_theme(show_share_button=False, control_width="large")
+        up = up_axis(model)
+        server.scene.set_up_direction(tuple(up))
+        server.scene.configure_default_lights(True, cast_shadow=False)  # shadows: slow, no help
+        drawn = geometry.visual if geometry.visual is not None else geometry.collision
+        everything = np.vstack(
+            [scene_points(model, frames.q[0], drawn), frames.points.reshape(-1, 3)]
+        )
+        position, target, self.radius = camera_pose(everything, up, plane, FOV)
+        server.initial_camera.fov = FOV
+        server.initial_camera.position = tuple(position)
+        server.initial_camera.look_at = tuple(target)
+        server.initial_camera.up = tuple(up)
+        spread = np.ptp(frames.points.reshape(-1, 3), axis=0).max() if frames.points.size else 0.0
+        self.length = max(0.3 * float(spread), 0.08 * self.radius)
+        # Without URDF visuals the collision objects are drawn in the visual layer.
+        self.visualizer = visualizer_class(model, geometry.collision, drawn)
+        self.visualizer.initViewer(viewer=server)
+        self.visualizer.loadViewerModel(rootNodeName="/robot")
+        self._add_slabs(target)
+        self._add_contacts()
+        self._add_gui(title)
+        self.show(0)
+        self._player = threading.Thread(target=self._play_loop, daemon=True)
+        self._player.start()
+
+    # -- scene ------------------------------------------------------------------------------
+
+    def _add_slabs(self, centre: np.ndarray) -> None:
+        scene, size = self.server.scene, 3.0 * self.radius
+        thickness = 0.02 * self.radius
+        for slab in self.geometry.slabs:
+            position, wxyz = slab_pose(slab, centre, thickness)
+            scene.add_box(
+                f"/world/{slab.name}",
+                dimensions=(size, size, thickness),
+                color=tuple(np.round(np.array(slab.colour[:3]) * 255).astype(int)),
+                opacity=slab.colour[3],
+                position=position,
+                wxyz=wxyz,
+            )
+
+    def _add_contacts(self) -> None:
+        scene, frames, length = self.server.scene, self.frames, self.length
+        k = len(frames.contact_names)
+        self.balls, self.cones, self.labels = [], [], []
+        for c, name in enumerate(frames.contact_names):
+            self.balls.append(scene.add_icosphere(f"/contacts/{name}/point", radius=0.1 * length))
+            vertices, faces = cone_mesh(float(frames.mu[c]), length)
+            self.cones.append(
+                scene.add_mesh_simple(
+                    f"/contacts/{name}/cone", vertices, faces, opacity=0.35, side="double",
+                    cast_shadow=False, receive_shadow=False,
+                )
+            )
+            self.labels.append(
+                scene.add_label(f"/contacts/{name}/label", name, font_screen_scale=0.8)
+            )
+        self.normals = scene.add_arrows(
+            "/contacts/normals", np.zeros((k, 2, 3)), NORMAL_RGB,
+            shaft_radius=0.03 * length, head_radius=0.08 * length, head_length=0.25 * length,
+        )
+        self.sliding = [c for c, mode in enumerate(frames.modes) if mode is Mode.SLIDING]
+        self.slides = scene.add_arrows(
+            "/contacts/sliding", np.zeros((max(len(self.sliding), 1), 2, 3)), SLIDE_RGB,
+            shaft_radius=0.03 * length, head_radius=0.08 * length, head_length=0.25 * length,
+            visible=bool(self.sliding),
+        )
+        self.skeleton = scene.add_line_segments(
+            "/skeleton", np.zeros((1, 2, 3)), (128, 128, 128), thickness=0.004 * self.radius,
+            visible=not (self.geometry.visual or self.geometry.collision.ngeoms),
+        )
+
+    # -- controls ---------------------------------------------------------------------------
+
+    def _add_gui(self, title: str) -> None:
+        gui, frames = self.server.gui, self.frames
+        self.status = gui.add_html("")
+        self.slider = None
+        if len(frames) > 1:
+            self.slider = slider_for(gui, frames)
+            self.slider.on_update(lambda event: self._render(frames.position(event.target.value)))
+            self.play = gui.add_button("play", hint=f"step through the positions, {self.fps:g} per second")
+            self.play.on_click(lambda _: self._toggle_play())
+        options = gui.add_folder("show")
+        with options:
+            if self.geometry.visual is not None:
+                visuals = gui.add_checkbox("visual meshes", True)
+                visuals.on_update(lambda e: self._display("visual", e.target.value))
+                collisions = gui.add_checkbox("collision geometry", False)
+                collisions.on_update(lambda e: self._display("collision", e.target.value))
+            skeleton = gui.add_checkbox("links as lines", self.skeleton.visible)
+            skeleton.on_update(lambda e: self._set_visible([self.skeleton], e.target.value))
+            cones = gui.add_checkbox("friction cones", True)
+            cones.on_update(lambda e: self._set_visible(self.cones, e.target.value))
+            labels = gui.add_checkbox("contact names", True)
+            labels.on_update(lambda e: self._set_visible(self.labels, e.target.value))
+        gui.add_html(legend_html(self.geometry))
+        with gui.add_folder("analysis at this position", expand_by_default=False):
+            self.explanation = gui.add_markdown("")
+
+    def _display(self, which: str, shown: bool) -> None:
+        with self._lock:
+            if which == "visual":
+                self.visualizer.displayVisuals(shown)
+            else:
+                self.visualizer.displayCollisions(shown)
+
+    def _set_visible(self, handles: Sequence, shown: bool) -> None:
+        for handle in handles:
+            handle.visible = shown
+
+    def _toggle_play(self) -> None:
+        if self._playing.is_set():
+            self._playing.clear()
+            self.play.label = "play"
+        else:
+            self._playing.set()
+            self.play.label = "pause"
+
+    def _play_loop(self) -> None:
+        while not self._closed.is_set():
+            if not self._playing.wait(0.2):
+                continue
+            self.show((self.index + 1) % len(self.frames))
+            time.sleep(1.0 / self.fps)
+
+    # -- state ------------------------------------------------------------------------------
+
+    def contact_colours(self, i: int | None = None) -> np.ndarray:
+        """RGB (0–255) of each contact ball at position ``i`` (default: the one shown), (k, 3)."""
+        i = self.index if i is None else i
+        return np.array([VERDICT_RGB[self.frames.verdicts[i]]] * len(self.frames.contact_names))
+
+    def shown_colours(self) -> np.ndarray:
+        """RGB (0–255) the server holds for each contact ball now, shape (k, 3)."""
+        return np.array([np.asarray(ball.color, dtype=int) for ball in self.balls]).reshape(-1, 3)
+
+    def show(self, i: int) -> None:
+        """Show position ``i`` (and move the slider there)."""
+        i = int(np.clip(i, 0, len(self.frames) - 1))
+        if self.slider is not None and self.frames.position(self.slider.value) != i:
+            self.slider.value = self.frames.slider_value(i)  # its callback renders
+        else:
+            self._render(i)
+
+    def _render(self, i: int) -> None:
+        """Draw position ``i``: the configuration, contacts, colours and text."""
+        frames, length = self.frames, self.length
+        with self._lock, self.server.atomic():
+            self.index = i
+            self.visualizer.display(frames.q[i])
+            points, normals = frames.points[i], frames.normals[i]
+            colour = VERDICT_RGB[frames.verdicts[i]]
+            turns = turn_z_to(normals)
+            for c, ball in enumerate(self.balls):
+                ball.position = points[c]
+                ball.color = colour
+                ball.scale = 1.7 if frames.at_fault[i, c] else 1.0
+                self.cones[c].position, self.cones[c].wxyz = points[c], turns[c]
+                self.cones[c].color = colour
+                self.labels[c].position = points[c] - 0.35 * length * normals[c]
+            self.normals.points = np.stack([points, points + length * normals], axis=1)
+            slides = frames.slides[i, self.sliding] if self.sliding else np.zeros((0, 3))
+            if self.sliding and np.all(np.isfinite(slides)):
+                base = points[self.sliding]
+                self.slides.points = np.stack([base, base + length * slides], axis=1)
+                self.slides.visible = True
+            else:
+                self.slides.visible = False
+            if self.skeleton.visible:
+                self._update_skeleton(frames.q[i])
+            self.status.content = status_html(frames, i)
+            self.explanation.content = f"```\n{frames.result(i).explain()}\n```"
+
+    def _update_skeleton(self, q: np.ndarray) -> None:
+        import pinocchio as pin
+
+        data = self.model.createData()
+        pin.forwardKinematics(self.model, data, q)
+        pin.updateFramePlacements(self.model, data)
+        segments = skeleton_segments(self.model, data)
+        if segments:
+            self.skeleton.points = np.array(segments)
+
+    @property
+    def url(self) -> str:
+        """The page's address, ``http://127.0.0.1:PORT``."""
+        return f"http://{HOST}:{self.server.get_port()}"
+
+    def wait(self) -> None:
+        """Serve until interrupted (Ctrl-C) or :meth:`close`."""
+        try:
+            while not self._closed.wait(0.5):
+                pass
+        except KeyboardInterrupt:
+            pass
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Stop serving."""
+        if not self._closed.is_set():
+            self._closed.set()
+            self._playing.clear()
+            self.server.stop()
+
+
+def slider_for(gui, frames: ViewFrames):
+    """A slider over the parameter's values when they are evenly spaced, else over positions.
+
+    Marks: the ends and every position where the verdict changes.
+    """
+    shown = sorted({0, len(frames) - 1, *frames.changes()})
+    if frames.even:
+        step = float(frames.values[1] - frames.values[0])
+        marks = tuple((float(frames.values[i]), f"{frames.values[i]:.3g}") for i in shown)
+        return gui.add_slider(
+            frames.parameter, min=float(frames.values[0]), max=float(frames.values[-1]),
+            step=step, initial_value=float(frames.values[0]), marks=marks,
+            hint="marks: the ends and where the verdict changes",
+        )
+    marks = tuple((i, f"{frames.values[i]:.3g}") for i in shown)
+    return gui.add_slider(
+        f"{frames.parameter} (#)", min=0, max=len(frames) - 1, step=1, initial_value=0,
+        marks=marks, hint="position number; marks: values at the ends and where the verdict changes",
+    )
+
+
+def status_html(frames: ViewFrames, i: int) -> str:
+    """The panel's first lines at position ``i``: value, verdict in its colour, why."""
+    verdict = frames.verdicts[i]
+    rgb = "rgb({}, {}, {})".format(*VERDICT_RGB[verdict])
+    where = "plan" if frames.parameter == "plan" else f"{frames.parameter} = {frames.values[i]:.6g}"
+    faults = [n for n, bad in zip(frames.contact_names, frames.at_fault[i]) if bad]
+    fault_line = f"<br>contacts at fault (larger balls): {', '.join(faults)}" if faults else ""
+    return (
+        f'<div style="font-size: 0.9em; line-height: 1.35; padding: 0 0.75em">{where}: '
+        f'<b style="color: {rgb}">{verdict.value}</b><br>{_escape(frames.notes[i])}{fault_line}</div>'
+    )
+
+
+def legend_html(geometry: ViewGeometry) -> str:
+    """The colour key, and what is not drawn."""
+    chips = " ".join(
+        f'<span style="color: rgb({r}, {g}, {b})">&#9679;</span>&nbsp;{verdict.value}'
+        for verdict, (r, g, b) in VERDICT_RGB.items()
+    )
+    lines = [
+        f"contacts: {chips}",
+        "black arrow: normal (force on B); cone: friction cone; "
+        '<span style="color: rgb(10, 88, 202)">blue arrow</span>: sliding of B relative to A',
+    ]
+    if geometry.visual_note:
+        lines.append(f"collision geometry shown: {_escape(geometry.visual_note)}")
+    if geometry.skipped:
+        lines.append(f"not drawn: {_escape(', '.join(geometry.skipped))}")
+    return f'<div style="font-size: 0.8em; line-height: 1.35; padding: 0 0.75em">{"<br>".join(lines)}</div>'
+
+
+def _escape(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+
+
+def view(
+    scene: str | Path | SceneFile,
+    *,
+    parameter: str | None = None,
+    values: Sequence[float] | np.ndarray | None = None,
+    fixed: Mapping[str, float] | None = None,
+    port: int = 8080,
+    fps: float = 10.0,
+) -> Viewer:
+    """Serve a scene file in the browser, with a slider along its plan; returns at once.
+
+    The slider runs along ``parameter`` (default: the file's ``[sweep]``; without
+    one, the view shows the ``[plan]`` alone). Open :attr:`Viewer.url`;
+    :meth:`Viewer.wait` serves until Ctrl-C, :meth:`Viewer.close` stops.
+
+    Args:
+        scene: a scene file path, a bundled scene name, or a loaded :class:`SceneFile`.
+        parameter: a parameter of the file, or ``"configuration"`` for its list.
+        values: the parameter's values (default: the file's ``[sweep]`` values).
+        fixed: the other parameters' values (default: the file's).
+        port: TCP port on 127.0.0.1 (0: any free port; a busy port: the next free one).
+        fps: positions per second when playing.
+
+    Raises:
+        SceneFileError: the file or a parameter is wrong, or the analysis fails at a position.
+        ViewerUnavailableError: viser is not installed.
+    """
+    _viser()
+    file = scene if isinstance(scene, SceneFile) else load(resolve(scene))
+    frames, built = scene_frames(file, parameter, values, fixed)
+    return Viewer(
+        frames, built.analyzer.model, view_geometry(file, built), file.name,
+        built.analyzer.plane, port, fps,
+    )
