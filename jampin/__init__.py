@@ -81,5 +81,15 @@ __all__ = [
     "sweep",
     "verdict_over_intervals",
     "verify_exact",
+    "view",
     "with_friction",
 ]
+
+
+def __getattr__(name: str):
+    """``jampin.view`` (the browser view, :func:`jampin.viewer.view`) is imported on first use."""
+    if name == "view":
+        from .viewer import view
+
+        return view
+    raise AttributeError(f"module 'jampin' has no attribute {name!r}")

@@ -42,6 +42,7 @@ from .scene_file import (
 from .scenes.scene import PlanScene
 from .sweep import Sweep, sweep
 from .verdict import Verdict
+from .view_command import VIEW_DESCRIPTION, VIEW_HELP, command_view, view_arguments
 
 WIDTH = 80
 EXIT_IMPOSSIBLE = 0
@@ -970,6 +971,13 @@ def parser() -> argparse.ArgumentParser:
         "--set", action="append", metavar="NAME=VALUE", help="set a parameter (repeatable)"
     )
     describe.set_defaults(run=command_describe)
+    view_parser = commands.add_parser("view", help=VIEW_HELP, description=VIEW_DESCRIPTION)
+    view_parser.add_argument("scene", metavar="SCENE", help="scene file (.toml) or bundled scene name")
+    view_parser.add_argument(
+        "--set", action="append", metavar="NAME=VALUE", help="set a parameter (repeatable)"
+    )
+    view_arguments(view_parser)
+    view_parser.set_defaults(run=command_view)
     scenes = commands.add_parser("scenes", help="list the bundled scene files, or print one")
     scenes.add_argument("name", nargs="?", metavar="NAME", help="print this bundled scene file")
     scenes.set_defaults(run=command_scenes)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import TypeVar
 
 import numpy as np
@@ -216,7 +217,7 @@ def scene_frames(
         if file.sweep is None or file.sweep.parameter != CONFIGURATION:
             raise SceneFileError(file.path, "sweep.configurations", "the file has no list of configurations")
         built = file.build(fixed)
-        points = [_at(file, parameter, s, lambda s=s: file.plan(built, fixed, round(s))) for s in values]
+        points = [_at(file, parameter, s, partial(file.plan, built, fixed, round(s))) for s in values]
         return _batched(file, built, parameter, values, points), built
     if parameter not in fixed:
         raise SceneFileError(file.path, "parameters", "no such parameter to view", parameter, sorted(fixed))
@@ -224,16 +225,16 @@ def scene_frames(
     built = file.build(first)
     if parameter not in file.model_parameters:
         points = [
-            _at(file, parameter, s, lambda s=s: file.plan(built, {**fixed, parameter: float(s)}))
+            _at(file, parameter, s, partial(file.plan, built, {**fixed, parameter: float(s)}))
             for s in values
         ]
         return _batched(file, built, parameter, values, points), built
     parts = []
-    for s in values:
+    for i, s in enumerate(values):
         at = {**fixed, parameter: float(s)}
-        built_here = built if s == values[0] else _at(file, parameter, s, lambda: file.build(at))
-        point = _at(file, parameter, s, lambda: file.plan(built_here, at))
-        parts.append(_batched(file, built_here, parameter, np.array([s]), [point]))
+        here = built if i == 0 else _at(file, parameter, s, partial(file.build, at))
+        point = _at(file, parameter, s, partial(file.plan, here, at))
+        parts.append(_batched(file, here, parameter, np.array([s]), [point]))
     return concatenate(parts), built
 
 

@@ -1,4 +1,4 @@
-"""The interactive view in the browser: ``jampin view SCENE`` and :func:`view`.
+"""The interactive view in the browser: ``jampin view SCENE`` and ``jampin.view(...)``.
 
 Built on `viser <https://viser.studio>`_ through Pinocchio's own
 ``pinocchio.visualize.ViserVisualizer``, which draws the model's visual and
@@ -16,6 +16,8 @@ and colours. Needs the optional extra ``view`` (``pip install 'jampin[view]'``).
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 import threading
 import time
@@ -25,11 +27,11 @@ from pathlib import Path
 import numpy as np
 
 from .contact import Mode
-from .exceptions import JampinError
+from .exceptions import InputError, JampinError
 from .plots3d import skeleton_segments
 from .scene_file import SceneFile, load, resolve
-from .verdict import Verdict
 from .view_frames import ViewFrames, scene_frames
+from .view_panel import NORMAL_RGB, SLIDE_RGB, VERDICT_RGB, legend_html, slider_for, status_html
 from .view_scene import (
     ViewGeometry,
     camera_pose,
@@ -42,15 +44,8 @@ from .view_scene import (
 )
 
 HOST = "127.0.0.1"
-VERDICT_RGB = {
-    Verdict.IMPOSSIBLE: (46, 158, 79),
-    Verdict.POSSIBLE: (214, 40, 40),
-    Verdict.UNDETERMINED: (230, 170, 0),
-    Verdict.NOT_STABLE: (142, 68, 173),
-}
-NORMAL_RGB = (20, 20, 20)
-SLIDE_RGB = (10, 88, 202)
 FOV = math.radians(45.0)
+LIGHTING = ("plain", "environment")
 
 
 class ViewerUnavailableError(JampinError, ImportError):
@@ -86,6 +81,9 @@ class Viewer:
         plane: normal of the plane of a planar analysis (the camera looks across it), or None.
         port: TCP port on 127.0.0.1 (0: any free port).
         fps: positions per second when playing.
+        lighting: ``"plain"`` (lamps: a sky-to-ground fill and the default lights) or
+            ``"environment"`` (image-based lighting, glossier; a browser without a GPU
+            then needs 10–20 s more for the first frame).
 
     Attributes:
         server: the ``viser.ViserServer`` (its scene and GUI handles hold the state).
@@ -101,24 +99,37 @@ class Viewer:
         plane: np.ndarray | None = None,
         port: int = 8080,
         fps: float = 10.0,
+        lighting: str = "plain",
     ) -> None:
+        if lighting not in LIGHTING:
+            raise InputError("lighting", f"{lighting!r} is not one of {list(LIGHTING)}")
         viser, visualizer_class = _viser()
-        self.frames, self.model, self.geometry = frames, model, geometry
+        self.frames, self.model, self.geometry, self.plane = frames, model, geometry, plane
         self.fps = float(fps)
         self.index = 0
         self._lock = threading.RLock()
         self._playing = threading.Event()
         self._closed = threading.Event()
-        self.server = server = viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the caller prints the URL
+            self.server = server = viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
         server.gui.configure_theme(show_share_button=False, control_width="large")
         up = up_axis(model)
         server.scene.set_up_direction(tuple(up))
         server.scene.configure_default_lights(True, cast_shadow=False)  # shadows: slow, no help
+        if lighting == "plain":  # lamps only: a sky-to-ground fill instead of the environment map
+            server.scene.configure_environment_map(None)
+            server.scene.add_light_hemisphere(
+                "/lights/fill", sky_color=(255, 255, 255), ground_color=(110, 110, 120),
+                intensity=2.2, wxyz=turn_z_to(up)[0],
+            )
         drawn = geometry.visual if geometry.visual is not None else geometry.collision
         everything = np.vstack(
             [scene_points(model, frames.q[0], drawn), frames.points.reshape(-1, 3)]
         )
         position, target, self.radius = camera_pose(everything, up, plane, FOV)
+        self.views = {"the whole scene": (position, target)}
+        if len(frames.contact_names):
+            self.views["the contacts"] = None  # where the contacts are when asked
         server.initial_camera.fov = FOV
         server.initial_camera.position = tuple(position)
         server.initial_camera.look_at = tuple(target)
@@ -157,7 +168,7 @@ class Viewer:
         k = len(frames.contact_names)
         self.balls, self.cones, self.labels = [], [], []
         for c, name in enumerate(frames.contact_names):
-            self.balls.append(scene.add_icosphere(f"/contacts/{name}/point", radius=0.1 * length))
+            self.balls.append(scene.add_icosphere(f"/contacts/{name}/point", radius=0.15 * length))
             vertices, faces = cone_mesh(float(frames.mu[c]), length)
             self.cones.append(
                 scene.add_mesh_simple(
@@ -194,6 +205,9 @@ class Viewer:
             self.slider.on_update(lambda event: self._render(frames.position(event.target.value)))
             self.play = gui.add_button("play", hint=f"step through the positions, {self.fps:g} per second")
             self.play.on_click(lambda _: self._toggle_play())
+        if len(self.views) > 1:
+            looks = gui.add_button_group("look at", tuple(self.views))
+            looks.on_click(lambda event: self._look_at(event.client, event.target.value))
         options = gui.add_folder("show")
         with options:
             if self.geometry.visual is not None:
@@ -210,6 +224,21 @@ class Viewer:
         gui.add_html(legend_html(self.geometry))
         with gui.add_folder("analysis at this position", expand_by_default=False):
             self.explanation = gui.add_markdown("")
+
+    def _look_at(self, client, which: str) -> None:
+        """Move ``client``'s camera (all clients' if None) to the view named ``which``."""
+        position, target = self.views[which] or self._contact_view()
+        clients = [client] if client is not None else list(self.server.get_clients().values())
+        for each in clients:
+            with each.atomic():
+                each.camera.position, each.camera.look_at = tuple(position), tuple(target)
+
+    def _contact_view(self) -> tuple[np.ndarray, np.ndarray]:
+        """A camera position and target close around the contacts shown now."""
+        points = self.frames.points[self.index]
+        half = max(float(np.ptp(points, axis=0).max()), 2.0 * self.length)
+        box = np.vstack([points.min(axis=0) - half, points.max(axis=0) + half])
+        return camera_pose(box, up_axis(self.model), self.plane, FOV)[:2]
 
     def _display(self, which: str, shown: bool) -> None:
         with self._lock:
@@ -318,62 +347,6 @@ class Viewer:
             self.server.stop()
 
 
-def slider_for(gui, frames: ViewFrames):
-    """A slider over the parameter's values when they are evenly spaced, else over positions.
-
-    Marks: the ends and every position where the verdict changes.
-    """
-    shown = sorted({0, len(frames) - 1, *frames.changes()})
-    if frames.even:
-        step = float(frames.values[1] - frames.values[0])
-        marks = tuple((float(frames.values[i]), f"{frames.values[i]:.3g}") for i in shown)
-        return gui.add_slider(
-            frames.parameter, min=float(frames.values[0]), max=float(frames.values[-1]),
-            step=step, initial_value=float(frames.values[0]), marks=marks,
-            hint="marks: the ends and where the verdict changes",
-        )
-    marks = tuple((i, f"{frames.values[i]:.3g}") for i in shown)
-    return gui.add_slider(
-        f"{frames.parameter} (#)", min=0, max=len(frames) - 1, step=1, initial_value=0,
-        marks=marks, hint="position number; marks: values at the ends and where the verdict changes",
-    )
-
-
-def status_html(frames: ViewFrames, i: int) -> str:
-    """The panel's first lines at position ``i``: value, verdict in its colour, why."""
-    verdict = frames.verdicts[i]
-    rgb = "rgb({}, {}, {})".format(*VERDICT_RGB[verdict])
-    where = "plan" if frames.parameter == "plan" else f"{frames.parameter} = {frames.values[i]:.6g}"
-    faults = [n for n, bad in zip(frames.contact_names, frames.at_fault[i]) if bad]
-    fault_line = f"<br>contacts at fault (larger balls): {', '.join(faults)}" if faults else ""
-    return (
-        f'<div style="font-size: 0.9em; line-height: 1.35; padding: 0 0.75em">{where}: '
-        f'<b style="color: {rgb}">{verdict.value}</b><br>{_escape(frames.notes[i])}{fault_line}</div>'
-    )
-
-
-def legend_html(geometry: ViewGeometry) -> str:
-    """The colour key, and what is not drawn."""
-    chips = " ".join(
-        f'<span style="color: rgb({r}, {g}, {b})">&#9679;</span>&nbsp;{verdict.value}'
-        for verdict, (r, g, b) in VERDICT_RGB.items()
-    )
-    lines = [
-        f"contacts: {chips}",
-        "black arrow: normal (force on B); cone: friction cone; "
-        '<span style="color: rgb(10, 88, 202)">blue arrow</span>: sliding of B relative to A',
-    ]
-    if geometry.visual_note:
-        lines.append(f"collision geometry shown: {_escape(geometry.visual_note)}")
-    if geometry.skipped:
-        lines.append(f"not drawn: {_escape(', '.join(geometry.skipped))}")
-    return f'<div style="font-size: 0.8em; line-height: 1.35; padding: 0 0.75em">{"<br>".join(lines)}</div>'
-
-
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-
-
 def view(
     scene: str | Path | SceneFile,
     *,
@@ -382,6 +355,7 @@ def view(
     fixed: Mapping[str, float] | None = None,
     port: int = 8080,
     fps: float = 10.0,
+    lighting: str = "plain",
 ) -> Viewer:
     """Serve a scene file in the browser, with a slider along its plan; returns at once.
 
@@ -396,6 +370,7 @@ def view(
         fixed: the other parameters' values (default: the file's).
         port: TCP port on 127.0.0.1 (0: any free port; a busy port: the next free one).
         fps: positions per second when playing.
+        lighting: ``"plain"`` or ``"environment"`` (see :class:`Viewer`).
 
     Raises:
         SceneFileError: the file or a parameter is wrong, or the analysis fails at a position.
@@ -406,5 +381,5 @@ def view(
     frames, built = scene_frames(file, parameter, values, fixed)
     return Viewer(
         frames, built.analyzer.model, view_geometry(file, built), file.name,
-        built.analyzer.plane, port, fps,
+        built.analyzer.plane, port, fps, lighting,
     )
