@@ -5,6 +5,11 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .cli_commands import parse_assignments
+from .cli_exit import UsageError
+from .cli_sweep import parse_param
+from .scene_file import load, resolve
+
 VIEW_HELP = "look at the scene in the browser, with a slider along its plan"
 VIEW_DESCRIPTION = (
     "serve the scene on 127.0.0.1 and print the address: the robot and workpieces, the "
@@ -15,7 +20,7 @@ VIEW_DESCRIPTION = (
 
 
 def view_arguments(sub: argparse.ArgumentParser) -> None:
-    """Options of ``jampin view`` (beyond SCENE and --set)."""
+    """Options of ``jampin view`` (beyond SCENE and --set, which every scene command has)."""
     sub.add_argument(
         "--param",
         metavar="NAME=LO:HI[:N]",
@@ -35,9 +40,7 @@ def view_arguments(sub: argparse.ArgumentParser) -> None:
 
 def command_view(args: argparse.Namespace) -> int:
     """``jampin view SCENE``: returns 0 once interrupted."""
-    from .cli import UsageError, parse_assignments, parse_param
-    from .scene_file import load, resolve
-    from .viewer import view
+    from .viewer import view  # viser and the viewer's modules, only when viewing
 
     if not 0 <= args.port <= 65535:
         raise UsageError(f"--port must be in 0..65535, got {args.port}")

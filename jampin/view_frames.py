@@ -26,7 +26,10 @@ from .batch import BatchResult
 from .contact import Mode
 from .exceptions import JampinError
 from .result import JamResult
-from .scene_file import CONFIGURATION, BuiltScene, SceneFile, SceneFileError
+from .scene_build import BuiltScene
+from .scene_file import SceneFile
+from .scene_reader import SceneFileError
+from .scene_values import CONFIGURATION
 from .verdict import Verdict
 
 T = TypeVar("T")

@@ -23,7 +23,8 @@ from matplotlib.colors import to_rgba
 
 from .plots3d import ROOT_JOINTS, body_colour
 from .robots import example_robot_data_share, robot_files
-from .scene_file import BuiltScene, SceneFile
+from .scene_build import BuiltScene
+from .scene_file import SceneFile
 from .scenes.scene import urdf_path
 
 # What Pinocchio's ViserVisualizer can load (the rest is listed as not drawn).
