@@ -42,10 +42,6 @@ def command_view(args: argparse.Namespace) -> int:
     """``jampin view SCENE``: returns 0 once interrupted."""
     from .viewer import view  # viser and the viewer's modules, only when viewing
 
-    if not 0 <= args.port <= 65535:
-        raise UsageError(f"--port must be in 0..65535, got {args.port}")
-    if not args.fps > 0.0:
-        raise UsageError(f"--fps must be > 0, got {args.fps}")
     file = load(resolve(args.scene))
     assigned = parse_assignments(args.set, "--set")
     fixed = file.values(assigned)

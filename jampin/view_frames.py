@@ -21,7 +21,6 @@ from typing import TypeVar
 
 import numpy as np
 
-from .analyzer import JamAnalyzer
 from .batch import BatchResult
 from .contact import Mode
 from .exceptions import JampinError
@@ -101,47 +100,53 @@ class ViewFrames:
 
 
 def frames_from_batch(
-    parameter: str, values: np.ndarray, analyzer: JamAnalyzer, q: np.ndarray, batch: BatchResult
+    parameter: str,
+    values: np.ndarray,
+    q: np.ndarray,
+    batch: BatchResult,
+    rows: Sequence[int] | None = None,
 ) -> ViewFrames:
-    """The frames of B configurations ``q`` (B, nq) analysed in ``batch`` by ``analyzer``.
+    """The frames of configurations ``q`` (N, nq): rows ``rows`` (default: all) of ``batch``.
 
-    Contact points and normals come from the analyzer's own contact kinematics
-    (:class:`jampin.kinematics.KinematicsPlan`), on a fresh ``pin.Data``.
+    Contact points and normals come from the batch's analyzer's own contact
+    kinematics (:class:`jampin.kinematics.KinematicsPlan`), on a fresh ``pin.Data``.
 
     Raises:
         The error of a contact that cannot be located at some configuration
         (e.g. geometry contacts that came apart), with a note naming it.
     """
-    q = np.asarray(q, dtype=float).reshape(len(batch), -1)
+    rows = list(range(len(batch)) if rows is None else rows)
+    analyzer = batch.analyzer
     model = analyzer.model
+    q = np.asarray(q, dtype=float).reshape(len(rows), model.nq)
     kinematics = analyzer.kinematics_plan.evaluate(model, model.createData(), q)
     if kinematics.errors:
         i, (_, error) = min(kinematics.errors.items())
         error.add_note(f"at {parameter} = {float(values[i]):.9g}")
         raise error
     names = analyzer.contact_names
-    at_fault = np.zeros((len(batch), len(names)), dtype=bool)
+    at_fault = np.zeros((len(rows), len(names)), dtype=bool)
     notes = []
-    for i, verdict in enumerate(batch.verdicts):
-        failure = batch.failure(i)
+    for k, i in enumerate(rows):
+        verdict, failure = batch.verdicts[i], batch.failure(i)
         if failure is not None:
-            at_fault[i] = [name in failure.where for name in names]
+            at_fault[k] = [name in failure.where for name in names]
         notes.append(note(verdict, failure.detail if failure else None, float(batch.margin[i]),
                           batch.solver_status[i]))
     return ViewFrames(
         parameter,
         np.asarray(values, dtype=float).ravel(),
         q,
-        batch.verdicts,
+        tuple(batch.verdicts[i] for i in rows),
         kinematics.points,
         kinematics.normals,
-        np.array(batch.slip, dtype=float),
+        np.array(batch.slip[rows], dtype=float),
         at_fault,
         tuple(notes),
         names,
         analyzer.modes,
         np.array(analyzer.mu, dtype=float),
-        tuple((batch, i) for i in range(len(batch))),
+        tuple((batch, i) for i in rows),
     )
 
 
@@ -248,7 +253,7 @@ def _batched(
     analyzer = built.analyzer
     try:
         batch = analyzer.analyze_points(points)
-        return frames_from_batch(parameter, values, analyzer, np.array([p.q for p in points]), batch)
+        return frames_from_batch(parameter, values, np.array([p.q for p in points]), batch)
     except JampinError as error:
         notes = " ".join(getattr(error, "__notes__", []))
         raise SceneFileError(file.path, "plan", f"{error} {notes}".strip()) from None

@@ -25,6 +25,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
 from .contact import Mode
 from .exceptions import InputError, JampinError
@@ -93,7 +94,7 @@ class Viewer:
     def __init__(
         self,
         frames: ViewFrames,
-        model,
+        model: pin.Model,
         geometry: ViewGeometry,
         title: str,
         plane: np.ndarray | None = None,
@@ -101,8 +102,7 @@ class Viewer:
         fps: float = 10.0,
         lighting: str = "plain",
     ) -> None:
-        if lighting not in LIGHTING:
-            raise InputError("lighting", f"{lighting!r} is not one of {list(LIGHTING)}")
+        check_options(port, fps, lighting)
         viser, visualizer_class = _viser()
         self.frames, self.model, self.geometry, self.plane = frames, model, geometry, plane
         self.fps = float(fps)
@@ -111,8 +111,19 @@ class Viewer:
         self._playing = threading.Event()
         self._closed = threading.Event()
         with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the caller prints the URL
-            self.server = server = viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
-        server.gui.configure_theme(show_share_button=False, control_width="large")
+            self.server = viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
+        try:
+            self._build(visualizer_class, title, plane, lighting)
+        except BaseException:
+            self.server.stop()
+            raise
+        self._player = threading.Thread(target=self._play_loop, daemon=True)
+        self._player.start()
+
+    def _build(self, visualizer_class, title: str, plane: np.ndarray | None, lighting: str) -> None:
+        """Fill the scene and the panel; show position 0."""
+        server, frames, model, geometry = self.server, self.frames, self.model, self.geometry
+        server.gui.configure_theme(show_share_button=False, control_width="medium")
         up = up_axis(model)
         server.scene.set_up_direction(tuple(up))
         server.scene.configure_default_lights(True, cast_shadow=False)  # shadows: slow, no help
@@ -144,8 +155,6 @@ class Viewer:
         self._add_contacts()
         self._add_gui(title)
         self.show(0)
-        self._player = threading.Thread(target=self._play_loop, daemon=True)
-        self._player.start()
 
     # -- scene ------------------------------------------------------------------------------
 
@@ -191,7 +200,7 @@ class Viewer:
         )
         self.skeleton = scene.add_line_segments(
             "/skeleton", np.zeros((1, 2, 3)), (128, 128, 128), thickness=0.004 * self.radius,
-            visible=not (self.geometry.visual or self.geometry.collision.ngeoms),
+            visible=self.geometry.visual is None and self.geometry.collision.ngeoms == 0,
         )
 
     # -- controls ---------------------------------------------------------------------------
@@ -216,7 +225,7 @@ class Viewer:
                 collisions = gui.add_checkbox("collision geometry", False)
                 collisions.on_update(lambda e: self._display("collision", e.target.value))
             skeleton = gui.add_checkbox("links as lines", self.skeleton.visible)
-            skeleton.on_update(lambda e: self._set_visible([self.skeleton], e.target.value))
+            skeleton.on_update(lambda e: self._show_skeleton(e.target.value))
             cones = gui.add_checkbox("friction cones", True)
             cones.on_update(lambda e: self._set_visible(self.cones, e.target.value))
             labels = gui.add_checkbox("contact names", True)
@@ -246,6 +255,12 @@ class Viewer:
                 self.visualizer.displayVisuals(shown)
             else:
                 self.visualizer.displayCollisions(shown)
+
+    def _show_skeleton(self, shown: bool) -> None:
+        with self._lock:
+            self.skeleton.visible = shown
+            if shown:
+                self._update_skeleton(self.frames.q[self.index])
 
     def _set_visible(self, handles: Sequence, shown: bool) -> None:
         for handle in handles:
@@ -315,8 +330,6 @@ class Viewer:
             self.explanation.content = f"```\n{frames.result(i).explain()}\n```"
 
     def _update_skeleton(self, q: np.ndarray) -> None:
-        import pinocchio as pin
-
         data = self.model.createData()
         pin.forwardKinematics(self.model, data, q)
         pin.updateFramePlacements(self.model, data)
@@ -347,6 +360,16 @@ class Viewer:
             self.server.stop()
 
 
+def check_options(port: int, fps: float, lighting: str) -> None:
+    """Refuse a port outside 0..65535, a non-positive fps or an unknown lighting (InputError)."""
+    if not (isinstance(port, int) and 0 <= port <= 65535):
+        raise InputError("port", f"must be an integer in 0..65535, got {port!r}")
+    if not (isinstance(fps, (int, float)) and math.isfinite(fps) and fps > 0.0):
+        raise InputError("fps", f"must be a positive number of positions per second, got {fps!r}")
+    if lighting not in LIGHTING:
+        raise InputError("lighting", f"{lighting!r} is not one of {list(LIGHTING)}")
+
+
 def view(
     scene: str | Path | SceneFile,
     *,
@@ -374,8 +397,10 @@ def view(
 
     Raises:
         SceneFileError: the file or a parameter is wrong, or the analysis fails at a position.
+        InputError: a port outside 0..65535, fps not positive, an unknown lighting.
         ViewerUnavailableError: viser is not installed.
     """
+    check_options(port, fps, lighting)
     _viser()
     file = scene if isinstance(scene, SceneFile) else load(resolve(scene))
     frames, built = scene_frames(file, parameter, values, fixed)

@@ -123,8 +123,8 @@ def screenshot(page) -> np.ndarray:
 
 
 def scene_region(image: np.ndarray) -> np.ndarray:
-    """The part of the canvas not covered by the control panel or the notices, as int."""
-    return image[160:, :PANEL_LEFT].astype(int)
+    """The canvas without the control panel, the notices and the axes gizmo (bottom left), as int."""
+    return image[160:-80, :PANEL_LEFT].astype(int)
 
 
 def hue_pixels(region: np.ndarray, rgb: tuple[int, int, int]) -> int:
@@ -231,3 +231,28 @@ def test_command_refuses_an_unknown_scene():
 
 def test_view_is_exported():
     assert jampin.view is view
+
+
+def test_view_doc_example_runs(capsys):
+    """The Python example of docs/view.md runs as written and prints what it says."""
+    import re
+    from pathlib import Path
+
+    doc = Path(__file__).resolve().parents[1] / "docs" / "view.md"
+    (block,) = re.findall(r"```python\n(.*?)```", doc.read_text(), flags=re.DOTALL)
+    exec(compile(block, str(doc), "exec"), {})
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("http://127.0.0.1:")
+    assert lines[1] == "30 x not-stable"
+    assert lines[2] == "[142  68 173]"
+
+
+@pytest.mark.parametrize(
+    ("option", "match"),
+    [({"port": 70000}, "port: must be an integer in 0..65535"),
+     ({"fps": 0.0}, "fps: must be a positive number"),
+     ({"lighting": "disco"}, "'disco' is not one of")],
+)
+def test_bad_options_are_refused_before_any_analysis(option, match):
+    with pytest.raises(jampin.InputError, match=match):
+        view("no_such_scene", **option)  # the options are checked before the scene is read
