@@ -256,3 +256,19 @@ def test_view_doc_example_runs(capsys):
 def test_bad_options_are_refused_before_any_analysis(option, match):
     with pytest.raises(jampin.InputError, match=match):
         view("no_such_scene", **option)  # the options are checked before the scene is read
+
+
+def test_play_steps_through_the_positions_and_pauses():
+    viewer = view("block_in_palm", port=0, fps=50.0)
+    try:
+        viewer._toggle_play()
+        wait_for(lambda: viewer.index >= 3, 10, "play to advance three positions")
+        viewer._toggle_play()
+        time.sleep(0.2)
+        paused = viewer.index
+        time.sleep(0.3)
+        assert viewer.index == paused and viewer.play.label == "play"
+        assert viewer.slider.value == pytest.approx(viewer.frames.values[paused])
+        assert np.array_equal(viewer.shown_colours(), viewer.contact_colours(paused))
+    finally:
+        viewer.close()
