@@ -197,7 +197,7 @@ def camera_pose(
     distance = 1.15 * radius / np.sin(0.5 * fov)
     right = np.cross(-direction, up)
     right /= np.linalg.norm(right)
-    target = target + 0.3 * radius * right  # the scene left of the control panel
+    target = target + 0.45 * radius * right  # the scene left of the control panel
     return target + distance * direction, target, radius
 
 
