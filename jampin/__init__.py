@@ -96,9 +96,9 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    """``jampin.view`` (the browser view, :func:`jampin.viewer.view`) is imported on first use."""
+    """``jampin.view`` (the browser view, :func:`jampin.view_serve.view`) is imported on first use."""
     if name == "view":
-        from .viewer import view
+        from .view_serve import view
 
         return view
     raise AttributeError(f"module 'jampin' has no attribute {name!r}")

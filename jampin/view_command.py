@@ -14,8 +14,8 @@ VIEW_HELP = "look at the scene in the browser, with a slider along its plan"
 VIEW_DESCRIPTION = (
     "serve the scene on 127.0.0.1 and print the address: the robot and workpieces, the "
     "contacts with their normals, friction cones and sliding directions, each contact "
-    "coloured by the verdict, and a slider (and play button) along the scene's [sweep] or "
-    "--param; Ctrl-C stops. Needs the 'view' extra: pip install 'jampin[view]'"
+    "coloured by the verdict, and a slider (and play button) along the scene's [sweep], "
+    "--param or --trajectory; Ctrl-C stops. Needs the 'view' extra: pip install 'jampin[view]'"
 )
 
 
@@ -25,6 +25,11 @@ def view_arguments(sub: argparse.ArgumentParser) -> None:
         "--param",
         metavar="NAME=LO:HI[:N]",
         help="the slider's parameter, as for jampin sweep (default: the file's [sweep])",
+    )
+    sub.add_argument(
+        "--trajectory", metavar="FILE",
+        help="the slider along a trajectory file instead (CSV with header t,<coordinates>, or "
+        ".npz with t, q, names; as for jampin trajectory)",
     )
     sub.add_argument(
         "--port", type=int, default=8080,
@@ -40,7 +45,7 @@ def view_arguments(sub: argparse.ArgumentParser) -> None:
 
 def command_view(args: argparse.Namespace) -> int:
     """``jampin view SCENE``: returns 0 once interrupted."""
-    from .viewer import view  # viser and the viewer's modules, only when viewing
+    from .view_serve import view  # viser and the viewer's modules, only when viewing
 
     file = load(resolve(args.scene))
     assigned = parse_assignments(args.set, "--set")
@@ -48,9 +53,11 @@ def command_view(args: argparse.Namespace) -> int:
     parameter, values = parse_param(args.param, file) if args.param else (None, None)
     if parameter in assigned:
         raise UsageError(f"--set {parameter}=... and a slider along {parameter}: choose one")
+    if args.trajectory and args.param:
+        raise UsageError("--trajectory and --param: choose one")
     viewer = view(
-        file, parameter=parameter, values=values, fixed=fixed, port=args.port, fps=args.fps,
-        lighting=args.lighting,
+        file, parameter=parameter, values=values, fixed=fixed, trajectory=args.trajectory,
+        port=args.port, fps=args.fps, lighting=args.lighting,
     )
     print(f"jampin view: {file.name} at {viewer.url} (Ctrl-C to stop)", flush=True)
     print(f"  {len(viewer.frames)} positions along {viewer.frames.parameter}", file=sys.stderr)

@@ -23,7 +23,7 @@ import numpy as np
 
 from .batch import BatchResult
 from .contact import Mode
-from .exceptions import JampinError
+from .exceptions import InputError, JampinError
 from .result import JamResult
 from .scene_build import BuiltScene
 from .scene_file import SceneFile
@@ -162,8 +162,18 @@ def note(verdict: Verdict, failure: str | None, margin: float, status: object) -
 
 
 def concatenate(parts: Sequence[ViewFrames]) -> ViewFrames:
-    """The frames of ``parts`` one after the other (same contacts and parameter)."""
+    """The frames of ``parts`` one after the other (same parameter).
+
+    Raises:
+        InputError: the parts have different contacts (e.g. trajectory phases
+            analysed with other contacts); one view shows one set of contacts.
+    """
     first = parts[0]
+    for part in parts[1:]:
+        if part.contact_names != first.contact_names:
+            raise InputError(
+                "frames", f"contacts {list(part.contact_names)} differ from {list(first.contact_names)}"
+            )
     return ViewFrames(
         first.parameter,
         np.concatenate([p.values for p in parts]),

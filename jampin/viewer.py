@@ -21,8 +21,7 @@ import io
 import math
 import threading
 import time
-from collections.abc import Mapping, Sequence
-from pathlib import Path
+from collections.abc import Sequence
 
 import numpy as np
 import pinocchio as pin
@@ -30,8 +29,7 @@ import pinocchio as pin
 from .contact import Mode
 from .exceptions import InputError, JampinError
 from .plots3d import skeleton_segments
-from .scene_file import SceneFile, load, resolve
-from .view_frames import ViewFrames, scene_frames
+from .view_frames import ViewFrames
 from .view_panel import NORMAL_RGB, SLIDE_RGB, VERDICT_RGB, legend_html, slider_for, status_html
 from .view_scene import (
     ViewGeometry,
@@ -41,7 +39,6 @@ from .view_scene import (
     slab_pose,
     turn_z_to,
     up_axis,
-    view_geometry,
 )
 
 HOST = "127.0.0.1"
@@ -60,7 +57,7 @@ class ViewerUnavailableError(JampinError, ImportError):
         )
 
 
-def _viser():
+def viser_modules():
     """viser and Pinocchio's ViserVisualizer, or a :class:`ViewerUnavailableError`."""
     try:
         import viser
@@ -103,7 +100,7 @@ class Viewer:
         lighting: str = "plain",
     ) -> None:
         check_options(port, fps, lighting)
-        viser, visualizer_class = _viser()
+        viser, visualizer_class = viser_modules()
         self.frames, self.model, self.geometry, self.plane = frames, model, geometry, plane
         self.fps = float(fps)
         self.index = 0
@@ -368,43 +365,3 @@ def check_options(port: int, fps: float, lighting: str) -> None:
         raise InputError("fps", f"must be a positive number of positions per second, got {fps!r}")
     if lighting not in LIGHTING:
         raise InputError("lighting", f"{lighting!r} is not one of {list(LIGHTING)}")
-
-
-def view(
-    scene: str | Path | SceneFile,
-    *,
-    parameter: str | None = None,
-    values: Sequence[float] | np.ndarray | None = None,
-    fixed: Mapping[str, float] | None = None,
-    port: int = 8080,
-    fps: float = 10.0,
-    lighting: str = "plain",
-) -> Viewer:
-    """Serve a scene file in the browser, with a slider along its plan; returns at once.
-
-    The slider runs along ``parameter`` (default: the file's ``[sweep]``; without
-    one, the view shows the ``[plan]`` alone). Open :attr:`Viewer.url`;
-    :meth:`Viewer.wait` serves until Ctrl-C, :meth:`Viewer.close` stops.
-
-    Args:
-        scene: a scene file path, a bundled scene name, or a loaded :class:`SceneFile`.
-        parameter: a parameter of the file, or ``"configuration"`` for its list.
-        values: the parameter's values (default: the file's ``[sweep]`` values).
-        fixed: the other parameters' values (default: the file's).
-        port: TCP port on 127.0.0.1 (0: any free port; a busy port: the next free one).
-        fps: positions per second when playing.
-        lighting: ``"plain"`` or ``"environment"`` (see :class:`Viewer`).
-
-    Raises:
-        SceneFileError: the file or a parameter is wrong, or the analysis fails at a position.
-        InputError: a port outside 0..65535, fps not positive, an unknown lighting.
-        ViewerUnavailableError: viser is not installed.
-    """
-    check_options(port, fps, lighting)
-    _viser()
-    file = scene if isinstance(scene, SceneFile) else load(resolve(scene))
-    frames, built = scene_frames(file, parameter, values, fixed)
-    return Viewer(
-        frames, built.analyzer.model, view_geometry(file, built), file.name,
-        built.analyzer.plane, port, fps, lighting,
-    )

@@ -23,7 +23,8 @@ import jampin
 from jampin.scene_file import SceneFileError, load, resolve
 from jampin.verdict import Verdict
 from jampin.view_frames import scene_frames
-from jampin.viewer import VERDICT_RGB, view
+from jampin.view_panel import VERDICT_RGB
+from jampin.view_serve import view
 
 CHROMIUM_FLAGS = [
     "--no-sandbox",
@@ -272,3 +273,32 @@ def test_play_steps_through_the_positions_and_pauses():
         assert np.array_equal(viewer.shown_colours(), viewer.contact_colours(paused))
     finally:
         viewer.close()
+
+
+def test_view_along_a_trajectory_file(tmp_path):
+    """``trajectory=``: one position per sample, the verdicts of ``check_trajectory``."""
+    from jampin.scenes import block_in_palm
+    from jampin.trajectory_files import write_trajectory
+    from jampin.view_trajectory import trajectory_frames
+
+    t = np.linspace(0.0, 1.0, 15)
+    x = 0.3 + 0.7 * t  # the finger pushes the block from x = 0.3 to 1.0: impossible, then not
+    q = np.column_stack([x, 0 * x, 1 + 0 * x, 0 * x, np.arctan2(1.0, x)])
+    path = write_trajectory(tmp_path / "push.csv", block_in_palm().analyzer.model, t, q)
+    file = load(resolve("block_in_palm"))
+    frames, built = trajectory_frames(file, path)
+    report = jampin.check_trajectory(built.analyzer, q, times=t)
+    assert frames.parameter == "t [s]" and frames.even
+    np.testing.assert_allclose(frames.values, t)
+    assert frames.verdicts == report.verdicts
+    assert {Verdict.IMPOSSIBLE, Verdict.NOT_STABLE} <= set(frames.verdicts)
+    np.testing.assert_allclose(frames.q, q)
+    viewer = view(file, trajectory=path, port=0)
+    try:
+        assert len(viewer.frames) == 15 and viewer.slider.value == 0.0
+        viewer.show(14)
+        assert np.array_equal(viewer.shown_colours(), viewer.contact_colours(14))
+    finally:
+        viewer.close()
+    with pytest.raises(jampin.InputError, match="a trajectory or a parameter"):
+        view(file, trajectory=path, parameter="x")
