@@ -9,6 +9,7 @@ from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
+from .clearance import OnSurfaces
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
 from .exceptions import (
@@ -16,9 +17,11 @@ from .exceptions import (
     InputError,
     JampinError,
     NoSlipError,
+    PenetrationError,
     PlanarSystemError,
     RoleError,
     UnknownNameError,
+    UrdfError,
 )
 from .friction import (
     CriticalFriction,
@@ -65,6 +68,8 @@ __all__ = [
     "JamResult",
     "Mode",
     "NoSlipError",
+    "OnSurfaces",
+    "PenetrationError",
     "Phase",
     "PlanarSystemError",
     "Role",
@@ -75,6 +80,7 @@ __all__ = [
     "Tolerances",
     "TrajectoryReport",
     "UnknownNameError",
+    "UrdfError",
     "Verdict",
     "VertexFaceContact",
     "check_trajectory",
