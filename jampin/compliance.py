@@ -1,4 +1,4 @@
-"""Which joints to make compliant: searching role partitions (issue 5, item 4).
+"""Which joints to make compliant: searching role partitions.
 
 First-order stability (the paper's §3) presumes that "the joints of the
 manipulator have been partitioned into position- and effort-controlled
@@ -41,27 +41,33 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-import clarabel
 import numpy as np
 import pinocchio as pin
-from scipy import sparse
 
 from .analyzer import JamAnalyzer
-from .contact import BoundContacts, ContactSource, Mode, bind_all
-from .exceptions import InputError, JampinError, UnknownNameError
-from .kinematics import contact_kinematics
+from .contact import BoundContacts, ContactSource, bind_all
+from .exceptions import InputError, JampinError
+from .holding import bound_holding_efforts, holding_efforts
+from .ranking import impossibility_margin, scaled_conditioning, stability_slack
 from .result import JamResult
 from .role_advice import explain_search, propose_efforts
-from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
-from .stability import (
-    constraint_matrix,
-    plane_normal,
-    rows_per_contact,
-    sliding_directions,
-    wrench_matrix,
-)
+from .roles import Role, joints_with_velocity
+from .search_inputs import check_candidates, check_joint, check_plan, default_candidates, group_one_size
+from .solvers import SolverCache
 from .tolerances import Tolerances
 from .verdict import Verdict
+
+__all__ = [
+    "ComplianceSearch",
+    "RoleAssignment",
+    "assignment_count",
+    "bound_holding_efforts",
+    "holding_efforts",
+    "impossibility_margin",
+    "scaled_conditioning",
+    "search_roles",
+    "stability_slack",
+]
 
 DEFAULT_LIMIT = 5000
 DEFAULT_MAX_CONDITION = 1e6
@@ -231,21 +237,21 @@ def search_roles(
     fixed_roles = {name: Role(role) for name, role in dict(fixed or {}).items()}
     joint_names = [model.names[j] for j in joints_with_velocity(model)]
     for name in fixed_roles:
-        _check_joint(name, joint_names, "fixed")
+        check_joint(name, joint_names, "fixed")
     candidates = tuple(
-        _default_candidates(model, fixed_roles) if candidates is None else candidates
+        default_candidates(model, fixed_roles) if candidates is None else candidates
     )
-    _check_candidates(model, candidates, fixed_roles, joint_names)
+    check_candidates(model, candidates, fixed_roles, joint_names)
     tau = dict(tau or {})
     for name in tau:
-        _check_joint(name, joint_names, "tau")
+        check_joint(name, joint_names, "tau")
     q = np.asarray(q, dtype=float)
     v = np.asarray(v, dtype=float)
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
     contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
-    constraint_rows = _check_plan(model, contacts, q, v, plane)
-    n_effort = constraint_rows - _group_one_size(model, fixed_roles, candidates)
+    constraint_rows = check_plan(model, contacts, q, v, plane)
+    n_effort = constraint_rows - group_one_size(model, fixed_roles, candidates)
     count = assignment_count(len(candidates), n_effort)
     if count == 0:
         raise InputError(
@@ -259,9 +265,10 @@ def search_roles(
             f"{count} assignments (C({len(candidates)}, {n_effort})) exceed limit={limit}; "
             "fix the roles of some candidate joints or raise the limit",
         )
+    cache = SolverCache()  # every assignment's impossibility-margin LP has the same shape
     tried = [
         _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition,
-             propose_efforts)
+             cache, propose_efforts)
         for effort in itertools.combinations(candidates, n_effort)
     ]
     impossible = sorted(
@@ -283,138 +290,6 @@ def search_roles(
     )
 
 
-def holding_efforts(
-    model: pin.Model,
-    contacts: Sequence[ContactSource],
-    q: Sequence[float] | np.ndarray,
-    v: Sequence[float] | np.ndarray,
-    intensities: Sequence[float] | np.ndarray,
-    plane: str | Sequence[float] | None = None,
-) -> dict[str, float]:
-    """Efforts that hold the system in equilibrium with given contact intensities.
-
-    ``τ = g(q) − Φ c`` (eq. 2) for every joint with one velocity coordinate,
-    with Φ built for the sliding directions of the motion ``v``. Used as
-    ``tau`` in :func:`search_roles`, every first-order stable assignment then
-    has exactly the intensities ``c`` (the effort joints supply their part of
-    ``τ``, the position joints the rest), so assignments differ only in their
-    jamming matrix.
-
-    Args:
-        intensities: desired applicable intensities c_A [N], in the order of
-            :attr:`JamAnalyzer.intensity_labels` (3 per rolling contact, 2 in
-            a plane, 1 per sliding contact).
-    """
-    return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)
-
-
-def bound_holding_efforts(
-    model: pin.Model,
-    bound: Sequence[BoundContacts],
-    q: Sequence[float] | np.ndarray,
-    v: Sequence[float] | np.ndarray,
-    intensities: Sequence[float] | np.ndarray,
-    plane: str | Sequence[float] | None = None,
-) -> dict[str, float]:
-    """:func:`holding_efforts` for contacts already bound to ``model`` (no re-binding)."""
-    modes = [m for c in bound for m in c.modes]
-    names = [n for c in bound for n in c.names]
-    mu = np.concatenate([c.mu for c in bound])
-    normal = plane_normal(plane)
-    data = model.createData()
-    q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-    kinematics = contact_kinematics(model, data, q, bound)
-    directions = sliding_directions(kinematics, v, modes, names, Tolerances().slip)
-    wrench = wrench_matrix(kinematics, modes, mu, directions, normal)
-    c = np.asarray(intensities, dtype=float)
-    if c.shape != (wrench.shape[1],):
-        raise InputError("intensities", f"expected shape ({wrench.shape[1]},), got {c.shape}")
-    efforts = pin.computeGeneralizedGravity(model, data, q) - wrench @ c
-    return {
-        model.names[j]: float(efforts[model.joints[j].idx_v])
-        for j in joints_with_velocity(model)
-        if model.joints[j].nv == 1
-    }
-
-
-def impossibility_margin(normalized: np.ndarray, n_y: int) -> float:
-    """``s* = max { s : λ ≥ 0, Σλ = 1, N_yᵀλ = 0, N_zᵀλ ≤ −s }`` (NaN if the LP fails).
-
-    ``s* ≥ 0`` iff jamming is impossible for the row-normalized jamming
-    matrix ``N`` (Motzkin); ``−inf`` if no ``λ`` has ``N_yᵀλ = 0``.
-    Variables ``[λ, s]``; Clarabel minimizes ``−s``.
-    """
-    m, k = normalized.shape
-    n_z = k - n_y
-    rows = [
-        np.hstack([np.ones((1, m)), np.zeros((1, 1))]),  # Σλ = 1
-        np.hstack([normalized[:, :n_y].T, np.zeros((n_y, 1))]),  # N_yᵀλ = 0
-        np.hstack([normalized[:, n_y:].T, np.ones((n_z, 1))]),  # N_zᵀλ + s ≤ 0
-        np.hstack([-np.eye(m), np.zeros((m, 1))]),  # λ ≥ 0
-    ]
-    A = sparse.csc_matrix(np.vstack(rows))
-    b = np.concatenate([[1.0], np.zeros(n_y + n_z + m)])
-    cones = [clarabel.ZeroConeT(1 + n_y), clarabel.NonnegativeConeT(n_z + m)]
-    q = np.zeros(m + 1)
-    q[m] = -1.0
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    solution = clarabel.DefaultSolver(sparse.csc_matrix((m + 1, m + 1)), q, A, b, cones, settings).solve()
-    if solution.status == clarabel.SolverStatus.PrimalInfeasible:
-        return -np.inf
-    if solution.status not in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
-        return np.nan
-    weights = _polish(normalized, n_y, np.asarray(solution.x[:m]), float(solution.x[m]))
-    combined = normalized.T @ weights
-    # the value the λ actually achieves, not the solver's claim
-    if np.abs(combined[:n_y]).sum() > 1e-9:
-        return np.nan
-    return float(-np.max(combined[n_y:]))
-
-
-def _polish(normalized: np.ndarray, n_y: int, weights: np.ndarray, value: float) -> np.ndarray:
-    """Solve the optimal face exactly: support of λ, y-columns zero, active z-columns at −s."""
-    weights = np.maximum(weights, 0.0)
-    weights /= weights.sum()
-    support = weights > 1e-7 * weights.max()
-    combined = normalized.T @ weights
-    active = np.flatnonzero(combined[n_y:] > -value - 1e-6) + n_y
-    columns = list(range(n_y)) + list(active)
-    k = int(support.sum())
-    # unknowns [λ_S, s]: N_yᵀλ = 0, N_activeᵀλ + s = 0, Σλ = 1
-    system = np.zeros((len(columns) + 1, k + 1))
-    system[: len(columns), :k] = normalized[support][:, columns].T
-    system[n_y : len(columns), k] = 1.0
-    system[-1, :k] = 1.0
-    rhs = np.zeros(len(columns) + 1)
-    rhs[-1] = 1.0
-    solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
-    polished = np.zeros_like(weights)
-    polished[support] = solution[:k]
-    if np.any(polished < 0.0) or abs(polished.sum() - 1.0) > 1e-12:
-        return weights
-    better = normalized.T @ polished
-    if np.abs(better[:n_y]).sum() <= np.abs(combined[:n_y]).sum() + 1e-12 and np.max(better[n_y:]) <= np.max(combined[n_y:]) + 1e-12:
-        return polished
-    return weights
-
-
-def stability_slack(result: JamResult, modes: Sequence[Mode], mu: np.ndarray, planar: bool) -> float:
-    """Smallest cone slack ``μ c_n − ‖c_t‖`` (rolling) or ``c_n`` (sliding) over ``max|c|``."""
-    c = result.intensities
-    if c is None:
-        return np.nan
-    scale = float(np.max(np.abs(c))) or 1.0
-    slack, start = np.inf, 0
-    for mode, m in zip(modes, mu):
-        count = rows_per_contact(mode, planar)
-        normal, tangential = c[start], c[start + 1 : start + count]
-        start += count
-        value = normal if mode is Mode.SLIDING else min(normal, m * normal - np.linalg.norm(tangential))
-        slack = min(slack, value / scale)
-    return float(slack)
-
-
 def _try(
     model: pin.Model,
     contacts: Sequence[ContactSource],
@@ -427,6 +302,7 @@ def _try(
     plane: str | Sequence[float] | None,
     tolerances: Tolerances,
     max_condition: float,
+    cache: SolverCache | None = None,
     propose: bool = False,
 ) -> RoleAssignment:
     roles = dict(fixed)
@@ -453,7 +329,7 @@ def _try(
     margin = np.nan
     if result.verdict in (Verdict.IMPOSSIBLE, Verdict.UNDETERMINED):
         matrix = result.jamming_matrix
-        margin = impossibility_margin(matrix.normalized, matrix.n_y)
+        margin = impossibility_margin(matrix.normalized, matrix.n_y, cache)
     slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
     conditioning = scaled_conditioning(analyzer, q, result)
     well = max(conditioning) <= max_condition
@@ -461,53 +337,6 @@ def _try(
         effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning,
         proposed_tau=proposed,
     )
-
-
-def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:
-    """How close ``A_I`` and ``Φ_I`` are to singular, scaled by the *whole* system's rows and columns.
-
-    A ranking measure, stricter than the analyzer's singularity test (which
-    scales each coordinate by its largest reach at one contact and compares a
-    condition number with 1e12): a column that is rounding noise (a joint that
-    moves the contact points only tangentially, e.g. a wrist spinning a tool
-    about its face normal) must count against a partition. Here every row of ``A`` is scaled by its norm over all
-    ``nv`` coordinates, every column ``j`` of ``A_I`` by the norm of the
-    contact-point motion ``‖D[:, :, j]‖`` the coordinate causes, and
-    ``Φ_I`` (rows: coordinates, columns: intensities) likewise by the
-    coordinate's ``‖D[:, :, j]‖`` and the intensity's column norm over all
-    coordinates; all scalings are by positive per-unit factors, so the figure
-    is still independent of units, but a negligible column stays negligible.
-    The figure is ``1 / σ_min`` of the scaled block (its entries are ≤ 1, so
-    ``σ_max ≤ √n``): unlike a condition number it also sees a block that is
-    rounding noise as a whole (a joint whose axis lies in the plane of all
-    contact forces feels none of them).
-
-    Returns:
-        ``(kinematics, statics)``; ``inf`` when a scale is zero.
-    """
-    bound = analyzer.bound_contacts
-    kinematics = contact_kinematics(analyzer.model, analyzer.model.createData(), q, bound)
-    constraints = constraint_matrix(kinematics, analyzer.modes, analyzer.plane)
-    one = analyzer.partition.group_one
-    motion = np.sqrt(np.sum(kinematics.jacobians**2, axis=(0, 1)))  # per coordinate, shape (nv,)
-    rows = np.linalg.norm(constraints, axis=1)
-    if np.any(rows == 0.0) or np.any(motion[one] == 0.0):
-        return np.inf, np.inf
-    kinematic = _inverse_smallest_singular_value(constraints[:, one] / rows[:, None] / motion[one])
-    if result.sliding_directions is None:
-        return kinematic, np.inf
-    wrench = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, result.sliding_directions, analyzer.plane)
-    columns = np.linalg.norm(wrench / np.where(motion > 0, motion, 1.0)[:, None], axis=0)
-    if np.any(columns == 0.0):
-        return kinematic, np.inf
-    static = _inverse_smallest_singular_value(wrench[one] / motion[one][:, None] / columns)
-    return kinematic, static
-
-
-def _inverse_smallest_singular_value(scaled: np.ndarray) -> float:
-    """``1 / σ_min`` of a block whose entries are at most 1 after whole-system scaling."""
-    smallest = float(np.linalg.svd(scaled, compute_uv=False)[-1])
-    return np.inf if smallest == 0.0 else 1.0 / smallest
 
 
 @dataclass(frozen=True)
@@ -527,70 +356,3 @@ def _joint_slice(model: pin.Model, name: str, values: np.ndarray) -> float | np.
     joint = model.joints[model.getJointId(name)]
     part = values[joint.idx_v : joint.idx_v + joint.nv]
     return float(part[0]) if joint.nv == 1 else part
-
-
-def _check_joint(name: str, joint_names: list[str], where: str) -> None:
-    if name not in joint_names:
-        raise UnknownNameError("joint with velocity coordinates", name, joint_names, where)
-
-
-def _default_candidates(model: pin.Model, fixed: dict[str, Role]) -> list[str]:
-    return [
-        model.names[j]
-        for j in joints_with_velocity(model)
-        if model.names[j] not in fixed and model.joints[j].shortname() not in UNACTUATED_JOINT_TYPES
-    ]
-
-
-def _check_candidates(
-    model: pin.Model, candidates: tuple[str, ...], fixed: dict[str, Role], joint_names: list[str]
-) -> None:
-    if not candidates:
-        raise InputError("candidates", "no candidate joint to search")
-    for name in candidates:
-        _check_joint(name, joint_names, "candidates")
-        if name in fixed:
-            raise InputError("candidates", f"joint {name!r} is both a candidate and fixed")
-        if model.joints[model.getJointId(name)].nv != 1:
-            raise InputError("candidates", f"joint {name!r} has more than one velocity coordinate")
-    if len(set(candidates)) != len(candidates):
-        raise InputError("candidates", f"repeated names in {list(candidates)}")
-
-
-def _group_one_size(model: pin.Model, fixed: dict[str, Role], candidates: tuple[str, ...]) -> int:
-    """Velocity coordinates that are passive or effort before the search."""
-    size = 0
-    for j in joints_with_velocity(model):
-        name, joint = model.names[j], model.joints[j]
-        if name in candidates:
-            continue
-        role = fixed.get(name)
-        if role is None and joint.shortname() in UNACTUATED_JOINT_TYPES:
-            role = Role.PASSIVE
-        if role in (Role.PASSIVE, Role.EFFORT):
-            size += joint.nv
-    return size
-
-
-def _check_plan(
-    model: pin.Model,
-    contacts: Sequence[ContactSource],
-    q: np.ndarray,
-    v: np.ndarray,
-    plane: str | Sequence[float] | None,
-) -> int:
-    """Check ``A v = 0`` and return the number of constraint rows."""
-    bound = bind_all(model, contacts)
-    modes = [m for c in bound for m in c.modes]
-    kinematics = contact_kinematics(model, model.createData(), q, bound)
-    constraints = constraint_matrix(kinematics, modes, plane_normal(plane))
-    residual = constraints @ v
-    scale = np.abs(constraints) @ np.abs(v)
-    if np.any(np.abs(residual) > 1e-8 * np.maximum(scale, 1e-300)):
-        worst = int(np.argmax(np.abs(residual)))
-        raise InputError(
-            "v",
-            f"the planned motion violates the contact constraints (A v has entry {residual[worst]:.3g} "
-            f"in row {worst}); v must keep every contact in its planned mode",
-        )
-    return constraints.shape[0]
