@@ -16,7 +16,7 @@ from .cli_exit import UsageError, exit_code
 from .cli_json import plain, result_dict, sweep_dict
 from .cli_manifest import OutputRun
 from .cli_output import demo_pictures, write_scene_picture, write_sweep_csv, write_sweep_picture
-from .cli_sweep import boundary_search, parse_param, run_sweep, sweep_report
+from .cli_sweep import boundary_search, parse_param, run_sweep, sweep_executor, sweep_report
 from .cli_text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from .exceptions import JampinError
 from .scene_file import BuiltScene, SceneFile, bundled_files, load, resolve
@@ -104,7 +104,8 @@ def command_sweep(args: argparse.Namespace) -> int:
         },
     }
     with output_run(args, file.name, "_sweep", {file.name: file.path}, details) as run:
-        swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress)
+        with sweep_executor(args.workers, args.scheduler) as executor:
+            swept, results, labels = run_sweep(file, parameter, s_values, fixed, progress, executor)
         folder = Path(args.out) if args.out else None
         if run is not None:  # the table first: it survives whatever the refinement does
             table = run.add(write_sweep_csv(file, parameter, swept, labels, folder))

@@ -39,7 +39,9 @@ import itertools
 import math
 import time
 from collections.abc import Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 import pinocchio as pin
@@ -47,6 +49,7 @@ import pinocchio as pin
 from .analyzer import JamAnalyzer
 from .contact import BoundContacts, ContactSource, bind_all
 from .exceptions import InputError, JampinError
+from .executor import map_chunks
 from .holding import bound_holding_efforts, holding_efforts
 from .ranking import impossibility_margin, scaled_conditioning, stability_slack
 from .result import JamResult
@@ -195,6 +198,7 @@ def search_roles(
     limit: int = DEFAULT_LIMIT,
     max_condition: float = DEFAULT_MAX_CONDITION,
     propose_efforts: bool = False,
+    executor: Executor | None = None,
 ) -> ComplianceSearch:
     """Try every effort/position partition of ``candidates`` at one configuration.
 
@@ -223,6 +227,9 @@ def search_roles(
         propose_efforts: for an assignment whose contacts leave their cones
             with ``tau`` (condition 3), analyse it again with the efforts of
             :func:`jampin.propose_efforts` (recorded as ``proposed_tau``).
+        executor: try the assignments in chunks on this
+            :class:`concurrent.futures.Executor` (``contacts`` must pickle;
+            see :mod:`jampin.executor`); None tries them here.
 
     Returns:
         A :class:`ComplianceSearch`.
@@ -249,6 +256,7 @@ def search_roles(
     v = np.asarray(v, dtype=float)
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
+    sources = contacts
     contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
     constraint_rows = check_plan(model, contacts, q, v, plane)
     n_effort = constraint_rows - group_one_size(model, fixed_roles, candidates)
@@ -265,12 +273,14 @@ def search_roles(
             f"{count} assignments (C({len(candidates)}, {n_effort})) exceed limit={limit}; "
             "fix the roles of some candidate joints or raise the limit",
         )
-    cache = SolverCache()  # every assignment's impossibility-margin LP has the same shape
-    tried = [
-        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances, max_condition,
-             cache, propose_efforts)
-        for effort in itertools.combinations(candidates, n_effort)
-    ]
+    efforts = list(itertools.combinations(candidates, n_effort))
+    work = partial(
+        _try_sources, model, tuple(sources), q, v, candidates, fixed_roles, tau, plane,
+        tolerances, max_condition, propose_efforts,
+    )
+    size = len(efforts) if executor is None else max(1, math.ceil(len(efforts) / 64))
+    pieces = [efforts[first : first + size] for first in range(0, len(efforts), size)]
+    tried = [a for part in map_chunks(executor, work, pieces, progress=False) for a in part]
     impossible = sorted(
         (a for a in tried if a.verdict is Verdict.IMPOSSIBLE and a.well_conditioned),
         key=lambda a: (
@@ -288,6 +298,30 @@ def search_roles(
     return ComplianceSearch(
         tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start, tau
     )
+
+
+def _try_sources(
+    model: pin.Model,
+    sources: Sequence[ContactSource],
+    q: np.ndarray,
+    v: np.ndarray,
+    candidates: tuple[str, ...],
+    fixed_roles: Mapping[str, Role],
+    tau: Mapping[str, float],
+    plane: str | Sequence[float] | None,
+    tolerances: Tolerances,
+    max_condition: float,
+    propose: bool,
+    efforts: Sequence[tuple[str, ...]],
+) -> list[RoleAssignment]:
+    """:func:`_try` for each of ``efforts``, binding ``sources`` here (in a worker)."""
+    contacts = [_PreBound(model, bound) for bound in bind_all(model, sources)]
+    cache = SolverCache()  # every assignment's impossibility-margin LP has the same shape
+    return [
+        _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances,
+             max_condition, cache, propose)
+        for effort in efforts
+    ]
 
 
 def _try(
