@@ -1,4 +1,4 @@
-"""First-order stability of a planned contact mode (the paper's §3, DESIGN.md §3).
+"""First-order stability of a planned contact mode (the paper's §3, docs/theory.md §3).
 
 Three conditions, checked in order:
 
@@ -24,6 +24,7 @@ import numpy as np
 
 from .contact import Mode
 from .exceptions import InputError, NoSlipError, PlanarSystemError
+from .inputs import numeric_array
 from .kinematics import SKEW, ContactKinematics, as_slice
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
@@ -55,7 +56,7 @@ def plane_normal(plane: str | Sequence[float] | None) -> np.ndarray | None:
         if plane not in PLANES:
             raise InputError("plane", f"{plane!r} is not one of {sorted(PLANES)} or a unit vector")
         return np.array(PLANES[plane])
-    normal = np.asarray(plane, dtype=float)
+    normal = numeric_array(plane, "plane", "a unit vector of shape (3,)")
     if normal.shape != (3,) or not np.all(np.isfinite(normal)):
         raise InputError("plane", f"expected a unit vector of shape (3,), got {plane!r}")
     if abs(np.linalg.norm(normal) - 1.0) > 1e-6:
@@ -421,17 +422,6 @@ def _guarded(operation, *arrays):
         return operation(*arrays)
 
 
-def weakest_entries(matrix: np.ndarray, labels: Sequence[str], side: str) -> tuple[str, ...]:
-    """Labels of the largest entries of the (near-)null vector of ``matrix``.
-
-    ``side="right"`` looks at the null space of ``matrix`` (columns), ``"left"``
-    at that of its transpose (rows).
-    """
-    left, _, right_t = np.linalg.svd(matrix)
-    vector = np.abs(right_t[-1] if side == "right" else left[:, -1])
-    return tuple(labels[i] for i in np.flatnonzero(vector > 0.3 * vector.max()))
-
-
 def stacked_slip(
     jacobians: np.ndarray,
     normals: np.ndarray,
@@ -568,44 +558,17 @@ def stacked_cones(
 
     ``pulls``: the normal intensity is ``≤ tolerance · max|c|``; ``outside``: a
     rolling contact's ``‖c_t‖ ≥ μ c_n − tolerance · max|c|`` (not strictly inside
-    its cone). The margin makes a force on the boundary up to rounding fail.
+    its cone). The margin makes a force on the boundary up to rounding fail, and
+    a NaN intensity fails both tests.
     """
     margin = tolerance * np.abs(intensities).max(axis=-1, initial=0.0)
     normal = intensities[:, layout.normal_take]
-    pulls = normal <= margin[:, None]
-    outside = np.zeros_like(pulls)
-    if len(layout.rolling):
-        tangential = intensities[:, layout.tangent_rows]
-        size = np.sqrt((tangential * tangential).sum(axis=-1))
-        bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
-        outside[:, layout.rolling] = ~pulls[:, layout.rolling] & (size >= bound)
+    with np.errstate(invalid="ignore", over="ignore"):  # NaN-safe: a NaN never passes a test
+        pulls = ~(normal > margin[:, None])
+        outside = np.zeros_like(pulls)
+        if len(layout.rolling):
+            tangential = intensities[:, layout.tangent_rows]
+            size = np.sqrt((tangential * tangential).sum(axis=-1))
+            bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
+            outside[:, layout.rolling] = ~pulls[:, layout.rolling] & ~(size < bound)
     return pulls, outside
-
-
-def cone_failure(
-    intensities: np.ndarray,
-    pulls: np.ndarray,
-    outside: np.ndarray,
-    layout: ContactLayout,
-    names: Sequence[str],
-) -> StabilityFailure | None:
-    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows."""
-    bad, details = [], []
-    for k, name in enumerate(names):
-        normal_force = intensities[layout.normal_row[k]]
-        if pulls[k]:
-            bad.append(name)
-            details.append(f"{name} pulls (normal intensity {normal_force:.6g} N)")
-        elif outside[k]:
-            count = rows_per_contact(layout.modes[k], layout.planar)
-            row = layout.normal_row[k]
-            tangential = intensities[row + 1 : row + count]
-            bad.append(name)
-            details.append(
-                f"{name} is not strictly inside its friction cone "
-                f"(|c_t| = {np.linalg.norm(tangential):.6g} N, "
-                f"mu c_n = {layout.mu[k] * normal_force:.6g} N)"
-            )
-    if not bad:
-        return None
-    return StabilityFailure(3, tuple(bad), "; ".join(details))
