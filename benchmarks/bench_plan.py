@@ -1,7 +1,7 @@
 """Timings of the plan tools (sweep, find_boundaries, critical friction, interval verdicts).
 
 Run: python benchmarks/bench_plan.py [--repeat N]. Prints best-of-N wall-clock times and the
-ratio measured/target (below 1 is on target). Targets are what issue 4 asks or what a planner
+ratio measured/target (below 1 is on target). Targets are what a planner
 calling these per plan segment can afford on the 2-core reference machine.
 """
 

@@ -1,4 +1,4 @@
-"""What exact rational verification costs (issue 8, item 3).
+"""What exact rational verification costs.
 
 For jamming matrices of growing size (rows = jammed joints, columns = 2 per sliding
 contact in 3D, half of them free ``c_y``), decide with jampin, then time the exact

@@ -1,4 +1,4 @@
-"""Timings of the 3D scenes, role search and diagnosis (issue 5). Prints median times.
+"""Timings of the 3D scenes, role search and diagnosis. Prints median times.
 
 Run: python benchmarks/robots3d.py   (no assertions; the numbers go in the report)
 Target: NOTES-stack.md's floor for one Panda analysis with two contacts and one LP,

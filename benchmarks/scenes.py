@@ -87,6 +87,6 @@ register("stacked_boxes", "jampin.scenes.stacked_boxes:stacked_boxes", "3D multi
 register("panda_peg_in_hole", "jampin.scenes.panda_peg_in_hole:panda_peg_in_hole", "3D Panda peg")
 register("allegro_ball", "jampin.scenes.allegro_ball:allegro_ball", "3D hand holding a ball")
 
-# The MuJoCo comparison (issue 7, item 2) is written in benchmarks/mujoco_block_in_palm.py
+# The MuJoCo comparison is written in benchmarks/mujoco_block_in_palm.py
 # (function ``simulate(settings)``) by another branch; run.py times it when that file exists.
 MUJOCO = "mujoco_block_in_palm:simulate"

@@ -1,4 +1,4 @@
-"""Per-contact diagnosis of a ``possible`` verdict (issue 5, item 5).
+"""Per-contact diagnosis of a ``possible`` verdict.
 
 Theorem 1 puts every sliding contact in one system, so a ``possible`` verdict
 says only that *some* set of sliding contacts could convert to rolling and

@@ -81,7 +81,7 @@ class ContactError(JampinError, ValueError):
 
 
 class NoSlipError(ContactError):
-    """A contact declared sliding does not slip under the plan (DESIGN.md §3).
+    """A contact declared sliding does not slip under the plan (docs/theory.md §3).
 
     Attributes:
         contact: the contact's name.

@@ -2,7 +2,7 @@
 
 For a contact between bodies A and B at world point p, ``D = J_B(p) − J_A(p)``,
 shape (3, nv), where ``J_X(p)`` maps the generalized velocity v to the world
-velocity of the material point of body X at p (DESIGN.md §2). ``D v`` is the
+velocity of the material point of body X at p (docs/theory.md §2). ``D v`` is the
 velocity of B relative to A; ``Dᵀ f`` is the generalized force of a force f
 on B at p (and −f on A).
 

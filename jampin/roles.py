@@ -1,7 +1,7 @@
 """Roles of the velocity coordinates: passive, effort- or position-controlled.
 
 Every joint of the model with velocity coordinates gets exactly one role
-(DESIGN.md §1). Group I is passive ∪ effort, group II is position.
+(docs/theory.md §1). Group I is passive ∪ effort, group II is position.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""find_boundaries: exact verdict boundaries along a plan (issue 4 item 2)."""
+"""find_boundaries: exact verdict boundaries along a plan."""
 
 import math
 

@@ -40,7 +40,7 @@ def test_eqs_20_and_21(palm, x):
 
 
 def test_design_reference_numbers(palm):
-    """DESIGN.md §4's table, to the digits printed there."""
+    """docs/theory.md §7's table, to the digits printed there."""
     result = palm.analyze(0.3)
     np.testing.assert_allclose(result.intensities, [0.9167, 0.9722, 1.1600], atol=5e-5)
     np.testing.assert_allclose(result.position_efforts, [-1.2111], atol=5e-5)

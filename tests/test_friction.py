@@ -1,4 +1,4 @@
-"""Critical friction scale and verdicts over friction intervals (issue 4 item 3)."""
+"""Critical friction scale and verdicts over friction intervals."""
 
 import math
 

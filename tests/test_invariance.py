@@ -1,6 +1,6 @@
 """Property tests (hypothesis): the verdict does not depend on how the world is described.
 
-DESIGN.md §6: moving and rotating the whole world, permuting contacts and joints, and
+docs/theory.md §6: moving and rotating the whole world, permuting contacts and joints, and
 scaling lengths and masses uniformly leave verdict and margin unchanged; efforts scale as
 they must (forces with mass, torques with mass × length). Every verdict's proof re-verifies.
 

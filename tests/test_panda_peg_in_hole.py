@@ -157,15 +157,14 @@ def test_only_pitch_joint_pairs_can_be_compliant(spatial):
 
 
 def test_agrees_with_the_planar_peg_in_hole_scene(spatial):
-    """The 3D Panda verdict equals the planar peg-in-hole scene's (branch `plan`) at every tilt.
+    """The 3D Panda verdict equals the planar peg-in-hole scene's at every tilt.
 
     With two sliding contacts and one motion left to the peg, the sign of the jammed joint's
     effort change is that of the conversion force's virtual power along that motion, which
     depends on the peg and hole only (d/D = 0.95 in both scenes), not on the arm or its
-    compliance. The planar scene lives on another branch: this test runs once both are merged
-    (measured before merging: 177 of 177 verdicts equal for mu = 0.1, 0.3, 0.5).
+    compliance (177 of 177 verdicts equal for mu = 0.1, 0.3, 0.5).
     """
-    planar_scenes = pytest.importorskip("jampin.scenes.peg_in_hole")
+    from jampin.scenes import peg_in_hole as planar_scenes
     for mu in (0.1, 0.3, 0.5):
         mine, theirs = panda_peg_in_hole(mu=mu), planar_scenes.peg_in_hole(d=0.95, D=1.0, mu=mu)
         for phi in np.linspace(0.02, 0.31, 30):

@@ -61,7 +61,7 @@ def test_some_element_is_positive_at_the_start_of_insertion(mu):
         assert result.verdict is Verdict.POSSIBLE and result.verify()
     else:
         # mu_wall well above mu_corner moves the tilt where Phi_I is singular into the range
-        # (the default efforts then hold the peg on one side of it only, DESIGN.md §7)
+        # (the default efforts then hold the peg on one side of it only, docs/theory.md §4 and §7)
         assert mu == (0.4, 0.1) and result.failure.condition == 3
 
 
@@ -96,7 +96,7 @@ def test_defaults_are_first_order_stable_over_the_range(mu):
 
 
 def test_efforts_and_compliance_height_leave_the_crossing_alone():
-    # Efforts never change M (DESIGN.md §7); the zero of the corner element is where the wall's
+    # Efforts never change M (docs/theory.md §4 and §7); the zero of the corner element is where the wall's
     # friction-edge line passes through the hole corner, which involves no compliance centre.
     phi = 0.2
     base = peg_in_hole(mu=0.3).analyze(phi).jamming_matrix.values

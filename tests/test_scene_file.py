@@ -71,7 +71,7 @@ def test_block_in_palm_file_matches_builder(mu):
 @pytest.mark.parametrize("mu", [0.5, 0.2])
 def test_block_in_palm_geometry_file_matches_builders(mu):
     """Contacts found by coal on the URDF boxes: the file gives its builder's numbers,
-    and the explicit builder's to 1e-9 (issue 3)."""
+    and the explicit builder's to 1e-9."""
     file = load(bundled_files()["block_in_palm_geometry"])
     geometry, explicit = block_in_palm_geometry(mu=mu), block_in_palm(mu=mu)
     analyze = file.sweep_function("x", {"mu": mu})

@@ -152,7 +152,7 @@ def test_input_error_in_a_worker_reaches_the_caller_with_its_fields(tilts):
 
 @pytest.fixture(scope="module")
 def dask_client():
-    distributed = pytest.importorskip("distributed")
+    import distributed  # the test extra installs it: a missing Dask must fail, not skip
     import cloudpickle
 
     # Dask's workers are spawned: they unpickle this module's StallOnce by value.

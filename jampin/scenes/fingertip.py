@@ -4,7 +4,7 @@ The contact normal runs along the line of the two centres; the contact point
 is on the ball's surface, ``p = c_ball + R·n`` with ``n = (c_tip − c_ball) /
 ‖c_tip − c_ball‖`` (equivalently ``c_tip − r·n``). Body A is the ball, body B
 the fingertip, so ``n`` is the direction of the force on the fingertip
-(DESIGN.md §2). ``locate`` refuses a configuration where the spheres do not
+(docs/theory.md §2). ``locate`` refuses a configuration where the spheres do not
 touch: the gap ``‖c_tip − c_ball‖ − (R + r)`` must be within ``touch_tolerance``.
 """
 

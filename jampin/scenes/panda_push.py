@@ -8,7 +8,7 @@ tilted in the grasp, so each fingertip touches a side face of the box with one
 corner and the box touches the table with one corner: three point contacts,
 all found by coal at every configuration.
 
-Modes and roles (first-order stable, DESIGN.md §3):
+Modes and roles (first-order stable, docs/theory.md §3):
 
 * both fingertips roll (the grasp holds), the table corner slides;
   7 constraint rows = 6 box coordinates + 1 effort-controlled coordinate;

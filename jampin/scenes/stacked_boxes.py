@@ -1,6 +1,6 @@
 """Two stacked boxes pushed along a fence by two pushers: a multi-body scene in 3D.
 
-Two workpieces and two manipulators (issue 5, item 3). A lower box slides on
+Two workpieces and two manipulators. A lower box slides on
 the floor and along a fence (the plane y = 0.15), pushed at its left face by a
 prismatic pusher; an upper box rests on the lower box and slides on it and
 along the same fence, pushed by a second pusher twice as fast, so it slides
