@@ -164,8 +164,8 @@ def test_agrees_with_the_planar_peg_in_hole_scene(spatial):
     depends on the peg and hole only (d/D = 0.95 in both scenes), not on the arm or its
     compliance (177 of 177 verdicts equal for mu = 0.1, 0.3, 0.5).
     """
-    from jampin.scenes import peg_in_hole as planar_scenes
+    from jampin.scenes.peg_in_hole import peg_in_hole as planar_peg_in_hole
     for mu in (0.1, 0.3, 0.5):
-        mine, theirs = panda_peg_in_hole(mu=mu), planar_scenes.peg_in_hole(d=0.95, D=1.0, mu=mu)
+        mine, theirs = panda_peg_in_hole(mu=mu), planar_peg_in_hole(d=0.95, D=1.0, mu=mu)
         for phi in np.linspace(0.02, 0.31, 30):
             assert mine.analyze(float(phi)).verdict is theirs.analyze(float(phi)).verdict
