@@ -2,7 +2,7 @@
 
 A :class:`FaceContact` is one contact between the convex patch of body B with
 vertices ``r_1 … r_k`` (coplanar, in convex order) and a plane of body A whose
-unit normal ``n`` is the direction of the force on B (docs/face_contacts.md).
+unit normal ``n`` is the direction of the force on B (docs/theory.md §8).
 The patch translates on A's plane (it may not turn about ``n``):
 
 * rows of ``A``: ``nᵀ D_j`` at d + 1 affinely independent *basis* vertices

@@ -2,7 +2,7 @@
 
 A face contact's vertices are points of its source; a :class:`Patch` says which
 of them carry its rows (the basis vertices) and how its condition 3 and its
-reported intensities follow from the located vertices (docs/face_contacts.md).
+reported intensities follow from the located vertices (docs/theory.md §8).
 A sliding face has d + 1 rows ``nᵀD_j`` and intensities ``c_j`` (the normal
 forces at the basis vertices of the barycentric split of the pressure); a
 rolling face (d = 2 in 3D, an edge in a planar analysis) has the rows of the
