@@ -10,6 +10,7 @@ from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, searc
 from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
 from .diagnosis import Diagnosis, diagnose
 from .clearance import OnSurfaces
+from .face_contact import FaceContact
 from .geometry import ContactPair, GeometryContacts
 from .exact import ExactProof, require_exact, verify_exact
 from .executor import ProcessPool, map_chunks
@@ -56,6 +57,7 @@ __all__ = [
     "Diagnosis",
     "EffortProposal",
     "ExactProof",
+    "FaceContact",
     "GeometryContacts",
     "InputError",
     "Interval",
@@ -98,5 +100,15 @@ __all__ = [
     "sweep",
     "verdict_over_intervals",
     "verify_exact",
+    "view",
     "with_friction",
 ]
+
+
+def __getattr__(name: str):
+    """``jampin.view`` (the browser view, :func:`jampin.view_serve.view`) is imported on first use."""
+    if name == "view":
+        from .view_serve import view
+
+        return view
+    raise AttributeError(f"module 'jampin' has no attribute {name!r}")

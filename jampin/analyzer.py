@@ -16,6 +16,7 @@ from .failures import nonfinite_failure, weakest_entries
 from .exceptions import InputError, NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from .jamming_matrix import rounding_rows, row_norms, stacked_jamming
 from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalization_error
+from .patch import all_face_states, centres_of_pressure, face_of, placed_patches, refuse_planar_polygons, spinning_faces
 from .result import JamResult
 from .roles import Role, partition_roles
 from .stability import (
@@ -24,11 +25,9 @@ from .stability import (
     equilibrated_solve,
     equilibration,
     detect_planar,
-    intensity_labels,
     planar_error,
     plane_normal,
     row_vectors,
-    rows_per_contact,
     stacked_cones,
     stacked_constraints,
     stacked_planar_violations,
@@ -88,7 +87,10 @@ class JamAnalyzer:
         self.contact_names = tuple(n for c in self.bound_contacts for n in c.names)
         self.modes = tuple(m for c in self.bound_contacts for m in c.modes)
         self.mu = np.concatenate([c.mu for c in self.bound_contacts])
-        self.intensity_labels = intensity_labels(self.contact_names, self.modes, self.planar)
+        self.layout = ContactLayout.build(self.modes, self.mu, self.planar, placed_patches(self.bound_contacts))
+        if self.planar:
+            refuse_planar_polygons(self.layout)
+        self.intensity_labels = self.layout.intensity_labels(self.contact_names)
         self.sliding_names = tuple(
             n for n, m in zip(self.contact_names, self.modes) if m is Mode.SLIDING
         )
@@ -98,7 +100,6 @@ class JamAnalyzer:
         self.column_labels = tuple(
             [] if self.planar else [f"{n}:y" for n in self.sliding_names]
         ) + tuple(f"{n}:z" for n in self.sliding_names)
-        self.layout = ContactLayout.build(self.modes, self.mu, self.planar)
         self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
         self.margin_programs = MarginPrograms()
         self._one = as_slice(self.partition.group_one)
@@ -124,7 +125,7 @@ class JamAnalyzer:
         return self.plane is not None
 
     def _check_counts(self) -> None:
-        constraints = sum(rows_per_contact(m, self.planar) for m in self.modes)
+        constraints = self.layout.rows
         free = len(self.partition.group_one)
         if constraints != free:
             hint = (
@@ -135,7 +136,8 @@ class JamAnalyzer:
             raise RoleError(
                 f"first-order stability needs as many passive + effort coordinates as contact "
                 f"constraints: the contacts impose {constraints} "
-                f"(3 per rolling contact in 3D, 2 in a plane, 1 per sliding contact) but "
+                f"(3 per rolling contact in 3D, 2 in a plane, 1 per sliding contact, 3 per sliding "
+                f"face, 2 per sliding edge) but "
                 f"{free} coordinates are passive or effort-controlled "
                 f"({', '.join(self.partition.joints_with_role(Role.PASSIVE, Role.EFFORT)) or 'none'})"
                 f"{hint}; make {abs(constraints - free)} coordinate(s) "
@@ -312,7 +314,7 @@ class JamAnalyzer:
             put = idx
             gravity, v_two, tau_one, keep = gravity[alive], v_two[alive], tau_one[alive], keep[alive]
         # Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II.
-        directions = row_vectors(normals, layout, self.plane)
+        directions = row_vectors(normals, layout, self.plane, kinematics.points[idx] if layout.transverse else None)
         constraints = stacked_constraints(jac, directions, layout)
         a_one = constraints[:, :, one]
         rhs = constraints[:, :, two] @ v_two[:, :, None]
@@ -364,13 +366,24 @@ class JamAnalyzer:
                     out.fail(int(idx[j]), failure)
                     continue
                 first = int(np.argmax(stuck[j]))
-                name = self.contact_names[layout.sliding[first]]
+                name = face_of(layout, int(layout.sliding[first])) or self.contact_names[layout.sliding[first]]
                 errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
             ok = ~stuck.any(axis=1)
             idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
             put = idx
-            velocity, slip = velocity[ok], slip[ok]
+            velocity, slip, speed, scale = velocity[ok], slip[ok], speed[ok], scale[ok]
             gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
+        if layout.patches:
+            spinning = spinning_faces(layout, slip, speed, scale, tolerances.slip)
+            if spinning:
+                for j, error in spinning.items():
+                    errors[int(idx[j])] = (0, error)
+                ok = np.ones(len(idx), dtype=bool)
+                ok[list(spinning)] = False
+                idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
+                put = idx
+                velocity, slip = velocity[ok], slip[ok]
+                gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
         out.velocity[put] = velocity
         out.slip[put] = slip
         # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I); then X E_J M (eq. 9) over all group-II rows.
@@ -411,7 +424,14 @@ class JamAnalyzer:
             idx, static_condition, intensities, efforts = idx[ok], static_condition[ok], intensities[ok], efforts[ok]
             values, size, keep = values[ok], size[ok], keep[ok]
             put = idx
-        out.intensities[put], out.efforts[put] = intensities, efforts
+        faces = ()
+        if layout.patches:
+            points, face_normals = kinematics.points[idx], kinematics.normals[idx]
+            faces = all_face_states(layout, points, face_normals, row_vectors(face_normals, layout, self.plane, points))
+        reported = layout.reported(intensities, faces)
+        out.intensities[put], out.efforts[put] = reported, efforts
+        if layout.patches:
+            out.centres[put] = centres_of_pressure(layout, reported, faces)
         norms = row_norms(values)
         # Rows of unknown sign are left out of the decision (see decide_batch).
         condition = np.maximum(static_condition, out.conditioning[idx, 0])
@@ -419,7 +439,7 @@ class JamAnalyzer:
         row_scale = np.where(norms > 0.0, norms, 1.0)
         out.values[put], out.row_scale[put] = values, row_scale
         # Condition 3, then the decision with proof.
-        pulls, outside = stacked_cones(intensities, layout, tolerances.cone)
+        pulls, outside = stacked_cones(intensities, layout, tolerances.cone, faces)
         cone_bad = (pulls | outside).any(axis=1)
         out.pulls[put], out.outside[put] = pulls, outside
         if cone_bad.any():

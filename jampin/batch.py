@@ -47,6 +47,8 @@ class BatchResult:
             group-II rows (0 outside E_J), (B, n_II). method: index into
             ``("rows", "lp", "stability", "vertices")``, (B,). solver_status: length B.
         conditioning: condition numbers of A_I and Φ_I, (B, 2) (inf if not computed).
+        centres: centre of pressure of each face contact [m], world, (B, faces, 3)
+            (NaN where condition 2 failed).
         seconds: wall-clock time of the whole batch [s].
     """
 
@@ -71,6 +73,7 @@ class BatchResult:
         self.solver_status: list = [None] * count
         self.conditioning = np.full((count, 2), np.inf)
         self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
+        self.centres = np.full((count, len(layout.patches), 3), np.nan)  # faces' CoP [m], world
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
         self.touching: dict[int, tuple[str, ...]] = {}  # undeclared collision pairs touching, per configuration
@@ -165,6 +168,10 @@ class BatchResult:
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
         result = self._result(i)
+        patches = self.analyzer.layout.patches
+        if patches:  # NaN where condition 1 or 2 failed
+            centres = {patch.name: self.centres[i, f].copy() for f, (_, _, patch) in enumerate(patches)}
+            result = replace(result, centres_of_pressure=centres)
         touching = self.touching.get(i)
         return result if not touching else replace(result, undeclared_touching=touching)
 

@@ -18,7 +18,7 @@ triangle–shape collision); a bounding-sphere test skips far pairs in numpy fir
 from __future__ import annotations
 
 from collections.abc import Collection, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import coal
 import numpy as np
@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from .contact import BoundContacts, bind_all, check_tolerance
 from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
+from .patch import placed_patches
 
 #: Contacts coal reports per mesh pair; the deepest one gives the depth.
 MAX_CONTACTS = 64
@@ -270,6 +271,7 @@ class OnSurfaces:
             tuple(m for b in bound for m in b.modes),
             np.concatenate([b.mu for b in bound]),
             locate,
+            patches=tuple(replace(patch, start=first) for first, patch in placed_patches(bound)),
         )
 
 

@@ -4,6 +4,7 @@ Subcommands (``jampin --help``, ``docs/cli.md``):
 
 * ``jampin analyze SCENE``: the verdict at the scene's plan, with its proof;
 * ``jampin sweep SCENE [--param NAME=LO:HI[:N]]``: verdicts along a parameter;
+* ``jampin view SCENE``: the scene in the browser, with a slider along its plan;
 * ``jampin scenes [NAME]``: list the bundled scene files, or print one;
 * ``jampin describe SCENE``: joints, roles, collision objects and contacts at the plan;
 * ``jampin trajectory SCENE [TRAJECTORY]``: verdict intervals along a trajectory file;
@@ -39,6 +40,7 @@ from .cli_exit import (
 )
 from .exceptions import JampinError
 from .trajectory_command import command_trajectory, trajectory_arguments
+from .view_command import VIEW_DESCRIPTION, VIEW_HELP, command_view, view_arguments
 
 __all__ = ["COMMANDS", "EXIT_CODES", "UsageError", "exit_code", "main", "parser"]
 
@@ -154,6 +156,7 @@ COMMANDS: tuple[Command, ...] = (
         description="joints (type, role, q, world position), collision objects and contact "
         "points of a scene at its plan: the names and places a scene file can use",
     ),
+    Command("view", VIEW_HELP, view_arguments, command_view, description=VIEW_DESCRIPTION),
     Command(
         "trajectory",
         "verdict intervals along a trajectory file (CSV or .npz of t, q)",

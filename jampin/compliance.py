@@ -51,6 +51,7 @@ from .contact import BoundContacts, ContactSource, bind_all
 from .exceptions import InputError, JampinError
 from .executor import map_chunks
 from .holding import bound_holding_efforts, holding_efforts
+from .patch import refuse_faces
 from .ranking import impossibility_margin, scaled_conditioning, stability_slack
 from .result import JamResult
 from .role_advice import explain_search, propose_efforts
@@ -257,7 +258,9 @@ def search_roles(
     if v.shape != (model.nv,):
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
     sources = contacts
-    contacts = [_PreBound(model, bound) for bound in bind_all(model, contacts)]  # bind once
+    bound_contacts = bind_all(model, contacts)
+    refuse_faces(bound_contacts, "the role search")
+    contacts = [_PreBound(model, bound) for bound in bound_contacts]  # bind once
     constraint_rows = check_plan(model, contacts, q, v, plane)
     n_effort = constraint_rows - group_one_size(model, fixed_roles, candidates)
     count = assignment_count(len(candidates), n_effort)

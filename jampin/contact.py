@@ -59,6 +59,9 @@ class BoundContacts:
         touching: ``touching()`` after ``locate``: the pairs of collision objects
             that no contact declares but that touch there (``"A/B"``); a source
             without collision geometry has none.
+        patches: the faces among these points (:class:`jampin.patch.Patch`,
+            in point order, each over consecutive points); every other point is a
+            point contact.
     """
 
     names: tuple[str, ...]
@@ -68,6 +71,7 @@ class BoundContacts:
     mu: np.ndarray
     locate: Callable[[pin.Data], tuple[np.ndarray, np.ndarray]] = field(repr=False)
     touching: Callable[[], tuple[str, ...]] = field(default=tuple, repr=False)
+    patches: tuple = ()
 
     def __len__(self) -> int:
         return len(self.names)

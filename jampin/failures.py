@@ -11,6 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .patch import patch_failure
 from .stability import ContactLayout, StabilityFailure, rows_per_contact
 
 
@@ -56,9 +57,18 @@ def cone_failure(
     layout: ContactLayout,
     names: Sequence[str],
 ) -> StabilityFailure | None:
-    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows."""
+    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows.
+
+    ``intensities`` as reported (:meth:`jampin.stability.ContactLayout.reported`).
+    """
+    faces = {first: (row, patch) for first, row, patch in layout.patches}
     bad, details = [], []
     for k, name in enumerate(names):
+        if k in faces and (pulls[k] or outside[k]):
+            row, patch = faces[k]
+            bad.append(patch.name)
+            details.append(patch_failure(patch, intensities[row : row + patch.rows], float(layout.mu[k])))
+            continue
         normal_force = intensities[layout.normal_row[k]]
         if pulls[k]:
             bad.append(name)

@@ -55,6 +55,7 @@ from .clearance import UndeclaredCheck, check_geometry_joints, undeclared_pairs
 from .pair_points import BoundPair, locate_pairs
 from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
+from .patch import Patch
 from .polytope import (
     Polytope,
     bounded_hull,
@@ -81,7 +82,10 @@ class ContactPair:
         mode: ``"rolling"`` or ``"sliding"`` for every point, or a sequence with
             one mode per point.
         points: how many contact points the pair has (after planar merging);
-            default: ``len(mode)`` for a sequence, else 1.
+            default: ``len(mode)`` for a sequence, else 1. ``"face"``: the patch
+            is one sliding :class:`jampin.FaceContact` in a 3D analysis (its
+            ``len(anchors)`` vertices, default 4: a box face), and its two
+            determinate points (an edge) in a planar one.
         point_names: one name per point (default ``"<name>:0"``, ...).
         anchors: optional, one point per contact in object B's frame [m],
             shape (points, 3); found points are assigned to the nearest anchors,
@@ -94,21 +98,32 @@ class ContactPair:
     object_b: str
     mu: float
     mode: Mode | str | Sequence[Mode | str] = "sliding"
-    points: int | None = None
+    points: int | str | None = None
     point_names: Sequence[str] | None = None
     anchors: Sequence[Sequence[float]] | np.ndarray | None = None
 
-    def count(self) -> int:
-        """Number of contact points the pair declares."""
+    @property
+    def face(self) -> bool:
+        """True when the pair's patch is one face contact (``points="face"``)."""
+        return self.points == "face"
+
+    def count(self, planar: bool = False) -> int:
+        """Number of contact points the pair declares (a face: 2 in a planar analysis)."""
+        if self.face:
+            if planar:
+                return 2
+            return 4 if self.anchors is None else len(self.anchors)
         if self.points is not None:
-            if int(self.points) != self.points or self.points < 1:
-                raise ContactError(self.name, f"points = {self.points!r} must be a positive integer")
+            if isinstance(self.points, str) or int(self.points) != self.points or self.points < 1:
+                raise ContactError(self.name, f"points = {self.points!r} must be a positive integer or \"face\"")
             return int(self.points)
         return 1 if isinstance(self.mode, (str, Mode)) else len(self.mode)
 
-    def modes(self) -> tuple[Mode, ...]:
+    def modes(self, planar: bool = False) -> tuple[Mode, ...]:
         """One mode per point."""
-        count = self.count()
+        count = self.count(planar)
+        if self.face and (not isinstance(self.mode, (str, Mode)) or parse_mode(self.mode, self.name) is not Mode.SLIDING):
+            raise ContactError(self.name, 'points = "face" needs mode = "sliding" (faces only slide)')
         if isinstance(self.mode, (str, Mode)):
             return (parse_mode(self.mode, self.name),) * count
         modes = tuple(parse_mode(m, self.name) for m in self.mode)
@@ -118,9 +133,9 @@ class ContactPair:
             )
         return modes
 
-    def names(self) -> tuple[str, ...]:
+    def names(self, planar: bool = False) -> tuple[str, ...]:
         """One name per point."""
-        count = self.count()
+        count = self.count(planar)
         if self.point_names is None:
             return tuple(f"{self.name}:{k}" for k in range(count))
         names = tuple(self.point_names)
@@ -183,7 +198,7 @@ class GeometryContacts:
         if repeated:
             raise InputError("pairs", f"pair names must be unique; repeated: {repeated}")
         private = pin.GeometryModel()
-        bound = [self._bind_pair(model, private, pair) for pair in self.pairs]
+        bound = [self._bind_pair(model, private, pair, plane is not None) for pair in self.pairs]
         geometry_data = pin.GeometryData(private)
         tolerance = float(self.touch_tolerance)
         located = functools.partial(
@@ -212,10 +227,11 @@ class GeometryContacts:
             np.concatenate([np.full(len(b.names), b.mu) for b in bound]),
             locate,
             touching,
+            face_patches(self.pairs, bound, plane is not None),
         )
 
     def _bind_pair(
-        self, model: pin.Model, private: pin.GeometryModel, pair: ContactPair
+        self, model: pin.Model, private: pin.GeometryModel, pair: ContactPair, planar: bool
     ) -> BoundPair:
         objects = []
         for role, name in (("A", pair.object_a), ("B", pair.object_b)):
@@ -244,9 +260,9 @@ class GeometryContacts:
             costly = check_edge_pairs(polytope_a, polytope_b)
             if costly:
                 raise ContactError(pair.name, f"{pair.object_a!r} and {pair.object_b!r}: {costly}")
-        count = pair.count()
+        count = pair.count(planar)
         anchors = None
-        if pair.anchors is not None:
+        if pair.anchors is not None and not (pair.face and planar):
             anchors = np.asarray(pair.anchors, dtype=float)
             if anchors.shape != (count, 3) or not np.all(np.isfinite(anchors)):
                 raise ContactError(
@@ -263,11 +279,27 @@ class GeometryContacts:
             polytope_b,
             object_a.parentJoint,
             object_b.parentJoint,
-            pair.names(),
-            pair.modes(),
+            pair.names(planar),
+            pair.modes(planar),
             check_mu(pair.mu, pair.name),
             anchors,
         )
+
+
+def face_patches(pairs: Sequence[ContactPair], bound: Sequence[BoundPair], planar: bool) -> tuple:
+    """The patches of the ``points="face"`` pairs of a 3D analysis (a planar one keeps points).
+
+    The vertices come in lexicographic order in B's frame (or the anchors'), so
+    for a rectangle the first three span it and carry the face's rows.
+    """
+    if planar:
+        return ()
+    patches, start = [], 0
+    for pair, placed in zip(pairs, bound):
+        if pair.face:
+            patches.append(Patch(pair.name, len(placed.names), (0, 1, 2), start=start))
+        start += len(placed.names)
+    return tuple(patches)
 
 
 def private_object(source: pin.GeometryObject, pair: str, meshes: str) -> pin.GeometryObject:

@@ -10,6 +10,7 @@ import pinocchio as pin
 from .contact import BoundContacts, ContactSource, bind_all
 from .exceptions import InputError
 from .kinematics import contact_kinematics
+from .patch import refuse_faces
 from .roles import joints_with_velocity
 from .stability import plane_normal, sliding_directions, wrench_matrix
 from .tolerances import Tolerances
@@ -37,7 +38,9 @@ def holding_efforts(
             :attr:`JamAnalyzer.intensity_labels` (3 per rolling contact, 2 in
             a plane, 1 per sliding contact).
     """
-    return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)
+    bound = bind_all(model, contacts)
+    refuse_faces(bound, "holding_efforts")
+    return bound_holding_efforts(model, bound, q, v, intensities, plane)
 
 
 def bound_holding_efforts(

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .certificate import certificate_residual, witness_margin
+from .exceptions import UnknownNameError
 from .jamming_matrix import JammingMatrix
 from .stability import StabilityFailure
 from .tolerances import Tolerances
@@ -65,6 +67,8 @@ class JamResult:
             when ``tolerances.require_exact`` was set; else None.
         undeclared_touching: collision object pairs ``"A/B"`` that touch at this
             configuration but are no declared contact (their forces are not analysed).
+        centres_of_pressure: world centre of pressure [m], shape (3,), of each face
+            contact by name (see :meth:`centre_of_pressure`).
     """
 
     verdict: Verdict
@@ -87,6 +91,19 @@ class JamResult:
     seconds: float = 0.0
     exact: ExactProof | None = None
     undeclared_touching: tuple[str, ...] = ()
+    centres_of_pressure: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    def centre_of_pressure(self, name: str) -> np.ndarray:
+        """Centre of pressure of face contact ``name`` in world coordinates [m], shape (3,).
+
+        NaN if the intensities are not known (condition 1 or 2 failed).
+
+        Raises:
+            UnknownNameError: ``name`` is not a face contact of the analysis.
+        """
+        if name not in self.centres_of_pressure:
+            raise UnknownNameError("face contact", name, list(self.centres_of_pressure), "centre_of_pressure")
+        return self.centres_of_pressure[name]
 
     def verify(self, exact: bool = False) -> bool:
         """Re-check the proof with numpy: True iff the verdict's proof holds.
@@ -156,6 +173,8 @@ class JamResult:
         if self.intensities is not None:
             pairs = ", ".join(f"{l}={v:.4g}" for l, v in zip(self.intensity_labels, self.intensities))
             lines.append(f"contact intensities [N]: {pairs}")
+        for name, centre in self.centres_of_pressure.items():
+            lines.append(f"centre of pressure of {name} [m, world]: {np.round(centre, 6).tolist()}")
         if self.jamming_matrix is not None:
             lines.append("jamming matrix X E_J M:")
             lines.append(str(self.jamming_matrix))
