@@ -52,6 +52,16 @@ def clip(text: str, width: int) -> str:
     return text if len(text) <= width else text[: max(width - 1, 0)] + "~"
 
 
+def wrap_path(path: str, width: int) -> list[str]:
+    """``path`` on lines of at most ``width`` characters, broken after a '/' where it can be."""
+    lines: list[str] = []
+    while len(path) > width:
+        cut = path.rfind("/", 0, width) + 1 or width
+        lines.append(path[:cut])
+        path = path[cut:]
+    return lines + [path]
+
+
 def wrap(text: str, width: int) -> list[str]:
     """``text`` broken at spaces into lines of at most ``width`` characters."""
     lines, line = [], ""
@@ -175,7 +185,10 @@ def header(file: SceneFile, values: Mapping[str, float], skip: str | None = None
     """Scene name, description, file and parameter values."""
     lines = [f"scene       {file.name}"]
     lines += [f"            {part}" for part in wrap(file.description, WIDTH - 12)]
-    lines.append(f"file        {clip(str(file.path), WIDTH - 12)}")
+    lines += [
+        f"file        {part}" if i == 0 else f"            {part}"
+        for i, part in enumerate(wrap_path(str(file.path), WIDTH - 12))
+    ]
     shown = [f"{k} = {v:.6g}" for k, v in values.items() if k != skip]
     if shown:
         lines += [

@@ -34,3 +34,22 @@ def test_bundled_sweeps_and_analyses_print_no_cut_names(capsys):
         out = capsys.readouterr().out
         assert "~" not in out, scene
         assert "left_support" in out or "left_palm" in out or "lower_floor_left" in out
+
+
+def test_a_long_scene_file_path_is_printed_whole_on_wrapped_lines(tmp_path, capsys):
+    from jampin.scene_file import resolve
+
+    deep = tmp_path / ("a_rather_long_folder_name_" * 3) / "and_another_long_one"
+    deep.mkdir(parents=True)
+    path = deep / "block_in_palm.toml"
+    path.write_text(resolve("block_in_palm").read_text())
+    assert main(["analyze", str(path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    start = next(i for i, line in enumerate(lines) if line.startswith("file        "))
+    shown = lines[start][12:]
+    for line in lines[start + 1 :]:
+        if not line.startswith(" " * 12) or line[12:].startswith(" "):
+            break
+        shown += line[12:]
+    assert shown.startswith(str(path)) and "~" not in "\n".join(lines)
+    assert all(len(line) <= WIDTH for line in lines[start : start + 4])
