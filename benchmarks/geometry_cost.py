@@ -6,7 +6,7 @@ For each scene, at a few plan points, best-of-repeats wall time per call [µs] o
 * geometry:   ``locate(data)`` of the contact sources (for geometry contacts:
               placements, coal distances, exact patches, merging, ordering);
 * matrices:   contact Jacobians D (after the geometry), A, Φ and the conversion
-              columns Φʸᶻ (``jampin.kinematics`` / ``jampin.stability`` /
+              columns Φʸᶻ (``jampin.kinematics`` / ``jampin.constraints`` / ``jampin.statics`` /
               ``jampin.jamming_matrix``), without the geometry;
 * decide:     the jamming decision on the result's jamming matrix
               (``jampin.certificate.decide``: rows test or Clarabel LP);
@@ -35,7 +35,8 @@ import pinocchio as pin
 from jampin.certificate import decide
 from jampin.jamming_matrix import conversion_columns
 from jampin.kinematics import ContactKinematics, point_jacobian
-from jampin.stability import constraint_matrix, wrench_matrix
+from jampin.constraints import constraint_matrix
+from jampin.statics import wrench_matrix
 from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push
 
 

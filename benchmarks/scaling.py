@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from jampin import Contact, JamAnalyzer, VertexFaceContact
 from jampin.kinematics import contact_kinematics
-from jampin.stability import wrench_matrix
+from jampin.statics import wrench_matrix
 
 AXES = (pin.JointModelRZ, pin.JointModelRY, pin.JointModelRX)
 

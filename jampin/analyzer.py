@@ -19,21 +19,19 @@ from .kinematics import ContactKinematics, KinematicsPlan, as_slice, normalizati
 from .patch import all_face_states, centres_of_pressure, face_of, placed_patches, refuse_planar_polygons, spinning_faces
 from .result import JamResult
 from .roles import Role, partition_roles
-from .stability import (
-    ContactLayout,
-    StabilityFailure,
-    equilibrated_solve,
-    equilibration,
+from .constraints import (
     detect_planar,
     planar_error,
-    plane_normal,
     row_vectors,
-    stacked_cones,
     stacked_constraints,
     stacked_planar_violations,
     stacked_slip,
-    stacked_wrenches,
 )
+from .equilibration import equilibrated_solve, equilibration
+from .frames import plane_normal
+from .layout import ContactLayout
+from .stability import StabilityFailure, stacked_cones
+from .statics import stacked_wrenches
 from .tolerances import Tolerances
 
 JointValues = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray

@@ -20,7 +20,7 @@ The patch translates on A's plane (it may not turn about ``n``):
   and ``z_i = D_iᵀ(2 μ s)`` (≥ 0).
 
 A point contact is the same thing with one vertex (d = 0), which is how
-:class:`jampin.stability.ContactLayout` treats both.
+:class:`jampin.layout.ContactLayout` treats both.
 """
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """What a failed first-order stability condition says: which condition, where, and why.
 
-The conditions themselves are computed in :mod:`jampin.stability`; the functions
+The conditions themselves are computed in :mod:`jampin.constraints`, :mod:`jampin.statics`
+and :mod:`jampin.stability`; the functions
 here turn a failure of one configuration into a :class:`StabilityFailure` whose
 sentence names the contacts or coordinates at fault.
 """
@@ -12,7 +13,8 @@ from collections.abc import Sequence
 import numpy as np
 
 from .patch import patch_failure
-from .stability import ContactLayout, StabilityFailure, rows_per_contact
+from .layout import ContactLayout, rows_per_contact
+from .stability import StabilityFailure
 
 
 def nonfinite_failure(
@@ -59,7 +61,7 @@ def cone_failure(
 ) -> StabilityFailure | None:
     """The condition-3 failure of one configuration from its :func:`stacked_cones` rows.
 
-    ``intensities`` as reported (:meth:`jampin.stability.ContactLayout.reported`).
+    ``intensities`` as reported (:meth:`jampin.layout.ContactLayout.reported`).
     """
     faces = {first: (row, patch) for first, row, patch in layout.patches}
     bad, details = [], []

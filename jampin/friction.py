@@ -43,7 +43,7 @@ from .kinematics import contact_kinematics
 from .patch import refuse_faces
 from .result import JamResult
 from .scenes.scene import PlanPoint
-from .stability import tangent_basis
+from .frames import tangent_basis
 from .verdict import Verdict
 
 

@@ -64,7 +64,7 @@ from .polytope import (
     convex_polytope,
     halfspace_polytope,
 )
-from .stability import plane_normal
+from .frames import plane_normal
 
 MESH_POLICIES = ("refuse", "convex-hull")
 

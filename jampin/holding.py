@@ -12,7 +12,9 @@ from .exceptions import InputError
 from .kinematics import contact_kinematics
 from .patch import refuse_faces
 from .roles import joints_with_velocity
-from .stability import plane_normal, sliding_directions, wrench_matrix
+from .constraints import sliding_directions
+from .frames import plane_normal
+from .statics import wrench_matrix
 from .tolerances import Tolerances
 
 

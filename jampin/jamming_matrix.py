@@ -21,7 +21,8 @@ import numpy as np
 
 from .contact import Mode
 from .kinematics import ContactKinematics
-from .stability import ContactLayout, stacked_wrenches
+from .layout import ContactLayout
+from .statics import stacked_wrenches
 
 
 @dataclass(frozen=True)
@@ -76,7 +77,7 @@ def conversion_columns(
 ) -> np.ndarray:
     """The columns Φʸᶻ: all ``Dᵀ s⊥`` (3D only), then all ``Dᵀ(n + μ s)``, shape (nv, n_y + n_z).
 
-    The one-configuration view of :func:`jampin.stability.stacked_wrenches`.
+    The one-configuration view of :func:`jampin.statics.stacked_wrenches`.
     """
     layout = ContactLayout.build(modes, mu, planar)
     normals = kinematics.normals[None]

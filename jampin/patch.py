@@ -311,11 +311,11 @@ def spinning_faces(
 
     The vertices' tangential velocities ``s_i·|v_t,i|`` must agree within
     ``tolerance`` times the plan's speed scale (as for slipping, see
-    :func:`jampin.stability.stacked_slip`).
+    :func:`jampin.constraints.stacked_slip`).
 
     Args:
         slip: unit sliding directions, (B, k, 3); speed, scale: (B, k_s) as from
-            :func:`jampin.stability.stacked_slip`.
+            :func:`jampin.constraints.stacked_slip`.
     """
     position = {int(p): i for i, p in enumerate(layout.sliding)}
     found: dict[int, ContactError] = {}
@@ -337,7 +337,7 @@ def all_face_states(
 
     Args:
         points, normals: of every point, (B, k, 3).
-        directions: every row's unit direction (:func:`jampin.stability.row_vectors`), (B, m, 3).
+        directions: every row's unit direction (:func:`jampin.constraints.row_vectors`), (B, m, 3).
     """
     states = []
     for first, row, patch in layout.patches:

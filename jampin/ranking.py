@@ -15,7 +15,9 @@ from .contact import Mode
 from .kinematics import contact_kinematics
 from .result import JamResult
 from .solvers import LinearProgram, SolverCache, Status
-from .stability import constraint_matrix, rows_per_contact, wrench_matrix
+from .constraints import constraint_matrix
+from .layout import rows_per_contact
+from .statics import wrench_matrix
 
 
 def impossibility_margin(normalized: np.ndarray, n_y: int, cache: SolverCache | None = None) -> float:

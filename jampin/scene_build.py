@@ -21,7 +21,7 @@ from .robots import Robot
 from .roles import Role
 from .scene_reader import Reader, SceneFileError
 from .scene_robot import read_robot
-from .stability import PLANES
+from .frames import PLANES
 from .tolerances import Tolerances
 
 CONTACT_KINDS = ("vertex-face", "fixed")

@@ -11,7 +11,8 @@ from .contact import ContactSource, bind_all
 from .exceptions import InputError, UnknownNameError
 from .kinematics import contact_kinematics
 from .roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
-from .stability import constraint_matrix, plane_normal
+from .constraints import constraint_matrix
+from .frames import plane_normal
 
 
 def check_joint(name: str, joint_names: list[str], where: str) -> None:

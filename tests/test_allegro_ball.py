@@ -9,7 +9,7 @@ import pytest
 from jampin import Verdict
 from jampin.compliance import holding_efforts, search_roles
 from jampin.kinematics import contact_kinematics
-from jampin.stability import tangent_basis
+from jampin.frames import tangent_basis
 from jampin.scenes.allegro_ball import (
     COMPLIANT,
     LIFT,

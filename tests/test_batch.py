@@ -13,7 +13,7 @@ from jampin import ContactError, InputError, JamAnalyzer, Verdict
 from jampin.certificate import METHODS, MarginPrograms, _decide_by_lp, decide_batch
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model, slider_finger_model
-from jampin.stability import condition_screen, equilibrated_condition
+from jampin.equilibration import condition_screen, equilibrated_condition
 
 from conftest import pushed_box
 

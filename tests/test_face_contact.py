@@ -24,7 +24,8 @@ import pytest
 
 from jampin import ContactError, FaceContact, InputError, JamAnalyzer, Verdict, VertexFaceContact
 from jampin.kinematics import contact_kinematics
-from jampin.stability import row_vectors, stacked_wrenches
+from jampin.constraints import row_vectors
+from jampin.statics import stacked_wrenches
 from jampin.scenes.block_in_palm import block_in_palm, block_in_palm_contacts
 
 TRIANGLE = [(0.0, 0.0, 0.0), (0.4, -0.15, 0.0), (0.4, 0.15, 0.0)]

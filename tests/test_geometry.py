@@ -21,7 +21,8 @@ from jampin.robots import Obstacle, Primitive, Workpiece, compose_scene, load_ro
 from jampin.scenes import block_in_palm, block_in_palm_geometry
 from jampin.scenes.block_in_palm import block_in_palm_model
 from jampin.scenes.block_in_palm_geometry import block_in_palm_collisions
-from jampin.stability import constraint_matrix, wrench_matrix
+from jampin.constraints import constraint_matrix
+from jampin.statics import wrench_matrix
 
 GRID = np.linspace(0.02, 1.48, 25)
 PALM = ContactPair("palm", "palm", "block_box", 0.5, "sliding", 2, ("left_palm", "right_palm"))

@@ -21,7 +21,8 @@ from jampin.cli_exit import EXIT_NOT_STABLE
 from jampin.scene_file import bundled_files
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
-from jampin.stability import ContactLayout, stacked_cones
+from jampin.layout import ContactLayout
+from jampin.stability import stacked_cones
 from jampin.contact import Mode
 
 ROLES = {"finger_joint": "position"}

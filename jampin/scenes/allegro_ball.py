@@ -45,7 +45,7 @@ from ..holding import holding_efforts
 from ..exceptions import InputError
 from ..kinematics import contact_kinematics, point_jacobian
 from ..solvers import LinearProgram
-from ..stability import wrench_matrix
+from ..statics import wrench_matrix
 from .fingertip import FingertipOnBall
 from .robot_data import load_example_robot
 from .scene import PlanPoint, PlanScene

@@ -1,0 +1,70 @@
+"""Condition 2, statics (eqs. 2 and 9): the applicable wrench matrix ``Φ`` and its conversion columns ``Φʸᶻ``."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from .contact import Mode
+from .constraints import row_vectors
+from .frames import cross
+from .kinematics import ContactKinematics
+from .layout import ContactLayout
+
+
+def stacked_wrenches(
+    jacobians: np.ndarray,
+    row_directions: np.ndarray,
+    normals: np.ndarray,
+    slip: np.ndarray,
+    layout: ContactLayout,
+    difference: bool = False,
+) -> np.ndarray:
+    """``[Φ | Φʸᶻ]`` of a stack, shape (B, nv, m + n_y + n_z) (eqs. 2 and 9).
+
+    Columns of Φ: ``Dᵀ u`` for a rolling contact's row directions u,
+    ``Dᵀ(n − μ s)`` for a sliding one (the force on the cone edge that opposes
+    sliding). Then Φʸᶻ: all ``Dᵀ s⊥`` with ``s⊥ = n × s`` (3D only), then all
+    ``Dᵀ(n + μ s)``.
+
+    With ``difference=True`` the z columns are ``Dᵀ(2μ s)`` instead, the
+    difference between the two cone edges. Since the edge ``Dᵀ(n − μ s)`` is a
+    column of Φ, ``Φ_II Φ_I⁻¹`` maps its group-I part exactly onto its group-II
+    part, so both choices give the same jamming matrix in exact arithmetic; the
+    difference form avoids the cancellation (μ = 0 gives an exactly zero column).
+    """
+    vectors = row_directions
+    contacts = layout.row_take
+    if len(layout.sliding):
+        sliding = layout.sliding_take
+        mu, edge_rows, contacts = layout.wrench_columns
+        normal, s = normals[:, sliding], slip[:, sliding]
+        friction = mu[None, :, None] * s
+        vectors = row_directions.copy()
+        edges = normal - friction
+        vectors[:, edge_rows] = edges if layout.edge_pick is None else edges[:, layout.edge_pick]
+        inward = 2.0 * friction if difference else normal + friction
+        extra = [inward] if layout.planar else [cross(normal, s), inward]
+        vectors = np.concatenate([vectors, *extra], axis=1)
+    return (vectors[:, :, None, :] @ jacobians[:, contacts])[:, :, 0].transpose(0, 2, 1)
+
+
+def wrench_matrix(
+    kinematics: ContactKinematics,
+    modes: Sequence[Mode],
+    mu: np.ndarray,
+    directions: np.ndarray,
+    plane: np.ndarray | None,
+) -> np.ndarray:
+    """The applicable wrench matrix Φ of eq. (2), shape (nv, m).
+
+    Columns: ``Dᵀn, Dᵀt…`` for a rolling contact; ``Dᵀ(n − μ s)`` for a sliding
+    one (the force on the cone edge that opposes sliding).
+    """
+    layout = ContactLayout.build(modes, mu, plane is not None)
+    row_directions = row_vectors(kinematics.normals[None], layout, plane)
+    stacked = stacked_wrenches(
+        kinematics.jacobians[None], row_directions, kinematics.normals[None], directions[None], layout
+    )
+    return stacked[0, :, : layout.rows]
