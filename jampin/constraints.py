@@ -73,6 +73,21 @@ def detect_planar(kinematics: ContactKinematics) -> np.ndarray | None:
     return direction
 
 
+def refuse_planar_system(kinematics: ContactKinematics, planar: bool) -> None:
+    """Raise :class:`PlanarSystemError` if a 3D analysis (``planar`` False) has contacts
+    that move and push only in a plane (:func:`detect_planar`)."""
+    if planar:
+        return
+    direction = detect_planar(kinematics)
+    if direction is not None:
+        raise PlanarSystemError(
+            "the contacts move and push only in a plane with world normal "
+            f"{np.round(direction, 12).tolist()}, so a 3D analysis cannot be first-order "
+            "stable; pass plane= to JamAnalyzer for a planar analysis",
+            direction,
+        )
+
+
 def constraint_matrix(
     kinematics: ContactKinematics, modes: Sequence[Mode], plane: np.ndarray | None
 ) -> np.ndarray:

@@ -159,3 +159,10 @@ class WorkerError(JampinError):
         super().__init__(
             f"chunk {chunk} of {total} was lost ({done} done): {cause}"
         )
+
+
+def note_configuration(error: Exception, configuration: int | None) -> Exception:
+    """``error``, with a note naming the batch configuration it is about (if any)."""
+    if configuration is not None and hasattr(error, "add_note"):
+        error.add_note(f"(in configuration {configuration} of the batch)")
+    return error
