@@ -4,19 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .certificate import certificate_residual, witness_margin
+from .exact import ExactProof, verify_exact
 from .exceptions import UnknownNameError
 from .jamming_matrix import JammingMatrix
 from .stability import StabilityFailure
 from .tolerances import Tolerances
 from .verdict import Verdict
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .exact import ExactProof
 
 
 @dataclass(frozen=True)
@@ -118,8 +115,6 @@ class JamResult:
         if self.jamming_matrix is None or not self.finite():
             return False
         if exact:
-            from .exact import verify_exact
-
             return verify_exact(self).holds
         normalized, n_y = self.jamming_matrix.normalized, self.jamming_matrix.n_y
         if self.verdict is Verdict.POSSIBLE and self.witness is not None:
