@@ -15,20 +15,25 @@ path a grid is evaluated first, then every neighbouring pair with different
 verdicts is bisected, all pairs in one batch per step, until it is at most
 ``tol`` wide. A change that happens and reverts between two grid points goes
 unseen; pass a finer grid through ``times`` where that matters.
+
+With an ``executor`` the batches of the samples (or of a callable's grid) go
+to its workers in chunks (:mod:`jampin.trajectory_batches`); configurations
+and velocities are computed here, and a callable's bisection steps, one small
+batch each, run here too.
 """
 
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass
 
 import numpy as np
 
 from .analyzer import JamAnalyzer
 from .batch import BatchResult
-from .exceptions import InputError, JampinError, UnknownNameError
+from .exceptions import InputError, UnknownNameError
 from .roles import Role
 from .trajectory_path import (
     Path,
@@ -38,6 +43,7 @@ from .trajectory_path import (
     sample_times,
     sample_velocities,
 )
+from .trajectory_batches import AnalyzerSource, Chunk, Efforts, analyze_chunks, analyzer_of
 from .trajectory_report import Interval, TrajectoryReport, trajectory_report
 
 __all__ = ["Interval", "Phase", "TrajectoryReport", "check_trajectory"]
@@ -46,8 +52,6 @@ DEFAULT_GRID = 101  # evaluation points of a callable path when no times are giv
 MAX_EVALUATIONS = 100_000
 HELD = 1e-12  # a coordinate slower than this fraction of the plan's fastest one stands still
 
-Efforts = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
-
 
 @dataclass(frozen=True)
 class Phase:
@@ -55,9 +59,9 @@ class Phase:
 
     Attributes:
         t_start: time the phase begins [s].
-        analyzer: the analyzer of this phase (its roles and contacts); None:
-            the analyzer passed to :func:`check_trajectory`. Its model must have
-            the same joints as that analyzer's.
+        analyzer: the analyzer of this phase (its roles and contacts), or a
+            :class:`jampin.SceneRecipe` building it; None: the analyzer passed to
+            :func:`check_trajectory`. Its model must have the same joints as that analyzer's.
         tau: efforts of the passive and effort-controlled joints [N, N·m], as
             for :meth:`JamAnalyzer.analyze_batch`; None: ``check_trajectory``'s ``tau``.
         jammed: names of the position-controlled joints that may jam; None:
@@ -65,13 +69,13 @@ class Phase:
     """
 
     t_start: float
-    analyzer: JamAnalyzer | None = None
+    analyzer: AnalyzerSource | None = None
     tau: Efforts | None = None
     jammed: Sequence[str] | None = None
 
 
 def check_trajectory(
-    analyzer: JamAnalyzer,
+    analyzer: AnalyzerSource,
     trajectory: np.ndarray | Mapping[str, object] | Path,
     *,
     times: Sequence[float] | np.ndarray | None = None,
@@ -80,11 +84,22 @@ def check_trajectory(
     jammed: Sequence[str] | None = None,
     phases: Sequence[Phase] | None = None,
     tol: float = 1e-9,
+    executor: Executor | None = None,
+    chunk: int = 4096,
 ) -> TrajectoryReport:
     """Whether jamming is impossible along a planned trajectory, as verdict intervals.
 
+    With an ``executor`` the points' batches run on its workers, ``chunk``
+    points at a time, and come back in order; the report is identical to the
+    serial one. Every analyzer must then be a :class:`jampin.SceneRecipe` (a
+    module-level builder and its arguments), built once per worker; the
+    configurations and velocities are computed here, and so are a callable
+    path's bisection steps.
+
     Args:
-        analyzer: the analyzer (model, contacts, roles) of the plan.
+        analyzer: the analyzer (model, contacts, roles) of the plan, or a
+            :class:`jampin.SceneRecipe` whose builder returns one or a scene
+            holding one as ``.analyzer`` (such as :class:`jampin.scenes.PlanScene`).
         trajectory: configurations, shape (T, nq) in Pinocchio's order or a
             mapping from joint name to samples, with ``times``; or a callable
             ``t -> q`` (shape (nq,)) with ``t_range``.
@@ -101,20 +116,26 @@ def check_trajectory(
         phases: optional phases with their own analyzer, efforts or jammed
             joints; the first must start at or before the trajectory's start.
         tol: width [s] to which each change of verdict of a callable path is refined.
+        executor: where to analyse the points: None here, or any
+            :class:`concurrent.futures.Executor` or ``distributed.Client``
+            (see :mod:`jampin.executor`).
+        chunk: points per batch [-] (the same with or without an executor).
 
     Returns:
         A :class:`TrajectoryReport`.
 
     Raises:
-        InputError: malformed trajectory, times, range, phases or tolerance,
-            or a point where no position-controlled joint moves (the error
-            names the time).
+        InputError: malformed trajectory, times, range, phases, tolerance or
+            chunk, an executor with an analyzer that is no recipe, or a point
+            where no position-controlled joint moves (the error names the time).
         The analyzer's errors (e.g. :class:`jampin.NoSlipError`), with a note
         naming the time.
     """
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0.0):
         raise InputError("tol", f"must be a positive number of seconds, got {tol!r}")
-    model = analyzer.model
+    if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
+        raise InputError("chunk", f"must be a positive integer, got {chunk!r}")
+    model = analyzer_of(analyzer, "analyzer").model
     if callable(trajectory):
         if t_range is None:
             raise InputError("t_range", "a callable trajectory needs t_range=(t0, t1)")
@@ -122,33 +143,36 @@ def check_trajectory(
         grid = np.linspace(lo, hi, DEFAULT_GRID) if times is None else sample_times(times, len(times))
         if grid[0] < lo or grid[-1] > hi:
             raise InputError("times", f"the evaluation grid must lie inside t_range = ({lo!r}, {hi!r})")
-        plan = _Plan(analyzer, phases, tau, jammed, lo, hi)
+        plan = _Plan(analyzer, phases, tau, jammed, lo, hi, chunk)
         step = difference_step((lo, hi), tol)
-        return _refine(plan, trajectory, np.union1d(grid, plan.edges(tol)), (lo, hi), step, float(tol))
+        grid = np.union1d(grid, plan.edges(tol))
+        return _refine(plan, trajectory, grid, (lo, hi), step, float(tol), executor)
     if t_range is not None:
         raise InputError("t_range", "only a callable trajectory takes t_range; samples take times")
     if times is None:
         raise InputError("times", "sampled configurations need their times")
     q = configuration_samples(model, trajectory)
     t = sample_times(times, len(q))
-    plan = _Plan(analyzer, phases, tau, jammed, float(t[0]), float(t[-1]))
+    plan = _Plan(analyzer, phases, tau, jammed, float(t[0]), float(t[-1]), chunk)
     v = sample_velocities(model, t, q)
     phase = plan.phase_of(t)
-    rows = plan.analyze(t, q, v, phase)
+    rows = plan.analyze(t, q, v, phase, executor)
     return trajectory_report(t, q, v, phase, rows, float(tol), "samples")
 
 
 class _Plan:
-    """The phases of a trajectory, resolved: one (analyzer, tau, jammed) per phase."""
+    """The phases of a trajectory, resolved: one (analyzer, tau, jammed) per phase, and
+    the analyzer's source (itself or its recipe)."""
 
     def __init__(
         self,
-        analyzer: JamAnalyzer,
+        source: AnalyzerSource,
         phases: Sequence[Phase] | None,
         tau: Efforts | None,
         jammed: Sequence[str] | None,
         lo: float,
         hi: float,
+        chunk: int,
     ) -> None:
         phases = [Phase(lo)] if not phases else list(phases)
         starts = [float(p.t_start) for p in phases]
@@ -158,8 +182,14 @@ class _Plan:
             raise InputError("phases", f"the first phase starts at t = {starts[0]!r}, after the trajectory (t = {lo!r})")
         self.starts = np.array(starts)
         self.settings = []
+        self.sources: list[AnalyzerSource] = []
+        self.keys: list[str] = []
+        analyzer = analyzer_of(source, "analyzer")
         for k, p in enumerate(phases):
-            own = p.analyzer or analyzer
+            key = "analyzer" if p.analyzer is None else f"phases[{k}].analyzer"
+            self.sources.append(source if p.analyzer is None else p.analyzer)
+            self.keys.append(key)
+            own = analyzer_of(self.sources[-1], key)
             if own is not analyzer and list(own.model.names) != list(analyzer.model.names):
                 raise InputError(f"phases[{k}].analyzer", "its model has other joints than the trajectory's analyzer")
             efforts = tau if p.tau is None else p.tau
@@ -170,7 +200,7 @@ class _Plan:
                     "give efforts that change along the plan as phases",
                 )
             self.settings.append((own, efforts, jammed if p.jammed is None else p.jammed))
-        self.lo, self.hi = lo, hi
+        self.lo, self.hi, self.chunk = lo, hi, chunk
 
     def edges(self, tol: float) -> np.ndarray:
         """Times where each inner phase begins, and its predecessor's last point ``tol/2`` before."""
@@ -182,22 +212,28 @@ class _Plan:
         """Phase index of each time, shape (len(t),)."""
         return np.searchsorted(self.starts, t, side="right") - 1
 
-    def analyze(self, t: np.ndarray, q: np.ndarray, v: np.ndarray, phase: np.ndarray) -> list[tuple[BatchResult, int]]:
-        """Analyse every point in batches (one per phase and jammed set); (batch, row) per point."""
-        rows: list[tuple[BatchResult, int] | None] = [None] * len(t)
+    def analyze(
+        self, t: np.ndarray, q: np.ndarray, v: np.ndarray, phase: np.ndarray, executor: Executor | None = None
+    ) -> list[tuple[BatchResult, int]]:
+        """Analyse every point in batches (per phase and jammed set, at most ``chunk`` points
+        each), here or on ``executor``; (batch, row) per point."""
+        chunks: list[Chunk] = []
+        points: list[np.ndarray] = []
         for k in np.unique(phase).tolist():
             analyzer, tau, jammed = self.settings[k]
             members = np.flatnonzero(phase == k)
             v_two = v[members][:, analyzer.partition.group_two]
             groups = _jammed_groups(analyzer, t[members], v_two, jammed)
             for names, where in groups.items():
-                picked = members[where]
-                try:
-                    batch = analyzer.analyze_batch(q[picked], v_two[where], tau, None if names is None else list(names))
-                except JampinError as error:
-                    raise _at_time(error, t[picked]) from None
-                for row, i in enumerate(picked.tolist()):
-                    rows[i] = (batch, row)
+                for first in range(0, len(where), self.chunk):
+                    part = where[first : first + self.chunk]
+                    picked = members[part]
+                    chunks.append(Chunk(k, t[picked], q[picked], v_two[part], tau, names))
+                    points.append(picked)
+        rows: list[tuple[BatchResult, int] | None] = [None] * len(t)
+        for picked, batch in zip(points, analyze_chunks(self.sources, self.keys, chunks, executor)):
+            for row, i in enumerate(picked.tolist()):
+                rows[i] = (batch, row)
         return rows
 
 
@@ -247,16 +283,6 @@ def _jammed_groups(
     return {key: np.array(indices) for key, indices in groups.items()}
 
 
-def _at_time(error: JampinError, t: np.ndarray) -> JampinError:
-    """``error`` with its batch-configuration note replaced by the time it is about."""
-    notes = getattr(error, "__notes__", [])
-    for k, note in enumerate(notes):
-        found = re.search(r"configuration (\d+) of the batch", note)
-        if found and int(found.group(1)) < len(t):
-            notes[k] = f"(at t = {float(t[int(found.group(1))])!r} s of the trajectory)"
-    return error
-
-
 def _time_range(t_range: object) -> tuple[float, float]:
     try:
         lo, hi = (float(x) for x in t_range)  # type: ignore[union-attr]
@@ -268,14 +294,21 @@ def _time_range(t_range: object) -> tuple[float, float]:
 
 
 def _refine(
-    plan: _Plan, path: Callable, grid: np.ndarray, t_range: tuple[float, float], step: float, tol: float
+    plan: _Plan,
+    path: Callable,
+    grid: np.ndarray,
+    t_range: tuple[float, float],
+    step: float,
+    tol: float,
+    executor: Executor | None,
 ) -> TrajectoryReport:
-    """Evaluate ``grid``, then bisect every change of verdict within a phase to ``tol``."""
+    """Evaluate ``grid`` (on ``executor``), then bisect every change of verdict within a phase
+    to ``tol`` (here: one small batch per step)."""
     model = plan.settings[0][0].model
     t = grid
     q, v = path_velocities(model, path, t, t_range, step)
     phase = plan.phase_of(t)
-    rows = plan.analyze(t, q, v, phase)
+    rows = plan.analyze(t, q, v, phase, executor)
     while True:
         order = np.argsort(t, kind="stable")
         t, q, v, phase = t[order], q[order], v[order], phase[order]
