@@ -52,23 +52,23 @@ def serial_path() -> jampin.TrajectoryReport:
     return report
 
 
-def test_process_pool_equals_serial(serial_samples, serial_path):
-    with ProcessPoolExecutor(2) as executor:
+def assert_serial_on(executor, serial_samples, serial_path) -> None:
+    """The samples with phases, and the callable path, on ``executor`` give the serial reports."""
+    with executor:
         samples = check_trajectory(RECIPE, push_samples(TIMES), times=TIMES, phases=PHASES,
                                    chunk=CHUNK, executor=executor)
         path = check_trajectory(RECIPE, push, t_range=(0.0, 1.0), chunk=CHUNK, executor=executor)
     assert_same(samples, serial_samples)
     assert_same(path, serial_path)
+
+
+def test_process_pool_equals_serial(serial_samples, serial_path):
+    assert_serial_on(ProcessPoolExecutor(2), serial_samples, serial_path)
 
 
 def test_thread_pool_equals_serial(serial_samples, serial_path):
     # each thread builds its own analyzer from the recipe (an analyzer owns its pin.Data)
-    with ThreadPoolExecutor(3) as executor:
-        samples = check_trajectory(RECIPE, push_samples(TIMES), times=TIMES, phases=PHASES,
-                                   chunk=CHUNK, executor=executor)
-        path = check_trajectory(RECIPE, push, t_range=(0.0, 1.0), chunk=CHUNK, executor=executor)
-    assert_same(samples, serial_samples)
-    assert_same(path, serial_path)
+    assert_serial_on(ThreadPoolExecutor(3), serial_samples, serial_path)
 
 
 def test_recipe_without_executor_equals_the_analyzer(serial_samples):
