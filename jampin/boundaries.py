@@ -87,6 +87,7 @@ def find_boundaries(
     max_evaluations: int | None = None,
     points: Sequence[float] = (),
     initial: Sweep | None = None,
+    analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None,
 ) -> BoundarySearch:
     """Every s in ``[lo, hi]`` where the verdict or first-order stability changes.
 
@@ -104,6 +105,9 @@ def find_boundaries(
             a boundary is expected); those outside ``[lo, hi]`` are ignored.
         initial: the sweep of ``analyze`` over ``np.linspace(lo, hi, samples)``
             if already done; it is used instead of analysing the samples again.
+        analyze_many: ``[analyze(s) for s in values]`` computed at once (e.g. in a
+            batch); each bisection round then evaluates all its midpoints in one
+            call. Same result as without it.
 
     Returns:
         A :class:`BoundarySearch` (a sequence of :class:`Boundary`).
@@ -122,14 +126,14 @@ def find_boundaries(
     start = time.perf_counter()
     analyze = _noting(analyze)
     search = _Search(analyze, tol, math.inf if max_evaluations is None else max_evaluations)
+    search.analyze_many = analyze_many
     grid = np.linspace(lo, hi, samples)
     if initial is None:
         initial = sweep(analyze, grid, progress=False)
     elif not np.array_equal(initial.s, grid):
         raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
     search.labels = _signal_labels(initial)
-    for i in range(samples):
-        search.add(_probe_from_sweep(initial, i))
+    search.probes = _probes_from_sweep(initial)  # sorted: the grid is increasing
     search.evaluations = samples
     for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
         search.evaluate(s)
@@ -180,6 +184,7 @@ class _Search:
         self.probes: list[Probe] = []
         self.labels: tuple[str, ...] = ()
         self.evaluations = 0
+        self.analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None
 
     def add(self, probe: Probe) -> Probe:
         insort(self.probes, probe)
@@ -193,6 +198,18 @@ class _Search:
             )
         self.evaluations += 1
         return self.add(_probe_from_result(s, self.analyze(s), len(self.labels)))
+
+    def evaluate_many(self, values: list[float]) -> list[Probe]:
+        """:meth:`evaluate` of each value: in one ``analyze_many`` call within the budget and
+        without errors, else one by one (so the budget and errors are met where they were)."""
+        if self.analyze_many is None or len(values) < 2 or self.evaluations + len(values) > self.budget:
+            return [self.evaluate(s) for s in values]
+        try:
+            results = self.analyze_many(values)
+        except Exception:
+            return [self.evaluate(s) for s in values]
+        self.evaluations += len(values)
+        return [self.add(_probe_from_result(s, r, len(self.labels))) for s, r in zip(values, results)]
 
     def _split(self, left: Probe, right: Probe) -> bool:
         """True if the pair needs a midpoint: wider than tol and differing in state or signs."""
@@ -213,8 +230,8 @@ class _Search:
         work = [(self.probes[i], self.probes[i + 1]) for i in np.flatnonzero(flags)]
         while work:
             halves = []
-            for left, right in work:
-                mid = self.evaluate(0.5 * (left.s + right.s))
+            mids = self.evaluate_many([0.5 * (left.s + right.s) for left, right in work])
+            for (left, right), mid in zip(work, mids):
                 halves += [pair for pair in ((left, mid), (mid, right)) if self._split(*pair)]
             work = halves
 
@@ -338,10 +355,20 @@ def _signal_labels(initial: Sweep) -> tuple[str, ...]:
     return elements + tuple(initial.intensity_labels)
 
 
-def _probe_from_sweep(initial: Sweep, i: int) -> Probe:
-    signals = np.concatenate([initial.jamming_matrices[i].ravel(), initial.intensities[i]])
-    state = State(initial.verdicts[i], int(initial.failed_condition[i]))
-    return Probe(float(initial.s[i]), state, signals, float(initial.statics_condition[i]))
+def _probes_from_sweep(initial: Sweep) -> list[Probe]:
+    """A probe per sample; the signals are rows of one array and equal states one object."""
+    n = len(initial.s)
+    signals = np.concatenate(
+        [initial.jamming_matrices.reshape(n, -1), initial.intensities.reshape(n, -1)], axis=1
+    )
+    states: dict[tuple, State] = {}
+    return [
+        Probe(s, states.setdefault((verdict, condition), State(verdict, condition)), row, statics)
+        for s, verdict, condition, row, statics in zip(
+            initial.s.tolist(), initial.verdicts, initial.failed_condition.tolist(), signals,
+            initial.statics_condition.tolist(),
+        )
+    ]
 
 
 def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
