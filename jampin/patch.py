@@ -20,7 +20,6 @@ import numpy as np
 
 from .contact import BoundContacts, Mode
 from .exceptions import ContactError, InputError
-from .wrench_cone import edge_inside, polygon_inside
 
 TRANSVERSE = 3  # row kind of a rolling face's torsion row: along n × (p_b − p_a)
 
@@ -369,46 +368,3 @@ def centres_of_pressure(layout, reported: np.ndarray, states: Sequence[FaceState
                 offset = (part[:, 3:4] * state.axes[:, 1] - part[:, 4:5] * state.axes[:, 0]) / total
             centres[:, f] = state.origin + offset
     return centres
-
-
-def face_cones(
-    intensities: np.ndarray, layout, margin: np.ndarray, faces: Sequence[FaceState]
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`jampin.stability.stacked_cones` where some contacts are faces: ``(pulls, outside)``, (B, k).
-
-    Points as there; a sliding face fails where N or some edge's ``N·h_e(CoP)/w_e``
-    is not above ``margin`` (B,); a rolling face where its wrench is not shown
-    strictly inside its contact wrench cone (:mod:`jampin.wrench_cone`). A face's
-    entries sit at its first vertex; a NaN never passes.
-    """
-    count, k = intensities.shape[0], len(layout.modes)
-    pulls = np.zeros((count, k), dtype=bool)
-    outside = np.zeros((count, k), dtype=bool)
-    single = layout.single
-    normal = intensities[:, layout.normal_row[single]]
-    with np.errstate(invalid="ignore", over="ignore"):  # a NaN never passes a test
-        pulls[:, single] = ~(normal > margin[:, None])
-        rolling = layout.rolling
-        if len(rolling):
-            tangential = intensities[:, layout.tangent_rows]
-            size = np.sqrt((tangential * tangential).sum(axis=-1))
-            bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
-            outside[:, rolling] = ~pulls[:, rolling] & ~(size < bound)
-    for (first, row, patch), state in zip(layout.patches, faces):
-        part = intensities[:, row : row + patch.rows]
-        with np.errstate(invalid="ignore", over="ignore"):
-            if patch.mode is Mode.SLIDING:
-                pulls[:, first] = ~(part.sum(axis=-1) > margin)
-                nearest = (state.edges @ part[..., None])[..., 0].min(axis=-1)
-                outside[:, first] = ~pulls[:, first] & ~(nearest > margin)
-                continue
-            wrench = (state.report @ part[..., None])[..., 0]
-            pulls[:, first] = ~(wrench[:, 0] > margin)
-        basis, mu = list(patch.basis), layout.mu[first]
-        for i in np.flatnonzero(~pulls[:, first]):
-            if patch.rows == 3:
-                inside = edge_inside(wrench[i], state.coordinates[i, basis, 0], mu, margin[i])
-            else:
-                inside = polygon_inside(wrench[i], state.coordinates[i], mu, margin[i])[0]
-            outside[i, first] = not inside
-    return pulls, outside

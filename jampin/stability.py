@@ -22,8 +22,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .contact import Mode
 from .layout import ContactLayout
-from .patch import face_cones
+from .patch import FaceState
+from .wrench_cone import edge_inside, polygon_inside
 
 
 @dataclass(frozen=True)
@@ -67,4 +69,47 @@ def stacked_cones(
             size = np.sqrt((tangential * tangential).sum(axis=-1))
             bound = layout.mu[layout.rolling] * normal[:, layout.rolling] - margin[:, None]
             outside[:, layout.rolling] = ~pulls[:, layout.rolling] & ~(size < bound)
+    return pulls, outside
+
+
+def face_cones(
+    intensities: np.ndarray, layout: ContactLayout, margin: np.ndarray, faces: Sequence[FaceState]
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`stacked_cones` where some contacts are faces: ``(pulls, outside)``, (B, k).
+
+    Points as there; a sliding face fails where N or some edge's ``N·h_e(CoP)/w_e``
+    is not above ``margin`` (B,); a rolling face where its wrench is not shown
+    strictly inside its contact wrench cone (:mod:`jampin.wrench_cone`). A face's
+    entries sit at its first vertex; a NaN never passes.
+    """
+    count, k = intensities.shape[0], len(layout.modes)
+    pulls = np.zeros((count, k), dtype=bool)
+    outside = np.zeros((count, k), dtype=bool)
+    single = layout.single
+    normal = intensities[:, layout.normal_row[single]]
+    with np.errstate(invalid="ignore", over="ignore"):  # a NaN never passes a test
+        pulls[:, single] = ~(normal > margin[:, None])
+        rolling = layout.rolling
+        if len(rolling):
+            tangential = intensities[:, layout.tangent_rows]
+            size = np.sqrt((tangential * tangential).sum(axis=-1))
+            bound = layout.mu[rolling] * intensities[:, layout.normal_row[rolling]] - margin[:, None]
+            outside[:, rolling] = ~pulls[:, rolling] & ~(size < bound)
+    for (first, row, patch), state in zip(layout.patches, faces):
+        part = intensities[:, row : row + patch.rows]
+        with np.errstate(invalid="ignore", over="ignore"):
+            if patch.mode is Mode.SLIDING:
+                pulls[:, first] = ~(part.sum(axis=-1) > margin)
+                nearest = (state.edges @ part[..., None])[..., 0].min(axis=-1)
+                outside[:, first] = ~pulls[:, first] & ~(nearest > margin)
+                continue
+            wrench = (state.report @ part[..., None])[..., 0]
+            pulls[:, first] = ~(wrench[:, 0] > margin)
+        basis, mu = list(patch.basis), layout.mu[first]
+        for i in np.flatnonzero(~pulls[:, first]):
+            if patch.rows == 3:
+                inside = edge_inside(wrench[i], state.coordinates[i, basis, 0], mu, margin[i])
+            else:
+                inside = polygon_inside(wrench[i], state.coordinates[i], mu, margin[i])[0]
+            outside[i, first] = not inside
     return pulls, outside
