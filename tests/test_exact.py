@@ -14,9 +14,9 @@ from jampin.exact import (
     check_witness,
     exact_products,
     require_exact,
-    solve_exact,
     verify_exact,
 )
+from jampin.rational import solve_exact
 from jampin.scenes import block_in_palm
 
 
