@@ -65,7 +65,10 @@ from .boundary_results import (
     attribute_bands,
     boundary_between,
     merge,
+    probe_from_result,
+    probes_from_sweep,
     sign_differs,
+    signal_labels,
 )
 from .result import JamResult
 from .sweep import Sweep, sweep
@@ -132,8 +135,8 @@ def find_boundaries(
         initial = sweep(analyze, grid, progress=False)
     elif not np.array_equal(initial.s, grid):
         raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
-    search.labels = _signal_labels(initial)
-    search.probes = _probes_from_sweep(initial)  # sorted: the grid is increasing
+    search.labels = signal_labels(initial)
+    search.probes = probes_from_sweep(initial)  # sorted: the grid is increasing
     search.evaluations = samples
     for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
         search.evaluate(s)
@@ -197,7 +200,7 @@ class _Search:
                 "raise max_evaluations or tol"
             )
         self.evaluations += 1
-        return self.add(_probe_from_result(s, self.analyze(s), len(self.labels)))
+        return self.add(probe_from_result(s, self.analyze(s), len(self.labels)))
 
     def evaluate_many(self, values: list[float]) -> list[Probe]:
         """:meth:`evaluate` of each value: in one ``analyze_many`` call within the budget and
@@ -209,7 +212,7 @@ class _Search:
         except Exception:
             return [self.evaluate(s) for s in values]
         self.evaluations += len(values)
-        return [self.add(_probe_from_result(s, r, len(self.labels))) for s, r in zip(values, results)]
+        return [self.add(probe_from_result(s, r, len(self.labels))) for s, r in zip(values, results)]
 
     def _split(self, left: Probe, right: Probe) -> bool:
         """True if the pair needs a midpoint: wider than tol and differing in state or signs."""
@@ -348,51 +351,6 @@ def _noting(analyze: Callable[[float], JamResult]) -> Callable[[float], JamResul
             raise
 
     return noted
-
-
-def _signal_labels(initial: Sweep) -> tuple[str, ...]:
-    elements = tuple(f"{r}/{c}" for r in initial.matrix_rows for c in initial.matrix_columns)
-    return elements + tuple(initial.intensity_labels)
-
-
-def _probes_from_sweep(initial: Sweep) -> list[Probe]:
-    """A probe per sample; the signals are rows of one array and equal states one object."""
-    n = len(initial.s)
-    signals = np.concatenate(
-        [initial.jamming_matrices.reshape(n, -1), initial.intensities.reshape(n, -1)], axis=1
-    )
-    states: dict[tuple, State] = {}
-    return [
-        Probe(s, states.setdefault((verdict, condition), State(verdict, condition)), row, statics)
-        for s, verdict, condition, row, statics in zip(
-            initial.s.tolist(), initial.verdicts, initial.failed_condition.tolist(), signals,
-            initial.statics_condition.tolist(),
-        )
-    ]
-
-
-def _probe_from_result(s: float, result: JamResult, size: int) -> Probe:
-    matrix = (
-        np.asarray(result.jamming_matrix.values, dtype=float).ravel()
-        if result.jamming_matrix is not None
-        else np.array([])
-    )
-    intensities = result.intensities if result.intensities is not None else np.array([])
-    signals = np.full(size, np.nan)
-    n_matrix = size - len(result.intensity_labels)
-    if matrix.size == n_matrix:
-        signals[:n_matrix] = matrix
-    if intensities.size:
-        signals[n_matrix:] = intensities
-    condition = result.failure.condition if result.failure is not None else 0
-    return Probe(
-        float(s),
-        State(result.verdict, condition),
-        signals,
-        float(result.conditioning.statics),
-        float(result.conditioning.kinematics),
-        result.failure.where if result.failure is not None else (),
-    )
 
 
 def _differs(probe: Probe, seed: Probe) -> bool:

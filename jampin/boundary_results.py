@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .result import JamResult
 from .sweep import Sweep
 from .verdict import Verdict
 
@@ -285,3 +286,50 @@ def attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> li
                     labels,
                 )
     return result
+
+
+def signal_labels(initial: Sweep) -> tuple[str, ...]:
+    """Labels of a probe's signals: the jamming-matrix entries ``row/column``, then the intensities."""
+    elements = tuple(f"{r}/{c}" for r in initial.matrix_rows for c in initial.matrix_columns)
+    return elements + tuple(initial.intensity_labels)
+
+
+def probes_from_sweep(initial: Sweep) -> list[Probe]:
+    """A probe per sample; the signals are rows of one array and equal states one object."""
+    n = len(initial.s)
+    signals = np.concatenate(
+        [initial.jamming_matrices.reshape(n, -1), initial.intensities.reshape(n, -1)], axis=1
+    )
+    states: dict[tuple, State] = {}
+    return [
+        Probe(s, states.setdefault((verdict, condition), State(verdict, condition)), row, statics)
+        for s, verdict, condition, row, statics in zip(
+            initial.s.tolist(), initial.verdicts, initial.failed_condition.tolist(), signals,
+            initial.statics_condition.tolist(),
+        )
+    ]
+
+
+def probe_from_result(s: float, result: JamResult, size: int) -> Probe:
+    """The probe of one analysis at ``s``; ``size`` signals (NaN where the result has none)."""
+    matrix = (
+        np.asarray(result.jamming_matrix.values, dtype=float).ravel()
+        if result.jamming_matrix is not None
+        else np.array([])
+    )
+    intensities = result.intensities if result.intensities is not None else np.array([])
+    signals = np.full(size, np.nan)
+    n_matrix = size - len(result.intensity_labels)
+    if matrix.size == n_matrix:
+        signals[:n_matrix] = matrix
+    if intensities.size:
+        signals[n_matrix:] = intensities
+    condition = result.failure.condition if result.failure is not None else 0
+    return Probe(
+        float(s),
+        State(result.verdict, condition),
+        signals,
+        float(result.conditioning.statics),
+        float(result.conditioning.kinematics),
+        result.failure.where if result.failure is not None else (),
+    )
