@@ -277,8 +277,10 @@ def search_roles(
             "fix the roles of some candidate joints or raise the limit",
         )
     efforts = list(itertools.combinations(candidates, n_effort))
+    # in this process the contacts bound above serve every chunk; a worker binds its own
+    try_chunk, given = (_try_chunk, contacts) if executor is None else (_try_sources, tuple(sources))
     work = partial(
-        _try_sources, model, tuple(sources), q, v, candidates, fixed_roles, tau, plane,
+        try_chunk, model, given, q, v, candidates, fixed_roles, tau, plane,
         tolerances, max_condition, propose_efforts,
     )
     # the same chunks with or without an executor: a chunk shares one solver setup, and a margin
@@ -306,9 +308,14 @@ def search_roles(
     )
 
 
-def _try_sources(
+def _try_sources(model: pin.Model, sources: Sequence[ContactSource], *rest: object) -> list[RoleAssignment]:
+    """:func:`_try_chunk` with ``sources`` bound here (in a worker); ``rest`` as for it."""
+    return _try_chunk(model, [_PreBound(model, bound) for bound in bind_all(model, sources)], *rest)
+
+
+def _try_chunk(
     model: pin.Model,
-    sources: Sequence[ContactSource],
+    contacts: Sequence[ContactSource],
     q: np.ndarray,
     v: np.ndarray,
     candidates: tuple[str, ...],
@@ -320,8 +327,7 @@ def _try_sources(
     propose: bool,
     efforts: Sequence[tuple[str, ...]],
 ) -> list[RoleAssignment]:
-    """:func:`_try` for each of ``efforts``, binding ``sources`` here (in a worker)."""
-    contacts = [_PreBound(model, bound) for bound in bind_all(model, sources)]
+    """:func:`_try` for each of ``efforts``, with one solver setup cache for the chunk."""
     cache = SolverCache()  # every assignment's impossibility-margin LP has the same shape
     return [
         _try(model, contacts, q, v, effort, candidates, fixed_roles, tau, plane, tolerances,
