@@ -163,9 +163,7 @@ class JamAnalyzer:
         start = time.perf_counter()
         q = self._configuration(q)
         v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
-        tau_one = np.zeros(len(self.partition.group_one)) if tau is None else self._read.one(
-            tau, Role.EFFORT, "tau"
-        )
+        tau_one = self._read.one(tau, Role.EFFORT, "tau")
         keep = self._jammed_mask(v_two, jammed)
         batch = analyze_stack(self, q[None], v_two[None], tau_one[None], keep[None], False)
         batch.seconds = time.perf_counter() - start
@@ -236,9 +234,7 @@ class JamAnalyzer:
                     raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
                 q = self._configuration(point.q)
                 v = self._read.one(point.v_plan, Role.POSITION, "v_plan")
-                tau = np.zeros(len(self.partition.group_one)) if point.tau is None else self._read.one(
-                    point.tau, Role.EFFORT, "tau"
-                )
+                tau = self._read.one(point.tau, Role.EFFORT, "tau")
                 jam = self._jammed_mask(v, point.jammed)
             except Exception as error:  # raised after the points before it
                 failure = note_configuration(error, i)

@@ -42,6 +42,7 @@ from .exceptions import InputError, UnknownNameError
 from .kinematics import contact_kinematics
 from .patch import refuse_faces
 from .result import JamResult
+from .roles import Role
 from .scenes.scene import PlanPoint
 from .frames import tangent_basis
 from .verdict import Verdict
@@ -260,17 +261,8 @@ def _default_jammed(analyzer: JamAnalyzer, nominal: JamResult) -> np.ndarray:
 
 
 def _efforts(analyzer: JamAnalyzer, tau) -> np.ndarray:
-    """τ_I from a mapping by joint name or an array in group-I order (default 0)."""
-    one = analyzer.partition.group_one
-    if tau is None:
-        return np.zeros(len(one))
-    if not isinstance(tau, Mapping):
-        return np.asarray(tau, dtype=float).reshape(len(one))
-    full = np.zeros(analyzer.model.nv)
-    for name, value in tau.items():
-        joint = analyzer.model.joints[analyzer.model.getJointId(name)]
-        full[joint.idx_v : joint.idx_v + joint.nv] = np.atleast_1d(np.asarray(value, dtype=float))
-    return full[one]
+    """τ_I from a mapping by joint name or an array in group-I order (default 0), read as analyze() does."""
+    return analyzer._read.one(tau, Role.EFFORT, "tau")
 
 
 # --------------------------------------------------------------------------- friction scale

@@ -98,9 +98,13 @@ class CoordinateValues:
         }
         self._name_sets = {role: frozenset(names) for role, names in self._names_by_role.items()}
 
-    def one(self, values: Mapping[str, object] | Sequence[float] | np.ndarray, role: Role, what: str) -> np.ndarray:
-        """Per-coordinate values for group II (``role`` position) or group I."""
+    def one(
+        self, values: Mapping[str, object] | Sequence[float] | np.ndarray | None, role: Role, what: str
+    ) -> np.ndarray:
+        """Per-coordinate values for group II (``role`` position) or group I (None: efforts 0)."""
         indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
+        if values is None and role is not Role.POSITION:
+            return np.zeros(len(indices))
         if not isinstance(values, Mapping):
             return finite_vector(values, len(indices), what)
         self._check_names(values, role, what)
