@@ -12,7 +12,7 @@ except declared pairs, pairs given as ``ignored``, two objects of the fixed
 world, and objects on a joint and its parent joint unless that joint is a
 free-flyer or planar one (neighbouring links of a robot overlap at their
 joint by design; a workpiece does not). Meshes are checked as meshes (coal's
-triangle–shape collision); a bounding-sphere test skips far pairs in numpy first.
+triangle–shape collision); bounding spheres and boxes skip far pairs first (compiled).
 """
 
 from __future__ import annotations
@@ -27,6 +27,8 @@ import pinocchio as pin
 from .contact import BoundContacts, bind_all, check_tolerance
 from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
 from .patch import placed_patches
+from .placements import PlacementViews
+from .polytope import kernel
 
 #: Contacts coal reports per mesh pair; the deepest one gives the depth.
 MAX_CONTACTS = 64
@@ -125,11 +127,20 @@ def neighbours(model: pin.Model, joint_i: int, joint_j: int) -> bool:
     return False
 
 
+#: A pair is left to coal unless a bound proves its distance above the tolerance by this
+#: much [m] (covers rounding in the bounds and coal's own accuracy at the security margin).
+BOUND_MARGIN = 1e-5
+
+
 class UndeclaredCheck:
     """Checks :class:`UndeclaredPairs` at the joint placements of a ``pin.Data``.
 
     :meth:`check` raises on penetration and returns the touching pairs;
     :attr:`touching` keeps the last answer (read by :class:`jampin.contact.BoundContacts`).
+    A pair goes to coal unless its bounding spheres are farther apart than the
+    tolerance, or its bounding boxes (each object's local AABB, placed) are, by
+    the separating-axis test, farther apart than the tolerance plus
+    :data:`BOUND_MARGIN` (:func:`jampin.contact_kernel.clearance_bounds`).
     """
 
     def __init__(self, model: pin.Model, pairs: UndeclaredPairs, tolerance: float) -> None:
@@ -140,15 +151,12 @@ class UndeclaredCheck:
             request.num_max_contacts = MAX_CONTACTS
             request.security_margin = tolerance
         self.touching: tuple[str, ...] = ()
-        finite = np.isfinite(pairs.radii)
-        first, second = pairs.objects[:, 0], pairs.objects[:, 1]
-        self._spheres = np.flatnonzero(finite[first] & finite[second])  # pairs of two bounded shapes
-        self._planes = np.flatnonzero(~(finite[first] & finite[second]))  # a half-space and a shape
-        plane_first = ~finite[first[self._planes]]
-        self._plane = np.where(plane_first, first[self._planes], second[self._planes])
-        self._other = np.where(plane_first, second[self._planes], first[self._planes])
-        self._normals = np.array([pairs.planes[k][0] for k in self._plane]).reshape(-1, 3)
-        self._offsets = np.array([pairs.planes[k][1] for k in self._plane])
+        self._results = [self.data.collisionResults[k] for k in range(len(pairs))]
+        self._placements = PlacementViews(self.data.oMg)
+        self._kinds, self._box_centres, self._halves = object_bounds(pairs)
+        self._normals = np.array([plane[0] if plane else np.zeros(3) for plane in pairs.planes]).reshape(-1, 3)
+        self._offsets = np.array([plane[1] if plane else 0.0 for plane in pairs.planes])
+        self._limits = (tolerance, tolerance + BOUND_MARGIN)
 
     def check(self, data: pin.Data) -> tuple[str, ...]:
         """Names ``"A/B"`` of the undeclared pairs touching at ``data``'s placements.
@@ -162,31 +170,49 @@ class UndeclaredCheck:
             return ()
         geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
         pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
-        placed = np.array([geometry_data.oMg[k].homogeneous for k in range(len(pairs.radii))])
-        rotations, translations = placed[:, :3, :3], placed[:, :3, 3]
-        centres = np.einsum("oij,oj->oi", rotations, pairs.centres) + translations
-        first, second, radii = pairs.objects[:, 0], pairs.objects[:, 1], pairs.radii
-        gap = np.empty(len(pairs))
-        a, b = first[self._spheres], second[self._spheres]
-        gap[self._spheres] = np.linalg.norm(centres[a] - centres[b], axis=1) - radii[a] - radii[b]
-        if len(self._planes):
-            normals = np.einsum("pij,pj->pi", rotations[self._plane], self._normals)
-            offsets = self._offsets + np.einsum("pi,pi->p", normals, translations[self._plane])
-            heights = np.einsum("pi,pi->p", normals, centres[self._other]) - offsets
-            gap[self._planes] = heights - radii[self._other]
+        rotations, translations = self._placements.current()
+        candidates = kernel().clearance_candidates(
+            np.array(rotations), np.array(translations), pairs.centres, pairs.radii, self._box_centres,
+            self._halves, pairs.objects, self._kinds, self._normals, self._offsets, *self._limits,
+        )
         touching = []
-        for k in np.flatnonzero(gap <= tolerance):
-            result = geometry_data.collisionResults[int(k)]
+        for k in candidates.tolist():
+            result = self._results[k]
             result.clear()
-            if not pin.computeCollision(geometry, geometry_data, int(k)):
+            if not pin.computeCollision(geometry, geometry_data, k):
                 continue
             depth = -min(result.getContact(c).penetration_depth for c in range(result.numContacts()))
-            name_a, name_b = pairs.pairs[int(k)]
+            name_a, name_b = pairs.pairs[k]
             if depth > tolerance:
                 raise PenetrationError(name_a, name_b, depth, tolerance)
             touching.append(f"{name_a}/{name_b}")
         self.touching = tuple(touching)
         return self.touching
+
+
+def object_bounds(pairs: UndeclaredPairs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per object of ``pairs.geometry``: its kind and its local bounding box.
+
+    Returns:
+        ``(kinds (o,), box centres (o, 3), half sides (o, 3))``; the kinds are those of
+        :func:`jampin.contact_kernel.clearance_candidates` (bounded, half-space,
+        unbounded: any other shape without a finite bounding sphere).
+    """
+    kernel_module = kernel()
+    kinds, centres, halves = [], [], []
+    for obj, radius, plane in zip(pairs.geometry.geometryObjects, pairs.radii, pairs.planes):
+        if plane is not None:
+            kinds.append(kernel_module.HALFSPACE)
+        elif not np.isfinite(radius):
+            kinds.append(kernel_module.UNBOUNDED)
+        else:
+            kinds.append(kernel_module.BOUNDED)
+        box = obj.geometry.aabb_local
+        low, high = np.array(box.min_, dtype=float), np.array(box.max_, dtype=float)
+        bounded = kinds[-1] == kernel_module.BOUNDED
+        centres.append(0.5 * (low + high) if bounded else np.zeros(3))
+        halves.append(0.5 * (high - low) if bounded else np.zeros(3))
+    return np.array(kinds, dtype=np.int64), np.array(centres).reshape(-1, 3), np.array(halves).reshape(-1, 3)
 
 
 def check_geometry_joints(model: pin.Model, geometry: pin.GeometryModel) -> None:

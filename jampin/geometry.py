@@ -43,7 +43,6 @@ For a planar analysis give the same ``plane`` to the source and the analyzer
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -52,7 +51,7 @@ import numpy as np
 import pinocchio as pin
 
 from .clearance import UndeclaredCheck, check_geometry_joints, undeclared_pairs
-from .pair_points import BoundPair, locate_pairs
+from .pair_points import BoundPair, PairLocator
 from .contact import BoundContacts, Mode, check_mu, parse_mode
 from .exceptions import ContactError, InputError, UnknownNameError
 from .patch import Patch
@@ -201,9 +200,7 @@ class GeometryContacts:
         bound = [self._bind_pair(model, private, pair, plane is not None) for pair in self.pairs]
         geometry_data = pin.GeometryData(private)
         tolerance = float(self.touch_tolerance)
-        located = functools.partial(
-            locate_pairs, model, private, geometry_data, tuple(bound), plane, tolerance
-        )
+        located = PairLocator(model, private, geometry_data, tuple(bound), plane, tolerance)
         if not self.check_undeclared:
             locate, touching = located, tuple
         else:

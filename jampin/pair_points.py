@@ -18,6 +18,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .contact import Mode
 from .exceptions import ContactError
+from .placements import PlacementViews
 from .polytope import Polytope, polytope_contact
 
 
@@ -41,29 +42,51 @@ class BoundPair:
     anchors: np.ndarray | None
 
 
-def locate_pairs(
-    model: pin.Model,
-    geometry: pin.GeometryModel,
-    geometry_data: pin.GeometryData,
-    pairs: tuple[BoundPair, ...],
-    plane: np.ndarray | None,
-    tolerance: float,
-    data: pin.Data,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``locate(data)`` of :class:`GeometryContacts`: points and normals, each (k, 3)."""
-    pin.updateGeometryPlacements(model, data, geometry, geometry_data)
-    count = sum(len(pair.names) for pair in pairs)
-    points, normals = np.empty((count, 3)), np.empty((count, 3))
-    start = 0
-    for pair in pairs:
-        pair_points, normal = pair_contact(geometry, geometry_data, pair, tolerance)
-        if plane is not None and len(pair_points) > 1:
-            pair_points = merge_in_plane(pair_points, plane, tolerance)
-        stop = start + len(pair.names)
-        points[start:stop] = order_points(pair, geometry_data, pair_points, tolerance)
-        normals[start:stop] = normal
-        start = stop
-    return points, normals
+class PairLocator:
+    """``locate(data)`` of :class:`GeometryContacts`: points and normals of the pairs, each (k, 3).
+
+    Args:
+        model: the model whose ``data.oMi`` place the objects.
+        geometry, geometry_data: the private geometry model of the pairs and its data.
+        pairs: the bound pairs, in contact order.
+        plane: the unit normal of a planar analysis, or None.
+        tolerance: the touch tolerance [m].
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        geometry: pin.GeometryModel,
+        geometry_data: pin.GeometryData,
+        pairs: tuple[BoundPair, ...],
+        plane: np.ndarray | None,
+        tolerance: float,
+    ) -> None:
+        self.model, self.geometry, self.geometry_data = model, geometry, geometry_data
+        self.pairs, self.plane, self.tolerance = pairs, plane, tolerance
+        self.count = sum(len(pair.names) for pair in pairs)
+        self.placements = PlacementViews(geometry_data.oMg)
+
+    def __call__(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+        geometry, geometry_data, plane, tolerance = self.geometry, self.geometry_data, self.plane, self.tolerance
+        pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
+        rotations, translations = self.placements.current()
+        points, normals = np.empty((self.count, 3)), np.empty((self.count, 3))
+        start = 0
+        for pair in self.pairs:
+            placement_a = rotations[pair.index_a], translations[pair.index_a]
+            placement_b = rotations[pair.index_b], translations[pair.index_b]
+            pair_points, normal = pair_contact(geometry, geometry_data, pair, tolerance, placement_a, placement_b)
+            if plane is not None and len(pair_points) > 1:
+                pair_points = merge_in_plane(pair_points, plane, tolerance)
+            stop = start + len(pair.names)
+            points[start:stop] = order_points(pair, placement_b, pair_points, tolerance)
+            normals[start:stop] = normal
+            start = stop
+        return points, normals
+
+
+Placement = tuple[np.ndarray, np.ndarray]
 
 
 def pair_contact(
@@ -71,19 +94,19 @@ def pair_contact(
     geometry_data: pin.GeometryData,
     pair: BoundPair,
     tolerance: float,
+    placement_a: Placement,
+    placement_b: Placement,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Contact patch points (m, 3) and the normal (3,) of one pair at the current placements."""
+    """Contact patch points (m, 3) and the normal (3,) of one pair at the current placements.
+
+    ``placement_a``, ``placement_b``: (rotation (3, 3), translation (3,)) of the
+    pair's objects, as in ``geometry_data.oMg``.
+    """
     distance = signed_distance(geometry, geometry_data, pair)
     check_touching(pair, distance, tolerance)
     if pair.polytope_a is not None and pair.polytope_b is not None:
-        place_a, place_b = geometry_data.oMg[pair.index_a], geometry_data.oMg[pair.index_b]
         contact = polytope_contact(
-            pair.polytope_a,
-            (place_a.rotation, place_a.translation),
-            pair.polytope_b,
-            (place_b.rotation, place_b.translation),
-            tolerance,
-            distance,
+            pair.polytope_a, placement_a, pair.polytope_b, placement_b, tolerance, distance
         )
         check_touching(pair, contact.separation, tolerance)
         return contact.points, contact.normal
@@ -160,9 +183,12 @@ def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> n
 
 
 def order_points(
-    pair: BoundPair, geometry_data: pin.GeometryData, points: np.ndarray, tolerance: float
+    pair: BoundPair, placement_b: Placement, points: np.ndarray, tolerance: float
 ) -> np.ndarray:
-    """The pair's points in contact order (anchors, else lexicographic in B's frame)."""
+    """The pair's points in contact order (anchors, else lexicographic in B's frame).
+
+    ``placement_b``: (rotation (3, 3), translation (3,)) of object B in the world.
+    """
     if len(points) != len(pair.names):
         raise ContactError(
             pair.name,
@@ -172,8 +198,8 @@ def order_points(
         )
     if len(points) == 1:
         return points
-    placement_b = geometry_data.oMg[pair.index_b]
-    local = (points - placement_b.translation) @ placement_b.rotation
+    rotation, translation = placement_b
+    local = (points - translation) @ rotation
     if pair.anchors is not None:
         cost = np.sum((local[:, None, :] - pair.anchors[None, :, :]) ** 2, axis=2)
         found, anchor = linear_sum_assignment(cost)

@@ -41,8 +41,6 @@ class Polytope:
         offsets: face offsets [m], shape (f,): the faces are ``normals @ x <= offsets``.
         edges: unit edge directions (deduplicated up to sign), shape (e, 3).
         halfspace: True for a half-space (one face, no vertices).
-        edge_skews: ``skew(e)`` of every edge direction, stacked, shape (3e, 3), so
-            that all cross products with other directions are one product.
         radius: largest vertex distance from the frame origin [m] (0 for a half-space).
     """
 
@@ -51,12 +49,9 @@ class Polytope:
     offsets: np.ndarray
     edges: np.ndarray
     halfspace: bool = False
-    edge_skews: np.ndarray = field(init=False, repr=False)
     radius: float = field(init=False)
 
     def __post_init__(self) -> None:
-        skews = [np.array([[0.0, -e[2], e[1]], [e[2], 0.0, -e[0]], [-e[1], e[0], 0.0]]) for e in self.edges]
-        object.__setattr__(self, "edge_skews", np.vstack(skews) if skews else np.zeros((0, 3)))
         radius = float(np.max(np.linalg.norm(self.vertices, axis=1), initial=0.0))
         object.__setattr__(self, "radius", radius)
 
@@ -202,15 +197,17 @@ def cross(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
-def edge_crosses(a: Polytope, b_edges_in_a: np.ndarray) -> np.ndarray:
-    """Unit cross products of A's edges with B's (both in A's frame), ± each, shape (2c, 3)."""
-    count_a, count_b = len(a.edges), len(b_edges_in_a)
-    crosses = (a.edge_skews @ b_edges_in_a.T).reshape(count_a, 3, count_b).transpose(0, 2, 1)
-    crosses = crosses.reshape(count_a * count_b, 3)
-    norms = np.sqrt(np.einsum("ij,ij->i", crosses, crosses))
-    keep = norms > 1e-6
-    crosses = crosses[keep] / norms[keep, None]
-    return np.vstack([crosses, -crosses])
+_KERNEL = None
+
+
+def kernel():
+    """:mod:`jampin.contact_kernel`, imported on first use (numba takes ~0.5 s to import)."""
+    global _KERNEL
+    if _KERNEL is None:
+        from . import contact_kernel
+
+        _KERNEL = contact_kernel
+    return _KERNEL
 
 
 def polytope_contact(
@@ -223,7 +220,8 @@ def polytope_contact(
 ) -> PolytopeContact:
     """Normal, signed separation and contact patch of two touching polytopes.
 
-    The search runs in A's frame. When coal's signed ``distance`` is given and
+    The search runs in A's frame (compiled: :func:`jampin.contact_kernel.separating_contact`).
+    When coal's signed ``distance`` is given and
     a face normal already separates the bodies by that much (within
     ``1e-3 · feature_tolerance``), the edge–edge axes are skipped: the contact
     is on a face, which is the common case and 2× cheaper. Candidate axes, in this order (ties in
@@ -246,25 +244,17 @@ def polytope_contact(
         raise ValueError("two half-spaces have no contact patch")
     if a.halfspace or b.halfspace:
         return halfspace_contact(a, rot_a, pos_a, b, rot_b, pos_b, feature_tolerance)
-    relative = rot_a.T @ rot_b
-    b_vertices = b.vertices @ relative.T + rot_a.T @ (pos_b - pos_a)
-    axes = np.vstack([a.normals, b.normals @ -relative.T])
-    projected_a, projected_b = a.vertices @ axes.T, b_vertices @ axes.T
-    top_a, bottom_b = projected_a.max(axis=0), projected_b.min(axis=0)
-    separations = bottom_b - top_a
-    if distance is None or separations.max() < distance - 1e-3 * feature_tolerance:
-        axes = np.vstack([axes, edge_crosses(a, b.edges @ relative.T)])
-        projected_a, projected_b = a.vertices @ axes.T, b_vertices @ axes.T
-        top_a, bottom_b = projected_a.max(axis=0), projected_b.min(axis=0)
-        separations = bottom_b - top_a
-    tie = 1e-12 * (a.radius + b.radius)
-    index = int(np.argmax(separations >= separations.max() - tie))
-    feature_a = a.vertices[projected_a[:, index] >= top_a[index] - feature_tolerance]
-    feature_b = b_vertices[projected_b[:, index] <= bottom_b[index] + feature_tolerance]
-    local = patch(axes[index], top_a[index], bottom_b[index], feature_a, feature_b, feature_tolerance)
-    return PolytopeContact(
-        local.separation, rot_a @ local.normal, local.points @ rot_a.T + pos_a
+    single, separation, normal, point, axis, top, bottom, mask_a, b_local, mask_b = (
+        (_KERNEL or kernel()).separating_contact(
+            a.vertices, a.normals, a.edges, b.vertices, b.normals, b.edges, rot_a, pos_a, rot_b, pos_b,
+            feature_tolerance, 0.0 if distance is None else distance, distance is not None,
+            1e-12 * (a.radius + b.radius),
+        )
     )
+    if single:
+        return PolytopeContact(separation, normal, point.reshape(1, 3))
+    local = patch(axis, top, bottom, a.vertices[mask_a], b_local[mask_b], feature_tolerance)
+    return PolytopeContact(local.separation, normal, local.points @ rot_a.T + pos_a)
 
 
 def halfspace_contact(
@@ -277,20 +267,16 @@ def halfspace_contact(
     feature_tolerance: float,
 ) -> PolytopeContact:
     """Contact of a polytope with a half-space: the half-space's normal, the other's support feature."""
-    if a.halfspace:
-        normal = rot_a @ a.normals[0]
-        top = float(a.offsets[0] + normal @ pos_a)
-        world_b = b.vertices @ rot_b.T + pos_b
-        heights = world_b @ normal
-        bottom = float(heights.min())
-        feature = world_b[heights <= bottom + feature_tolerance]
+    plane_first = a.halfspace
+    plane, rot_p, pos_p, body, rot, pos = (a, rot_a, pos_a, b, rot_b, pos_b) if plane_first else (b, rot_b, pos_b, a, rot_a, pos_a)
+    single, separation, normal, point, top, bottom, world, mask = (_KERNEL or kernel()).halfspace_support(
+        plane.normals[0], float(plane.offsets[0]), rot_p, pos_p, body.vertices, rot, pos, feature_tolerance, plane_first
+    )
+    if single:
+        return PolytopeContact(separation, normal, point.reshape(1, 3))
+    feature = world[mask]
+    if plane_first:
         return patch(normal, top, bottom, None, feature, feature_tolerance)
-    normal = -(rot_b @ b.normals[0])
-    bottom = float(-(b.offsets[0] + (rot_b @ b.normals[0]) @ pos_b))
-    world_a = a.vertices @ rot_a.T + pos_a
-    heights = world_a @ normal
-    top = float(heights.max())
-    feature = world_a[heights >= top - feature_tolerance]
     return patch(normal, top, bottom, feature, None, feature_tolerance)
 
 

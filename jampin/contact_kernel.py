@@ -1,0 +1,400 @@
+"""Compiled kernels (numba) of the per-configuration contact geometry.
+
+* :func:`separating_contact`: the separating-axis search of two polytopes and
+  their contact features (the method of :mod:`jampin.polytope`), and the
+  contact point when one feature is a single vertex;
+* :func:`halfspace_support`: the same for a polytope on a half-space;
+* :func:`clearance_bounds`: lower bounds on the distances of the undeclared
+  collision pairs (:mod:`jampin.clearance`), from bounding spheres and oriented
+  bounding boxes, so that coal runs only on pairs that may touch.
+
+The module is imported when contact geometry is first bound (numba itself
+takes ~0.5 s to import); the kernels are compiled once and cached on disk
+(``cache=True``). Arrays are float64; rotations (3, 3) and translations (3,)
+are the placements of the polytopes' frames in the world [m].
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+#: Two edge directions whose cross product is shorter than this are parallel: no axis.
+PARALLEL = 1e-6
+
+
+@njit(cache=True)
+def _mat_t_vec(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``rotationᵀ @ vector``, shape (3,)."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = rotation[0, i] * vector[0] + rotation[1, i] * vector[1] + rotation[2, i] * vector[2]
+    return out
+
+
+@njit(cache=True)
+def _mat_vec(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
+    """``rotation @ vector``, shape (3,)."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = rotation[i, 0] * vector[0] + rotation[i, 1] * vector[1] + rotation[i, 2] * vector[2]
+    return out
+
+
+@njit(cache=True)
+def _support_point(vertex: np.ndarray, middle: float, normal: np.ndarray) -> np.ndarray:
+    """``vertex`` moved along ``normal`` onto the mid-plane ``normal·x = middle``."""
+    step = middle - (vertex[0] * normal[0] + vertex[1] * normal[1] + vertex[2] * normal[2])
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = vertex[i] + step * normal[i]
+    return out
+
+
+@njit(cache=True)
+def separating_contact(
+    vertices_a, normals_a, edges_a, vertices_b, normals_b, edges_b,
+    rot_a, pos_a, rot_b, pos_b, tolerance, distance, use_distance, tie,
+):
+    """Separating axis and contact features of polytopes A and B (frames placed in the world).
+
+    The search runs in A's frame over the candidate axes, in this order: A's
+    face normals, B's negated face normals, then (unless ``use_distance`` and a
+    face axis already separates by ``distance − 1e-3·tolerance``) the normalized
+    cross products of the edge directions, all with + sign, then all with −.
+    The axis is the first whose separation ``min_B a·x − max_A a·x`` is within
+    ``tie`` of the largest.
+
+    Returns:
+        ``(single, separation, normal, point, axis, top, bottom, mask_a, b_local, mask_b)``:
+        ``single`` is True when a feature is one vertex (A's tried first), then
+        ``point`` (world, on the mid-plane) is the whole patch; ``normal`` is the
+        world axis; ``axis``, ``top`` (max over A) and ``bottom`` (min over B) are
+        in A's frame; the features are ``vertices_a[mask_a]`` and
+        ``b_local[mask_b]``, B's vertices in A's frame.
+    """
+    count_a, count_b = vertices_a.shape[0], vertices_b.shape[0]
+    relative = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            relative[i, j] = rot_a[0, i] * rot_b[0, j] + rot_a[1, i] * rot_b[1, j] + rot_a[2, i] * rot_b[2, j]
+    shift = np.empty(3)
+    for k in range(3):
+        shift[k] = pos_b[k] - pos_a[k]
+    offset = _mat_t_vec(rot_a, shift)
+    b_local = np.empty((count_b, 3))
+    for m in range(count_b):
+        for i in range(3):
+            b_local[m, i] = (
+                vertices_b[m, 0] * relative[i, 0] + vertices_b[m, 1] * relative[i, 1]
+                + vertices_b[m, 2] * relative[i, 2] + offset[i]
+            )
+    faces_a, faces_b = normals_a.shape[0], normals_b.shape[0]
+    crossing = edges_a.shape[0] * edges_b.shape[0]
+    axes = np.empty((faces_a + faces_b + 2 * crossing, 3))
+    for f in range(faces_a):
+        for i in range(3):
+            axes[f, i] = normals_a[f, i]
+    for f in range(faces_b):
+        for i in range(3):
+            axes[faces_a + f, i] = -(
+                normals_b[f, 0] * relative[i, 0] + normals_b[f, 1] * relative[i, 1] + normals_b[f, 2] * relative[i, 2]
+            )
+    top = np.empty(axes.shape[0])
+    bottom = np.empty(axes.shape[0])
+    count = faces_a + faces_b
+    _project(vertices_a, b_local, axes, 0, count, top, bottom)
+    best = -np.inf
+    for x in range(count):
+        best = max(best, bottom[x] - top[x])
+    if not use_distance or best < distance - 1e-3 * tolerance:
+        edges_b_local = np.empty((edges_b.shape[0], 3))
+        for j in range(edges_b.shape[0]):
+            for i in range(3):
+                edges_b_local[j, i] = (
+                    edges_b[j, 0] * relative[i, 0] + edges_b[j, 1] * relative[i, 1] + edges_b[j, 2] * relative[i, 2]
+                )
+        kept = 0
+        for i in range(edges_a.shape[0]):
+            e0, e1, e2 = edges_a[i, 0], edges_a[i, 1], edges_a[i, 2]
+            for j in range(edges_b_local.shape[0]):
+                f0, f1, f2 = edges_b_local[j, 0], edges_b_local[j, 1], edges_b_local[j, 2]
+                c0, c1, c2 = e1 * f2 - e2 * f1, e2 * f0 - e0 * f2, e0 * f1 - e1 * f0
+                norm = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+                if norm > PARALLEL:
+                    axes[count + kept, 0] = c0 / norm
+                    axes[count + kept, 1] = c1 / norm
+                    axes[count + kept, 2] = c2 / norm
+                    kept += 1
+        for c in range(kept):
+            for i in range(3):
+                axes[count + kept + c, i] = -axes[count + c, i]
+        _project(vertices_a, b_local, axes, count, count + 2 * kept, top, bottom)
+        count += 2 * kept
+        for x in range(faces_a + faces_b, count):
+            best = max(best, bottom[x] - top[x])
+    index = 0
+    for x in range(count):
+        if bottom[x] - top[x] >= best - tie:
+            index = x
+            break
+    axis = axes[index].copy()
+    mask_a = np.empty(count_a, dtype=np.bool_)
+    mask_b = np.empty(count_b, dtype=np.bool_)
+    first_a, first_b, in_a, in_b = -1, -1, 0, 0
+    for m in range(count_a):
+        height = vertices_a[m, 0] * axis[0] + vertices_a[m, 1] * axis[1] + vertices_a[m, 2] * axis[2]
+        mask_a[m] = height >= top[index] - tolerance
+        if mask_a[m]:
+            in_a += 1
+            first_a = m if first_a < 0 else first_a
+    for m in range(count_b):
+        height = b_local[m, 0] * axis[0] + b_local[m, 1] * axis[1] + b_local[m, 2] * axis[2]
+        mask_b[m] = height <= bottom[index] + tolerance
+        if mask_b[m]:
+            in_b += 1
+            first_b = m if first_b < 0 else first_b
+    middle = 0.5 * (top[index] + bottom[index])
+    normal = _mat_vec(rot_a, axis)
+    point = np.zeros(3)
+    single = in_a == 1 or in_b == 1
+    if single:
+        vertex = vertices_a[first_a] if in_a == 1 else b_local[first_b]
+        local = _support_point(vertex, middle, axis)
+        point = _mat_vec(rot_a, local)
+        for i in range(3):
+            point[i] += pos_a[i]
+    separation = bottom[index] - top[index]
+    return single, separation, normal, point, axis, top[index], bottom[index], mask_a, b_local, mask_b
+
+
+@njit(cache=True)
+def _project(vertices_a, b_local, axes, start, stop, top, bottom) -> None:
+    """``top[x] = max_A a_x·v``, ``bottom[x] = min_B a_x·v`` for axes ``start..stop``."""
+    for x in range(start, stop):
+        a0, a1, a2 = axes[x, 0], axes[x, 1], axes[x, 2]
+        high = -np.inf
+        for m in range(vertices_a.shape[0]):
+            high = max(high, vertices_a[m, 0] * a0 + vertices_a[m, 1] * a1 + vertices_a[m, 2] * a2)
+        low = np.inf
+        for m in range(b_local.shape[0]):
+            low = min(low, b_local[m, 0] * a0 + b_local[m, 1] * a1 + b_local[m, 2] * a2)
+        top[x], bottom[x] = high, low
+
+
+@njit(cache=True)
+def halfspace_support(plane_normal, plane_offset, plane_rot, plane_pos, vertices, rot, pos, tolerance, plane_first):
+    """Contact of a polytope with a half-space ``plane_normal·x ≤ plane_offset`` (own frames).
+
+    The normal is the half-space's outward normal in the world, negated when the
+    half-space is body B (``plane_first`` False); the polytope's feature is its
+    world vertices within ``tolerance`` of its support plane along it.
+
+    Returns:
+        ``(single, separation, normal, point, top, bottom, world, mask)``: ``top``
+        is A's support height along the normal, ``bottom`` B's; when ``single`` the
+        feature is one vertex and ``point`` (on the mid-plane) is the patch; the
+        feature is ``world[mask]``.
+    """
+    outward = _mat_vec(plane_rot, plane_normal)
+    lift = plane_offset + (outward[0] * plane_pos[0] + outward[1] * plane_pos[1] + outward[2] * plane_pos[2])
+    normal = outward.copy() if plane_first else -outward
+    count = vertices.shape[0]
+    world = np.empty((count, 3))
+    heights = np.empty(count)
+    for m in range(count):
+        for i in range(3):
+            world[m, i] = rot[i, 0] * vertices[m, 0] + rot[i, 1] * vertices[m, 1] + rot[i, 2] * vertices[m, 2] + pos[i]
+        heights[m] = world[m, 0] * normal[0] + world[m, 1] * normal[1] + world[m, 2] * normal[2]
+    mask = np.empty(count, dtype=np.bool_)
+    if plane_first:
+        top, bottom = lift, heights.min()
+        for m in range(count):
+            mask[m] = heights[m] <= bottom + tolerance
+    else:
+        top, bottom = heights.max(), -lift
+        for m in range(count):
+            mask[m] = heights[m] >= top - tolerance
+    first, inside = -1, 0
+    for m in range(count):
+        if mask[m]:
+            inside += 1
+            first = m if first < 0 else first
+    single = inside == 1
+    point = np.zeros(3)
+    if single:
+        point = _support_point(world[first], 0.5 * (top + bottom), normal)
+    return single, bottom - top, normal, point, top, bottom, world, mask
+
+
+#: Kinds of objects in :func:`clearance_bounds`.
+BOUNDED, HALFSPACE, UNBOUNDED = 0, 1, 2
+
+
+@njit(cache=True)
+def clearance_bounds(
+    rotations, translations, centres, radii, box_centres, halves, pairs, kinds, plane_normals, plane_offsets,
+):
+    """Lower bounds [m] on the distances of collision pairs at the given object placements.
+
+    A bounded object has a bounding sphere (``centres`` in its frame, ``radii``)
+    and a bounding box (``box_centres``, half sides ``halves``, axes of its
+    frame) containing it; a half-space is ``plane_normals[o]·x ≤ plane_offsets[o]``
+    in its frame; an unbounded object has no bound. Per pair: the gap of the two
+    spheres (of the sphere above the half-space's plane), and the best bound,
+    which is the larger of that and the largest separation of the two boxes over
+    the 15 axes of the separating-axis test (of the box above the plane). A
+    distance is never below either (rounding aside: compare with a margin); a
+    pair with an unbounded object or two half-spaces gets −inf.
+
+    Args:
+        rotations, translations: object placements, (o, 3, 3) and (o, 3).
+        pairs: object indices (a, b) per pair, (p, 2); kinds: (o,) of
+            ``BOUNDED``, ``HALFSPACE``, ``UNBOUNDED``.
+
+    Returns:
+        ``(sphere_gap, bound)``, each (p,).
+    """
+    world, boxes = _placed_centres(rotations, translations, centres, box_centres)
+    count = pairs.shape[0]
+    spheres = np.empty(count)
+    bounds = np.empty(count)
+    for p in range(count):
+        a, b = pairs[p, 0], pairs[p, 1]
+        spheres[p] = _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets)
+        bounds[p] = max(spheres[p], _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets))
+    return spheres, bounds
+
+
+@njit(cache=True)
+def clearance_candidates(
+    rotations, translations, centres, radii, box_centres, halves, pairs, kinds, plane_normals, plane_offsets,
+    sphere_limit, bound_limit,
+):
+    """Indices of the pairs that may touch, ascending: sphere gap ≤ ``sphere_limit`` and bound ≤ ``bound_limit``.
+
+    The arguments are those of :func:`clearance_bounds`, then the two limits [m];
+    the boxes are only tested for the pairs that the spheres leave.
+    """
+    world, boxes = _placed_centres(rotations, translations, centres, box_centres)
+    chosen = np.empty(pairs.shape[0], dtype=np.int64)
+    count = 0
+    for p in range(pairs.shape[0]):
+        a, b = pairs[p, 0], pairs[p, 1]
+        if _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) > sphere_limit:
+            continue
+        if _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets) > bound_limit:
+            continue
+        chosen[count] = p
+        count += 1
+    return chosen[:count]
+
+
+@njit(cache=True)
+def _placed_centres(rotations, translations, centres, box_centres):
+    """World centres of the bounding spheres and of the boxes, each (o, 3)."""
+    objects = rotations.shape[0]
+    world = np.empty((objects, 3))
+    boxes = np.empty((objects, 3))
+    for o in range(objects):
+        for i in range(3):
+            world[o, i] = translations[o, i]
+            boxes[o, i] = translations[o, i]
+            for j in range(3):
+                world[o, i] += rotations[o, i, j] * centres[o, j]
+                boxes[o, i] += rotations[o, i, j] * box_centres[o, j]
+    return world, boxes
+
+
+@njit(cache=True)
+def _world_plane(plane, rotations, translations, plane_normals, plane_offsets):
+    """World normal (n0, n1, n2) and offset of half-space ``plane``: ``n·x ≤ offset``."""
+    rotation, local = rotations[plane], plane_normals[plane]
+    n0 = rotation[0, 0] * local[0] + rotation[0, 1] * local[1] + rotation[0, 2] * local[2]
+    n1 = rotation[1, 0] * local[0] + rotation[1, 1] * local[1] + rotation[1, 2] * local[2]
+    n2 = rotation[2, 0] * local[0] + rotation[2, 1] * local[1] + rotation[2, 2] * local[2]
+    offset = plane_offsets[plane] + n0 * translations[plane, 0] + n1 * translations[plane, 1] + n2 * translations[plane, 2]
+    return n0, n1, n2, offset
+
+
+@njit(cache=True)
+def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) -> float:
+    """Gap of the bounding spheres of a and b (of a sphere above a half-space) [m]."""
+    kind_a, kind_b = kinds[a], kinds[b]
+    if kind_a == UNBOUNDED or kind_b == UNBOUNDED or (kind_a == HALFSPACE and kind_b == HALFSPACE):
+        return -np.inf
+    if kind_a == HALFSPACE or kind_b == HALFSPACE:
+        plane, other = (a, b) if kind_a == HALFSPACE else (b, a)
+        n0, n1, n2, offset = _world_plane(plane, rotations, translations, plane_normals, plane_offsets)
+        return n0 * world[other, 0] + n1 * world[other, 1] + n2 * world[other, 2] - offset - radii[other]
+    gap = 0.0
+    for i in range(3):
+        gap += (world[a, i] - world[b, i]) ** 2
+    return math.sqrt(gap) - radii[a] - radii[b]
+
+
+@njit(cache=True)
+def _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets) -> float:
+    """Lower bound on the distance of the bounding boxes of a and b (a box above a half-space) [m]."""
+    kind_a, kind_b = kinds[a], kinds[b]
+    if kind_a == UNBOUNDED or kind_b == UNBOUNDED or (kind_a == HALFSPACE and kind_b == HALFSPACE):
+        return -np.inf
+    if kind_a == HALFSPACE or kind_b == HALFSPACE:
+        plane, other = (a, b) if kind_a == HALFSPACE else (b, a)
+        n0, n1, n2, offset = _world_plane(plane, rotations, translations, plane_normals, plane_offsets)
+        lowest = n0 * boxes[other, 0] + n1 * boxes[other, 1] + n2 * boxes[other, 2] - offset
+        for k in range(3):
+            along = n0 * rotations[other, 0, k] + n1 * rotations[other, 1, k] + n2 * rotations[other, 2, k]
+            lowest -= halves[other, k] * abs(along)
+        return lowest
+    return _box_separation(rotations[a], boxes[a], halves[a], rotations[b], boxes[b], halves[b])
+
+
+#: Cross-product axes shorter than this are left out of the box test (only weakens the bound).
+SHORT_AXIS = 1e-3
+
+
+@njit(cache=True)
+def _box_separation(rot_a, centre_a, half_a, rot_b, centre_b, half_b) -> float:
+    """Largest separation of two oriented boxes over the 15 separating-axis candidates [m].
+
+    Projected on a unit axis, points are no farther apart than in space, so the
+    result never exceeds the boxes' distance (negative when no axis separates).
+    Worked in A's axes: ``r[i, j] = a_i·b_j``, ``t`` the centre offset.
+    """
+    r = np.empty((3, 3))
+    t = np.empty(3)
+    for i in range(3):
+        t[i] = (
+            rot_a[0, i] * (centre_b[0] - centre_a[0]) + rot_a[1, i] * (centre_b[1] - centre_a[1])
+            + rot_a[2, i] * (centre_b[2] - centre_a[2])
+        )
+        for j in range(3):
+            r[i, j] = rot_a[0, i] * rot_b[0, j] + rot_a[1, i] * rot_b[1, j] + rot_a[2, i] * rot_b[2, j]
+    best = -np.inf
+    for i in range(3):  # A's axes
+        gap = abs(t[i]) - half_a[i]
+        for j in range(3):
+            gap -= half_b[j] * abs(r[i, j])
+        best = max(best, gap)
+    for j in range(3):  # B's axes
+        gap = abs(t[0] * r[0, j] + t[1] * r[1, j] + t[2] * r[2, j]) - half_b[j]
+        for i in range(3):
+            gap -= half_a[i] * abs(r[i, j])
+        best = max(best, gap)
+    for i in range(3):  # a_i × b_j
+        i1, i2 = (i + 1) % 3, (i + 2) % 3
+        for j in range(3):
+            j1, j2 = (j + 1) % 3, (j + 2) % 3
+            length = math.sqrt(max(0.0, 1.0 - r[i, j] * r[i, j]))
+            if length < SHORT_AXIS:
+                continue
+            gap = (
+                abs(t[i2] * r[i1, j] - t[i1] * r[i2, j])
+                - half_a[i1] * abs(r[i2, j]) - half_a[i2] * abs(r[i1, j])
+                - half_b[j1] * abs(r[i, j2]) - half_b[j2] * abs(r[i, j1])
+            )
+            best = max(best, gap / length)
+    return best
