@@ -21,6 +21,8 @@ import math
 import numpy as np
 from numba import njit
 
+from .polygon import intersect_features
+
 #: Two edge directions whose cross product is shorter than this are parallel: no axis.
 PARALLEL = 1e-6
 
@@ -67,13 +69,13 @@ def separating_contact(
     The axis is the first whose separation ``min_B a·x − max_A a·x`` is within
     ``tie`` of the largest.
 
+    The features are the vertices within ``tolerance`` of each body's support
+    plane along the axis; the patch is their intersection (:func:`face_patch`),
+    or the vertex when a feature is one vertex (A's tried first).
+
     Returns:
-        ``(single, separation, normal, point, axis, top, bottom, mask_a, b_local, mask_b)``:
-        ``single`` is True when a feature is one vertex (A's tried first), then
-        ``point`` (world, on the mid-plane) is the whole patch; ``normal`` is the
-        world axis; ``axis``, ``top`` (max over A) and ``bottom`` (min over B) are
-        in A's frame; the features are ``vertices_a[mask_a]`` and
-        ``b_local[mask_b]``, B's vertices in A's frame.
+        ``(separation [m], normal (3,), points (k, 3))`` in the world: the
+        separation along the axis (negative: penetration), the axis, the patch.
     """
     count_a, count_b = vertices_a.shape[0], vertices_b.shape[0]
     relative = np.empty((3, 3))
@@ -158,16 +160,16 @@ def separating_contact(
             first_b = m if first_b < 0 else first_b
     middle = 0.5 * (top[index] + bottom[index])
     normal = _mat_vec(rot_a, axis)
-    point = np.zeros(3)
-    single = in_a == 1 or in_b == 1
-    if single:
+    if in_a == 1 or in_b == 1:
         vertex = vertices_a[first_a] if in_a == 1 else b_local[first_b]
-        local = _support_point(vertex, middle, axis)
-        point = _mat_vec(rot_a, local)
+        local = _support_point(vertex, middle, axis).reshape(1, 3)
+    else:
+        local = face_patch(axis, middle, vertices_a[mask_a], True, b_local[mask_b], True, tolerance)
+    points = np.empty(local.shape)
+    for k in range(local.shape[0]):
         for i in range(3):
-            point[i] += pos_a[i]
-    separation = bottom[index] - top[index]
-    return single, separation, normal, point, axis, top[index], bottom[index], mask_a, b_local, mask_b
+            points[k, i] = rot_a[i, 0] * local[k, 0] + rot_a[i, 1] * local[k, 1] + rot_a[i, 2] * local[k, 2] + pos_a[i]
+    return bottom[index] - top[index], normal, points
 
 
 @njit(cache=True)
@@ -193,10 +195,8 @@ def halfspace_support(plane_normal, plane_offset, plane_rot, plane_pos, vertices
     world vertices within ``tolerance`` of its support plane along it.
 
     Returns:
-        ``(single, separation, normal, point, top, bottom, world, mask)``: ``top``
-        is A's support height along the normal, ``bottom`` B's; when ``single`` the
-        feature is one vertex and ``point`` (on the mid-plane) is the patch; the
-        feature is ``world[mask]``.
+        ``(separation [m], normal (3,), points (k, 3))`` in the world, as
+        :func:`separating_contact`.
     """
     outward = _mat_vec(plane_rot, plane_normal)
     lift = plane_offset + (outward[0] * plane_pos[0] + outward[1] * plane_pos[1] + outward[2] * plane_pos[2])
@@ -222,11 +222,62 @@ def halfspace_support(plane_normal, plane_offset, plane_rot, plane_pos, vertices
         if mask[m]:
             inside += 1
             first = m if first < 0 else first
-    single = inside == 1
-    point = np.zeros(3)
-    if single:
-        point = _support_point(world[first], 0.5 * (top + bottom), normal)
-    return single, bottom - top, normal, point, top, bottom, world, mask
+    middle = 0.5 * (top + bottom)
+    if inside == 1:
+        points = _support_point(world[first], middle, normal).reshape(1, 3)
+    else:
+        points = face_patch(normal, middle, world[mask], not plane_first, world[mask], plane_first, tolerance)
+    return bottom - top, normal, points
+
+
+@njit(cache=True)
+def plane_basis(normal):
+    """Two unit tangents t₁, t₂ orthogonal to ``normal``: ``t₁ = n × e`` for the world axis e
+    least aligned with n (the first such), ``t₂ = n × t₁``."""
+    n0, n1, n2 = normal[0], normal[1], normal[2]
+    m0, m1, m2 = abs(n0), abs(n1), abs(n2)
+    smallest = min(m0, min(m1, m2))
+    if m0 == smallest:
+        t0, t1, t2 = 0.0, n2, -n1
+    elif m1 == smallest:
+        t0, t1, t2 = -n2, 0.0, n0
+    else:
+        t0, t1, t2 = n1, -n0, 0.0
+    length = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+    t0, t1, t2 = t0 / length, t1 / length, t2 / length
+    first = np.array([t0, t1, t2])
+    second = np.array([n1 * t2 - n2 * t1, n2 * t0 - n0 * t2, n0 * t1 - n1 * t0])
+    return first, second
+
+
+@njit(cache=True)
+def face_patch(normal, middle, feature_a, has_a, feature_b, has_b, tolerance):
+    """The contact patch on the mid-plane ``normal·x = middle`` of two features, (k, 3).
+
+    A feature is the vertices of a body within tolerance of its support plane,
+    (n, 3); ``has_a``/``has_b`` False stands for a half-space's whole plane. The
+    features are projected on :func:`plane_basis` and intersected
+    (:func:`jampin.polygon.intersect_features`).
+    """
+    first, second = plane_basis(normal)
+    flat_a = _flatten(feature_a, first, second)
+    flat_b = _flatten(feature_b, first, second)
+    flat = intersect_features(flat_a, has_a, flat_b, has_b, tolerance)
+    points = np.empty((flat.shape[0], 3))
+    for k in range(flat.shape[0]):
+        for i in range(3):
+            points[k, i] = middle * normal[i] + (flat[k, 0] * first[i] + flat[k, 1] * second[i])
+    return points
+
+
+@njit(cache=True)
+def _flatten(points, first, second):
+    """Coordinates of 3D points (n, 3) along two tangents, (n, 2)."""
+    flat = np.empty((points.shape[0], 2))
+    for k in range(points.shape[0]):
+        flat[k, 0] = points[k, 0] * first[0] + points[k, 1] * first[1] + points[k, 2] * first[2]
+        flat[k, 1] = points[k, 0] * second[0] + points[k, 1] * second[1] + points[k, 2] * second[2]
+    return flat
 
 
 #: Kinds of objects in :func:`clearance_bounds`.

@@ -1,9 +1,11 @@
-"""Convex polygons in a contact plane: 2D hulls and intersections of contact features.
+"""Convex polygons in a contact plane: 2D hulls and intersections of contact features (compiled).
 
 The contact patch of two polytopes (:mod:`jampin.polytope`) is the intersection
-of their contact features, projected onto the contact plane. The 2D work is
-done on Python floats: with at most a few dozen vertices that is far cheaper
-than numpy calls.
+of their contact features, projected onto the contact plane. A feature is a
+point, a segment or a convex polygon given by its vertices; its hull drops
+repeated points (within the tolerance) and collinear ones. The kernels are
+numba functions (``cache=True``) called by :mod:`jampin.contact_kernel`; a point
+list is an array (n, 2) [m] and the number of its rows in use.
 """
 
 from __future__ import annotations
@@ -11,133 +13,141 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
 
-Point2 = tuple[float, float]
+@njit(cache=True)
+def dedupe(points, count, tolerance):
+    """The first ``count`` points with those within ``tolerance`` of an earlier kept one removed, order kept."""
+    kept = np.empty((max(count, 1), 2))
+    size = 0
+    for i in range(count):
+        x, y = points[i, 0], points[i, 1]
+        repeated = False
+        for k in range(size):
+            dx, dy = x - kept[k, 0], y - kept[k, 1]
+            if abs(dx) <= tolerance and abs(dy) <= tolerance and math.hypot(dx, dy) <= tolerance:
+                repeated = True
+                break
+        if not repeated:
+            kept[size, 0], kept[size, 1] = x, y
+            size += 1
+    return kept, size
 
 
-def intersect_features(
-    feature_a: np.ndarray | None, feature_b: np.ndarray | None, tolerance: float
-) -> np.ndarray:
-    """Vertices of the intersection of two convex features in the contact plane, shape (k, 2).
-
-    A feature is its vertices in plane coordinates (a point, a segment or a
-    polygon), or None for a half-space's whole plane. The 2D work is done on
-    Python floats: with at most a few dozen vertices that is far cheaper than
-    numpy calls.
-    """
-    hull_a = None if feature_a is None else hull_2d(feature_a.tolist(), tolerance)
-    hull_b = None if feature_b is None else hull_2d(feature_b.tolist(), tolerance)
-    if hull_a is None:
-        result = hull_b
-    elif hull_b is None or len(hull_a) == 1:
-        result = hull_a
-    elif len(hull_b) == 1:
-        result = hull_b
-    elif len(hull_a) >= 3 and len(hull_b) >= 3:
-        result = dedupe(clip_polygon(hull_b, hull_a, tolerance), tolerance)
-    elif len(hull_a) == 2 and len(hull_b) == 2:
-        result = segment_segment(hull_a, hull_b, tolerance)
-    else:
-        segment, polygon = (hull_a, hull_b) if len(hull_a) == 2 else (hull_b, hull_a)
-        result = clip_segment(segment, polygon, tolerance)
-    return np.array(result, dtype=float).reshape(-1, 2)
+@njit(cache=True)
+def _before(first, second) -> bool:
+    """Lexicographic order of two 2D points (x, then y)."""
+    return first[0] < second[0] or (first[0] == second[0] and first[1] < second[1])
 
 
-def hull_2d(points: list[list[float]], tolerance: float) -> list[Point2]:
-    """Convex hull of 2D points, counter-clockwise, collinear points dropped.
+@njit(cache=True)
+def _half_chain(ordered, count, step, tolerance):
+    """One monotone chain of the hull over ``ordered`` (``step`` ±1), collinear points dropped."""
+    chain = np.empty((count, 2))
+    size = 0
+    for n in range(count):
+        p = ordered[n] if step > 0 else ordered[count - 1 - n]
+        px, py = p[0], p[1]
+        while size >= 2:
+            ox, oy = chain[size - 2, 0], chain[size - 2, 1]
+            ax, ay = chain[size - 1, 0], chain[size - 1, 1]
+            left = (ax - ox) * (py - oy) - (ay - oy) * (px - ox)
+            if left > tolerance * math.hypot(px - ox, py - oy):
+                break
+            size -= 1
+        chain[size, 0], chain[size, 1] = px, py
+        size += 1
+    return chain, size
+
+
+@njit(cache=True)
+def extreme_pair(points, count):
+    """The two points farthest apart (the last such pair in index order), in index order."""
+    best, first, second = -1.0, 0, 0
+    for i in range(count):
+        for j in range(i + 1, count):
+            distance = math.hypot(points[i, 0] - points[j, 0], points[i, 1] - points[j, 1])
+            if distance >= best:
+                best, first, second = distance, i, j
+    pair = np.empty((2, 2))
+    pair[0], pair[1] = points[first], points[second]
+    return pair, 2
+
+
+@njit(cache=True)
+def hull(points, tolerance):
+    """Convex hull of 2D points (n, 2), counter-clockwise, collinear points dropped.
 
     Returns one point when all lie within ``tolerance`` of each other and the
     two extreme points when they are collinear within ``tolerance``.
     """
-    unique = dedupe([(p[0], p[1]) for p in points], tolerance)
-    if len(unique) <= 2:
-        return unique
-    ordered = sorted(unique)
-
-    def half(sequence: list[Point2]) -> list[Point2]:
-        chain: list[Point2] = []
-        for px, py in sequence:
-            while len(chain) >= 2:
-                (ox, oy), (ax, ay) = chain[-2], chain[-1]
-                left = (ax - ox) * (py - oy) - (ay - oy) * (px - ox)
-                if left > tolerance * math.hypot(px - ox, py - oy):
-                    break
-                chain.pop()
-            chain.append((px, py))
-        return chain
-
-    hull = half(ordered)[:-1] + half(ordered[::-1])[:-1]
-    if len(hull) < 3:
-        return extreme_pair(unique)
-    return hull
-
-
-def distance(first: Point2, second: Point2) -> float:
-    """Euclidean distance of two 2D points."""
-    return math.hypot(first[0] - second[0], first[1] - second[1])
+    unique, count = dedupe(points, points.shape[0], tolerance)
+    if count <= 2:
+        return unique, count
+    ordered = unique[:count].copy()
+    for i in range(1, count):  # insertion sort, lexicographic
+        point = ordered[i].copy()
+        j = i - 1
+        while j >= 0 and _before(point, ordered[j]):
+            ordered[j + 1] = ordered[j]
+            j -= 1
+        ordered[j + 1] = point
+    lower, lower_size = _half_chain(ordered, count, 1, tolerance)
+    upper, upper_size = _half_chain(ordered, count, -1, tolerance)
+    size = lower_size - 1 + upper_size - 1
+    if size < 3:
+        return extreme_pair(unique, count)
+    out = np.empty((size, 2))
+    out[: lower_size - 1] = lower[: lower_size - 1]
+    out[lower_size - 1 :] = upper[: upper_size - 1]
+    return out, size
 
 
-def turn(o: Point2, a: Point2, b: Point2) -> float:
-    """z component of ``(a − o) × (b − o)`` (positive for a left turn)."""
-    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+@njit(cache=True)
+def _offset(sx, sy, ex, ey, px, py) -> float:
+    """Distance of point p to the left of the directed line s → e."""
+    return ((ex - sx) * (py - sy) - (ey - sy) * (px - sx)) / math.hypot(sx - ex, sy - ey)
 
 
-def extreme_pair(points: list[Point2]) -> list[Point2]:
-    """The two points farthest apart, in their input order."""
-    pairs = [(distance(p, q), i, j) for i, p in enumerate(points) for j, q in enumerate(points) if i < j]
-    _, i, j = max(pairs)
-    return [points[i], points[j]]
-
-
-def dedupe(points: list[Point2], tolerance: float) -> list[Point2]:
-    """Points with those within ``tolerance`` of an earlier one removed, order kept."""
-    kept: list[Point2] = []
-    for x, y in points:
-        for kx, ky in kept:
-            if abs(x - kx) <= tolerance and abs(y - ky) <= tolerance and math.hypot(x - kx, y - ky) <= tolerance:
-                break
-        else:
-            kept.append((x, y))
-    return kept
-
-
-def signed_offset(start: Point2, end: Point2, point: Point2) -> float:
-    """Distance of ``point`` to the left of the directed line ``start → end``."""
-    return turn(start, end, point) / distance(start, end)
-
-
-def clip_polygon(subject: list[Point2], clip: list[Point2], tolerance: float) -> list[Point2]:
+@njit(cache=True)
+def clip_polygon(subject, subject_size, clip, clip_size, tolerance):
     """Sutherland–Hodgman: ``subject`` clipped by the convex CCW polygon ``clip``."""
-    output = subject
-    for k in range(len(clip)):
-        if not output:
+    output, size = subject[:subject_size].copy(), subject_size
+    for k in range(clip_size):
+        if size == 0:
             break
-        start, end = clip[k], clip[(k + 1) % len(clip)]
-        inside = [signed_offset(start, end, p) for p in output]
-        kept: list[Point2] = []
-        for i, point in enumerate(output):
-            j = (i + 1) % len(output)
+        sx, sy = clip[k, 0], clip[k, 1]
+        ex, ey = clip[(k + 1) % clip_size, 0], clip[(k + 1) % clip_size, 1]
+        inside = np.empty(size)
+        for i in range(size):
+            inside[i] = _offset(sx, sy, ex, ey, output[i, 0], output[i, 1])
+        kept = np.empty((2 * size, 2))
+        count = 0
+        for i in range(size):
+            j = (i + 1) % size
             if inside[i] >= -tolerance:
-                kept.append(point)
+                kept[count] = output[i]
+                count += 1
             if (inside[i] >= -tolerance) != (inside[j] >= -tolerance):
                 fraction = inside[i] / (inside[i] - inside[j])
-                other = output[j]
-                kept.append(
-                    (point[0] + fraction * (other[0] - point[0]), point[1] + fraction * (other[1] - point[1]))
-                )
-        output = kept
-    return output
+                kept[count, 0] = output[i, 0] + fraction * (output[j, 0] - output[i, 0])
+                kept[count, 1] = output[i, 1] + fraction * (output[j, 1] - output[i, 1])
+                count += 1
+        output, size = kept, count
+    return output, size
 
 
-def clip_segment(segment: list[Point2], polygon: list[Point2], tolerance: float) -> list[Point2]:
-    """The part of ``segment`` inside the convex CCW ``polygon``, as its endpoints."""
-    (x0, y0), (x1, y1) = segment
+@njit(cache=True)
+def clip_segment(segment, polygon, polygon_size, tolerance):
+    """The part of ``segment`` (2, 2) inside the convex CCW ``polygon``, as its endpoints."""
+    x0, y0, x1, y1 = segment[0, 0], segment[0, 1], segment[1, 0], segment[1, 1]
     low, high = 0.0, 1.0
-    for k in range(len(polygon)):
-        start, end = polygon[k], polygon[(k + 1) % len(polygon)]
-        inside_start = signed_offset(start, end, (x0, y0))
-        rate = signed_offset(start, end, (x1, y1)) - inside_start
+    for k in range(polygon_size):
+        sx, sy = polygon[k, 0], polygon[k, 1]
+        ex, ey = polygon[(k + 1) % polygon_size, 0], polygon[(k + 1) % polygon_size, 1]
+        inside_start = _offset(sx, sy, ex, ey, x0, y0)
+        rate = _offset(sx, sy, ex, ey, x1, y1) - inside_start
         if abs(rate) < 1e-15:
             continue
         bound = -(inside_start + tolerance) / rate
@@ -145,21 +155,57 @@ def clip_segment(segment: list[Point2], polygon: list[Point2], tolerance: float)
             low = max(low, bound)
         else:
             high = min(high, bound)
-    ends = [(x0 + t * (x1 - x0), y0 + t * (y1 - y0)) for t in (max(low, 0.0), min(high, 1.0))]
-    return dedupe(ends, tolerance)
+    ends = np.empty((2, 2))
+    for row, t in enumerate((max(low, 0.0), min(high, 1.0))):
+        ends[row, 0], ends[row, 1] = x0 + t * (x1 - x0), y0 + t * (y1 - y0)
+    return dedupe(ends, 2, tolerance)
 
 
-def segment_segment(first: list[Point2], second: list[Point2], tolerance: float) -> list[Point2]:
-    """Intersection of two segments: their crossing point, or the overlap's endpoints."""
-    (ax, ay), (bx, by) = first
-    (cx, cy), (dx, dy) = second
-    d1, d2 = (bx - ax, by - ay), (dx - cx, dy - cy)
-    cross_value = d1[0] * d2[1] - d1[1] * d2[0]
-    length_1, length_2 = math.hypot(*d1), math.hypot(*d2)
+@njit(cache=True)
+def segment_segment(first, second, tolerance):
+    """Intersection of two segments (2, 2): their crossing point, or the overlap's endpoints."""
+    ax, ay, bx, by = first[0, 0], first[0, 1], first[1, 0], first[1, 1]
+    cx, cy, dx, dy = second[0, 0], second[0, 1], second[1, 0], second[1, 1]
+    d10, d11, d20, d21 = bx - ax, by - ay, dx - cx, dy - cy
+    cross_value = d10 * d21 - d11 * d20
+    length_1, length_2 = math.hypot(d10, d11), math.hypot(d20, d21)
     if abs(cross_value) > tolerance * min(length_1, length_2):
-        along = ((cx - ax) * d2[1] - (cy - ay) * d2[0]) / cross_value
-        return [(ax + along * d1[0], ay + along * d1[1])]
-    ux, uy = d1[0] / length_1, d1[1] / length_1
-    ends = [(cx - ax) * ux + (cy - ay) * uy, (dx - ax) * ux + (dy - ay) * uy]
-    low, high = max(0.0, min(ends)), min(length_1, max(ends))
-    return dedupe([(ax + low * ux, ay + low * uy), (ax + high * ux, ay + high * uy)], tolerance)
+        along = ((cx - ax) * d21 - (cy - ay) * d20) / cross_value
+        point = np.empty((1, 2))
+        point[0, 0], point[0, 1] = ax + along * d10, ay + along * d11
+        return point, 1
+    ux, uy = d10 / length_1, d11 / length_1
+    end_c, end_d = (cx - ax) * ux + (cy - ay) * uy, (dx - ax) * ux + (dy - ay) * uy
+    low, high = max(0.0, min(end_c, end_d)), min(length_1, max(end_c, end_d))
+    ends = np.empty((2, 2))
+    ends[0, 0], ends[0, 1] = ax + low * ux, ay + low * uy
+    ends[1, 0], ends[1, 1] = ax + high * ux, ay + high * uy
+    return dedupe(ends, 2, tolerance)
+
+
+@njit(cache=True)
+def intersect_features(feature_a, has_a, feature_b, has_b, tolerance):
+    """Vertices of the intersection of two convex features in the contact plane, (k, 2).
+
+    A feature is its vertices in plane coordinates (a point, a segment or a
+    polygon); ``has_a`` False stands for a half-space's whole plane (at least one
+    of the two is a feature).
+    """
+    hull_a, size_a = hull(feature_a, tolerance) if has_a else (feature_a, 0)
+    hull_b, size_b = hull(feature_b, tolerance) if has_b else (feature_b, 0)
+    if not has_a:
+        result, size = hull_b, size_b
+    elif not has_b or size_a == 1:
+        result, size = hull_a, size_a
+    elif size_b == 1:
+        result, size = hull_b, size_b
+    elif size_a >= 3 and size_b >= 3:
+        clipped, count = clip_polygon(hull_b, size_b, hull_a, size_a, tolerance)
+        result, size = dedupe(clipped, count, tolerance)
+    elif size_a == 2 and size_b == 2:
+        result, size = segment_segment(hull_a, hull_b, tolerance)
+    elif size_a == 2:
+        result, size = clip_segment(hull_a, hull_b, size_b, tolerance)
+    else:
+        result, size = clip_segment(hull_b, hull_a, size_a, tolerance)
+    return result[:size].copy()

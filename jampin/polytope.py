@@ -21,14 +21,12 @@ All functions work on world-coordinate arrays; nothing here knows Pinocchio.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import coal
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .polygon import intersect_features
 
 
 @dataclass(frozen=True)
@@ -244,17 +242,12 @@ def polytope_contact(
         raise ValueError("two half-spaces have no contact patch")
     if a.halfspace or b.halfspace:
         return halfspace_contact(a, rot_a, pos_a, b, rot_b, pos_b, feature_tolerance)
-    single, separation, normal, point, axis, top, bottom, mask_a, b_local, mask_b = (
-        (_KERNEL or kernel()).separating_contact(
-            a.vertices, a.normals, a.edges, b.vertices, b.normals, b.edges, rot_a, pos_a, rot_b, pos_b,
-            feature_tolerance, 0.0 if distance is None else distance, distance is not None,
-            1e-12 * (a.radius + b.radius),
-        )
+    separation, normal, points = (_KERNEL or kernel()).separating_contact(
+        a.vertices, a.normals, a.edges, b.vertices, b.normals, b.edges, rot_a, pos_a, rot_b, pos_b,
+        feature_tolerance, 0.0 if distance is None else distance, distance is not None,
+        1e-12 * (a.radius + b.radius),
     )
-    if single:
-        return PolytopeContact(separation, normal, point.reshape(1, 3))
-    local = patch(axis, top, bottom, a.vertices[mask_a], b_local[mask_b], feature_tolerance)
-    return PolytopeContact(local.separation, normal, local.points @ rot_a.T + pos_a)
+    return PolytopeContact(separation, normal, points)
 
 
 def halfspace_contact(
@@ -269,61 +262,7 @@ def halfspace_contact(
     """Contact of a polytope with a half-space: the half-space's normal, the other's support feature."""
     plane_first = a.halfspace
     plane, rot_p, pos_p, body, rot, pos = (a, rot_a, pos_a, b, rot_b, pos_b) if plane_first else (b, rot_b, pos_b, a, rot_a, pos_a)
-    single, separation, normal, point, top, bottom, world, mask = (_KERNEL or kernel()).halfspace_support(
+    separation, normal, points = (_KERNEL or kernel()).halfspace_support(
         plane.normals[0], float(plane.offsets[0]), rot_p, pos_p, body.vertices, rot, pos, feature_tolerance, plane_first
     )
-    if single:
-        return PolytopeContact(separation, normal, point.reshape(1, 3))
-    feature = world[mask]
-    if plane_first:
-        return patch(normal, top, bottom, None, feature, feature_tolerance)
-    return patch(normal, top, bottom, feature, None, feature_tolerance)
-
-
-def patch(
-    normal: np.ndarray,
-    top_a: float,
-    bottom_b: float,
-    feature_a: np.ndarray | None,
-    feature_b: np.ndarray | None,
-    tolerance: float,
-) -> PolytopeContact:
-    """The contact patch on the mid-plane between A's support plane and B's.
-
-    A feature is the world vertices of a body within tolerance of its support
-    plane (None for a half-space's whole plane). A single vertex on either
-    side is the whole patch; otherwise the features are intersected in the plane.
-    """
-    middle = 0.5 * (top_a + bottom_b)
-    separation = float(bottom_b - top_a)
-    for feature in (feature_a, feature_b):
-        if feature is not None and len(feature) == 1:
-            point = feature[0] + (middle - feature[0] @ normal) * normal
-            return PolytopeContact(separation, normal, point.reshape(1, 3))
-    tangents = plane_basis(normal)
-    flat = intersect_features(
-        None if feature_a is None else feature_a @ tangents,
-        None if feature_b is None else feature_b @ tangents,
-        tolerance,
-    )
-    return PolytopeContact(separation, normal, middle * normal + flat @ tangents.T)
-
-
-def plane_basis(normal: np.ndarray) -> np.ndarray:
-    """Two unit tangents orthogonal to ``normal``, as columns, shape (3, 2).
-
-    ``t₁ = n × e`` for the world axis e least aligned with n, ``t₂ = n × t₁``
-    (computed on Python floats: this runs once per contact patch).
-    """
-    n0, n1, n2 = normal.tolist()
-    magnitudes = [abs(n0), abs(n1), abs(n2)]
-    axis = magnitudes.index(min(magnitudes))
-    if axis == 0:
-        t = (0.0, n2, -n1)
-    elif axis == 1:
-        t = (-n2, 0.0, n0)
-    else:
-        t = (n1, -n0, 0.0)
-    length = math.sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2])
-    t0, t1, t2 = t[0] / length, t[1] / length, t[2] / length
-    return np.array([[t0, n1 * t2 - n2 * t1], [t1, n2 * t0 - n0 * t2], [t2, n0 * t1 - n1 * t0]])
+    return PolytopeContact(separation, normal, points)
