@@ -27,8 +27,8 @@ import pinocchio as pin
 from .contact import BoundContacts, bind_all, check_tolerance
 from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
 from .patch import placed_patches
+from .compiled_contact import kernel
 from .placements import PlacementViews
-from .polytope import kernel
 
 #: Contacts coal reports per mesh pair; the deepest one gives the depth.
 MAX_CONTACTS = 64

@@ -449,3 +449,35 @@ def _box_separation(rot_a, centre_a, half_a, rot_b, centre_b, half_b) -> float:
             )
             best = max(best, gap / length)
     return best
+
+
+@njit(cache=True)
+def tangent_bases(normals, plane, planar):
+    """Unit tangents of unit normals (N, 3): (N, 1, 3) ``plane × n`` in a plane, else (N, 2, 3).
+
+    In 3D ``t₁ = n × e`` for the world axis e least aligned with n (the first of
+    equals), normalized, and ``t₂ = n × t₁``.
+    """
+    count = normals.shape[0]
+    if planar:
+        out = np.empty((count, 1, 3))
+        p0, p1, p2 = plane[0], plane[1], plane[2]
+        for k in range(count):
+            n0, n1, n2 = normals[k, 0], normals[k, 1], normals[k, 2]
+            out[k, 0, 0], out[k, 0, 1], out[k, 0, 2] = p1 * n2 - p2 * n1, p2 * n0 - p0 * n2, p0 * n1 - p1 * n0
+        return out
+    out = np.empty((count, 2, 3))
+    for k in range(count):
+        n0, n1, n2 = normals[k, 0], normals[k, 1], normals[k, 2]
+        m0, m1, m2 = abs(n0), abs(n1), abs(n2)
+        if m0 <= m1 and m0 <= m2:
+            t0, t1, t2 = 0.0, n2, -n1
+        elif m1 <= m2:
+            t0, t1, t2 = -n2, 0.0, n0
+        else:
+            t0, t1, t2 = n1, -n0, 0.0
+        length = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
+        t0, t1, t2 = t0 / length, t1 / length, t2 / length
+        out[k, 0, 0], out[k, 0, 1], out[k, 0, 2] = t0, t1, t2
+        out[k, 1, 0], out[k, 1, 1], out[k, 1, 2] = n1 * t2 - n2 * t1, n2 * t0 - n0 * t2, n0 * t1 - n1 * t0
+    return out

@@ -6,6 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .compiled_contact import kernel
 from .exceptions import InputError
 from .inputs import numeric_array
 from .kinematics import SKEW
@@ -45,14 +46,13 @@ def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
     """Unit tangent directions of a stack of normals, shape (..., r, 3), r = 1 (plane) or 2.
 
     In a plane the tangent is ``plane × n``; in 3D ``t₁`` is ``n`` crossed with
-    the world axis least aligned with ``n`` and ``t₂ = n × t₁``.
+    the world axis least aligned with ``n`` and ``t₂ = n × t₁``
+    (compiled: :func:`jampin.contact_kernel.tangent_bases`).
     """
-    if plane is not None:
-        return cross(np.broadcast_to(plane, normals.shape), normals)[..., None, :]
-    axis = _AXES[np.argmin(np.abs(normals), axis=-1)]
-    t1 = cross(normals, axis)
-    t1 /= np.sqrt((t1 * t1).sum(axis=-1, keepdims=True))
-    return np.stack([t1, cross(normals, t1)], axis=-2)
+    flat = np.ascontiguousarray(normals, dtype=float).reshape(-1, 3)
+    planar = plane is not None
+    bases = kernel().tangent_bases(flat, np.asarray(plane, dtype=float) if planar else _AXES[0], planar)
+    return bases.reshape(np.shape(normals)[:-1] + bases.shape[1:])
 
 
 def tangent_basis(normal: np.ndarray, plane: np.ndarray | None) -> np.ndarray:

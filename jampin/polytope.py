@@ -27,6 +27,8 @@ import coal
 import numpy as np
 from scipy.spatial import cKDTree
 
+from .compiled_contact import kernel
+
 
 
 @dataclass(frozen=True)
@@ -195,19 +197,6 @@ def cross(first: np.ndarray, second: np.ndarray) -> np.ndarray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
-_KERNEL = None
-
-
-def kernel():
-    """:mod:`jampin.contact_kernel`, imported on first use (numba takes ~0.5 s to import)."""
-    global _KERNEL
-    if _KERNEL is None:
-        from . import contact_kernel
-
-        _KERNEL = contact_kernel
-    return _KERNEL
-
-
 def polytope_contact(
     a: Polytope,
     placement_a: tuple[np.ndarray, np.ndarray],
@@ -242,7 +231,7 @@ def polytope_contact(
         raise ValueError("two half-spaces have no contact patch")
     if a.halfspace or b.halfspace:
         return halfspace_contact(a, rot_a, pos_a, b, rot_b, pos_b, feature_tolerance)
-    separation, normal, points = (_KERNEL or kernel()).separating_contact(
+    separation, normal, points = kernel().separating_contact(
         a.vertices, a.normals, a.edges, b.vertices, b.normals, b.edges, rot_a, pos_a, rot_b, pos_b,
         feature_tolerance, 0.0 if distance is None else distance, distance is not None,
         1e-12 * (a.radius + b.radius),
@@ -262,7 +251,7 @@ def halfspace_contact(
     """Contact of a polytope with a half-space: the half-space's normal, the other's support feature."""
     plane_first = a.halfspace
     plane, rot_p, pos_p, body, rot, pos = (a, rot_a, pos_a, b, rot_b, pos_b) if plane_first else (b, rot_b, pos_b, a, rot_a, pos_a)
-    separation, normal, points = (_KERNEL or kernel()).halfspace_support(
+    separation, normal, points = kernel().halfspace_support(
         plane.normals[0], float(plane.offsets[0]), rot_p, pos_p, body.vertices, rot, pos, feature_tolerance, plane_first
     )
     return PolytopeContact(separation, normal, points)

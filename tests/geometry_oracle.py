@@ -354,3 +354,17 @@ def sphere_check(check, data: pin.Data) -> tuple[str, ...]:
             raise PenetrationError(name_a, name_b, depth, tolerance)
         touching.append(f"{name_a}/{name_b}")
     return tuple(touching)
+
+
+def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
+    """:func:`jampin.frames.tangent_bases` in numpy: (..., r, 3)."""
+    def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                         a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+    if plane is not None:
+        return cross(np.broadcast_to(plane, normals.shape), normals)[..., None, :]
+    axis = np.eye(3)[np.argmin(np.abs(normals), axis=-1)]
+    t1 = cross(normals, axis)
+    t1 /= np.sqrt((t1 * t1).sum(axis=-1, keepdims=True))
+    return np.stack([t1, cross(normals, t1)], axis=-2)

@@ -22,9 +22,11 @@ import pytest
 import geometry_oracle as oracle
 from jampin import pair_points, polygon
 from jampin.clearance import BOUND_MARGIN, UndeclaredCheck, object_bounds, undeclared_pairs
+from jampin.compiled_contact import kernel
+from jampin.frames import tangent_bases
 from jampin.placements import PlacementViews
 from jampin.polytope import (
-    bounded_hull, box_polytope, convex_polytope, halfspace_polytope, kernel, polytope_contact,
+    bounded_hull, box_polytope, convex_polytope, halfspace_polytope, polytope_contact,
 )
 from jampin.scenes import block_in_palm_geometry, panda_face_push, panda_peg_in_hole, panda_push
 from jampin.scenes.panda_push import LEFT_TIP, RIGHT_TIP, panda_push_world
@@ -344,7 +346,8 @@ def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process():
         files = os.listdir(function._cache._cache_path)
         assert any(f.endswith(".nbi") and function.__name__ in f for f in files)
     code = (
-        "import numpy as np; from jampin.polytope import box_polytope, polytope_contact, kernel\n"
+        "import numpy as np; from jampin.polytope import box_polytope, polytope_contact\n"
+        "from jampin.compiled_contact import kernel\n"
         "polytope_contact(box_polytope(np.ones(3)), (np.eye(3), np.zeros(3)), box_polytope(np.ones(3)),"
         " (np.eye(3), np.array([0.0, 0.0, 2.0])), 1e-9)\n"
         "stats = kernel().separating_contact.stats\n"
@@ -352,3 +355,15 @@ def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process():
     )
     hits, misses = map(int, subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split())
     assert hits >= 1 and misses == 0
+
+
+def test_tangent_bases_equal_the_numpy_oracle():
+    """Stacks of random normals, axis-aligned ones and ties between the least-aligned axes."""
+    rng = np.random.default_rng(4)
+    special = np.array([[1, 1, 1], [0, 0, 1], [1, 0, 0], [0, -1, 0], [0.6, 0.8, 0], [0, 0.6, -0.8]], dtype=float)
+    for normals in (rng.normal(size=(7, 3)), rng.normal(size=(4, 5, 3)), rng.normal(size=3), special):
+        normals = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
+        for plane in (None, np.array([0.0, 0.0, 1.0]), np.array([0.6, 0.0, 0.8])):
+            new, old = tangent_bases(normals, plane), oracle.tangent_bases(normals, plane)
+            assert new.shape == old.shape
+            np.testing.assert_allclose(new, old, rtol=0, atol=1e-15)
