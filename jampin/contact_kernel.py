@@ -133,7 +133,7 @@ def separating_contact(
         for c in range(kept):
             for i in range(3):
                 axes[count + kept + c, i] = -axes[count + c, i]
-        _project(vertices_a, b_local, axes, count, count + 2 * kept, top, bottom)
+        _project_both_signs(vertices_a, b_local, axes, count, kept, top, bottom)
         count += 2 * kept
         for x in range(faces_a + faces_b, count):
             best = max(best, bottom[x] - top[x])
@@ -184,6 +184,26 @@ def _project(vertices_a, b_local, axes, start, stop, top, bottom) -> None:
         for m in range(b_local.shape[0]):
             low = min(low, b_local[m, 0] * a0 + b_local[m, 1] * a1 + b_local[m, 2] * a2)
         top[x], bottom[x] = high, low
+
+
+@njit(cache=True)
+def _project_both_signs(vertices_a, b_local, axes, start, kept, top, bottom) -> None:
+    """:func:`_project` for axes ``start..start+kept`` and their negations (the next ``kept``).
+
+    One pass over the vertices serves both signs: ``max(−a·v) = −min(a·v)`` exactly.
+    """
+    for x in range(start, start + kept):
+        a0, a1, a2 = axes[x, 0], axes[x, 1], axes[x, 2]
+        high_a, low_a = -np.inf, np.inf
+        for m in range(vertices_a.shape[0]):
+            height = vertices_a[m, 0] * a0 + vertices_a[m, 1] * a1 + vertices_a[m, 2] * a2
+            high_a, low_a = max(high_a, height), min(low_a, height)
+        high_b, low_b = -np.inf, np.inf
+        for m in range(b_local.shape[0]):
+            height = b_local[m, 0] * a0 + b_local[m, 1] * a1 + b_local[m, 2] * a2
+            high_b, low_b = max(high_b, height), min(low_b, height)
+        top[x], bottom[x] = high_a, low_b
+        top[x + kept], bottom[x + kept] = -low_a, -high_b
 
 
 @njit(cache=True)
