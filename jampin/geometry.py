@@ -67,6 +67,7 @@ from .polytope import (
 from .frames import plane_normal
 
 MESH_POLICIES = ("refuse", "convex-hull")
+MAX_PAIR_POINTS = 64  # points (or face anchors) one pair may declare; a box-box patch has at most 8
 
 
 @dataclass(frozen=True)
@@ -112,10 +113,18 @@ class ContactPair:
         if self.face:
             if planar:
                 return 2
+            if self.anchors is not None and len(self.anchors) > MAX_PAIR_POINTS:
+                raise ContactError(
+                    self.name, f"{len(self.anchors)} anchors is more than a face has (at most {MAX_PAIR_POINTS})"
+                )
             return 4 if self.anchors is None else len(self.anchors)
         if self.points is not None:
             if isinstance(self.points, str) or int(self.points) != self.points or self.points < 1:
                 raise ContactError(self.name, f"points = {self.points!r} must be a positive integer or \"face\"")
+            if self.points > MAX_PAIR_POINTS:
+                raise ContactError(
+                    self.name, f"points = {self.points} is more than a contact patch has (at most {MAX_PAIR_POINTS})"
+                )
             return int(self.points)
         return 1 if isinstance(self.mode, (str, Mode)) else len(self.mode)
 

@@ -16,7 +16,7 @@ import pinocchio as pin
 from .analyzer import JamAnalyzer
 from .contact import Contact, ContactSource, Mode, VertexFaceContact, resolve_body
 from .exceptions import ContactError, JampinError, RoleError
-from .geometry import MESH_POLICIES, ContactPair, GeometryContacts
+from .geometry import MAX_PAIR_POINTS, MESH_POLICIES, ContactPair, GeometryContacts
 from .robots import Robot
 from .roles import Role
 from .scene_reader import Reader, SceneFileError
@@ -125,9 +125,9 @@ def read_pairs(top: Reader) -> list[ContactPair]:
         mu = friction_coefficient(entry)
         points = entry.raw("points", None)
         if points is not None and points != "face" and (
-            isinstance(points, bool) or not isinstance(points, int) or points < 1
+            isinstance(points, bool) or not isinstance(points, int) or not 1 <= points <= MAX_PAIR_POINTS
         ):
-            raise entry.error("points", 'must be a positive integer or "face"', points)
+            raise entry.error("points", f'must be an integer from 1 to {MAX_PAIR_POINTS} or "face"', points)
         names = entry.raw("point_names", None)
         if names is not None and (
             not isinstance(names, list) or not all(isinstance(n, str) for n in names)

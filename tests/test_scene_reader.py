@@ -133,3 +133,21 @@ def test_a_mesh_pair_is_refused_with_the_scene_file_key_to_allow_it(tmp_path):
     assert "'panda_hand_0' is a mesh" in str(error)
     assert 'meshes = "convex-hull" to [analysis]' in str(error)
     assert "GeometryContacts" not in str(error)  # the Python API is not what a file user has
+
+
+@pytest.mark.parametrize("points", ["1000000000", "65", "0", "true"])
+def test_a_pair_declaring_more_points_than_a_patch_has_is_refused(tmp_path, points):
+    path = edited(tmp_path, 'mode = "rolling"', f'mode = "rolling"\npoints = {points}', PANDA)
+    with pytest.raises(SceneFileError) as caught:  # before any of 10⁹ point names is made
+        load(path).build()
+    assert caught.value.key == "contact_pairs[0].points"
+    assert 'must be an integer from 1 to 64 or "face"' in str(caught.value)
+
+
+def test_the_python_api_bounds_the_points_of_a_pair_too():
+    from jampin import ContactError, ContactPair
+
+    with pytest.raises(ContactError, match="at most 64"):
+        ContactPair("grip", "a", "b", mu=0.5, mode="sliding", points=10**9).names()
+    with pytest.raises(ContactError, match="at most 64"):
+        ContactPair("grip", "a", "b", mu=0.5, mode="sliding", points="face", anchors=[[0, 0, 0]] * 65).names()
