@@ -3,42 +3,48 @@
 The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
-from .analyzer import JamAnalyzer
-from .batch import BatchResult
-from .boundaries import Boundary, BoundarySearch, find_boundaries
-from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
-from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
-from .diagnosis import Diagnosis, diagnose
-from .clearance import OnSurfaces
-from .face_contact import FaceContact
-from .geometry import ContactPair, GeometryContacts
-from .exact import ExactProof, require_exact, verify_exact
-from .executor import ProcessPool, map_chunks
-from .exceptions import (
-    ContactError,
-    InputError,
-    JampinError,
-    NoSlipError,
-    PenetrationError,
-    PlanarSystemError,
-    RoleError,
-    UnknownNameError,
-    UrdfError,
-    WorkerError,
-)
-from .friction import CriticalFriction, critical_friction, with_friction
-from .friction_box import IntervalVerdict, verdict_over_intervals
-from .jamming_matrix import JammingMatrix
-from .recipes import SceneRecipe
-from .report import plan_report
-from .result import Conditioning, JamResult
-from .role_advice import EffortProposal, explain_search, propose_efforts
-from .roles import Role
-from .sweep import Sweep, sweep
-from .stability import StabilityFailure
-from .tolerances import Tolerances
-from .trajectory import Interval, Phase, TrajectoryReport, check_trajectory
-from .verdict import Verdict
+from .interrupt import interrupted_while_importing
+
+try:  # importing Pinocchio, coal and numba takes seconds: Ctrl-C may come meanwhile
+    from .analyzer import JamAnalyzer
+    from .batch import BatchResult
+    from .boundaries import Boundary, BoundarySearch, find_boundaries
+    from .compliance import ComplianceSearch, RoleAssignment, holding_efforts, search_roles
+    from .contact import BoundContacts, Contact, ContactSource, Mode, VertexFaceContact
+    from .diagnosis import Diagnosis, diagnose
+    from .clearance import OnSurfaces
+    from .face_contact import FaceContact
+    from .geometry import ContactPair, GeometryContacts
+    from .exact import ExactProof, require_exact, verify_exact
+    from .executor import ProcessPool, map_chunks
+    from .exceptions import (
+        ContactError,
+        InputError,
+        JampinError,
+        NoSlipError,
+        PenetrationError,
+        PlanarSystemError,
+        RoleError,
+        UnknownNameError,
+        UrdfError,
+        WorkerError,
+    )
+    from .friction import CriticalFriction, critical_friction, with_friction
+    from .friction_box import IntervalVerdict, verdict_over_intervals
+    from .jamming_matrix import JammingMatrix
+    from .recipes import SceneRecipe
+    from .report import plan_report
+    from .result import Conditioning, JamResult
+    from .role_advice import EffortProposal, explain_search, propose_efforts
+    from .roles import Role
+    from .sweep import Sweep, sweep
+    from .stability import StabilityFailure
+    from .tolerances import Tolerances
+    from .trajectory import Interval, Phase, TrajectoryReport, check_trajectory
+    from .verdict import Verdict
+except KeyboardInterrupt:
+    interrupted_while_importing()  # the command exits 130 with one line; a library user gets the exception
+    raise
 
 __version__ = "0.1.0"
 

@@ -22,25 +22,31 @@ import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from . import __version__
-from .cli_commands import (
-    command_analyze,
-    command_demo,
-    command_describe,
-    command_scenes,
-    command_sweep,
-)
-from .cli_exit import (
-    EXIT_CODES,
-    EXIT_IMPOSSIBLE,
-    EXIT_INTERRUPTED,
-    EXIT_USAGE,
-    UsageError,
-    exit_code,
-)
-from .exceptions import JampinError
-from .trajectory_command import command_trajectory, trajectory_arguments
-from .view_command import VIEW_DESCRIPTION, VIEW_HELP, command_view, view_arguments
+from .interrupt import interrupted_while_importing
+
+try:  # the commands' modules (plots, the viewer) may still be importing at Ctrl-C
+    from . import __version__
+    from .cli_commands import (
+        command_analyze,
+        command_demo,
+        command_describe,
+        command_scenes,
+        command_sweep,
+    )
+    from .cli_exit import (
+        EXIT_CODES,
+        EXIT_IMPOSSIBLE,
+        EXIT_INTERRUPTED,
+        EXIT_USAGE,
+        UsageError,
+        exit_code,
+    )
+    from .exceptions import JampinError
+    from .trajectory_command import command_trajectory, trajectory_arguments
+    from .view_command import VIEW_DESCRIPTION, VIEW_HELP, command_view, view_arguments
+except KeyboardInterrupt:
+    interrupted_while_importing()
+    raise
 
 __all__ = ["COMMANDS", "EXIT_CODES", "UsageError", "exit_code", "main", "parser"]
 
@@ -209,14 +215,14 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jampin`` console script and ``python -m jampin``; returns the exit code."""
-    arguments = parser()
-    args = arguments.parse_args(argv)
-    words = list(sys.argv[1:] if argv is None else argv)
-    if args.command is None:
-        words = ["demo", *words]
-        args = arguments.parse_args(words)
-    args.argv = words
     try:
+        arguments = parser()
+        args = arguments.parse_args(argv)
+        words = list(sys.argv[1:] if argv is None else argv)
+        if args.command is None:
+            words = ["demo", *words]
+            args = arguments.parse_args(words)
+        args.argv = words
         return args.run(args)
     except (UsageError, JampinError) as error:
         print(f"jampin: error: {error}", file=sys.stderr)

@@ -219,3 +219,23 @@ def test_trajectory_files_stay_in_out_and_have_a_manifest(tmp_path, capsys):
     assert manifest["status"] == "complete"
     assert manifest["trajectory"]["sha256"] == digest(trajectory)
     assert {f["name"] for f in manifest["files"]} == {"x_trajectory.csv", "x_trajectory.png"}
+
+
+@pytest.mark.parametrize("delay", [0.3, 0.8])
+def test_ctrl_c_while_still_importing_exits_130_with_one_line(tmp_path, delay):
+    # Importing Pinocchio, coal and numba takes seconds; a signal in that window used to print
+    # a traceback from inside the imports. (A signal after them meets the command's own handler,
+    # with the same line and code.)
+    run = start("sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000", "--out", str(tmp_path))
+    time.sleep(delay)
+    run.send_signal(signal.SIGINT)
+    out, err = run.communicate(timeout=120)
+    assert (run.returncode, err, out) == (130, "jampin: interrupted\n", ""), err[-3000:]
+
+
+def test_a_library_user_interrupted_while_importing_gets_the_exception():
+    from jampin.cli_exit import EXIT_INTERRUPTED
+    from jampin.interrupt import EXIT_INTERRUPTED as EARLY, running_as_command
+
+    assert EARLY == EXIT_INTERRUPTED
+    assert not running_as_command()  # pytest is not the jampin command: the exception propagates
