@@ -29,6 +29,7 @@ from .exceptions import ContactError, InputError, PenetrationError, UnknownNameE
 from .patch import placed_patches
 from .compiled_contact import kernel
 from .placements import PlacementViews
+from .polytope import convex_polytope
 
 #: Contacts coal reports per mesh pair; the deepest one gives the depth.
 MAX_CONTACTS = 64
@@ -154,6 +155,7 @@ class UndeclaredCheck:
         self._results = [self.data.collisionResults[k] for k in range(len(pairs))]
         self._placements = PlacementViews(self.data.oMg)
         self._kinds, self._box_centres, self._halves = object_bounds(pairs)
+        self._hulls = hull_vertices(pairs)
         self._normals = np.array([plane[0] if plane else np.zeros(3) for plane in pairs.planes]).reshape(-1, 3)
         self._offsets = np.array([plane[1] if plane else 0.0 for plane in pairs.planes])
         self._limits = (tolerance, tolerance + BOUND_MARGIN)
@@ -173,7 +175,7 @@ class UndeclaredCheck:
         rotations, translations = self._placements.current()
         candidates = kernel().clearance_candidates(
             np.array(rotations), np.array(translations), pairs.centres, pairs.radii, self._box_centres,
-            self._halves, pairs.objects, self._kinds, self._normals, self._offsets, *self._limits,
+            self._halves, pairs.objects, self._kinds, self._normals, self._offsets, *self._hulls, *self._limits,
         )
         touching = []
         for k in candidates.tolist():
@@ -188,6 +190,43 @@ class UndeclaredCheck:
             touching.append(f"{name_a}/{name_b}")
         self.touching = tuple(touching)
         return self.touching
+
+
+#: Objects with at most this many vertices list them for the hull bound of the broad phase.
+MAX_LISTED_VERTICES = 256
+
+
+def hull_vertices(pairs: UndeclaredPairs) -> tuple[np.ndarray, ...]:
+    """Vertices [m] and face planes of the convex shapes and small meshes of ``pairs.geometry``.
+
+    A convex shape is the hull of its points and a mesh lies in the hull of its
+    vertices, so their extents bound the object; a convex shape also lists its
+    face normals and offsets (its extent along them). Returns ``(vertices (v, 3),
+    starts (o + 1,), normals (f, 3), offsets (f,), starts (o + 1,))``, in the
+    objects' frames; object o's rows are ``starts[o]:starts[o + 1]``.
+    """
+    blocks, starts = [], [0]
+    normals, offsets, face_starts = [np.zeros((0, 3))], [np.zeros(0)], [0]
+    for obj in pairs.geometry.geometryObjects:
+        faces = convex_polytope(obj.geometry) if isinstance(obj.geometry, coal.ConvexBase) else None
+        normals.append(faces.normals if faces is not None else np.zeros((0, 3)))
+        offsets.append(faces.offsets if faces is not None else np.zeros(0))
+        face_starts.append(face_starts[-1] + len(normals[-1]))
+    for obj in pairs.geometry.geometryObjects:
+        shape = obj.geometry
+        points = np.zeros((0, 3))
+        if isinstance(shape, coal.ConvexBase):
+            points = np.array(shape.points(), dtype=float).reshape(-1, 3)
+        elif isinstance(shape, coal.BVHModelBase) and shape.num_vertices <= MAX_LISTED_VERTICES:
+            points = np.asarray(shape.vertices(), dtype=float).reshape(-1, 3)
+        if len(points) > MAX_LISTED_VERTICES:
+            points = np.zeros((0, 3))
+        blocks.append(points)
+        starts.append(starts[-1] + len(points))
+    return (
+        np.concatenate([np.zeros((0, 3)), *blocks]), np.array(starts, dtype=np.int64),
+        np.concatenate(normals), np.concatenate(offsets), np.array(face_starts, dtype=np.int64),
+    )
 
 
 def object_bounds(pairs: UndeclaredPairs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

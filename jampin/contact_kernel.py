@@ -307,6 +307,7 @@ BOUNDED, HALFSPACE, UNBOUNDED = 0, 1, 2
 @njit(cache=True)
 def clearance_bounds(
     rotations, translations, centres, radii, box_centres, halves, pairs, kinds, plane_normals, plane_offsets,
+    hull_vertices, hull_starts, face_normals, face_supports, face_starts,
 ):
     """Lower bounds [m] on the distances of collision pairs at the given object placements.
 
@@ -318,31 +319,45 @@ def clearance_bounds(
     which is the larger of that and the largest separation of the two boxes over
     the 15 axes of the separating-axis test (of the box above the plane). A
     distance is never below either (rounding aside: compare with a margin); a
-    pair with an unbounded object or two half-spaces gets −inf.
+    pair with an unbounded object or two half-spaces gets −inf. An object may
+    also list vertices whose hull contains it (a convex shape's, a small mesh's):
+    then its extent along the other object's box axes bounds the pair too.
 
     Args:
         rotations, translations: object placements, (o, 3, 3) and (o, 3).
         pairs: object indices (a, b) per pair, (p, 2); kinds: (o,) of
             ``BOUNDED``, ``HALFSPACE``, ``UNBOUNDED``.
+        hull_vertices: the listed vertices in their objects' frames, (v, 3); object
+            o's are rows ``hull_starts[o]:hull_starts[o + 1]`` (none: equal starts).
+        face_normals, face_supports, face_starts: the same for unit directions d
+            (f, 3) in the objects' frames with ``face_supports`` (f,) ≥ ``max d·x`` over
+            the object: its extent along d, which bounds the pair against the
+            other object's box.
 
     Returns:
         ``(sphere_gap, bound)``, each (p,).
     """
     world, boxes = _placed_centres(rotations, translations, centres, box_centres)
+    placed_hulls, placed = np.empty(hull_vertices.shape), np.zeros(rotations.shape[0], dtype=np.bool_)
     count = pairs.shape[0]
     spheres = np.empty(count)
     bounds = np.empty(count)
     for p in range(count):
         a, b = pairs[p, 0], pairs[p, 1]
         spheres[p] = _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets)
-        bounds[p] = max(spheres[p], _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets))
+        box = _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets)
+        hull = -np.inf
+        if kinds[a] == BOUNDED and kinds[b] == BOUNDED:
+            hull = _hull_gap(a, b, rotations, translations, boxes, halves, hull_vertices, hull_starts, placed_hulls, placed)
+            hull = max(hull, _face_gap(a, b, rotations, translations, boxes, halves, face_normals, face_supports, face_starts))
+        bounds[p] = max(spheres[p], max(box, hull))
     return spheres, bounds
 
 
 @njit(cache=True)
 def clearance_candidates(
     rotations, translations, centres, radii, box_centres, halves, pairs, kinds, plane_normals, plane_offsets,
-    sphere_limit, bound_limit,
+    hull_vertices, hull_starts, face_normals, face_supports, face_starts, sphere_limit, bound_limit,
 ):
     """Indices of the pairs that may touch, ascending: sphere gap ≤ ``sphere_limit`` and bound ≤ ``bound_limit``.
 
@@ -350,6 +365,7 @@ def clearance_candidates(
     the boxes are only tested for the pairs that the spheres leave.
     """
     world, boxes = _placed_centres(rotations, translations, centres, box_centres)
+    placed_hulls, placed = np.empty(hull_vertices.shape), np.zeros(rotations.shape[0], dtype=np.bool_)
     chosen = np.empty(pairs.shape[0], dtype=np.int64)
     count = 0
     for p in range(pairs.shape[0]):
@@ -357,6 +373,12 @@ def clearance_candidates(
         if _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) > sphere_limit:
             continue
         if _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets) > bound_limit:
+            continue
+        if kinds[a] == BOUNDED and kinds[b] == BOUNDED and (
+            _face_gap(a, b, rotations, translations, boxes, halves, face_normals, face_supports, face_starts) > bound_limit
+            or _hull_gap(a, b, rotations, translations, boxes, halves, hull_vertices, hull_starts, placed_hulls, placed)
+            > bound_limit
+        ):
             continue
         chosen[count] = p
         count += 1
@@ -421,6 +443,62 @@ def _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals,
             lowest -= halves[other, k] * abs(along)
         return lowest
     return _box_separation(rotations[a], boxes[a], halves[a], rotations[b], boxes[b], halves[b])
+
+
+@njit(cache=True)
+def _hull_gap(a, b, rotations, translations, boxes, halves, hull_vertices, hull_starts, placed_hulls, placed) -> float:
+    """Largest separation of one object's listed vertices from the other's box, along the box's axes [m].
+
+    −inf when neither object lists vertices. World vertices are placed once per
+    object (``placed`` flags, ``placed_hulls`` rows) and reused by later pairs.
+    """
+    best = -np.inf
+    for side in range(2):
+        box, other = (a, b) if side == 0 else (b, a)
+        start, stop = hull_starts[other], hull_starts[other + 1]
+        if stop == start:
+            continue
+        if not placed[other]:
+            rotation = rotations[other]
+            for v in range(start, stop):
+                for i in range(3):
+                    placed_hulls[v, i] = (
+                        rotation[i, 0] * hull_vertices[v, 0] + rotation[i, 1] * hull_vertices[v, 1]
+                        + rotation[i, 2] * hull_vertices[v, 2] + translations[other, i]
+                    )
+            placed[other] = True
+        for k in range(3):
+            l0, l1, l2 = rotations[box, 0, k], rotations[box, 1, k], rotations[box, 2, k]
+            centre = l0 * boxes[box, 0] + l1 * boxes[box, 1] + l2 * boxes[box, 2]
+            low, high = np.inf, -np.inf
+            for v in range(start, stop):
+                height = l0 * placed_hulls[v, 0] + l1 * placed_hulls[v, 1] + l2 * placed_hulls[v, 2]
+                low, high = min(low, height), max(high, height)
+            best = max(best, max(low - (centre + halves[box, k]), (centre - halves[box, k]) - high))
+    return best
+
+
+@njit(cache=True)
+def _face_gap(a, b, rotations, translations, boxes, halves, face_normals, face_supports, face_starts) -> float:
+    """Largest separation of one object's box from the other's extent along its listed directions [m].
+
+    −inf when neither object lists directions.
+    """
+    best = -np.inf
+    for side in range(2):
+        box, other = (a, b) if side == 0 else (b, a)
+        rotation = rotations[other]
+        for f in range(face_starts[other], face_starts[other + 1]):
+            d = face_normals[f]
+            n0 = rotation[0, 0] * d[0] + rotation[0, 1] * d[1] + rotation[0, 2] * d[2]
+            n1 = rotation[1, 0] * d[0] + rotation[1, 1] * d[1] + rotation[1, 2] * d[2]
+            n2 = rotation[2, 0] * d[0] + rotation[2, 1] * d[1] + rotation[2, 2] * d[2]
+            reach = face_supports[f] + n0 * translations[other, 0] + n1 * translations[other, 1] + n2 * translations[other, 2]
+            lowest = n0 * boxes[box, 0] + n1 * boxes[box, 1] + n2 * boxes[box, 2]
+            for k in range(3):
+                lowest -= halves[box, k] * abs(n0 * rotations[box, 0, k] + n1 * rotations[box, 1, k] + n2 * rotations[box, 2, k])
+            best = max(best, lowest - reach)
+    return best
 
 
 #: Cross-product axes shorter than this are left out of the box test (only weakens the bound).

@@ -215,7 +215,18 @@ def test_undeclared_check_equals_the_sphere_check_over_the_workspace():
     assert "error" in results and 0 in results
 
 
+def small_mesh() -> coal.BVHModelOBBRSS:
+    """A tetrahedron as a coal mesh (its vertices are listed for the hull bound)."""
+    mesh = coal.BVHModelOBBRSS()
+    mesh.beginModel(4, 4)
+    mesh.addVertices(np.array([[0.0, 0.0, 0.0], [0.2, 0.0, 0.0], [0.0, 0.15, 0.0], [0.0, 0.0, 0.1]]) - 0.05)
+    mesh.addTriangles(np.array([[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]]))
+    mesh.endModel()
+    return mesh
+
+
 SHAPES = [
+    small_mesh,
     lambda: coal.Box(0.2, 0.1, 0.3),
     lambda: coal.Sphere(0.07),
     lambda: coal.Cylinder(0.05, 0.2),
@@ -262,12 +273,13 @@ def test_the_broad_phase_never_skips_a_pair_within_reach(seed):
             spheres, bounds = kernel().clearance_bounds(
                 np.array(rotations), np.array(translations), check.pairs.centres, check.pairs.radii,
                 check._box_centres, check._halves, check.pairs.objects, check._kinds, check._normals, check._offsets,
+                *check._hulls,
             )
             assert bounds[0] <= max(distance, 0.0) + 1e-9 and spheres[0] <= bounds[0]
             candidates = kernel().clearance_candidates(
                 np.array(rotations), np.array(translations), check.pairs.centres, check.pairs.radii,
                 check._box_centres, check._halves, check.pairs.objects, check._kinds, check._normals,
-                check._offsets, *check._limits,
+                check._offsets, *check._hulls, *check._limits,
             )
             result = check.data.collisionResults[0]
             result.clear()
@@ -305,7 +317,7 @@ def test_boxes_apart_along_a_face_are_skipped():
         candidates = kernel().clearance_candidates(
             np.array(rotations), np.array(translations), check.pairs.centres, check.pairs.radii,
             check._box_centres, check._halves, check.pairs.objects, check._kinds, check._normals,
-            check._offsets, *check._limits,
+            check._offsets, *check._hulls, *check._limits,
         )
         assert (len(candidates) == 0) is skipped
 
