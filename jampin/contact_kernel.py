@@ -413,13 +413,35 @@ def _world_plane(plane, rotations, translations, plane_normals, plane_offsets):
 
 
 @njit(cache=True)
-def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) -> float:
-    """Gap of the bounding spheres of a and b (of a sphere above a half-space) [m]."""
+def _pair_case(a, b, kinds):
+    """``(case, plane, other)``: case 0 no bound (an unbounded object, two half-spaces),
+    1 a half-space ``plane`` and a bounded ``other``, 2 two bounded objects."""
     kind_a, kind_b = kinds[a], kinds[b]
     if kind_a == UNBOUNDED or kind_b == UNBOUNDED or (kind_a == HALFSPACE and kind_b == HALFSPACE):
+        return 0, a, b
+    if kind_a == HALFSPACE:
+        return 1, a, b
+    if kind_b == HALFSPACE:
+        return 1, b, a
+    return 2, a, b
+
+
+@njit(cache=True)
+def _box_low(n0, n1, n2, box, rotations, boxes, halves) -> float:
+    """``min n·x`` over the placed bounding box of object ``box`` [m]."""
+    lowest = n0 * boxes[box, 0] + n1 * boxes[box, 1] + n2 * boxes[box, 2]
+    for k in range(3):
+        lowest -= halves[box, k] * abs(n0 * rotations[box, 0, k] + n1 * rotations[box, 1, k] + n2 * rotations[box, 2, k])
+    return lowest
+
+
+@njit(cache=True)
+def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) -> float:
+    """Gap of the bounding spheres of a and b (of a sphere above a half-space) [m]."""
+    case, plane, other = _pair_case(a, b, kinds)
+    if case == 0:
         return -np.inf
-    if kind_a == HALFSPACE or kind_b == HALFSPACE:
-        plane, other = (a, b) if kind_a == HALFSPACE else (b, a)
+    if case == 1:
         n0, n1, n2, offset = _world_plane(plane, rotations, translations, plane_normals, plane_offsets)
         return n0 * world[other, 0] + n1 * world[other, 1] + n2 * world[other, 2] - offset - radii[other]
     gap = 0.0
@@ -431,17 +453,12 @@ def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normal
 @njit(cache=True)
 def _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets) -> float:
     """Lower bound on the distance of the bounding boxes of a and b (a box above a half-space) [m]."""
-    kind_a, kind_b = kinds[a], kinds[b]
-    if kind_a == UNBOUNDED or kind_b == UNBOUNDED or (kind_a == HALFSPACE and kind_b == HALFSPACE):
+    case, plane, other = _pair_case(a, b, kinds)
+    if case == 0:
         return -np.inf
-    if kind_a == HALFSPACE or kind_b == HALFSPACE:
-        plane, other = (a, b) if kind_a == HALFSPACE else (b, a)
+    if case == 1:
         n0, n1, n2, offset = _world_plane(plane, rotations, translations, plane_normals, plane_offsets)
-        lowest = n0 * boxes[other, 0] + n1 * boxes[other, 1] + n2 * boxes[other, 2] - offset
-        for k in range(3):
-            along = n0 * rotations[other, 0, k] + n1 * rotations[other, 1, k] + n2 * rotations[other, 2, k]
-            lowest -= halves[other, k] * abs(along)
-        return lowest
+        return _box_low(n0, n1, n2, other, rotations, boxes, halves) - offset
     return _box_separation(rotations[a], boxes[a], halves[a], rotations[b], boxes[b], halves[b])
 
 
@@ -494,10 +511,7 @@ def _face_gap(a, b, rotations, translations, boxes, halves, face_normals, face_s
             n1 = rotation[1, 0] * d[0] + rotation[1, 1] * d[1] + rotation[1, 2] * d[2]
             n2 = rotation[2, 0] * d[0] + rotation[2, 1] * d[1] + rotation[2, 2] * d[2]
             reach = face_supports[f] + n0 * translations[other, 0] + n1 * translations[other, 1] + n2 * translations[other, 2]
-            lowest = n0 * boxes[box, 0] + n1 * boxes[box, 1] + n2 * boxes[box, 2]
-            for k in range(3):
-                lowest -= halves[box, k] * abs(n0 * rotations[box, 0, k] + n1 * rotations[box, 1, k] + n2 * rotations[box, 2, k])
-            best = max(best, lowest - reach)
+            best = max(best, _box_low(n0, n1, n2, box, rotations, boxes, halves) - reach)
     return best
 
 

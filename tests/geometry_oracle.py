@@ -40,25 +40,7 @@ def polytope_contact(
     feature_tolerance: float,
     distance: float | None = None,
 ) -> PolytopeContact:
-    """Normal, signed separation and contact patch of two touching polytopes.
-
-    The search runs in A's frame. When coal's signed ``distance`` is given and
-    a face normal already separates the bodies by that much (within
-    ``1e-3 · feature_tolerance``), the edge–edge axes are skipped: the contact
-    is on a face, which is the common case and 2× cheaper. Candidate axes, in this order (ties in
-    separation go to the first): A's face normals, B's negated face normals,
-    ± the normalized cross products of their edge directions.
-
-    Args:
-        a, b: the polytopes in their own frames.
-        placement_a, placement_b: ``(rotation (3, 3), translation (3,))`` of each
-            polytope's frame in the world.
-        feature_tolerance: a vertex within this distance [m] of its body's support
-            plane belongs to the contact feature.
-
-    Returns:
-        The contact in world coordinates.
-    """
+    """:func:`jampin.polytope.polytope_contact` in numpy (same arguments, same result)."""
     rot_a, pos_a = placement_a
     rot_b, pos_b = placement_b
     if a.halfspace and b.halfspace:
