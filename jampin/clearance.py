@@ -192,16 +192,17 @@ class UndeclaredCheck:
         return self.touching
 
 
-#: Objects with at most this many vertices list them for the hull bound of the broad phase.
+#: Convex shapes with at most this many vertices list them for the hull bound of the broad phase
+#: (placing them costs about what coal's narrow phase on the pair costs; a mesh's many vertices
+#: would cost more than coal's test they could save).
 MAX_LISTED_VERTICES = 256
 
 
 def hull_vertices(pairs: UndeclaredPairs) -> tuple[np.ndarray, ...]:
-    """Vertices [m] and face planes of the convex shapes and small meshes of ``pairs.geometry``.
+    """Vertices [m] and face planes of the convex shapes of ``pairs.geometry``.
 
-    A convex shape is the hull of its points and a mesh lies in the hull of its
-    vertices, so their extents bound the object; a convex shape also lists its
-    face normals and offsets (its extent along them). Returns ``(vertices (v, 3),
+    A convex shape is the hull of its points, so their extent bounds it, as do
+    its face normals and offsets (its extent along them). Returns ``(vertices (v, 3),
     starts (o + 1,), normals (f, 3), offsets (f,), starts (o + 1,))``, in the
     objects' frames; object o's rows are ``starts[o]:starts[o + 1]``.
     """
@@ -217,8 +218,6 @@ def hull_vertices(pairs: UndeclaredPairs) -> tuple[np.ndarray, ...]:
         points = np.zeros((0, 3))
         if isinstance(shape, coal.ConvexBase):
             points = np.array(shape.points(), dtype=float).reshape(-1, 3)
-        elif isinstance(shape, coal.BVHModelBase) and shape.num_vertices <= MAX_LISTED_VERTICES:
-            points = np.asarray(shape.vertices(), dtype=float).reshape(-1, 3)
         if len(points) > MAX_LISTED_VERTICES:
             points = np.zeros((0, 3))
         blocks.append(points)

@@ -320,8 +320,8 @@ def clearance_bounds(
     the 15 axes of the separating-axis test (of the box above the plane). A
     distance is never below either (rounding aside: compare with a margin); a
     pair with an unbounded object or two half-spaces gets −inf. An object may
-    also list vertices whose hull contains it (a convex shape's, a small mesh's):
-    then its extent along the other object's box axes bounds the pair too.
+    also list vertices whose hull contains it (a convex shape's): then its extent
+    along the other object's box axes bounds the pair too.
 
     Args:
         rotations, translations: object placements, (o, 3, 3) and (o, 3).
@@ -370,7 +370,11 @@ def clearance_candidates(
     count = 0
     for p in range(pairs.shape[0]):
         a, b = pairs[p, 0], pairs[p, 1]
-        if _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) > sphere_limit:
+        if kinds[a] == BOUNDED and kinds[b] == BOUNDED:  # the common case, inline
+            d0, d1, d2 = world[a, 0] - world[b, 0], world[a, 1] - world[b, 1], world[a, 2] - world[b, 2]
+            if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[a] - radii[b] > sphere_limit:
+                continue
+        elif _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) > sphere_limit:
             continue
         if _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets) > bound_limit:
             continue
@@ -441,13 +445,11 @@ def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normal
     case, plane, other = _pair_case(a, b, kinds)
     if case == 0:
         return -np.inf
-    if case == 1:
-        n0, n1, n2, offset = _world_plane(plane, rotations, translations, plane_normals, plane_offsets)
-        return n0 * world[other, 0] + n1 * world[other, 1] + n2 * world[other, 2] - offset - radii[other]
-    gap = 0.0
-    for i in range(3):
-        gap += (world[a, i] - world[b, i]) ** 2
-    return math.sqrt(gap) - radii[a] - radii[b]
+    if case == 2:
+        d0, d1, d2 = world[a, 0] - world[b, 0], world[a, 1] - world[b, 1], world[a, 2] - world[b, 2]
+        return math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) - radii[a] - radii[b]
+    n0, n1, n2, offset = _world_plane(plane, rotations, translations, plane_normals, plane_offsets)
+    return n0 * world[other, 0] + n1 * world[other, 1] + n2 * world[other, 2] - offset - radii[other]
 
 
 @njit(cache=True)

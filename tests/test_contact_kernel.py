@@ -216,7 +216,7 @@ def test_undeclared_check_equals_the_sphere_check_over_the_workspace():
 
 
 def small_mesh() -> coal.BVHModelOBBRSS:
-    """A tetrahedron as a coal mesh (its vertices are listed for the hull bound)."""
+    """A tetrahedron as a coal mesh."""
     mesh = coal.BVHModelOBBRSS()
     mesh.beginModel(4, 4)
     mesh.addVertices(np.array([[0.0, 0.0, 0.0], [0.2, 0.0, 0.0], [0.0, 0.15, 0.0], [0.0, 0.0, 0.1]]) - 0.05)
