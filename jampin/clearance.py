@@ -172,9 +172,9 @@ class UndeclaredCheck:
             return ()
         geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
         pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
-        rotations, translations = self._placements.current()
+        rotations, translations = self._placements.stacked()
         candidates = kernel().clearance_candidates(
-            np.array(rotations), np.array(translations), pairs.centres, pairs.radii, self._box_centres,
+            rotations, translations, pairs.centres, pairs.radii, self._box_centres,
             self._halves, pairs.objects, self._kinds, self._normals, self._offsets, *self._hulls, *self._limits,
         )
         touching = []

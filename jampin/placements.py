@@ -5,7 +5,9 @@ bindings hand out numpy arrays that share the C++ memory of the placement, so
 views taken once follow every later ``pin.updateGeometryPlacements``; whether
 they do is checked when the views are made (a second read of the same element
 must give an array at the same address), and if not, every :meth:`current`
-reads the placements afresh.
+reads the placements afresh. When the elements also lie evenly spaced in
+memory (a ``std::vector``), :meth:`stacked` is one strided view of all of them,
+checked element by element against the views.
 """
 
 from __future__ import annotations
@@ -35,6 +37,29 @@ class PlacementViews:
             and _address(translation) == _address(placements[k].translation)
             for k, (rotation, translation) in enumerate(zip(self._rotations, self._translations))
         )
+        self._stacked = self._strided() if self.live else None
+
+    def _strided(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Views (o, 3, 3) and (o, 3) over the vector's storage, if every element is where they say."""
+        count = len(self._rotations)
+        if count < 2:
+            return None
+        stride = _address(self._rotations[1]) - _address(self._rotations[0])
+        rotations = np.lib.stride_tricks.as_strided(
+            self._rotations[0], (count, 3, 3), (stride, *self._rotations[0].strides), writeable=False
+        )
+        translations = np.lib.stride_tricks.as_strided(
+            self._translations[0], (count, 3), (stride, *self._translations[0].strides), writeable=False
+        )
+        for k in range(count):
+            if (
+                _address(rotations[k]) != _address(self._rotations[k])
+                or rotations[k].strides != self._rotations[k].strides
+                or _address(translations[k]) != _address(self._translations[k])
+                or translations[k].strides != self._translations[k].strides
+            ):
+                return None
+        return rotations, translations
 
     def current(self) -> tuple[list[np.ndarray], list[np.ndarray]]:
         """The rotations and translations as they are now (views, or fresh reads)."""
@@ -42,3 +67,10 @@ class PlacementViews:
             return self._rotations, self._translations
         elements = [self.placements[k] for k in range(len(self.placements))]
         return [m.rotation for m in elements], [m.translation for m in elements]
+
+    def stacked(self) -> tuple[np.ndarray, np.ndarray]:
+        """All rotations (o, 3, 3) and translations (o, 3) as they are now (read-only)."""
+        if self._stacked is not None:
+            return self._stacked
+        rotations, translations = self.current()
+        return np.array(rotations).reshape(-1, 3, 3), np.array(translations).reshape(-1, 3)

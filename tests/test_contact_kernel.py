@@ -337,16 +337,20 @@ def test_placement_views_follow_updates_and_fall_back_to_reads():
     model, geometry = world.model, world.geometry
     data, geometry_data = model.createData(), pin.GeometryData(geometry)
     views = PlacementViews(geometry_data.oMg)
-    assert views.live  # this stack shares the placements' memory
+    assert views.live and views._stacked is not None  # this stack shares the placements' memory
     for live in (True, False):
         views.live = live
+        views._stacked = views._stacked if live else None
         for _ in range(3):
             pin.forwardKinematics(model, data, pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq)))
             pin.updateGeometryPlacements(model, data, geometry, geometry_data)
             rotations, translations = views.current()
+            stacked_rotations, stacked_translations = views.stacked()
             for k, placement in enumerate(geometry_data.oMg):
                 assert np.array_equal(rotations[k], placement.rotation)
                 assert np.array_equal(translations[k], placement.translation)
+                assert np.array_equal(stacked_rotations[k], placement.rotation)
+                assert np.array_equal(stacked_translations[k], placement.translation)
 
 
 def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process():
