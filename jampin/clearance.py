@@ -27,7 +27,7 @@ import pinocchio as pin
 from .contact import BoundContacts, bind_all, check_tolerance
 from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
 from .patch import placed_patches
-from .compiled_contact import kernel
+from .compiled_contact import clearance_kernel
 from .placements import PlacementViews
 from .polytope import convex_polytope
 
@@ -141,7 +141,7 @@ class UndeclaredCheck:
     A pair goes to coal unless its bounding spheres are farther apart than the
     tolerance, or its bounding boxes (each object's local AABB, placed) are, by
     the separating-axis test, farther apart than the tolerance plus
-    :data:`BOUND_MARGIN` (:func:`jampin.contact_kernel.clearance_bounds`).
+    :data:`BOUND_MARGIN` (:func:`jampin.clearance_kernel.clearance_bounds`).
     """
 
     def __init__(self, model: pin.Model, pairs: UndeclaredPairs, tolerance: float) -> None:
@@ -173,7 +173,7 @@ class UndeclaredCheck:
         geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
         pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
         rotations, translations = self._placements.stacked()
-        candidates = kernel().clearance_candidates(
+        candidates = clearance_kernel().clearance_candidates(
             rotations, translations, pairs.centres, pairs.radii, self._box_centres,
             self._halves, pairs.objects, self._kinds, self._normals, self._offsets, *self._hulls, *self._limits,
         )
@@ -233,10 +233,10 @@ def object_bounds(pairs: UndeclaredPairs) -> tuple[np.ndarray, np.ndarray, np.nd
 
     Returns:
         ``(kinds (o,), box centres (o, 3), half sides (o, 3))``; the kinds are those of
-        :func:`jampin.contact_kernel.clearance_candidates` (bounded, half-space,
+        :func:`jampin.clearance_kernel.clearance_candidates` (bounded, half-space,
         unbounded: any other shape without a finite bounding sphere).
     """
-    kernel_module = kernel()
+    kernel_module = clearance_kernel()
     kinds, centres, halves = [], [], []
     for obj, radius, plane in zip(pairs.geometry.geometryObjects, pairs.radii, pairs.planes):
         if plane is not None:

@@ -1,21 +1,31 @@
-"""The compiled contact-geometry kernels (:mod:`jampin.contact_kernel`), imported on first use.
+"""The compiled contact-geometry kernels, imported on first use.
 
-numba takes ~0.5 s to import; ``import jampin`` does not pay it, the first
-contact computation that needs a kernel does. Later calls cost one global lookup.
+:mod:`jampin.contact_kernel` (contact features, patches, tangent bases) and
+:mod:`jampin.clearance_kernel` (the undeclared-pair broad phase) are numba
+modules; numba takes ~0.5 s to import, so ``import jampin`` does not load them:
+the first computation that needs one does. Later calls cost a dictionary lookup.
 """
 
 from __future__ import annotations
 
+import importlib
 from types import ModuleType
 
-_KERNEL: ModuleType | None = None
+_LOADED: dict[str, ModuleType] = {}
+
+
+def _load(name: str) -> ModuleType:
+    module = _LOADED.get(name)
+    if module is None:
+        module = _LOADED[name] = importlib.import_module(f"jampin.{name}")
+    return module
 
 
 def kernel() -> ModuleType:
     """:mod:`jampin.contact_kernel`, imported on the first call."""
-    global _KERNEL
-    if _KERNEL is None:
-        from . import contact_kernel
+    return _load("contact_kernel")
 
-        _KERNEL = contact_kernel
-    return _KERNEL
+
+def clearance_kernel() -> ModuleType:
+    """:mod:`jampin.clearance_kernel`, imported on the first call."""
+    return _load("clearance_kernel")

@@ -1,4 +1,4 @@
-"""The compiled contact geometry (jampin.contact_kernel, jampin.polygon) against its numpy oracle.
+"""The compiled contact geometry (contact_kernel, clearance_kernel, polygon) against its numpy oracle.
 
 The oracle (tests/geometry_oracle.py) is the numpy and Python-float code the
 kernels replaced. Outputs must agree to 1e-12 (points, normals, separations),
@@ -22,7 +22,7 @@ import pytest
 import geometry_oracle as oracle
 from jampin import pair_points, polygon
 from jampin.clearance import BOUND_MARGIN, UndeclaredCheck, object_bounds, undeclared_pairs
-from jampin.compiled_contact import kernel
+from jampin.compiled_contact import clearance_kernel, kernel
 from jampin.frames import tangent_bases
 from jampin.placements import PlacementViews
 from jampin.polytope import (
@@ -270,13 +270,13 @@ def test_the_broad_phase_never_skips_a_pair_within_reach(seed):
             if not abs(distance) < 1.0:
                 break
             rotations, translations = check._placements.current()
-            spheres, bounds = kernel().clearance_bounds(
+            spheres, bounds = clearance_kernel().clearance_bounds(
                 np.array(rotations), np.array(translations), check.pairs.centres, check.pairs.radii,
                 check._box_centres, check._halves, check.pairs.objects, check._kinds, check._normals, check._offsets,
                 *check._hulls,
             )
             assert bounds[0] <= max(distance, 0.0) + 1e-9 and spheres[0] <= bounds[0]
-            candidates = kernel().clearance_candidates(
+            candidates = clearance_kernel().clearance_candidates(
                 np.array(rotations), np.array(translations), check.pairs.centres, check.pairs.radii,
                 check._box_centres, check._halves, check.pairs.objects, check._kinds, check._normals,
                 check._offsets, *check._hulls, *check._limits,
@@ -314,7 +314,7 @@ def test_boxes_apart_along_a_face_are_skipped():
         data.oMi[1].translation = np.array([0.2 + gap - 0.01, 0.0, 0.0])
         pin.updateGeometryPlacements(check.model, data, check.pairs.geometry, check.data)
         rotations, translations = check._placements.current()
-        candidates = kernel().clearance_candidates(
+        candidates = clearance_kernel().clearance_candidates(
             np.array(rotations), np.array(translations), check.pairs.centres, check.pairs.radii,
             check._box_centres, check._halves, check.pairs.objects, check._kinds, check._normals,
             check._offsets, *check._hulls, *check._limits,
@@ -327,7 +327,7 @@ def test_object_bounds_contain_their_shapes():
     hull = SHAPES[-1]()
     check, _ = placed_pair_check(coal.Halfspace(np.array([0.0, 0.0, 1.0]), 0.0), hull, np.eye(3), np.zeros(3))
     kinds, centres, halves = object_bounds(check.pairs)
-    assert list(kinds) == [kernel().HALFSPACE, kernel().BOUNDED]
+    assert list(kinds) == [clearance_kernel().HALFSPACE, clearance_kernel().BOUNDED]
     points = np.array(hull.points())
     assert np.all(np.abs(points - centres[1]) <= halves[1] + 1e-15)
 
@@ -357,7 +357,7 @@ def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process():
     polytope_contact(box_polytope(np.ones(3)), (np.eye(3), np.zeros(3)), box_polytope(np.ones(3)),
                      (np.eye(3), np.array([0.0, 0.0, 2.0])), 1e-9)
     contact_kernel = kernel()
-    for function in (contact_kernel.separating_contact, contact_kernel.clearance_candidates, polygon.intersect_features):
+    for function in (contact_kernel.separating_contact, clearance_kernel().clearance_candidates, polygon.intersect_features):
         assert function.signatures
         files = os.listdir(function._cache._cache_path)
         assert any(f.endswith(".nbi") and function.__name__ in f for f in files)
