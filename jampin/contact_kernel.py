@@ -4,6 +4,7 @@
   their contact features (the method of :mod:`jampin.polytope`), and the
   contact point when one feature is a single vertex;
 * :func:`halfspace_support`: the same for a polytope on a half-space;
+* :func:`merge_in_plane`: a planar analysis's merging of points that coincide in its plane;
 * :func:`tangent_bases`: the tangent directions at contacts (:mod:`jampin.frames`).
 
 The module is imported on first use (:mod:`jampin.compiled_contact`; numba
@@ -328,3 +329,43 @@ def tangent_bases(normals, plane, planar):
         out[k, 0, 0], out[k, 0, 1], out[k, 0, 2] = t0, t1, t2
         out[k, 1, 0], out[k, 1, 1], out[k, 1, 2] = n1 * t2 - n2 * t1, n2 * t0 - n0 * t2, n0 * t1 - n1 * t0
     return out
+
+
+@njit(cache=True)
+def merge_in_plane(points, plane, tolerance):
+    """Points (m, 3) whose projections onto the plane (unit normal) lie within ``tolerance``
+    of a group's first point join that group; each group becomes its mean, in order of first
+    appearance, (m', 3)."""
+    count = points.shape[0]
+    projected = np.empty((count, 3))
+    for k in range(count):
+        height = points[k, 0] * plane[0] + points[k, 1] * plane[1] + points[k, 2] * plane[2]
+        for i in range(3):
+            projected[k, i] = points[k, i] - height * plane[i]
+    group = np.empty(count, dtype=np.int64)  # group of each point
+    firsts = np.empty(count, dtype=np.int64)  # first point of each group
+    groups = 0
+    for k in range(count):
+        group[k] = -1
+        for g in range(groups):
+            first = firsts[g]
+            d0, d1, d2 = projected[first, 0] - projected[k, 0], projected[first, 1] - projected[k, 1], projected[first, 2] - projected[k, 2]
+            if math.sqrt(d0 * d0 + d1 * d1 + d2 * d2) <= tolerance:
+                group[k] = g
+                break
+        if group[k] < 0:
+            firsts[groups] = k
+            group[k] = groups
+            groups += 1
+    if groups == count:
+        return points.copy()
+    means = np.zeros((groups, 3))
+    sizes = np.zeros(groups)
+    for k in range(count):
+        sizes[group[k]] += 1.0
+        for i in range(3):
+            means[group[k], i] += points[k, i]
+    for g in range(groups):
+        for i in range(3):
+            means[g, i] /= sizes[g]
+    return means

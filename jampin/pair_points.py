@@ -8,7 +8,6 @@ contact patch for curved shapes, the planar merge and the deterministic order.
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -18,6 +17,7 @@ from scipy.optimize import linear_sum_assignment
 
 from .contact import Mode
 from .exceptions import ContactError
+from .compiled_contact import kernel
 from .placements import PlacementViews
 from .polytope import Polytope, polytope_contact
 
@@ -164,22 +164,10 @@ def coal_patch(
 def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> np.ndarray:
     """Merge points whose projections onto the plane coincide within ``tolerance``.
 
-    Each group is replaced by its mean, in order of first appearance. Shape (m', 3).
+    Each group is replaced by its mean, in order of first appearance. Shape (m', 3)
+    (compiled: :func:`jampin.contact_kernel.merge_in_plane`).
     """
-    projected = (points - np.outer(points @ plane, plane)).tolist()
-    groups: list[list[int]] = []
-    for index, point in enumerate(projected):
-        for group in groups:
-            if math.dist(projected[group[0]], point) <= tolerance:
-                group.append(index)
-                break
-        else:
-            groups.append([index])
-    if len(groups) == len(points):
-        return points
-    rows = points.tolist()
-    means = [[sum(rows[i][k] for i in group) / len(group) for k in range(3)] for group in groups]
-    return np.array(means)
+    return kernel().merge_in_plane(np.ascontiguousarray(points, dtype=float), plane, tolerance)
 
 
 def order_points(

@@ -350,3 +350,21 @@ def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
     t1 = cross(normals, axis)
     t1 /= np.sqrt((t1 * t1).sum(axis=-1, keepdims=True))
     return np.stack([t1, cross(normals, t1)], axis=-2)
+
+
+def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> np.ndarray:
+    """:func:`jampin.pair_points.merge_in_plane` on Python floats."""
+    projected = (points - np.outer(points @ plane, plane)).tolist()
+    groups: list[list[int]] = []
+    for index, point in enumerate(projected):
+        for group in groups:
+            if math.dist(projected[group[0]], point) <= tolerance:
+                group.append(index)
+                break
+        else:
+            groups.append([index])
+    if len(groups) == len(points):
+        return points
+    rows = points.tolist()
+    means = [[sum(rows[i][k] for i in group) / len(group) for k in range(3)] for group in groups]
+    return np.array(means)

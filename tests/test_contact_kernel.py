@@ -186,6 +186,7 @@ def test_geometry_scenes_locate_as_the_oracle(build, monkeypatch):
     new = run(new_scene.analyzer)
     with monkeypatch.context() as patched:
         patched.setattr(pair_points, "polytope_contact", oracle.polytope_contact)
+        patched.setattr(pair_points, "merge_in_plane", oracle.merge_in_plane)
         patched.setattr(UndeclaredCheck, "check", oracle_check)
         old = run(old_scene.analyzer)
     kinds = set()
@@ -383,3 +384,21 @@ def test_tangent_bases_equal_the_numpy_oracle():
             new, old = tangent_bases(normals, plane), oracle.tangent_bases(normals, plane)
             assert new.shape == old.shape
             np.testing.assert_allclose(new, old, rtol=0, atol=1e-15)
+
+
+def test_planar_merging_equals_the_python_oracle():
+    """Points in groups closer than the tolerance in the plane (any spread across it), or not."""
+    rng = np.random.default_rng(6)
+    merged = 0
+    for _ in range(200):
+        normal = rng.normal(size=3)
+        plane = normal / np.linalg.norm(normal)
+        tolerance = 10.0 ** rng.uniform(-9, -5)
+        centres = rng.normal(size=(int(rng.integers(1, 4)), 3)) * 0.1
+        points = centres[rng.integers(len(centres), size=int(rng.integers(1, 7)))]
+        points = points + rng.normal(size=points.shape) * tolerance * 0.3 + np.outer(rng.normal(size=len(points)), plane)
+        new, old = pair_points.merge_in_plane(points, plane, tolerance), oracle.merge_in_plane(points, plane, tolerance)
+        assert new.shape == old.shape
+        np.testing.assert_allclose(new, old, rtol=0, atol=1e-12)
+        merged += len(old) < len(points)
+    assert 50 < merged < 200
