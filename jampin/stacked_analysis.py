@@ -2,7 +2,10 @@
 
 :meth:`jampin.JamAnalyzer.analyze`, ``analyze_batch`` and ``analyze_points`` validate
 their inputs and call :func:`analyze_stack`; every stage works on stacks of B
-configurations (docs/theory.md §3–5).
+configurations (docs/theory.md §3–5), carried by one
+:class:`jampin.stack.ConfigurationStack`: a stage reads the arrays it needs,
+adds those it computes, and drops the configurations that fail it with one
+``keep(mask)``.
 """
 
 from __future__ import annotations
@@ -28,10 +31,13 @@ from .jamming_matrix import rounding_rows, row_norms, stacked_jamming
 from .kinematics import ContactKinematics
 from .patch import all_face_states, centres_of_pressure, face_of, spinning_faces
 from .stability import StabilityFailure, stacked_cones
+from .stack import ConfigurationStack
 from .statics import stacked_wrenches
 
 if TYPE_CHECKING:
     from .analyzer import JamAnalyzer
+
+Errors = dict[int, tuple[int, Exception]]  # configuration -> (contact, input error), raised in order
 
 
 @np.errstate(divide="ignore", invalid="ignore", over="ignore")  # non-finite data is refused, not warned about
@@ -51,119 +57,162 @@ def analyze_stack(
         tau_one: group-I efforts, (B, n_I). keep: jammed group-II coordinates, (B, n_II).
         check_q: check that each q is normalized (a single analysis did already).
     """
-    one, two = analyzer._one, analyzer._two  # slices where the groups are contiguous (views, no copies)
-    layout, tolerances, threshold = analyzer.layout, analyzer.tolerances, analyzer.tolerances.singular_condition
-    count, m = len(qs), layout.rows
-    out = BatchResult(analyzer, count, keep)
+    out = BatchResult(analyzer, len(qs), keep)
+    stack, errors = placed_stack(analyzer, qs, check_q, out)
+    stack.add(v_two=v_two, tau_one=tau_one, jammed=keep)
+    if errors:
+        stack.drop(errors)  # nothing dropped before: positions are configurations
+    condition_one(analyzer, stack, out, errors)
+    slip_stage(analyzer, stack, out, errors)
+    faces = condition_two(analyzer, stack, out)
+    condition_three(analyzer, stack, out, faces)
+    if errors:
+        first = min(errors)
+        note = check_q if noted is None else noted
+        raise note_configuration(errors[first][1], first if note else None)
+    return out
+
+
+def placed_stack(
+    analyzer: JamAnalyzer, qs: np.ndarray, check_q: bool = False, out: BatchResult | None = None
+) -> tuple[ConfigurationStack, Errors]:
+    """Kinematics at every row of ``qs``: a stack with points, normals, jacobians and gravity.
+
+    Returns the stack (no configuration dropped yet) and the configurations whose
+    contacts could not be placed (or, in a planar analysis, leave the plane).
+    """
     kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
     errors = dict(kinematics.errors)
-    out.touching = kinematics.touching
-    idx = np.arange(count)
-    put: slice | np.ndarray = slice(None)  # rows of `out` being computed: all, until some drop out
-    jac, normals = kinematics.jacobians, kinematics.normals
-    gravity, v_two, tau_one, keep = kinematics.gravity, v_two, tau_one, keep
+    if out is not None:
+        out.touching = kinematics.touching
+    stack = ConfigurationStack(
+        len(qs), points=kinematics.points, normals=kinematics.normals,
+        jacobians=kinematics.jacobians, gravity=kinematics.gravity,
+    )
     if analyzer.planar:
-        bad = stacked_planar_violations(normals, jac, analyzer.plane)
+        bad = stacked_planar_violations(stack.normals, stack.jacobians, analyzer.plane)
         if bad.any():
             for i in np.flatnonzero(bad.any(axis=1)):
                 if int(i) not in errors:
                     name = analyzer.contact_names[int(np.argmax(bad[i]))]
                     errors[int(i)] = (0, planar_error(name, analyzer.plane))
-    if errors:
-        alive = np.ones(count, dtype=bool)
-        alive[list(errors)] = False
-        idx, jac, normals = idx[alive], jac[alive], normals[alive]
-        put = idx
-        gravity, v_two, tau_one, keep = gravity[alive], v_two[alive], tau_one[alive], keep[alive]
-    # Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II.
-    directions = row_vectors(normals, layout, analyzer.plane, kinematics.points[idx] if layout.transverse else None)
-    constraints = stacked_constraints(jac, directions, layout)
+    return stack, errors
+
+
+def constraint_stage(analyzer: JamAnalyzer, stack: ConfigurationStack) -> np.ndarray:
+    """Adds the row directions of A to ``stack`` and returns A (eq. 1), (B', m, nv)."""
+    layout = analyzer.layout
+    directions = row_vectors(stack.normals, layout, analyzer.plane, stack.points if layout.transverse else None)
+    stack.add(directions=directions)
+    return stacked_constraints(stack.jacobians, directions, layout)
+
+
+def condition_one(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult, errors: Errors) -> None:
+    """Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II (adds ``velocity``)."""
+    one, two = analyzer._one, analyzer._two  # slices where the groups are contiguous (views, no copies)
+    constraints = constraint_stage(analyzer, stack)
     a_one = constraints[:, :, one]
-    rhs = constraints[:, :, two] @ v_two[:, :, None]
+    rhs = constraints[:, :, two] @ stack.v_two[:, :, None]
     # Each group-I coordinate's natural size: its largest effect at a contact, max_k ‖D_k[:, j]‖.
+    jac = stack.jacobians
     column_norms = np.sqrt((jac * jac).sum(axis=-2))  # ‖D_k[:, j]‖, (B, k, nv)
     reach = column_norms.max(axis=1)[:, one]
+    threshold = analyzer.tolerances.singular_condition
     solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
-    out.conditioning[put, 0] = kinematic_condition
+    out.conditioning[stack.rows, 0] = kinematic_condition
+    velocity = np.empty((len(stack), analyzer.model.nv))
+    velocity[:, two] = stack.v_two
+    velocity[:, one] = -solved[..., 0]
+    stack.add(column_norms=column_norms, reach=reach, velocity=velocity)
     ill = singular.copy()  # the derived v_I is named only where A_I is regular
     singular |= ~np.isfinite(solved).all(axis=(1, 2))  # also non-finite A, D or v_I: never decided
-    if singular.any():
-        labels = [analyzer.partition.coordinate_labels[c] for c in analyzer.partition.group_one]
-        for j in np.flatnonzero(singular):
-            i = int(idx[j])
-            failure = nonfinite_failure(1, [
-                ("contact kinematics (D, n)", np.concatenate([jac[j], normals[j][..., None]], axis=2),
-                 analyzer.contact_names),
-            ] + ([] if ill[j] else [("velocity v_I", solved[j], labels)]))
-            if failure is not None:
-                out.fail(i, failure)
-                continue
-            try:
-                refuse_planar_system(ContactKinematics(kinematics.points[i], normals[j], jac[j]), analyzer.planar)
-            except PlanarSystemError as error:
-                errors[i] = (0, error)
-                continue
-            where = weakest_entries(a_one[j], labels, "right")
-            detail = (
-                f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned "
-                f"velocities do not determine {', '.join(where)}"
-            )
-            out.fail(i, StabilityFailure(1, where, detail))
-        ok = ~singular
-        idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
-        column_norms = column_norms[ok]
-        put = idx
-        solved = solved[ok]
-        gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
-    velocity = np.empty((len(idx), analyzer.model.nv))
-    velocity[:, two] = v_two
-    velocity[:, one] = -solved[..., 0]
-    slip, stuck, speed, scale = stacked_slip(jac, normals, velocity, layout, tolerances.slip, column_norms)
+    if not singular.any():
+        return
+    labels = [analyzer.partition.coordinate_labels[c] for c in analyzer.partition.group_one]
+    for j in np.flatnonzero(singular):
+        i = int(stack.index[j])
+        failure = nonfinite_failure(1, [
+            ("contact kinematics (D, n)", np.concatenate([jac[j], stack.normals[j][..., None]], axis=2),
+             analyzer.contact_names),
+        ] + ([] if ill[j] else [("velocity v_I", solved[j], labels)]))
+        if failure is not None:
+            out.fail(i, failure)
+            continue
+        try:
+            refuse_planar_system(ContactKinematics(stack.points[j], stack.normals[j], jac[j]), analyzer.planar)
+        except PlanarSystemError as error:
+            errors[i] = (0, error)
+            continue
+        where = weakest_entries(a_one[j], labels, "right")
+        detail = (
+            f"A_I is singular (condition {kinematic_condition[j]:.3g}): the planned "
+            f"velocities do not determine {', '.join(where)}"
+        )
+        out.fail(i, StabilityFailure(1, where, detail))
+    stack.keep(~singular)
+
+
+def slip_stage(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult, errors: Errors) -> None:
+    """The sliding directions s (adds ``slip``); a sliding contact or face that does not slip is an input error."""
+    layout, tolerance = analyzer.layout, analyzer.tolerances.slip
+    slip, stuck, speed, scale = stacked_slip(
+        stack.jacobians, stack.normals, stack.velocity, layout, tolerance, stack.column_norms
+    )
+    stack.release("column_norms")
     stuck |= ~(np.isfinite(speed) & np.isfinite(scale))  # an overflowing slip is never decided
+    stack.add(slip=slip, speed=speed, scale=scale)
     if stuck.any():
         for j in np.flatnonzero(stuck.any(axis=1)):
             speeds = np.stack([speed[j], scale[j]], axis=1)
             failure = nonfinite_failure(1, [("slip speed and speed scale", speeds, analyzer.sliding_names)])
             if failure is not None:
-                out.fail(int(idx[j]), failure)
+                out.fail(int(stack.index[j]), failure)
                 continue
             first = int(np.argmax(stuck[j]))
             name = face_of(layout, int(layout.sliding[first])) or analyzer.contact_names[layout.sliding[first]]
-            errors[int(idx[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
-        ok = ~stuck.any(axis=1)
-        idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
-        put = idx
-        velocity, slip, speed, scale = velocity[ok], slip[ok], speed[ok], scale[ok]
-        gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
+            errors[int(stack.index[j])] = (0, NoSlipError(name, float(speed[j, first]), float(scale[j, first])))
+        stack.keep(~stuck.any(axis=1))
     if layout.patches:
-        spinning = spinning_faces(layout, slip, speed, scale, tolerances.slip)
+        spinning = spinning_faces(layout, stack.slip, stack.speed, stack.scale, tolerance)
         if spinning:
             for j, error in spinning.items():
-                errors[int(idx[j])] = (0, error)
-            ok = np.ones(len(idx), dtype=bool)
-            ok[list(spinning)] = False
-            idx, jac, normals, directions, reach = idx[ok], jac[ok], normals[ok], directions[ok], reach[ok]
-            put = idx
-            velocity, slip = velocity[ok], slip[ok]
-            gravity, v_two, tau_one, keep = gravity[ok], v_two[ok], tau_one[ok], keep[ok]
-    out.velocity[put] = velocity
-    out.slip[put] = slip
-    # Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I); then X E_J M (eq. 9) over all group-II rows.
-    wrenches = stacked_wrenches(jac, directions, normals, slip, layout, difference=True)
+                errors[int(stack.index[j])] = (0, error)
+            stack.drop(spinning)
+    stack.release("speed", "scale")
+    out.velocity[stack.rows] = stack.velocity
+    out.slip[stack.rows] = stack.slip
+
+
+def wrench_stage(analyzer: JamAnalyzer, stack: ConfigurationStack) -> None:
+    """Adds ``wrenches``: ``[Φ | Φʸᶻ]`` (eqs. 2 and 9), z columns in difference form ``Dᵀ(2μ s)``."""
+    stack.add(wrenches=stacked_wrenches(
+        stack.jacobians, stack.directions, stack.normals, stack.slip, analyzer.layout, difference=True
+    ))
+
+
+def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult) -> tuple:
+    """Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I); then X E_J M (eq. 9) over all group-II rows.
+
+    Adds ``intensities`` and ``values`` (and ``row_scale``, ``noise``) and returns the faces' states.
+    """
+    one, two = analyzer._one, analyzer._two
+    layout, tolerances, m = analyzer.layout, analyzer.tolerances, analyzer.layout.rows
+    wrench_stage(analyzer, stack)
+    wrenches, gravity, reach, jammed = stack.wrenches, stack.gravity, stack.reach, stack.jammed
     phi_one, phi_two = wrenches[:, one, :m], wrenches[:, two, :m]
     rhs = wrenches[:, one, m - 1 :].copy()  # (a view when `one` is a slice)
-    rhs[..., 0] = gravity[:, one] - tau_one
-    solved, static_condition, singular = equilibrated_solve(phi_one, rhs, threshold, reach, "rows")
+    rhs[..., 0] = gravity[:, one] - stack.tau_one
+    solved, static_condition, singular = equilibrated_solve(phi_one, rhs, tolerances.singular_condition, reach, "rows")
     intensities = solved[..., 0]
     efforts = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
     _, intensity_scale = equilibration(phi_one, reach, "rows")
-    signs = np.sign(v_two) * keep  # rows outside E_J are masked (zero)
+    signs = np.sign(stack.v_two) * jammed  # rows outside E_J are masked (zero)
     values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs, intensity_scale)
-    values = np.where(keep[..., None], values, 0.0)  # 0 · inf would be NaN outside E_J
+    values = np.where(jammed[..., None], values, 0.0)  # 0 · inf would be NaN outside E_J
     data = (gravity, intensities, efforts, values)
     ill = singular.copy()  # the derived c, τ_II and X E_J M are named only where Φ_I is regular
     singular |= ~np.logical_and.reduce([np.isfinite(a).all(axis=tuple(range(1, a.ndim))) for a in data])
-    out.conditioning[put, 1] = static_condition
+    out.conditioning[stack.rows, 1] = static_condition
     if singular.any():
         coordinates = analyzer.partition.coordinate_labels
         for j in np.flatnonzero(singular):
@@ -181,40 +230,42 @@ def analyze_stack(
                     f"Phi_I is singular (condition {static_condition[j]:.3g}): the intensities "
                     f"{', '.join(where)} are not determined by the applied efforts"
                 ))
-            out.fail(int(idx[j]), failure)
-        ok = ~singular
-        idx, static_condition, intensities, efforts = idx[ok], static_condition[ok], intensities[ok], efforts[ok]
-        values, size, keep = values[ok], size[ok], keep[ok]
-        put = idx
+            out.fail(int(stack.index[j]), failure)
+    stack.release("jacobians", "gravity", "v_two", "tau_one", "reach", "velocity", "slip", "wrenches")
+    stack.add(intensities=intensities, values=values)
+    if singular.any():
+        stack.keep(~singular)
+        efforts, size, static_condition = efforts[~singular], size[~singular], static_condition[~singular]
     faces = ()
     if layout.patches:
-        points, face_normals = kinematics.points[idx], kinematics.normals[idx]
-        faces = all_face_states(layout, points, face_normals, row_vectors(face_normals, layout, analyzer.plane, points))
-    reported = layout.reported(intensities, faces)
-    out.intensities[put], out.efforts[put] = reported, efforts
+        faces = all_face_states(layout, stack.points, stack.normals, stack.directions)
+    stack.release("points", "normals", "directions")
+    reported = layout.reported(stack.intensities, faces)
+    rows = stack.rows
+    out.intensities[rows], out.efforts[rows] = reported, efforts
     if layout.patches:
-        out.centres[put] = centres_of_pressure(layout, reported, faces)
-    norms = row_norms(values)
+        out.centres[rows] = centres_of_pressure(layout, reported, faces)
+    norms = row_norms(stack.values)
     # Rows of unknown sign are left out of the decision (see decide_batch).
-    condition = np.maximum(static_condition, out.conditioning[idx, 0])
-    noise = keep & rounding_rows(norms, size, condition, tolerances.zero_row)
+    condition = np.maximum(static_condition, out.conditioning[stack.index, 0])
     row_scale = np.where(norms > 0.0, norms, 1.0)
-    out.values[put], out.row_scale[put] = values, row_scale
-    # Condition 3, then the decision with proof.
-    pulls, outside = stacked_cones(intensities, layout, tolerances.cone, faces)
+    stack.add(noise=stack.jammed & rounding_rows(norms, size, condition, tolerances.zero_row), row_scale=row_scale)
+    out.values[rows], out.row_scale[rows] = stack.values, row_scale
+    return faces
+
+
+def condition_three(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult, faces: tuple) -> None:
+    """Condition 3 (contacts inside their cones), then the decision with proof."""
+    pulls, outside = stacked_cones(stack.intensities, analyzer.layout, analyzer.tolerances.cone, faces)
     cone_bad = (pulls | outside).any(axis=1)
-    out.pulls[put], out.outside[put] = pulls, outside
+    out.pulls[stack.rows], out.outside[stack.rows] = pulls, outside
     if cone_bad.any():
-        out.failed[idx[cone_bad]] = 3
-        ok = ~cone_bad
-        idx, values, row_scale, keep, noise = idx[ok], values[ok], row_scale[ok], keep[ok], noise[ok]
-        put = idx
-    if len(idx):
-        normalized = values / row_scale[..., None]
-        decision = decide_batch(normalized, keep, out.n_y, tolerances, analyzer.margin_programs, noise)
-        out.decided(put, decision, row_scale)
-    if errors:
-        first = min(errors)
-        note = check_q if noted is None else noted
-        raise note_configuration(errors[first][1], first if note else None)
-    return out
+        out.failed[stack.index[cone_bad]] = 3
+        stack.release("intensities")
+        stack.keep(~cone_bad)
+    if len(stack):
+        normalized = stack.values / stack.row_scale[..., None]
+        decision = decide_batch(
+            normalized, stack.jammed, out.n_y, analyzer.tolerances, analyzer.margin_programs, stack.noise
+        )
+        out.decided(stack.rows, decision, stack.row_scale)
