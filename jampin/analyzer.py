@@ -86,7 +86,7 @@ class JamAnalyzer:
         self.column_labels = tuple(
             [] if self.planar else [f"{n}:y" for n in self.sliding_names]
         ) + tuple(f"{n}:z" for n in self.sliding_names)
-        self.kinematics_plan = KinematicsPlan(model, contacts, self.bound_contacts)
+        self.kinematics_plan = KinematicsPlan(model, self.bound_contacts)
         self.margin_programs = MarginPrograms()
         self._one = as_slice(self.partition.group_one)
         self._two = as_slice(self.partition.group_two)

@@ -44,6 +44,33 @@ class Mode(str, Enum):
 
 
 @dataclass(frozen=True)
+class RigidPlacement:
+    """Where an explicit contact point and its normal are fixed on their bodies' joints.
+
+    A contact that carries one is placed from the joint placements ``data.oMi``
+    alone, by :class:`jampin.kinematics.KinematicsPlan` (stacked over
+    configurations): ``p = oMi[point_joint] · point``, ``n = R(oMi[normal_joint]) · normal``.
+
+    Attributes:
+        point_joint: joint the point moves with (0: fixed in the world).
+        point: the point in that joint's frame [m], shape (3,).
+        normal_joint: joint the normal (the face) moves with (0: the world).
+        normal: unit normal in that joint's frame, shape (3,).
+        face_point: a point of the face in ``normal_joint``'s frame [m], shape (3,),
+            or None; when given, a point farther than ``tolerance`` [m] from the
+            face (along n) is an error (:func:`off_face_error`).
+        tolerance: allowed distance of the point from the face [m].
+    """
+
+    point_joint: int
+    point: np.ndarray
+    normal_joint: int
+    normal: np.ndarray
+    face_point: np.ndarray | None = None
+    tolerance: float = 0.0
+
+
+@dataclass(frozen=True)
 class BoundContacts:
     """Contact points of one source, resolved against one model.
 
@@ -62,6 +89,9 @@ class BoundContacts:
         patches: the faces among these points (:class:`jampin.patch.Patch`,
             in point order, each over consecutive points); every other point is a
             point contact.
+        placements: one :class:`RigidPlacement` per point when every point is
+            fixed on its bodies (``locate`` then gives the same points and
+            normals), else empty (``locate`` is called at each configuration).
     """
 
     names: tuple[str, ...]
@@ -72,6 +102,7 @@ class BoundContacts:
     locate: Callable[[pin.Data], tuple[np.ndarray, np.ndarray]] = field(repr=False)
     touching: Callable[[], tuple[str, ...]] = field(default=tuple, repr=False)
     patches: tuple = ()
+    placements: tuple[RigidPlacement, ...] = ()
 
     def __len__(self) -> int:
         return len(self.names)
@@ -222,6 +253,7 @@ class Contact:
             (parse_mode(self.mode, self.name),),
             np.array([check_mu(self.mu, self.name)]),
             locate,
+            placements=(RigidPlacement(0, point[0], 0, normal[0]),),
         )
 
 
@@ -307,6 +339,9 @@ class VertexFaceContact:
             (parse_mode(self.mode, self.name),),
             np.array([check_mu(self.mu, self.name)]),
             locate,
+            placements=(RigidPlacement(
+                vertex_body.joint, vertex_in_joint, face.joint, normal_in_joint, face_point_in_joint, tolerance
+            ),),
         )
 
 

@@ -6,16 +6,14 @@ velocity of the material point of body X at p (docs/theory.md §2). ``D v`` is t
 velocity of B relative to A; ``Dᵀ f`` is the generalized force of a force f
 on B at p (and −f on A).
 
-Two entry points share one formula:
-
-* :func:`contact_kinematics` for one configuration (the original API);
-* :class:`KinematicsPlan` for a stack of configurations. Pinocchio runs once per
-  configuration (``computeJointJacobians``, ``computeGeneralizedGravity``, the
-  joint placements the contacts need); everything after it (point shifts,
-  ``D = ΔJ_lin − [p]× ΔJ_ang``, contact placements of rigid contacts) is stacked
-  numpy. ``getJointJacobian(j, WORLD)`` is the columns of ``data.J`` of the joints
-  supporting j, so ``J_B − J_A`` is ``data.J`` times a signed column mask fixed
-  per contact.
+One formula, :class:`KinematicsPlan`, for a stack of configurations
+(:meth:`KinematicsPlan.at` and :func:`contact_kinematics` are its view at one
+configuration). Pinocchio runs once per configuration (``computeJointJacobians``,
+``computeGeneralizedGravity``, the joint placements the contacts need);
+everything after it (point shifts, ``D = ΔJ_lin − [p]× ΔJ_ang``, contact
+placements of rigid contacts) is stacked numpy. ``getJointJacobian(j, WORLD)``
+is the columns of ``data.J`` of the joints supporting j, so ``J_B − J_A`` is
+``data.J`` times a signed column mask fixed per contact.
 """
 
 from __future__ import annotations
@@ -26,14 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import pinocchio as pin
 
-from .contact import (
-    BoundContacts,
-    Contact,
-    ContactSource,
-    VertexFaceContact,
-    off_face_error,
-    resolve_body,
-)
+from .contact import BoundContacts, RigidPlacement, off_face_error
 from .exceptions import InputError
 
 # skew(p) = p @ SKEW, reshaped to (3, 3): skew(p)_{ij} = −ε_{ijk} p_k.
@@ -82,34 +73,25 @@ class KinematicsBatch:
 
 
 def point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarray) -> np.ndarray:
-    """Jacobian of the world velocity of the point of ``joint``'s body at ``point``.
+    """Jacobian of the world velocity of the point of ``joint``'s body at ``point`` [m], world.
 
-    Needs ``pin.computeJointJacobians`` to have run on ``data``. The universe
-    (joint 0) does not move. Returns shape (3, nv).
+    The formula of the contact Jacobians (:func:`shifted_jacobians`) for one
+    body. Needs ``pin.computeJointJacobians`` to have run on ``data``. The
+    universe (joint 0) does not move. Returns shape (3, nv).
     """
-    if joint == 0:
-        return np.zeros((3, model.nv))
-    jacobian = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.WORLD)
-    return jacobian[:3] - pin.skew(point) @ jacobian[3:]
+    mask = _support(model, joint)[None]
+    return shifted_jacobians(data.J[None], mask, np.asarray(point, dtype=float)[None, None])[0, 0]
 
 
 def contact_kinematics(
     model: pin.Model, data: pin.Data, q: np.ndarray, contacts: Sequence[BoundContacts]
 ) -> ContactKinematics:
-    """Run kinematics at ``q`` and return points, normals and Jacobians D of all contacts."""
-    pin.computeJointJacobians(model, data, q)
-    located = [source.locate(data) for source in contacts]
-    points = np.vstack([p for p, _ in located])
-    normals = np.vstack([n for _, n in located])
-    joints_a = [j for source in contacts for j in source.joint_a]
-    joints_b = [j for source in contacts for j in source.joint_b]
-    jacobians = np.stack(
-        [
-            point_jacobian(model, data, jb, p) - point_jacobian(model, data, ja, p)
-            for p, ja, jb in zip(points, joints_a, joints_b)
-        ]
-    )
-    return ContactKinematics(points, normals, jacobians)
+    """Points, normals and Jacobians D of all contacts at ``q``: :class:`KinematicsPlan` on a stack of one.
+
+    For contacts an analyzer holds, ``analyzer.kinematics_plan.at(...)`` saves
+    building the plan. Raises the error of the first contact that cannot be placed.
+    """
+    return KinematicsPlan(model, contacts).at(model, data, q)
 
 
 def support_masks(model: pin.Model, contacts: Sequence[BoundContacts]) -> np.ndarray:
@@ -152,58 +134,60 @@ def shifted_jacobians(world: np.ndarray, masks: np.ndarray, points: np.ndarray) 
 class KinematicsPlan:
     """Precomputed index arrays to evaluate contact kinematics over a stack of q.
 
-    Rigid explicit contacts (exactly :class:`Contact` and :class:`VertexFaceContact`)
-    are placed by stacked numpy from the joint placements ``data.oMi``; any other
-    source (geometry contacts) has its ``locate(data)`` called per configuration.
-    Both give the points and normals the source's own ``locate`` gives (tested).
+    Contacts that carry their rigid placement (:class:`jampin.contact.RigidPlacement`,
+    e.g. :class:`Contact` and :class:`VertexFaceContact`) are placed by stacked
+    numpy from the joint placements ``data.oMi``; any other source (geometry
+    contacts) has its ``locate(data)`` called per configuration. Both give the
+    points and normals the source's own ``locate`` gives (tested).
 
     Args:
         model: the analyzer's model.
-        sources: the contact sources, in the analyzer's order.
-        bound: the same sources bound to ``model``.
+        bound: the contact sources bound to ``model``, in the analyzer's order.
     """
 
-    def __init__(
-        self, model: pin.Model, sources: Sequence[ContactSource], bound: Sequence[BoundContacts]
-    ) -> None:
+    def __init__(self, model: pin.Model, bound: Sequence[BoundContacts]) -> None:
         self.nv = model.nv
         self.masks = support_masks(model, bound)
         self.k = len(self.masks)
         slots: dict[int, int] = {0: 0}  # joint -> slot in the placement stack; slot 0 = universe
-        rigid, generic = [], []
+        rigid: list[tuple[int, RigidPlacement, str]] = []  # (point, placement, name)
+        generic = []
         start = 0
-        for source, contacts in zip(sources, bound):
+        for contacts in bound:
             part = slice(start, start + len(contacts))
             start += len(contacts)
-            entry = _rigid_entry(model, source, contacts, slots)
-            if entry is None:
-                generic.append((part, contacts))
+            if contacts.placements:
+                rigid += [(part.start + i, placed, name) for i, (placed, name)
+                          in enumerate(zip(contacts.placements, contacts.names))]
             else:
-                rigid.append((part.start, entry))
+                generic.append((part, contacts))
+        for _, placed, _ in rigid:
+            slots.setdefault(placed.point_joint, len(slots))
+            slots.setdefault(placed.normal_joint, len(slots))
         self.slot_joints = tuple(j for j, _ in sorted(slots.items(), key=lambda kv: kv[1]) if j != 0)
         self.generic = tuple(generic)
         self._slots = tuple(enumerate(self.slot_joints, start=1))  # (slot, joint)
-        self.rigid_index = np.array([k for k, _ in rigid], dtype=int)
+        self.rigid_index = np.array([k for k, _, _ in rigid], dtype=int)
         self.all_rigid = len(rigid) == self.k and np.array_equal(self.rigid_index, np.arange(self.k))
-        entries = [e for _, e in rigid]
-        checked = [i for i, e in enumerate(entries) if e["face_point"] is not None]
+        entries = [placed for _, placed, _ in rigid]
+        checked = [i for i, e in enumerate(entries) if e.face_point is not None]
         # One table of local homogeneous vectors, placed by one stacked product:
         # the points (w = 1), the normals (w = 0), then the checked face points (w = 1).
         self.frame_slot = np.array(
-            [e["point_slot"] for e in entries] + [e["face_slot"] for e in entries]
-            + [entries[i]["face_slot"] for i in checked],
+            [slots[e.point_joint] for e in entries] + [slots[e.normal_joint] for e in entries]
+            + [slots[entries[i].normal_joint] for i in checked],
             dtype=int,
         )
         self.local = np.array(
-            [[*e["point"], 1.0] for e in entries] + [[*e["normal"], 0.0] for e in entries]
-            + [[*entries[i]["face_point"], 1.0] for i in checked]
+            [[*e.point, 1.0] for e in entries] + [[*e.normal, 0.0] for e in entries]
+            + [[*entries[i].face_point, 1.0] for i in checked]
         ).reshape(-1, 4, 1)
         self.checked = np.array(checked, dtype=int)
         # Where the checked vertices and their faces' normals sit in the placed table.
         self._checked_points = as_slice(self.checked)
         self._checked_normals = as_slice(len(rigid) + self.checked)
-        self.tolerance = np.array([entries[i]["tolerance"] for i in checked])
-        self.checked_names = tuple(entries[i]["name"] for i in checked)
+        self.tolerance = np.array([entries[i].tolerance for i in checked])
+        self.checked_names = tuple(rigid[i][2] for i in checked)
 
     def evaluate(
         self, model: pin.Model, data: pin.Data, qs: np.ndarray, check_q: bool = False
@@ -264,6 +248,16 @@ class KinematicsPlan:
         jacobians = shifted_jacobians(world, self.masks, points)
         return KinematicsBatch(points, normals, jacobians, gravity, errors, touching)
 
+    def at(self, model: pin.Model, data: pin.Data, q: np.ndarray) -> ContactKinematics:
+        """The kinematics at one configuration ``q`` (nq,): :meth:`evaluate` on a stack of one.
+
+        Raises the error of the first contact that cannot be placed there.
+        """
+        batch = self.evaluate(model, data, np.asarray(q, dtype=float)[None])
+        if batch.errors:
+            raise batch.errors[0][1]
+        return ContactKinematics(batch.points[0], batch.normals[0], batch.jacobians[0])
+
     def _check_faces(self, placed: np.ndarray, r: int, errors: dict[int, tuple[int, Exception]]) -> None:
         """Record a ContactError where a vertex is off its face by more than its tolerance."""
         checked = self.checked
@@ -310,35 +304,3 @@ def _with(q: np.ndarray, joint, neutral: np.ndarray) -> np.ndarray:
     mixed = neutral.copy()
     mixed[joint.idx_q : joint.idx_q + joint.nq] = q[joint.idx_q : joint.idx_q + joint.nq]
     return mixed
-
-
-def _rigid_entry(
-    model: pin.Model, source: ContactSource, contacts: BoundContacts, slots: dict[int, int]
-) -> dict | None:
-    """Placement data of an explicit rigid contact, or None for any other source."""
-    if type(source) is VertexFaceContact:
-        face = resolve_body(model, source.face_body, "")
-        vertex = resolve_body(model, source.vertex_body, "")
-        return dict(
-            point_slot=slots.setdefault(vertex.joint, len(slots)),
-            face_slot=slots.setdefault(face.joint, len(slots)),
-            point=vertex.joint_from_frame.act(np.asarray(source.vertex, dtype=float)),
-            normal=face.joint_from_frame.rotation
-            @ (np.asarray(source.face_normal, dtype=float) / np.linalg.norm(source.face_normal)),
-            face_point=None
-            if source.face_point is None
-            else face.joint_from_frame.act(np.asarray(source.face_point, dtype=float)),
-            tolerance=float(source.touch_tolerance),
-            name=source.name,
-        )
-    if type(source) is Contact:
-        return dict(
-            point_slot=0,
-            face_slot=0,
-            point=np.asarray(source.point, dtype=float),
-            normal=np.asarray(source.normal, dtype=float) / np.linalg.norm(source.normal),
-            face_point=None,
-            tolerance=0.0,
-            name=source.name,
-        )
-    return None

@@ -27,7 +27,7 @@ class ConfigurationStack:
         gravity: generalized gravity g(q), (B', nv).
         v_two: planned group-II velocities, (B', n_II). tau_one: group-I efforts, (B', n_I).
         jammed: E_J, the jammed group-II coordinates, (B', n_II) bool.
-        directions: unit row directions of A, (B', m, 3).
+        directions: unit row directions of A, (B', m, 3). constraints: A, (B', m, nv).
         column_norms: ‖D_k[:, j]‖, (B', k, nv). reach: max_k ‖D_k[:, j]‖ over group I, (B', n_I).
         velocity: generalized velocity v, (B', nv). slip: sliding directions s, (B', k, 3).
         wrenches: ``[Φ | Φʸᶻ]`` (z columns in difference form), (B', nv, m + n_c).
@@ -44,6 +44,7 @@ class ConfigurationStack:
     tau_one: np.ndarray
     jammed: np.ndarray
     directions: np.ndarray
+    constraints: np.ndarray
     column_norms: np.ndarray
     reach: np.ndarray
     velocity: np.ndarray

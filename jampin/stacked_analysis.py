@@ -107,16 +107,21 @@ def constraint_stage(analyzer: JamAnalyzer, stack: ConfigurationStack) -> np.nda
     return stacked_constraints(stack.jacobians, directions, layout)
 
 
+def coordinate_sizes(jacobians: np.ndarray, one: slice | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``‖D_k[:, j]‖`` (B, k, nv) and each group-I coordinate's natural size, its largest
+    effect at a contact ``max_k ‖D_k[:, j]‖`` (B, n_I)."""
+    column_norms = np.sqrt((jacobians * jacobians).sum(axis=-2))
+    return column_norms, column_norms.max(axis=1)[:, one]
+
+
 def condition_one(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult, errors: Errors) -> None:
     """Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II (adds ``velocity``)."""
     one, two = analyzer._one, analyzer._two  # slices where the groups are contiguous (views, no copies)
     constraints = constraint_stage(analyzer, stack)
     a_one = constraints[:, :, one]
     rhs = constraints[:, :, two] @ stack.v_two[:, :, None]
-    # Each group-I coordinate's natural size: its largest effect at a contact, max_k ‖D_k[:, j]‖.
     jac = stack.jacobians
-    column_norms = np.sqrt((jac * jac).sum(axis=-2))  # ‖D_k[:, j]‖, (B, k, nv)
-    reach = column_norms.max(axis=1)[:, one]
+    column_norms, reach = coordinate_sizes(jac, one)
     threshold = analyzer.tolerances.singular_condition
     solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
     out.conditioning[stack.rows, 0] = kinematic_condition
@@ -190,6 +195,39 @@ def wrench_stage(analyzer: JamAnalyzer, stack: ConfigurationStack) -> None:
     ))
 
 
+def solve_statics(
+    wrenches: np.ndarray,
+    applied: np.ndarray,
+    reach: np.ndarray,
+    one: slice | np.ndarray,
+    rows: slice | np.ndarray,
+    signs: np.ndarray,
+    m: int,
+    threshold: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Condition 2 and eq. 9 on a stack: ``c = Φ_I⁻¹ (g_I − τ_I)`` and the rows ``rows`` of ``X E_J M``.
+
+    Args:
+        wrenches: ``[Φ | Φʸᶻ]``, (B, nv, m + n_c). applied: ``g_I − τ_I`` [N or N·m], (B, n_I).
+        reach: group-I coordinate sizes (:func:`coordinate_sizes`), (B, n_I).
+        one, rows: velocity indices of group I and of the rows of M wanted.
+        signs: X for those rows (0 masks a row), (B, n_rows). m: number of intensities.
+        threshold: the singular-condition tolerance of Φ_I.
+
+    Returns:
+        ``[c | Φ_I⁻¹ Φʸᶻ_I]`` (B, m, 1 + n_c), Φ_I's equilibrated condition (B,),
+        whether it is singular (B,), ``X E_J M`` (B, n_rows, n_c) and its rows'
+        cancellation sizes (B, n_rows) (:func:`jampin.jamming_matrix.stacked_jamming`).
+    """
+    phi_one = wrenches[:, one, :m]
+    rhs = wrenches[:, one, m - 1 :].copy()  # (a view when `one` is a slice)
+    rhs[..., 0] = applied
+    solved, condition, singular = equilibrated_solve(phi_one, rhs, threshold, reach, "rows")
+    _, intensity_scale = equilibration(phi_one, reach, "rows")
+    values, size = stacked_jamming(wrenches[:, rows, :m], wrenches[:, rows, m:], solved[..., 1:], signs, intensity_scale)
+    return solved, condition, singular, values, size
+
+
 def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult) -> tuple:
     """Condition 2: Φ_I invertible; c = Φ_I⁻¹ (g_I − τ_I); then X E_J M (eq. 9) over all group-II rows.
 
@@ -198,16 +236,14 @@ def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
     one, two = analyzer._one, analyzer._two
     layout, tolerances, m = analyzer.layout, analyzer.tolerances, analyzer.layout.rows
     wrench_stage(analyzer, stack)
-    wrenches, gravity, reach, jammed = stack.wrenches, stack.gravity, stack.reach, stack.jammed
-    phi_one, phi_two = wrenches[:, one, :m], wrenches[:, two, :m]
-    rhs = wrenches[:, one, m - 1 :].copy()  # (a view when `one` is a slice)
-    rhs[..., 0] = gravity[:, one] - stack.tau_one
-    solved, static_condition, singular = equilibrated_solve(phi_one, rhs, tolerances.singular_condition, reach, "rows")
-    intensities = solved[..., 0]
-    efforts = gravity[:, two] - (phi_two @ intensities[..., None])[..., 0]
-    _, intensity_scale = equilibration(phi_one, reach, "rows")
+    wrenches, gravity, jammed = stack.wrenches, stack.gravity, stack.jammed
     signs = np.sign(stack.v_two) * jammed  # rows outside E_J are masked (zero)
-    values, size = stacked_jamming(phi_two, wrenches[:, two, m:], solved[..., 1:], signs, intensity_scale)
+    solved, static_condition, singular, values, size = solve_statics(
+        wrenches, gravity[:, one] - stack.tau_one, stack.reach, one, two, signs, m, tolerances.singular_condition
+    )
+    phi_one = wrenches[:, one, :m]
+    intensities = solved[..., 0]
+    efforts = gravity[:, two] - (wrenches[:, two, :m] @ intensities[..., None])[..., 0]
     values = np.where(jammed[..., None], values, 0.0)  # 0 · inf would be NaN outside E_J
     data = (gravity, intensities, efforts, values)
     ill = singular.copy()  # the derived c, τ_II and X E_J M are named only where Φ_I is regular
@@ -269,3 +305,28 @@ def condition_three(analyzer: JamAnalyzer, stack: ConfigurationStack, out: Batch
             normalized, stack.jammed, out.n_y, analyzer.tolerances, analyzer.margin_programs, stack.noise
         )
         out.decided(stack.rows, decision, stack.row_scale)
+
+
+def configuration_view(
+    analyzer: JamAnalyzer, q: np.ndarray, slip: np.ndarray | None = None
+) -> ConfigurationStack:
+    """The pipeline's arrays at one configuration ``q`` (nq,), as a stack of one.
+
+    Carries the kinematics (``points``, ``normals``, ``jacobians``, ``gravity``),
+    the row ``directions`` and ``constraints`` A (1, m, nv), ``column_norms`` and
+    ``reach``; given the sliding directions ``slip`` (k, 3) (a result's
+    ``sliding_directions``) also ``slip`` and ``wrenches`` ``[Φ | Φʸᶻ]`` (z in
+    difference form). For analyses built on the analyzer's own physics
+    (friction dependence, role ranking). Raises the first contact's placement
+    error; ``analyzer.data`` is left at ``q``.
+    """
+    stack, errors = placed_stack(analyzer, np.asarray(q, dtype=float)[None])
+    if errors:
+        raise errors[min(errors)][1]
+    constraints = constraint_stage(analyzer, stack)
+    column_norms, reach = coordinate_sizes(stack.jacobians, analyzer._one)
+    stack.add(constraints=constraints, column_norms=column_norms, reach=reach)
+    if slip is not None:
+        stack.add(slip=np.asarray(slip, dtype=float)[None])
+        wrench_stage(analyzer, stack)
+    return stack

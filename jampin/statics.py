@@ -20,6 +20,7 @@ def stacked_wrenches(
     slip: np.ndarray,
     layout: ContactLayout,
     difference: bool = False,
+    mu: np.ndarray | None = None,
 ) -> np.ndarray:
     """``[Φ | Φʸᶻ]`` of a stack, shape (B, nv, m + n_y + n_z) (eqs. 2 and 9).
 
@@ -33,14 +34,17 @@ def stacked_wrenches(
     column of Φ, ``Φ_II Φ_I⁻¹`` maps its group-I part exactly onto its group-II
     part, so both choices give the same jamming matrix in exact arithmetic; the
     difference form avoids the cancellation (μ = 0 gives an exactly zero column).
+
+    ``mu``: friction of the sliding points per configuration, (B, k_s), instead
+    of the layout's (the columns are affine in each μ: docs/theory.md §4).
     """
     vectors = row_directions
     contacts = layout.row_take
     if len(layout.sliding):
         sliding = layout.sliding_take
-        mu, edge_rows, contacts = layout.wrench_columns
+        own, edge_rows, contacts = layout.wrench_columns
         normal, s = normals[:, sliding], slip[:, sliding]
-        friction = mu[None, :, None] * s
+        friction = (own[None, :, None] if mu is None else mu[:, :, None]) * s
         vectors = row_directions.copy()
         edges = normal - friction
         vectors[:, edge_rows] = edges if layout.edge_pick is None else edges[:, layout.edge_pick]

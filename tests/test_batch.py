@@ -254,25 +254,31 @@ def test_vectorized_contact_placement_matches_locate():
 
 
 def test_custom_contact_source_falls_back_to_locate():
-    """A source that is not one of the explicit rigid types has its locate() called per q."""
+    """Bound contacts without a rigid placement have their locate() called per q; a source
+    that passes on rigid bound contacts (whatever its type) is placed by the stacked path."""
+    from dataclasses import replace
 
     class Wrapped:
-        def __init__(self, inner):
-            self.inner = inner
+        def __init__(self, inner, placed):
+            self.inner, self.placed = inner, placed
 
         def bind(self, model):
-            return self.inner.bind(model)
+            bound = self.inner.bind(model)
+            return bound if self.placed else replace(bound, placements=())
 
     model = block_in_palm_model(1.0, 2.0, 1.0, 1.0)
     contacts = block_in_palm_contacts(0.5, 1.0, 2.0)
     plain = JamAnalyzer(model, contacts, {"finger_joint": "position"}, plane="xy")
-    wrapped = JamAnalyzer(model, [Wrapped(c) for c in contacts], {"finger_joint": "position"}, plane="xy")
-    assert len(wrapped.kinematics_plan.generic) == 3
+    located = JamAnalyzer(model, [Wrapped(c, False) for c in contacts], {"finger_joint": "position"}, plane="xy")
+    placed = JamAnalyzer(model, [Wrapped(c, True) for c in contacts], {"finger_joint": "position"}, plane="xy")
+    assert len(located.kinematics_plan.generic) == 3 and not placed.kinematics_plan.generic
     xs = np.linspace(0.1, 1.4, 11)
     q = block_in_palm().plan_batch(xs).q
-    a, b = plain.analyze_batch(q, np.full((11, 1), -1.0)), wrapped.analyze_batch(q, np.full((11, 1), -1.0))
+    a, b, c = (analyzer.analyze_batch(q, np.full((11, 1), -1.0)) for analyzer in (plain, located, placed))
     np.testing.assert_array_equal(a.verdict, b.verdict)
     np.testing.assert_allclose(a.intensities, b.intensities, rtol=1e-13, equal_nan=True)
+    np.testing.assert_array_equal(a.intensities, c.intensities)
+    np.testing.assert_array_equal(a.values, c.values)
 
 
 def test_exact_mode_checks_each_batched_proof_once_and_the_arrays_agree():
