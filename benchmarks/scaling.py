@@ -22,8 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin import Contact, JamAnalyzer, VertexFaceContact
-from jampin.kinematics import contact_kinematics
-from jampin.statics import wrench_matrix
+from jampin.stacked_analysis import configuration_view
 
 AXES = (pin.JointModelRZ, pin.JointModelRY, pin.JointModelRX)
 
@@ -51,9 +50,8 @@ def _chain(model: pin.Model, name: str, joints: int, base: np.ndarray, link: flo
 def _balanced(analyzer: JamAnalyzer, q: np.ndarray, v: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Group-I efforts that make the contact intensities equal ``target``."""
     first = analyzer.analyze(q, v)
-    kinematics = contact_kinematics(analyzer.model, analyzer.data, q, analyzer.bound_contacts)
-    phi = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, first.sliding_directions, analyzer.plane)
-    gravity = pin.computeGeneralizedGravity(analyzer.model, analyzer.data, q)
+    view = configuration_view(analyzer, q, first.sliding_directions)  # the analysis's own Φ and g(q)
+    phi, gravity = view.wrenches[0, :, : analyzer.layout.rows], view.gravity[0]
     one = analyzer.partition.group_one
     return gravity[one] - phi[one] @ target
 

@@ -39,12 +39,14 @@ from .analyzer import JamAnalyzer
 from .boundaries import Boundary, BoundarySearch, find_boundaries
 from .contact import BoundContacts, Mode
 from .exceptions import InputError, UnknownNameError
-from .kinematics import contact_kinematics
+from .layout import ContactLayout, rows_per_contact
 from .patch import refuse_faces
 from .result import JamResult
 from .roles import Role
 from .scenes.scene import PlanPoint
-from .frames import tangent_basis
+from .stack import ConfigurationStack
+from .stacked_analysis import configuration_view, solve_statics
+from .statics import stacked_wrenches
 from .verdict import Verdict
 
 
@@ -133,100 +135,81 @@ def analyze_point(analyzer: JamAnalyzer, point: PlanPoint) -> JamResult:
 
 @dataclass(frozen=True)
 class FrictionDependence:
-    """The μ-affine pieces of the statics at one configuration (module docstring).
+    """The statics of one configuration as a function of μ (module docstring).
 
-    Columns of Φ are ``base − μ ⊙ slope`` (slope zero for rolling columns), the
-    conversion columns ``Φʸᶻ`` are ``conv_base + μ ⊙ conv_slope``.
+    Kinematics, row directions and sliding directions do not depend on μ; they
+    are the analyzer's pipeline arrays at the configuration
+    (:func:`jampin.stacked_analysis.configuration_view`), and :meth:`evaluate`
+    runs the pipeline's own statics (:func:`jampin.statics.stacked_wrenches`,
+    :func:`jampin.stacked_analysis.solve_statics`) at each μ.
 
     Attributes:
+        view: the pipeline's arrays at the configuration (a stack of one, with ``slip``).
+        layout: the analyzer's contact layout.
         one, jammed: velocity indices of group I and of the jammed coordinates.
         signs: X, the sign of each jammed coordinate's planned velocity.
-        base, slope: shape (nv, m) each; the contact point of each column is ``column_contact``.
-        conv_base, conv_slope: shape (nv, n_c); contact of each column ``conv_contact``.
         rhs: ``g_I − τ_I``, shape (n_I,).
-        rolling: per contact point, None for sliding or the column indices of
+        rolling: per contact point, None for sliding or the intensity indices of
             ``(n, t…)`` for rolling.
         n_y: number of free conversion columns (3D only).
         planar: planar analysis.
+        threshold: the singular-condition tolerance of Φ_I.
     """
 
+    view: ConfigurationStack = field(repr=False)
+    layout: ContactLayout = field(repr=False)
     one: np.ndarray
     jammed: np.ndarray
     signs: np.ndarray
-    base: np.ndarray
-    slope: np.ndarray
-    column_contact: np.ndarray
-    conv_base: np.ndarray
-    conv_slope: np.ndarray
-    conv_contact: np.ndarray
     rhs: np.ndarray
     rolling: tuple
     n_y: int
     planar: bool
+    threshold: float
 
     def evaluate(self, mu: np.ndarray) -> dict[str, np.ndarray]:
         """Δ, intensities×Δ, ``X E_J M`` and ``X E_J M``×Δ at each row of ``mu``, shape (V, k).
 
         Returns a dict with ``det`` (V,), ``hadamard`` (V,), ``intensities`` (V, m),
-        ``matrix`` (V, n_J, n_c) and ``scale`` (V, n_J) (the cancellation scale of each row).
+        ``matrix`` (V, n_J, n_c) and ``scale`` (V, n_J) (the cancellation size of
+        each row, as the analysis measures it).
         """
         mu = np.atleast_2d(mu)
-        wrench = self.base[None] - mu[:, self.column_contact][:, None, :] * self.slope[None]
-        conv = self.conv_base[None] + mu[:, self.conv_contact][:, None, :] * self.conv_slope[None]
-        phi_one = wrench[:, self.one]
+        count, view, layout = len(mu), self.view, self.layout
+        stacked = {name: np.broadcast_to(a, (count, *a.shape[1:])) for name, a in (
+            ("jacobians", view.jacobians), ("directions", view.directions),
+            ("normals", view.normals), ("slip", view.slip), ("reach", view.reach),
+        )}
+        wrenches = stacked_wrenches(
+            stacked["jacobians"], stacked["directions"], stacked["normals"], stacked["slip"], layout,
+            difference=True, mu=mu[:, layout.sliding],
+        )
+        m = layout.rows
+        solved, _, _, matrix, scale = solve_statics(
+            wrenches, np.broadcast_to(self.rhs, (count, len(self.rhs))), stacked["reach"], self.one,
+            self.jammed, np.broadcast_to(self.signs, (count, len(self.signs))), m, self.threshold,
+        )
+        phi_one = wrenches[:, self.one, :m]
         det = np.linalg.det(phi_one)
         hadamard = np.prod(np.linalg.norm(phi_one, axis=1), axis=1)
-        rhs = np.broadcast_to(self.rhs[None, :, None], (len(mu), len(self.one), 1))
-        solved = np.linalg.solve(phi_one, np.concatenate([rhs, conv[:, self.one]], axis=2))
-        intensities = solved[:, :, 0]
-        direct = conv[:, self.jammed]
-        through = wrench[:, self.jammed] @ solved[:, :, 1:]
-        matrix = -self.signs[None, :, None] * (direct - through)
-        scale = np.linalg.norm(
-            np.abs(direct) + np.abs(wrench[:, self.jammed]) @ np.abs(solved[:, :, 1:]), axis=2
-        )
-        return dict(det=det, hadamard=hadamard, intensities=intensities, matrix=matrix, scale=scale)
+        return dict(det=det, hadamard=hadamard, intensities=solved[..., 0], matrix=matrix, scale=scale)
 
 
 def friction_dependence(
     analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult
 ) -> FrictionDependence:
-    """Build the μ-affine pieces at ``point`` (needs condition 1 to hold in ``nominal``).
+    """The μ-dependence of the statics at ``point`` (needs condition 1 to hold in ``nominal``).
 
-    Kinematics come from :func:`jampin.kinematics.contact_kinematics` on the
-    analyzer's model and bound contacts; the sliding directions from ``nominal``.
+    The kinematics are the analyzer's pipeline arrays at ``point.q``; the sliding
+    directions those of ``nominal``.
     """
     refuse_faces(analyzer.bound_contacts, "the friction analysis")
-    model = analyzer.model
-    data = model.createData()
-    q = np.asarray(point.q, dtype=float)
-    kinematics = contact_kinematics(model, data, q, analyzer.bound_contacts)
-    normals, jacobians = kinematics.normals, kinematics.jacobians
-    directions = nominal.sliding_directions
-    base, slope, column_contact, rolling = [], [], [], []
-    conv_base, conv_slope, conv_contact, conv_y = [], [], [], []
-    for k, (mode, n, D) in enumerate(zip(analyzer.modes, normals, jacobians)):
-        if mode is Mode.SLIDING:
-            rolling.append(None)
-            base.append(D.T @ n)
-            slope.append(D.T @ directions[k])
-            column_contact.append(k)
-            conv_base.append(D.T @ n)
-            conv_slope.append(D.T @ directions[k])
-            conv_contact.append(k)
-            if not analyzer.planar:
-                conv_y.append((D.T @ np.cross(n, directions[k]), k))
-        else:
-            basis = [n, *tangent_basis(n, analyzer.plane).T]
-            rolling.append(tuple(range(len(base), len(base) + len(basis))))
-            for direction in basis:
-                base.append(D.T @ direction)
-                slope.append(np.zeros(model.nv))
-                column_contact.append(k)
-    # y columns first (free), with zero slope
-    y_base = [c for c, _ in conv_y]
-    y_contact = [k for _, k in conv_y]
-    gravity = pin.computeGeneralizedGravity(model, data, q)
+    view = configuration_view(analyzer, point.q, nominal.sliding_directions)
+    rolling, start = [], 0
+    for mode in analyzer.modes:
+        count = rows_per_contact(mode, analyzer.planar)
+        rolling.append(None if mode is Mode.SLIDING else tuple(range(start, start + count)))
+        start += count
     one = analyzer.partition.group_one
     labels = analyzer.partition.coordinate_labels
     rows = (
@@ -234,23 +217,17 @@ def friction_dependence(
         if nominal.jamming_matrix is not None
         else _default_jammed(analyzer, nominal)
     )
-    signs = np.sign(nominal.velocity[rows])
-    nv = model.nv
-    stack = lambda cols: np.column_stack(cols) if cols else np.zeros((nv, 0))  # noqa: E731
     return FrictionDependence(
+        view=view,
+        layout=analyzer.layout,
         one=one,
         jammed=rows,
-        signs=signs,
-        base=stack(base),
-        slope=stack(slope),
-        column_contact=np.array(column_contact, dtype=int),
-        conv_base=stack(y_base + conv_base),
-        conv_slope=stack([np.zeros(nv)] * len(y_base) + conv_slope),
-        conv_contact=np.array(y_contact + conv_contact, dtype=int),
-        rhs=gravity[one] - _efforts(analyzer, point.tau),
+        signs=np.sign(nominal.velocity[rows]),
+        rhs=view.gravity[0, one] - analyzer._read.one(point.tau, Role.EFFORT, "tau"),  # as analyze() reads it
         rolling=tuple(rolling),
-        n_y=len(y_base),
+        n_y=0 if analyzer.planar else len(analyzer.layout.sliding),
         planar=analyzer.planar,
+        threshold=analyzer.tolerances.singular_condition,
     )
 
 
@@ -258,11 +235,6 @@ def _default_jammed(analyzer: JamAnalyzer, nominal: JamResult) -> np.ndarray:
     """Velocity indices of the jammed coordinates by the analyzer's own default rule."""
     two = analyzer.partition.group_two
     return two[analyzer._jammed_mask(nominal.velocity[two], None)]
-
-
-def _efforts(analyzer: JamAnalyzer, tau) -> np.ndarray:
-    """τ_I from a mapping by joint name or an array in group-I order (default 0), read as analyze() does."""
-    return analyzer._read.one(tau, Role.EFFORT, "tau")
 
 
 # --------------------------------------------------------------------------- friction scale

@@ -12,12 +12,10 @@ import numpy as np
 from . import solvers
 from .analyzer import JamAnalyzer
 from .contact import Mode
-from .kinematics import contact_kinematics
 from .result import JamResult
 from .solvers import LinearProgram, SolverCache, Status
-from .constraints import constraint_matrix
 from .layout import rows_per_contact
-from .statics import wrench_matrix
+from .stacked_analysis import configuration_view
 
 
 def impossibility_margin(normalized: np.ndarray, n_y: int, cache: SolverCache | None = None) -> float:
@@ -119,18 +117,17 @@ def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult)
     Returns:
         ``(kinematics, statics)``; ``inf`` when a scale is zero.
     """
-    bound = analyzer.bound_contacts
-    kinematics = contact_kinematics(analyzer.model, analyzer.model.createData(), q, bound)
-    constraints = constraint_matrix(kinematics, analyzer.modes, analyzer.plane)
+    view = configuration_view(analyzer, q, result.sliding_directions)
+    constraints, jacobians = view.constraints[0], view.jacobians[0]
     one = analyzer.partition.group_one
-    motion = np.sqrt(np.sum(kinematics.jacobians**2, axis=(0, 1)))  # per coordinate, shape (nv,)
+    motion = np.sqrt(np.sum(jacobians**2, axis=(0, 1)))  # per coordinate, shape (nv,)
     rows = np.linalg.norm(constraints, axis=1)
     if np.any(rows == 0.0) or np.any(motion[one] == 0.0):
         return np.inf, np.inf
     kinematic = _inverse_smallest_singular_value(constraints[:, one] / rows[:, None] / motion[one])
     if result.sliding_directions is None:
         return kinematic, np.inf
-    wrench = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, result.sliding_directions, analyzer.plane)
+    wrench = view.wrenches[0, :, : analyzer.layout.rows]  # Φ
     columns = np.linalg.norm(wrench / np.where(motion > 0, motion, 1.0)[:, None], axis=0)
     if np.any(columns == 0.0):
         return kinematic, np.inf

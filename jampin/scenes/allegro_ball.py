@@ -45,7 +45,7 @@ from ..holding import holding_efforts
 from ..exceptions import InputError
 from ..kinematics import contact_kinematics, point_jacobian
 from ..solvers import LinearProgram
-from ..statics import wrench_matrix
+from ..stacked_analysis import configuration_view
 from .fingertip import FingertipOnBall
 from .robot_data import load_example_robot
 from .scene import PlanPoint, PlanScene
@@ -174,13 +174,12 @@ def grasp_intensities(analyzer: JamAnalyzer, q: np.ndarray, v: np.ndarray) -> np
         InputError: the LP has no solution with ``t > 0``.
     """
     model = analyzer.model
-    kinematics = contact_kinematics(model, model.createData(), q, analyzer.bound_contacts)
     result = analyzer.analyze(q, {n: _joint_velocity(model, n, v) for n in analyzer.partition.joints_with_role("position")})
-    wrench = wrench_matrix(kinematics, analyzer.modes, analyzer.mu, result.sliding_directions, None)
+    view = configuration_view(analyzer, q, result.sliding_directions)  # the analysis's own Φ and g(q)
+    m = analyzer.layout.rows
+    wrench, gravity = view.wrenches[0, :, :m], view.gravity[0]
     ball = model.joints[model.getJointId("ball_joint")]
     rows = slice(ball.idx_v, ball.idx_v + 6)
-    gravity = pin.computeGeneralizedGravity(model, model.createData(), q)
-    m = wrench.shape[1]
     # variables: c (m), u (m, |c| bounds for tangential entries), t
     cost = np.zeros(2 * m + 1)
     cost[-1] = -1.0
