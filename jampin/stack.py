@@ -21,7 +21,7 @@ class ConfigurationStack:
     Attributes:
         index: positions of the survivors in the original stack, shape (B',).
         rows: where the survivors' entries go in arrays over the original stack:
-            ``slice(None)`` while none has been dropped, else ``index``.
+            ``slice(None)`` until :meth:`keep` is first called, then ``index``.
         points, normals: contact points [m] and unit normals, world, (B', k, 3).
         jacobians: relative-velocity Jacobians D, (B', k, 3, nv).
         gravity: generalized gravity g(q), (B', nv).
@@ -53,39 +53,32 @@ class ConfigurationStack:
     intensities: np.ndarray
     values: np.ndarray
 
+    __slots__ = ("index", "rows", "__dict__")  # the arrays carried are exactly the instance __dict__
+
     def __init__(self, count: int, **arrays: np.ndarray) -> None:
         self.index = np.arange(count)
         self.rows = slice(None)
-        self._carried: list[str] = []
-        self.add(**arrays)
+        self.__dict__.update(arrays)
 
     def __len__(self) -> int:
         return len(self.index)
 
     def add(self, **arrays: np.ndarray) -> None:
-        """Carry these arrays (first axis: the survivors) from now on."""
-        for name, array in arrays.items():
-            if name not in self._carried:
-                self._carried.append(name)
-            setattr(self, name, array)
+        """Carry these arrays (first axis: the survivors) from now on (as does assigning one)."""
+        self.__dict__.update(arrays)
 
-    def release(self, *names: str) -> None:
-        """Stop carrying these arrays (no later stage reads them)."""
-        for name in names:
-            self._carried.remove(name)
-            delattr(self, name)
+    def keep(self, mask: np.ndarray, carry: tuple[str, ...] | None = None) -> None:
+        """Keep the survivors where ``mask`` (B',) bool is True, in every array carried.
 
-    def keep(self, mask: np.ndarray) -> None:
-        """Keep the survivors where ``mask`` (B',) bool is True, in every array carried."""
-        if mask.all():
-            return
+        ``carry``: the only arrays later stages read; the others are no longer carried.
+        """
         self.index = self.index[mask]
         self.rows = self.index
-        for name in self._carried:
-            setattr(self, name, getattr(self, name)[mask])
+        arrays = self.__dict__
+        self.__dict__ = {name: arrays[name][mask] for name in (arrays if carry is None else carry)}
 
-    def drop(self, positions) -> None:
-        """Drop the survivors at these positions (indices into the current survivors)."""
+    def drop(self, positions, carry: tuple[str, ...] | None = None) -> None:
+        """Drop the survivors at these positions (indices into the current survivors); ``carry`` as for :meth:`keep`."""
         mask = np.ones(len(self.index), dtype=bool)
         mask[list(positions)] = False
-        self.keep(mask)
+        self.keep(mask, carry)

@@ -10,6 +10,7 @@ adds those it computes, and drops the configurations that fail it with one
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -103,7 +104,7 @@ def constraint_stage(analyzer: JamAnalyzer, stack: ConfigurationStack) -> np.nda
     """Adds the row directions of A to ``stack`` and returns A (eq. 1), (B', m, nv)."""
     layout = analyzer.layout
     directions = row_vectors(stack.normals, layout, analyzer.plane, stack.points if layout.transverse else None)
-    stack.add(directions=directions)
+    stack.directions = directions
     return stacked_constraints(stack.jacobians, directions, layout)
 
 
@@ -125,12 +126,13 @@ def condition_one(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
     threshold = analyzer.tolerances.singular_condition
     solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
     out.conditioning[stack.rows, 0] = kinematic_condition
-    velocity = np.empty((len(stack), analyzer.model.nv))
+    velocity = np.empty((len(stack.index), analyzer.model.nv))
     velocity[:, two] = stack.v_two
     velocity[:, one] = -solved[..., 0]
-    stack.add(column_norms=column_norms, reach=reach, velocity=velocity)
+    stack.column_norms, stack.reach, stack.velocity = column_norms, reach, velocity
     ill = singular.copy()  # the derived v_I is named only where A_I is regular
-    singular |= ~np.isfinite(solved).all(axis=(1, 2))  # also non-finite A, D or v_I: never decided
+    if not math.isfinite(solved.sum()):  # a finite sum has finite terms: the usual case, one call
+        singular |= ~np.isfinite(solved).all(axis=(1, 2))  # also non-finite A, D or v_I: never decided
     if not singular.any():
         return
     labels = [analyzer.partition.coordinate_labels[c] for c in analyzer.partition.group_one]
@@ -163,9 +165,9 @@ def slip_stage(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResul
     slip, stuck, speed, scale = stacked_slip(
         stack.jacobians, stack.normals, stack.velocity, layout, tolerance, stack.column_norms
     )
-    stack.release("column_norms")
-    stuck |= ~(np.isfinite(speed) & np.isfinite(scale))  # an overflowing slip is never decided
-    stack.add(slip=slip, speed=speed, scale=scale)
+    if not math.isfinite(speed.sum() + scale.sum()):
+        stuck |= ~(np.isfinite(speed) & np.isfinite(scale))  # an overflowing slip is never decided
+    stack.slip, stack.speed, stack.scale = slip, speed, scale
     if stuck.any():
         for j in np.flatnonzero(stuck.any(axis=1)):
             speeds = np.stack([speed[j], scale[j]], axis=1)
@@ -183,16 +185,15 @@ def slip_stage(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResul
             for j, error in spinning.items():
                 errors[int(stack.index[j])] = (0, error)
             stack.drop(spinning)
-    stack.release("speed", "scale")
     out.velocity[stack.rows] = stack.velocity
     out.slip[stack.rows] = stack.slip
 
 
 def wrench_stage(analyzer: JamAnalyzer, stack: ConfigurationStack) -> None:
     """Adds ``wrenches``: ``[Φ | Φʸᶻ]`` (eqs. 2 and 9), z columns in difference form ``Dᵀ(2μ s)``."""
-    stack.add(wrenches=stacked_wrenches(
+    stack.wrenches = stacked_wrenches(
         stack.jacobians, stack.directions, stack.normals, stack.slip, analyzer.layout, difference=True
-    ))
+    )
 
 
 def solve_statics(
@@ -247,7 +248,8 @@ def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
     values = np.where(jammed[..., None], values, 0.0)  # 0 · inf would be NaN outside E_J
     data = (gravity, intensities, efforts, values)
     ill = singular.copy()  # the derived c, τ_II and X E_J M are named only where Φ_I is regular
-    singular |= ~np.logical_and.reduce([np.isfinite(a).all(axis=tuple(range(1, a.ndim))) for a in data])
+    if not math.isfinite(sum(a.sum() for a in data)):
+        singular |= ~np.logical_and.reduce([np.isfinite(a).all(axis=tuple(range(1, a.ndim))) for a in data])
     out.conditioning[stack.rows, 1] = static_condition
     if singular.any():
         coordinates = analyzer.partition.coordinate_labels
@@ -267,15 +269,14 @@ def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
                     f"{', '.join(where)} are not determined by the applied efforts"
                 ))
             out.fail(int(stack.index[j]), failure)
-    stack.release("jacobians", "gravity", "v_two", "tau_one", "reach", "velocity", "slip", "wrenches")
-    stack.add(intensities=intensities, values=values)
-    if singular.any():
-        stack.keep(~singular)
+        stack.intensities, stack.values = intensities, values
+        stack.keep(~singular, carry=("points", "normals", "directions", "jammed", "intensities", "values"))
         efforts, size, static_condition = efforts[~singular], size[~singular], static_condition[~singular]
+    else:
+        stack.intensities, stack.values = intensities, values
     faces = ()
     if layout.patches:
         faces = all_face_states(layout, stack.points, stack.normals, stack.directions)
-    stack.release("points", "normals", "directions")
     reported = layout.reported(stack.intensities, faces)
     rows = stack.rows
     out.intensities[rows], out.efforts[rows] = reported, efforts
@@ -285,7 +286,8 @@ def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
     # Rows of unknown sign are left out of the decision (see decide_batch).
     condition = np.maximum(static_condition, out.conditioning[stack.index, 0])
     row_scale = np.where(norms > 0.0, norms, 1.0)
-    stack.add(noise=stack.jammed & rounding_rows(norms, size, condition, tolerances.zero_row), row_scale=row_scale)
+    stack.noise = stack.jammed & rounding_rows(norms, size, condition, tolerances.zero_row)
+    stack.row_scale = row_scale
     out.values[rows], out.row_scale[rows] = stack.values, row_scale
     return faces
 
@@ -297,9 +299,8 @@ def condition_three(analyzer: JamAnalyzer, stack: ConfigurationStack, out: Batch
     out.pulls[stack.rows], out.outside[stack.rows] = pulls, outside
     if cone_bad.any():
         out.failed[stack.index[cone_bad]] = 3
-        stack.release("intensities")
-        stack.keep(~cone_bad)
-    if len(stack):
+        stack.keep(~cone_bad, carry=("values", "row_scale", "jammed", "noise"))
+    if len(stack.index):
         normalized = stack.values / stack.row_scale[..., None]
         decision = decide_batch(
             normalized, stack.jammed, out.n_y, analyzer.tolerances, analyzer.margin_programs, stack.noise

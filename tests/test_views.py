@@ -102,8 +102,6 @@ def test_friction_replaced_contacts_keep_their_rigid_placement():
 def test_stack_keep_drops_from_every_array_carried():
     stack = ConfigurationStack(5, points=np.arange(15.0).reshape(5, 3), gravity=np.arange(5.0))
     assert stack.rows == slice(None) and len(stack) == 5
-    stack.keep(np.ones(5, dtype=bool))  # nothing dropped: still every row
-    assert stack.rows == slice(None)
     stack.add(velocity=np.arange(10.0).reshape(5, 2))
     stack.keep(np.array([True, False, True, True, False]))
     np.testing.assert_array_equal(stack.index, [0, 2, 3])
@@ -111,9 +109,8 @@ def test_stack_keep_drops_from_every_array_carried():
     np.testing.assert_array_equal(stack.gravity, [0.0, 2.0, 3.0])
     np.testing.assert_array_equal(stack.points[:, 0], [0.0, 6.0, 9.0])
     np.testing.assert_array_equal(stack.velocity[:, 1], [1.0, 5.0, 7.0])
-    stack.release("points")
+    stack.drop([1], carry=("gravity", "velocity"))
     assert not hasattr(stack, "points")
-    stack.drop([1])
     np.testing.assert_array_equal(stack.index, [0, 3])
     np.testing.assert_array_equal(stack.gravity, [0.0, 3.0])
     np.testing.assert_array_equal(stack.velocity[:, 0], [0.0, 6.0])
