@@ -79,8 +79,10 @@ def point_jacobian(model: pin.Model, data: pin.Data, joint: int, point: np.ndarr
     body. Needs ``pin.computeJointJacobians`` to have run on ``data``. The
     universe (joint 0) does not move. Returns shape (3, nv).
     """
-    mask = _support(model, joint)[None]
-    return shifted_jacobians(data.J[None], mask, np.asarray(point, dtype=float)[None, None])[0, 0]
+    if joint == 0:
+        return np.zeros((3, model.nv))
+    world = pin.getJointJacobian(model, data, joint, pin.ReferenceFrame.WORLD)  # data.J on joint's support
+    return shifted_jacobians(world[None], np.ones((1, model.nv)), np.asarray(point, dtype=float)[None, None])[0, 0]
 
 
 def contact_kinematics(
@@ -102,20 +104,18 @@ def support_masks(model: pin.Model, contacts: Sequence[BoundContacts]) -> np.nda
     """
     joints_a = [j for source in contacts for j in source.joint_a]
     joints_b = [j for source in contacts for j in source.joint_b]
-    masks = np.zeros((len(joints_a), model.nv))
-    for k, (ja, jb) in enumerate(zip(joints_a, joints_b)):
-        masks[k] = _support(model, jb) - _support(model, ja)
-    return masks
+    table = _supports(model)
+    return table[joints_b] - table[joints_a]
 
 
-def _support(model: pin.Model, joint: int) -> np.ndarray:
-    mask = np.zeros(model.nv)
-    if joint == 0:
-        return mask
-    for j in model.supports[joint]:
-        if j != 0:
-            mask[model.joints[j].idx_v : model.joints[j].idx_v + model.joints[j].nv] = 1.0
-    return mask
+def _supports(model: pin.Model) -> np.ndarray:
+    """``S_j`` of every joint j, shape (njoints, nv): its parent's columns and its own."""
+    parents, idx_vs, nvs = list(model.parents), list(model.idx_vs), list(model.nvs)
+    table = np.zeros((model.njoints, model.nv))
+    for j in range(1, model.njoints):
+        table[j] = table[parents[j]]
+        table[j, idx_vs[j] : idx_vs[j] + nvs[j]] = 1.0
+    return table
 
 
 def shifted_jacobians(world: np.ndarray, masks: np.ndarray, points: np.ndarray) -> np.ndarray:
