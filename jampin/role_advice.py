@@ -105,12 +105,9 @@ def propose_efforts(
         if joint.nv != 1:
             raise InputError("efforts", f"effort-controlled joint {name!r} has {joint.nv} coordinates; one is supported")
         columns.append(group_one.index(joint.idx_v))
+    start_efforts = analyzer._read.one(tau, Role.EFFORT, "tau")  # group I, read (and checked) as analyze() reads it
     given = dict(tau or {})
-    base = np.zeros(model.nv)
-    for name, value in given.items():
-        joint = model.joints[model.getJointId(name)]
-        base[joint.idx_v : joint.idx_v + joint.nv] = value
-    rows = np.tile(base[group_one], (len(efforts) + 1, 1))
+    rows = np.tile(start_efforts, (len(efforts) + 1, 1))
     rows[np.arange(1, len(efforts) + 1), columns] += 1.0
     q = np.asarray(q, dtype=float)
     batch = analyzer.analyze_batch(np.tile(q, (len(rows), 1)), _stack(v_plan), rows, jammed)

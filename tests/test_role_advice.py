@@ -50,6 +50,17 @@ def test_no_proposal_within_tight_limits(push):
     assert proposal.tau is None and "no efforts with |tau| <= {'panda_finger_joint2': 0.001}" in proposal.reason
 
 
+def test_efforts_are_read_as_analyze_reads_them(push):
+    """tau names are checked against the passive and effort joints, as analyze() checks them."""
+    from jampin import UnknownNameError
+
+    scene, point = push
+    with pytest.raises(UnknownNameError, match="panda_finger_jointX"):
+        propose_efforts(scene.analyzer, point.q, point.v_plan, {"panda_finger_jointX": 0.0}, point.jammed)
+    with pytest.raises(UnknownNameError, match="panda_joint1"):  # position-controlled: not an effort
+        propose_efforts(scene.analyzer, point.q, point.v_plan, {"panda_joint1": 0.0}, point.jammed)
+
+
 def test_planar_peg_moment():
     scene = peg_in_hole(moment=0.0, mu=0.3)
     point = scene.plan(0.2)
