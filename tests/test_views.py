@@ -114,3 +114,16 @@ def test_stack_keep_drops_from_every_array_carried():
     np.testing.assert_array_equal(stack.index, [0, 3])
     np.testing.assert_array_equal(stack.gravity, [0.0, 3.0])
     np.testing.assert_array_equal(stack.velocity[:, 0], [0.0, 6.0])
+
+
+def test_contact_kinematics_raises_what_locate_raises(scenes):
+    """A vertex off its face: the view raises the contact's own error (as locate() does)."""
+    from jampin import ContactError
+
+    analyzer = scenes["explicit"].analyzer
+    q = scenes["explicit"].plan(0.3).q.copy()
+    q[1] = 0.01  # the block lifted off the palm
+    with pytest.raises(ContactError, match="vertex is 0.01 m away from the face"):
+        contact_kinematics(analyzer.model, analyzer.model.createData(), q, analyzer.bound_contacts)
+    with pytest.raises(ContactError, match="vertex is 0.01 m away from the face"):
+        configuration_view(analyzer, q)
