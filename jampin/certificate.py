@@ -31,6 +31,7 @@ from .motzkin import (
     certificate_support,
     nonnegative_certificate,
     refine_certificate,
+    support_certificate,
     vertex_certificate,
     vertex_subsets,
 )
@@ -352,11 +353,14 @@ def _decide_by_lp(
         return _checked_witness(normalized, n_y, witness, tolerances, "lp", status, seconds, x[k])
     certificate = _certificate_from_duals(normalized, n_y, solution.ub_duals)
     residual = certificate_residual(normalized, n_y, certificate)
-    if not residual <= tolerances.certificate_residual:
-        for polished in (refine_certificate(normalized, n_y, certificate), nonnegative_certificate(normalized, n_y)):
-            value = certificate_residual(normalized, n_y, polished)
-            if value < residual:  # keep the best-verified candidate, never a worse one
-                certificate, residual = polished, value
+    polishers = (support_certificate, refine_certificate, lambda n, y, _: nonnegative_certificate(n, y))
+    for polish in polishers:  # cheapest first: NNLS on the dual's support, then on its active set, then all
+        if residual <= tolerances.certificate_residual:
+            break
+        polished = polish(normalized, n_y, certificate)
+        value = certificate_residual(normalized, n_y, polished)
+        if value < residual:  # keep the best-verified candidate, never a worse one
+            certificate, residual = polished, value
     if residual <= tolerances.certificate_residual:
         return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, residual, "lp", status, seconds)
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)

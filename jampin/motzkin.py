@@ -27,6 +27,16 @@ def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) 
     return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
 
 
+def motzkin_system(normalized: np.ndarray, n_y: int) -> np.ndarray:
+    """``G = [N_yᵀ 0; N_zᵀ I; 1ᵀ 0]``, shape (k + 1, m + n_z): certificates are ``G [λ; s] = e_last``, ``λ, s ≥ 0``."""
+    m, k = normalized.shape
+    system = np.zeros((k + 1, m + k - n_y))
+    system[:k, :m] = normalized.T
+    system[n_y:k, m:] = np.eye(k - n_y)
+    system[k, :m] = 1.0
+    return system
+
+
 VERTEX_LIMIT = 600  # systems with at most this many column subsets are enumerated before any LP
 
 
@@ -49,10 +59,7 @@ def vertex_certificate(normalized: np.ndarray, n_y: int, tolerance: float) -> np
     returned. The numpy reference of :func:`jampin.kernel.vertex_certificate`.
     """
     m, k = normalized.shape
-    system = np.zeros((k + 1, m + k - n_y))
-    system[:k, :m] = normalized.T
-    system[n_y:k, m:] = np.eye(k - n_y)
-    system[k, :m] = 1.0
+    system = motzkin_system(normalized, n_y)
     columns = system.shape[1]
     for size in range(1, min(k + 1, columns) + 1):
         for basis in itertools.combinations(range(columns), size):
@@ -123,6 +130,29 @@ def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray
     return refined / total if total > 0 else approximate
 
 
+def support_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray, support: float = 1e-6) -> np.ndarray:
+    """A certificate on the rows where an approximate one lives, by NNLS on that subsystem.
+
+    Rows ``S`` with ``λ_j > support · max λ`` and the columns ``C`` where ``N_S``
+    has a nonzero entry: every other column adds 0 to ``N_Sᵀλ_S``, so a
+    certificate of ``N[S, C]`` (:func:`nonnegative_certificate`), padded with
+    zeros, is one of ``N``. An interior-point dual lies near the relative
+    interior of the optimal face, whose support holds every certificate's, so
+    the subsystem is usually small (10 rows and columns of the 30-contact hand's
+    64 × 58) and its NNLS answer accurate to rounding. The caller re-checks it.
+    """
+    m = len(approximate)
+    if not (np.isfinite(approximate).all() and approximate.max() > 0.0):
+        return np.full(m, np.inf)
+    rows = approximate > support * approximate.max()
+    block = normalized[rows]
+    columns = (block != 0.0).any(axis=0)
+    found = nonnegative_certificate(block[:, columns], int(columns[:n_y].sum()))
+    weights = np.zeros(m)
+    weights[rows] = found
+    return weights
+
+
 def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
     """A Motzkin certificate by nonnegative least squares, if one exists.
 
@@ -135,10 +165,7 @@ def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
     from scipy.optimize import nnls
 
     m, k = normalized.shape
-    system = np.zeros((k + 1, m + k - n_y))
-    system[:k, :m] = normalized.T
-    system[n_y:k, m:] = np.eye(k - n_y)
-    system[k, :m] = 1.0
+    system = motzkin_system(normalized, n_y)
     rhs = np.zeros(k + 1)
     rhs[k] = 1.0
     try:

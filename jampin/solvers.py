@@ -10,12 +10,14 @@ Allegro scene. A problem is
 
 (infinite bounds allowed). It is handed to Clarabel as ``A x + s = b`` with
 the rows ``[A_eq; A_ub; x ≤ upper (finite); −x ≤ −lower (finite)]``, the
-first block in the zero cone, the rest in the nonnegative cone. The ``A_eq``
-and ``A_ub`` blocks are stored dense (explicit zeros kept), so the sparsity
-pattern depends only on the problem's :attr:`LinearProgram.structure`; a
-:class:`SolverCache` keeps one set-up Clarabel solver per structure and later
-problems of the same structure only overwrite values (``solver.update``;
-presolve is off so updates are allowed).
+first block in the zero cone, the rest in the nonnegative cone. Only the
+nonzero entries of the ``A_eq`` and ``A_ub`` blocks are stored (jamming
+matrices are mostly zeros: a 30-contact hand's is 78 % zeros, and storing them
+made Clarabel's factorizations seven times slower), so the sparsity pattern is
+part of the problem's :attr:`LinearProgram.structure`; a :class:`SolverCache`
+keeps one set-up Clarabel solver per structure (the most recent
+:data:`CACHE_SIZE`) and later problems of the same structure only overwrite
+values (``solver.update``; presolve is off so updates are allowed).
 
 Every Clarabel status is mapped to a :class:`Status` explicitly. A status is
 evidence, never a verdict: callers re-check what they use with numpy.
@@ -119,13 +121,14 @@ class LinearProgram:
 
     @property
     def structure(self) -> tuple:
-        """What fixes the Clarabel sparsity pattern: sizes and which bounds are finite."""
+        """What fixes the Clarabel sparsity pattern: sizes, finite bounds, nonzeros of the blocks."""
         return (
             len(self.cost),
             len(self.b_eq),
             len(self.b_ub),
             np.isfinite(self.upper).tobytes(),
             np.isfinite(self.lower).tobytes(),
+            (_dense_block(self) != 0.0).tobytes(),
         )
 
     def violation(self, x: np.ndarray) -> float:
@@ -215,11 +218,15 @@ class Solution:
         return out
 
 
+CACHE_SIZE = 64  # set-up solvers a SolverCache keeps (the least recently used goes first)
+
+
 @dataclass
 class _Setup:
     solver: object
     data: np.ndarray  # CSC values of A, in the pattern the solver was set up with
-    dense: np.ndarray  # positions of the A_eq/A_ub entries in ``data``, column-major
+    dense: np.ndarray  # positions of the nonzero A_eq/A_ub entries in ``data``, column-major
+    take: np.ndarray  # those entries' positions in the column-major ravel of [A_eq; A_ub]
     b: np.ndarray
     q: np.ndarray
     problem: LinearProgram  # the last problem solved (its right-hand sides are in the solver)
@@ -241,14 +248,17 @@ class SolverCache:
         """Solve ``problem``, reusing the solver of its structure when there is one."""
         start = time.perf_counter()
         key = problem.structure
-        setup = self._setups.get(key)
+        setup = self._setups.pop(key, None)
         if setup is None:
             setup = _set_up(problem)
             self._setups[key] = setup
+            if len(self._setups) > CACHE_SIZE:
+                del self._setups[next(iter(self._setups))]
             self.setups += 1
             return _solve(setup, problem, start, reused=False)
+        self._setups[key] = setup  # most recently used last
         data = setup.data
-        data[setup.dense] = _dense_block(problem).T.ravel()
+        data[setup.dense] = _dense_block(problem).T.ravel()[setup.take]
         changes = {"A": data}
         last = setup.problem
         if not (
@@ -299,15 +309,18 @@ def _rhs(problem: LinearProgram) -> np.ndarray:
 
 
 def _set_up(problem: LinearProgram) -> _Setup:
-    """CSC arrays of ``[A_eq; A_ub; I_upper; −I_lower]`` with the dense block fully stored."""
+    """CSC arrays of ``[A_eq; A_ub; I_upper; −I_lower]`` with the blocks' nonzeros stored."""
     n, p, m = len(problem.cost), len(problem.b_eq), len(problem.b_ub)
     has_upper, has_lower = np.isfinite(problem.upper), np.isfinite(problem.lower)
     upper_row = p + m + np.cumsum(has_upper) - 1
     lower_row = p + m + int(has_upper.sum()) + np.cumsum(has_lower) - 1
+    block = _dense_block(problem)
+    nonzero = block.T != 0.0  # (n, p + m), column-major order of the block
     indices, values, indptr, dense = [], [], [0], []
     for j in range(n):
-        dense.append(len(values) + np.arange(p + m))
-        column_rows, column_values = list(range(p + m)), [0.0] * (p + m)
+        stored = np.flatnonzero(nonzero[j])
+        dense.append(len(values) + np.arange(len(stored)))
+        column_rows, column_values = stored.tolist(), [0.0] * len(stored)
         if has_upper[j]:
             column_rows.append(int(upper_row[j]))
             column_values.append(1.0)
@@ -317,9 +330,10 @@ def _set_up(problem: LinearProgram) -> _Setup:
         indices += column_rows
         values += column_values
         indptr.append(len(values))
-    data = np.array(values)
+    data = np.array(values, dtype=float)
     dense = np.concatenate(dense).astype(np.int64) if n else np.zeros(0, dtype=np.int64)
-    data[dense] = _dense_block(problem).T.ravel()
+    take = np.flatnonzero(nonzero.ravel())
+    data[dense] = block.T.ravel()[take]
     rows = p + m + int(has_upper.sum()) + int(has_lower.sum())
     A = sparse.csc_matrix(
         (data, np.array(indices, dtype=np.int64), np.array(indptr, dtype=np.int64)), shape=(rows, n)
@@ -332,7 +346,7 @@ def _set_up(problem: LinearProgram) -> _Setup:
     b = _rhs(problem)
     q = problem.cost.copy()
     solver = clarabel.DefaultSolver(sparse.csc_matrix((n, n)), q, A, b, cones, _settings())
-    return _Setup(solver, A.data, dense, b, q, problem)
+    return _Setup(solver, A.data, dense, take, b, q, problem)
 
 
 def _solve(setup: _Setup, problem: LinearProgram, start: float, reused: bool) -> Solution:
