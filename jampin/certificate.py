@@ -175,6 +175,10 @@ def decide_batch(
 
     A system with a NaN or infinite entry in its rows is ``undetermined``.
     """
+    if normalized.shape[0] == 1 and (noise is None or not noise.any()):
+        decision = _decide_one(normalized, rows, n_y, tolerances)
+        if decision is not None:
+            return decision
     finite = np.isfinite(normalized).all(axis=2) | ~rows
     if not finite.all():  # non-finite entries are never decided: the system is undetermined
         broken = ~finite.all(axis=1)
@@ -243,6 +247,54 @@ def decide_batch(
                 certificate[i] = 0.0
                 certificate[i, rows[i]] = decision.certificate
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
+
+
+def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | None:
+    """:func:`decide_batch` of one small system by its row test or a vertex certificate, or None.
+
+    The same tests, in the same order, with the same numpy re-checks as the
+    stack path, without its stack bookkeeping (~10 µs instead of ~40 µs): the
+    compiled :func:`jampin.kernel.small_certificate` proposes, numpy decides
+    (:func:`row_margins` when a row comes within twice the tolerance, so the
+    kernel's rounding cannot change which test applies;
+    :func:`certificate_residual` of a vertex). None leaves the system to the
+    stack path (a single row, more than ``VERTEX_LIMIT`` subsets, no proof).
+    """
+    every = rows.all()
+    system = normalized[0] if every else normalized[0][rows[0]]
+    height, width = system.shape
+    if height < 2 or vertex_subsets(height, width, n_y) > VERTEX_LIMIT:
+        return None
+    from . import kernel  # numba loads its compiled cache only when a system needs it
+
+    kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
+    if kind == 0:
+        margins = row_margins(system, n_y)
+        best = int(margins.argmin())
+        value = float(margins[best])
+        if not value <= tolerances.certificate_residual:
+            return None
+        method = 0
+        weights = np.zeros(height)
+        weights[best] = 1.0
+    elif kind == 1:
+        value = certificate_residual(system, n_y, weights)
+        if not value <= tolerances.certificate_residual:  # the numpy re-check decides
+            return None
+        method = 3  # METHODS.index("vertices")
+    else:
+        return None
+    floats = np.full((1, 2 + width + normalized.shape[1]), np.nan)
+    floats[0, :2] = 0.0, value
+    if every:
+        floats[0, 2 + width :] = weights
+    else:
+        floats[0, 2 + width :] = 0.0
+        floats[0, 2 + width :][rows[0]] = weights
+    return BatchDecision(
+        np.zeros(1, dtype=int), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
+        np.array([method]), [None],
+    )
 
 
 def _decide_by_vertices(

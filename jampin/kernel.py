@@ -194,6 +194,36 @@ def vertex_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> np.nda
 
 
 @njit(cache=True)
+def small_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> tuple[int, int, float, np.ndarray]:
+    """One system's row test, then :func:`vertex_certificate`: ``(kind, best, value, λ)``.
+
+    ``kind`` 0: row ``best`` has own best value ``value ≤ 2·tolerance`` (the
+    caller's numpy row test decides); 1: no row is that close, and ``λ`` is a
+    vertex certificate (to be re-checked); 2: neither (or a non-finite entry).
+    """
+    m, k = matrix.shape
+    best, value = 0, np.inf
+    for j in range(m):
+        total = 0.0
+        for c in range(k):
+            entry = matrix[j, c]
+            if not np.isfinite(entry):
+                return 2, 0, np.nan, np.empty(0)
+            if c < n_y:
+                total += abs(entry)
+            elif entry > 0.0:
+                total += entry
+        if total < value:
+            best, value = j, total
+    if value <= 2.0 * tolerance:
+        return 0, best, value, np.empty(0)
+    weights = vertex_certificate(matrix, n_y, tolerance)
+    if np.isfinite(weights[0]):
+        return 1, best, value, weights
+    return 2, best, value, weights
+
+
+@njit(cache=True)
 def vertex_certificates(
     normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerance: float, systems: np.ndarray
 ) -> np.ndarray:
