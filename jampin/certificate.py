@@ -18,59 +18,23 @@ problem can get both.
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import solvers
+from .margin_lp import Decision, MarginPrograms, _decide_by_lp, margin_problem, witness_margin
 from .motzkin import (
     VERTEX_LIMIT,
-    _certificate_from_duals,
     certificate_residual,
     certificate_support,
     nonnegative_certificate,
     refine_certificate,
-    support_certificate,
+    support_blocks,
     vertex_certificate,
     vertex_subsets,
 )
-from .solvers import LinearProgram, SolverCache
 from .tolerances import Tolerances
 from .verdict import Verdict
-
-
-@dataclass(frozen=True)
-class Decision:
-    """A verdict on the jamming inequalities and its proof.
-
-    Attributes:
-        verdict: ``possible``, ``impossible`` or ``undetermined``.
-        margin: the jam margin t* (0 when impossible, NaN when undetermined).
-        witness: ``c = [c_y; c_z]`` with ``c_z ≥ 0`` and ``X E_J M c > 0`` (possible only).
-        certificate: ``λ`` over the rows of the *normalized* matrix (impossible only).
-        proof_value: the verified witness margin, or the certificate residual δ.
-        method: ``"rows"`` (exact row test, no LP), ``"vertices"`` (a certificate at a
-            vertex of the Motzkin system, found by enumeration, no LP) or ``"lp"`` (Clarabel).
-        solver_status: Clarabel's status when the LP ran, else None.
-        solve_seconds: time spent in the solver [s].
-    """
-
-    verdict: Verdict
-    margin: float
-    witness: np.ndarray | None
-    certificate: np.ndarray | None
-    proof_value: float
-    method: str
-    solver_status: str | None = None
-    solve_seconds: float = 0.0
-
-
-def witness_margin(normalized: np.ndarray, n_y: int, witness: np.ndarray) -> float:
-    """``min_j (N c)_j`` for a witness in the box with ``c_z ≥ 0``, else ``-inf``."""
-    if np.any(witness[n_y:] < 0.0) or np.any(np.abs(witness) > 1.0):
-        return -np.inf
-    return float(np.min(normalized @ witness))
 
 
 def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
@@ -88,6 +52,7 @@ __all__ = [
     "BatchDecision",
     "Decision",
     "MarginPrograms",
+    "_decide_by_lp",
     "certificate_residual",
     "certificate_support",
     "decide",
@@ -236,6 +201,9 @@ def decide_batch(
         _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
         needs_lp &= verdict == 2
     if needs_lp.any():
+        _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
+        needs_lp &= verdict == 2
+    if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
             decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
             verdict[i] = VERDICT_CODES.index(decision.verdict)
@@ -297,6 +265,50 @@ def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: 
     )
 
 
+def _decide_by_blocks(
+    normalized: np.ndarray,
+    rows: np.ndarray,
+    n_y: int,
+    tolerances: Tolerances,
+    candidates: np.ndarray,
+    verdict: np.ndarray,
+    margin: np.ndarray,
+    certificate: np.ndarray,
+    proof: np.ndarray,
+    method: np.ndarray,
+) -> None:
+    """Vertex certificates of row blocks (:func:`jampin.motzkin.support_blocks`) for larger systems.
+
+    Blocks of one shape are enumerated together (:func:`jampin.kernel.first_vertex_certificate`);
+    the first certificate, shape by shape and in block order, that numpy
+    re-checks on the whole system (:func:`certificate_residual`) decides ``impossible``.
+    """
+    for i in np.flatnonzero(candidates):
+        system = normalized[i][rows[i]]
+        blocks = support_blocks(system, n_y)
+        if not blocks:
+            continue
+        from . import kernel  # numba loads its compiled cache only when a system needs it
+
+        for block_rows, columns, free in blocks:
+            stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])
+            index = 0
+            while index >= 0 and verdict[i] != 0:
+                index, found = kernel.first_vertex_certificate(stack, free, tolerances.certificate_residual, index)
+                if index < 0:
+                    break
+                weights = np.zeros(len(system))
+                weights[block_rows[index]] = found
+                residual = certificate_residual(system, n_y, weights)
+                if residual <= tolerances.certificate_residual:  # the numpy re-check decides
+                    verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
+                    certificate[i] = 0.0
+                    certificate[i, rows[i]] = weights
+                index += 1
+            if verdict[i] == 0:
+                break
+
+
 def _decide_by_vertices(
     normalized: np.ndarray,
     rows: np.ndarray,
@@ -338,82 +350,3 @@ def _decide_by_vertices(
         if residual <= tolerances.certificate_residual:  # the numpy re-check decides
             verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
             certificate[i] = weights
-
-
-def _checked_witness(
-    normalized: np.ndarray,
-    n_y: int,
-    witness: np.ndarray,
-    tolerances: Tolerances,
-    method: str,
-    status: str | None,
-    seconds: float,
-    claimed: float,
-) -> Decision:
-    value = witness_margin(normalized, n_y, witness)
-    if value >= tolerances.witness_margin:
-        return Decision(Verdict.POSSIBLE, value, witness, None, value, method, status, seconds)
-    return Decision(Verdict.UNDETERMINED, np.nan, None, None, claimed, method, status, seconds)
-
-
-@functools.lru_cache(maxsize=256)
-def _margin_constants(m: int, k: int, n_y: int) -> tuple[np.ndarray, ...]:
-    """Cost, right-hand side and bounds of the margin LP (read-only, shared by identity)."""
-    cost = np.zeros(k + 1)
-    cost[k] = -1.0
-    lower = np.concatenate([-np.ones(n_y), np.zeros(k - n_y), [-np.inf]])
-    upper = np.concatenate([np.ones(k), [np.inf]])
-    empty = np.zeros((0, k + 1))
-    arrays = (cost, np.zeros(m), empty, np.zeros(0), lower, upper)
-    for array in arrays:
-        array.flags.writeable = False
-    return arrays
-
-
-def margin_problem(normalized: np.ndarray, n_y: int) -> LinearProgram:
-    """The margin LP: variables ``[c, t]``, minimize ``−t``.
-
-    ``t − N c ≤ 0`` (the rows, whose duals are the certificate), ``−1 ≤ c_y ≤ 1``,
-    ``0 ≤ c_z ≤ 1``, ``t`` free. ``normalized`` is N, shape (m, k).
-    """
-    m, k = normalized.shape
-    cost, b_ub, a_eq, b_eq, lower, upper = _margin_constants(m, k, n_y)
-    a_ub = np.empty((m, k + 1))
-    np.negative(normalized, out=a_ub[:, :k])
-    a_ub[:, k] = 1.0
-    return LinearProgram(cost, a_ub, b_ub, a_eq, b_eq, lower, upper)
-
-
-class MarginPrograms(SolverCache):
-    """The analyzer's Clarabel setups of the margin LP, one per shape (a :class:`SolverCache`)."""
-
-
-def _decide_by_lp(
-    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: SolverCache | None = None
-) -> Decision:
-    """The margin LP (Clarabel), its witness or certificate re-checked here by numpy."""
-    m, k = normalized.shape
-    solution = solvers.solve(margin_problem(normalized, n_y), programs)
-    seconds = solution.setup_seconds + solution.solve_seconds
-    status = solution.raw_status
-    x = solution.x
-    if x.shape != (k + 1,) or not np.isfinite(x).all():
-        return Decision(Verdict.UNDETERMINED, np.nan, None, None, np.inf, "lp", status, seconds)
-    witness = np.clip(x[:k], -1.0, 1.0)
-    witness[n_y:] = np.maximum(witness[n_y:], 0.0)
-    if witness_margin(normalized, n_y, witness) >= tolerances.witness_margin:
-        return _checked_witness(normalized, n_y, witness, tolerances, "lp", status, seconds, x[k])
-    certificate = _certificate_from_duals(normalized, n_y, solution.ub_duals)
-    residual = certificate_residual(normalized, n_y, certificate)
-    polishers = (support_certificate, refine_certificate, lambda n, y, _: nonnegative_certificate(n, y))
-    for polish in polishers:  # cheapest first: NNLS on the dual's support, then on its active set, then all
-        if residual <= tolerances.certificate_residual:
-            break
-        polished = polish(normalized, n_y, certificate)
-        value = certificate_residual(normalized, n_y, polished)
-        if value < residual:  # keep the best-verified candidate, never a worse one
-            certificate, residual = polished, value
-    if residual <= tolerances.certificate_residual:
-        return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, residual, "lp", status, seconds)
-    return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)
-

@@ -224,6 +224,19 @@ def small_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> tuple[i
 
 
 @njit(cache=True)
+def first_vertex_certificate(stack: np.ndarray, n_y: int, tolerance: float, start: int) -> tuple[int, np.ndarray]:
+    """The first system of ``stack`` (G, h, w) from ``start`` on with a vertex certificate.
+
+    Returns ``(index, λ (h,))``, or ``(-1, NaN)`` when none of them has one.
+    """
+    for index in range(start, stack.shape[0]):
+        weights = vertex_certificate(stack[index], n_y, tolerance)
+        if np.isfinite(weights[0]):
+            return index, weights
+    return -1, np.full(stack.shape[1], np.nan)
+
+
+@njit(cache=True)
 def vertex_certificates(
     normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerance: float, systems: np.ndarray
 ) -> np.ndarray:

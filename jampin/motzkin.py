@@ -47,6 +47,48 @@ def vertex_subsets(m: int, k: int, n_y: int) -> int:
     return sum(math.comb(columns, size) for size in range(1, min(k + 1, columns) + 1))
 
 
+def support_blocks(normalized: np.ndarray, n_y: int) -> list[tuple[np.ndarray, np.ndarray, int]]:
+    """Blocks of rows with one nonzero pattern, small enough to enumerate, by shape.
+
+    A certificate of a block's subsystem ``N[rows, columns]`` (the other columns
+    are zero on those rows), padded with zeros, is a certificate of ``N``, and a
+    vertex of the block's Motzkin polytope is a vertex of ``N``'s: the points of
+    ``N``'s polytope with ``λ`` zero off the block are exactly the block's.
+    Kept: blocks of at least two rows (one row is the row test), fewer than
+    all, whose enumeration has at most ``VERTEX_LIMIT`` subsets. Jammed joints
+    of one finger that only its own contacts load form such blocks.
+
+    Returns, per shape, ``(rows (G, h), columns (G, w), free)``: the row and
+    column indices of its G blocks (sorted, blocks in the order of their first
+    row) and the number of free columns of each.
+    """
+    m = len(normalized)
+    support = normalized != 0.0
+    packed = np.ascontiguousarray(np.packbits(support, axis=1))
+    keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
+    _, first, label, counts = np.unique(keys, return_index=True, return_inverse=True, return_counts=True)
+    groups = np.flatnonzero((counts >= 2) & (counts < m))
+    if not len(groups):
+        return []
+    groups = groups[np.argsort(first[groups])]
+    order = np.argsort(label, kind="stable")
+    starts = np.cumsum(counts) - counts
+    pattern = support[first[groups]]
+    widths, frees = pattern.sum(axis=1), pattern[:, :n_y].sum(axis=1)
+    shapes = {}
+    for index, key in enumerate(zip(counts[groups].tolist(), widths.tolist(), frees.tolist())):
+        shapes.setdefault(key, []).append(index)
+    blocks = []
+    for (height, width, free), members in shapes.items():
+        if vertex_subsets(height, width, free) > VERTEX_LIMIT:
+            continue
+        chosen = groups[members]
+        rows = order[starts[chosen][:, None] + np.arange(height)]
+        columns = np.nonzero(pattern[members])[1].reshape(len(members), width)
+        blocks.append((rows, columns, free))
+    return blocks
+
+
 def vertex_certificate(normalized: np.ndarray, n_y: int, tolerance: float) -> np.ndarray:
     """A Motzkin certificate at a vertex of its polytope, or NaN (m,) if none is found.
 
