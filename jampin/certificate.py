@@ -140,10 +140,12 @@ def decide_batch(
 
     A system with a NaN or infinite entry in its rows is ``undetermined``.
     """
+    enumerated = False  # whether the batch-of-one path already enumerated the vertices
     if normalized.shape[0] == 1 and (noise is None or not noise.any()):
         decision = _decide_one(normalized, rows, n_y, tolerances)
-        if decision is not None:
+        if isinstance(decision, BatchDecision):
             return decision
+        enumerated = decision
     finite = np.isfinite(normalized).all(axis=2) | ~rows
     if not finite.all():  # non-finite entries are never decided: the system is undetermined
         broken = ~finite.all(axis=1)
@@ -197,7 +199,7 @@ def decide_batch(
         witness[possible] = trial[possible]
     status: list = [None] * count
     needs_lp = ~impossible & ~single & rows.any(axis=1)
-    if needs_lp.any():
+    if needs_lp.any() and not enumerated:
         _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
         needs_lp &= verdict == 2
     if needs_lp.any():
@@ -217,22 +219,23 @@ def decide_batch(
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
 
 
-def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | None:
-    """:func:`decide_batch` of one small system by its row test or a vertex certificate, or None.
+def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
+    """:func:`decide_batch` of one small system by its row test or a vertex certificate.
 
     The same tests, in the same order, with the same numpy re-checks as the
     stack path, without its stack bookkeeping (~10 µs instead of ~40 µs): the
     compiled :func:`jampin.kernel.small_certificate` proposes, numpy decides
     (:func:`row_margins` when a row comes within twice the tolerance, so the
     kernel's rounding cannot change which test applies;
-    :func:`certificate_residual` of a vertex). None leaves the system to the
-    stack path (a single row, more than ``VERTEX_LIMIT`` subsets, no proof).
+    :func:`certificate_residual` of a vertex). Otherwise it leaves the system
+    to the stack path (a single row, more than ``VERTEX_LIMIT`` subsets, no
+    proof) and returns whether the vertices were already enumerated there.
     """
     every = rows.all()
     system = normalized[0] if every else normalized[0][rows[0]]
     height, width = system.shape
     if height < 2 or vertex_subsets(height, width, n_y) > VERTEX_LIMIT:
-        return None
+        return False
     from . import kernel  # numba loads its compiled cache only when a system needs it
 
     kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
@@ -241,17 +244,17 @@ def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: 
         best = int(margins.argmin())
         value = float(margins[best])
         if not value <= tolerances.certificate_residual:
-            return None
+            return False
         method = 0
         weights = np.zeros(height)
         weights[best] = 1.0
     elif kind == 1:
         value = certificate_residual(system, n_y, weights)
         if not value <= tolerances.certificate_residual:  # the numpy re-check decides
-            return None
+            return True
         method = 3  # METHODS.index("vertices")
     else:
-        return None
+        return kind == 2
     floats = np.full((1, 2 + width + normalized.shape[1]), np.nan)
     floats[0, :2] = 0.0, value
     if every:
@@ -285,10 +288,13 @@ def _decide_by_blocks(
     """
     for i in np.flatnonzero(candidates):
         system = normalized[i][rows[i]]
+        from . import kernel  # numba loads its compiled cache only when a system needs it
+
+        if kernel.residual_floor(system, n_y) > 2.0 * tolerances.certificate_residual:
+            continue  # no λ can pass the check (docs/theory.md §5, "Presolve")
         blocks = support_blocks(system, n_y)
         if not blocks:
             continue
-        from . import kernel  # numba loads its compiled cache only when a system needs it
 
         for block_rows, columns, free in blocks:
             stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])

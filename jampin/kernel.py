@@ -162,6 +162,35 @@ def _basic_solution(system: np.ndarray, basis: np.ndarray, m: int) -> np.ndarray
 
 
 @njit(cache=True)
+def residual_floor(matrix: np.ndarray, n_y: int) -> float:
+    """``min_j d_j``, with ``d`` the offset of the one-signed columns: a lower bound on every δ(λ).
+
+    The one-signed columns of :mod:`jampin.presolve` add ``λᵀ N_c f_c`` to
+    ``δ(λ)`` for every ``λ ≥ 0`` and the other columns add ``≥ 0``, so
+    ``δ(λ) ≥ λᵀd ≥ min_j d_j`` on the simplex (docs/theory.md §5, "Presolve").
+    """
+    m, k = matrix.shape
+    offset = np.zeros(m)
+    for c in range(k):
+        low, high = np.inf, -np.inf
+        for j in range(m):
+            low = min(low, matrix[j, c])
+            high = max(high, matrix[j, c])
+        sign = 0.0
+        if low >= 0.0:
+            sign = 1.0
+        elif high <= 0.0 and c < n_y:
+            sign = -1.0
+        if sign != 0.0:
+            for j in range(m):
+                offset[j] += sign * matrix[j, c]
+    floor = np.inf
+    for j in range(m):
+        floor = min(floor, offset[j])
+    return floor
+
+
+@njit(cache=True)
 def vertex_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> np.ndarray:
     """A Motzkin certificate at a vertex of its polytope, or NaN (m,) if none is found.
 
@@ -171,8 +200,12 @@ def vertex_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> np.nda
     N_yᵀλ = 0, N_zᵀλ ≤ 0}`` is bounded, so if it is not empty it has a vertex,
     which is the basic solution of its support: the enumeration is complete in
     exact arithmetic (a miss in floating point leaves the decision to the LP).
+    Nothing is enumerated when :func:`residual_floor` exceeds twice the
+    tolerance: then no λ can pass the check.
     """
     m, k = matrix.shape
+    if residual_floor(matrix, n_y) > 2.0 * tolerance:
+        return np.full(m, np.nan)
     system = _motzkin_system(matrix, n_y)
     columns = system.shape[1]
     for size in range(1, min(k + 1, columns) + 1):
@@ -199,7 +232,8 @@ def small_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> tuple[i
 
     ``kind`` 0: row ``best`` has own best value ``value ≤ 2·tolerance`` (the
     caller's numpy row test decides); 1: no row is that close, and ``λ`` is a
-    vertex certificate (to be re-checked); 2: neither (or a non-finite entry).
+    vertex certificate (to be re-checked); 2: neither (the enumeration ran, or
+    :func:`residual_floor` showed that no certificate can pass); 3: a non-finite entry.
     """
     m, k = matrix.shape
     best, value = 0, np.inf
@@ -208,7 +242,7 @@ def small_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> tuple[i
         for c in range(k):
             entry = matrix[j, c]
             if not np.isfinite(entry):
-                return 2, 0, np.nan, np.empty(0)
+                return 3, 0, np.nan, np.empty(0)
             if c < n_y:
                 total += abs(entry)
             elif entry > 0.0:

@@ -22,7 +22,7 @@ from .motzkin import (
     refine_certificate,
     support_certificate,
 )
-from .presolve import presolve
+from .presolve import Presolved, presolve
 from .solvers import LinearProgram, SolverCache
 from .tolerances import Tolerances
 from .verdict import Verdict
@@ -120,7 +120,7 @@ def _decide_by_lp(
         matrix, free, offset = normalized, n_y, None
     else:
         matrix, free, offset = reduced.matrix, reduced.n_y, reduced.offset
-    if matrix.size == 0:  # every row constant: t* = D, at the fixed values
+    if reduced is not None and (matrix.size == 0 or reduced.constant <= tolerances.certificate_residual):
         return _without_lp(normalized, n_y, reduced, tolerances)
     solution = solvers.solve(margin_problem(matrix, free, offset), programs)
     seconds = solution.setup_seconds + solution.solve_seconds
@@ -152,13 +152,19 @@ def _decide_by_lp(
     return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)
 
 
-def _without_lp(normalized: np.ndarray, n_y: int, reduced, tolerances: Tolerances) -> Decision:
-    """Every row constant after the presolve: the fixed values are optimal, t* = D (no solver)."""
-    value = witness_margin(normalized, n_y, reduced.fixed)
+def _without_lp(normalized: np.ndarray, n_y: int, reduced: Presolved, tolerances: Tolerances) -> Decision:
+    """No solver needed: every row is constant (t* = D at the fixed values), or a constant row is 0.
+
+    A constant row's value ``d_j`` is its own best value, so ``d_j ≤
+    certificate_residual`` makes ``e_j`` a certificate (the row test).
+    """
+    value = witness_margin(normalized, n_y, reduced.fixed) if len(reduced.rows) == 0 else -np.inf
     if value >= tolerances.witness_margin:
         return Decision(Verdict.POSSIBLE, value, reduced.fixed, None, value, "lp", None, 0.0)
+    offset = normalized @ reduced.fixed
+    offset[reduced.rows] = np.inf
     weights = np.zeros(len(normalized))
-    weights[int(np.argmin(normalized @ reduced.fixed))] = 1.0  # the least row, e_j
+    weights[int(np.argmin(offset))] = 1.0  # the least constant row, e_j
     residual = certificate_residual(normalized, n_y, weights)
     if residual <= tolerances.certificate_residual:
         return Decision(Verdict.IMPOSSIBLE, 0.0, None, weights, residual, "lp", None, 0.0)

@@ -64,10 +64,12 @@ def support_blocks(normalized: np.ndarray, n_y: int) -> list[tuple[np.ndarray, n
     """
     m = len(normalized)
     support = normalized != 0.0
+    if support.all():  # one pattern, all rows: no block
+        return []
     packed = np.ascontiguousarray(np.packbits(support, axis=1))
     keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
     _, first, label, counts = np.unique(keys, return_index=True, return_inverse=True, return_counts=True)
-    groups = np.flatnonzero((counts >= 2) & (counts < m))
+    groups = np.flatnonzero((counts >= 2) & (counts < m) & support[first].any(axis=1))
     if not len(groups):
         return []
     groups = groups[np.argsort(first[groups])]

@@ -72,14 +72,16 @@ class Presolved:
 
 def presolve(normalized: np.ndarray, n_y: int) -> Presolved | None:
     """The reduced margin LP of ``normalized`` (m, k), or None when neither rule applies."""
+    if normalized.size == 0:
+        return None
     low, high = normalized.min(axis=0), normalized.max(axis=0)
-    fixed = np.zeros(normalized.shape[1])
-    fixed[:n_y] = np.where(low >= 0.0, 1.0, -1.0)[:n_y]
-    fixed[n_y:] = high[n_y:] > 0.0  # a z-column ≥ 0 at 1, ≤ 0 at 0
-    fixed[(low == 0.0) & (high == 0.0)] = 0.0
     free = (low < 0.0) & (high > 0.0)  # a column with both signs stays
     if free.all() or not (np.isfinite(low).all() and np.isfinite(high).all()):
         return None
+    fixed = np.zeros(normalized.shape[1])
+    fixed[:n_y] = np.where(low[:n_y] >= 0.0, 1.0, -1.0)
+    fixed[n_y:] = high[n_y:] > 0.0  # a z-column ≥ 0 at 1, ≤ 0 at 0
+    fixed[(low == 0.0) & (high == 0.0)] = 0.0
     columns = np.flatnonzero(free)
     fixed[columns] = 0.0
     kept = normalized[:, columns]

@@ -162,3 +162,11 @@ def test_a_batch_of_one_decides_like_the_stack(seed):
             np.testing.assert_allclose(getattr(one, field)[0], getattr(two, field)[0], rtol=0, atol=1e-9)
         paths.add(METHODS[int(one.method[0])])
     assert {"rows", "vertices", "lp"} <= paths
+
+
+def test_a_constant_row_at_zero_is_a_certificate_without_a_solver():
+    # row 1 is constant (its only entry is in a z-column ≤ 0, fixed at 0) with value 0
+    matrix = normalized(np.array([[1.0, -1.0, -0.5], [0.0, 0.0, -1.0], [-1.0, 1.0, 0.0]]))
+    decision = _decide_by_lp(matrix, 2, TOLERANCES)
+    assert decision.verdict is Verdict.IMPOSSIBLE and decision.solver_status is None
+    np.testing.assert_array_equal(decision.certificate, [0.0, 1.0, 0.0])
