@@ -198,12 +198,13 @@ def decide_batch(
         verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
         witness[possible] = trial[possible]
     status: list = [None] * count
+    out = BatchDecision(verdict, margin, witness, certificate, proof, method, status)
     needs_lp = ~impossible & ~single & rows.any(axis=1)
     if needs_lp.any() and not enumerated:
-        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
+        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, out)
         needs_lp &= verdict == 2
     if needs_lp.any():
-        _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
+        _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, out)
         needs_lp &= verdict == 2
     if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
@@ -269,16 +270,8 @@ def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: 
 
 
 def _decide_by_blocks(
-    normalized: np.ndarray,
-    rows: np.ndarray,
-    n_y: int,
-    tolerances: Tolerances,
-    candidates: np.ndarray,
-    verdict: np.ndarray,
-    margin: np.ndarray,
-    certificate: np.ndarray,
-    proof: np.ndarray,
-    method: np.ndarray,
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
+    out: BatchDecision,
 ) -> None:
     """Vertex certificates of row blocks (:func:`jampin.motzkin.support_blocks`) for larger systems.
 
@@ -299,33 +292,21 @@ def _decide_by_blocks(
         for block_rows, columns, free in blocks:
             stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])
             index = 0
-            while index >= 0 and verdict[i] != 0:
+            while index >= 0 and out.verdict[i] != 0:
                 index, found = kernel.first_vertex_certificate(stack, free, tolerances.certificate_residual, index)
                 if index < 0:
                     break
-                weights = np.zeros(len(system))
-                weights[block_rows[index]] = found
-                residual = certificate_residual(system, n_y, weights)
-                if residual <= tolerances.certificate_residual:  # the numpy re-check decides
-                    verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
-                    certificate[i] = 0.0
-                    certificate[i, rows[i]] = weights
+                weights = np.zeros(len(normalized[i]))
+                weights[np.flatnonzero(rows[i])[block_rows[index]]] = found
+                _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
                 index += 1
-            if verdict[i] == 0:
+            if out.verdict[i] == 0:
                 break
 
 
 def _decide_by_vertices(
-    normalized: np.ndarray,
-    rows: np.ndarray,
-    n_y: int,
-    tolerances: Tolerances,
-    candidates: np.ndarray,
-    verdict: np.ndarray,
-    margin: np.ndarray,
-    certificate: np.ndarray,
-    proof: np.ndarray,
-    method: np.ndarray,
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
+    out: BatchDecision,
 ) -> None:
     """Certificates at vertices (:func:`jampin.kernel.vertex_certificates`) for small systems.
 
@@ -350,9 +331,18 @@ def _decide_by_vertices(
         systems,
     )
     for weights, i in zip(found, small):
-        if not np.isfinite(weights).all():
-            continue
-        residual = certificate_residual(normalized[i][rows[i]], n_y, weights[rows[i]])
-        if residual <= tolerances.certificate_residual:  # the numpy re-check decides
-            verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
-            certificate[i] = weights
+        if np.isfinite(weights).all():
+            _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
+
+
+def _record_vertex(
+    out: BatchDecision, i: int, system: np.ndarray, rows: np.ndarray, n_y: int, weights: np.ndarray,
+    tolerances: Tolerances,
+) -> None:
+    """Write ``impossible`` with the vertex certificate ``weights`` (over all r rows) into system i
+    of ``out`` if numpy's re-check on the system's rows passes."""
+    residual = certificate_residual(system, n_y, weights[rows])
+    if residual <= tolerances.certificate_residual:  # the numpy re-check decides
+        out.verdict[i], out.margin[i], out.proof_value[i] = 0, 0.0, residual
+        out.method[i] = METHODS.index("vertices")
+        out.certificate[i] = weights

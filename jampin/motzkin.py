@@ -20,11 +20,12 @@ import numpy as np
 
 def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
-    total = float(weights.sum())  # NaN or inf in λ ≥ 0 makes the sum non-finite
-    if not (math.isfinite(total) and abs(total - 1.0) <= 1e-12 and weights.min() >= 0.0):
+    # ufunc reductions called directly: the same sums as ``.sum()``/``.min()``, without their wrappers
+    total = np.add.reduce(weights)  # NaN or inf in λ makes the test below fail
+    if not (abs(total - 1.0) <= 1e-12 and np.minimum.reduce(weights) >= 0.0):
         return np.inf
     combination = normalized.T @ weights
-    return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
+    return float(np.add.reduce(np.abs(combination[:n_y])) + np.add.reduce(np.maximum(combination[n_y:], 0.0)))
 
 
 def motzkin_system(normalized: np.ndarray, n_y: int) -> np.ndarray:
