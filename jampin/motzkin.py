@@ -67,15 +67,23 @@ def support_blocks(normalized: np.ndarray, n_y: int) -> list[tuple[np.ndarray, n
     support = normalized != 0.0
     if support.all():  # one pattern, all rows: no block
         return []
-    packed = np.ascontiguousarray(np.packbits(support, axis=1))
-    keys = packed.view(np.dtype((np.void, packed.shape[1]))).ravel()
-    _, first, label, counts = np.unique(keys, return_index=True, return_inverse=True, return_counts=True)
+    packed = np.packbits(support, axis=1)  # the pattern as 64-bit words, to sort rows by it
+    words = np.zeros((m, -(-packed.shape[1] // 8) * 8), dtype=np.uint8)
+    words[:, : packed.shape[1]] = packed
+    words = words.view(np.uint64)
+    order = np.argsort(words[:, 0], kind="stable") if words.shape[1] == 1 else np.lexsort(words.T[::-1])
+    ordered = words[order]
+    change = np.ones(m, dtype=bool)  # where a new pattern starts in the sorted rows
+    np.any(ordered[1:] != ordered[:-1], axis=1, out=change[1:])
+    starts = np.flatnonzero(change)
+    counts = np.empty(len(starts), dtype=np.int64)
+    counts[:-1] = starts[1:] - starts[:-1]
+    counts[-1] = m - starts[-1]
+    first = order[starts]  # the stable sort puts each pattern's first row first
     groups = np.flatnonzero((counts >= 2) & (counts < m) & support[first].any(axis=1))
     if not len(groups):
         return []
     groups = groups[np.argsort(first[groups])]
-    order = np.argsort(label, kind="stable")
-    starts = np.cumsum(counts) - counts
     pattern = support[first[groups]]
     widths, frees = pattern.sum(axis=1), pattern[:, :n_y].sum(axis=1)
     shapes = {}
