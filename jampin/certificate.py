@@ -18,6 +18,7 @@ problem can get both.
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,7 +143,7 @@ def decide_batch(
     """
     enumerated = False  # whether the batch-of-one path already enumerated the vertices
     if normalized.shape[0] == 1 and (noise is None or not noise.any()):
-        decision = _decide_one(normalized, rows, n_y, tolerances)
+        decision = _decide_one(normalized, rows, n_y, tolerances, "jampin.kernel" in sys.modules)
         if isinstance(decision, BatchDecision):
             return decision
         enumerated = decision
@@ -220,26 +221,37 @@ def decide_batch(
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
 
 
-def _decide_one(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
+def _decide_one(
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, compiled: bool
+) -> BatchDecision | bool:
     """:func:`decide_batch` of one small system by its row test or a vertex certificate.
 
-    The same tests, in the same order, with the same numpy re-checks as the
-    stack path, without its stack bookkeeping (~10 µs instead of ~40 µs): the
-    compiled :func:`jampin.kernel.small_certificate` proposes, numpy decides
-    (:func:`row_margins` when a row comes within twice the tolerance, so the
-    kernel's rounding cannot change which test applies;
-    :func:`certificate_residual` of a vertex). Otherwise it leaves the system
-    to the stack path (a single row, more than ``VERTEX_LIMIT`` subsets, no
-    proof) and returns whether the vertices were already enumerated there.
+    The same tests, in the same order, with the same numpy checks as the stack
+    path, without its stack bookkeeping (~15 µs instead of ~40 µs). With
+    ``compiled`` (numba already loaded), :func:`jampin.kernel.small_certificate`
+    proposes the row test's outcome and the vertex certificate in one call;
+    otherwise the numpy row test runs first, so analyses that it decides never
+    load numba. Numpy decides either way: :func:`row_margins` whenever a row
+    comes within twice the tolerance (so the kernel's rounding cannot change
+    which test applies), :func:`certificate_residual` of a vertex. Otherwise it
+    leaves the system to the stack path (a single row, more than
+    ``VERTEX_LIMIT`` subsets, no proof) and returns whether the vertices were
+    already enumerated.
     """
     every = rows.all()
     system = normalized[0] if every else normalized[0][rows[0]]
     height, width = system.shape
     if height < 2 or vertex_subsets(height, width, n_y) > VERTEX_LIMIT:
         return False
-    from . import kernel  # numba loads its compiled cache only when a system needs it
+    kind = 0
+    if not compiled:
+        if not np.isfinite(system).all():
+            return False
+        compiled = float(row_margins(system, n_y).min()) > tolerances.certificate_residual
+    if compiled:
+        from . import kernel  # numba loads its compiled cache only when a system needs it
 
-    kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
+        kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
     if kind == 0:
         margins = row_margins(system, n_y)
         best = int(margins.argmin())

@@ -170,3 +170,27 @@ def test_a_constant_row_at_zero_is_a_certificate_without_a_solver():
     decision = _decide_by_lp(matrix, 2, TOLERANCES)
     assert decision.verdict is Verdict.IMPOSSIBLE and decision.solver_status is None
     np.testing.assert_array_equal(decision.certificate, [0.0, 1.0, 0.0])
+
+
+@pytest.mark.parametrize("compiled", [False, True])
+def test_the_batch_of_one_path_with_and_without_numba_loaded(compiled):
+    """Both orders of the batch-of-one path (numpy row test first, or the compiled proposal) decide alike."""
+    from jampin.certificate import _decide_one
+
+    rng = np.random.default_rng(5)
+    decided = set()
+    for _ in range(120):
+        m, n_y, n_z = int(rng.integers(2, 5)), int(rng.integers(0, 2)), int(rng.integers(1, 3))
+        matrix = normalized(rng.normal(size=(m, n_y + n_z)) - rng.uniform(0, 1.5))
+        if rng.random() < 0.1:
+            matrix[0, 0] = rng.choice([np.inf, np.nan])
+        rows = np.ones((1, m), dtype=bool)
+        one = _decide_one(matrix[None], rows, n_y, TOLERANCES, compiled)
+        stack = decide_batch(np.stack([matrix, matrix]), np.vstack([rows, rows]), n_y, TOLERANCES)
+        if isinstance(one, bool):
+            assert stack.verdict[0] != 0 or stack.method[0] == METHODS.index("lp")
+            continue
+        for field in ("verdict", "margin", "certificate", "proof_value", "method"):
+            np.testing.assert_array_equal(getattr(one, field)[0], getattr(stack, field)[0])
+        decided.add(METHODS[int(one.method[0])])
+    assert decided == {"rows", "vertices"}
