@@ -34,6 +34,7 @@ from .motzkin import (
     vertex_certificate,
     vertex_subsets,
 )
+from .presolve import residual_floor
 from .tolerances import Tolerances
 from .verdict import Verdict
 
@@ -143,7 +144,7 @@ def decide_batch(
     """
     enumerated = False  # whether the batch-of-one path already enumerated the vertices
     if normalized.shape[0] == 1 and (noise is None or not noise.any()):
-        decision = _decide_one(normalized, rows, n_y, tolerances, "jampin.kernel" in sys.modules)
+        decision = _decide_one(normalized, rows, n_y, tolerances, f"{__package__}.kernel" in sys.modules)
         if isinstance(decision, BatchDecision):
             return decision
         enumerated = decision
@@ -293,13 +294,12 @@ def _decide_by_blocks(
     """
     for i in np.flatnonzero(candidates):
         system = normalized[i][rows[i]]
-        from . import kernel  # numba loads its compiled cache only when a system needs it
-
-        if kernel.residual_floor(system, n_y) > 2.0 * tolerances.certificate_residual:
+        if residual_floor(system, n_y) > 2.0 * tolerances.certificate_residual:
             continue  # no λ can pass the check (docs/theory.md §5, "Presolve")
         blocks = support_blocks(system, n_y)
         if not blocks:
             continue
+        from . import kernel  # numba loads its compiled cache only when a system needs it
 
         for block_rows, columns, free in blocks:
             stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])

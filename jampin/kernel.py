@@ -168,6 +168,7 @@ def residual_floor(matrix: np.ndarray, n_y: int) -> float:
     The one-signed columns of :mod:`jampin.presolve` add ``λᵀ N_c f_c`` to
     ``δ(λ)`` for every ``λ ≥ 0`` and the other columns add ``≥ 0``, so
     ``δ(λ) ≥ λᵀd ≥ min_j d_j`` on the simplex (docs/theory.md §5, "Presolve").
+    The compiled form of :func:`jampin.presolve.residual_floor`.
     """
     m, k = matrix.shape
     offset = np.zeros(m)

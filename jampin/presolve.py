@@ -70,8 +70,11 @@ class Presolved:
         return full
 
 
-def presolve(normalized: np.ndarray, n_y: int) -> Presolved | None:
-    """The reduced margin LP of ``normalized`` (m, k), or None when neither rule applies."""
+def fixed_values(normalized: np.ndarray, n_y: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """Rule 1's values ``f`` (k,) (0 at the kept columns) and the kept columns (bool, k), or None.
+
+    None when no column is one-signed, or an entry is not finite.
+    """
     if normalized.size == 0:
         return None
     low, high = normalized.min(axis=0), normalized.max(axis=0)
@@ -81,9 +84,27 @@ def presolve(normalized: np.ndarray, n_y: int) -> Presolved | None:
     fixed = np.zeros(normalized.shape[1])
     fixed[:n_y] = np.where(low[:n_y] >= 0.0, 1.0, -1.0)
     fixed[n_y:] = high[n_y:] > 0.0  # a z-column ≥ 0 at 1, ≤ 0 at 0
-    fixed[(low == 0.0) & (high == 0.0)] = 0.0
+    fixed[free | ((low == 0.0) & (high == 0.0))] = 0.0
+    return fixed, free
+
+
+def residual_floor(normalized: np.ndarray, n_y: int) -> float:
+    """``min_j d_j``: no certificate λ has a residual below it (0 when no column is one-signed).
+
+    Rule 1 makes ``δ(λ) = δ'(λ) + λᵀd ≥ λᵀd ≥ min_j d_j`` on the simplex. The
+    numpy reference of :func:`jampin.kernel.residual_floor`.
+    """
+    found = fixed_values(normalized, n_y)
+    return 0.0 if found is None else float((normalized @ found[0]).min())
+
+
+def presolve(normalized: np.ndarray, n_y: int) -> Presolved | None:
+    """The reduced margin LP of ``normalized`` (m, k), or None when neither rule applies."""
+    found = fixed_values(normalized, n_y)
+    if found is None:
+        return None
+    fixed, free = found
     columns = np.flatnonzero(free)
-    fixed[columns] = 0.0
     kept = normalized[:, columns]
     offset = normalized @ fixed
     varying = (kept != 0.0).any(axis=1)

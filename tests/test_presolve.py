@@ -194,3 +194,21 @@ def test_the_batch_of_one_path_with_and_without_numba_loaded(compiled):
             np.testing.assert_array_equal(getattr(one, field)[0], getattr(stack, field)[0])
         decided.add(METHODS[int(one.method[0])])
     assert decided == {"rows", "vertices"}
+
+
+def test_residual_floor_bounds_every_certificate_and_the_kernel_agrees():
+    from jampin import kernel
+    from jampin.presolve import residual_floor
+
+    rng = np.random.default_rng(9)
+    positive = 0
+    for _ in range(200):
+        matrix, n_y = one_signed_matrix(rng)
+        floor = residual_floor(matrix, n_y)
+        assert kernel.residual_floor(matrix, n_y) == pytest.approx(floor, abs=1e-12)
+        for _ in range(5):  # every λ on the simplex has δ(λ) ≥ the floor
+            weights = rng.random(len(matrix)) ** 4
+            weights /= weights.sum()
+            assert certificate_residual(matrix, n_y, weights) >= floor - 1e-12
+        positive += floor > 0.0
+    assert positive >= 20
