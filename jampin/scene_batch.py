@@ -2,8 +2,9 @@
 
 The per-value sweep function of :meth:`jampin.scene_file.SceneFile.sweep_function`
 builds the plan point of each value and calls :meth:`jampin.JamAnalyzer.analyze`;
-:class:`SceneFileBatch` builds the same plan points (same reader, same checks)
-and analyses a chunk of them at once, which gives the same results
+:class:`SceneFileBatch` builds the same plan points (same reader, same checks,
+the file's expressions evaluated once over the chunk's array of values) and
+analyses a chunk of them at once, which gives the same results
 (``analyze_batch(...).result(i) == analyze(...)``, tested on every bundled
 scene). When a chunk cannot be stacked (the analyzer depends on the swept
 parameter, the points differ in which joints they name, or some point has an
@@ -47,12 +48,29 @@ class SceneFileBatch:
             return [file.plan(built, fixed, round(s)) for s in s_values.tolist()]
         return [file.plan(built, {**fixed, self.parameter: s}) for s in s_values.tolist()]
 
+    def plan_batch(self, s_values: np.ndarray) -> PlanBatch | None:
+        """The plan points at all values at once, equal to :meth:`points` stacked.
+
+        For a parameter, the scene file's expressions are evaluated once over
+        the array of values (:mod:`jampin.scene_expression`); for a list of
+        configurations, the points are made one by one and stacked. None if
+        they cannot be stacked.
+
+        Raises:
+            JampinError: the plan is wrong at some value (which one and why is
+                what :meth:`points` or the per-value sweep function says).
+        """
+        if self.parameter == CONFIGURATION:
+            return stack_points(self.points(s_values))
+        point = self.file.plan(self.built, {**self.fixed, self.parameter: s_values})
+        return PlanBatch(point.q, point.v_plan, point.tau, point.jammed)
+
     def analyze(self, s_values: np.ndarray) -> BatchResult | None:
         """The chunk analysed at once, or None if it must go value by value."""
         if not self.batched or len(s_values) == 0:
             return None
         try:
-            stacked = stack_points(self.points(np.asarray(s_values, dtype=float)))
+            stacked = self.plan_batch(np.asarray(s_values, dtype=float))
             if stacked is None:
                 return None
             return self.built.analyzer.analyze_batch(

@@ -12,6 +12,14 @@ The work is bounded before it is done: an expression has at most
 levels; every number is a float and every intermediate value must be finite,
 so ``9 ** 9 ** 9`` or ``10 ** 400`` overflow at once instead of building huge
 integers, and ``(-8) ** 0.5`` is a domain error instead of a complex number.
+
+A parameter may also be an array of values, shape (B,) (a chunk of a sweep):
+the expression is then evaluated once over the array and gives an array,
+element for element equal to evaluating it at each value (``+ - * /`` in
+numpy, which rounds as Python does; every other operation and function by the
+same ``math`` call per element). Every intermediate array must be finite; an
+error names the expression, not the value (evaluate that value alone to learn
+which one and why).
 """
 
 from __future__ import annotations
@@ -19,8 +27,10 @@ from __future__ import annotations
 import ast
 import math
 import operator
-from functools import lru_cache
 from collections.abc import Callable, Mapping
+from functools import lru_cache
+
+import numpy as np
 
 FUNCTIONS: dict[str, Callable[..., float]] = {
     "abs": abs,
@@ -56,18 +66,24 @@ _BINARY = {
     ast.Mod: operator.mod,
 }
 _UNARY = {ast.USub: operator.neg, ast.UAdd: operator.pos}
+_EXACT_IN_NUMPY = frozenset({operator.add, operator.sub, operator.mul, operator.truediv})
+"""Operations numpy rounds exactly as Python floats do (IEEE 754); the rest go per element."""
+
+Value = float | np.ndarray
+"""A number, or the numbers of a chunk of a sweep, shape (B,)."""
 
 
 class ExpressionError(ValueError):
     """An expression that is malformed, uses something not allowed, or fails to evaluate."""
 
 
-def evaluate(text: str, parameters: Mapping[str, float], used: set[str] | None = None) -> float:
+def evaluate(text: str, parameters: Mapping[str, Value], used: set[str] | None = None) -> Value:
     """Evaluate an arithmetic expression over ``parameters``.
 
     Args:
         text: the expression, e.g. ``"atan2(alpha, x)"``.
-        parameters: parameter values by name.
+        parameters: parameter values by name (numbers, or arrays of shape (B,):
+            then the result is an array of shape (B,) if it reads one of them).
         used: if given, the names of the parameters the expression reads are added to it.
 
     Raises:
@@ -114,10 +130,18 @@ def _depth(root: ast.AST) -> int:
     return deepest
 
 
-def _apply(function: Callable[..., float], arguments: list[float], node: ast.AST) -> float:
-    """``function(*arguments)`` as a finite float; an overflow or domain error names ``node``."""
+def _apply(function: Callable[..., float], arguments: list[Value], node: ast.AST) -> Value:
+    """``function(*arguments)`` as a finite float; an overflow or domain error names ``node``.
+
+    With an array among the arguments, the result is the array of ``function``
+    per element (numpy for the operations of :data:`_EXACT_IN_NUMPY`), every
+    element finite.
+    """
     try:
-        value = float(function(*arguments))
+        if any(isinstance(a, np.ndarray) for a in arguments):
+            value = _per_element(function, arguments)
+        else:
+            value = float(function(*arguments))
     except OverflowError:
         value = math.inf
     except ZeroDivisionError:
@@ -128,7 +152,7 @@ def _apply(function: Callable[..., float], arguments: list[float], node: ast.AST
         raise ExpressionError(
             f"cannot be evaluated: {ast.unparse(node)!r} is undefined ({error})"
         ) from None
-    if not math.isfinite(value):
+    if not bool(np.all(np.isfinite(value))):
         raise ExpressionError(
             f"cannot be evaluated: {ast.unparse(node)!r} is not a finite number "
             "(it overflows 1.8e308 or is NaN)"
@@ -136,7 +160,17 @@ def _apply(function: Callable[..., float], arguments: list[float], node: ast.AST
     return value
 
 
-def _eval(node: ast.AST, parameters: Mapping[str, float], used: set[str] | None) -> float:
+def _per_element(function: Callable[..., float], arguments: list[Value]) -> np.ndarray:
+    """``function`` over arrays of shape (B,) (and numbers), equal per element to the scalar call."""
+    if function in _EXACT_IN_NUMPY:
+        with np.errstate(all="ignore"):  # inf and NaN are refused by the caller
+            return np.asarray(function(*arguments), dtype=float)
+    size = next(len(a) for a in arguments if isinstance(a, np.ndarray))
+    columns = [a.tolist() if isinstance(a, np.ndarray) else [a] * size for a in arguments]
+    return np.array([float(function(*values)) for values in zip(*columns)], dtype=float)
+
+
+def _eval(node: ast.AST, parameters: Mapping[str, Value], used: set[str] | None) -> Value:
     if isinstance(node, ast.Constant) and type(node.value) in (int, float):
         if (isinstance(node.value, int) and node.value.bit_length() > 1024) or not math.isfinite(
             node.value

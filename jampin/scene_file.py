@@ -22,6 +22,8 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .analyzer import JamAnalyzer
 from .exceptions import JampinError
 from .result import JamResult
@@ -157,6 +159,9 @@ class SceneFile:
     def values(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
         """The parameter values: the file's defaults with ``overrides`` applied.
 
+        An override may be an array of B values (a chunk of a sweep, see
+        :class:`jampin.scene_batch.SceneFileBatch`): it is kept as given.
+
         Raises:
             SceneFileError: an override names no parameter of the file.
         """
@@ -166,7 +171,7 @@ class SceneFile:
                 raise SceneFileError(
                     self.path, f"parameters.{name}", "no such parameter", name, sorted(values)
                 )
-            values[name] = float(value)
+            values[name] = value if isinstance(value, np.ndarray) else float(value)
         return values
 
     # -- building --------------------------------------------------------------

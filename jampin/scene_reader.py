@@ -153,8 +153,12 @@ class Reader:
             for i, v in enumerate(value)
         ]
 
-    def number_value(self, value: Any, key: str) -> float:
-        """``value`` (a number or an expression string) as a float."""
+    def number_value(self, value: Any, key: str) -> float | np.ndarray:
+        """``value`` (a number or an expression string) as a float.
+
+        An expression over a parameter given as an array (a chunk of a sweep)
+        is an array of shape (B,) (:mod:`jampin.scene_expression`).
+        """
         if isinstance(value, bool) or not isinstance(value, (int, float, str)):
             raise self.error(key, "must be a number or an arithmetic expression string", value)
         if isinstance(value, str):
@@ -189,14 +193,20 @@ class Reader:
         return self.numbers_value(self.raw(key), key, size)
 
     def numbers_value(self, value: Any, key: str, size: int | None = None) -> np.ndarray:
-        """``value`` as an array of numbers, shape (size,) if ``size`` is given."""
+        """``value`` as an array of numbers, shape (size,) if ``size`` is given.
+
+        Shape (B, size) if an element reads a parameter given as an array of B values.
+        """
         if not isinstance(value, list):
             raise self.error(key, f"must be an array of {size or 'some'} numbers", value)
         if size is not None and len(value) != size:
             raise self.error(key, f"must have {size} numbers, has {len(value)}", value)
-        return np.array(
-            [self.number_value(v, f"{key}[{i}]") for i, v in enumerate(value)], dtype=float
-        )
+        return stack_numbers([self.number_value(v, f"{key}[{i}]") for i, v in enumerate(value)])
+
+    @property
+    def batch(self) -> int | None:
+        """B if a parameter is given as an array of B values (a chunk of a sweep), else None."""
+        return next((len(v) for v in self.parameters.values() if isinstance(v, np.ndarray)), None)
 
     def unit(self, key: str) -> np.ndarray:
         """The unit 3-vector at ``key`` (norm 1 within 1e-6), shape (3,)."""
@@ -234,3 +244,15 @@ class Reader:
         if choices is not None and value not in choices:
             raise self.error(key, "is not a valid choice", value, choices)
         return value
+
+
+def stack_numbers(values: Sequence[float | np.ndarray]) -> np.ndarray:
+    """Numbers as an array, shape (n,); shape (B, n) if some are arrays of B values
+    (the numbers repeated along the first axis)."""
+    arrays = [v for v in values if isinstance(v, np.ndarray)]
+    if not arrays:
+        return np.array(values, dtype=float)
+    result = np.empty((len(arrays[0]), len(values)))
+    for k, v in enumerate(values):
+        result[:, k] = v
+    return result

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from .scene_reader import Reader
+from .scene_reader import Reader, stack_numbers
 
 CONFIGURATION = "configuration"
 MAX_SAMPLES = 1_000_000
@@ -92,10 +92,16 @@ def configuration_vector(
     ``[x, y, z, qx, qy, qz, qw]`` for a free-flyer, or the joint's raw nq
     coordinates. Joints not listed take their value in ``neutral`` (the SRDF
     ``default`` configuration of a robot that has one, else ``pin.neutral``).
+
+    Shape (nq,); (B, nq) when the reader's parameters hold a chunk of B sweep
+    values (:attr:`Reader.batch`), each row what that value alone gives.
     """
+    batch = reader.batch
     if isinstance(value, list):
         q = reader.numbers_value(value, key, model.nq)
-        if not pin.isNormalized(model, q, 1e-9):
+        if q.ndim == 1 and batch is not None:
+            q = np.tile(q, (batch, 1))
+        if not normalized(model, q):
             raise reader.error(
                 key,
                 "is not a normalized configuration (a quaternion or a planar cos/sin pair "
@@ -108,43 +114,76 @@ def configuration_vector(
             key, f"must be an array of {model.nq} numbers or a table by joint name", value
         )
     q = (pin.neutral(model) if neutral is None else neutral).copy()
+    if batch is not None:
+        q = np.tile(q, (batch, 1))
     names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
     table = Reader(reader.file, reader.where(key), value, reader.parameters, reader.used)
     for name, entry in value.items():
         if name not in names:
             raise table.error(name, "no joint of this name", name, names)
         joint = model.joints[model.getJointId(name)]
-        q[joint.idx_q : joint.idx_q + joint.nq] = joint_coordinates(table, name, entry, joint)
+        q[..., joint.idx_q : joint.idx_q + joint.nq] = joint_coordinates(table, name, entry, joint)
     return q
 
 
+def normalized(model: pin.Model, q: np.ndarray) -> bool:
+    """``pin.isNormalized`` (within 1e-9) of q, shape (nq,), or of every row of q, shape (B, nq).
+
+    Only the coordinates of joints with nq > nv matter (a planar joint's cos,
+    sin; a free-flyer's quaternion; all of any other such joint), so each
+    distinct row of those is checked once.
+    """
+    if q.ndim == 1:
+        return bool(pin.isNormalized(model, q, 1e-9))
+    columns = []
+    for joint in list(model.joints)[1:]:
+        if joint.nq > joint.nv:
+            tail = {"JointModelPlanar": 2, "JointModelFreeFlyer": 4}.get(joint.shortname(), joint.nq)
+            columns += range(joint.idx_q + joint.nq - tail, joint.idx_q + joint.nq)
+    row = q[0].copy()
+    for values in np.unique(q[:, columns], axis=0):
+        row[columns] = values
+        if not pin.isNormalized(model, row, 1e-9):
+            return False
+    return True
+
+
 def joint_coordinates(reader: Reader, key: str, value: Any, joint: pin.JointModel) -> np.ndarray:
-    """The nq coordinates of ``joint`` from its natural coordinates in a scene file."""
+    """The nq coordinates of ``joint`` from its natural coordinates in a scene file.
+
+    Shape (nq,), or (B, nq) when ``value`` reads a chunk of B sweep values.
+    """
     kind = joint.shortname()
     numbers = (
-        np.array([reader.number_value(value, key)])
+        stack_numbers([reader.number_value(value, key)])
         if not isinstance(value, list)
         else reader.numbers_value(value, key)
     )
-    if len(numbers) == joint.nq:
+    count = numbers.shape[-1]
+    if count == joint.nq:
         if kind == "JointModelFreeFlyer":
-            norm = np.linalg.norm(numbers[3:])
-            if abs(norm - 1.0) > 1e-9:
-                raise reader.error(
-                    key, f"the quaternion [qx, qy, qz, qw] has norm {norm:.6g}, not 1", value
-                )
-        if kind == "JointModelPlanar" and abs(np.hypot(*numbers[2:]) - 1.0) > 1e-9:
+            for quaternion in _rows(numbers[..., 3:]):
+                norm = np.linalg.norm(quaternion)
+                if abs(norm - 1.0) > 1e-9:
+                    raise reader.error(
+                        key, f"the quaternion [qx, qy, qz, qw] has norm {norm:.6g}, not 1", value
+                    )
+        if kind == "JointModelPlanar" and any(
+            abs(np.hypot(*pair) - 1.0) > 1e-9 for pair in _rows(numbers[..., 2:]).tolist()
+        ):
             raise reader.error(
                 key, "cos, sin of a planar joint are not unit; give [x, y, theta]", value
             )
         return numbers
-    if kind == "JointModelPlanar" and len(numbers) == 3:
-        return np.array([numbers[0], numbers[1], math.cos(numbers[2]), math.sin(numbers[2])])
-    if kind == "JointModelFreeFlyer" and len(numbers) == 6:
-        quaternion = pin.Quaternion(pin.rpy.rpyToMatrix(*numbers[3:])).coeffs()
-        return np.concatenate([numbers[:3], quaternion])
-    if joint.nq == 2 and joint.nv == 1 and len(numbers) == 1:
-        return np.array([math.cos(numbers[0]), math.sin(numbers[0])])
+    if kind == "JointModelPlanar" and count == 3:
+        return _per_row(numbers, lambda n: [n[0], n[1], math.cos(n[2]), math.sin(n[2])])
+    if kind == "JointModelFreeFlyer" and count == 6:
+        return _per_row(
+            numbers,
+            lambda n: n[:3] + pin.Quaternion(pin.rpy.rpyToMatrix(*n[3:])).coeffs().tolist(),
+        )
+    if joint.nq == 2 and joint.nv == 1 and count == 1:
+        return _per_row(numbers, lambda n: [math.cos(n[0]), math.sin(n[0])])
     forms = {
         "JointModelPlanar": "[x, y, theta] or [x, y, cos, sin]",
         "JointModelFreeFlyer": "[x, y, z, roll, pitch, yaw] or [x, y, z, qx, qy, qz, qw]",
@@ -155,16 +194,34 @@ def joint_coordinates(reader: Reader, key: str, value: Any, joint: pin.JointMode
     raise reader.error(key, f"a {kind.removeprefix('JointModel')} joint takes {expected}", value)
 
 
+def _rows(numbers: np.ndarray) -> np.ndarray:
+    """``numbers`` as rows: shape (n,) gives one row, (B, n) its B rows."""
+    return numbers.reshape(-1, numbers.shape[-1])
+
+
+def _per_row(numbers: np.ndarray, convert) -> np.ndarray:
+    """``convert(row)`` (a list of floats to a list) of each row, shaped like ``numbers``' rows."""
+    rows = np.array([convert(row) for row in _rows(numbers).tolist()], dtype=float)
+    return rows if numbers.ndim == 2 else rows[0]
+
+
 def joint_values(reader: Reader, model: pin.Model) -> dict[str, float | np.ndarray]:
-    """Per-joint values (velocities or efforts) by joint name: a number, or nv numbers."""
+    """Per-joint values (velocities or efforts) by joint name: a number, or nv numbers.
+
+    When the reader's parameters hold a chunk of B sweep values
+    (:attr:`Reader.batch`), every value is given per sweep value: shape (B,)
+    or (B, nv).
+    """
     names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nv > 0]
     values: dict[str, float | np.ndarray] = {}
+    batch = reader.batch
     for name, value in reader.table.items():
         if name not in names:
             raise reader.error(name, "no joint with velocity coordinates of this name", name, names)
-        values[name] = (
-            reader.numbers_value(value, name)
-            if isinstance(value, list)
-            else reader.number_value(value, name)
-        )
+        if isinstance(value, list):
+            numbers = reader.numbers_value(value, name)
+            values[name] = numbers if batch is None or numbers.ndim == 2 else np.tile(numbers, (batch, 1))
+        else:
+            number = reader.number_value(value, name)
+            values[name] = number if batch is None or isinstance(number, np.ndarray) else np.full(batch, number)
     return values

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 import pytest
 
 from jampin.scene_expression import ExpressionError, evaluate
@@ -67,3 +69,42 @@ def test_limits_leave_ordinary_arithmetic_alone():
     assert len("(" * 200 + "x" + ")" * 200) <= MAX_LENGTH
     assert evaluate("2 ** 10 + 7 % 3 - -7 % 3", {}) == 1023.0
     assert evaluate("2 ** -1074", {}) == 5e-324  # underflow to a subnormal is a finite number
+
+
+ARRAY_EXPRESSIONS = [
+    "atan2(alpha, x) + pi",
+    "-x / 2 ** 2 - alpha * x",
+    "x ** 1.5 + x % 0.3 + abs(-x)",
+    "hypot(x, alpha) * sin(x) - cos(x) / tan(x + 0.1)",
+    "exp(x) + log(x) + sqrt(x) + degrees(x) - radians(alpha)",
+    "max(x, 0.5, alpha / 3) - min(x, 0.5) + asin(x / 2) + acos(x / 2) + atan(x)",
+    "alpha * 3",  # reads no array: a number
+]
+
+
+@pytest.mark.parametrize("text", ARRAY_EXPRESSIONS)
+def test_an_expression_over_an_array_equals_it_at_each_value(text):
+    x = np.random.default_rng(3).uniform(0.01, 1.9, 500)
+    used: set[str] = set()
+    got = evaluate(text, {"alpha": 1.3, "x": x}, used)
+    used_one: set[str] = set()
+    want = [evaluate(text, {"alpha": 1.3, "x": value}, used_one) for value in x.tolist()]
+    assert used == used_one
+    if "x" in used:
+        assert isinstance(got, np.ndarray) and got.shape == x.shape
+        assert got.tolist() == want  # exactly, not approximately
+    else:
+        assert isinstance(got, float) and got == want[0]
+
+
+@pytest.mark.parametrize(
+    "text, bad",
+    [("1 / (x - 0.5)", 0.5), ("sqrt(x - 1)", 0.5), ("log(x)", 0.0), ("x % (x - 0.5)", 0.5),
+     ("exp(1000 * x)", 2.0), ("max(x)", None)],
+)
+def test_an_array_with_a_bad_value_is_refused_as_that_value_alone_is(text, bad):
+    x = np.array([0.7, 0.9, 1.0] + ([] if bad is None else [bad]))
+    with pytest.raises(ExpressionError, match="cannot be evaluated"):
+        evaluate(text, {"x": x})
+    with pytest.raises(ExpressionError, match="cannot be evaluated"):
+        evaluate(text, {"x": float(x[-1])})

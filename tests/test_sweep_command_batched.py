@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -9,7 +11,8 @@ from jampin.boundaries import find_boundaries
 from jampin.cli_sweep import boundary_search, run_sweep
 from jampin.recipes import SceneFileSweep
 from jampin.scene_batch import SceneFileBatch
-from jampin.scene_file import CONFIGURATION, bundled_files, load
+from jampin.scene_batch import stack_points
+from jampin.scene_file import CONFIGURATION, SceneFileError, bundled_files, load
 from jampin.sweep import collect
 
 FIELDS = ("s", "margins", "intensities", "position_efforts", "jamming_matrices",
@@ -78,3 +81,59 @@ def test_batched_bisection_finds_what_the_serial_one_finds(name: str) -> None:
         (b.lo, b.hi, b.left_state, b.right_state, b.cause) for b in serial
     ]
     assert batched.sign_changes == serial.sign_changes
+
+
+PLAN_PARAMETERS = [
+    (name, parameter)
+    for name, path in sorted(bundled_files().items())
+    for parameter in sorted(load(path).parameters)
+]
+
+
+@pytest.mark.parametrize("name, parameter", PLAN_PARAMETERS)
+def test_plan_points_over_an_array_equal_the_points_one_by_one(name: str, parameter: str) -> None:
+    """Every bundled file, every parameter it can sweep without rebuilding the model."""
+    file = load(bundled_files()[name])
+    batch = SceneFileBatch(file, parameter, file.values({}))
+    if not batch.batched:
+        pytest.skip(f"{parameter} changes the model: swept value by value")
+    default = file.parameters[parameter]
+    s = default + np.linspace(-0.05, 0.05, 9) * max(abs(default), 1.0)
+    got, want = batch.plan_batch(s), stack_points(batch.points(s))
+    np.testing.assert_array_equal(got.q, want.q)
+    assert got.q.shape == (len(s), file.build().analyzer.model.nq)
+    assert got.jammed == want.jammed
+    for mine, theirs in ((got.v_plan, want.v_plan), (got.tau, want.tau)):
+        assert (mine is None) == (theirs is None)
+        if mine is not None:
+            assert list(mine) == list(theirs)
+            for joint in theirs:
+                np.testing.assert_array_equal(mine[joint], theirs[joint], err_msg=joint)
+
+
+def test_configuration_list_points_are_stacked_one_by_one() -> None:
+    file = load(bundled_files()["panda_push"])
+    batch = SceneFileBatch(file, CONFIGURATION, file.values({}))
+    s = np.arange(file.sweep.samples, dtype=float)
+    got, want = batch.plan_batch(s), stack_points(batch.points(s))
+    np.testing.assert_array_equal(got.q, want.q)
+
+
+def test_a_bad_value_in_a_chunk_is_reported_as_the_per_value_sweep_reports_it(tmp_path: Path) -> None:
+    """The array path refuses the chunk; the chunk goes value by value and names key and value."""
+    text = bundled_files()["block_in_palm"].read_text().replace(
+        '"atan2(alpha, x)"', '"atan2(alpha, x) + 0 / (x - 0.5)"'
+    )
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    file = load(path)
+    s = np.array([0.3, 0.4, 0.5, 0.6])
+    assert SceneFileBatch(file, "x", file.values({})).analyze(s) is None
+    with pytest.raises(SceneFileError) as per_value:
+        SceneFileSweep(path.resolve(), "x", {})(0.5)
+    with pytest.raises(SceneFileError) as chunked:
+        SceneFileSweep(path.resolve(), "x", {}).chunk(s)
+    assert chunked.value.key == per_value.value.key == "plan.q[4]"
+    assert str(chunked.value) == str(per_value.value)
+    assert "at x = 0.5" in str(chunked.value) and "divides by zero" in str(chunked.value)
+    assert SceneFileBatch(file, "x", file.values({})).analyze(np.array([0.3, 0.6])) is not None

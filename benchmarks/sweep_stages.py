@@ -1,0 +1,101 @@
+"""Where ``jampin sweep`` spends its time: wall and CPU seconds per stage, per sample.
+
+    python benchmarks/sweep_stages.py 100000            # this checkout
+    PYTHONPATH=/path/to/other/checkout python benchmarks/sweep_stages.py 100000
+
+Runs ``jampin sweep block_in_palm --param x=0.05:1.5:N --out DIR`` in this
+process with timers around its stages (those the checkout has): building the
+plan points, ``analyze_batch``, the chunk's arrays, the CSV, the boundary
+search, the report. Times are inclusive (the boundary search analyses its own
+midpoints); ``total`` is the whole command after imports. The last line is
+the total without ``analyze_batch``. Peak RSS is that of the whole process.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import resource
+import sys
+import tempfile
+import time
+from collections import defaultdict
+
+STAGES = {
+    "plan points": [("jampin.scene_batch", "SceneFileBatch.points"),
+                    ("jampin.scene_batch", "SceneFileBatch.plan_batch")],
+    "analyze_batch": [("jampin.analyzer", "JamAnalyzer.analyze_batch")],
+    "chunk arrays": [("jampin.recipes", "part_of_batch")],
+    "sweep (all chunks)": [("jampin.cli_commands", "run_sweep")],
+    "CSV": [("jampin.cli_commands", "write_sweep_csv")],
+    "boundary search": [("jampin.cli_commands", "boundary_search")],
+    "report": [("jampin.cli_commands", "sweep_report")],
+    "picture": [("jampin.cli_commands", "write_sweep_picture")],
+    "manifest": [("jampin.cli_manifest", "OutputRun.write")],
+}
+WALL: dict[str, float] = defaultdict(float)
+CPU: dict[str, float] = defaultdict(float)
+
+
+def timer(stage: str, function):
+    depth = [0]
+
+    def timed(*args, **kwargs):
+        if depth[0]:
+            return function(*args, **kwargs)
+        depth[0] += 1
+        wall, cpu = time.perf_counter(), time.process_time()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            WALL[stage] += time.perf_counter() - wall
+            CPU[stage] += time.process_time() - cpu
+            depth[0] -= 1
+
+    return timed
+
+
+def install() -> None:
+    for stage, places in STAGES.items():
+        for module_name, attribute in places:
+            module = importlib.import_module(module_name)
+            owner_name, _, name = attribute.rpartition(".")
+            owner = getattr(module, owner_name) if owner_name else module
+            if hasattr(owner, name):
+                setattr(owner, name, timer(stage, getattr(owner, name)))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("samples", type=int, nargs="?", default=100_000)
+    args = parser.parse_args()
+    import jampin
+    from jampin.cli import main as jampin_main
+
+    install()
+    with tempfile.TemporaryDirectory() as folder:
+        argv = ["sweep", "block_in_palm", f"--param=x=0.05:1.5:{args.samples}", "--out", folder,
+                "--no-progress"]
+        stdout, sys.stdout = sys.stdout, open("/dev/null", "w")
+        wall, cpu = time.perf_counter(), time.process_time()
+        try:
+            jampin_main(argv)
+        finally:
+            WALL["total"] += time.perf_counter() - wall
+            CPU["total"] += time.process_time() - cpu
+            sys.stdout.close()
+            sys.stdout = stdout
+    n = args.samples
+    print(f"jampin from {jampin.__file__}; {n} samples")
+    print(f"{'stage':<22}{'wall s':>9}{'cpu s':>9}{'cpu us/sample':>15}")
+    for stage in list(STAGES) + ["total"]:
+        if stage in WALL:
+            print(f"{stage:<22}{WALL[stage]:9.2f}{CPU[stage]:9.2f}{1e6 * CPU[stage] / n:15.2f}")
+    rest = CPU["total"] - CPU.get("analyze_batch", 0.0)
+    print(f"{'total - analyze_batch':<22}{'':9}{rest:9.2f}{1e6 * rest / n:15.2f}")
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"peak RSS {peak:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
