@@ -223,9 +223,8 @@ def sweep_report(
         f"sweep       {parameter} from {swept.s[0]:.6g} to {swept.s[-1]:.6g}, {len(swept.s)} samples, "
         f"{swept.seconds:.2f} s"
     )
-    table = sweep_table(parameter, swept, failures, position_labels)
     if show_all or len(swept.s) <= 60:
-        lines += [""] + table
+        lines += [""] + sweep_table(parameter, swept, failures, position_labels)
     else:
         lines += [
             "",
@@ -317,21 +316,18 @@ def intervals(
     parameter: str, result: Sweep, failures: Sequence[StabilityFailure | None]
 ) -> list[str]:
     """Runs of equal verdicts along the sweep, with where a not-stable run first fails."""
+    codes = result.verdict_codes
+    ends = np.append(np.flatnonzero(codes[1:] != codes[:-1]) + 1, len(codes)).tolist()
     lines, start = [], 0
-    for i in range(1, len(result.s) + 1):
-        if i == len(result.s) or result.verdicts[i] is not result.verdicts[start]:
-            lo, hi = result.s[start], result.s[i - 1]
-            span = (
-                f"{parameter} = {lo:.6g}"
-                if i - 1 == start
-                else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
-            )
-            lines.append(f"  {result.verdicts[start].value:<13}{span}  ({i - start} samples)")
-            failed = {f for f in failures[start:i] if f is not None}
-            if failed:
-                conditions = sorted({f.condition for f in failed})
-                where = sorted({w for f in failed for w in f.where})
-                text = f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}"
-                lines += [f"{'':15}{part}" for part in wrap(text, WIDTH - 15)]
-            start = i
+    for i in ends:
+        lo, hi = result.s[start], result.s[i - 1]
+        span = f"{parameter} = {lo:.6g}" if i - 1 == start else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
+        lines.append(f"  {result.verdicts[start].value:<13}{span}  ({i - start} samples)")
+        failed = {id(f): f for f in failures[start:i] if f is not None}.values()  # often shared
+        if failed:
+            conditions = sorted({f.condition for f in failed})
+            where = sorted({w for f in failed for w in f.where})
+            text = f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}"
+            lines += [f"{'':15}{part}" for part in wrap(text, WIDTH - 15)]
+        start = i
     return lines

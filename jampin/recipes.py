@@ -140,11 +140,8 @@ class SceneFileSweep:
                 part_of_results(results), [_brief(r.failure) for r in results],
                 results if keep else None,
             )
-        failures: list[StabilityFailure | None] = [None] * len(batch)
-        for i in np.flatnonzero(batch.failed).tolist():
-            failures[i] = _brief(batch.failure(i))
         results = [batch.result(i) for i in range(len(batch))] if keep else None
-        return SweepChunk(part_of_batch(batch), failures, results)
+        return SweepChunk(part_of_batch(batch), brief_failures(batch), results)
 
     def __call__(self, s: float) -> JamResult:
         from .scene_file import SceneFileError
@@ -154,3 +151,24 @@ class SceneFileSweep:
         except SceneFileError as error:
             message = f"at {self.parameter} = {s:.9g}: {error.message}"
             raise SceneFileError(error.file, error.key, message) from None
+
+
+def brief_failures(batch: BatchResult) -> list[StabilityFailure | None]:
+    """Per configuration of ``batch``, its failed condition and where (:func:`_brief`), or None.
+
+    A condition-3 failure names the contacts that pull or leave their cone, so
+    the configurations with the same such contacts share one failure, made once.
+    """
+    failures: list[StabilityFailure | None] = [None] * len(batch)
+    cone = batch.failed == 3
+    for i in np.flatnonzero((batch.failed != 0) & ~cone).tolist():
+        failures[i] = _brief(batch.failure(i))
+    if cone.any():
+        members = np.flatnonzero(cone)
+        patterns, first, group = np.unique(
+            (batch.pulls | batch.outside)[members], axis=0, return_index=True, return_inverse=True
+        )
+        shared = [_brief(batch.failure(int(members[k]))) for k in first.tolist()]
+        for i, g in zip(members.tolist(), group.ravel().tolist()):
+            failures[i] = shared[g]
+    return failures

@@ -59,14 +59,15 @@ class Sweep:
     @property
     def verdict_codes(self) -> np.ndarray:
         """Verdicts as integers, index into ``tuple(Verdict)``, shape (N,)."""
-        return np.array([VERDICTS.index(v) for v in self.verdicts], dtype=int)
+        index = {verdict: k for k, verdict in enumerate(VERDICTS)}
+        return np.fromiter(map(index.__getitem__, self.verdicts), dtype=int, count=len(self.verdicts))
 
     def changes(self) -> list[tuple[float, float, Verdict, Verdict]]:
         """Consecutive sample pairs ``(s_i, s_{i+1}, verdict_i, verdict_{i+1})`` where the verdict changes."""
+        codes = self.verdict_codes
         return [
             (float(self.s[i]), float(self.s[i + 1]), self.verdicts[i], self.verdicts[i + 1])
-            for i in range(len(self.s) - 1)
-            if self.verdicts[i] is not self.verdicts[i + 1]
+            for i in np.flatnonzero(codes[1:] != codes[:-1]).tolist()
         ]
 
     @classmethod
