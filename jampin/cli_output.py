@@ -13,10 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .output_files import output_path, write_csv
+from .output_files import output_path
 from .scene_file import CONFIGURATION, BuiltScene, SceneFile
 from .scenes.scene import PlanScene
 from .sweep import Sweep
+from .sweep_csv import write_sweep_table
 
 PICTURE_SAMPLES = 2000
 """Most points per curve of a sweep picture (finer than its pixels)."""
@@ -26,35 +27,7 @@ def write_sweep_csv(
     file: SceneFile, parameter: str, swept: Sweep, labels: Sequence[str], folder: Path
 ) -> Path:
     """Write ``<scene>_sweep.csv`` (one row per sample) into ``folder``, atomically."""
-    entries = [
-        (r, c) for r in range(len(swept.matrix_rows)) for c in range(len(swept.matrix_columns))
-    ]
-    header = (
-        [parameter, "verdict", "margin", "failed_condition", "statics_condition"]
-        + [f"c:{l}" for l in swept.intensity_labels]
-        + [f"tau:{l}" for l in labels]
-        + [f"XEJM:{swept.matrix_rows[r]}:{swept.matrix_columns[c]}" for r, c in entries]
-    )
-    return write_csv(
-        output_path(folder, file.name, "_sweep.csv"), header, sweep_rows(swept, entries)
-    )
-
-
-def sweep_rows(swept: Sweep, entries: Sequence[tuple[int, int]], chunk: int = 8192):
-    """The CSV rows of ``swept``, made a chunk of samples at a time (plain Python numbers)."""
-    rows, columns = zip(*entries) if entries else ((), ())
-    for first in range(0, len(swept.s), chunk):
-        part = slice(first, first + chunk)
-        matrices = swept.jamming_matrices[part][:, list(rows), list(columns)] if entries else None
-        yield from (
-            [repr(s), verdict.value, margin, failed, statics] + c + tau + (m if entries else [])
-            for s, verdict, margin, failed, statics, c, tau, m in zip(
-                swept.s[part].tolist(), swept.verdicts[part], swept.margins[part].tolist(),
-                swept.failed_condition[part].tolist(), swept.statics_condition[part].tolist(),
-                swept.intensities[part].tolist(), swept.position_efforts[part].tolist(),
-                matrices.tolist() if entries else [None] * len(swept.s[part]),
-            )
-        )
+    return write_sweep_table(output_path(folder, file.name, "_sweep.csv"), swept, parameter, labels)
 
 
 def plan_scene(

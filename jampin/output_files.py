@@ -100,6 +100,15 @@ def write_json(path: str | Path, data: object) -> Path:
     return write_text(path, json.dumps(data, indent=1) + "\n")
 
 
+def write_blocks(path: str | Path, blocks: Iterable[str], newline: str | None = None) -> Path:
+    """Write the text ``blocks`` one after the other to ``path`` atomically (streamed:
+    a block is written before the next is made)."""
+    with atomic_file(path, newline=newline) as handle:
+        for block in blocks:
+            handle.write(block)
+    return Path(path)
+
+
 def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence[object]]) -> Path:
     """Write a CSV file (``header`` then ``rows``) to ``path`` atomically."""
     with atomic_file(path, newline="") as handle:
