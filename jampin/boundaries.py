@@ -66,10 +66,10 @@ from .boundary_results import (
     boundary_between,
     merge,
     probe_from_result,
-    probes_from_sweep,
     sign_differs,
     signal_labels,
 )
+from .boundary_scan import PEAK, SampleScan
 from .result import JamResult
 from .sweep import Sweep, sweep
 
@@ -136,15 +136,16 @@ def find_boundaries(
     elif not np.array_equal(initial.s, grid):
         raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
     search.labels = signal_labels(initial)
-    search.probes = probes_from_sweep(initial)  # sorted: the grid is increasing
+    extra = sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist()))
+    search.start(SampleScan(initial, refine), extra)
     search.evaluations = samples
-    for s in sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist())):
+    for s in extra:
         search.evaluate(s)
     if max_evaluations is None:
         search.budget = search.evaluations + refinement_budget(search, grid, refine)
     search.bisect_all()
     if refine:
-        search.refine_dips(grid)
+        search.refine_dips()
         search.bisect_all()
     boundaries = merge(search.boundaries(), tol)
     changes = search.sign_changes()
@@ -173,12 +174,18 @@ def refinement_budget(search: _Search, grid: np.ndarray, refine: bool) -> int:
     """
     spacing = float(grid[1] - grid[0]) if len(grid) > 1 else 0.0
     steps = math.ceil(math.log2(max(spacing / search.tol, 2.0))) + 1
-    dips = sum(1 for _ in search.dips(grid)) if refine else 0
+    dips = len(search.scan.dips) if refine else 0
     return 4 * steps * (search.brackets() + 1) + (GOLDEN_STEPS + 2 + 4 * steps) * dips
 
 
 class _Search:
-    """The sorted set of evaluated points and the refinement steps on it."""
+    """The sorted evaluated points that matter and the refinement steps on them.
+
+    Of the samples, only those next to a bracket or a dip are kept as probes
+    (:class:`jampin.boundary_scan.SampleScan`); two kept samples that are not
+    neighbours on the grid are not a pair. Every point evaluated besides the
+    samples lies between two kept samples.
+    """
 
     def __init__(self, analyze: Callable[[float], JamResult], tol: float, budget: float) -> None:
         self.analyze = analyze
@@ -188,6 +195,28 @@ class _Search:
         self.labels: tuple[str, ...] = ()
         self.evaluations = 0
         self.analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None
+        self.scan: SampleScan | None = None
+        self.grid_index: dict[float, int] = {}
+
+    def start(self, scan: SampleScan, extra: Sequence[float]) -> None:
+        """Keep the samples around the scan's pairs and dips and around the ``extra`` points."""
+        self.scan = scan
+        grid = scan.initial.s
+        kept = set(scan.pairs.tolist()) | set((scan.pairs + 1).tolist())
+        kept.update(d.centre + k for d in scan.dips for k in (-1, 0, 1))
+        for s in extra:
+            k = int(np.searchsorted(grid, s))
+            kept.update((k - 1, k))
+        self.probes = [scan.probe(k) for k in sorted(kept)]  # sorted: the grid is increasing
+        self.grid_index = {probe.s: k for probe, k in zip(self.probes, sorted(kept))}
+
+    def pairs(self) -> Iterator[tuple[Probe, Probe]]:
+        """Neighbouring evaluated points among the probes (not two samples with a gap)."""
+        index = self.grid_index
+        for left, right in zip(self.probes[:-1], self.probes[1:]):
+            a, b = index.get(left.s), index.get(right.s)
+            if a is None or b is None or b == a + 1:
+                yield left, right
 
     def add(self, probe: Probe) -> Probe:
         insort(self.probes, probe)
@@ -229,8 +258,7 @@ class _Search:
         Only the pairs that need a midpoint, and the halves they are split into,
         are looked at again: the cost follows the brackets, not the samples.
         """
-        flags = _pair_flags(self.probes, self.tol)
-        work = [(self.probes[i], self.probes[i + 1]) for i in np.flatnonzero(flags)]
+        work = [pair for pair in self.pairs() if self._split(*pair)]
         while work:
             halves = []
             mids = self.evaluate_many([0.5 * (left.s + right.s) for left, right in work])
@@ -238,42 +266,30 @@ class _Search:
                 halves += [pair for pair in ((left, mid), (mid, right)) if self._split(*pair)]
             work = halves
 
-    def refine_dips(self, grid: np.ndarray) -> None:
+    def refine_dips(self) -> None:
         """Golden-section refinement of near-zero dips and condition-number peaks at samples."""
-        for before, here, after, objective in self.dips(grid):
+        for before, here, after, objective in self.dips():
             self._golden(before.s, after.s, objective, here)
 
-    def dips(self, grid: np.ndarray) -> Iterator[tuple[Probe, Probe, Probe, Callable]]:
-        """``(before, here, after, objective)`` of every dip or peak at a sample of ``grid``.
+    def dips(self) -> Iterator[tuple[Probe, Probe, Probe, Callable]]:
+        """``(before, here, after, objective)`` of every dip or peak at a sample.
 
         A dip: a signal whose magnitude has a strict local minimum at a sample,
         without a sign change; a peak: a strict local maximum of cond(Φ_I); both
         where the sample and its two neighbours have the same state.
         """
+        grid = self.scan.initial.s
         by_s = {p.s: p for p in self.probes}
-        probes = [by_s[float(s)] for s in grid]
-        if len(probes) < 3:
-            return
-        signals = np.array([p.signals for p in probes])
-        condition = np.array([p.statics_condition for p in probes])
-        before, here, after = signals[:-2], signals[1:-1], signals[2:]
-        with np.errstate(invalid="ignore"):
-            dipping = (before * here > 0.0) & (here * after > 0.0)
-            dipping &= (np.abs(here) < np.abs(before)) & (np.abs(here) < np.abs(after))
-        c0, c1, c2 = condition[:-2], condition[1:-1], condition[2:]
-        peaks = np.isfinite(c0) & np.isfinite(c1) & np.isfinite(c2) & (c1 > c0) & (c1 > c2)
-        for i in np.flatnonzero(dipping.any(axis=1) | peaks):
-            before, here, after = probes[i : i + 3]
-            if not (before.state == here.state == after.state):
-                continue
-            for k in np.flatnonzero(dipping[i]):
-                yield before, here, after, lambda p, k=int(k): abs(p.signals[k])
-            if peaks[i]:
+        for dip in self.scan.dips:
+            before, here, after = (by_s[float(grid[dip.centre + k])] for k in (-1, 0, 1))
+            if dip.signal == PEAK:
                 yield before, here, after, lambda p: -_log_condition(p)
+            else:
+                yield before, here, after, lambda p, k=dip.signal: abs(p.signals[k])
 
     def brackets(self) -> int:
         """Neighbouring pairs of evaluated points that bisection will refine."""
-        return int(_pair_flags(self.probes, self.tol).sum())
+        return sum(1 for pair in self.pairs() if self._split(*pair))
 
     def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
         """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed."""
@@ -295,28 +311,34 @@ class _Search:
                 p2 = self.evaluate(x2)
 
     def boundaries(self) -> list[Boundary]:
-        found = []
-        for left, right in zip(self.probes[:-1], self.probes[1:]):
-            if left.state != right.state:
-                found.append(boundary_between(left, right, self.labels))
-        return found
+        return [
+            boundary_between(left, right, self.labels)
+            for left, right in self.pairs()
+            if left.state != right.state
+        ]
 
     def sign_changes(self) -> list[SignChange]:
-        signals = np.array([p.signals for p in self.probes])
-        if len(self.probes) < 2 or signals.shape[1] == 0:
+        """Every sign change between neighbouring evaluated points, called a zero or a pole
+        by comparing the signal's size there with its median size over all evaluated points."""
+        if not self.labels:
             return []
         typical: dict[int, float] = {}
         changes = []
-        for i, k in zip(*np.nonzero(sign_differs(signals[:-1], signals[1:]))):
-            left, right = self.probes[i], self.probes[i + 1]
-            small = max(abs(left.signals[k]), abs(right.signals[k]))
-            if k not in typical:
-                typical[k] = _typical(signals[:, k])
-            kind = "zero" if small <= max(typical[k], 1e-300) else "pole"
-            changes.append(
-                SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
-            )
+        for left, right in self.pairs():
+            for k in np.flatnonzero(sign_differs(left.signals, right.signals)).tolist():
+                small = max(abs(left.signals[k]), abs(right.signals[k]))
+                if k not in typical:
+                    typical[k] = _typical(self._all_values(k))
+                kind = "zero" if small <= max(typical[k], 1e-300) else "pole"
+                changes.append(
+                    SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
+                )
         return changes
+
+    def _all_values(self, k: int) -> np.ndarray:
+        """Signal ``k`` at every evaluated point: the samples and the points evaluated besides."""
+        besides = [p.signals[k] for p in self.probes if p.s not in self.grid_index]
+        return np.concatenate([self.scan.column(k), np.array(besides, dtype=float)])
 
 
 def _typical(values: np.ndarray) -> float:
@@ -324,19 +346,6 @@ def _typical(values: np.ndarray) -> float:
     values = np.abs(values)
     values = values[np.isfinite(values)]
     return float(np.median(values)) if values.size else 0.0
-
-
-def _pair_flags(probes: Sequence[Probe], tol: float) -> np.ndarray:
-    """For each neighbouring pair, whether it needs a midpoint (:meth:`_Search._split`), shape (n - 1,)."""
-    if len(probes) < 2:
-        return np.zeros(0, dtype=bool)
-    s = np.array([p.s for p in probes])
-    mid = 0.5 * (s[:-1] + s[1:])
-    wide = (s[1:] - s[:-1] > tol) & (s[:-1] < mid) & (mid < s[1:])
-    differ = np.array([a.state != b.state for a, b in zip(probes[:-1], probes[1:])])
-    signals = np.array([p.signals for p in probes])
-    signs = sign_differs(signals[:-1], signals[1:]).any(axis=1)
-    return wide & (differ | signs)
 
 
 def _noting(analyze: Callable[[float], JamResult]) -> Callable[[float], JamResult]:

@@ -294,22 +294,6 @@ def signal_labels(initial: Sweep) -> tuple[str, ...]:
     return elements + tuple(initial.intensity_labels)
 
 
-def probes_from_sweep(initial: Sweep) -> list[Probe]:
-    """A probe per sample; the signals are rows of one array and equal states one object."""
-    n = len(initial.s)
-    signals = np.concatenate(
-        [initial.jamming_matrices.reshape(n, -1), initial.intensities.reshape(n, -1)], axis=1
-    )
-    states: dict[tuple, State] = {}
-    return [
-        Probe(s, states.setdefault((verdict, condition), State(verdict, condition)), row, statics)
-        for s, verdict, condition, row, statics in zip(
-            initial.s.tolist(), initial.verdicts, initial.failed_condition.tolist(), signals,
-            initial.statics_condition.tolist(),
-        )
-    ]
-
-
 def probe_from_result(s: float, result: JamResult, size: int) -> Probe:
     """The probe of one analysis at ``s``; ``size`` signals (NaN where the result has none)."""
     matrix = (

@@ -168,3 +168,41 @@ def test_the_refinement_budget_follows_the_brackets_not_the_samples(block):
     assert len(grid) < found.evaluations < len(grid) + 200
     with pytest.raises(ValueError, match="initial"):
         find_boundaries(block.analyze, 0.05, 1.4, samples=len(grid), initial=initial)
+
+
+def search_outcome(found):
+    return (found.evaluations, [(b.lo, b.hi, b.left_state, b.right_state, b.cause, b.signals)
+                                for b in found], found.sign_changes)
+
+
+@pytest.mark.parametrize("scene, lo, hi, samples", [
+    ("block", 0.05, 1.5, 301), ("peg", 0.02, 0.3, 121), ("stacked", 0.0, 0.1, 61)])
+def test_the_samples_read_in_blocks_give_the_search_read_at_once(scene, lo, hi, samples, monkeypatch):
+    """Blocks of 5 samples put many block seams among brackets, dips and peaks."""
+    from jampin import boundary_scan
+    from jampin.recipes import SceneFileSweep
+    from jampin.scene_file import bundled_files
+
+    path = bundled_files()[{"block": "block_in_palm", "peg": "peg_in_hole", "stacked": "stacked_boxes"}[scene]]
+    function = SceneFileSweep(path.resolve(), {"block": "x", "peg": "phi", "stacked": "s"}[scene], {})
+    initial = sweep(function, np.linspace(lo, hi, samples), progress=False)
+    whole = find_boundaries(function, lo, hi, samples=samples, initial=initial, tol=1e-7)
+    monkeypatch.setattr(boundary_scan, "BLOCK", 5)
+    blocks = find_boundaries(function, lo, hi, samples=samples, initial=initial, tol=1e-7)
+    assert search_outcome(blocks) == search_outcome(whole)
+    assert whole.evaluations > samples  # something was refined
+
+
+def test_the_search_keeps_a_few_samples_not_one_object_per_sample(block):
+    """The memory of the refinement follows the brackets: 100,000 samples, a few MB at most
+    (a probe per sample took about 0.6 kB each, 60 MB here)."""
+    import tracemalloc
+
+    grid = np.linspace(0.05, 1.5, 100_000)
+    initial = sweep(block, grid, progress=False)
+    tracemalloc.start()
+    found = find_boundaries(block.analyze, 0.05, 1.5, samples=len(grid), initial=initial)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert [round(b.s, 8) for b in found] == [0.75]
+    assert peak < 15e6, peak
