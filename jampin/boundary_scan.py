@@ -17,7 +17,7 @@ import numpy as np
 from .boundary_results import Probe, State, sign_differs
 from .sweep import Sweep
 
-BLOCK = 65536
+BLOCK = 16384
 """Samples read at once."""
 PEAK = -1
 """The ``signal`` of a :class:`Dip` that is a peak of cond(Φ_I)."""

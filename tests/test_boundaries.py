@@ -205,4 +205,4 @@ def test_the_search_keeps_a_few_samples_not_one_object_per_sample(block):
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     assert [round(b.s, 8) for b in found] == [0.75]
-    assert peak < 15e6, peak
+    assert peak < 10e6, peak
