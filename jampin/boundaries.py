@@ -136,7 +136,8 @@ def find_boundaries(
     elif not np.array_equal(initial.s, grid):
         raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
     search.labels = signal_labels(initial)
-    extra = sorted({float(p) for p in points if lo < float(p) < hi} - set(grid.tolist()))
+    inside = sorted({float(p) for p in points if lo < float(p) < hi})
+    extra = [p for p in inside if grid[np.searchsorted(grid, p)] != p]  # not a sample
     search.start(SampleScan(initial, refine), extra)
     search.evaluations = samples
     for s in extra:
