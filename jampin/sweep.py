@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from functools import partial
+from functools import cached_property, partial
 from pathlib import Path
 
 import numpy as np
@@ -56,11 +56,13 @@ class Sweep:
     statics_condition: np.ndarray
     seconds: float
 
-    @property
+    @cached_property
     def verdict_codes(self) -> np.ndarray:
-        """Verdicts as integers, index into ``tuple(Verdict)``, shape (N,)."""
+        """Verdicts as integers, index into ``tuple(Verdict)``, shape (N,) (made once)."""
         index = {verdict: k for k, verdict in enumerate(VERDICTS)}
-        return np.fromiter(map(index.__getitem__, self.verdicts), dtype=int, count=len(self.verdicts))
+        codes = np.fromiter(map(index.__getitem__, self.verdicts), dtype=int, count=len(self.verdicts))
+        codes.flags.writeable = False
+        return codes
 
     def changes(self) -> list[tuple[float, float, Verdict, Verdict]]:
         """Consecutive sample pairs ``(s_i, s_{i+1}, verdict_i, verdict_{i+1})`` where the verdict changes."""

@@ -206,3 +206,20 @@ def test_the_search_keeps_a_few_samples_not_one_object_per_sample(block):
     tracemalloc.stop()
     assert [round(b.s, 8) for b in found] == [0.75]
     assert peak < 20e6, peak
+
+
+def test_extra_points_are_evaluated_once_and_only_inside_and_off_the_grid(block):
+    grid = np.linspace(0.05, 1.5, 21)
+    calls = []
+
+    def analyze(s):
+        calls.append(s)
+        return block.analyze(s)
+
+    plain = find_boundaries(block.analyze, 0.05, 1.5, samples=21, points=[0.7, 0.76])
+    found = find_boundaries(analyze, 0.05, 1.5, samples=21,
+                            points=[float(grid[3]), 0.76, 0.7, 2.0, 0.7, 0.05])
+    assert search_outcome(found) == search_outcome(plain)
+    assert calls[21:23] == [0.7, 0.76]  # after the samples, before the refinement
+    assert calls.count(float(grid[3])) == 1 and 2.0 not in calls
+    assert [round(b.s, 8) for b in found] == [0.75]
