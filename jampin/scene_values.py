@@ -140,8 +140,9 @@ def normalized(model: pin.Model, q: np.ndarray) -> bool:
         if joint.nq > joint.nv:
             tail = {"JointModelPlanar": 2, "JointModelFreeFlyer": 4}.get(joint.shortname(), joint.nq)
             columns += range(joint.idx_q + joint.nq - tail, joint.idx_q + joint.nq)
-    row = q[0].copy()
-    for values in np.unique(q[:, columns], axis=0):
+    row, part = q[0].copy(), q[:, columns]
+    distinct = part[:1] if bool(np.all(part == part[0])) else np.unique(part, axis=0)
+    for values in distinct:
         row[columns] = values
         if not pin.isNormalized(model, row, 1e-9):
             return False

@@ -137,3 +137,21 @@ def test_a_bad_value_in_a_chunk_is_reported_as_the_per_value_sweep_reports_it(tm
     assert str(chunked.value) == str(per_value.value)
     assert "at x = 0.5" in str(chunked.value) and "divides by zero" in str(chunked.value)
     assert SceneFileBatch(file, "x", file.values({})).analyze(np.array([0.3, 0.6])) is not None
+
+
+def test_rows_of_configurations_are_normalized_as_pinocchio_says_row_by_row() -> None:
+    import pinocchio as pin
+
+    from jampin.scene_values import normalized
+
+    model = load(bundled_files()["block_in_palm"]).build().analyzer.model  # planar + revolute
+    theta = np.linspace(-3.0, 3.0, 50)
+    q = np.stack([theta, 0 * theta, np.cos(theta), np.sin(theta), theta], axis=1)
+    assert normalized(model, q) and all(pin.isNormalized(model, row, 1e-9) for row in q)
+    q[17, 2] *= 1.0 + 1e-6  # one cos, sin pair not unit
+    assert not normalized(model, q) and not pin.isNormalized(model, q[17], 1e-9)
+    constant = np.tile([0.3, 0.0, 1.0, 0.0, 0.2], (40, 1))
+    constant[:, 0] = np.linspace(0.0, 1.0, 40)  # only a Euclidean coordinate varies
+    assert normalized(model, constant)
+    constant[:, 3] = 1e-3
+    assert not normalized(model, constant)
