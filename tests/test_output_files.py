@@ -7,7 +7,15 @@ import json
 
 import pytest
 
-from jampin.output_files import atomic_file, output_path, safe_stem, sha256, write_csv, write_json
+from jampin.output_files import (
+    atomic_file,
+    output_path,
+    safe_stem,
+    sha256,
+    write_blocks,
+    write_csv,
+    write_json,
+)
 
 
 @pytest.mark.parametrize(
@@ -67,3 +75,22 @@ def test_written_files_are_complete_readable_and_hashed(tmp_path):
     with atomic_file(tmp_path / "picture.png", "wb") as handle:
         handle.write(b"\x89PNG\r\n\x1a\n")
     assert (tmp_path / "picture.png").read_bytes() == b"\x89PNG\r\n\x1a\n"
+
+
+def test_blocks_are_written_as_they_come_and_an_interruption_keeps_the_old_file(tmp_path):
+    path = tmp_path / "t.csv"
+    write_blocks(path, ["a,b\r\n", "1,2\r\n"], newline="")
+    assert path.read_bytes() == b"a,b\r\n1,2\r\n"
+    made = []
+
+    def blocks():
+        for k in range(3):
+            made.append(k)
+            yield f"{k}\r\n"
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        write_blocks(path, blocks(), newline="")
+    assert made == [0, 1, 2]
+    assert path.read_bytes() == b"a,b\r\n1,2\r\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["t.csv"]
