@@ -1,11 +1,11 @@
 """The sweep's CSV table: one row per sample, formatted a block of samples at a time.
 
 The text is what Python's :mod:`csv` writer makes of the rows (numbers as
-``repr``, rows ended by ``\\r\\n``), made column by column: each distinct
-number of a column (bit for bit, so ``-0.0`` stays ``-0.0``) is formatted
-once, a column equal to an earlier one is not formatted again, and the rows
-are joined in one step per block. :func:`write_sweep_table` streams the blocks
-into an atomically written file (:mod:`jampin.output_files`).
+``repr``, rows ended by ``\r\n``): the header through the csv module (its
+labels quoted where needed), the rows by a compiled loop over a block
+(:func:`format_rows`, numbers by :func:`jampin.float_text.write_repr`).
+:func:`write_sweep_table` streams the blocks into an atomically written file
+(:mod:`jampin.output_files`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,9 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 
+from .float_text import write_int, write_repr
 from .output_files import write_blocks
 from .sweep import Sweep
 from .sweep_parts import VERDICTS
@@ -25,6 +27,10 @@ BLOCK = 8192
 """Samples formatted at once."""
 TERMINATOR = "\r\n"
 """The csv module's default line terminator."""
+REPR_BYTES = 24
+"""Longest ``repr`` of a float64 (``-2.2250738585072014e-308``) [characters]."""
+FLOAT, VERDICT, INTEGER = 0, 1, 2
+"""How a column is written: ``repr`` of a float, a verdict's name by its code, an integer."""
 
 
 def csv_line(fields: Sequence[object]) -> str:
@@ -47,51 +53,60 @@ def sweep_header(swept: Sweep, parameter: str, labels: Sequence[str]) -> list[st
 def sweep_blocks(swept: Sweep, parameter: str, labels: Sequence[str], block: int = BLOCK) -> Iterator[str]:
     """The CSV text of ``swept``: the header, then the rows of ``block`` samples at a time."""
     yield csv_line(sweep_header(swept, parameter, labels))
-    verdicts = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICTS]
-    codes = swept.verdict_codes
+    names = [csv_line([verdict.value]).removesuffix(TERMINATOR).encode() for verdict in VERDICTS]
+    verdicts = np.zeros((len(names), max(map(len, names))), dtype=np.uint8)
+    for k, name in enumerate(names):
+        verdicts[k, : len(name)] = np.frombuffer(name, dtype=np.uint8)
+    lengths = np.array([len(name) for name in names], dtype=np.int64)
     n = len(swept.s)
+    codes = swept.verdict_codes
     matrices = swept.jamming_matrices.reshape(n, -1)
+    width = 5 + swept.intensities.shape[1] + swept.position_efforts.shape[1] + matrices.shape[1]
+    kinds = np.zeros(width, dtype=np.int8)
+    kinds[1], kinds[3] = VERDICT, INTEGER
     for first in range(0, n, block):
         part = slice(first, first + block)
-        columns = [
-            swept.s[part],
-            np.asarray(verdicts, dtype=object)[codes[part]],
-            swept.margins[part],
-            np.asarray(swept.failed_condition[part], dtype=np.int64),
-            swept.statics_condition[part],
-            *swept.intensities[part].T,
-            *swept.position_efforts[part].T,
-            *matrices[part].T,
-        ]
-        texts: list[list[str]] = []
-        done: list[tuple[np.ndarray, list[str]]] = []
-        for column in columns:
-            same = next((text for earlier, text in done if _identical(earlier, column)), None)
-            if same is None:
-                same = _formatted(column)
-                done.append((column, same))
-            texts.append(same)
-        yield TERMINATOR.join(map(",".join, zip(*texts))) + TERMINATOR
-
-
-def _identical(a: np.ndarray, b: np.ndarray) -> bool:
-    """Same dtype and the same bits."""
-    return a.dtype == b.dtype and a.dtype != object and a.tobytes() == b.tobytes()
-
-
-def _formatted(column: np.ndarray) -> list[str]:
-    """Each element as the csv writer writes it: ``repr`` of a float, ``str`` of an int."""
-    if column.dtype == object:
-        return column.tolist()
-    text = float.__repr__ if column.dtype.kind == "f" else int.__repr__
-    bits = np.ascontiguousarray(column).view(np.int64)
-    distinct, first, inverse = np.unique(bits, return_index=True, return_inverse=True)
-    if 4 * len(distinct) > len(column):  # mostly distinct: format each
-        return list(map(text, column.tolist()))
-    formatted = np.array(list(map(text, column[first].tolist())), dtype=object)
-    return formatted[inverse.ravel()].tolist()
+        rows = len(swept.s[part])
+        values = np.empty((rows, width))
+        values[:, 0], values[:, 2] = swept.s[part], swept.margins[part]
+        values[:, 1], values[:, 3] = codes[part], swept.failed_condition[part]
+        values[:, 4] = swept.statics_condition[part]
+        values[:, 5:] = np.concatenate(
+            [swept.intensities[part], swept.position_efforts[part], matrices[part]], axis=1
+        )
+        out = np.empty(rows * (width * (REPR_BYTES + 1) + verdicts.shape[1] + 2), dtype=np.uint8)
+        end = format_rows(values, kinds, verdicts, lengths, out)
+        yield out[:end].tobytes().decode("ascii")
 
 
 def write_sweep_table(path: Path, swept: Sweep, parameter: str, labels: Sequence[str]) -> Path:
     """Write the CSV of ``swept`` to ``path`` atomically, a block at a time."""
     return write_blocks(path, sweep_blocks(swept, parameter, labels), newline="")
+
+
+@njit(cache=True)
+def format_rows(values, kinds, verdicts, lengths, out):
+    """Rows of ``values`` (B, columns) as CSV lines into ``out``; returns the bytes written.
+
+    A column of kind :data:`FLOAT` is written as ``repr``, :data:`INTEGER` as
+    an integer, :data:`VERDICT` as the row of ``verdicts`` (names, padded;
+    ``lengths`` long) of its code.
+    """
+    at = 0
+    for i in range(values.shape[0]):
+        for k in range(values.shape[1]):
+            if k:
+                out[at] = 44  # ,
+                at += 1
+            if kinds[k] == FLOAT:
+                at = write_repr(out, at, values[i, k])
+            elif kinds[k] == INTEGER:
+                at = write_int(out, at, np.int64(values[i, k]))
+            else:
+                code = np.int64(values[i, k])
+                for c in range(lengths[code]):
+                    out[at + c] = verdicts[code, c]
+                at += lengths[code]
+        out[at], out[at + 1] = 13, 10  # \r\n
+        at += 2
+    return at
