@@ -135,7 +135,9 @@ def _shortest(bits):
     removed = 0
     last = U0
     if vm_zeros or vr_zeros:
-        while vp // U10 > vm // U10:
+        # while the interval holds a shorter decimal, then (vm exact) while vm ends in 0;
+        # once the first condition fails it stays false
+        while vp // U10 > vm // U10 or (vm_zeros and vm % U10 == U0):
             vm_zeros = vm_zeros and vm % U10 == U0
             vr_zeros = vr_zeros and last == U0
             last = vr % U10
@@ -143,14 +145,6 @@ def _shortest(bits):
             vp //= U10
             vm //= U10
             removed += 1
-        if vm_zeros:
-            while vm % U10 == U0:
-                vr_zeros = vr_zeros and last == U0
-                last = vr % U10
-                vr //= U10
-                vp //= U10
-                vm //= U10
-                removed += 1
         if vr_zeros and last == U5 and vr % U2 == U0:
             last = U4
         up = (vr == vm and (not accept or not vm_zeros)) or last >= U5
