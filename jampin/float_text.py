@@ -172,18 +172,29 @@ def _pow5bits_jit(e):
     return ((e * 1217359) >> 19) + 1
 
 
+POWERS_OF_TEN = np.array([10**k for k in range(20)], dtype=np.uint64)
+DIGIT_PAIRS = np.frombuffer(b"".join(b"%02d" % k for k in range(100)), dtype=np.uint8).copy()
+
+
 @njit(cache=True)
 def _write_digits(out, at, value):
-    """The decimal digits of ``value`` (uint64, > 0 or 0) at ``out[at:]``; returns the new end."""
+    """The decimal digits of ``value`` (uint64) at ``out[at:]``, two at a time; returns the new end."""
     count = 1
-    probe = value
-    while probe >= U10:
-        probe //= U10
+    while count < 20 and value >= POWERS_OF_TEN[count]:
         count += 1
-    for k in range(count - 1, -1, -1):
-        out[at + k] = np.uint8(48 + int(value % U10))
-        value //= U10
-    return at + count
+    end = at + count
+    place = end
+    while value >= U100:
+        pair = 2 * int(value % U100)
+        value //= U100
+        place -= 2
+        out[place], out[place + 1] = DIGIT_PAIRS[pair], DIGIT_PAIRS[pair + 1]
+    if value >= U10:
+        pair = 2 * int(value)
+        out[place - 2], out[place - 1] = DIGIT_PAIRS[pair], DIGIT_PAIRS[pair + 1]
+    else:
+        out[place - 1] = np.uint8(48 + int(value))
+    return end
 
 
 @njit(cache=True)
