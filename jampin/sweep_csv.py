@@ -3,7 +3,8 @@
 The text is what Python's :mod:`csv` writer makes of the rows (numbers as
 ``repr``, rows ended by ``\r\n``): the header through the csv module (its
 labels quoted where needed), the rows by a compiled loop over a block
-(:func:`format_rows`, numbers by :func:`jampin.float_text.write_repr`).
+(:func:`format_rows`, numbers by :func:`jampin.float_text.write_repr`), or
+for a short sweep by the csv writer itself.
 :func:`write_sweep_table` streams the blocks into an atomically written file
 (:mod:`jampin.output_files`).
 """
@@ -25,6 +26,9 @@ from .sweep_parts import VERDICTS
 
 BLOCK = 8192
 """Samples formatted at once."""
+COMPILED_FROM = 100_000
+"""Samples from which the rows are formatted by the compiled loop: below, the csv
+writer is as fast as loading the compiled code (about 0.4 s of CPU, once per process)."""
 TERMINATOR = "\r\n"
 """The csv module's default line terminator."""
 REPR_BYTES = 24
@@ -50,15 +54,22 @@ def sweep_header(swept: Sweep, parameter: str, labels: Sequence[str]) -> list[st
     )
 
 
-def sweep_blocks(swept: Sweep, parameter: str, labels: Sequence[str], block: int = BLOCK) -> Iterator[str]:
-    """The CSV text of ``swept``: the header, then the rows of ``block`` samples at a time."""
+def sweep_blocks(
+    swept: Sweep, parameter: str, labels: Sequence[str], block: int = BLOCK, compiled: bool | None = None
+) -> Iterator[str]:
+    """The CSV text of ``swept``: the header, then the rows of ``block`` samples at a time.
+
+    ``compiled``: rows by :func:`format_rows` (default from :data:`COMPILED_FROM`
+    samples on) or by the csv writer; the same text.
+    """
     yield csv_line(sweep_header(swept, parameter, labels))
-    names = [csv_line([verdict.value]).removesuffix(TERMINATOR).encode() for verdict in VERDICTS]
+    names = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICTS]
     verdicts = np.zeros((len(names), max(map(len, names))), dtype=np.uint8)
     for k, name in enumerate(names):
-        verdicts[k, : len(name)] = np.frombuffer(name, dtype=np.uint8)
+        verdicts[k, : len(name)] = np.frombuffer(name.encode(), dtype=np.uint8)
     lengths = np.array([len(name) for name in names], dtype=np.int64)
     n = len(swept.s)
+    compiled = n >= COMPILED_FROM if compiled is None else compiled
     codes = swept.verdict_codes
     matrices = swept.jamming_matrices.reshape(n, -1)
     width = 5 + swept.intensities.shape[1] + swept.position_efforts.shape[1] + matrices.shape[1]
@@ -74,6 +85,14 @@ def sweep_blocks(swept: Sweep, parameter: str, labels: Sequence[str], block: int
         values[:, 5:] = np.concatenate(
             [swept.intensities[part], swept.position_efforts[part], matrices[part]], axis=1
         )
+        if not compiled:
+            text = io.StringIO()
+            csv.writer(text).writerows(
+                [row[0], VERDICTS[int(row[1])].value, row[2], int(row[3])] + row[4:]
+                for row in values.tolist()
+            )
+            yield text.getvalue()
+            continue
         out = np.empty(rows * (width * (REPR_BYTES + 1) + verdicts.shape[1] + 2), dtype=np.uint8)
         end = format_rows(values, kinds, verdicts, lengths, out)
         yield out[:end].tobytes().decode("ascii")

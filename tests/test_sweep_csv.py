@@ -39,7 +39,8 @@ def test_the_table_of_a_bundled_sweep_is_the_csv_writers_text(name: str) -> None
     swept, _, _, labels = run_sweep(file, spec.parameter, spec.values, {}, False)
     want = csv_module_text(swept, spec.parameter, labels)
     for block in (1, 7, 8192):
-        assert "".join(sweep_blocks(swept, spec.parameter, labels, block)) == want
+        for compiled in (True, False):
+            assert "".join(sweep_blocks(swept, spec.parameter, labels, block, compiled)) == want
 
 
 def awkward_sweep(n: int) -> Sweep:
@@ -62,7 +63,8 @@ def test_awkward_numbers_and_labels_read_as_the_csv_writer_writes_them(tmp_path:
     swept = awkward_sweep(3000)
     want = csv_module_text(swept, "x", ["j,1"])
     for block in (1, 999, 8192):
-        assert "".join(sweep_blocks(swept, "x", ["j,1"], block)) == want
+        for compiled in (True, False):
+            assert "".join(sweep_blocks(swept, "x", ["j,1"], block, compiled)) == want
     path = write_sweep_table(tmp_path / "t.csv", swept, "x", ["j,1"])
     assert path.read_bytes() == want.encode()
     rows = list(csv.reader(io.StringIO(want)))
