@@ -20,11 +20,22 @@ import numpy as np
 
 def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
-    total = float(weights.sum())  # NaN or inf in λ ≥ 0 makes the sum non-finite
-    if not (math.isfinite(total) and abs(total - 1.0) <= 1e-12 and weights.min() >= 0.0):
+    # ufunc reductions called directly: the same sums as ``.sum()``/``.min()``, without their wrappers
+    total = np.add.reduce(weights)  # NaN or inf in λ makes the test below fail
+    if not (abs(total - 1.0) <= 1e-12 and np.minimum.reduce(weights) >= 0.0):
         return np.inf
     combination = normalized.T @ weights
-    return float(np.abs(combination[:n_y]).sum() + np.maximum(combination[n_y:], 0.0).sum())
+    return float(np.add.reduce(np.abs(combination[:n_y])) + np.add.reduce(np.maximum(combination[n_y:], 0.0)))
+
+
+def motzkin_system(normalized: np.ndarray, n_y: int) -> np.ndarray:
+    """``G = [N_yᵀ 0; N_zᵀ I; 1ᵀ 0]``, shape (k + 1, m + n_z): certificates are ``G [λ; s] = e_last``, ``λ, s ≥ 0``."""
+    m, k = normalized.shape
+    system = np.zeros((k + 1, m + k - n_y))
+    system[:k, :m] = normalized.T
+    system[n_y:k, m:] = np.eye(k - n_y)
+    system[k, :m] = 1.0
+    return system
 
 
 VERTEX_LIMIT = 600  # systems with at most this many column subsets are enumerated before any LP
@@ -35,6 +46,58 @@ def vertex_subsets(m: int, k: int, n_y: int) -> int:
     """Column subsets :func:`vertex_certificate` may try for an (m, k) system."""
     columns = m + k - n_y
     return sum(math.comb(columns, size) for size in range(1, min(k + 1, columns) + 1))
+
+
+def support_blocks(normalized: np.ndarray, n_y: int) -> list[tuple[np.ndarray, np.ndarray, int]]:
+    """Blocks of rows with one nonzero pattern, small enough to enumerate, by shape.
+
+    A certificate of a block's subsystem ``N[rows, columns]`` (the other columns
+    are zero on those rows), padded with zeros, is a certificate of ``N``, and a
+    vertex of the block's Motzkin polytope is a vertex of ``N``'s: the points of
+    ``N``'s polytope with ``λ`` zero off the block are exactly the block's.
+    Kept: blocks of at least two rows (one row is the row test), fewer than
+    all, whose enumeration has at most ``VERTEX_LIMIT`` subsets. Jammed joints
+    of one finger that only its own contacts load form such blocks.
+
+    Returns, per shape, ``(rows (G, h), columns (G, w), free)``: the row and
+    column indices of its G blocks (sorted, blocks in the order of their first
+    row) and the number of free columns of each.
+    """
+    m = len(normalized)
+    support = normalized != 0.0
+    if support.all():  # one pattern, all rows: no block
+        return []
+    packed = np.packbits(support, axis=1)  # the pattern as 64-bit words, to sort rows by it
+    words = np.zeros((m, -(-packed.shape[1] // 8) * 8), dtype=np.uint8)
+    words[:, : packed.shape[1]] = packed
+    words = words.view(np.uint64)
+    order = np.argsort(words[:, 0], kind="stable") if words.shape[1] == 1 else np.lexsort(words.T[::-1])
+    ordered = words[order]
+    change = np.ones(m, dtype=bool)  # where a new pattern starts in the sorted rows
+    np.any(ordered[1:] != ordered[:-1], axis=1, out=change[1:])
+    starts = np.flatnonzero(change)
+    counts = np.empty(len(starts), dtype=np.int64)
+    counts[:-1] = starts[1:] - starts[:-1]
+    counts[-1] = m - starts[-1]
+    first = order[starts]  # the stable sort puts each pattern's first row first
+    groups = np.flatnonzero((counts >= 2) & (counts < m) & support[first].any(axis=1))
+    if not len(groups):
+        return []
+    groups = groups[np.argsort(first[groups])]
+    pattern = support[first[groups]]
+    widths, frees = pattern.sum(axis=1), pattern[:, :n_y].sum(axis=1)
+    shapes = {}
+    for index, key in enumerate(zip(counts[groups].tolist(), widths.tolist(), frees.tolist())):
+        shapes.setdefault(key, []).append(index)
+    blocks = []
+    for (height, width, free), members in shapes.items():
+        if vertex_subsets(height, width, free) > VERTEX_LIMIT:
+            continue
+        chosen = groups[members]
+        rows = order[starts[chosen][:, None] + np.arange(height)]
+        columns = np.nonzero(pattern[members])[1].reshape(len(members), width)
+        blocks.append((rows, columns, free))
+    return blocks
 
 
 def vertex_certificate(normalized: np.ndarray, n_y: int, tolerance: float) -> np.ndarray:
@@ -49,10 +112,7 @@ def vertex_certificate(normalized: np.ndarray, n_y: int, tolerance: float) -> np
     returned. The numpy reference of :func:`jampin.kernel.vertex_certificate`.
     """
     m, k = normalized.shape
-    system = np.zeros((k + 1, m + k - n_y))
-    system[:k, :m] = normalized.T
-    system[n_y:k, m:] = np.eye(k - n_y)
-    system[k, :m] = 1.0
+    system = motzkin_system(normalized, n_y)
     columns = system.shape[1]
     for size in range(1, min(k + 1, columns) + 1):
         for basis in itertools.combinations(range(columns), size):
@@ -123,6 +183,29 @@ def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray
     return refined / total if total > 0 else approximate
 
 
+def support_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray, support: float = 1e-6) -> np.ndarray:
+    """A certificate on the rows where an approximate one lives, by NNLS on that subsystem.
+
+    Rows ``S`` with ``λ_j > support · max λ`` and the columns ``C`` where ``N_S``
+    has a nonzero entry: every other column adds 0 to ``N_Sᵀλ_S``, so a
+    certificate of ``N[S, C]`` (:func:`nonnegative_certificate`), padded with
+    zeros, is one of ``N``. An interior-point dual lies near the relative
+    interior of the optimal face, whose support holds every certificate's, so
+    the subsystem is usually small (10 rows and columns of the 30-contact hand's
+    64 × 58) and its NNLS answer accurate to rounding. The caller re-checks it.
+    """
+    m = len(approximate)
+    if not (np.isfinite(approximate).all() and approximate.max() > 0.0):
+        return np.full(m, np.inf)
+    rows = approximate > support * approximate.max()
+    block = normalized[rows]
+    columns = (block != 0.0).any(axis=0)
+    found = nonnegative_certificate(block[:, columns], int(columns[:n_y].sum()))
+    weights = np.zeros(m)
+    weights[rows] = found
+    return weights
+
+
 def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
     """A Motzkin certificate by nonnegative least squares, if one exists.
 
@@ -135,10 +218,7 @@ def nonnegative_certificate(normalized: np.ndarray, n_y: int) -> np.ndarray:
     from scipy.optimize import nnls
 
     m, k = normalized.shape
-    system = np.zeros((k + 1, m + k - n_y))
-    system[:k, :m] = normalized.T
-    system[n_y:k, m:] = np.eye(k - n_y)
-    system[k, :m] = 1.0
+    system = motzkin_system(normalized, n_y)
     rhs = np.zeros(k + 1)
     rhs[k] = 1.0
     try:

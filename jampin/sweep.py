@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
-from functools import partial
+from functools import cached_property, partial
 from pathlib import Path
 
 import numpy as np
@@ -56,17 +56,20 @@ class Sweep:
     statics_condition: np.ndarray
     seconds: float
 
-    @property
+    @cached_property
     def verdict_codes(self) -> np.ndarray:
-        """Verdicts as integers, index into ``tuple(Verdict)``, shape (N,)."""
-        return np.array([VERDICTS.index(v) for v in self.verdicts], dtype=int)
+        """Verdicts as integers, index into ``tuple(Verdict)``, shape (N,) (made once)."""
+        index = {verdict: k for k, verdict in enumerate(VERDICTS)}
+        codes = np.fromiter(map(index.__getitem__, self.verdicts), dtype=int, count=len(self.verdicts))
+        codes.flags.writeable = False
+        return codes
 
     def changes(self) -> list[tuple[float, float, Verdict, Verdict]]:
         """Consecutive sample pairs ``(s_i, s_{i+1}, verdict_i, verdict_{i+1})`` where the verdict changes."""
+        codes = self.verdict_codes
         return [
             (float(self.s[i]), float(self.s[i + 1]), self.verdicts[i], self.verdicts[i + 1])
-            for i in range(len(self.s) - 1)
-            if self.verdicts[i] is not self.verdicts[i + 1]
+            for i in np.flatnonzero(codes[1:] != codes[:-1]).tolist()
         ]
 
     @classmethod

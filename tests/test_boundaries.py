@@ -168,3 +168,58 @@ def test_the_refinement_budget_follows_the_brackets_not_the_samples(block):
     assert len(grid) < found.evaluations < len(grid) + 200
     with pytest.raises(ValueError, match="initial"):
         find_boundaries(block.analyze, 0.05, 1.4, samples=len(grid), initial=initial)
+
+
+def search_outcome(found):
+    return (found.evaluations, [(b.lo, b.hi, b.left_state, b.right_state, b.cause, b.signals)
+                                for b in found], found.sign_changes)
+
+
+@pytest.mark.parametrize("scene, lo, hi, samples", [
+    ("block", 0.05, 1.5, 301), ("peg", 0.02, 0.3, 121), ("stacked", 0.0, 0.1, 61)])
+def test_the_samples_read_in_blocks_give_the_search_read_at_once(scene, lo, hi, samples, monkeypatch):
+    """Blocks of 5 samples put many block seams among brackets, dips and peaks."""
+    from jampin import boundary_scan
+    from jampin.recipes import SceneFileSweep
+    from jampin.scene_file import bundled_files
+
+    path = bundled_files()[{"block": "block_in_palm", "peg": "peg_in_hole", "stacked": "stacked_boxes"}[scene]]
+    function = SceneFileSweep(path.resolve(), {"block": "x", "peg": "phi", "stacked": "s"}[scene], {})
+    initial = sweep(function, np.linspace(lo, hi, samples), progress=False)
+    whole = find_boundaries(function, lo, hi, samples=samples, initial=initial, tol=1e-7)
+    monkeypatch.setattr(boundary_scan, "BLOCK", 5)
+    blocks = find_boundaries(function, lo, hi, samples=samples, initial=initial, tol=1e-7)
+    assert search_outcome(blocks) == search_outcome(whole)
+    assert whole.evaluations > samples  # something was refined
+
+
+def test_the_search_keeps_a_few_samples_not_one_object_per_sample(block):
+    """The memory of the refinement follows the brackets: 100,000 samples, well under 20 MB
+    (a probe per sample took about 0.5 kB each, 53 MB here; now ~10 MB, mostly one batch of midpoints)."""
+    import tracemalloc
+
+    grid = np.linspace(0.05, 1.5, 100_000)
+    initial = sweep(block, grid, progress=False)
+    tracemalloc.start()
+    found = find_boundaries(block.analyze, 0.05, 1.5, samples=len(grid), initial=initial)
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    assert [round(b.s, 8) for b in found] == [0.75]
+    assert peak < 20e6, peak
+
+
+def test_extra_points_are_evaluated_once_and_only_inside_and_off_the_grid(block):
+    grid = np.linspace(0.05, 1.5, 21)
+    calls = []
+
+    def analyze(s):
+        calls.append(s)
+        return block.analyze(s)
+
+    plain = find_boundaries(block.analyze, 0.05, 1.5, samples=21, points=[0.7, 0.76])
+    found = find_boundaries(analyze, 0.05, 1.5, samples=21,
+                            points=[float(grid[3]), 0.76, 0.7, 2.0, 0.7, 0.05])
+    assert search_outcome(found) == search_outcome(plain)
+    assert calls[21:23] == [0.7, 0.76]  # after the samples, before the refinement
+    assert calls.count(float(grid[3])) == 1 and 2.0 not in calls
+    assert [round(b.s, 8) for b in found] == [0.75]
