@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from .contact import BoundContacts, bind_all, check_tolerance
+from .coal_requests import geometry_data as new_geometry_data
 from .exceptions import ContactError, InputError, PenetrationError, UnknownNameError
 from .patch import placed_patches
 from .compiled_contact import clearance_kernel
@@ -146,7 +147,7 @@ class UndeclaredCheck:
 
     def __init__(self, model: pin.Model, pairs: UndeclaredPairs, tolerance: float) -> None:
         self.model, self.pairs, self.tolerance = model, pairs, tolerance
-        self.data = pin.GeometryData(pairs.geometry)
+        self.data = new_geometry_data(pairs.geometry)
         for request in self.data.collisionRequests:
             request.enable_contact = True
             request.num_max_contacts = MAX_CONTACTS
@@ -305,7 +306,7 @@ class OnSurfaces:
         by_joint: dict[int, list[int]] = {}
         for obj in self.geometry.geometryObjects:
             by_joint.setdefault(obj.parentJoint, []).append(private.addGeometryObject(pin.GeometryObject(obj)))
-        geometry_data = pin.GeometryData(private)
+        geometry_data = new_geometry_data(private)
         names = tuple(n for b in bound for n in b.names)
         sides = [(b.joint_a[k], b.joint_b[k]) for b in bound for k in range(len(b))]
 

@@ -50,6 +50,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from .coal_requests import geometry_data as new_geometry_data
 from .clearance import UndeclaredCheck, check_geometry_joints, undeclared_pairs
 from .pair_points import BoundPair, PairLocator
 from .contact import BoundContacts, Mode, check_mu, parse_mode
@@ -207,7 +208,7 @@ class GeometryContacts:
             raise InputError("pairs", f"pair names must be unique; repeated: {repeated}")
         private = pin.GeometryModel()
         bound = [self._bind_pair(model, private, pair, plane is not None) for pair in self.pairs]
-        geometry_data = pin.GeometryData(private)
+        geometry_data = new_geometry_data(private)
         tolerance = float(self.touch_tolerance)
         located = PairLocator(model, private, geometry_data, tuple(bound), plane, tolerance)
         if not self.check_undeclared:
