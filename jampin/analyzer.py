@@ -8,8 +8,9 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .batch import BatchResult
+from .batch import BatchContext, BatchResult
 from .certificate import MarginPrograms
+from .compiled_analysis import CompiledPipeline, reference, unsupported
 from .contact import ContactSource, Mode, bind_all
 from .exceptions import InputError, RoleError, UnknownNameError, note_configuration
 from .frames import plane_normal
@@ -19,7 +20,6 @@ from .layout import ContactLayout
 from .patch import placed_patches, refuse_planar_polygons
 from .result import JamResult
 from .roles import Role, partition_roles
-from .stacked_analysis import analyze_stack
 from .tolerances import Tolerances
 
 JointValues = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
@@ -92,18 +92,27 @@ class JamAnalyzer:
         self._two = as_slice(self.partition.group_two)
         self._read = CoordinateValues(model, self.partition)
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
-        self._jammed_labels: dict[bytes, tuple[str, ...]] = {}  # E_J bytes -> row labels
+        self.context = BatchContext(
+            self.layout, self.contact_names, self.intensity_labels, self.position_labels,
+            self.column_labels, tuple(labels), np.asarray(self.partition.group_two), model.nv, tolerances,
+        )
+        #: None when the compiled kernel analyses this analyzer's configurations (the numpy
+        #: reference only those it does not clear), else why the reference analyses all.
+        self.compiled: str | None = unsupported(self)
+        self._pipeline = None if self.compiled is not None else CompiledPipeline(self)
 
     def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
         """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
-        key = jammed.tobytes()
-        labels = self._jammed_labels.get(key)
-        if labels is None:
-            coordinates = self.partition.coordinate_labels
-            labels = tuple(coordinates[c] for c in self.partition.group_two[jammed])
-            if len(self._jammed_labels) < 256:
-                self._jammed_labels[key] = labels
-        return labels
+        return self.context.row_labels(jammed)
+
+    def _stack(
+        self, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,
+        check_q: bool, noted: bool | None = None,
+    ) -> BatchResult:
+        """The analysis of a validated stack: compiled where supported, else the reference."""
+        if self._pipeline is None:
+            return reference(self, qs, v_two, tau_one, keep, check_q, noted)
+        return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted)
 
     @property
     def planar(self) -> bool:
@@ -165,7 +174,7 @@ class JamAnalyzer:
         v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
         tau_one = self._read.one(tau, Role.EFFORT, "tau")
         keep = self._jammed_mask(v_two, jammed)
-        batch = analyze_stack(self, q[None], v_two[None], tau_one[None], keep[None], False)
+        batch = self._stack(q[None], v_two[None], tau_one[None], keep[None], False)
         batch.seconds = time.perf_counter() - start
         result = batch.result(0)
         return result
@@ -214,7 +223,7 @@ class JamAnalyzer:
             else self._read.stacked(tau, Role.EFFORT, "tau", count)
         )
         keep = self._stacked_jammed(v_two, jammed)
-        batch = analyze_stack(self, qs, v_two, tau_one, keep, True)
+        batch = self._stack(qs, v_two, tau_one, np.ascontiguousarray(keep), True)
         batch.seconds = time.perf_counter() - start
         return batch
 
@@ -241,7 +250,7 @@ class JamAnalyzer:
                 break
             qs.append(q), v_two.append(v), tau_one.append(tau), keep.append(jam)
         nq, n_two, n_one = self.model.nq, len(self.partition.group_two), len(self.partition.group_one)
-        batch = analyze_stack(self, 
+        batch = self._stack(
             np.array(qs).reshape(-1, nq),
             np.array(v_two).reshape(-1, n_two),
             np.array(tau_one).reshape(-1, n_one),

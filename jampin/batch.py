@@ -2,31 +2,76 @@
 
 :meth:`jampin.JamAnalyzer.analyze_batch` fills a :class:`BatchResult`;
 ``batch.result(i)`` builds the :class:`jampin.JamResult` of configuration i,
-the same one :meth:`jampin.JamAnalyzer.analyze` returns (which is a batch of
-one). Sweeps read the arrays directly and never build per-configuration objects.
+the same one :meth:`jampin.JamAnalyzer.analyze` returns. Sweeps read the arrays
+directly and never build per-configuration objects. A batch holds only its
+arrays and an immutable :class:`BatchContext` (names, labels, layout,
+tolerances), so it pickles and never reaches back into its analyzer.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from .certificate import METHODS, VERDICT_CODES, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
 from .jamming_matrix import JammingMatrix
+from .layout import ContactLayout
 from .result import Conditioning, JamResult
 from .failures import cone_failure
 from .stability import StabilityFailure
+from .tolerances import Tolerances
 from .verdict import Verdict
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .analyzer import JamAnalyzer
 
 NOT_STABLE = VERDICT_CODES.index(Verdict.NOT_STABLE)
 STABILITY = METHODS.index("stability")
+
+
+@dataclass(frozen=True)
+class BatchContext:
+    """What a batch needs of its analyzer to build results: names, labels, layout, tolerances.
+
+    Made once per analyzer (:class:`jampin.JamAnalyzer`); immutable and picklable.
+
+    Attributes:
+        layout: the contact layout.
+        contact_names: contact point names, in order.
+        intensity_labels: labels of the intensities, in row order.
+        position_labels: labels of the group-II coordinates.
+        column_labels: labels of the conversion columns (``"<contact>:y"``, ``":z"``).
+        coordinate_labels: labels of all velocity coordinates.
+        group_two: the group-II coordinates, shape (n_II,).
+        nv: number of velocity coordinates.
+        tolerances: the analysis' tolerances.
+    """
+
+    layout: ContactLayout
+    contact_names: tuple[str, ...]
+    intensity_labels: tuple[str, ...]
+    position_labels: tuple[str, ...]
+    column_labels: tuple[str, ...]
+    coordinate_labels: tuple[str, ...]
+    group_two: np.ndarray
+    nv: int
+    tolerances: Tolerances
+    _labels: dict = field(default_factory=dict, compare=False, repr=False)  # E_J bytes -> row labels
+
+    @property
+    def n_y(self) -> int:
+        """Number of free (``c_y``) columns of the jamming matrix."""
+        return 0 if self.layout.planar else len(self.layout.sliding)
+
+    def row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
+        """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
+        key = jammed.tobytes()
+        labels = self._labels.get(key)
+        if labels is None:
+            labels = tuple(self.coordinate_labels[c] for c in self.group_two[jammed])
+            if len(self._labels) < 256:
+                self._labels[key] = labels
+        return labels
 
 
 class BatchResult:
@@ -52,12 +97,12 @@ class BatchResult:
         seconds: wall-clock time of the whole batch [s].
     """
 
-    def __init__(self, analyzer: JamAnalyzer, count: int, jammed: np.ndarray) -> None:
-        layout = analyzer.layout
-        fields, width = _field_layout(analyzer)
-        self.analyzer = analyzer
-        self.n_y = 0 if analyzer.planar else len(layout.sliding)
-        buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
+    def __init__(self, context: BatchContext, count: int, jammed: np.ndarray) -> None:
+        layout = context.layout
+        fields, width = field_layout(context)
+        self.context = context
+        self.n_y = context.n_y
+        self.buffer = buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
         for name, start, stop, shape in fields:  # views of the buffer, shaped (count, *shape)
             if not shape:
                 view = buffer[:, start]
@@ -77,6 +122,7 @@ class BatchResult:
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
         self.touching: dict[int, tuple[str, ...]] = {}  # undeclared collision pairs touching, per configuration
+        self.referred = np.zeros(count, dtype=bool)  # analysed by the numpy reference (not compiled)
         self.seconds = 0.0
 
     def __len__(self) -> int:
@@ -114,8 +160,21 @@ class BatchResult:
             for j, status in enumerate(decision.solver_status):
                 if status is not None:
                     self.solver_status[int(rows[j])] = status
-        if self.analyzer.tolerances.require_exact:
+        if self.context.tolerances.require_exact:
             self._require_exact(np.arange(len(self))[index][decision.verdict <= 1])
+
+    def insert(self, rows: np.ndarray, other: BatchResult) -> None:
+        """Take every field of configurations ``rows`` (B',) from ``other``, a batch of B' of them."""
+        self.buffer[rows] = other.buffer
+        for name in ("verdict", "failed", "method", "conditioning", "pulls", "outside", "centres"):
+            getattr(self, name)[rows] = getattr(other, name)
+        self.referred[rows] = True
+        positions = rows.tolist()
+        for j, status in enumerate(other.solver_status):
+            self.solver_status[positions[j]] = status
+        for own, theirs in ((self.failures, other.failures), (self.exact, other.exact),
+                            (self.touching, other.touching)):
+            own.update((positions[j], value) for j, value in theirs.items())
 
     def _require_exact(self, positions: np.ndarray) -> None:
         """Downgrade to undetermined every decided verdict whose proof fails in rationals.
@@ -147,20 +206,20 @@ class BatchResult:
             return None
         if condition in (1, 2):
             return self.failures[i]
-        analyzer = self.analyzer
+        context = self.context
         return cone_failure(
-            self.intensities[i], self.pulls[i], self.outside[i], analyzer.layout, analyzer.contact_names
+            self.intensities[i], self.pulls[i], self.outside[i], context.layout, context.contact_names
         )
 
     def jamming_matrix(self, i: int) -> JammingMatrix | None:
         """``X E_J M`` of configuration ``i`` with its labels (None if condition 1 or 2 failed)."""
         if self.failed[i] in (1, 2):
             return None
-        analyzer, rows = self.analyzer, self.jammed[i]
+        context, rows = self.context, self.jammed[i]
         return JammingMatrix(
             self.values[i][rows],
-            analyzer._row_labels(rows),
-            analyzer.column_labels,
+            context.row_labels(rows),
+            context.column_labels,
             self.n_y,
             self.row_scale[i][rows],
         )
@@ -168,7 +227,7 @@ class BatchResult:
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
         result = self._result(i)
-        patches = self.analyzer.layout.patches
+        patches = self.context.layout.patches
         if patches:  # NaN where condition 1 or 2 failed
             centres = {patch.name: self.centres[i, f].copy() for f, (_, _, patch) in enumerate(patches)}
             result = replace(result, centres_of_pressure=centres)
@@ -176,23 +235,23 @@ class BatchResult:
         return result if not touching else replace(result, undeclared_touching=touching)
 
     def _result(self, i: int) -> JamResult:
-        analyzer = self.analyzer
+        context = self.context
         condition = int(self.failed[i])
         seconds = self.seconds / max(len(self), 1)
         if condition == 1:
             return JamResult(
-                Verdict.NOT_STABLE, self.failures[i], analyzer.contact_names,
-                np.full(analyzer.model.nv, np.nan), None, None, analyzer.intensity_labels,
+                Verdict.NOT_STABLE, self.failures[i], context.contact_names,
+                np.full(context.nv, np.nan), None, None, context.intensity_labels,
                 None, None, np.nan, None, None, np.nan, "stability", None,
-                Conditioning(float(self.conditioning[i, 0])), analyzer.tolerances, seconds,
+                Conditioning(float(self.conditioning[i, 0])), context.tolerances, seconds,
             )
         conditioning = Conditioning(float(self.conditioning[i, 0]), float(self.conditioning[i, 1]))
         if condition == 2:
             return JamResult(
-                Verdict.NOT_STABLE, self.failures[i], analyzer.contact_names,
-                self.velocity[i].copy(), self.slip[i].copy(), None, analyzer.intensity_labels,
+                Verdict.NOT_STABLE, self.failures[i], context.contact_names,
+                self.velocity[i].copy(), self.slip[i].copy(), None, context.intensity_labels,
                 None, None, np.nan, None, None, np.nan, "stability", None,
-                conditioning, analyzer.tolerances, seconds,
+                conditioning, context.tolerances, seconds,
             )
         verdict = VERDICT_CODES[int(self.verdict[i])]
         rows = self.jammed[i]
@@ -200,11 +259,11 @@ class BatchResult:
         result = JamResult(
             verdict,
             self.failure(i) if condition == 3 else None,
-            analyzer.contact_names,
+            context.contact_names,
             own(self.velocity[i]),
             own(self.slip[i]),
             own(self.intensities[i]),
-            analyzer.intensity_labels,
+            context.intensity_labels,
             own(self.efforts[i]),
             self.jamming_matrix(i),
             float(self.margin[i]),
@@ -214,7 +273,7 @@ class BatchResult:
             METHODS[int(self.method[i])],
             self.solver_status[i],
             conditioning,
-            analyzer.tolerances,
+            context.tolerances,
             seconds,
         )
         if i in self.exact:  # the rational check made when the proof was decided
@@ -233,10 +292,10 @@ def _view(array: np.ndarray) -> np.ndarray:
 _LAYOUTS: dict[tuple[int, ...], tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]] = {}
 
 
-def _field_layout(analyzer: JamAnalyzer) -> tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]:
+def field_layout(context: BatchContext) -> tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]:
     """Where each float field lives in the result buffer: ``(name, start, stop, shape)``, width."""
-    layout = analyzer.layout
-    n_two, n_c, nv, k = len(analyzer.position_labels), layout.columns, analyzer.model.nv, len(layout.modes)
+    layout = context.layout
+    n_two, n_c, nv, k = len(context.position_labels), layout.columns, context.nv, len(layout.modes)
     key = (n_two, n_c, nv, k, layout.rows)
     if key not in _LAYOUTS:
         shapes = {

@@ -54,7 +54,7 @@ def analyze_stack(
     one, two = analyzer._one, analyzer._two  # slices where the groups are contiguous (views, no copies)
     layout, tolerances, threshold = analyzer.layout, analyzer.tolerances, analyzer.tolerances.singular_condition
     count, m = len(qs), layout.rows
-    out = BatchResult(analyzer, count, keep)
+    out = BatchResult(analyzer.context, count, keep)
     kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
     errors = dict(kinematics.errors)
     out.touching = kinematics.touching

@@ -62,7 +62,7 @@ class SweepPart:
 
 def part_of_batch(batch: BatchResult) -> SweepPart:
     """The arrays of a :class:`BatchResult`, without per-configuration objects."""
-    analyzer = batch.analyzer
+    context = batch.context
     has_matrix = (batch.failed != 1) & (batch.failed != 2)
     row_set = np.full(len(batch), -1, dtype=int)
     patterns = np.unique(batch.jammed[has_matrix], axis=0) if has_matrix.any() else []
@@ -73,11 +73,11 @@ def part_of_batch(batch: BatchResult) -> SweepPart:
         members = has_matrix & np.all(batch.jammed == pattern, axis=1)
         row_set[members] = k
         matrices[members, : int(pattern.sum())] = batch.values[members][:, pattern]
-        row_sets.append(analyzer._row_labels(pattern))
+        row_sets.append(context.row_labels(pattern))
     return SweepPart(
         batch.verdict.copy(), batch.margin.copy(), batch.failed.copy(),
-        batch.conditioning[:, 1].copy(), batch.intensities.copy(), analyzer.intensity_labels,
-        batch.efforts.copy(), tuple(row_sets), row_set, matrices, analyzer.column_labels,
+        batch.conditioning[:, 1].copy(), batch.intensities.copy(), context.intensity_labels,
+        batch.efforts.copy(), tuple(row_sets), row_set, matrices, context.column_labels,
     )
 
 

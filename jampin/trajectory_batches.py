@@ -7,9 +7,8 @@ phase's :meth:`jampin.JamAnalyzer.analyze_batch` here. With one, the chunks go
 through :func:`jampin.executor.map_chunks`: a :class:`jampin.JamAnalyzer` does
 not pickle (some contacts are closures), so every phase's analyzer must come as
 a :class:`jampin.SceneRecipe`, which each worker builds once; a
-:class:`jampin.batch.BatchResult` travels back without its analyzer and is
-joined to the caller's own (built from the same recipe). The chunks are the
-same with or without an executor, so the results are too.
+:class:`jampin.batch.BatchResult` (which holds no analyzer) travels back as it
+is. The chunks are the same with or without an executor, so the results are too.
 """
 
 from __future__ import annotations
@@ -101,7 +100,7 @@ def analyze_chunks(
             )
     work = partial(analyze_remote, tuple(sources))
     parts = map_chunks(executor, work, chunks, progress=False, label="trajectory")
-    return [_joined(part, analyzers[chunk.phase]) for chunk, part in zip(chunks, parts)]
+    return list(parts)
 
 
 def analyze_chunk(analyzer: JamAnalyzer, chunk: Chunk) -> BatchResult:
@@ -112,23 +111,9 @@ def analyze_chunk(analyzer: JamAnalyzer, chunk: Chunk) -> BatchResult:
         raise _at_time(error, chunk.t) from None
 
 
-def analyze_remote(recipes: tuple[SceneRecipe, ...], chunk: Chunk) -> tuple[tuple[str, ...], dict]:
-    """The chunk's batch without its analyzer (runs in a worker): (names of the analyzer's
-    attributes, the other attributes)."""
-    analyzer = analyzer_of(recipes[chunk.phase], "analyzer")
-    batch = analyze_chunk(analyzer, chunk)
-    links = tuple(name for name, value in vars(batch).items() if value is analyzer)
-    return links, {name: value for name, value in vars(batch).items() if value is not analyzer}
-
-
-def _joined(part: tuple[tuple[str, ...], dict], analyzer: JamAnalyzer) -> BatchResult:
-    """The batch sent back by :func:`analyze_remote`, joined to this process's analyzer."""
-    links, fields = part
-    batch = BatchResult.__new__(BatchResult)
-    batch.__dict__.update(fields)
-    for name in links:
-        setattr(batch, name, analyzer)
-    return batch
+def analyze_remote(recipes: tuple[SceneRecipe, ...], chunk: Chunk) -> BatchResult:
+    """The chunk's batch, analysed by its phase's recipe (runs in a worker)."""
+    return analyze_chunk(analyzer_of(recipes[chunk.phase], "analyzer"), chunk)
 
 
 def _at_time(error: JampinError, t: np.ndarray) -> JampinError:

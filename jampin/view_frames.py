@@ -21,6 +21,7 @@ from typing import TypeVar
 
 import numpy as np
 
+from .analyzer import JamAnalyzer
 from .batch import BatchResult
 from .contact import Mode
 from .exceptions import InputError, JampinError
@@ -104,11 +105,12 @@ def frames_from_batch(
     values: np.ndarray,
     q: np.ndarray,
     batch: BatchResult,
+    analyzer: JamAnalyzer,
     rows: Sequence[int] | None = None,
 ) -> ViewFrames:
     """The frames of configurations ``q`` (N, nq): rows ``rows`` (default: all) of ``batch``.
 
-    Contact points and normals come from the batch's analyzer's own contact
+    Contact points and normals come from ``analyzer`` (the batch's) and its own contact
     kinematics (:class:`jampin.kinematics.KinematicsPlan`), on a fresh ``pin.Data``.
 
     Raises:
@@ -116,7 +118,6 @@ def frames_from_batch(
         (e.g. geometry contacts that came apart), with a note naming it.
     """
     rows = list(range(len(batch)) if rows is None else rows)
-    analyzer = batch.analyzer
     model = analyzer.model
     q = np.asarray(q, dtype=float).reshape(len(rows), model.nq)
     kinematics = analyzer.kinematics_plan.evaluate(model, model.createData(), q)
@@ -263,7 +264,7 @@ def _batched(
     analyzer = built.analyzer
     try:
         batch = analyzer.analyze_points(points)
-        return frames_from_batch(parameter, values, np.array([p.q for p in points]), batch)
+        return frames_from_batch(parameter, values, np.array([p.q for p in points]), batch, analyzer)
     except JampinError as error:
         notes = " ".join(getattr(error, "__notes__", []))
         raise SceneFileError(file.path, "plan", f"{error} {notes}".strip()) from None

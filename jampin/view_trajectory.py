@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
+from .analyzer import JamAnalyzer
 from .exceptions import InputError, JampinError
 from .scene_build import BuiltScene
 from .scene_file import SceneFile
@@ -42,10 +43,10 @@ def trajectory_frames(
     except JampinError as error:
         notes = " ".join(getattr(error, "__notes__", []))
         raise InputError(str(path), f"{error} {notes}".strip()) from None
-    return report_frames(report), built
+    return report_frames(report, built.analyzer), built
 
 
-def report_frames(report: TrajectoryReport) -> ViewFrames:
+def report_frames(report: TrajectoryReport, analyzer: JamAnalyzer) -> ViewFrames:
     """The frames of a :class:`~jampin.trajectory_report.TrajectoryReport`, one per time.
 
     Its rows come in runs analysed in one batch each; every run gives its frames
@@ -60,7 +61,7 @@ def report_frames(report: TrajectoryReport) -> ViewFrames:
         part = slice(start, stop)
         parts.append(
             frames_from_batch(
-                TIME, report.times[part], report.configurations[part], batch,
+                TIME, report.times[part], report.configurations[part], batch, analyzer,
                 [i for _, i in rows[part]],
             )
         )

@@ -1,0 +1,191 @@
+"""The compiled path of the analysis: Pinocchio per configuration, then one numba kernel.
+
+:class:`CompiledPipeline` holds, once per analyzer, the constants of
+:mod:`jampin.pipeline_kernel` (layout index arrays, μ, tolerances, the result
+buffer's field offsets) and runs a stack of configurations: Pinocchio per
+configuration, the contact geometry and conditions 1–3 compiled, then the
+decision (:func:`jampin.certificate.decide_batch`) on the normalized rows. The
+numpy pipeline (:func:`jampin.stacked_analysis.analyze_stack`) stays the
+reference: every configuration the kernel does not clear (a failure of
+condition 1 or 2, non-finite data, a contact that does not slip, a kinematics
+error …) is analysed again by it, so failures, messages and exceptions are the
+reference's. Which path ran is recorded: ``JamAnalyzer.compiled`` (None, or why
+the analyzer uses the reference only) and ``BatchResult.referred``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from .batch import BatchResult, field_layout
+from .certificate import decide_batch
+from .stacked_analysis import analyze_stack
+
+if TYPE_CHECKING:
+    from .analyzer import JamAnalyzer
+
+
+def unsupported(analyzer: JamAnalyzer) -> str | None:
+    """Why ``analyzer`` cannot use the compiled path (None if it can)."""
+    layout = analyzer.layout
+    if layout.patches:
+        return "face contacts (patches) are analysed by the numpy reference"
+    if layout.transverse:
+        return "torsion rows are analysed by the numpy reference"
+    if len(analyzer.partition.group_one) != layout.rows:
+        return "A_I is not square"
+    return None
+
+
+class CompiledPipeline:
+    """The compiled analysis of one analyzer's configurations (point contacts only).
+
+    Args:
+        analyzer: the analyzer; :func:`unsupported` must be None for it.
+    """
+
+    def __init__(self, analyzer: JamAnalyzer) -> None:
+        layout, tolerances, plan = analyzer.layout, analyzer.tolerances, analyzer.kinematics_plan
+        partition = analyzer.partition
+        self.one = np.ascontiguousarray(partition.group_one, dtype=np.int64)
+        self.two = np.ascontiguousarray(partition.group_two, dtype=np.int64)
+        ints = lambda a: np.ascontiguousarray(a, dtype=np.int64)  # noqa: E731
+        self.layout_arrays = (
+            ints(layout.row_contact), ints(layout.row_kind), ints(layout.sliding),
+            ints(layout.normal_row), ints(layout.rolling), ints(layout.tangent_rows),
+            np.ascontiguousarray(layout.mu, dtype=float),
+        )
+        context = analyzer.context
+        self.n_y = context.n_y
+        self.sizes = np.array([
+            len(self.one), len(self.two), layout.rows, len(layout.modes), analyzer.model.nv,
+            self.n_y, layout.columns, int(layout.planar),
+        ], dtype=np.int64)
+        plane = np.zeros(3) if analyzer.plane is None else np.asarray(analyzer.plane, dtype=float)
+        self.limits = np.array([
+            tolerances.singular_condition, tolerances.slip, tolerances.zero_row, tolerances.cone, *plane,
+        ])
+        fields, _ = field_layout(context)
+        starts = {name: start for name, start, _, _ in fields}
+        self.offsets = np.array(
+            [starts[name] for name in ("velocity", "slip", "intensities", "efforts", "values", "row_scale")],
+            dtype=np.int64,
+        )
+        self.rigid = bool(plan.all_rigid)
+        if self.rigid:
+            self.placement_table = (
+                ints(plan.frame_slot), np.ascontiguousarray(plan.local, dtype=float),
+                np.ascontiguousarray(plan.masks, dtype=float), ints(plan.checked),
+                np.ascontiguousarray(plan.tolerance, dtype=float),
+            )
+            self.slots = plan._slots
+
+    def analyze(
+        self, analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
+        keep: np.ndarray, check_q: bool, noted: bool | None,
+    ) -> BatchResult:
+        """The analysis of B configurations, as :func:`jampin.stacked_analysis.analyze_stack`."""
+        from . import pipeline_kernel as kernel  # numba loads with the first compiled analysis
+
+        count = len(qs)
+        qs, v_two, tau_one = (np.ascontiguousarray(a, dtype=float) for a in (qs, v_two, tau_one))
+        keep = np.ascontiguousarray(keep, dtype=bool)
+        status = np.zeros(count, dtype=np.int8)
+        out = BatchResult(analyzer.context, count, keep)
+        if self.rigid:
+            jacobians, normals, gravity = self._rigid_kinematics(analyzer, qs, check_q, status, kernel)
+        else:
+            kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
+            if kinematics.errors:  # raised by the reference, naming the configuration
+                return reference(analyzer, qs, v_two, tau_one, keep, check_q, noted)
+            jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
+            out.touching = kinematics.touching
+        n_two, n_c = len(self.two), int(self.sizes[kernel.N_C])
+        noise = np.zeros((count, n_two), dtype=bool)
+        normalized = np.empty((count, n_two, n_c))
+        kernel.analyze_points(
+            jacobians, normals, gravity, v_two, tau_one, keep, self.one, self.two, *self.layout_arrays,
+            self.sizes, self.limits, self.offsets, status, out.buffer, out.conditioning,
+            out.pulls, out.outside, noise, normalized,
+        )
+        if count == 1:  # the usual single analysis: no index arrays
+            code = int(status[0])
+            if code == kernel.CLEAR:
+                decision = decide_batch(normalized, keep, self.n_y, analyzer.tolerances,
+                                        analyzer.margin_programs, noise)
+                out.decided(slice(None), decision, out.row_scale)
+                return out
+            if code == kernel.CONE:
+                out.failed[0] = 3
+                return out
+        else:
+            out.failed[status == kernel.CONE] = 3
+            clear = np.flatnonzero(status == kernel.CLEAR)
+            if len(clear):
+                decision = decide_batch(normalized[clear], keep[clear], self.n_y, analyzer.tolerances,
+                                        analyzer.margin_programs, noise[clear])
+                out.decided(clear, decision, out.row_scale[clear])
+        refer = np.flatnonzero(status == kernel.REFER)
+        if len(refer):
+            self._refer(analyzer, qs, v_two, tau_one, keep, check_q, noted, refer, out)
+        return out
+
+    def _rigid_kinematics(
+        self, analyzer: JamAnalyzer, qs: np.ndarray, check_q: bool, status: np.ndarray, kernel
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Pinocchio per configuration, then the compiled placement of rigid contacts."""
+        model, data = analyzer.model, analyzer.data
+        count, nv = len(qs), model.nv
+        world = np.empty((count, 6, nv))
+        gravity = np.empty((count, nv))
+        placements = np.empty((count, len(self.slots) + 1, 4, 4))
+        placements[:, 0] = _EYE4
+        compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
+        jacobian = data.J  # a view of data's own array
+        slots = self.slots
+        for i in range(count):
+            q = qs[i]
+            if check_q and not pin.isNormalized(model, q, 1e-9):
+                status[i] = kernel.REFER  # the reference names the joints at fault
+                world[i], gravity[i], placements[i, 1:] = 0.0, 0.0, _EYE4
+                continue
+            gravity[i] = compute_gravity(model, data, q)
+            compute_jacobians(model, data, q)
+            world[i] = jacobian
+            oMi = data.oMi
+            for slot, joint in slots:
+                placements[i, slot] = oMi[joint].homogeneous
+        _, normals, jacobians = kernel.place_rigid(world, placements, *self.placement_table, status)
+        return jacobians, normals, gravity
+
+    def _refer(
+        self, analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
+        keep: np.ndarray, check_q: bool, noted: bool | None, rows: np.ndarray, out: BatchResult,
+    ) -> None:
+        """Analyse configurations ``rows`` by the reference and store them in ``out``.
+
+        Where the reference raises, it raises for the whole stack (so that the error
+        names the configuration as the reference alone would).
+        """
+        try:
+            part = reference(analyzer, qs[rows], v_two[rows], tau_one[rows], keep[rows], check_q, noted)
+        except Exception:
+            reference(analyzer, qs, v_two, tau_one, keep, check_q, noted)
+            raise
+        out.insert(rows, part)
+
+
+def reference(
+    analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
+    keep: np.ndarray, check_q: bool, noted: bool | None,
+) -> BatchResult:
+    """The numpy reference analysis of the stack, every configuration marked as referred."""
+    out = analyze_stack(analyzer, qs, v_two, tau_one, keep, check_q, noted)
+    out.referred[:] = True
+    return out
+
+
+_EYE4 = np.eye(4)
