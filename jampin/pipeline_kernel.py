@@ -29,7 +29,7 @@ N_ONE, N_TWO, M, K, NV, N_Y, N_C, PLANAR = range(8)
 SINGULAR, SLIP, ZERO_ROW, CONE_TOLERANCE, PLANE = 0, 1, 2, 3, 4
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def place_rigid(
     world: np.ndarray,
     placements: np.ndarray,
@@ -88,14 +88,14 @@ def place_rigid(
     return points, normals, jacobians
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
                     planar: bool, plane: np.ndarray, out: np.ndarray) -> None:
     """``[n, t₁, t₂]`` of each row into ``out`` (m, 3), as :func:`jampin.constraints.row_vectors`."""
@@ -128,7 +128,7 @@ def _row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.n
             out[r] = t2
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, scale_columns: bool,
                         threshold: float, solved: np.ndarray, other: np.ndarray) -> float:
     """Solve ``M X = rhs`` (n × n, n × r) by LU with partial pivoting; the 1-norm condition κ₁.
@@ -213,7 +213,7 @@ def _equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, 
     return condition
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _norm(values: np.ndarray) -> float:
     total = 0.0
     for v in values:
@@ -221,13 +221,13 @@ def _norm(values: np.ndarray) -> float:
     return np.sqrt(total)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _regular_norm(norm: float) -> bool:
     """A norm the direct formula gives as the reference does (no overflow or underflow)."""
     return norm == 0.0 or (norm > 1e-150 and norm < 1e150)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def analyze_points(
     jacobians: np.ndarray, normals: np.ndarray, gravity: np.ndarray,
     v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,
