@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 
@@ -91,6 +92,8 @@ class JamAnalyzer:
         self._one = as_slice(self.partition.group_one)
         self._two = as_slice(self.partition.group_two)
         self._read = CoordinateValues(model, self.partition)
+        self._zero_efforts = np.zeros(len(self.partition.group_one))
+        self._zero_efforts.flags.writeable = False
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
         self.context = BatchContext(
             self.layout, self.contact_names, self.intensity_labels, self.position_labels,
@@ -172,8 +175,8 @@ class JamAnalyzer:
         start = time.perf_counter()
         q = self._configuration(q)
         v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
-        tau_one = self._read.one(tau, Role.EFFORT, "tau")
-        keep = self._jammed_mask(v_two, jammed)
+        tau_one = self._zero_efforts if tau is None else self._read.one(tau, Role.EFFORT, "tau")
+        keep = self._moving(v_two) if jammed is None else self._jammed_mask(v_two, jammed)
         batch = self._stack(q[None], v_two[None], tau_one[None], keep[None], False)
         batch.seconds = time.perf_counter() - start
         result = batch.result(0)
@@ -263,7 +266,16 @@ class JamAnalyzer:
         batch.seconds = time.perf_counter() - start
         return batch
 
+    def _moving(self, v_two: np.ndarray) -> np.ndarray:
+        """E_J of one configuration by default: the moving coordinates (see :meth:`_stacked_jammed`)."""
+        speed = np.abs(v_two)
+        keep = speed > 1e-12 * speed.max()
+        return keep if keep.any() else self._jammed_mask(v_two, None)  # raises
+
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.model.nq,):
+            if math.isfinite(q.sum()) and pin.isNormalized(self.model, q, 1e-9):  # the usual case
+                return q
         q = finite_vector(q, self.model.nq, "q")
         if not pin.isNormalized(self.model, q, 1e-9):
             raise normalization_error(self.model, q)

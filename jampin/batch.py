@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -58,6 +59,11 @@ class BatchContext:
     tolerances: Tolerances
     _labels: dict = field(default_factory=dict, compare=False, repr=False)  # E_J bytes -> row labels
 
+    @cached_property
+    def fields(self) -> dict[str, tuple[int, int, tuple[int, ...]]]:
+        """Where each float field of a batch lives in its buffer: name -> ``(start, stop, shape)``."""
+        return {name: (start, stop, shape) for name, start, stop, shape in field_layout(self)[0]}
+
     @property
     def n_y(self) -> int:
         """Number of free (``c_y``) columns of the jamming matrix."""
@@ -99,18 +105,11 @@ class BatchResult:
 
     def __init__(self, context: BatchContext, count: int, jammed: np.ndarray) -> None:
         layout = context.layout
-        fields, width = field_layout(context)
+        _, width = field_layout(context)
         self.context = context
         self.n_y = context.n_y
-        self.buffer = buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
-        for name, start, stop, shape in fields:  # views of the buffer, shaped (count, *shape)
-            if not shape:
-                view = buffer[:, start]
-            elif len(shape) == 1:
-                view = buffer[:, start:stop]
-            else:
-                view = buffer[:, start:stop].reshape((count, *shape))
-            setattr(self, name, view)
+        # One allocation (NaN = not computed); the float fields are views of it (below).
+        self.buffer = np.full((count, width), np.nan)
         codes = np.empty((3, count), dtype=int)
         codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
         self.verdict, self.failed, self.method = codes
@@ -127,6 +126,10 @@ class BatchResult:
 
     def __len__(self) -> int:
         return len(self.verdict)
+
+    def __getstate__(self) -> dict:
+        """The batch without its field views (they are made again from the buffer)."""
+        return {name: value for name, value in self.__dict__.items() if name not in BUFFER_FIELDS}
 
     def __iter__(self) -> Iterator[JamResult]:
         return (self.result(i) for i in range(len(self)))
@@ -279,6 +282,34 @@ class BatchResult:
         if i in self.exact:  # the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
         return result
+
+
+class _BufferField:
+    """A float field of a batch: a view of its buffer, shaped (B, *shape), made on first access."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, batch: BatchResult | None, owner: type | None = None) -> np.ndarray:
+        if batch is None:
+            return self
+        start, stop, shape = batch.context.fields[self.name]
+        if not shape:
+            view = batch.buffer[:, start]
+        else:
+            view = batch.buffer[:, start:stop]
+            if len(shape) > 1:
+                view = view.reshape((len(view), *shape))
+        batch.__dict__[self.name] = view  # later reads skip this method
+        return view
+
+
+BUFFER_FIELDS = ("velocity", "slip", "intensities", "efforts", "values", "row_scale", "margin",
+                 "proof_value", "witness", "certificate")
+for _name in BUFFER_FIELDS:
+    _field = _BufferField()
+    _field.__set_name__(BatchResult, _name)
+    setattr(BatchResult, _name, _field)
 
 
 def _owned(array: np.ndarray) -> np.ndarray:

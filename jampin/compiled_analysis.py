@@ -82,6 +82,9 @@ class CompiledPipeline:
                 np.ascontiguousarray(plan.tolerance, dtype=float),
             )
             self.slots = plan._slots
+            self._world = np.empty((1, 6, analyzer.model.nv))  # of one analysis, reused
+            self._placements = np.empty((1, len(self.slots) + 1, 4, 4))
+            self._placements[0, 0] = _EYE4
 
     def analyze(
         self, analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
@@ -91,26 +94,26 @@ class CompiledPipeline:
         from . import pipeline_kernel as kernel  # numba loads with the first compiled analysis
 
         count = len(qs)
-        qs, v_two, tau_one = (np.ascontiguousarray(a, dtype=float) for a in (qs, v_two, tau_one))
+        v_two, tau_one = np.ascontiguousarray(v_two, dtype=float), np.ascontiguousarray(tau_one, dtype=float)
         keep = np.ascontiguousarray(keep, dtype=bool)
         status = np.zeros(count, dtype=np.int8)
         out = BatchResult(analyzer.context, count, keep)
+        n_two, n_c = len(self.two), int(self.sizes[kernel.N_C])
+        noise = np.zeros((count, n_two), dtype=bool)
+        normalized = np.empty((count, n_two, n_c))
+        results = (self.sizes, self.limits, self.offsets, status, out.buffer, out.conditioning,
+                   out.pulls, out.outside, noise, normalized)
         if self.rigid:
-            jacobians, normals, gravity = self._rigid_kinematics(analyzer, qs, check_q, status, kernel)
+            world, placements, gravity = self._pinocchio(analyzer, qs, check_q, status, kernel)
+            kernel.analyze_rigid(world, placements, *self.placement_table, gravity, v_two, tau_one, keep,
+                                 self.one, self.two, *self.layout_arrays, *results)
         else:
             kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
             if kinematics.errors:  # raised by the reference, naming the configuration
                 return reference(analyzer, qs, v_two, tau_one, keep, check_q, noted)
-            jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
             out.touching = kinematics.touching
-        n_two, n_c = len(self.two), int(self.sizes[kernel.N_C])
-        noise = np.zeros((count, n_two), dtype=bool)
-        normalized = np.empty((count, n_two, n_c))
-        kernel.analyze_points(
-            jacobians, normals, gravity, v_two, tau_one, keep, self.one, self.two, *self.layout_arrays,
-            self.sizes, self.limits, self.offsets, status, out.buffer, out.conditioning,
-            out.pulls, out.outside, noise, normalized,
-        )
+            kernel.analyze_points(kinematics.jacobians, kinematics.normals, kinematics.gravity, v_two, tau_one,
+                                  keep, self.one, self.two, *self.layout_arrays, *results)
         if count == 1:  # the usual single analysis: no index arrays
             code = int(status[0])
             if code == kernel.CLEAR:
@@ -133,19 +136,28 @@ class CompiledPipeline:
             self._refer(analyzer, qs, v_two, tau_one, keep, check_q, noted, refer, out)
         return out
 
-    def _rigid_kinematics(
+    def _pinocchio(
         self, analyzer: JamAnalyzer, qs: np.ndarray, check_q: bool, status: np.ndarray, kernel
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Pinocchio per configuration, then the compiled placement of rigid contacts."""
+        """Pinocchio per configuration: ``data.J`` (B, 6, nv), joint placements (B, slots, 4, 4), g (B, nv)."""
         model, data = analyzer.model, analyzer.data
+        compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
+        slots = self.slots
+        if len(qs) == 1 and not check_q:  # one analysis: into buffers reused from call to call
+            q = qs[0]
+            gravity = compute_gravity(model, data, q)[None]
+            compute_jacobians(model, data, q)
+            world, placements, oMi = self._world, self._placements, data.oMi
+            world[0] = data.J
+            for slot, joint in slots:
+                placements[0, slot] = oMi[joint].homogeneous
+            return world, placements, gravity
         count, nv = len(qs), model.nv
         world = np.empty((count, 6, nv))
         gravity = np.empty((count, nv))
-        placements = np.empty((count, len(self.slots) + 1, 4, 4))
+        placements = np.empty((count, len(slots) + 1, 4, 4))
         placements[:, 0] = _EYE4
-        compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
         jacobian = data.J  # a view of data's own array
-        slots = self.slots
         for i in range(count):
             q = qs[i]
             if check_q and not pin.isNormalized(model, q, 1e-9):
@@ -158,8 +170,7 @@ class CompiledPipeline:
             oMi = data.oMi
             for slot, joint in slots:
                 placements[i, slot] = oMi[joint].homogeneous
-        _, normals, jacobians = kernel.place_rigid(world, placements, *self.placement_table, status)
-        return jacobians, normals, gravity
+        return world, placements, gravity
 
     def _refer(
         self, analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,

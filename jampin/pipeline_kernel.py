@@ -448,3 +448,23 @@ def analyze_points(
             outside[b, c] = not pulls[b, c] and not (np.sqrt(total) < bound)
             failed |= outside[b, c]
         status[b] = CONE if failed else CLEAR
+
+
+@njit(cache=True, error_model="numpy")
+def analyze_rigid(
+    world: np.ndarray, placements: np.ndarray, frame_slot: np.ndarray, local: np.ndarray,
+    masks: np.ndarray, checked: np.ndarray, tolerance: np.ndarray, gravity: np.ndarray,
+    v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,
+    one: np.ndarray, two: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
+    sliding: np.ndarray, normal_row: np.ndarray, rolling: np.ndarray, tangent_rows: np.ndarray,
+    mu: np.ndarray, sizes: np.ndarray, limits: np.ndarray, offsets: np.ndarray,
+    status: np.ndarray, buffer: np.ndarray, conditioning: np.ndarray,
+    pulls: np.ndarray, outside: np.ndarray, noise: np.ndarray, normalized: np.ndarray,
+) -> None:
+    """:func:`place_rigid` then :func:`analyze_points`, in one call (rigid contacts)."""
+    _, normals, jacobians = place_rigid(world, placements, frame_slot, local, masks, checked, tolerance, status)
+    analyze_points(
+        jacobians, normals, gravity, v_two, tau_one, keep, one, two, row_contact, row_kind, sliding,
+        normal_row, rolling, tangent_rows, mu, sizes, limits, offsets, status, buffer, conditioning,
+        pulls, outside, noise, normalized,
+    )
