@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
-from functools import cached_property
+from functools import cached_property, partial
 
 import numpy as np
 
@@ -20,7 +20,7 @@ from .certificate import METHODS, VERDICT_CODES, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
 from .jamming_matrix import JammingMatrix
 from .layout import ContactLayout
-from .result import Conditioning, JamResult
+from .result import Conditioning, DeferredResult, JamResult
 from .failures import cone_failure
 from .stability import StabilityFailure
 from .tolerances import Tolerances
@@ -64,6 +64,18 @@ class BatchContext:
         """Where each float field of a batch lives in its buffer: name -> ``(start, stop, shape)``."""
         return {name: (start, stop, shape) for name, start, stop, shape in field_layout(self)[0]}
 
+    @cached_property
+    def blank(self) -> BatchResult:
+        """One configuration's fields before any analysis: NaN floats, ``not-stable``, inf conditioning."""
+        layout = self.layout
+        blank = object.__new__(BatchResult)
+        blank.buffer = np.full((1, field_layout(self)[1]), np.nan)
+        blank.codes = np.array([[NOT_STABLE, 0, STABILITY]])
+        blank.conditioning = np.full((1, 2), np.inf)
+        blank.pulls = np.zeros((1, len(layout.modes)), dtype=bool)
+        blank.centres = np.full((1, len(layout.patches), 3), np.nan)
+        return blank
+
     @property
     def n_y(self) -> int:
         """Number of free (``c_y``) columns of the jamming matrix."""
@@ -104,20 +116,17 @@ class BatchResult:
     """
 
     def __init__(self, context: BatchContext, count: int, jammed: np.ndarray) -> None:
-        layout = context.layout
-        _, width = field_layout(context)
+        blank = context.blank
         self.context = context
         self.n_y = context.n_y
         # One allocation (NaN = not computed); the float fields are views of it (below).
-        self.buffer = np.full((count, width), np.nan)
-        codes = np.empty((3, count), dtype=int)
-        codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
-        self.verdict, self.failed, self.method = codes
+        self.buffer = _copies(blank.buffer, count)
+        self.verdict, self.failed, self.method = _copies(blank.codes, count).T
         self.jammed = np.asarray(jammed, dtype=bool)
         self.solver_status: list = [None] * count
-        self.conditioning = np.full((count, 2), np.inf)
-        self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
-        self.centres = np.full((count, len(layout.patches), 3), np.nan)  # faces' CoP [m], world
+        self.conditioning = _copies(blank.conditioning, count)
+        self.pulls, self.outside = np.zeros((2, count, blank.pulls.shape[1]), dtype=bool)
+        self.centres = _copies(blank.centres, count)  # faces' CoP [m], world
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
         self.touching: dict[int, tuple[str, ...]] = {}  # undeclared collision pairs touching, per configuration
@@ -257,27 +266,31 @@ class BatchResult:
                 conditioning, context.tolerances, seconds,
             )
         verdict = VERDICT_CODES[int(self.verdict[i])]
-        rows = self.jammed[i]
         own = _owned if len(self) > 1 else _view  # a batch of one hands its buffer over
-        result = JamResult(
-            verdict,
-            self.failure(i) if condition == 3 else None,
-            context.contact_names,
-            own(self.velocity[i]),
-            own(self.slip[i]),
-            own(self.intensities[i]),
-            context.intensity_labels,
-            own(self.efforts[i]),
-            self.jamming_matrix(i),
-            float(self.margin[i]),
-            own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
-            self.certificate[i][rows] if verdict is Verdict.IMPOSSIBLE else None,
-            float(self.proof_value[i]),
-            METHODS[int(self.method[i])],
-            self.solver_status[i],
-            conditioning,
-            context.tolerances,
-            seconds,
+        result = DeferredResult.of(
+            dict(
+                verdict=verdict,
+                contact_names=context.contact_names,
+                velocity=own(self.velocity[i]),
+                sliding_directions=own(self.slip[i]),
+                intensities=own(self.intensities[i]),
+                intensity_labels=context.intensity_labels,
+                position_efforts=own(self.efforts[i]),
+                margin=float(self.margin[i]),
+                witness=own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
+                certificate=self.certificate[i][self.jammed[i]] if verdict is Verdict.IMPOSSIBLE else None,
+                proof_value=float(self.proof_value[i]),
+                method=METHODS[int(self.method[i])],
+                solver_status=self.solver_status[i],
+                conditioning=conditioning,
+                tolerances=context.tolerances,
+                seconds=seconds,
+                exact=None,
+                undeclared_touching=(),
+                centres_of_pressure={},
+            ),
+            jamming_matrix=partial(self.jamming_matrix, i),
+            failure=partial(self.failure, i) if condition == 3 else _no_failure,
         )
         if i in self.exact:  # the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
@@ -310,6 +323,15 @@ for _name in BUFFER_FIELDS:
     _field = _BufferField()
     _field.__set_name__(BatchResult, _name)
     setattr(BatchResult, _name, _field)
+
+
+def _copies(array: np.ndarray, count: int) -> np.ndarray:
+    """``count`` copies of ``array`` (shape (1, ...)) along its first axis."""
+    return array.copy() if count == 1 else np.repeat(array, count, axis=0)
+
+
+def _no_failure() -> None:
+    return None
 
 
 def _owned(array: np.ndarray) -> np.ndarray:

@@ -97,11 +97,12 @@ def _cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
 
 @njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
-                    planar: bool, plane: np.ndarray, out: np.ndarray) -> None:
-    """``[n, t₁, t₂]`` of each row into ``out`` (m, 3), as :func:`jampin.constraints.row_vectors`."""
-    t1 = np.empty(3)
-    t2 = np.empty(3)
-    axis = np.zeros(3)
+                    planar: bool, plane: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> None:
+    """``[n, t₁, t₂]`` of each row into ``out`` (m, 3), as :func:`jampin.constraints.row_vectors`.
+
+    ``scratch``: work space, shape (3, 3).
+    """
+    t1, t2, axis = scratch[0], scratch[1], scratch[2]
     for r in range(len(row_contact)):
         n = normals[row_contact[r]]
         kind = row_kind[r]
@@ -130,7 +131,8 @@ def _row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.n
 
 @njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def _equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, scale_columns: bool,
-                        threshold: float, solved: np.ndarray, other: np.ndarray) -> float:
+                        threshold: float, solved: np.ndarray, other: np.ndarray,
+                        lu: np.ndarray, work: np.ndarray) -> float:
     """Solve ``M X = rhs`` (n × n, n × r) by LU with partial pivoting; the 1-norm condition κ₁.
 
     As :func:`jampin.equilibration.equilibrated_solve`: ``scale`` is the coordinate
@@ -138,24 +140,16 @@ def _equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, 
     otherwise), ``other`` receives the other side's equilibration. Returns κ₁ of
     the equilibrated matrix, or −1 where this kernel cannot decide (a zero or
     non-finite scale, a zero pivot, κ₁ not clearly below ``threshold``): the
-    reference decides those.
+    reference decides those. ``lu`` (n, n) and ``work`` (n, r + n): work space.
     """
     n = matrix.shape[0]
     width = rhs.shape[1]
-    if scale_columns:
-        for i in range(n):
-            total = 0.0
-            for j in range(n):
-                ratio = matrix[i, j] / scale[j]
-                total += ratio * ratio
-            other[i] = np.sqrt(total)
-    else:
-        for j in range(n):
-            total = 0.0
-            for i in range(n):
-                ratio = matrix[i, j] / scale[i]
-                total += ratio * ratio
-            other[j] = np.sqrt(total)
+    for p in range(n):  # the other side's 2-norms, each entry divided by its coordinate's scale
+        total = 0.0
+        for c in range(n):
+            ratio = (matrix[p, c] if scale_columns else matrix[c, p]) / scale[c]
+            total += ratio * ratio
+        other[p] = np.sqrt(total)
     rows = other if scale_columns else scale
     cols = scale if scale_columns else other
     left = 0.0  # ‖Â‖₁
@@ -166,8 +160,7 @@ def _equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, 
         if not np.isfinite(total):
             return -1.0
         left = max(left, total)
-    lu = matrix.copy()
-    work = np.empty((n, width + n))
+    lu[:, :] = matrix
     work[:, :width] = rhs
     work[:, width:] = 0.0
     for i in range(n):
@@ -273,6 +266,10 @@ def analyze_points(
     statics = np.empty((n_one, 1 + n_c))
     solution = np.empty((n_one, 1 + n_c))
     right = np.empty(n_c)
+    scratch = np.empty((3, 3))
+    lu = np.empty((n_one, n_one))
+    work_one = np.empty((n_one, 1 + n_one))
+    work_two = np.empty((n_one, 1 + n_c + n_one))
     for b in range(count):
         if status[b] == REFER:
             continue
@@ -293,7 +290,7 @@ def analyze_points(
             if bad:
                 continue
         # Condition 1: A_I v_I = −A_II v_II, equilibrated by each coordinate's reach.
-        _row_directions(normal, row_contact, row_kind, planar, plane, directions)
+        _row_directions(normal, row_contact, row_kind, planar, plane, directions, scratch)
         for r in range(m):
             c = row_contact[r]
             for j in range(nv):
@@ -314,7 +311,7 @@ def analyze_points(
             for i in range(n_two):
                 total += constraints[r, two[i]] * v_two[b, i]
             rhs[r, 0] = total
-        kinematic = _equilibrated_solve(a_one, rhs, reach, True, threshold, solved, other)
+        kinematic = _equilibrated_solve(a_one, rhs, reach, True, threshold, solved, other, lu, work_one)
         if kinematic < 0.0:
             continue
         for i in range(n_two):
@@ -354,13 +351,14 @@ def analyze_points(
                                   + directions[r, 2] * jac[c, 2, j])
         for i in range(k_s):
             c = sliding[i]
-            friction = mu[c] * slip[c]
-            edge = normal[c] - friction
-            inward = 2.0 * friction
             for j in range(nv):
-                wrenches[j, normal_row[c]] = edge[0] * jac[c, 0, j] + edge[1] * jac[c, 1, j] + edge[2] * jac[c, 2, j]
-                wrenches[j, m + n_y + i] = (inward[0] * jac[c, 0, j] + inward[1] * jac[c, 1, j]
-                                            + inward[2] * jac[c, 2, j])
+                edge, inward = 0.0, 0.0  # Dᵀ(n − μ s) and Dᵀ(2 μ s)
+                for a in range(3):
+                    friction = mu[c] * slip[c, a]
+                    edge += (normal[c, a] - friction) * jac[c, a, j]
+                    inward += (2.0 * friction) * jac[c, a, j]
+                wrenches[j, normal_row[c]] = edge
+                wrenches[j, m + n_y + i] = inward
             if not planar:
                 _cross(normal[c], slip[c], vector)
                 for j in range(nv):
@@ -372,7 +370,7 @@ def analyze_points(
             statics[i, 0] = gravity[b, one[i]] - tau_one[b, i]
             for c in range(n_c):
                 statics[i, 1 + c] = wrenches[one[i], m + c]
-        static = _equilibrated_solve(phi_one, statics, reach, False, threshold, solution, other)
+        static = _equilibrated_solve(phi_one, statics, reach, False, threshold, solution, other, lu, work_two)
         if static < 0.0:
             continue
         row = buffer[b]
@@ -450,21 +448,12 @@ def analyze_points(
         status[b] = CONE if failed else CLEAR
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def analyze_rigid(
     world: np.ndarray, placements: np.ndarray, frame_slot: np.ndarray, local: np.ndarray,
-    masks: np.ndarray, checked: np.ndarray, tolerance: np.ndarray, gravity: np.ndarray,
-    v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,
-    one: np.ndarray, two: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
-    sliding: np.ndarray, normal_row: np.ndarray, rolling: np.ndarray, tangent_rows: np.ndarray,
-    mu: np.ndarray, sizes: np.ndarray, limits: np.ndarray, offsets: np.ndarray,
-    status: np.ndarray, buffer: np.ndarray, conditioning: np.ndarray,
-    pulls: np.ndarray, outside: np.ndarray, noise: np.ndarray, normalized: np.ndarray,
+    masks: np.ndarray, checked: np.ndarray, tolerance: np.ndarray, gravity: np.ndarray, *rest,
 ) -> None:
-    """:func:`place_rigid` then :func:`analyze_points`, in one call (rigid contacts)."""
+    """:func:`place_rigid` then :func:`analyze_points` (its arguments after ``gravity``: ``rest``)."""
+    status = rest[15]
     _, normals, jacobians = place_rigid(world, placements, frame_slot, local, masks, checked, tolerance, status)
-    analyze_points(
-        jacobians, normals, gravity, v_two, tau_one, keep, one, two, row_contact, row_kind, sliding,
-        normal_row, rolling, tangent_rows, mu, sizes, limits, offsets, status, buffer, conditioning,
-        pulls, outside, noise, normalized,
-    )
+    analyze_points(jacobians, normals, gravity, *rest)

@@ -179,3 +179,51 @@ class JamResult:
         if self.tolerances.changed():
             lines.append(f"non-default tolerances: {self.tolerances.describe()}")
         return "\n".join(lines)
+
+
+class _Later:
+    """A value to make on first read (see :class:`DeferredResult`)."""
+
+    __slots__ = ("make",)
+
+    def __init__(self, make) -> None:
+        self.make = make
+
+
+class _Deferred:
+    """A field of a :class:`DeferredResult`: made on first read, then kept."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, result: JamResult | None, owner: type | None = None):
+        if result is None:
+            return self
+        value = result.__dict__[self.name]
+        if type(value) is _Later:
+            value = value.make()
+            result.__dict__[self.name] = value
+        return value
+
+    def __set__(self, result: JamResult, value: object) -> None:
+        result.__dict__[self.name] = value
+
+
+class DeferredResult(JamResult):
+    """A :class:`JamResult` whose failure and jamming matrix (labels, sentences) are made
+    when first read; everything else, and every value read, is the same."""
+
+    failure = _Deferred()
+    jamming_matrix = _Deferred()
+
+    @classmethod
+    def of(cls, values: Mapping[str, object], **later) -> DeferredResult:
+        """The result with these field ``values``; ``later``: fields to make on first read, by callables."""
+        result = object.__new__(cls)
+        result.__dict__.update(values)
+        result.__dict__.update({name: _Later(make) for name, make in later.items()})
+        return result
+
+    def __getstate__(self) -> dict:
+        self.failure, self.jamming_matrix  # noqa: B018  (made before pickling)
+        return dict(self.__dict__)
