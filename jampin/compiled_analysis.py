@@ -74,6 +74,7 @@ class CompiledPipeline:
             [starts[name] for name in ("velocity", "slip", "intensities", "efforts", "values", "row_scale")],
             dtype=np.int64,
         )
+        self._kernel = None
         self.rigid = bool(plan.all_rigid)
         if self.rigid:
             self.placement_table = (
@@ -91,11 +92,9 @@ class CompiledPipeline:
         keep: np.ndarray, check_q: bool, noted: bool | None,
     ) -> BatchResult:
         """The analysis of B configurations, as :func:`jampin.stacked_analysis.analyze_stack`."""
-        from . import pipeline_kernel as kernel  # numba loads with the first compiled analysis
-
+        kernel = self._kernel or self._load()
         count = len(qs)
-        v_two, tau_one = np.ascontiguousarray(v_two, dtype=float), np.ascontiguousarray(tau_one, dtype=float)
-        keep = np.ascontiguousarray(keep, dtype=bool)
+        v_two, tau_one, keep = _writable(v_two, float), _writable(tau_one, float), _writable(keep, bool)
         status = np.zeros(count, dtype=np.int8)
         out = BatchResult(analyzer.context, count, keep)
         n_two, n_c = len(self.two), int(self.sizes[kernel.N_C])
@@ -135,6 +134,13 @@ class CompiledPipeline:
         if len(refer):
             self._refer(analyzer, qs, v_two, tau_one, keep, check_q, noted, refer, out)
         return out
+
+    def _load(self):
+        """The kernel module (numba loads with the first compiled analysis, not with jampin)."""
+        from . import pipeline_kernel
+
+        self._kernel = pipeline_kernel
+        return pipeline_kernel
 
     def _pinocchio(
         self, analyzer: JamAnalyzer, qs: np.ndarray, check_q: bool, status: np.ndarray, kernel
@@ -197,6 +203,12 @@ def reference(
     out = analyze_stack(analyzer, qs, v_two, tau_one, keep, check_q, noted)
     out.referred[:] = True
     return out
+
+
+def _writable(array: np.ndarray, dtype: type) -> np.ndarray:
+    """``array`` as a contiguous, writable array of ``dtype`` (one kernel signature for all inputs)."""
+    array = np.ascontiguousarray(array, dtype=dtype)
+    return array if array.flags.writeable else array.copy()
 
 
 _EYE4 = np.eye(4)

@@ -175,11 +175,16 @@ def test_errors_are_the_reference_errors(monkeypatch):
     assert raised.value.__notes__ == expected.value.__notes__ and "configuration 5" in raised.value.__notes__[0]
 
 
-def test_batch_pickles():
-    scene = jampin.scenes.block_in_palm()
-    batch = scene.analyze_batch(np.linspace(*scene.default_range, 16))
+@pytest.mark.parametrize("name", ["block_in_palm", "block_in_palm_face"])
+def test_batch_and_results_pickle(name):
+    scene = getattr(jampin.scenes, name)()
+    batch = scene.analyzer.analyze_points([scene.plan(float(s)) for s in np.linspace(*scene.default_range, 12)])
     copy = pickle.loads(pickle.dumps(batch))
     assert not hasattr(batch, "analyzer")
-    for i in range(len(batch)):
-        assert copy.result(i).explain() == batch.result(i).explain()
     assert np.array_equal(copy.buffer, batch.buffer, equal_nan=True)
+    changed = pickle.loads(pickle.dumps(batch))
+    changed.intensities[0, 0] = 123.0  # the fields are views of the unpickled buffer again
+    assert changed.buffer[0, changed.context.fields["intensities"][0]] == 123.0
+    for i in range(len(batch)):
+        result = batch.result(i)
+        assert pickle.loads(pickle.dumps(result)).explain() == result.explain() == copy.result(i).explain()
