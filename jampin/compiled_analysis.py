@@ -74,7 +74,7 @@ class CompiledPipeline:
             [starts[name] for name in ("velocity", "slip", "intensities", "efforts", "values", "row_scale")],
             dtype=np.int64,
         )
-        self._kernel = None
+        self._kernel = self._rigid_kernel = None
         self.rigid = bool(plan.all_rigid)
         if self.rigid:
             self.placement_table = (
@@ -104,7 +104,7 @@ class CompiledPipeline:
                    out.pulls, out.outside, noise, normalized)
         if self.rigid:
             world, placements, gravity = self._pinocchio(analyzer, qs, check_q, status, kernel)
-            kernel.analyze_rigid(world, placements, *self.placement_table, gravity, v_two, tau_one, keep,
+            self._rigid_kernel.analyze_rigid(world, placements, *self.placement_table, gravity, v_two, tau_one, keep,
                                  self.one, self.two, *self.layout_arrays, *results)
         else:
             kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
@@ -136,10 +136,10 @@ class CompiledPipeline:
         return out
 
     def _load(self):
-        """The kernel module (numba loads with the first compiled analysis, not with jampin)."""
-        from . import pipeline_kernel
+        """The kernel modules (numba loads with the first compiled analysis, not with jampin)."""
+        from . import pipeline_kernel, rigid_kernel
 
-        self._kernel = pipeline_kernel
+        self._kernel, self._rigid_kernel = pipeline_kernel, rigid_kernel
         return pipeline_kernel
 
     def _pinocchio(

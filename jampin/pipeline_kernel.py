@@ -1,9 +1,8 @@
 """Compiled kernels (numba) of the analysis after Pinocchio, for point contacts, batched.
 
 The compiled form of :func:`jampin.stacked_analysis.analyze_stack` from the
-contact kinematics to condition 3 (docs/theory.md §3–4): the rigid contacts'
-placement and Jacobians ``D = ΔJ_lin − [p]× ΔJ_ang`` (:mod:`jampin.kinematics`),
-condition 1 (``A_I`` by the equilibrated solve of :mod:`jampin.equilibration`),
+contact kinematics to condition 3 (docs/theory.md §3–4; the rigid contacts'
+placement is in :mod:`jampin.rigid_kernel`): condition 1 (``A_I`` by the equilibrated solve of :mod:`jampin.equilibration`),
 the slip, condition 2 (``Φ_I``), ``X E_J M`` with its row sizes, rounding rows and
 row normalization (:mod:`jampin.jamming_matrix`) and the friction cones of
 condition 3 (:mod:`jampin.stability`). The numpy pipeline is the reference; the
@@ -27,65 +26,6 @@ REFER = 1  # anything else: the numpy reference analyses this configuration
 N_ONE, N_TWO, M, K, NV, N_Y, N_C, PLANAR = range(8)
 # Float constants (``limits``): singular condition, slip, zero row, cone tolerances, plane normal.
 SINGULAR, SLIP, ZERO_ROW, CONE_TOLERANCE, PLANE = 0, 1, 2, 3, 4
-
-
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
-def place_rigid(
-    world: np.ndarray,
-    placements: np.ndarray,
-    frame_slot: np.ndarray,
-    local: np.ndarray,
-    masks: np.ndarray,
-    checked: np.ndarray,
-    tolerance: np.ndarray,
-    status: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Points, normals and Jacobians D of rigid contacts from Pinocchio's arrays, batched.
-
-    The compiled form of :meth:`jampin.kinematics.KinematicsPlan.evaluate` after
-    its Pinocchio loop, for contacts that are all rigid. ``world``: ``data.J`` per
-    configuration (B, 6, nv); ``placements``: joint placements (B, slots, 4, 4);
-    ``frame_slot``, ``local``: the plan's table of local homogeneous vectors
-    (points, then normals, then checked face points); ``masks``: signed support
-    masks (k, nv); ``checked``, ``tolerance``: the vertices checked against their
-    faces. A vertex off its face sets ``status`` to :data:`REFER`. Returns
-    ``(points (B, k, 3), normals (B, k, 3), jacobians (B, k, 3, nv))``.
-    """
-    count, nv = world.shape[0], world.shape[2]
-    k = masks.shape[0]
-    table = frame_slot.shape[0]
-    placed = np.empty((table, 3))
-    points = np.empty((count, k, 3))
-    normals = np.empty((count, k, 3))
-    jacobians = np.empty((count, k, 3, nv))
-    for b in range(count):
-        for row in range(table):
-            slot = frame_slot[row]
-            for a in range(3):
-                total = 0.0
-                for c in range(4):
-                    total += placements[b, slot, a, c] * local[row, c, 0]
-                placed[row, a] = total
-        for i in range(len(checked)):
-            c = checked[i]
-            distance = 0.0
-            for a in range(3):
-                distance += placed[k + c, a] * (placed[c, a] - placed[2 * k + i, a])
-            if abs(distance) > tolerance[i]:
-                status[b] = REFER
-        for contact in range(k):
-            p = placed[contact]
-            for a in range(3):
-                points[b, contact, a] = p[a]
-                normals[b, contact, a] = placed[k + contact, a]
-            for j in range(nv):
-                mask = masks[contact, j]
-                lx, ly, lz = world[b, 0, j] * mask, world[b, 1, j] * mask, world[b, 2, j] * mask
-                wx, wy, wz = world[b, 3, j] * mask, world[b, 4, j] * mask, world[b, 5, j] * mask
-                jacobians[b, contact, 0, j] = lx - (p[1] * wz - p[2] * wy)
-                jacobians[b, contact, 1, j] = ly - (p[2] * wx - p[0] * wz)
-                jacobians[b, contact, 2, j] = lz - (p[0] * wy - p[1] * wx)
-    return points, normals, jacobians
 
 
 @njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
@@ -446,14 +386,3 @@ def analyze_points(
             outside[b, c] = not pulls[b, c] and not (np.sqrt(total) < bound)
             failed |= outside[b, c]
         status[b] = CONE if failed else CLEAR
-
-
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
-def analyze_rigid(
-    world: np.ndarray, placements: np.ndarray, frame_slot: np.ndarray, local: np.ndarray,
-    masks: np.ndarray, checked: np.ndarray, tolerance: np.ndarray, gravity: np.ndarray, *rest,
-) -> None:
-    """:func:`place_rigid` then :func:`analyze_points` (its arguments after ``gravity``: ``rest``)."""
-    status = rest[15]
-    _, normals, jacobians = place_rigid(world, placements, frame_slot, local, masks, checked, tolerance, status)
-    analyze_points(jacobians, normals, gravity, *rest)
