@@ -173,10 +173,7 @@ class JamAnalyzer:
                 (or a planar analysis of contacts that leave the plane).
         """
         start = time.perf_counter()
-        q = self._configuration(q)
-        v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
-        tau_one = self._zero_efforts if tau is None else self._read.one(tau, Role.EFFORT, "tau")
-        keep = self._moving(v_two) if jammed is None else self._jammed_mask(v_two, jammed)
+        q, v_two, tau_one, keep = self._point(q, v_plan, tau, jammed)
         batch = self._stack(q[None], v_two[None], tau_one[None], keep[None], False)
         batch.seconds = time.perf_counter() - start
         result = batch.result(0)
@@ -244,10 +241,7 @@ class JamAnalyzer:
             try:
                 if not all(hasattr(point, name) for name in ("q", "v_plan", "tau", "jammed")):
                     raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
-                q = self._configuration(point.q)
-                v = self._read.one(point.v_plan, Role.POSITION, "v_plan")
-                tau = self._read.one(point.tau, Role.EFFORT, "tau")
-                jam = self._jammed_mask(v, point.jammed)
+                q, v, tau, jam = self._point(point.q, point.v_plan, point.tau, point.jammed)
             except Exception as error:  # raised after the points before it
                 failure = note_configuration(error, i)
                 break
@@ -266,11 +260,24 @@ class JamAnalyzer:
         batch.seconds = time.perf_counter() - start
         return batch
 
-    def _moving(self, v_two: np.ndarray) -> np.ndarray:
-        """E_J of one configuration by default: the moving coordinates (see :meth:`_stacked_jammed`)."""
+    def _point(
+        self, q: object, v_plan: object, tau: object, jammed: Sequence[str] | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One configuration's inputs, validated: ``(q, v_II, τ_I, E_J)``, shapes (nq,), (n_II,), (n_I,), (n_II,)."""
+        q = self._configuration(q)
+        v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
+        tau_one = self._zero_efforts if tau is None else self._read.one(tau, Role.EFFORT, "tau")
         speed = np.abs(v_two)
-        keep = speed > 1e-12 * speed.max()
-        return keep if keep.any() else self._jammed_mask(v_two, None)  # raises
+        moving = speed > 1e-12 * speed.max()  # as _stacked_jammed; anything else goes there (raises)
+        if jammed is None:
+            keep = moving if moving.any() else self._jammed_mask(v_two, None)
+        elif isinstance(jammed, (list, tuple)) and jammed:
+            keep = self._named_jammed(jammed)
+            if (keep & ~moving).any() or not keep.any():
+                keep = self._jammed_mask(v_two, jammed)  # raises
+        else:
+            keep = self._jammed_mask(v_two, jammed)
+        return q, v_two, tau_one, keep
 
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
         if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.model.nq,):
