@@ -154,6 +154,9 @@ class BatchResult:
         The certificate is mapped back from the normalized rows to the rows of
         ``X E_J M``: ``λ / row_scale``, renormalized to sum 1.
         """
+        if len(self) == 1 and isinstance(index, slice):  # one analysis: scalars, no index arrays
+            self._decided_one(decision, row_scale[0])
+            return
         self.verdict[index] = decision.verdict
         self.margin[index] = decision.margin
         self.proof_value[index] = decision.proof_value
@@ -174,6 +177,20 @@ class BatchResult:
                     self.solver_status[int(rows[j])] = status
         if self.context.tolerances.require_exact:
             self._require_exact(np.arange(len(self))[index][decision.verdict <= 1])
+
+    def _decided_one(self, decision: BatchDecision, row_scale: np.ndarray) -> None:
+        """:meth:`decided` of a batch of one configuration."""
+        verdict = int(decision.verdict[0])
+        self.verdict[0], self.method[0] = verdict, decision.method[0]
+        self.margin[0], self.proof_value[0] = decision.margin[0], decision.proof_value[0]
+        self.witness[0] = decision.witness[0]
+        if verdict == 0:
+            weights = decision.certificate[0] / row_scale
+            self.certificate[0] = weights / weights.sum()
+        if decision.solver_status[0] is not None:
+            self.solver_status[0] = decision.solver_status[0]
+        if self.context.tolerances.require_exact and verdict <= 1:
+            self._require_exact(np.zeros(1, dtype=int))
 
     def insert(self, rows: np.ndarray, other: BatchResult) -> None:
         """Take every field of configurations ``rows`` (B',) from ``other``, a batch of B' of them."""

@@ -104,15 +104,15 @@ class CompiledPipeline:
                    out.pulls, out.outside, noise, normalized)
         if self.rigid:
             world, placements, gravity = self._pinocchio(analyzer, qs, check_q, status, kernel)
-            self._rigid_kernel.analyze_rigid(world, placements, *self.placement_table, gravity, v_two, tau_one, keep,
-                                 self.one, self.two, *self.layout_arrays, *results)
+            _, normals, jacobians = self._rigid_kernel.place_rigid(world, placements, *self.placement_table, status)
         else:
             kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
             if kinematics.errors:  # raised by the reference, naming the configuration
                 return reference(analyzer, qs, v_two, tau_one, keep, check_q, noted)
             out.touching = kinematics.touching
-            kernel.analyze_points(kinematics.jacobians, kinematics.normals, kinematics.gravity, v_two, tau_one,
-                                  keep, self.one, self.two, *self.layout_arrays, *results)
+            jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
+        kernel.analyze_points(jacobians, normals, gravity, v_two, tau_one, keep, self.one, self.two,
+                              *self.layout_arrays, *results)
         if count == 1:  # the usual single analysis: no index arrays
             code = int(status[0])
             if code == kernel.CLEAR:

@@ -1,9 +1,11 @@
-"""Compiled placement of rigid contacts (numba), and the analysis after it in one call.
+"""Compiled placement of rigid contacts (numba), batched.
 
 The compiled form of :meth:`jampin.kinematics.KinematicsPlan.evaluate` after its
 Pinocchio loop, for contacts that are all rigid (:class:`jampin.Contact`,
 :class:`jampin.VertexFaceContact`): points, normals and ``D = ΔJ_lin − [p]× ΔJ_ang``
-from ``data.J`` and the joint placements; then :func:`jampin.pipeline_kernel.analyze_points`.
+from ``data.J`` and the joint placements, for :func:`jampin.pipeline_kernel.analyze_points`.
+No kernel here calls one of another module: numba's disk cache is invalidated per
+source file, so a compiled call across files could keep a stale copy of its callee.
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from .pipeline_kernel import REFER, analyze_points
+from .pipeline_kernel import REFER
 
 
 @njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
@@ -71,14 +73,3 @@ def place_rigid(
                 jacobians[b, contact, 1, j] = ly - (p[2] * wx - p[0] * wz)
                 jacobians[b, contact, 2, j] = lz - (p[0] * wy - p[1] * wx)
     return points, normals, jacobians
-
-
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
-def analyze_rigid(
-    world: np.ndarray, placements: np.ndarray, frame_slot: np.ndarray, local: np.ndarray,
-    masks: np.ndarray, checked: np.ndarray, tolerance: np.ndarray, gravity: np.ndarray, *rest,
-) -> None:
-    """:func:`place_rigid` then :func:`analyze_points` (its arguments after ``gravity``: ``rest``)."""
-    status = rest[15]
-    _, normals, jacobians = place_rigid(world, placements, frame_slot, local, masks, checked, tolerance, status)
-    analyze_points(jacobians, normals, gravity, *rest)
