@@ -18,58 +18,25 @@ problem can get both.
 
 from __future__ import annotations
 
-import functools
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
-from . import solvers
+from .margin_lp import Decision, MarginPrograms, _decide_by_lp, margin_problem, witness_margin
 from .motzkin import (
     VERTEX_LIMIT,
-    _certificate_from_duals,
     certificate_residual,
     certificate_support,
     nonnegative_certificate,
     refine_certificate,
+    support_blocks,
     vertex_certificate,
     vertex_subsets,
 )
-from .solvers import LinearProgram, SolverCache
+from .presolve import residual_floor
 from .tolerances import Tolerances
 from .verdict import Verdict
-
-
-@dataclass(frozen=True)
-class Decision:
-    """A verdict on the jamming inequalities and its proof.
-
-    Attributes:
-        verdict: ``possible``, ``impossible`` or ``undetermined``.
-        margin: the jam margin t* (0 when impossible, NaN when undetermined).
-        witness: ``c = [c_y; c_z]`` with ``c_z ≥ 0`` and ``X E_J M c > 0`` (possible only).
-        certificate: ``λ`` over the rows of the *normalized* matrix (impossible only).
-        proof_value: the verified witness margin, or the certificate residual δ.
-        method: ``"rows"`` (exact row test, no LP), ``"vertices"`` (a certificate at a
-            vertex of the Motzkin system, found by enumeration, no LP) or ``"lp"`` (Clarabel).
-        solver_status: Clarabel's status when the LP ran, else None.
-        solve_seconds: time spent in the solver [s].
-    """
-
-    verdict: Verdict
-    margin: float
-    witness: np.ndarray | None
-    certificate: np.ndarray | None
-    proof_value: float
-    method: str
-    solver_status: str | None = None
-    solve_seconds: float = 0.0
-
-
-def witness_margin(normalized: np.ndarray, n_y: int, witness: np.ndarray) -> float:
-    """``min_j (N c)_j`` for a witness in the box with ``c_z ≥ 0``, else ``-inf``."""
-    if np.any(witness[n_y:] < 0.0) or np.any(np.abs(witness) > 1.0):
-        return -np.inf
-    return float(np.min(normalized @ witness))
 
 
 def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
@@ -87,6 +54,7 @@ __all__ = [
     "BatchDecision",
     "Decision",
     "MarginPrograms",
+    "_decide_by_lp",
     "certificate_residual",
     "certificate_support",
     "decide",
@@ -174,6 +142,12 @@ def decide_batch(
 
     A system with a NaN or infinite entry in its rows is ``undetermined``.
     """
+    enumerated = False  # whether the batch-of-one path already enumerated the vertices
+    if normalized.shape[0] == 1 and (noise is None or not noise.any()):
+        decision = _decide_one(normalized, rows, n_y, tolerances, f"{__package__}.kernel" in sys.modules)
+        if isinstance(decision, BatchDecision):
+            return decision
+        enumerated = decision
     finite = np.isfinite(normalized).all(axis=2) | ~rows
     if not finite.all():  # non-finite entries are never decided: the system is undetermined
         broken = ~finite.all(axis=1)
@@ -226,9 +200,13 @@ def decide_batch(
         verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
         witness[possible] = trial[possible]
     status: list = [None] * count
+    out = BatchDecision(verdict, margin, witness, certificate, proof, method, status)
     needs_lp = ~impossible & ~single & rows.any(axis=1)
+    if needs_lp.any() and not enumerated:
+        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, out)
+        needs_lp &= verdict == 2
     if needs_lp.any():
-        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, verdict, margin, certificate, proof, method)
+        _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, out)
         needs_lp &= verdict == 2
     if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
@@ -244,17 +222,103 @@ def decide_batch(
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
 
 
+def _decide_one(
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, compiled: bool
+) -> BatchDecision | bool:
+    """:func:`decide_batch` of one small system by its row test or a vertex certificate.
+
+    The same tests, in the same order, with the same numpy checks as the stack
+    path, without its stack bookkeeping (~15 µs instead of ~40 µs). With
+    ``compiled`` (numba already loaded), :func:`jampin.kernel.small_certificate`
+    proposes the row test's outcome and the vertex certificate in one call;
+    otherwise the numpy row test runs first, so analyses that it decides never
+    load numba. Numpy decides either way: :func:`row_margins` whenever a row
+    comes within twice the tolerance (so the kernel's rounding cannot change
+    which test applies), :func:`certificate_residual` of a vertex. Otherwise it
+    leaves the system to the stack path (a single row, more than
+    ``VERTEX_LIMIT`` subsets, no proof) and returns whether the vertices were
+    already enumerated.
+    """
+    every = rows.all()
+    system = normalized[0] if every else normalized[0][rows[0]]
+    height, width = system.shape
+    if height < 2 or vertex_subsets(height, width, n_y) > VERTEX_LIMIT:
+        return False
+    kind = 0
+    if not compiled:
+        if not np.isfinite(system).all():
+            return False
+        compiled = float(row_margins(system, n_y).min()) > tolerances.certificate_residual
+    if compiled:
+        from . import kernel  # numba loads its compiled cache only when a system needs it
+
+        kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
+    if kind == 0:
+        margins = row_margins(system, n_y)
+        best = int(margins.argmin())
+        value = float(margins[best])
+        if not value <= tolerances.certificate_residual:
+            return False
+        method = 0
+        weights = np.zeros(height)
+        weights[best] = 1.0
+    elif kind == 1:
+        value = certificate_residual(system, n_y, weights)
+        if not value <= tolerances.certificate_residual:  # the numpy re-check decides
+            return True
+        method = 3  # METHODS.index("vertices")
+    else:
+        return kind == 2
+    floats = np.full((1, 2 + width + normalized.shape[1]), np.nan)
+    floats[0, :2] = 0.0, value
+    if every:
+        floats[0, 2 + width :] = weights
+    else:
+        floats[0, 2 + width :] = 0.0
+        floats[0, 2 + width :][rows[0]] = weights
+    return BatchDecision(
+        np.zeros(1, dtype=int), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
+        np.array([method]), [None],
+    )
+
+
+def _decide_by_blocks(
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
+    out: BatchDecision,
+) -> None:
+    """Vertex certificates of row blocks (:func:`jampin.motzkin.support_blocks`) for larger systems.
+
+    Blocks of one shape are enumerated together (:func:`jampin.kernel.first_vertex_certificate`);
+    the first certificate, shape by shape and in block order, that numpy
+    re-checks on the whole system (:func:`certificate_residual`) decides ``impossible``.
+    """
+    for i in np.flatnonzero(candidates):
+        system = normalized[i][rows[i]]
+        if residual_floor(system, n_y) > 2.0 * tolerances.certificate_residual:
+            continue  # no λ can pass the check (docs/theory.md §5, "Presolve")
+        blocks = support_blocks(system, n_y)
+        if not blocks:
+            continue
+        from . import kernel  # numba loads its compiled cache only when a system needs it
+
+        for block_rows, columns, free in blocks:
+            stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])
+            index = 0
+            while index >= 0 and out.verdict[i] != 0:
+                index, found = kernel.first_vertex_certificate(stack, free, tolerances.certificate_residual, index)
+                if index < 0:
+                    break
+                weights = np.zeros(len(normalized[i]))
+                weights[np.flatnonzero(rows[i])[block_rows[index]]] = found
+                _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
+                index += 1
+            if out.verdict[i] == 0:
+                break
+
+
 def _decide_by_vertices(
-    normalized: np.ndarray,
-    rows: np.ndarray,
-    n_y: int,
-    tolerances: Tolerances,
-    candidates: np.ndarray,
-    verdict: np.ndarray,
-    margin: np.ndarray,
-    certificate: np.ndarray,
-    proof: np.ndarray,
-    method: np.ndarray,
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
+    out: BatchDecision,
 ) -> None:
     """Certificates at vertices (:func:`jampin.kernel.vertex_certificates`) for small systems.
 
@@ -279,85 +343,18 @@ def _decide_by_vertices(
         systems,
     )
     for weights, i in zip(found, small):
-        if not np.isfinite(weights).all():
-            continue
-        residual = certificate_residual(normalized[i][rows[i]], n_y, weights[rows[i]])
-        if residual <= tolerances.certificate_residual:  # the numpy re-check decides
-            verdict[i], margin[i], proof[i], method[i] = 0, 0.0, residual, METHODS.index("vertices")
-            certificate[i] = weights
+        if np.isfinite(weights).all():
+            _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
 
 
-def _checked_witness(
-    normalized: np.ndarray,
-    n_y: int,
-    witness: np.ndarray,
+def _record_vertex(
+    out: BatchDecision, i: int, system: np.ndarray, rows: np.ndarray, n_y: int, weights: np.ndarray,
     tolerances: Tolerances,
-    method: str,
-    status: str | None,
-    seconds: float,
-    claimed: float,
-) -> Decision:
-    value = witness_margin(normalized, n_y, witness)
-    if value >= tolerances.witness_margin:
-        return Decision(Verdict.POSSIBLE, value, witness, None, value, method, status, seconds)
-    return Decision(Verdict.UNDETERMINED, np.nan, None, None, claimed, method, status, seconds)
-
-
-@functools.lru_cache(maxsize=256)
-def _margin_constants(m: int, k: int, n_y: int) -> tuple[np.ndarray, ...]:
-    """Cost, right-hand side and bounds of the margin LP (read-only, shared by identity)."""
-    cost = np.zeros(k + 1)
-    cost[k] = -1.0
-    lower = np.concatenate([-np.ones(n_y), np.zeros(k - n_y), [-np.inf]])
-    upper = np.concatenate([np.ones(k), [np.inf]])
-    empty = np.zeros((0, k + 1))
-    arrays = (cost, np.zeros(m), empty, np.zeros(0), lower, upper)
-    for array in arrays:
-        array.flags.writeable = False
-    return arrays
-
-
-def margin_problem(normalized: np.ndarray, n_y: int) -> LinearProgram:
-    """The margin LP: variables ``[c, t]``, minimize ``−t``.
-
-    ``t − N c ≤ 0`` (the rows, whose duals are the certificate), ``−1 ≤ c_y ≤ 1``,
-    ``0 ≤ c_z ≤ 1``, ``t`` free. ``normalized`` is N, shape (m, k).
-    """
-    m, k = normalized.shape
-    cost, b_ub, a_eq, b_eq, lower, upper = _margin_constants(m, k, n_y)
-    a_ub = np.empty((m, k + 1))
-    np.negative(normalized, out=a_ub[:, :k])
-    a_ub[:, k] = 1.0
-    return LinearProgram(cost, a_ub, b_ub, a_eq, b_eq, lower, upper)
-
-
-class MarginPrograms(SolverCache):
-    """The analyzer's Clarabel setups of the margin LP, one per shape (a :class:`SolverCache`)."""
-
-
-def _decide_by_lp(
-    normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: SolverCache | None = None
-) -> Decision:
-    """The margin LP (Clarabel), its witness or certificate re-checked here by numpy."""
-    m, k = normalized.shape
-    solution = solvers.solve(margin_problem(normalized, n_y), programs)
-    seconds = solution.setup_seconds + solution.solve_seconds
-    status = solution.raw_status
-    x = solution.x
-    if x.shape != (k + 1,) or not np.isfinite(x).all():
-        return Decision(Verdict.UNDETERMINED, np.nan, None, None, np.inf, "lp", status, seconds)
-    witness = np.clip(x[:k], -1.0, 1.0)
-    witness[n_y:] = np.maximum(witness[n_y:], 0.0)
-    if witness_margin(normalized, n_y, witness) >= tolerances.witness_margin:
-        return _checked_witness(normalized, n_y, witness, tolerances, "lp", status, seconds, x[k])
-    certificate = _certificate_from_duals(normalized, n_y, solution.ub_duals)
-    residual = certificate_residual(normalized, n_y, certificate)
-    if not residual <= tolerances.certificate_residual:
-        for polished in (refine_certificate(normalized, n_y, certificate), nonnegative_certificate(normalized, n_y)):
-            value = certificate_residual(normalized, n_y, polished)
-            if value < residual:  # keep the best-verified candidate, never a worse one
-                certificate, residual = polished, value
-    if residual <= tolerances.certificate_residual:
-        return Decision(Verdict.IMPOSSIBLE, 0.0, None, certificate, residual, "lp", status, seconds)
-    return Decision(Verdict.UNDETERMINED, np.nan, None, None, residual, "lp", status, seconds)
-
+) -> None:
+    """Write ``impossible`` with the vertex certificate ``weights`` (over all r rows) into system i
+    of ``out`` if numpy's re-check on the system's rows passes."""
+    residual = certificate_residual(system, n_y, weights[rows])
+    if residual <= tolerances.certificate_residual:  # the numpy re-check decides
+        out.verdict[i], out.margin[i], out.proof_value[i] = 0, 0.0, residual
+        out.method[i] = METHODS.index("vertices")
+        out.certificate[i] = weights
