@@ -66,9 +66,9 @@ def test_the_view_holds_the_analysis_arrays(scenes, name):
 
 
 def test_friction_dependence_is_the_analysis_at_every_mu():
-    """c(μ) and X E_J M(μ) from the dependence equal the analyzer's at the same μ: to the
-    last bit one μ at a time, to rounding for a stack of μ at once (the stacked products
-    may sum in another order); planar block and 3D pushed box."""
+    """c(μ) and X E_J M(μ) from the dependence equal the analyzer's at the same μ, to rounding
+    (the analysis runs compiled, the dependence in numpy; a stack of μ may also sum in
+    another order); planar block and 3D pushed box."""
     block = block_in_palm()
     analyzer, q = pushed_box()
     cases = [(block.analyzer, block.plan(0.3)), (analyzer, PlanPoint(q, {"pusher_joint": 1.0}))]
@@ -80,11 +80,13 @@ def test_friction_dependence_is_the_analysis_at_every_mu():
         for mu, intensities, matrix in zip(mus, values["intensities"], values["matrix"]):
             reference = analyze_point(with_friction(analyzer, mu), point)
             alone = dependence.evaluate(mu[None])
-            np.testing.assert_array_equal(alone["intensities"][0], reference.intensities)
-            np.testing.assert_array_equal(alone["matrix"][0], reference.jamming_matrix.values)
-            for mine, theirs in ((intensities, reference.intensities), (matrix, reference.jamming_matrix.values)):
+            for mine, theirs in (
+                (alone["intensities"][0], reference.intensities), (alone["matrix"][0], reference.jamming_matrix.values),
+                (intensities, reference.intensities), (matrix, reference.jamming_matrix.values),
+            ):
                 np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-14 * np.abs(theirs).max())
-        np.testing.assert_array_equal(dependence.evaluate(analyzer.mu[None])["matrix"][0], nominal.jamming_matrix.values)
+        own = dependence.evaluate(analyzer.mu[None])["matrix"][0]
+        np.testing.assert_allclose(own, nominal.jamming_matrix.values, rtol=0, atol=1e-14 * np.abs(own).max())
 
 
 def test_friction_replaced_contacts_keep_their_rigid_placement():
