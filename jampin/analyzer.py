@@ -2,14 +2,16 @@
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pinocchio as pin
 
-from .batch import BatchResult
+from .batch import BatchContext, BatchResult
 from .certificate import MarginPrograms
+from .compiled_analysis import CompiledPipeline, reference, unsupported
 from .contact import ContactSource, Mode, bind_all
 from .exceptions import InputError, RoleError, UnknownNameError, note_configuration
 from .frames import plane_normal
@@ -19,7 +21,6 @@ from .layout import ContactLayout
 from .patch import placed_patches, refuse_planar_polygons
 from .result import JamResult
 from .roles import Role, partition_roles
-from .stacked_analysis import analyze_stack
 from .tolerances import Tolerances
 
 JointValues = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
@@ -91,19 +92,30 @@ class JamAnalyzer:
         self._one = as_slice(self.partition.group_one)
         self._two = as_slice(self.partition.group_two)
         self._read = CoordinateValues(model, self.partition)
+        self._zero_efforts = np.zeros(len(self.partition.group_one))
+        self._zero_efforts.flags.writeable = False
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
-        self._jammed_labels: dict[bytes, tuple[str, ...]] = {}  # E_J bytes -> row labels
+        self.context = BatchContext(
+            self.layout, self.contact_names, self.intensity_labels, self.position_labels,
+            self.column_labels, tuple(labels), np.asarray(self.partition.group_two), model.nv, tolerances,
+        )
+        #: None when the compiled kernel analyses this analyzer's configurations (the numpy
+        #: reference only those it does not clear), else why the reference analyses all.
+        self.compiled: str | None = unsupported(self)
+        self._pipeline = None if self.compiled is not None else CompiledPipeline(self)
 
     def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
         """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
-        key = jammed.tobytes()
-        labels = self._jammed_labels.get(key)
-        if labels is None:
-            coordinates = self.partition.coordinate_labels
-            labels = tuple(coordinates[c] for c in self.partition.group_two[jammed])
-            if len(self._jammed_labels) < 256:
-                self._jammed_labels[key] = labels
-        return labels
+        return self.context.row_labels(jammed)
+
+    def _stack(
+        self, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,
+        check_q: bool, noted: bool | None = None,
+    ) -> BatchResult:
+        """The analysis of a validated stack: compiled where supported, else the reference."""
+        if self._pipeline is None:
+            return reference(self, qs, v_two, tau_one, keep, check_q, noted)
+        return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted)
 
     @property
     def planar(self) -> bool:
@@ -161,11 +173,8 @@ class JamAnalyzer:
                 (or a planar analysis of contacts that leave the plane).
         """
         start = time.perf_counter()
-        q = self._configuration(q)
-        v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
-        tau_one = self._read.one(tau, Role.EFFORT, "tau")
-        keep = self._jammed_mask(v_two, jammed)
-        batch = analyze_stack(self, q[None], v_two[None], tau_one[None], keep[None], False)
+        q, v_two, tau_one, keep = self._point(q, v_plan, tau, jammed)
+        batch = self._stack(q[None], v_two[None], tau_one[None], keep[None], False)
         batch.seconds = time.perf_counter() - start
         result = batch.result(0)
         return result
@@ -214,7 +223,7 @@ class JamAnalyzer:
             else self._read.stacked(tau, Role.EFFORT, "tau", count)
         )
         keep = self._stacked_jammed(v_two, jammed)
-        batch = analyze_stack(self, qs, v_two, tau_one, keep, True)
+        batch = self._stack(qs, v_two, tau_one, np.ascontiguousarray(keep), True)
         batch.seconds = time.perf_counter() - start
         return batch
 
@@ -232,16 +241,13 @@ class JamAnalyzer:
             try:
                 if not all(hasattr(point, name) for name in ("q", "v_plan", "tau", "jammed")):
                     raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
-                q = self._configuration(point.q)
-                v = self._read.one(point.v_plan, Role.POSITION, "v_plan")
-                tau = self._read.one(point.tau, Role.EFFORT, "tau")
-                jam = self._jammed_mask(v, point.jammed)
+                q, v, tau, jam = self._point(point.q, point.v_plan, point.tau, point.jammed)
             except Exception as error:  # raised after the points before it
                 failure = note_configuration(error, i)
                 break
             qs.append(q), v_two.append(v), tau_one.append(tau), keep.append(jam)
         nq, n_two, n_one = self.model.nq, len(self.partition.group_two), len(self.partition.group_one)
-        batch = analyze_stack(self, 
+        batch = self._stack(
             np.array(qs).reshape(-1, nq),
             np.array(v_two).reshape(-1, n_two),
             np.array(tau_one).reshape(-1, n_one),
@@ -254,7 +260,29 @@ class JamAnalyzer:
         batch.seconds = time.perf_counter() - start
         return batch
 
+    def _point(
+        self, q: object, v_plan: object, tau: object, jammed: Sequence[str] | None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """One configuration's inputs, validated: ``(q, v_II, τ_I, E_J)``, shapes (nq,), (n_II,), (n_I,), (n_II,)."""
+        q = self._configuration(q)
+        v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
+        tau_one = self._zero_efforts if tau is None else self._read.one(tau, Role.EFFORT, "tau")
+        speed = np.abs(v_two)
+        moving = speed > 1e-12 * speed.max()  # as _stacked_jammed; anything else goes there (raises)
+        if jammed is None:
+            keep = moving if moving.any() else self._jammed_mask(v_two, None)
+        elif isinstance(jammed, (list, tuple)) and jammed:
+            keep = self._named_jammed(jammed)
+            if (keep & ~moving).any() or not keep.any():
+                keep = self._jammed_mask(v_two, jammed)  # raises
+        else:
+            keep = self._jammed_mask(v_two, jammed)
+        return q, v_two, tau_one, keep
+
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
+        if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.model.nq,):
+            if math.isfinite(q.sum()) and pin.isNormalized(self.model, q, 1e-9):  # the usual case
+                return q
         q = finite_vector(q, self.model.nq, "q")
         if not pin.isNormalized(self.model, q, 1e-9):
             raise normalization_error(self.model, q)

@@ -2,31 +2,94 @@
 
 :meth:`jampin.JamAnalyzer.analyze_batch` fills a :class:`BatchResult`;
 ``batch.result(i)`` builds the :class:`jampin.JamResult` of configuration i,
-the same one :meth:`jampin.JamAnalyzer.analyze` returns (which is a batch of
-one). Sweeps read the arrays directly and never build per-configuration objects.
+the same one :meth:`jampin.JamAnalyzer.analyze` returns. Sweeps read the arrays
+directly and never build per-configuration objects. A batch holds only its
+arrays and an immutable :class:`BatchContext` (names, labels, layout,
+tolerances), so it pickles and never reaches back into its analyzer.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterator
-from dataclasses import replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field, replace
+from functools import cached_property, partial
 
 import numpy as np
 
 from .certificate import METHODS, VERDICT_CODES, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
 from .jamming_matrix import JammingMatrix
-from .result import Conditioning, JamResult
+from .layout import ContactLayout
+from .result import Conditioning, DeferredResult, JamResult
 from .failures import cone_failure
 from .stability import StabilityFailure
+from .tolerances import Tolerances
 from .verdict import Verdict
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .analyzer import JamAnalyzer
 
 NOT_STABLE = VERDICT_CODES.index(Verdict.NOT_STABLE)
 STABILITY = METHODS.index("stability")
+
+
+@dataclass(frozen=True)
+class BatchContext:
+    """What a batch needs of its analyzer to build results: names, labels, layout, tolerances.
+
+    Made once per analyzer (:class:`jampin.JamAnalyzer`); immutable and picklable.
+
+    Attributes:
+        layout: the contact layout.
+        contact_names: contact point names, in order.
+        intensity_labels: labels of the intensities, in row order.
+        position_labels: labels of the group-II coordinates.
+        column_labels: labels of the conversion columns (``"<contact>:y"``, ``":z"``).
+        coordinate_labels: labels of all velocity coordinates.
+        group_two: the group-II coordinates, shape (n_II,).
+        nv: number of velocity coordinates.
+        tolerances: the analysis' tolerances.
+    """
+
+    layout: ContactLayout
+    contact_names: tuple[str, ...]
+    intensity_labels: tuple[str, ...]
+    position_labels: tuple[str, ...]
+    column_labels: tuple[str, ...]
+    coordinate_labels: tuple[str, ...]
+    group_two: np.ndarray
+    nv: int
+    tolerances: Tolerances
+    _labels: dict = field(default_factory=dict, compare=False, repr=False)  # E_J bytes -> row labels
+
+    @cached_property
+    def fields(self) -> dict[str, tuple[int, int, tuple[int, ...]]]:
+        """Where each float field of a batch lives in its buffer: name -> ``(start, stop, shape)``."""
+        return {name: (start, stop, shape) for name, start, stop, shape in field_layout(self)[0]}
+
+    @cached_property
+    def blank(self) -> BatchResult:
+        """One configuration's fields before any analysis: NaN floats, ``not-stable``, inf conditioning."""
+        layout = self.layout
+        blank = object.__new__(BatchResult)
+        blank.buffer = np.full((1, field_layout(self)[1]), np.nan)
+        blank.codes = np.array([[NOT_STABLE, 0, STABILITY]])
+        blank.conditioning = np.full((1, 2), np.inf)
+        blank.pulls = np.zeros((1, len(layout.modes)), dtype=bool)
+        blank.centres = np.full((1, len(layout.patches), 3), np.nan)
+        return blank
+
+    @property
+    def n_y(self) -> int:
+        """Number of free (``c_y``) columns of the jamming matrix."""
+        return 0 if self.layout.planar else len(self.layout.sliding)
+
+    def row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
+        """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
+        key = jammed.tobytes()
+        labels = self._labels.get(key)
+        if labels is None:
+            labels = tuple(self.coordinate_labels[c] for c in self.group_two[jammed])
+            if len(self._labels) < 256:
+                self._labels[key] = labels
+        return labels
 
 
 class BatchResult:
@@ -52,35 +115,30 @@ class BatchResult:
         seconds: wall-clock time of the whole batch [s].
     """
 
-    def __init__(self, analyzer: JamAnalyzer, count: int, jammed: np.ndarray) -> None:
-        layout = analyzer.layout
-        fields, width = _field_layout(analyzer)
-        self.analyzer = analyzer
-        self.n_y = 0 if analyzer.planar else len(layout.sliding)
-        buffer = np.full((count, width), np.nan)  # one allocation, NaN = not computed
-        for name, start, stop, shape in fields:  # views of the buffer, shaped (count, *shape)
-            if not shape:
-                view = buffer[:, start]
-            elif len(shape) == 1:
-                view = buffer[:, start:stop]
-            else:
-                view = buffer[:, start:stop].reshape((count, *shape))
-            setattr(self, name, view)
-        codes = np.empty((3, count), dtype=int)
-        codes[0], codes[1], codes[2] = NOT_STABLE, 0, STABILITY
-        self.verdict, self.failed, self.method = codes
+    def __init__(self, context: BatchContext, count: int, jammed: np.ndarray) -> None:
+        blank = context.blank
+        self.context = context
+        self.n_y = context.n_y
+        # One allocation (NaN = not computed); the float fields are views of it (below).
+        self.buffer = _copies(blank.buffer, count)
+        self.verdict, self.failed, self.method = _copies(blank.codes, count).T
         self.jammed = np.asarray(jammed, dtype=bool)
         self.solver_status: list = [None] * count
-        self.conditioning = np.full((count, 2), np.inf)
-        self.pulls, self.outside = np.zeros((2, count, len(layout.modes)), dtype=bool)
-        self.centres = np.full((count, len(layout.patches), 3), np.nan)  # faces' CoP [m], world
+        self.conditioning = _copies(blank.conditioning, count)
+        self.pulls, self.outside = np.zeros((2, count, blank.pulls.shape[1]), dtype=bool)
+        self.centres = _copies(blank.centres, count)  # faces' CoP [m], world
         self.failures: dict[int, StabilityFailure] = {}
         self.exact: dict[int, ExactProof] = {}  # with require_exact: each decided proof's check
         self.touching: dict[int, tuple[str, ...]] = {}  # undeclared collision pairs touching, per configuration
+        self.referred = np.zeros(count, dtype=bool)  # analysed by the numpy reference (not compiled)
         self.seconds = 0.0
 
     def __len__(self) -> int:
         return len(self.verdict)
+
+    def __getstate__(self) -> dict:
+        """The batch without its field views (they are made again from the buffer)."""
+        return {name: value for name, value in self.__dict__.items() if name not in BUFFER_FIELDS}
 
     def __iter__(self) -> Iterator[JamResult]:
         return (self.result(i) for i in range(len(self)))
@@ -96,6 +154,9 @@ class BatchResult:
         The certificate is mapped back from the normalized rows to the rows of
         ``X E_J M``: ``λ / row_scale``, renormalized to sum 1.
         """
+        if len(self) == 1 and isinstance(index, slice):  # one analysis: scalars, no index arrays
+            self._decided_one(decision, row_scale[0])
+            return
         self.verdict[index] = decision.verdict
         self.margin[index] = decision.margin
         self.proof_value[index] = decision.proof_value
@@ -114,8 +175,35 @@ class BatchResult:
             for j, status in enumerate(decision.solver_status):
                 if status is not None:
                     self.solver_status[int(rows[j])] = status
-        if self.analyzer.tolerances.require_exact:
+        if self.context.tolerances.require_exact:
             self._require_exact(np.arange(len(self))[index][decision.verdict <= 1])
+
+    def _decided_one(self, decision: BatchDecision, row_scale: np.ndarray) -> None:
+        """:meth:`decided` of a batch of one configuration."""
+        verdict = int(decision.verdict[0])
+        self.verdict[0], self.method[0] = verdict, decision.method[0]
+        self.margin[0], self.proof_value[0] = decision.margin[0], decision.proof_value[0]
+        self.witness[0] = decision.witness[0]
+        if verdict == 0:
+            weights = decision.certificate[0] / row_scale
+            self.certificate[0] = weights / weights.sum()
+        if decision.solver_status[0] is not None:
+            self.solver_status[0] = decision.solver_status[0]
+        if self.context.tolerances.require_exact and verdict <= 1:
+            self._require_exact(np.zeros(1, dtype=int))
+
+    def insert(self, rows: np.ndarray, other: BatchResult) -> None:
+        """Take every field of configurations ``rows`` (B',) from ``other``, a batch of B' of them."""
+        self.buffer[rows] = other.buffer
+        for name in ("verdict", "failed", "method", "conditioning", "pulls", "outside", "centres"):
+            getattr(self, name)[rows] = getattr(other, name)
+        self.referred[rows] = True
+        positions = rows.tolist()
+        for j, status in enumerate(other.solver_status):
+            self.solver_status[positions[j]] = status
+        for own, theirs in ((self.failures, other.failures), (self.exact, other.exact),
+                            (self.touching, other.touching)):
+            own.update((positions[j], value) for j, value in theirs.items())
 
     def _require_exact(self, positions: np.ndarray) -> None:
         """Downgrade to undetermined every decided verdict whose proof fails in rationals.
@@ -147,20 +235,20 @@ class BatchResult:
             return None
         if condition in (1, 2):
             return self.failures[i]
-        analyzer = self.analyzer
+        context = self.context
         return cone_failure(
-            self.intensities[i], self.pulls[i], self.outside[i], analyzer.layout, analyzer.contact_names
+            self.intensities[i], self.pulls[i], self.outside[i], context.layout, context.contact_names
         )
 
     def jamming_matrix(self, i: int) -> JammingMatrix | None:
         """``X E_J M`` of configuration ``i`` with its labels (None if condition 1 or 2 failed)."""
         if self.failed[i] in (1, 2):
             return None
-        analyzer, rows = self.analyzer, self.jammed[i]
+        context, rows = self.context, self.jammed[i]
         return JammingMatrix(
             self.values[i][rows],
-            analyzer._row_labels(rows),
-            analyzer.column_labels,
+            context.row_labels(rows),
+            context.column_labels,
             self.n_y,
             self.row_scale[i][rows],
         )
@@ -168,7 +256,7 @@ class BatchResult:
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
         result = self._result(i)
-        patches = self.analyzer.layout.patches
+        patches = self.context.layout.patches
         if patches:  # NaN where condition 1 or 2 failed
             centres = {patch.name: self.centres[i, f].copy() for f, (_, _, patch) in enumerate(patches)}
             result = replace(result, centres_of_pressure=centres)
@@ -176,50 +264,91 @@ class BatchResult:
         return result if not touching else replace(result, undeclared_touching=touching)
 
     def _result(self, i: int) -> JamResult:
-        analyzer = self.analyzer
+        context = self.context
         condition = int(self.failed[i])
         seconds = self.seconds / max(len(self), 1)
         if condition == 1:
             return JamResult(
-                Verdict.NOT_STABLE, self.failures[i], analyzer.contact_names,
-                np.full(analyzer.model.nv, np.nan), None, None, analyzer.intensity_labels,
+                Verdict.NOT_STABLE, self.failures[i], context.contact_names,
+                np.full(context.nv, np.nan), None, None, context.intensity_labels,
                 None, None, np.nan, None, None, np.nan, "stability", None,
-                Conditioning(float(self.conditioning[i, 0])), analyzer.tolerances, seconds,
+                Conditioning(float(self.conditioning[i, 0])), context.tolerances, seconds,
             )
         conditioning = Conditioning(float(self.conditioning[i, 0]), float(self.conditioning[i, 1]))
         if condition == 2:
             return JamResult(
-                Verdict.NOT_STABLE, self.failures[i], analyzer.contact_names,
-                self.velocity[i].copy(), self.slip[i].copy(), None, analyzer.intensity_labels,
+                Verdict.NOT_STABLE, self.failures[i], context.contact_names,
+                self.velocity[i].copy(), self.slip[i].copy(), None, context.intensity_labels,
                 None, None, np.nan, None, None, np.nan, "stability", None,
-                conditioning, analyzer.tolerances, seconds,
+                conditioning, context.tolerances, seconds,
             )
         verdict = VERDICT_CODES[int(self.verdict[i])]
-        rows = self.jammed[i]
         own = _owned if len(self) > 1 else _view  # a batch of one hands its buffer over
-        result = JamResult(
-            verdict,
-            self.failure(i) if condition == 3 else None,
-            analyzer.contact_names,
-            own(self.velocity[i]),
-            own(self.slip[i]),
-            own(self.intensities[i]),
-            analyzer.intensity_labels,
-            own(self.efforts[i]),
-            self.jamming_matrix(i),
-            float(self.margin[i]),
-            own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
-            self.certificate[i][rows] if verdict is Verdict.IMPOSSIBLE else None,
-            float(self.proof_value[i]),
-            METHODS[int(self.method[i])],
-            self.solver_status[i],
-            conditioning,
-            analyzer.tolerances,
-            seconds,
+        result = DeferredResult.of(
+            dict(
+                verdict=verdict,
+                contact_names=context.contact_names,
+                velocity=own(self.velocity[i]),
+                sliding_directions=own(self.slip[i]),
+                intensities=own(self.intensities[i]),
+                intensity_labels=context.intensity_labels,
+                position_efforts=own(self.efforts[i]),
+                margin=float(self.margin[i]),
+                witness=own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
+                certificate=self.certificate[i][self.jammed[i]] if verdict is Verdict.IMPOSSIBLE else None,
+                proof_value=float(self.proof_value[i]),
+                method=METHODS[int(self.method[i])],
+                solver_status=self.solver_status[i],
+                conditioning=conditioning,
+                tolerances=context.tolerances,
+                seconds=seconds,
+                exact=None,
+                undeclared_touching=(),
+                centres_of_pressure={},
+            ),
+            jamming_matrix=partial(self.jamming_matrix, i),
+            failure=partial(self.failure, i) if condition == 3 else _no_failure,
         )
         if i in self.exact:  # the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
         return result
+
+
+class _BufferField:
+    """A float field of a batch: a view of its buffer, shaped (B, *shape), made on first access."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, batch: BatchResult | None, owner: type | None = None) -> np.ndarray:
+        if batch is None:
+            return self
+        start, stop, shape = batch.context.fields[self.name]
+        if not shape:
+            view = batch.buffer[:, start]
+        else:
+            view = batch.buffer[:, start:stop]
+            if len(shape) > 1:
+                view = view.reshape((len(view), *shape))
+        batch.__dict__[self.name] = view  # later reads skip this method
+        return view
+
+
+BUFFER_FIELDS = ("velocity", "slip", "intensities", "efforts", "values", "row_scale", "margin",
+                 "proof_value", "witness", "certificate")
+for _name in BUFFER_FIELDS:
+    _field = _BufferField()
+    _field.__set_name__(BatchResult, _name)
+    setattr(BatchResult, _name, _field)
+
+
+def _copies(array: np.ndarray, count: int) -> np.ndarray:
+    """``count`` copies of ``array`` (shape (1, ...)) along its first axis."""
+    return array.copy() if count == 1 else np.repeat(array, count, axis=0)
+
+
+def _no_failure() -> None:
+    return None
 
 
 def _owned(array: np.ndarray) -> np.ndarray:
@@ -233,10 +362,10 @@ def _view(array: np.ndarray) -> np.ndarray:
 _LAYOUTS: dict[tuple[int, ...], tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]] = {}
 
 
-def _field_layout(analyzer: JamAnalyzer) -> tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]:
+def field_layout(context: BatchContext) -> tuple[tuple[tuple[str, int, int, tuple[int, ...]], ...], int]:
     """Where each float field lives in the result buffer: ``(name, start, stop, shape)``, width."""
-    layout = analyzer.layout
-    n_two, n_c, nv, k = len(analyzer.position_labels), layout.columns, analyzer.model.nv, len(layout.modes)
+    layout = context.layout
+    n_two, n_c, nv, k = len(context.position_labels), layout.columns, context.nv, len(layout.modes)
     key = (n_two, n_c, nv, k, layout.rows)
     if key not in _LAYOUTS:
         shapes = {

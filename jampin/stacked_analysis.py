@@ -58,7 +58,7 @@ def analyze_stack(
         tau_one: group-I efforts, (B, n_I). keep: jammed group-II coordinates, (B, n_II).
         check_q: check that each q is normalized (a single analysis did already).
     """
-    out = BatchResult(analyzer, len(qs), keep)
+    out = BatchResult(analyzer.context, len(qs), keep)
     stack, errors = placed_stack(analyzer, qs, check_q, out)
     stack.add(v_two=v_two, tau_one=tau_one, jammed=keep)
     if errors:
