@@ -9,7 +9,7 @@ flushed after every part — and makes the :class:`jampin.Sweep`.
 from __future__ import annotations
 
 import json
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -110,19 +110,108 @@ def part_of_results(results: Sequence[JamResult]) -> SweepPart:
     )
 
 
-class Assembly:
-    """The arrays of a whole sweep, filled part by part in order.
+@dataclass(frozen=True)
+class SweepBlock:
+    """Consecutive samples of a sweep in the sweep's layout (:class:`Layout`).
 
-    The jamming matrices follow the first value that has one: later values
-    with the same number of rows are kept, others stay NaN (as with the serial
-    sweep). With a ``folder`` the arrays are ``.npy`` files in it, flushed
-    after every part; on :meth:`discard` the files are removed.
+    Attributes:
+        first: index of the first sample in the sweep.
+        s, codes, margins, failed, statics: parameter, verdict code, margin,
+            failed condition, cond(Φ_I), shape (B,).
+        intensities: c_A [N], (B, m); efforts: τ_II, (B, n_II);
+        matrices: ``X E_J M``, (B, rows, columns); NaN where not in the layout.
+    """
+
+    first: int
+    s: np.ndarray
+    codes: np.ndarray
+    margins: np.ndarray
+    failed: np.ndarray
+    statics: np.ndarray
+    intensities: np.ndarray
+    efforts: np.ndarray
+    matrices: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.s)
+
+    def signals(self) -> np.ndarray:
+        """The monitored signals: jamming-matrix entries, then intensities, (B, signals)."""
+        count = len(self.s)
+        return np.concatenate([self.matrices.reshape(count, -1), self.intensities], axis=1)
+
+
+class Layout:
+    """The columns of a sweep's arrays, fixed by the parts as they arrive in order.
+
+    The intensities follow the first part that has any, the jamming matrices
+    the first value that has one: later values with the same number of rows
+    are kept, others (and all values before) stay NaN, as with the serial sweep.
+    """
+
+    def __init__(self) -> None:
+        self.intensity_labels: tuple[str, ...] | None = None
+        self.n_efforts = 0
+        self.rows: tuple[str, ...] | None = None
+        self.columns: tuple[str, ...] = ()
+
+    @property
+    def complete(self) -> bool:
+        """Whether no later part can change the columns."""
+        return self.intensity_labels is not None and self.rows is not None
+
+    def update(self, part: SweepPart) -> None:
+        """Fix the columns ``part`` is the first to have."""
+        if self.intensity_labels is None and part.intensities.shape[1]:
+            self.intensity_labels, self.n_efforts = tuple(part.intensity_labels), part.efforts.shape[1]
+        has = np.flatnonzero(part.row_set >= 0)
+        if self.rows is None and len(has):
+            self.rows, self.columns = tuple(part.row_sets[part.row_set[has[0]]]), tuple(part.columns)
+
+    def block(self, s: np.ndarray, first: int, part: SweepPart) -> SweepBlock:
+        """``part`` (values ``s[first:first + len(part)]``) in these columns (unfixed ones: none)."""
+        n, m = len(part), len(self.intensity_labels or ())
+        intensities, efforts = np.full((n, m), np.nan), np.full((n, self.n_efforts), np.nan)
+        if m and part.intensities.shape[1] == m:
+            intensities[:] = part.intensities
+            width = min(part.efforts.shape[1], self.n_efforts)
+            efforts[:, :width] = part.efforts[:, :width]
+        count = len(self.rows or ())
+        matrices = np.full((n, count, len(self.columns)), np.nan)
+        has = np.flatnonzero(part.row_set >= 0)
+        if count and len(has):
+            sizes = np.array([len(rows) for rows in part.row_sets])[part.row_set[has]]
+            same = has[sizes == count]
+            matrices[same] = part.matrices[same, :count]
+        return SweepBlock(
+            first, s[first : first + n], part.codes, part.margins, part.failed, part.statics,
+            intensities, efforts, matrices,
+        )
+
+
+def sweep_blocks_of(swept: Sweep, size: int) -> Iterator[SweepBlock]:
+    """The samples of ``swept`` as blocks of ``size`` (the last may be shorter)."""
+    n = len(swept.s)
+    for first in range(0, n, max(int(size), 1)):
+        part = slice(first, first + size)
+        yield SweepBlock(
+            first, swept.s[part], swept.verdict_codes[part], swept.margins[part],
+            swept.failed_condition[part], swept.statics_condition[part], swept.intensities[part],
+            swept.position_efforts[part], swept.jamming_matrices[part],
+        )
+
+
+class Assembly:
+    """The arrays of a whole sweep, filled part by part in order (columns: :class:`Layout`).
+
+    With a ``folder`` the arrays are ``.npy`` files in it, flushed after every
+    part; on :meth:`discard` the files are removed.
     """
 
     def __init__(self, s: np.ndarray, folder: Path | None = None) -> None:
         self.s, self.folder, self.n = s, folder, len(s)
         self.arrays: dict[str, np.ndarray] = {}
-        self.labels: dict[str, list[str]] = {"intensity": [], "rows": [], "columns": []}
+        self.layout = Layout()
         self._created: list[Path] = []
         if folder is not None:
             folder.mkdir(parents=True, exist_ok=True)
@@ -131,6 +220,12 @@ class Assembly:
         self._new("margins", (self.n,), float)
         self._new("failed_condition", (self.n,), np.int8, 0)
         self._new("statics_condition", (self.n,), float, np.inf)
+
+    @property
+    def labels(self) -> dict[str, list[str]]:
+        layout = self.layout
+        return {"intensity": list(layout.intensity_labels or ()), "rows": list(layout.rows or ()),
+                "columns": list(layout.columns)}
 
     def _new(self, name: str, shape: tuple[int, ...], dtype: type, fill: float = np.nan) -> np.ndarray:
         if self.folder is None:
@@ -145,27 +240,20 @@ class Assembly:
 
     def add(self, first: int, part: SweepPart) -> None:
         """Write ``part`` at positions ``first, first + 1, ...``."""
-        arrays, where = self.arrays, slice(first, first + len(part))
+        arrays, where, layout = self.arrays, slice(first, first + len(part)), self.layout
         arrays["verdicts"][where], arrays["margins"][where] = part.codes, part.margins
         arrays["failed_condition"][where], arrays["statics_condition"][where] = part.failed, part.statics
-        if "intensities" not in arrays and part.intensities.shape[1]:
-            self.labels["intensity"] = list(part.intensity_labels)
-            self._new("intensities", (self.n, part.intensities.shape[1]), float)
-            self._new("position_efforts", (self.n, part.efforts.shape[1]), float)
-        if "intensities" in arrays and part.intensities.shape[1] == arrays["intensities"].shape[1]:
-            arrays["intensities"][where] = part.intensities
-            width = min(part.efforts.shape[1], arrays["position_efforts"].shape[1])
-            arrays["position_efforts"][where, :width] = part.efforts[:, :width]
-        has = np.flatnonzero(part.row_set >= 0)
-        if "jamming_matrices" not in arrays and len(has):
-            rows = part.row_sets[part.row_set[has[0]]]
-            self.labels["rows"], self.labels["columns"] = list(rows), list(part.columns)
-            self._new("jamming_matrices", (self.n, len(rows), len(part.columns)), float)
-        if "jamming_matrices" in arrays and len(has):
-            count = len(self.labels["rows"])
-            sizes = np.array([len(rows) for rows in part.row_sets])[part.row_set[has]]
-            same = has[sizes == count]
-            arrays["jamming_matrices"][first + same] = part.matrices[same, :count]
+        layout.update(part)
+        if "intensities" not in arrays and layout.intensity_labels is not None:
+            self._new("intensities", (self.n, len(layout.intensity_labels)), float)
+            self._new("position_efforts", (self.n, layout.n_efforts), float)
+        if "jamming_matrices" not in arrays and layout.rows is not None:
+            self._new("jamming_matrices", (self.n, len(layout.rows), len(layout.columns)), float)
+        block = layout.block(self.s, first, part)
+        if "intensities" in arrays:
+            arrays["intensities"][where], arrays["position_efforts"][where] = block.intensities, block.efforts
+        if "jamming_matrices" in arrays:
+            arrays["jamming_matrices"][where] = block.matrices
         if self.folder is not None:
             for array in arrays.values():
                 array.flush()
