@@ -67,7 +67,6 @@ from .boundary_results import (
     merge,
     probe_from_result,
     sign_differs,
-    signal_labels,
 )
 from .boundary_scan import PEAK, SampleScan
 from .result import JamResult
@@ -89,7 +88,7 @@ def find_boundaries(
     refine: bool = True,
     max_evaluations: int | None = None,
     points: Sequence[float] = (),
-    initial: Sweep | None = None,
+    initial: Sweep | SampleScan | None = None,
     analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None,
 ) -> BoundarySearch:
     """Every s in ``[lo, hi]`` where the verdict or first-order stability changes.
@@ -107,7 +106,9 @@ def find_boundaries(
         points: extra parameter values to evaluate besides the grid (e.g. where
             a boundary is expected); those outside ``[lo, hi]`` are ignored.
         initial: the sweep of ``analyze`` over ``np.linspace(lo, hi, samples)``
-            if already done; it is used instead of analysing the samples again.
+            if already done, or the :class:`jampin.boundary_scan.SampleScan` of its
+            samples (fed as they streamed, not closed here); it is used instead of
+            analysing the samples again.
         analyze_many: ``[analyze(s) for s in values]`` computed at once (e.g. in a
             batch); each bisection round then evaluates all its midpoints in one
             call. Same result as without it.
@@ -131,14 +132,31 @@ def find_boundaries(
     search = _Search(analyze, tol, math.inf if max_evaluations is None else max_evaluations)
     search.analyze_many = analyze_many
     grid = np.linspace(lo, hi, samples)
-    if initial is None:
-        initial = sweep(analyze, grid, progress=False)
-    elif not np.array_equal(initial.s, grid):
-        raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
-    search.labels = signal_labels(initial)
+    if isinstance(initial, SampleScan):
+        scan, owned, swept = initial, False, None
+        if scan.n != samples:
+            raise ValueError("find_boundaries: initial does not scan linspace(lo, hi, samples)")
+    else:
+        if initial is None:
+            initial = sweep(analyze, grid, progress=False)
+        elif not np.array_equal(initial.s, grid):
+            raise ValueError("find_boundaries: initial is not the sweep of linspace(lo, hi, samples)")
+        scan, owned, swept = SampleScan.of_sweep(initial, refine), True, initial
+    try:
+        return _run(search, scan, grid, points, refine, max_evaluations, swept, (lo, hi, tol, samples), start)
+    finally:
+        if owned:
+            scan.close()
+
+
+def _run(search: _Search, scan: SampleScan, grid: np.ndarray, points: Sequence[float], refine: bool,
+         max_evaluations: int | None, swept: Sweep | None, interval: tuple, start: float) -> BoundarySearch:
+    """The search from the scanned samples (the part of :func:`find_boundaries` after sampling)."""
+    lo, hi, tol, samples = interval
+    search.labels = scan.labels
     inside = sorted({float(p) for p in points if lo < float(p) < hi})
     extra = [p for p in inside if grid[np.searchsorted(grid, p)] != p]  # not a sample
-    search.start(SampleScan(initial, refine), extra)
+    search.start(scan, grid, extra)
     search.evaluations = samples
     for s in extra:
         search.evaluate(s)
@@ -154,13 +172,14 @@ def find_boundaries(
     return BoundarySearch(
         tuple(boundaries),
         tuple(changes),
-        initial,
+        swept,
         lo,
         hi,
         tol,
         (hi - lo) / (samples - 1),
         search.evaluations,
         time.perf_counter() - start,
+        scan.first_state,
     )
 
 
@@ -198,18 +217,18 @@ class _Search:
         self.analyze_many: Callable[[list[float]], Sequence[JamResult]] | None = None
         self.scan: SampleScan | None = None
         self.grid_index: dict[float, int] = {}
+        self.kept: dict[int, Probe] = {}
 
-    def start(self, scan: SampleScan, extra: Sequence[float]) -> None:
+    def start(self, scan: SampleScan, grid: np.ndarray, extra: Sequence[float]) -> None:
         """Keep the samples around the scan's pairs and dips and around the ``extra`` points."""
         self.scan = scan
-        grid = scan.initial.s
-        kept = set(scan.pairs.tolist()) | set((scan.pairs + 1).tolist())
-        kept.update(d.centre + k for d in scan.dips for k in (-1, 0, 1))
+        kept = set(scan.kept())
         for s in extra:
             k = int(np.searchsorted(grid, s))
             kept.update((k - 1, k))
-        self.probes = [scan.probe(k) for k in sorted(kept)]  # sorted: the grid is increasing
-        self.grid_index = {probe.s: k for probe, k in zip(self.probes, sorted(kept))}
+        self.kept = {k: scan.probe(k) for k in sorted(kept)}
+        self.probes = list(self.kept.values())  # sorted: the grid is increasing
+        self.grid_index = {probe.s: k for k, probe in self.kept.items()}
 
     def pairs(self) -> Iterator[tuple[Probe, Probe]]:
         """Neighbouring evaluated points among the probes (not two samples with a gap)."""
@@ -279,10 +298,8 @@ class _Search:
         without a sign change; a peak: a strict local maximum of cond(Φ_I); both
         where the sample and its two neighbours have the same state.
         """
-        grid = self.scan.initial.s
-        by_s = {p.s: p for p in self.probes}
         for dip in self.scan.dips:
-            before, here, after = (by_s[float(grid[dip.centre + k])] for k in (-1, 0, 1))
+            before, here, after = (self.kept[dip.centre + k] for k in (-1, 0, 1))
             if dip.signal == PEAK:
                 yield before, here, after, lambda p: -_log_condition(p)
             else:
@@ -329,24 +346,13 @@ class _Search:
             for k in np.flatnonzero(sign_differs(left.signals, right.signals)).tolist():
                 small = max(abs(left.signals[k]), abs(right.signals[k]))
                 if k not in typical:
-                    typical[k] = _typical(self._all_values(k))
+                    besides = [p.signals[k] for p in self.probes if p.s not in self.grid_index]
+                    typical[k] = self.scan.typical(k, besides)
                 kind = "zero" if small <= max(typical[k], 1e-300) else "pole"
                 changes.append(
                     SignChange(self.labels[k], left.s, right.s, kind, left.state != right.state)
                 )
         return changes
-
-    def _all_values(self, k: int) -> np.ndarray:
-        """Signal ``k`` at every evaluated point: the samples and the points evaluated besides."""
-        besides = [p.signals[k] for p in self.probes if p.s not in self.grid_index]
-        return np.concatenate([self.scan.column(k), np.array(besides, dtype=float)])
-
-
-def _typical(values: np.ndarray) -> float:
-    """Median magnitude of a signal over the evaluated points (a scale for zero vs pole)."""
-    values = np.abs(values)
-    values = values[np.isfinite(values)]
-    return float(np.median(values)) if values.size else 0.0
 
 
 def _noting(analyze: Callable[[float], JamResult]) -> Callable[[float], JamResult]:

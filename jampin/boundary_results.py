@@ -140,22 +140,24 @@ class BoundarySearch(Sequence):
         boundaries: state changes in increasing s.
         sign_changes: every bracketed sign change of a monitored signal,
             including those across which the state does not change.
-        samples: the initial sweep (from :func:`jampin.sweep`).
+        samples: the initial sweep (from :func:`jampin.sweep`), None when it was streamed.
         lo, hi, tol: the search interval and tolerance.
         spacing: sample spacing; guarantee 2 of the module docstring uses it.
         evaluations: number of ``analyze`` calls, samples included.
         seconds: wall-clock time [s].
+        first_state: the state at ``lo``.
     """
 
     boundaries: tuple[Boundary, ...]
     sign_changes: tuple[SignChange, ...]
-    samples: Sweep = field(repr=False)
+    samples: Sweep | None = field(repr=False)
     lo: float
     hi: float
     tol: float
     spacing: float
     evaluations: int
     seconds: float
+    first_state: State | None = None
 
     def __getitem__(self, index):
         return self.boundaries[index]
@@ -170,9 +172,7 @@ class BoundarySearch(Sequence):
         """Intervals of constant state: ``(start, end, state)`` covering ``[lo, hi]``."""
         states = [self.boundaries[0].left_state] if self.boundaries else []
         if not self.boundaries:
-            first = self.samples
-            state = State(first.verdicts[0], int(first.failed_condition[0]))
-            return [(self.lo, self.hi, state)]
+            return [(self.lo, self.hi, self.first_state)]
         edges = [self.lo] + [b.s for b in self.boundaries] + [self.hi]
         states += [b.right_state for b in self.boundaries]
         return [(edges[i], edges[i + 1], states[i]) for i in range(len(states))]
@@ -286,12 +286,6 @@ def attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> li
                     labels,
                 )
     return result
-
-
-def signal_labels(initial: Sweep) -> tuple[str, ...]:
-    """Labels of a probe's signals: the jamming-matrix entries ``row/column``, then the intensities."""
-    elements = tuple(f"{r}/{c}" for r in initial.matrix_rows for c in initial.matrix_columns)
-    return elements + tuple(initial.intensity_labels)
 
 
 def probe_from_result(s: float, result: JamResult, size: int) -> Probe:

@@ -155,6 +155,14 @@ class Layout:
         self.rows: tuple[str, ...] | None = None
         self.columns: tuple[str, ...] = ()
 
+    @classmethod
+    def of_sweep(cls, swept: Sweep) -> Layout:
+        """The columns of an assembled sweep."""
+        layout = cls()
+        layout.intensity_labels, layout.n_efforts = swept.intensity_labels, swept.position_efforts.shape[1]
+        layout.rows, layout.columns = swept.matrix_rows, swept.matrix_columns
+        return layout
+
     @property
     def complete(self) -> bool:
         """Whether no later part can change the columns."""
