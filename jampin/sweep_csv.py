@@ -5,8 +5,8 @@ The text is what Python's :mod:`csv` writer makes of the rows (numbers as
 labels quoted where needed), the rows by a compiled loop over a block
 (:func:`format_rows`, numbers by :func:`jampin.float_text.write_repr`), or
 for a short sweep by the csv writer itself.
-:func:`write_sweep_table` streams the blocks into an atomically written file
-(:mod:`jampin.output_files`).
+:class:`SweepTable` writes a sweep's blocks as they stream; :func:`write_sweep_table`
+streams an assembled sweep into an atomically written file (:mod:`jampin.output_files`).
 """
 
 from __future__ import annotations
@@ -15,6 +15,7 @@ import csv
 import io
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 from numba import njit
@@ -22,7 +23,7 @@ from numba import njit
 from .float_text import write_int, write_repr
 from .output_files import write_blocks
 from .sweep import Sweep
-from .sweep_parts import VERDICTS
+from .sweep_parts import VERDICTS, Layout, SweepBlock, sweep_blocks_of
 
 BLOCK = 8192
 """Samples formatted at once."""
@@ -46,56 +47,83 @@ def csv_line(fields: Sequence[object]) -> str:
 
 def sweep_header(swept: Sweep, parameter: str, labels: Sequence[str]) -> list[str]:
     """The column names: parameter, verdict, margin, conditions, c, τ, X E_J M entries."""
+    return layout_header(Layout.of_sweep(swept), parameter, labels)
+
+
+def layout_header(layout: Layout, parameter: str, labels: Sequence[str]) -> list[str]:
+    """The column names of a sweep with columns ``layout`` (:func:`sweep_header`)."""
     return (
         [parameter, "verdict", "margin", "failed_condition", "statics_condition"]
-        + [f"c:{label}" for label in swept.intensity_labels]
+        + [f"c:{label}" for label in layout.intensity_labels or ()]
         + [f"tau:{label}" for label in labels]
-        + [f"XEJM:{row}:{column}" for row in swept.matrix_rows for column in swept.matrix_columns]
+        + [f"XEJM:{row}:{column}" for row in layout.rows or () for column in layout.columns]
     )
 
 
-def sweep_blocks(
-    swept: Sweep, parameter: str, labels: Sequence[str], block: int = BLOCK, compiled: bool | None = None
-) -> Iterator[str]:
-    """The CSV text of ``swept``: the header, then the rows of ``block`` samples at a time.
+class SweepTable:
+    """The CSV text of a sweep, written to ``handle`` as its blocks arrive (a block consumer,
+    :class:`jampin.sweep_stream.SweepStream`).
 
-    ``compiled``: rows by :func:`format_rows` (default from :data:`COMPILED_FROM`
-    samples on) or by the csv writer; the same text.
+    Args:
+        handle: a text file opened with ``newline=""``.
+        parameter, labels: the first column's name, the position labels (τ columns).
+        samples: the sweep's number of samples (chooses ``compiled`` by default).
+        compiled: rows by :func:`format_rows` (default from :data:`COMPILED_FROM`
+            samples on) or by the csv writer; the same text.
     """
-    yield csv_line(sweep_header(swept, parameter, labels))
-    names = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICTS]
-    verdicts = np.zeros((len(names), max(map(len, names))), dtype=np.uint8)
-    for k, name in enumerate(names):
-        verdicts[k, : len(name)] = np.frombuffer(name.encode(), dtype=np.uint8)
-    lengths = np.array([len(name) for name in names], dtype=np.int64)
-    n = len(swept.s)
-    compiled = n >= COMPILED_FROM if compiled is None else compiled
-    codes = swept.verdict_codes
-    matrices = swept.jamming_matrices.reshape(n, -1)
-    width = 5 + swept.intensities.shape[1] + swept.position_efforts.shape[1] + matrices.shape[1]
-    kinds = np.zeros(width, dtype=np.int8)
-    kinds[1], kinds[3] = VERDICT, INTEGER
-    for first in range(0, n, block):
-        part = slice(first, first + block)
-        rows = len(swept.s[part])
+
+    def __init__(self, handle: IO[str], parameter: str, labels: Sequence[str], samples: int,
+                 compiled: bool | None = None, block: int = BLOCK) -> None:
+        self.handle, self.parameter, self.labels, self.size = handle, parameter, labels, block
+        self.compiled = samples >= COMPILED_FROM if compiled is None else compiled
+        names = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICTS]
+        self.verdicts = np.zeros((len(names), max(map(len, names))), dtype=np.uint8)
+        for k, name in enumerate(names):
+            self.verdicts[k, : len(name)] = np.frombuffer(name.encode(), dtype=np.uint8)
+        self.lengths = np.array([len(name) for name in names], dtype=np.int64)
+
+    def start(self, layout: Layout) -> None:
+        self.handle.write(csv_line(layout_header(layout, self.parameter, self.labels)))
+
+    def add(self, block: SweepBlock) -> None:
+        for first in range(0, len(block), self.size):
+            self.handle.write(self.rows(block, slice(first, first + self.size)))
+
+    def rows(self, block: SweepBlock, part: slice) -> str:
+        """The CSV lines of the samples ``part`` of ``block``."""
+        rows = len(block.s[part])
+        matrices = block.matrices[part].reshape(rows, -1)
+        width = 5 + block.intensities.shape[1] + block.efforts.shape[1] + matrices.shape[1]
         values = np.empty((rows, width))
-        values[:, 0], values[:, 2] = swept.s[part], swept.margins[part]
-        values[:, 1], values[:, 3] = codes[part], swept.failed_condition[part]
-        values[:, 4] = swept.statics_condition[part]
-        values[:, 5:] = np.concatenate(
-            [swept.intensities[part], swept.position_efforts[part], matrices[part]], axis=1
-        )
-        if not compiled:
+        values[:, 0], values[:, 2] = block.s[part], block.margins[part]
+        values[:, 1], values[:, 3] = block.codes[part], block.failed[part]
+        values[:, 4] = block.statics[part]
+        values[:, 5:] = np.concatenate([block.intensities[part], block.efforts[part], matrices], axis=1)
+        if not self.compiled:
             text = io.StringIO()
             csv.writer(text).writerows(
                 [row[0], VERDICTS[int(row[1])].value, row[2], int(row[3])] + row[4:]
                 for row in values.tolist()
             )
-            yield text.getvalue()
-            continue
-        out = np.empty(rows * (width * (REPR_BYTES + 1) + verdicts.shape[1] + 2), dtype=np.uint8)
-        end = format_rows(values, kinds, verdicts, lengths, out)
-        yield out[:end].tobytes().decode("ascii")
+            return text.getvalue()
+        kinds = np.zeros(width, dtype=np.int8)
+        kinds[1], kinds[3] = VERDICT, INTEGER
+        out = np.empty(rows * (width * (REPR_BYTES + 1) + self.verdicts.shape[1] + 2), dtype=np.uint8)
+        end = format_rows(values, kinds, self.verdicts, self.lengths, out)
+        return out[:end].tobytes().decode("ascii")
+
+
+def sweep_blocks(
+    swept: Sweep, parameter: str, labels: Sequence[str], block: int = BLOCK, compiled: bool | None = None
+) -> Iterator[str]:
+    """The CSV text of ``swept``: the header, then the rows of ``block`` samples at a time
+    (``compiled``: as for :class:`SweepTable`)."""
+    text = io.StringIO()
+    table = SweepTable(text, parameter, labels, len(swept.s), compiled, block)
+    table.start(Layout.of_sweep(swept))
+    yield text.getvalue()
+    for part in sweep_blocks_of(swept, block):
+        yield table.rows(part, slice(None))
 
 
 def write_sweep_table(path: Path, swept: Sweep, parameter: str, labels: Sequence[str]) -> Path:
