@@ -15,8 +15,8 @@ from . import __version__
 from .cli_exit import UsageError, exit_code
 from .cli_json import plain, result_dict, sweep_dict
 from .cli_manifest import OutputRun
-from .cli_output import demo_pictures, write_scene_picture, write_sweep_csv, write_sweep_picture
-from .cli_sweep import boundary_search, parse_param, run_sweep, sweep_executor, sweep_report
+from .cli_output import demo_pictures, sweep_outputs, write_scene_picture, write_sweep_picture
+from .cli_sweep import TABLE_SAMPLES, parse_param, sweep_report
 from .cli_text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from .exceptions import JampinError
 from .scene_file import BuiltScene, SceneFile, bundled_files, load, resolve
@@ -104,23 +104,21 @@ def command_sweep(args: argparse.Namespace) -> int:
         },
     }
     with output_run(args, file.name, "_sweep", {file.name: file.path}, details) as run:
-        with sweep_executor(args.workers, args.scheduler) as executor:
-            swept, failures, results, labels = run_sweep(
-                file, parameter, s_values, fixed, progress, executor, keep=args.json
-            )
         folder = Path(args.out) if args.out else None
-        if run is not None:  # the table first: it survives whatever the refinement does
-            table = run.add(write_sweep_csv(file, parameter, swept, labels, folder))
-            print(f"wrote {table}", file=sys.stderr)
-        search = boundary_search(file, parameter, s_values, fixed, swept)
-        code = exit_code(swept.verdicts)
+        done, search = sweep_outputs(  # the table first: it survives whatever the refinement does
+            file, parameter, s_values, fixed, progress, folder if run else None,
+            workers=args.workers, scheduler=args.scheduler, keep=args.json,
+            assemble=args.json or args.all or len(s_values) <= TABLE_SAMPLES,
+            written=lambda path: print(f"wrote {run.add(path)}", file=sys.stderr),
+        )
+        code = exit_code(done.summary.verdicts)
         if args.json:
-            data = sweep_dict(file, parameter, swept, results, labels, fixed, search, code)
+            data = sweep_dict(file, parameter, done.swept, done.results, done.position_labels, fixed, search, code)
             print(json.dumps(data, indent=1))
         else:
-            emit(sweep_report(file, parameter, swept, failures, labels, fixed, args.all, search))
+            emit(sweep_report(file, parameter, done, fixed, args.all, search))
         if run is not None:
-            picture = run.add(write_sweep_picture(file, parameter, swept, folder, fixed))
+            picture = run.add(write_sweep_picture(file, parameter, s_values, folder, fixed))
             if picture is not None:
                 print(f"wrote {picture}", file=sys.stderr)
             else:
@@ -258,15 +256,12 @@ def demo_scenes(
             )
             continue
         parameter, s_values = file.sweep.parameter, file.sweep.values
-        swept, failures, _, labels = run_sweep(
-            file, parameter, s_values, fixed, False if args.no_progress else None
+        done, search = sweep_outputs(
+            file, parameter, s_values, fixed, False if args.no_progress else None,
+            None if run is None else run.folder, assemble=len(s_values) <= TABLE_SAMPLES,
+            written=lambda path: written.append(run.add(path)),
         )
-        if run is not None:
-            written.append(run.add(write_sweep_csv(file, parameter, swept, labels, run.folder)))
-        search = boundary_search(file, parameter, s_values, fixed, swept)
-        lines += sweep_report(
-            file, parameter, swept, failures, labels, fixed, search=search, exit_line=False
-        )
+        lines += sweep_report(file, parameter, done, fixed, search=search, exit_line=False)
         built = file.build(fixed)
         if search is not None and built.analyzer.planar:
             lines.append(
@@ -278,7 +273,7 @@ def demo_scenes(
                 lines += friction_lines(built, point, f"{parameter} = {s_value:.6g}")
         emit(lines)
         if run is not None:
-            picture = write_sweep_picture(file, parameter, swept, run.folder, fixed)
+            picture = write_sweep_picture(file, parameter, s_values, run.folder, fixed)
             if picture is not None:
                 written.append(run.add(picture))
     return written

@@ -1,4 +1,4 @@
-"""Files the ``jampin`` command writes into ``--out``: sweep CSVs and pictures.
+"""Files the ``jampin`` command writes into ``--out``: sweep CSVs (as the sweep streams) and pictures.
 
 Names come from the scene's name made a safe file stem
 (:func:`jampin.output_files.safe_stem`), so every file stays inside ``--out``;
@@ -8,26 +8,65 @@ every file is written atomically (:mod:`jampin.output_files`).
 from __future__ import annotations
 
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping
+from contextlib import ExitStack
 from pathlib import Path
 
 import numpy as np
 
-from .output_files import output_path
+from .boundaries import BoundarySearch
+from .cli_sweep import SweepRun, boundary_search, sample_scan, stream_sweep, sweep_executor
+from .output_files import atomic_file, output_path
 from .scene_file import CONFIGURATION, BuiltScene, SceneFile
 from .scenes.scene import PlanScene
-from .sweep import Sweep
-from .sweep_csv import write_sweep_table
+from .sweep_csv import SweepTable
 
 PICTURE_SAMPLES = 2000
 """Most points per curve of a sweep picture (finer than its pixels)."""
 
 
-def write_sweep_csv(
-    file: SceneFile, parameter: str, swept: Sweep, labels: Sequence[str], folder: Path
-) -> Path:
-    """Write ``<scene>_sweep.csv`` (one row per sample) into ``folder``, atomically."""
-    return write_sweep_table(output_path(folder, file.name, "_sweep.csv"), swept, parameter, labels)
+def sweep_outputs(
+    file: SceneFile,
+    parameter: str,
+    s_values: np.ndarray,
+    fixed: Mapping[str, float],
+    progress: bool | None,
+    folder: Path | None,
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    keep: bool = False,
+    assemble: bool = False,
+    written: Callable[[Path], object] = lambda path: None,
+) -> tuple[SweepRun, BoundarySearch | None]:
+    """The sweep (:func:`jampin.cli_sweep.stream_sweep`) and its boundaries.
+
+    As the chunks arrive they go to the boundary scan and, with a ``folder``,
+    to ``<scene>_sweep.csv`` in it (written atomically, ``written(path)`` called
+    once it is complete, before the boundary search); the temporary files are
+    in ``folder`` and removed whatever happens. The executor of ``workers`` or
+    ``scheduler`` (:func:`jampin.cli_sweep.sweep_executor`) serves the sweep only.
+    """
+    scan = sample_scan(parameter, s_values, folder)
+    consumers = [] if scan is None else [scan]
+    try:
+        with ExitStack() as files, sweep_executor(workers, scheduler) as executor:
+            path = None
+            if folder is not None:
+                path = output_path(folder, file.name, "_sweep.csv")
+                handle = files.enter_context(atomic_file(path, newline=""))
+                labels = lambda: file.analyzer(fixed).position_labels  # noqa: E731 (after the first chunk)
+                consumers.append(SweepTable(handle, parameter, labels, len(s_values)))
+            done = stream_sweep(
+                file, parameter, s_values, fixed, progress, executor, keep=keep, assemble=assemble,
+                consumers=consumers, folder=folder,
+            )
+        if path is not None:
+            written(path)
+        return done, boundary_search(file, parameter, s_values, fixed, scan)
+    finally:
+        if scan is not None:
+            scan.close()
 
 
 def plan_scene(
@@ -46,7 +85,7 @@ def plan_scene(
 
 
 def write_sweep_picture(
-    file: SceneFile, parameter: str, swept: Sweep, folder: Path, fixed: Mapping[str, float]
+    file: SceneFile, parameter: str, s_values: np.ndarray, folder: Path, fixed: Mapping[str, float]
 ) -> Path | None:
     """``<scene>_sweep.png``: the jamming-matrix elements along the sweep (:mod:`jampin.plots`).
 
@@ -56,13 +95,13 @@ def write_sweep_picture(
     from .plots import plot_jamming_matrix
 
     file.build(fixed)
-    if parameter == CONFIGURATION or parameter in file.model_parameters or len(swept.s) < 2:
+    if parameter == CONFIGURATION or parameter in file.model_parameters or len(s_values) < 2:
         return None
-    scene = plan_scene(file, parameter, fixed, (float(swept.s[0]), float(swept.s[-1])))
+    scene = plan_scene(file, parameter, fixed, (float(s_values[0]), float(s_values[-1])))
     mu = np.unique(scene.analyzer.mu)
     path = output_path(folder, file.name, "_sweep.png")
     title = f"{file.name}: X E_J M along {parameter}"  # mu per contact: on the axis label
-    samples = min(max(len(swept.s), 200), PICTURE_SAMPLES)
+    samples = min(max(len(s_values), 200), PICTURE_SAMPLES)
     plot_jamming_matrix(lambda _: scene, [float(mu[0])], path, samples=samples, title=title)
     return path
 

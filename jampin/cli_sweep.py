@@ -8,11 +8,14 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
+from dataclasses import dataclass
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 
 from .boundaries import BoundarySearch, find_boundaries
+from .boundary_scan import SampleScan
 from .cli_exit import EXIT_CODES, UsageError, exit_code
 from .cli_text import WIDTH, clip, header, number, wrap
 from .result import JamResult
@@ -22,10 +25,12 @@ from .recipes import SceneFileSweep
 from .scene_file import CONFIGURATION, SceneFile
 from .scene_values import check_count
 
-CHUNK = 4096
-"""Most values analysed in one batch (and sent to a worker at once)."""
 from .sweep import Sweep, chunked
 from .sweep_parts import Assembly
+from .sweep_stream import BlockConsumer, SweepStream, SweepSummary
+
+CHUNK = 4096
+"""Most values analysed in one batch (and sent to a worker at once)."""
 
 
 def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
@@ -77,6 +82,29 @@ def sweep_function(
     return SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
 
 
+TABLE_SAMPLES = 60
+"""Most samples whose table the report prints without ``--all``."""
+
+
+@dataclass
+class SweepRun:
+    """A sweep as the command keeps it.
+
+    Attributes:
+        summary: the runs of equal verdicts (always).
+        swept: the sweep's arrays, when assembled.
+        failures: per value, the failed condition and where (with ``swept``).
+        results: every :class:`JamResult`, when kept.
+        position_labels: labels of the position coordinates.
+    """
+
+    summary: SweepSummary
+    swept: Sweep | None
+    failures: SweepFailures | None
+    results: list[JamResult] | None
+    position_labels: tuple[str, ...]
+
+
 def run_sweep(
     file: SceneFile,
     parameter: str,
@@ -86,29 +114,59 @@ def run_sweep(
     executor: Executor | None = None,
     keep: bool = False,
 ) -> tuple[Sweep, SweepFailures, list[JamResult] | None, tuple[str, ...]]:
+    """The assembled sweep (:func:`stream_sweep` with ``assemble``), each value's failed
+    condition and contacts, every :class:`JamResult` if ``keep`` (else None), the position labels."""
+    done = stream_sweep(file, parameter, s_values, fixed, progress, executor, keep=keep, assemble=True)
+    return done.swept, done.failures, done.results, done.position_labels
+
+
+def stream_sweep(
+    file: SceneFile,
+    parameter: str,
+    s_values: np.ndarray,
+    fixed: Mapping[str, float],
+    progress: bool | None,
+    executor: Executor | None = None,
+    *,
+    keep: bool = False,
+    assemble: bool = False,
+    consumers: Sequence[BlockConsumer] = (),
+    folder: Path | None = None,
+) -> SweepRun:
     """Analyse the scene at every value of ``parameter``, in batches of :data:`CHUNK` values.
 
-    Returns the sweep, each value's failed condition and contacts, every
-    :class:`JamResult` if ``keep`` (else None), and the position labels. With
-    an ``executor`` the chunks go to its workers (the scene file is loaded and
-    built once per worker) and come back in order. Memory holds the sweep's
-    arrays and one chunk's results, whatever the number of values (unless ``keep``).
+    Each chunk goes, as it arrives, to the report's counts, to ``consumers``
+    (:class:`jampin.sweep_stream.SweepStream`; its temporary file in ``folder``)
+    and, if ``assemble``, into the sweep's arrays. With an ``executor`` the
+    chunks go to its workers (the scene file is loaded and built once per
+    worker) and come back in order. Without ``assemble`` or ``keep``, memory
+    holds one chunk, whatever the number of values.
     """
     start = time.perf_counter()
     recipe = sweep_function(file, parameter, fixed)
     s = np.asarray(s_values, dtype=float).ravel()
     pieces = chunked(s, min(CHUNK, max(1, math.ceil(len(s) / 100))))
-    assembly, failures = Assembly(s), SweepFailures()
+    assembly = Assembly(s) if assemble else None
+    failures = SweepFailures() if assemble else None
+    summary, stream = SweepSummary(), SweepStream(s, consumers, folder)
     results: list[JamResult] | None = [] if keep else None
     first = 0
-    for chunk in map_chunks(executor, partial(SceneFileSweep.chunk, recipe, keep=keep), pieces, progress=progress):
-        assembly.add(first, chunk.part)
-        first += len(chunk.part)
-        failures.extend(chunk.failures)
-        if results is not None:
-            results += chunk.results
-    swept = assembly.finish(Sweep, time.perf_counter() - start)
-    return swept, failures, results, file.analyzer(fixed).position_labels
+    try:
+        for chunk in map_chunks(executor, partial(SceneFileSweep.chunk, recipe, keep=keep), pieces, progress=progress):
+            summary.add(s[first : first + len(chunk.part)], chunk.part.codes, chunk.failures)
+            stream.add(first, chunk.part)
+            if assembly is not None:
+                assembly.add(first, chunk.part)
+                failures.extend(chunk.failures)
+            first += len(chunk.part)
+            if results is not None:
+                results += chunk.results
+        stream.finish()
+    finally:
+        stream.close()
+    summary.seconds = time.perf_counter() - start
+    swept = None if assembly is None else assembly.finish(Sweep, summary.seconds)
+    return SweepRun(summary, swept, failures, results, file.analyzer(fixed).position_labels)
 
 
 class SweepFailures(list):
@@ -155,27 +213,44 @@ def sweep_executor(workers: int | None, scheduler: str | None) -> Iterator[Execu
         yield executor
 
 
+def refinable(parameter: str, s_values: np.ndarray) -> bool:
+    """Whether the boundaries of a sweep over ``s_values`` are refined: a parameter
+    swept over an interval (equal steps), not a list of configurations."""
+    if parameter == CONFIGURATION or len(s_values) < 2:
+        return False
+    return bool(np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0))
+
+
+def sample_scan(parameter: str, s_values: np.ndarray, folder: Path | None) -> SampleScan | None:
+    """The boundary scan to feed with the sweep's blocks when its samples are those
+    :func:`boundary_search` starts from, else None (its file in ``folder``)."""
+    if not refinable(parameter, s_values):
+        return None
+    if not np.array_equal(s_values, np.linspace(float(s_values[0]), float(s_values[-1]), len(s_values))):
+        return None
+    return SampleScan(refine=True, folder=folder)
+
+
 def boundary_search(
     file: SceneFile,
     parameter: str,
     s_values: np.ndarray,
     fixed: Mapping[str, float],
-    swept: Sweep | None = None,
+    swept: Sweep | SampleScan | None = None,
 ) -> BoundarySearch | None:
     """Where the verdict or the failed stability condition changes, each to within 1e-9.
 
     Only for a parameter swept over an interval (not a list of values or of
     configurations); ``jampin.find_boundaries`` starts from the same samples,
-    reusing ``swept`` when it is their sweep. Its budget follows the number of
-    brackets; should it still run out, a line on stderr says so and None is returned.
+    reusing ``swept`` (their sweep, or the :func:`sample_scan` fed with it) when
+    it is of them. Its budget follows the number of brackets; should it still
+    run out, a line on stderr says so and None is returned.
     """
-    if parameter == CONFIGURATION or len(s_values) < 2:
-        return None
-    if not np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0):
+    if not refinable(parameter, s_values):
         return None
     analyze = sweep_function(file, parameter, fixed)
     lo, hi, samples = float(s_values[0]), float(s_values[-1]), len(s_values)
-    if swept is not None and not np.array_equal(swept.s, np.linspace(lo, hi, samples)):
+    if isinstance(swept, Sweep) and not np.array_equal(swept.s, np.linspace(lo, hi, samples)):
         swept = None
     try:
         return find_boundaries(
@@ -209,35 +284,34 @@ def boundary_lines(parameter: str, search: BoundarySearch) -> list[str]:
 def sweep_report(
     file: SceneFile,
     parameter: str,
-    swept: Sweep,
-    failures: Sequence[StabilityFailure | None],
-    position_labels: Sequence[str],
+    done: SweepRun,
     fixed: Mapping[str, float],
     show_all: bool = False,
     search: BoundarySearch | None = None,
     exit_line: bool = True,
 ) -> list[str]:
-    """The lines ``jampin sweep`` prints."""
+    """The lines ``jampin sweep`` prints (the per-sample table needs ``done.swept``)."""
+    summary = done.summary
     lines = header(file, fixed, skip=parameter)
     lines.append(
-        f"sweep       {parameter} from {swept.s[0]:.6g} to {swept.s[-1]:.6g}, {len(swept.s)} samples, "
-        f"{swept.seconds:.2f} s"
+        f"sweep       {parameter} from {summary.runs[0].lo:.6g} to {summary.runs[-1].hi:.6g}, "
+        f"{summary.n} samples, {summary.seconds:.2f} s"
     )
-    if show_all or len(swept.s) <= 60:
-        lines += [""] + sweep_table(parameter, swept, failures, position_labels)
+    if show_all or summary.n <= TABLE_SAMPLES:
+        lines += [""] + sweep_table(parameter, done.swept, done.failures, done.position_labels)
     else:
         lines += [
             "",
-            f"({len(swept.s)} samples: per-sample table with --all, or in --out DIR as CSV)",
+            f"({summary.n} samples: per-sample table with --all, or in --out DIR as CSV)",
         ]
-    lines += ["", "verdicts along the sweep"] + intervals(parameter, swept, failures)
-    for left, right, before, after in swept.changes():
+    lines += ["", "verdicts along the sweep"] + intervals(parameter, summary)
+    for left, right, before, after in summary.changes():
         lines.append(
             f"  changes from {before.value} to {after.value} between {parameter} = {left:.6g} and {right:.6g}"
         )
     if search is not None:
         lines += boundary_lines(parameter, search)
-    code = exit_code(swept.verdicts)
+    code = exit_code(summary.verdicts)
     if exit_line:
         lines += [
             f"exit code   {code}: {part}" if i == 0 else f"{'':15}{part}"
@@ -312,22 +386,13 @@ def where_lines(line: str, where: Sequence[str]) -> list[str]:
                      for k, part in enumerate(wrap(text, WIDTH - 11))]
 
 
-def intervals(
-    parameter: str, result: Sweep, failures: Sequence[StabilityFailure | None]
-) -> list[str]:
+def intervals(parameter: str, summary: SweepSummary) -> list[str]:
     """Runs of equal verdicts along the sweep, with where a not-stable run first fails."""
-    codes = result.verdict_codes
-    ends = np.append(np.flatnonzero(codes[1:] != codes[:-1]) + 1, len(codes)).tolist()
-    lines, start = [], 0
-    for i in ends:
-        lo, hi = result.s[start], result.s[i - 1]
-        span = f"{parameter} = {lo:.6g}" if i - 1 == start else f"{lo:.6g} <= {parameter} <= {hi:.6g}"
-        lines.append(f"  {result.verdicts[start].value:<13}{span}  ({i - start} samples)")
-        failed = {id(f): f for f in failures[start:i] if f is not None}.values()  # often shared
-        if failed:
-            conditions = sorted({f.condition for f in failed})
-            where = sorted({w for f in failed for w in f.where})
-            text = f"condition {', '.join(map(str, conditions))} fails at {', '.join(where)}"
+    lines = []
+    for run in summary.runs:
+        span = f"{parameter} = {run.lo:.6g}" if run.count == 1 else f"{run.lo:.6g} <= {parameter} <= {run.hi:.6g}"
+        lines.append(f"  {run.verdict.value:<13}{span}  ({run.count} samples)")
+        if run.conditions:
+            text = f"condition {', '.join(map(str, sorted(run.conditions)))} fails at {', '.join(sorted(run.where))}"
             lines += [f"{'':15}{part}" for part in wrap(text, WIDTH - 15)]
-        start = i
     return lines

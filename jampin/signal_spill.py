@@ -26,13 +26,14 @@ GATHER = 1 << 16
 class SignalSpill:
     """Blocks of signals, shape (B, signals), appended to a temporary file in ``folder``.
 
-    The file is removed by :meth:`close` (also when used as a context manager).
+    The file is made with the first block and removed by :meth:`close` (also
+    when used as a context manager).
     """
 
     def __init__(self, folder: str | Path | None = None) -> None:
-        descriptor, name = tempfile.mkstemp(dir=folder, prefix=".jampin-signals.", suffix=".part")
-        self.path = Path(name)
-        self._file = os.fdopen(descriptor, "w+b")
+        self.folder = folder
+        self.path: Path | None = None
+        self._file = None  # made by the first block
         self._blocks: list[tuple[int, int]] = []  # (byte offset, rows)
         self._offset = 0
         self.width: int | None = None
@@ -43,12 +44,17 @@ class SignalSpill:
         if self.width is None:
             self.width = signals.shape[1]
         data = np.ascontiguousarray(signals.T).tobytes()
+        if self._file is None:
+            descriptor, name = tempfile.mkstemp(dir=self.folder, prefix=".jampin-signals.", suffix=".part")
+            self.path, self._file = Path(name), os.fdopen(descriptor, "w+b")
         self._file.write(data)
         self._blocks.append((self._offset, signals.shape[0]))
         self._offset += len(data)
 
     def column(self, k: int) -> Iterator[np.ndarray]:
         """Signal ``k`` of every row, a block at a time, in order."""
+        if self._file is None:
+            return
         self._file.flush()
         for offset, rows in self._blocks:
             self._file.seek(offset + 8 * k * rows)
@@ -56,8 +62,10 @@ class SignalSpill:
 
     def close(self) -> None:
         """Remove the file."""
-        self._file.close()
-        self.path.unlink(missing_ok=True)
+        if self._file is not None:
+            self._file.close()
+            self.path.unlink(missing_ok=True)
+            self._file = None
 
     def __enter__(self) -> SignalSpill:
         return self

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import csv
 import io
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import IO
 
@@ -66,13 +66,14 @@ class SweepTable:
 
     Args:
         handle: a text file opened with ``newline=""``.
-        parameter, labels: the first column's name, the position labels (τ columns).
+        parameter, labels: the first column's name, the position labels (τ columns;
+            or a function giving them, called once the first block arrives).
         samples: the sweep's number of samples (chooses ``compiled`` by default).
         compiled: rows by :func:`format_rows` (default from :data:`COMPILED_FROM`
             samples on) or by the csv writer; the same text.
     """
 
-    def __init__(self, handle: IO[str], parameter: str, labels: Sequence[str], samples: int,
+    def __init__(self, handle: IO[str], parameter: str, labels: Sequence[str] | Callable[[], Sequence[str]], samples: int,
                  compiled: bool | None = None, block: int = BLOCK) -> None:
         self.handle, self.parameter, self.labels, self.size = handle, parameter, labels, block
         self.compiled = samples >= COMPILED_FROM if compiled is None else compiled
@@ -83,7 +84,8 @@ class SweepTable:
         self.lengths = np.array([len(name) for name in names], dtype=np.int64)
 
     def start(self, layout: Layout) -> None:
-        self.handle.write(csv_line(layout_header(layout, self.parameter, self.labels)))
+        labels = self.labels() if callable(self.labels) else self.labels
+        self.handle.write(csv_line(layout_header(layout, self.parameter, labels)))
 
     def add(self, block: SweepBlock) -> None:
         for first in range(0, len(block), self.size):
