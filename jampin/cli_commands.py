@@ -16,7 +16,8 @@ from .cli_exit import UsageError, exit_code
 from .cli_json import plain, result_dict, sweep_dict
 from .cli_manifest import OutputRun
 from .cli_output import demo_pictures, sweep_outputs, write_scene_picture, write_sweep_picture
-from .cli_sweep import TABLE_SAMPLES, parse_param, sweep_report
+from .cli_sweep import TABLE_SAMPLES, parse_param
+from .cli_sweep_report import sweep_report
 from .cli_text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from .exceptions import JampinError
 from .scene_file import BuiltScene, SceneFile, bundled_files, load, resolve

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from jampin.cli import main
-from jampin.cli_sweep import where_lines
+from jampin.cli_sweep_report import where_lines
 from jampin.cli_text import WIDTH, matrix_table
 
 
