@@ -103,21 +103,6 @@ class SweepRun:
     position_labels: tuple[str, ...]
 
 
-def run_sweep(
-    file: SceneFile,
-    parameter: str,
-    s_values: np.ndarray,
-    fixed: Mapping[str, float],
-    progress: bool | None,
-    executor: Executor | None = None,
-    keep: bool = False,
-) -> tuple[Sweep, SweepFailures, list[JamResult] | None, tuple[str, ...]]:
-    """The assembled sweep (:func:`stream_sweep` with ``assemble``), each value's failed
-    condition and contacts, every :class:`JamResult` if ``keep`` (else None), the position labels."""
-    done = stream_sweep(file, parameter, s_values, fixed, progress, executor, keep=keep, assemble=True)
-    return done.swept, done.failures, done.results, done.position_labels
-
-
 def stream_sweep(
     file: SceneFile,
     parameter: str,

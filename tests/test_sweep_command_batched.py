@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from jampin.boundaries import find_boundaries
-from jampin.cli_sweep import boundary_search, run_sweep
+from jampin.cli_sweep import boundary_search, stream_sweep
 from jampin.recipes import SceneFileSweep
 from jampin.scene_batch import SceneFileBatch
 from jampin.scene_batch import stack_points
@@ -30,7 +30,8 @@ def short_sweep(name: str) -> tuple[str, np.ndarray]:
 def test_batched_sweep_equals_per_value(name: str) -> None:
     file = load(bundled_files()[name])
     parameter, s = short_sweep(name)
-    swept, failures, results, _ = run_sweep(file, parameter, s, {}, False, keep=True)
+    done = stream_sweep(file, parameter, s, {}, False, keep=True, assemble=True)
+    swept, failures, results = done.swept, done.failures, done.results
     one_by_one = SceneFileSweep(file.path.resolve(), parameter, {})
     expected = [one_by_one(float(v)) for v in s]
     reference = collect(s, expected, 0.0)
@@ -59,7 +60,8 @@ def test_model_parameter_sweep_goes_value_by_value() -> None:
     file = load(bundled_files()["block_in_palm"])
     s = np.array([0.3, 0.5, 0.8])
     assert not SceneFileBatch(file, "mu", file.values({})).batched
-    swept, failures, _, _ = run_sweep(file, "mu", s, {}, False)
+    done = stream_sweep(file, "mu", s, {}, False, assemble=True)
+    swept, failures = done.swept, done.failures
     one_by_one = SceneFileSweep(file.path.resolve(), "mu", {})
     reference = collect(s, [one_by_one(float(v)) for v in s], 0.0)
     assert swept.verdicts == reference.verdicts
@@ -70,7 +72,7 @@ def test_model_parameter_sweep_goes_value_by_value() -> None:
 def test_batched_bisection_finds_what_the_serial_one_finds(name: str) -> None:
     file = load(bundled_files()[name])
     spec = file.sweep
-    swept, _, _, _ = run_sweep(file, spec.parameter, spec.values, {}, False)
+    swept = stream_sweep(file, spec.parameter, spec.values, {}, False, assemble=True).swept
     batched = boundary_search(file, spec.parameter, spec.values, {}, swept)
     serial = find_boundaries(
         SceneFileSweep(file.path.resolve(), spec.parameter, {}),

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jampin.cli_sweep import run_sweep
+from jampin.cli_sweep import stream_sweep
 from jampin.scene_file import bundled_files, load
 from jampin.sweep import Sweep
 from jampin.sweep_csv import sweep_blocks, sweep_header, write_sweep_table
@@ -36,7 +36,8 @@ def csv_module_text(swept: Sweep, parameter: str, labels) -> str:
 def test_the_table_of_a_bundled_sweep_is_the_csv_writers_text(name: str) -> None:
     file = load(bundled_files()[name])
     spec = file.sweep
-    swept, _, _, labels = run_sweep(file, spec.parameter, spec.values, {}, False)
+    done = stream_sweep(file, spec.parameter, spec.values, {}, False, assemble=True)
+    swept, labels = done.swept, done.position_labels
     want = csv_module_text(swept, spec.parameter, labels)
     for block in (1, 7, 8192):
         for compiled in (True, False):
