@@ -115,3 +115,14 @@ def test_a_signal_spill_reads_back_columns_and_leaves_no_file(tmp_path) -> None:
         assert np.array_equal(np.concatenate(list(spill.column(2))), values[:, 2])
         assert len(list(tmp_path.iterdir())) == 1
     assert list(tmp_path.iterdir()) == []
+
+
+def test_an_error_mid_sweep_leaves_no_table_and_no_temporary_file(tmp_path, capsys) -> None:
+    """peg_in_hole's plan divides by zero at phi = 0, the third of five samples: by then the
+    table, the waiting chunks and the scan's signals have files; none stays."""
+    from jampin.cli import main
+
+    out = tmp_path / "out"
+    code = main(["sweep", "peg_in_hole", "--param", "phi=-0.1:0.1:5", "--out", str(out), "--no-progress"])
+    assert code == 2 and "divides by zero" in capsys.readouterr().err
+    assert [p.name for p in out.iterdir()] == ["peg_in_hole_sweep.manifest.json"]
