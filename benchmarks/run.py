@@ -175,10 +175,10 @@ def section_sweep(quick: bool) -> None:
     if "us" in FLOOR:
         line("TARGET batched sweep per configuration / pure-Python floor", 1e6 / batched / FLOOR["us"], 0.1, "x", better="lower")
     line("batched / looped", batched / looped, 20, "x")
-    count = 10**5 if quick else 10**6
+    count = 10**6  # the target's own size even with --quick: a scaled 10⁵ run would count the start-up ten times
     command = cli_sweep_seconds(count)
-    line(f"TARGET jampin sweep of {count} block-in-palm samples with its CSV (s, scaled to 10^6)",
-         command * 10**6 / count, 10.0, "s", better="lower")
+    line(f"TARGET jampin sweep of {count} block-in-palm samples with its CSV (wall, whole process)",
+         command, 10.0, "s", better="lower")
     RESULTS["sweep"] = {"looped_per_s": looped, "batched_per_s": batched, "speedup": batched / looped,
                         "cli_seconds": command, "cli_samples": count}
 

@@ -242,6 +242,8 @@ def _decide_one(
     every = rows.all()
     system = normalized[0] if every else normalized[0][rows[0]]
     height, width = system.shape
+    if height == 1:
+        return _decide_row(normalized, rows, n_y, tolerances)
     if height < 2 or vertex_subsets(height, width, n_y) > VERTEX_LIMIT:
         return False
     kind = 0
@@ -280,6 +282,38 @@ def _decide_one(
         np.zeros(1, dtype=int), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
         np.array([method]), [None],
     )
+
+
+def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
+    """:func:`decide_batch` of one system of one row, by the same expressions as the stack path.
+
+    The row's own value (:func:`row_margins`) within ``certificate_residual`` of 0
+    is a certificate; otherwise the witness ``[sign N_y; N_z > 0]`` decides
+    ``possible`` when its value reaches ``witness_margin``, and nothing else can
+    (with one row that value is the margin t*). A non-finite row goes to the stack
+    path (False), which calls it undetermined.
+    """
+    best = int(np.flatnonzero(rows[0])[0])
+    row = normalized[:, best]  # (1, n_c)
+    if not np.isfinite(row).all():
+        return False
+    width = normalized.shape[2]
+    floats = np.full((1, 2 + width + rows.shape[1]), np.nan)
+    margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
+    proof = row_margins(row, n_y)  # (1,)
+    if proof[0] <= tolerances.certificate_residual:
+        margin[:] = 0.0
+        certificate[:] = 0.0
+        certificate[0, best] = 1.0
+        verdict = np.zeros(1, dtype=int)
+    else:
+        trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
+        value = (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+        verdict = np.full(1, 2)
+        if value[0] >= tolerances.witness_margin:
+            verdict[0], margin[0], proof[0] = 1, value[0], value[0]
+            witness[0] = trial[0]
+    return BatchDecision(verdict, margin, witness, certificate, proof, np.zeros(1, dtype=int), [None])
 
 
 def _decide_by_blocks(

@@ -164,6 +164,29 @@ def test_a_batch_of_one_decides_like_the_stack(seed):
     assert {"rows", "vertices", "lp"} <= paths
 
 
+def test_a_one_row_system_decides_exactly_like_the_stack():
+    """The one-row path (the common single-joint push) gives the stack path's arrays bit for bit."""
+    rng = np.random.default_rng(8)
+    verdicts = set()
+    for _ in range(3000):
+        r, width = int(rng.integers(1, 4)), int(rng.integers(1, 6))
+        n_y = int(rng.integers(0, width + 1))
+        matrix = rng.normal(size=(1, r, width)) * rng.choice([1.0, 1e-13, 0.0], size=(1, r, width), p=[0.7, 0.15, 0.15])
+        if rng.random() < 0.3:
+            matrix[..., n_y:] = -np.abs(matrix[..., n_y:])
+        if rng.random() < 0.05:
+            matrix[0, :, 0] = rng.choice([np.inf, np.nan])
+        rows = np.zeros((1, r), dtype=bool)
+        rows[0, rng.integers(r)] = True
+        one = decide_batch(matrix, rows, n_y, TOLERANCES)
+        two = decide_batch(np.concatenate([matrix, matrix]), np.vstack([rows, rows]), n_y, TOLERANCES)
+        for field in ("verdict", "margin", "witness", "certificate", "proof_value", "method"):
+            np.testing.assert_array_equal(getattr(one, field)[0], getattr(two, field)[0])
+        assert one.solver_status[0] == two.solver_status[0]
+        verdicts.add(int(one.verdict[0]))
+    assert verdicts == {0, 1, 2}
+
+
 def test_a_constant_row_at_zero_is_a_certificate_without_a_solver():
     # row 1 is constant (its only entry is in a z-column ≤ 0, fixed at 0) with value 0
     matrix = normalized(np.array([[1.0, -1.0, -0.5], [0.0, 0.0, -1.0], [-1.0, 1.0, 0.0]]))
