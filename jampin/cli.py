@@ -19,10 +19,11 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .interrupt import interrupted_while_importing
+from .interrupt import catch_interrupts, interrupted_while_importing, running_as_command
 
 try:  # the commands' modules (plots, the viewer) may still be importing at Ctrl-C
     from . import __version__
@@ -215,6 +216,7 @@ def parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jampin`` console script and ``python -m jampin``; returns the exit code."""
+    restore = catch_interrupts() if threading.current_thread() is threading.main_thread() else None
     try:
         arguments = parser()
         args = arguments.parse_args(argv)
@@ -235,6 +237,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_IMPOSSIBLE
+    finally:
+        if restore is not None and not running_as_command():  # an in-process caller gets its own back
+            restore()  # (the command keeps its hook to the end: finalizers run at exit)
 
 
 if __name__ == "__main__":

@@ -34,6 +34,7 @@ from typing import TypeVar
 from tqdm import tqdm
 
 from .exceptions import InputError, WorkerError
+from .interrupt import raise_if_interrupted
 
 Chunk = TypeVar("Chunk")
 Part = TypeVar("Part")
@@ -127,6 +128,7 @@ def map_chunks(
         if executor is None:
             for chunk, size in zip(chunks, sizes):
                 part = work(chunk)
+                raise_if_interrupted()  # an interrupt lost inside a C callback (numba compiling)
                 bar.update(size)
                 yield part
             return
@@ -181,6 +183,7 @@ def _in_order(
                     for position in list(futures):
                         futures[position] = _submit(executor, work, chunks[position])
             futures.pop(index, None)
+            raise_if_interrupted()
             yield done.pop(index)
     finally:
         for future in futures.values():

@@ -10,7 +10,9 @@ and a library user gets the ``KeyboardInterrupt`` as usual.
 from __future__ import annotations
 
 import os
+import signal
 import sys
+from collections.abc import Callable
 
 EXIT_INTERRUPTED = 130  # the same code as jampin.cli_exit.EXIT_INTERRUPTED (tested)
 
@@ -33,3 +35,48 @@ def interrupted_while_importing() -> None:
         # (scipy does that) leaves CPython set to re-kill itself with SIGINT at exit (code -2).
         # Nothing has been written yet, so there is nothing to clean up.
         os._exit(EXIT_INTERRUPTED)
+
+
+_interrupted = False  # set by the command's SIGINT handler, even where the exception is lost
+
+
+def catch_interrupts() -> Callable[[], None]:
+    """Install the command's SIGINT handling; returns the function that puts Python's back.
+
+    Like Python's own handler it raises ``KeyboardInterrupt``; it also remembers the
+    interrupt, because an exception raised inside a C callback (llvmlite calls back
+    into Python while numba compiles) is reported as "Exception ignored" and dropped,
+    and the run would go on. :func:`raise_if_interrupted` raises it again between
+    chunks of work. Reports of such lost interrupts, and once interrupted every
+    report of an object half-built by the interrupted code, are not printed: the run
+    says "jampin: interrupted" once.
+    """
+    global _interrupted
+    _interrupted = False
+    handler, hook = signal.signal(signal.SIGINT, _on_interrupt), sys.unraisablehook
+
+    def unraisable(report: object) -> None:
+        if not (_interrupted or issubclass(report.exc_type, KeyboardInterrupt)):
+            hook(report)
+
+    sys.unraisablehook = unraisable
+
+    def restore() -> None:
+        global _interrupted
+        signal.signal(signal.SIGINT, handler)
+        sys.unraisablehook = hook
+        _interrupted = False
+
+    return restore
+
+
+def _on_interrupt(_signum: int, _frame: object) -> None:
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def raise_if_interrupted() -> None:
+    """Raise ``KeyboardInterrupt`` if the command was interrupted and the exception was lost."""
+    if _interrupted:
+        raise KeyboardInterrupt

@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import hashlib
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -239,3 +240,21 @@ def test_a_library_user_interrupted_while_importing_gets_the_exception():
 
     assert EARLY == EXIT_INTERRUPTED
     assert not running_as_command()  # pytest is not the jampin command: the exception propagates
+
+
+@pytest.mark.parametrize("delay", [2.0, 4.0])
+def test_ctrl_c_while_numba_compiles_exits_130_with_one_line(tmp_path, delay):
+    # With an empty compile cache the command spends its first seconds in numba, where an
+    # interrupt can land inside an llvmlite callback: Python reports it as "Exception ignored"
+    # and drops it, and the sweep used to run to its end (exit 5) after printing that report.
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    run = subprocess.Popen(
+        [sys.executable, "-m", "jampin", "sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000",
+         "--out", str(tmp_path / "out")],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tempfile.gettempdir(), env=env,
+    )
+    time.sleep(delay)
+    run.send_signal(signal.SIGINT)
+    out, err = run.communicate(timeout=300)
+    assert (run.returncode, err, out) == (130, "jampin: interrupted\n", ""), err[-3000:]
+    assert not list((tmp_path / "out").glob("*.csv"))  # no table from an interrupted run

@@ -354,24 +354,28 @@ def test_placement_views_follow_updates_and_fall_back_to_reads():
                 assert np.array_equal(stacked_translations[k], placement.translation)
 
 
-def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process():
-    polytope_contact(box_polytope(np.ones(3)), (np.eye(3), np.zeros(3)), box_polytope(np.ones(3)),
-                     (np.eye(3), np.array([0.0, 0.0, 2.0])), 1e-9)
-    contact_kernel = kernel()
-    for function in (contact_kernel.separating_contact, clearance_kernel().clearance_candidates, polygon.intersect_features):
-        assert function.signatures
-        files = os.listdir(function._cache._cache_path)
-        assert any(f.endswith(".nbi") and function.__name__ in f for f in files)
+def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process(tmp_path):
+    # Two fresh processes sharing a private cache folder: the first compiles and writes the
+    # cache, the second loads every overload from it. (A private folder, so that other
+    # processes of the suite writing the package's own cache cannot interfere.)
     code = (
         "import numpy as np; from jampin.polytope import box_polytope, polytope_contact\n"
         "from jampin.compiled_contact import kernel\n"
         "polytope_contact(box_polytope(np.ones(3)), (np.eye(3), np.zeros(3)), box_polytope(np.ones(3)),"
         " (np.eye(3), np.array([0.0, 0.0, 2.0])), 1e-9)\n"
         "stats = kernel().separating_contact.stats\n"
-        "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()))"
+        "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()), stats.cache_path)"
     )
-    hits, misses = map(int, subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split())
-    assert hits >= 1 and misses == 0
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))
+    runs = []
+    for _ in range(2):
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True, env=env)
+        hits, misses, path = out.stdout.split()
+        runs.append((int(hits), int(misses)))
+        assert path.startswith(str(tmp_path))
+    assert runs[0][1] >= 1  # compiled (the private cache was empty) ...
+    assert runs[1][0] >= 1 and runs[1][1] == 0  # ... and loaded, not compiled again
+    assert any(f.endswith(".nbi") for _, _, files in os.walk(tmp_path) for f in files)
 
 
 def test_tangent_bases_equal_the_numpy_oracle():
