@@ -1,13 +1,12 @@
 """Compiled kernels (numba) for the decision's small linear algebra, batched over systems.
 
-Each kernel has its numpy reference (:func:`jampin.certificate.row_margins`
-with the masked argmin of :func:`jampin.certificate.decide_batch`;
-:func:`jampin.motzkin.vertex_certificate`; :mod:`jampin.jamming_matrix`); the
+Each kernel has its numpy reference (:func:`jampin.certificate.row_margins`;
+:func:`jampin.motzkin.vertex_certificate`); the
 tests hold the two equal to 1e-12 with identical verdicts. Kernels are compiled
 on first use and cached on disk (``cache=True``), so later processes load them
 instead of compiling. The decision uses :func:`vertex_certificates` (imported
-when a system first needs it, so analyses that rows decide never load numba);
-:func:`best_rows` and :func:`jamming_rows` are ready for a compiled pipeline.
+when a system first needs it, so analyses that rows decide never load numba).
+The analysis itself is compiled in :mod:`jampin.pipeline_kernel`.
 A kernel only proposes; every certificate it returns is re-checked by
 :func:`jampin.motzkin.certificate_residual` before it is used.
 """
@@ -19,32 +18,6 @@ from numba import njit
 
 RANK = 1e-10  # a column whose QR pivot is below this fraction of the largest is dependent
 CONSISTENT = 1e-12  # a basic solution must solve its system to this residual (relative)
-
-
-@njit(cache=True)
-def best_rows(normalized: np.ndarray, rows: np.ndarray, n_y: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per system, the row with the smallest own best value and that value (inf if no row).
-
-    A row's value is ``‖N_y,j‖₁ + Σ max(N_z,j, 0)``; ``normalized`` (B, r, k),
-    ``rows`` (B, r) bool. Returns ``(best (B,) int, value (B,))``.
-    """
-    count, height, width = normalized.shape
-    best = np.zeros(count, dtype=np.int64)
-    value = np.full(count, np.inf)
-    for b in range(count):
-        for j in range(height):
-            if not rows[b, j]:
-                continue
-            total = 0.0
-            for c in range(n_y):
-                total += abs(normalized[b, j, c])
-            for c in range(n_y, width):
-                if normalized[b, j, c] > 0.0:
-                    total += normalized[b, j, c]
-            if total < value[b]:
-                value[b] = total
-                best[b] = j
-    return best, value
 
 
 @njit(cache=True)
@@ -292,66 +265,3 @@ def vertex_certificates(
             for i in range(len(chosen)):
                 out[index, chosen[i]] = weights[i]
     return out
-
-
-@njit(cache=True)
-def jamming_rows(
-    wrench_two: np.ndarray,
-    conversion_two: np.ndarray,
-    wrench_one_inverse_conversion: np.ndarray,
-    signs: np.ndarray,
-    intensity_scale: np.ndarray,
-    keep: np.ndarray,
-    condition: np.ndarray,
-    zero_row: float,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``X E_J M``, its row scales, its rounding-level rows and its normalized rows, batched.
-
-    The compiled form of :func:`jampin.jamming_matrix.stacked_jamming` followed by
-    the row norms, :func:`jampin.jamming_matrix.rounding_rows` (on the rows in
-    ``keep``) and the division by the row norms (1 where a row is zero), as the
-    analysis does them. Shapes: ``wrench_two`` (B, n_J, m), ``conversion_two``
-    (B, n_J, n_c), ``wrench_one_inverse_conversion`` (B, m, n_c), ``signs`` and
-    ``keep`` (B, n_J), ``intensity_scale`` (B, m), ``condition`` (B,). Returns
-    ``(values (B, n_J, n_c), row_scale (B, n_J), noise (B, n_J) bool,
-    normalized (B, n_J, n_c))``. Finite inputs only (the numpy path guards overflow).
-    """
-    count, rows, m = wrench_two.shape
-    width = conversion_two.shape[2]
-    values = np.empty((count, rows, width))
-    normalized = np.empty((count, rows, width))
-    row_scale = np.empty((count, rows))
-    noise = np.zeros((count, rows), dtype=np.bool_)
-    right = np.empty(width)
-    for b in range(count):
-        for c in range(width):
-            total = 0.0
-            for i in range(m):
-                term = wrench_one_inverse_conversion[b, i, c] * intensity_scale[b, i]
-                total += term * term
-            right[c] = np.sqrt(total)
-        for j in range(rows):
-            left = 0.0
-            for i in range(m):
-                term = wrench_two[b, j, i] / intensity_scale[b, i]
-                left += term * term
-            left = np.sqrt(left)
-            norm = 0.0
-            size = 0.0
-            for c in range(width):
-                through = 0.0
-                for i in range(m):
-                    through += wrench_two[b, j, i] * wrench_one_inverse_conversion[b, i, c]
-                magnitude = abs(conversion_two[b, j, c]) + left * right[c]
-                value = -signs[b, j] * (conversion_two[b, j, c] - through)
-                values[b, j, c] = value
-                norm += value * value
-                size += magnitude * magnitude
-            norm, size = np.sqrt(norm), np.sqrt(size)
-            floor = zero_row * size * max(condition[b], 1.0)
-            noise[b, j] = keep[b, j] and not (norm > floor) and size != 0.0
-            scale = norm if norm > 0.0 else 1.0
-            row_scale[b, j] = scale
-            for c in range(width):
-                normalized[b, j, c] = values[b, j, c] / scale
-    return values, row_scale, noise, normalized

@@ -10,7 +10,7 @@ import pytest
 
 from jampin import Tolerances, Verdict, scenes
 from jampin import kernel
-from jampin.certificate import _decide_by_lp, decide, row_margins
+from jampin.certificate import _decide_by_lp, decide
 from jampin.motzkin import certificate_residual, vertex_certificate, vertex_subsets
 
 from oracles import highs_margin
@@ -67,18 +67,6 @@ def random_systems(count: int = 300) -> list[tuple[np.ndarray, int]]:
     return [random_system(rng, certified=bool(i % 2)) for i in range(count)]
 
 
-def test_best_rows_equals_the_numpy_row_test(bundled):
-    rng = np.random.default_rng(3)
-    for normalized, n_y in bundled + random_systems(100):
-        stack = np.stack([normalized, -normalized])
-        rows = rng.random(stack.shape[:2]) < 0.7
-        rows[:, 0] = True
-        best, value = kernel.best_rows(stack, rows, n_y)
-        margins = np.where(rows, row_margins(stack, n_y), np.inf)
-        np.testing.assert_allclose(value, margins.min(axis=1), rtol=0, atol=1e-12)
-        assert np.array_equal(margins[np.arange(2), best], margins.min(axis=1))
-
-
 def test_vertex_kernel_equals_its_numpy_reference(bundled):
     found = 0
     for normalized, n_y in bundled + random_systems():
@@ -129,40 +117,7 @@ def test_decision_by_vertices_is_reported_and_verifiable():
 def test_kernels_are_cached_on_disk():
     """cache=True: each compiled kernel has an index file on disk, so later processes load it."""
     kernel.vertex_certificate(np.eye(2), 0, TOLERANCE)
-    for function in (kernel.best_rows, kernel.vertex_certificate):
+    for function in (kernel.vertex_certificate,):
         assert function.signatures, f"{function.__name__} was not compiled"
         files = os.listdir(function._cache._cache_path)
         assert any(f.startswith(f"kernel.{function.__name__}-") and f.endswith(".nbi") for f in files)
-
-
-def test_jamming_rows_equal_the_numpy_jamming_matrix():
-    """The compiled X E_J M, row scales, rounding rows and normalized rows against
-    jampin.jamming_matrix's numpy functions, as the analysis composes them."""
-    from jampin.jamming_matrix import rounding_rows, stacked_jamming
-
-    rng = np.random.default_rng(9)
-    noisy = 0
-    for _ in range(40):
-        count, rows, m, width = (int(v) for v in rng.integers(1, 5, 4))
-        wrench_two = rng.normal(size=(count, rows, m))
-        conversion_two = rng.normal(size=(count, rows, width))
-        solved = rng.normal(size=(count, m, width))
-        conversion_two[:, 0] = (wrench_two @ solved)[:, 0] * (1 + 1e-15)  # a row that cancels
-        signs = rng.choice([-1.0, 0.0, 1.0], size=(count, rows))
-        keep = signs != 0.0
-        condition = rng.uniform(1.0, 1e4, count)
-        intensity_scale = rng.uniform(0.1, 10.0, size=(count, m))
-        values, row_scale, noise, normalized = kernel.jamming_rows(
-            wrench_two, conversion_two, solved, signs, intensity_scale, keep, condition, 1e-12
-        )
-        reference, size = stacked_jamming(wrench_two, conversion_two, solved, signs, intensity_scale)
-        norms = np.sqrt((reference * reference).sum(axis=-1))
-        scale = np.where(norms > 0.0, norms, 1.0)
-        np.testing.assert_allclose(values, reference, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(row_scale, scale, rtol=1e-12, atol=1e-12)
-        np.testing.assert_array_equal(noise, keep & rounding_rows(norms, size, condition, 1e-12))
-        # a cancelled row's direction is rounding noise (it is left out of the decision)
-        clear = norms > 1e-9 * size
-        np.testing.assert_allclose(normalized[clear], (reference / scale[..., None])[clear], rtol=0, atol=1e-12)
-        noisy += int(noise.sum())
-    assert noisy > 0  # the cancelled rows were seen as rounding noise
