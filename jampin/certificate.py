@@ -194,8 +194,7 @@ def decide_batch(
         certificate[index[impossible], best[impossible]] = 1.0
     if single.any():
         row = normalized[index, best]
-        trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
-        value = (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+        trial, value = row_witness(row, n_y)
         possible = single & (value >= tolerances.witness_margin)
         verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
         witness[possible] = trial[possible]
@@ -284,6 +283,15 @@ def _decide_one(
     )
 
 
+def row_witness(row: np.ndarray, n_y: int) -> tuple[np.ndarray, np.ndarray]:
+    """The witness ``[sign N_y; N_z > 0]`` of single rows (B, n_c) and its value ``N c``, (B,).
+
+    With one row that value is the margin t*; both decision paths take it from here.
+    """
+    trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
+    return trial, (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+
+
 def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
     """:func:`decide_batch` of one system of one row, by the same expressions as the stack path.
 
@@ -307,8 +315,7 @@ def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: 
         certificate[0, best] = 1.0
         verdict = np.zeros(1, dtype=int)
     else:
-        trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
-        value = (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+        trial, value = row_witness(row, n_y)
         verdict = np.full(1, 2)
         if value[0] >= tolerances.witness_margin:
             verdict[0], margin[0], proof[0] = 1, value[0], value[0]

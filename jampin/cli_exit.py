@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from .interrupt import EXIT_INTERRUPTED
 from .verdict import Verdict
 
 EXIT_IMPOSSIBLE = 0
@@ -11,7 +12,6 @@ EXIT_USAGE = 2
 EXIT_POSSIBLE = 3
 EXIT_UNDETERMINED = 4
 EXIT_NOT_STABLE = 5
-EXIT_INTERRUPTED = 130
 EXIT_CODES = {
     EXIT_IMPOSSIBLE: "jamming is impossible at every analysed configuration (or: command done)",
     1: "internal error (a bug: please report it with the traceback)",

@@ -1,10 +1,12 @@
-"""Ctrl-C while the ``jampin`` command is still importing its dependencies.
+"""Ctrl-C in the ``jampin`` command: one line, exit 130, wherever it lands.
 
 Importing Pinocchio, coal, Clarabel and numba takes seconds, before
 :func:`jampin.cli.main` can catch anything. This module imports nothing heavy,
 so the package can call :func:`interrupted_while_importing` from its own
-imports: the command then ends as an interrupted run does (one line, exit 130),
-and a library user gets the ``KeyboardInterrupt`` as usual.
+imports: the command then ends as an interrupted run does, and a library user
+gets the ``KeyboardInterrupt`` as usual. Once the command runs,
+:func:`catch_interrupts` is its SIGINT handling (an interrupt lost inside a C
+callback is raised again by :func:`raise_if_interrupted`).
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ import signal
 import sys
 from collections.abc import Callable
 
-EXIT_INTERRUPTED = 130  # the same code as jampin.cli_exit.EXIT_INTERRUPTED (tested)
+EXIT_INTERRUPTED = 130  # the exit code of an interrupted run (jampin.cli_exit.EXIT_CODES)
 
 
 def running_as_command() -> bool:
