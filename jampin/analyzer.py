@@ -16,6 +16,7 @@ from .contact import ContactSource, Mode, bind_all
 from .exceptions import InputError, RoleError, UnknownNameError, note_configuration
 from .frames import plane_normal
 from .inputs import CoordinateValues, check_model, finite_vector, numeric_array
+from .jammed import EACH, MOVING, NAMED, JamPolicy
 from .kinematics import KinematicsPlan, as_slice, normalization_error
 from .layout import ContactLayout
 from .patch import placed_patches, refuse_planar_polygons
@@ -24,6 +25,8 @@ from .roles import Role, partition_roles
 from .tolerances import Tolerances
 
 JointValues = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
+#: Which joints are jammed (E_J): None or a :class:`JamPolicy` (or its name), or a list of joint names.
+JammedJoints = Sequence[str] | JamPolicy | str | None
 
 
 class JamAnalyzer:
@@ -104,18 +107,19 @@ class JamAnalyzer:
         self.compiled: str | None = unsupported(self)
         self._pipeline = None if self.compiled is not None else CompiledPipeline(self)
 
-    def _row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
-        """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
-        return self.context.row_labels(jammed)
-
     def _stack(
         self, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,
-        check_q: bool, noted: bool | None = None,
+        check_q: bool, noted: bool | None = None, policy: np.ndarray | int = MOVING,
     ) -> BatchResult:
-        """The analysis of a validated stack: compiled where supported, else the reference."""
+        """The analysis of a validated stack: compiled where supported, else the reference.
+
+        ``keep``: the candidate jammed coordinates (B, n_II); ``policy``: a code of
+        :mod:`jampin.jammed` per configuration, shape (B,), or one for all.
+        """
+        policy = np.broadcast_to(np.asarray(policy, dtype=np.int8), (len(qs),))
         if self._pipeline is None:
-            return reference(self, qs, v_two, tau_one, keep, check_q, noted)
-        return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted)
+            return reference(self, qs, v_two, tau_one, keep, check_q, noted, policy)
+        return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted, policy)
 
     @property
     def planar(self) -> bool:
@@ -147,7 +151,7 @@ class JamAnalyzer:
         q: Sequence[float] | np.ndarray,
         v_plan: JointValues,
         tau: JointValues | None = None,
-        jammed: Sequence[str] | None = None,
+        jammed: JammedJoints = None,
     ) -> JamResult:
         """Analyse one configuration of the plan.
 
@@ -160,8 +164,13 @@ class JamAnalyzer:
             tau: known efforts of the passive and effort-controlled joints by joint
                 name [N] or [N·m] (default 0; a passive spring's effort goes here),
                 or an array of shape (n_I,) in group-I order.
-            jammed: names of the jammed position-controlled joints (E_J); default:
-                those whose planned speed is nonzero.
+            jammed: which position-controlled joints are jammed (E_J): None or
+                ``"moving"`` (default) for the moving joints some conversion force
+                loads; ``"each"`` for the same joints one at a time (``impossible``
+                only if no single one of them can jam); or a list of joint names.
+                Either way a joint that stands still (``Tolerances.moving``) or that
+                no conversion force loads is left out, and the result says so
+                (``JamResult.jammed_joints``, ``left_out``; docs/theory.md §4).
 
         Returns:
             A :class:`JamResult`; a verdict is never an exception.
@@ -173,8 +182,8 @@ class JamAnalyzer:
                 (or a planar analysis of contacts that leave the plane).
         """
         start = time.perf_counter()
-        q, v_two, tau_one, keep = self._point(q, v_plan, tau, jammed)
-        batch = self._stack(q[None], v_two[None], tau_one[None], keep[None], False)
+        q, v_two, tau_one, keep, policy = self._point(q, v_plan, tau, jammed)
+        batch = self._stack(q[None], v_two[None], tau_one[None], keep[None], False, None, policy)
         batch.seconds = time.perf_counter() - start
         result = batch.result(0)
         return result
@@ -184,7 +193,7 @@ class JamAnalyzer:
         q: np.ndarray,
         v_plan: np.ndarray | Mapping[str, float | np.ndarray],
         tau: np.ndarray | Mapping[str, float | np.ndarray] | None = None,
-        jammed: Sequence[str] | None = None,
+        jammed: JammedJoints = None,
     ) -> BatchResult:
         """Analyse B configurations at once: Pinocchio per configuration, the rest stacked.
 
@@ -199,8 +208,8 @@ class JamAnalyzer:
                 scalar or shape (B,) / (B, joint nv). [m/s] or [rad/s].
             tau: efforts of the group-I coordinates, shape (B, n_I) or (n_I,), or
                 by joint name; default 0. [N] or [N·m].
-            jammed: names of the jammed position-controlled joints (the same for
-                every configuration); default: the moving ones, per configuration.
+            jammed: the jammed joints, as for :meth:`analyze` (the same policy or
+                names for every configuration; the rules apply per configuration).
 
         Returns:
             A :class:`jampin.batch.BatchResult` (arrays; ``.result(i)`` gives a JamResult).
@@ -222,8 +231,8 @@ class JamAnalyzer:
             if tau is None
             else self._read.stacked(tau, Role.EFFORT, "tau", count)
         )
-        keep = self._stacked_jammed(v_two, jammed)
-        batch = self._stack(qs, v_two, tau_one, np.ascontiguousarray(keep), True)
+        keep, policy = self._candidates(v_two, jammed)
+        batch = self._stack(qs, v_two, tau_one, np.ascontiguousarray(keep), True, None, policy)
         batch.seconds = time.perf_counter() - start
         return batch
 
@@ -235,17 +244,17 @@ class JamAnalyzer:
         that has one, as a loop over :meth:`analyze` would.
         """
         start = time.perf_counter()
-        qs, v_two, tau_one, keep = [], [], [], []
+        qs, v_two, tau_one, keep, policies = [], [], [], [], []
         failure: Exception | None = None
         for i, point in enumerate(_iterable(points, "points")):
             try:
                 if not all(hasattr(point, name) for name in ("q", "v_plan", "tau", "jammed")):
                     raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
-                q, v, tau, jam = self._point(point.q, point.v_plan, point.tau, point.jammed)
+                q, v, tau, jam, policy = self._point(point.q, point.v_plan, point.tau, point.jammed)
             except Exception as error:  # raised after the points before it
                 failure = note_configuration(error, i)
                 break
-            qs.append(q), v_two.append(v), tau_one.append(tau), keep.append(jam)
+            qs.append(q), v_two.append(v), tau_one.append(tau), keep.append(jam), policies.append(policy)
         nq, n_two, n_one = self.model.nq, len(self.partition.group_two), len(self.partition.group_one)
         batch = self._stack(
             np.array(qs).reshape(-1, nq),
@@ -254,6 +263,7 @@ class JamAnalyzer:
             np.array(keep, dtype=bool).reshape(-1, n_two),
             False,
             noted=True,
+            policy=np.array(policies, dtype=np.int8),
         )
         if failure is not None:
             raise failure
@@ -261,23 +271,15 @@ class JamAnalyzer:
         return batch
 
     def _point(
-        self, q: object, v_plan: object, tau: object, jammed: Sequence[str] | None
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """One configuration's inputs, validated: ``(q, v_II, τ_I, E_J)``, shapes (nq,), (n_II,), (n_I,), (n_II,)."""
+        self, q: object, v_plan: object, tau: object, jammed: JammedJoints
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
+        """One configuration's inputs, validated: ``(q, v_II, τ_I, candidates, policy)``,
+        shapes (nq,), (n_II,), (n_I,), (n_II,) and a policy code (:mod:`jampin.jammed`)."""
         q = self._configuration(q)
         v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
         tau_one = self._zero_efforts if tau is None else self._read.one(tau, Role.EFFORT, "tau")
-        speed = np.abs(v_two)
-        moving = speed > 1e-12 * speed.max()  # as _stacked_jammed; anything else goes there (raises)
-        if jammed is None:
-            keep = moving if moving.any() else self._jammed_mask(v_two, None)
-        elif isinstance(jammed, (list, tuple)) and jammed:
-            keep = self._named_jammed(jammed)
-            if (keep & ~moving).any() or not keep.any():
-                keep = self._jammed_mask(v_two, jammed)  # raises
-        else:
-            keep = self._jammed_mask(v_two, jammed)
-        return q, v_two, tau_one, keep
+        candidates, policy = self._candidates(v_two[None], jammed, batch=False)
+        return q, v_two, tau_one, candidates[0], policy
 
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
         if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.model.nq,):
@@ -288,46 +290,47 @@ class JamAnalyzer:
             raise normalization_error(self.model, q)
         return q
 
-    def _jammed_mask(self, v_two: np.ndarray, jammed: Sequence[str] | None) -> np.ndarray:
-        """Which group-II coordinates are jammed (E_J), shape (n_II,) bool."""
-        keep = self._stacked_jammed(v_two[None], jammed, batch=False)
-        return keep if keep.ndim == 1 else keep[0]
+    def _candidates(self, v_two: np.ndarray, jammed: JammedJoints, batch: bool = True) -> tuple[np.ndarray, int]:
+        """The joints that may jam before the pipeline's rules, (B, n_II) bool, and the policy code.
 
-    def _stacked_jammed(
-        self, v_two: np.ndarray, jammed: Sequence[str] | None, batch: bool = True
-    ) -> np.ndarray:
-        """Jammed group-II coordinates per configuration, shape (B, n_II) bool.
-
-        With ``batch`` False (one configuration) a named E_J comes back as shape (n_II,).
+        The moving policies take every coordinate with a nonzero planned rate (the
+        pipeline then leaves out those that stand still up to noise, and those no
+        conversion force loads: :mod:`jampin.jammed`); a list takes the named ones
+        that move.
         """
-        if jammed is None:
-            # Moving: faster than 1e-12 of the plan's fastest coordinate, so that rates at
-            # rounding level (e.g. from inverse kinematics) neither jam nor give X a sign.
-            speed = np.abs(v_two)
-            keep = speed > 1e-12 * speed.max(axis=1, keepdims=True)
-            idle = ~keep.any(axis=1)
-            if idle.any():
-                raise note_configuration(
-                    InputError("v_plan", "no position-controlled joint moves: nothing can jam"),
-                    int(np.argmax(idle)) if batch else None,
-                )
-            return keep
-        if isinstance(jammed, str):
-            raise InputError("jammed", f"expected a list of joint names, got the string {jammed!r}")
-        named = self._named_jammed(jammed)
-        still = named & (np.abs(v_two) <= 1e-12 * np.abs(v_two).max(axis=-1, keepdims=True))  # held
-        if still.any():
-            row = int(np.argmax(still.any(axis=1)))
-            labels = [self.position_labels[i] for i in np.flatnonzero(still[row])]
+        policy, named = self._policy(jammed)
+        moving = v_two != 0.0
+        candidates = moving if named is None else moving & named
+        idle = ~candidates.any(axis=1)
+        if idle.any():
+            row = int(np.argmax(idle)) if batch else None
+            if named is None:
+                raise note_configuration(InputError("v_plan", "no position-controlled joint moves: nothing can jam"), row)
+            labels = list(self.context.row_labels(named))
             raise note_configuration(
-                InputError(
-                    "jammed", f"joints {labels} have zero planned velocity, so their error has no sign"
-                ),
-                row if batch else None,
+                InputError("jammed", f"none of the jammed joints {labels} moves (planned velocity 0), so nothing named can jam"),
+                row,
             )
+        return candidates, policy
+
+    def _policy(self, jammed: JammedJoints) -> tuple[int, np.ndarray | None]:
+        """The policy code of ``jammed`` and, for a list of names, its E_J mask (n_II,) (else None)."""
+        if jammed is None:
+            return MOVING, None
+        if isinstance(jammed, str):
+            try:
+                jammed = JamPolicy(jammed)
+            except ValueError:
+                choices = ", ".join(repr(p.value) for p in JamPolicy)
+                raise InputError(
+                    "jammed", f"expected a list of joint names or a policy ({choices}), got the string {jammed!r}"
+                ) from None
+        if isinstance(jammed, JamPolicy):
+            return (EACH if jammed is JamPolicy.EACH else MOVING), None
+        named = self._named_jammed(jammed)
         if not named.any():
             raise InputError("jammed", "names no joint")
-        return np.broadcast_to(named, v_two.shape) if batch else named
+        return NAMED, named
 
     def _named_jammed(self, jammed: Sequence[str]) -> np.ndarray:
         """E_J of the named joints, shape (n_II,) bool (read-only; remembered per list of names)."""

@@ -18,6 +18,7 @@ import numpy as np
 
 from .certificate import METHODS, VERDICT_CODES, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
+from .jammed import REASONS
 from .jamming_matrix import JammingMatrix
 from .layout import ContactLayout
 from .result import Conditioning, DeferredResult, JamResult
@@ -105,6 +106,8 @@ class BatchResult:
         values: ``X E_J M`` over all group-II rows, (B, n_II, n_c); rows outside
             E_J (``jammed`` False) are zero.
         jammed: E_J per configuration, (B, n_II) bool.
+        left_out: why each group-II coordinate is or is not in E_J, a code of
+            :mod:`jampin.jammed` (0 in E_J, else unnamed, still, free, alone), (B, n_II) int8.
         row_scale: the jamming matrix's row normalization, (B, n_II).
         margin, proof_value: (B,). witness: (B, n_c). certificate: λ over the
             group-II rows (0 outside E_J), (B, n_II). method: index into
@@ -115,14 +118,19 @@ class BatchResult:
         seconds: wall-clock time of the whole batch [s].
     """
 
-    def __init__(self, context: BatchContext, count: int, jammed: np.ndarray) -> None:
+    def __init__(
+        self, context: BatchContext, count: int, jammed: np.ndarray, left_out: np.ndarray | None = None
+    ) -> None:
         blank = context.blank
         self.context = context
         self.n_y = context.n_y
         # One allocation (NaN = not computed); the float fields are views of it (below).
         self.buffer = _copies(blank.buffer, count)
         self.verdict, self.failed, self.method = _copies(blank.codes, count).T
-        self.jammed = np.asarray(jammed, dtype=bool)
+        self.jammed = np.array(jammed, dtype=bool)
+        self.left_out = (
+            np.zeros(self.jammed.shape, dtype=np.int8) if left_out is None else np.array(left_out, dtype=np.int8)
+        )
         self.solver_status: list = [None] * count
         self.conditioning = _copies(blank.conditioning, count)
         self.pulls, self.outside = np.zeros((2, count, blank.pulls.shape[1]), dtype=bool)
@@ -195,7 +203,8 @@ class BatchResult:
     def insert(self, rows: np.ndarray, other: BatchResult) -> None:
         """Take every field of configurations ``rows`` (B',) from ``other``, a batch of B' of them."""
         self.buffer[rows] = other.buffer
-        for name in ("verdict", "failed", "method", "conditioning", "pulls", "outside", "centres"):
+        for name in ("verdict", "failed", "method", "conditioning", "pulls", "outside", "centres", "jammed",
+                     "left_out"):
             getattr(self, name)[rows] = getattr(other, name)
         self.referred[rows] = True
         positions = rows.tolist()
@@ -253,6 +262,15 @@ class BatchResult:
             self.row_scale[i][rows],
         )
 
+    def jammed_joints(self, i: int) -> tuple[tuple[str, ...], dict[str, str]]:
+        """E_J of configuration ``i`` by label, and the coordinates left out with their reasons."""
+        context = self.context
+        codes = self.left_out[i]
+        left = {} if not codes.any() else {
+            context.position_labels[j]: REASONS[int(codes[j])] for j in np.flatnonzero(codes)
+        }
+        return context.row_labels(self.jammed[i]), left
+
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""
         result = self._result(i)
@@ -267,12 +285,14 @@ class BatchResult:
         context = self.context
         condition = int(self.failed[i])
         seconds = self.seconds / max(len(self), 1)
+        jammed, left = self.jammed_joints(i)
         if condition == 1:
             return JamResult(
                 Verdict.NOT_STABLE, self.failures[i], context.contact_names,
                 np.full(context.nv, np.nan), None, None, context.intensity_labels,
                 None, None, np.nan, None, None, np.nan, "stability", None,
                 Conditioning(float(self.conditioning[i, 0])), context.tolerances, seconds,
+                jammed_joints=jammed, left_out=left,
             )
         conditioning = Conditioning(float(self.conditioning[i, 0]), float(self.conditioning[i, 1]))
         if condition == 2:
@@ -280,7 +300,7 @@ class BatchResult:
                 Verdict.NOT_STABLE, self.failures[i], context.contact_names,
                 self.velocity[i].copy(), self.slip[i].copy(), None, context.intensity_labels,
                 None, None, np.nan, None, None, np.nan, "stability", None,
-                conditioning, context.tolerances, seconds,
+                conditioning, context.tolerances, seconds, jammed_joints=jammed, left_out=left,
             )
         verdict = VERDICT_CODES[int(self.verdict[i])]
         own = _owned if len(self) > 1 else _view  # a batch of one hands its buffer over
@@ -305,6 +325,8 @@ class BatchResult:
                 exact=None,
                 undeclared_touching=(),
                 centres_of_pressure={},
+                jammed_joints=jammed,
+                left_out=left,
             ),
             jamming_matrix=partial(self.jamming_matrix, i),
             failure=partial(self.failure, i) if condition == 3 else _no_failure,

@@ -21,8 +21,8 @@ import numpy as np
 import pinocchio as pin
 
 from .batch import BatchResult, field_layout
-from .certificate import decide_batch
-from .stacked_analysis import analyze_stack
+from .jammed import STILL, initial_reasons
+from .stacked_analysis import analyze_stack, decide_stack
 
 if TYPE_CHECKING:
     from .analyzer import JamAnalyzer
@@ -67,6 +67,7 @@ class CompiledPipeline:
         plane = np.zeros(3) if analyzer.plane is None else np.asarray(analyzer.plane, dtype=float)
         self.limits = np.array([
             tolerances.singular_condition, tolerances.slip, tolerances.zero_row, tolerances.cone, *plane,
+            tolerances.moving,
         ])
         fields, _ = field_layout(context)
         starts = {name: start for name, start, _, _ in fields}
@@ -89,14 +90,15 @@ class CompiledPipeline:
 
     def analyze(
         self, analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
-        keep: np.ndarray, check_q: bool, noted: bool | None,
+        candidates: np.ndarray, check_q: bool, noted: bool | None, policy: np.ndarray,
     ) -> BatchResult:
         """The analysis of B configurations, as :func:`jampin.stacked_analysis.analyze_stack`."""
         kernel = self._kernel or self._load()
         count = len(qs)
-        v_two, tau_one, keep = _writable(v_two, float), _writable(tau_one, float), _writable(keep, bool)
+        v_two, tau_one = _writable(v_two, float), _writable(tau_one, float)
+        keep = np.array(candidates, dtype=bool)  # the kernel leaves out the still joints in place
         status = np.zeros(count, dtype=np.int8)
-        out = BatchResult(analyzer.context, count, keep)
+        out = BatchResult(analyzer.context, count, candidates, initial_reasons(candidates, policy[:, None]))
         n_two, n_c = len(self.two), int(self.sizes[kernel.N_C])
         noise = np.zeros((count, n_two), dtype=bool)
         normalized = np.empty((count, n_two, n_c))
@@ -108,17 +110,19 @@ class CompiledPipeline:
         else:
             kinematics = analyzer.kinematics_plan.evaluate(analyzer.model, analyzer.data, qs, check_q)
             if kinematics.errors:  # raised by the reference, naming the configuration
-                return reference(analyzer, qs, v_two, tau_one, keep, check_q, noted)
+                return reference(analyzer, qs, v_two, tau_one, candidates, check_q, noted, policy)
             out.touching = kinematics.touching
             jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
         kernel.analyze_points(jacobians, normals, gravity, v_two, tau_one, keep, self.one, self.two,
                               *self.layout_arrays, *results)
+        still = candidates & ~keep
+        if still.any():
+            out.jammed[:] = keep
+            out.left_out[still] = STILL
         if count == 1:  # the usual single analysis: no index arrays
             code = int(status[0])
             if code == kernel.CLEAR:
-                decision = decide_batch(normalized, keep, self.n_y, analyzer.tolerances,
-                                        analyzer.margin_programs, noise)
-                out.decided(slice(None), decision, out.row_scale)
+                decide_stack(out, slice(None), normalized, keep, noise, out.row_scale, policy, analyzer)
                 return out
             if code == kernel.CONE:
                 out.failed[0] = 3
@@ -127,12 +131,11 @@ class CompiledPipeline:
             out.failed[status == kernel.CONE] = 3
             clear = np.flatnonzero(status == kernel.CLEAR)
             if len(clear):
-                decision = decide_batch(normalized[clear], keep[clear], self.n_y, analyzer.tolerances,
-                                        analyzer.margin_programs, noise[clear])
-                out.decided(clear, decision, out.row_scale[clear])
+                decide_stack(out, clear, normalized[clear], keep[clear], noise[clear], out.row_scale[clear],
+                             policy[clear], analyzer)
         refer = np.flatnonzero(status == kernel.REFER)
         if len(refer):
-            self._refer(analyzer, qs, v_two, tau_one, keep, check_q, noted, refer, out)
+            self._refer(analyzer, qs, v_two, tau_one, candidates, check_q, noted, policy, refer, out)
         return out
 
     def _load(self):
@@ -180,7 +183,8 @@ class CompiledPipeline:
 
     def _refer(
         self, analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
-        keep: np.ndarray, check_q: bool, noted: bool | None, rows: np.ndarray, out: BatchResult,
+        keep: np.ndarray, check_q: bool, noted: bool | None, policy: np.ndarray, rows: np.ndarray,
+        out: BatchResult,
     ) -> None:
         """Analyse configurations ``rows`` by the reference and store them in ``out``.
 
@@ -188,19 +192,20 @@ class CompiledPipeline:
         names the configuration as the reference alone would).
         """
         try:
-            part = reference(analyzer, qs[rows], v_two[rows], tau_one[rows], keep[rows], check_q, noted)
+            part = reference(analyzer, qs[rows], v_two[rows], tau_one[rows], keep[rows], check_q, noted,
+                             policy[rows])
         except Exception:
-            reference(analyzer, qs, v_two, tau_one, keep, check_q, noted)
+            reference(analyzer, qs, v_two, tau_one, keep, check_q, noted, policy)
             raise
         out.insert(rows, part)
 
 
 def reference(
     analyzer: JamAnalyzer, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
-    keep: np.ndarray, check_q: bool, noted: bool | None,
+    keep: np.ndarray, check_q: bool, noted: bool | None, policy: np.ndarray | None = None,
 ) -> BatchResult:
     """The numpy reference analysis of the stack, every configuration marked as referred."""
-    out = analyze_stack(analyzer, qs, v_two, tau_one, keep, check_q, noted)
+    out = analyze_stack(analyzer, qs, v_two, tau_one, keep, check_q, noted, policy)
     out.referred[:] = True
     return out
 

@@ -45,7 +45,8 @@ class ContactLayout:
     * a rolling face: the 6 rows (3 in a plane) of :meth:`jampin.patch.Patch.row_terms`,
       Φ columns along them; its wrench strictly inside the contact wrench cone.
 
-    Every sliding point (face vertices included) has a y and a z column. Rows of
+    Every sliding point (face vertices included) has a y and a z column (both
+    zero when it is frictionless: it cannot stick). Rows of
     ``A`` (and columns of ``Φ``) are ordered by point.
 
     Attributes:
@@ -160,6 +161,14 @@ class ContactLayout:
     def sliding_take(self) -> slice | np.ndarray:
         """``sliding`` as a slice where it is a contiguous range."""
         return as_slice(self.sliding)
+
+    @cached_property
+    def sticks(self) -> np.ndarray:
+        """1.0 for each sliding point with friction (μ > 0), 0.0 for a frictionless one, shape (k_s,).
+
+        A frictionless sliding point cannot convert to rolling, so its y column is zero.
+        """
+        return (self.mu[self.sliding] > 0.0).astype(float)
 
     @cached_property
     def wrench_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

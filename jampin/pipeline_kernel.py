@@ -24,8 +24,9 @@ REFER = 1  # anything else: the numpy reference analyses this configuration
 
 # Integer constants of a layout (``sizes``): n_I, n_II, m, k, nv, n_y, n_c, planar.
 N_ONE, N_TWO, M, K, NV, N_Y, N_C, PLANAR = range(8)
-# Float constants (``limits``): singular condition, slip, zero row, cone tolerances, plane normal.
-SINGULAR, SLIP, ZERO_ROW, CONE_TOLERANCE, PLANE = 0, 1, 2, 3, 4
+# Float constants (``limits``): singular condition, slip, zero row, cone tolerances, plane normal
+# (3 entries), moving tolerance.
+SINGULAR, SLIP, ZERO_ROW, CONE_TOLERANCE, PLANE, MOVING = 0, 1, 2, 3, 4, 7
 
 
 @njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
@@ -174,7 +175,9 @@ def analyze_points(
 
     Inputs as :func:`jampin.stacked_analysis.analyze_stack` has them after the
     kinematics: ``jacobians`` (B, k, 3, nv), ``normals`` (B, k, 3), ``gravity``
-    (B, nv), ``v_two`` (B, n_II), ``tau_one`` (B, n_I), ``keep`` (B, n_II) bool; the
+    (B, nv), ``v_two`` (B, n_II), ``tau_one`` (B, n_I), ``keep`` (B, n_II) bool (the
+    candidate E_J; those that stand still are cleared in place, as the reference's
+    ``moving_stage``); the
     layout's index arrays (:class:`jampin.layout.ContactLayout`, the group-I and
     group-II coordinates ``one``, ``two``); ``sizes`` and ``limits`` (see
     :data:`N_ONE` …, :data:`SINGULAR` …). Outputs, written per configuration whose
@@ -194,6 +197,7 @@ def analyze_points(
     constraints = np.empty((m, nv))
     column_norms = np.empty((k, nv))
     reach = np.empty(n_one)
+    lever = np.empty(n_two)
     other = np.empty(n_one)
     a_one = np.empty((n_one, n_one))
     rhs = np.empty((n_one, 1))
@@ -239,6 +243,23 @@ def analyze_points(
         for c in range(k):
             for j in range(nv):
                 column_norms[c, j] = np.sqrt(jac[c, 0, j] ** 2 + jac[c, 1, j] ** 2 + jac[c, 2, j] ** 2)
+        # E_J: candidates that stand still up to noise leave it (jampin.jammed.still_joints).
+        top = 0.0
+        for i in range(n_two):
+            largest = 0.0
+            for c in range(k):
+                largest = max(largest, column_norms[c, two[i]])
+            lever[i] = largest
+            speed = abs(v_two[b, i]) * largest
+            if speed > top:
+                top = speed
+        remaining = False
+        for i in range(n_two):
+            if keep[b, i] and lever[i] > 0.0 and abs(v_two[b, i]) * lever[i] <= limits[MOVING] * top:
+                keep[b, i] = False
+            remaining |= keep[b, i]
+        if not remaining:
+            continue  # a named E_J that stands still: the reference names the error
         for i in range(n_one):
             largest = column_norms[0, one[i]]
             for c in range(1, k):
@@ -299,11 +320,12 @@ def analyze_points(
                     inward += (2.0 * friction) * jac[c, a, j]
                 wrenches[j, normal_row[c]] = edge
                 wrenches[j, m + n_y + i] = inward
-            if not planar:
+            if not planar:  # a frictionless contact cannot stick: its y column is zero, as its z column
                 _cross(normal[c], slip[c], vector)
+                sticks = 1.0 if mu[c] > 0.0 else 0.0
                 for j in range(nv):
-                    wrenches[j, m + i] = (vector[0] * jac[c, 0, j] + vector[1] * jac[c, 1, j]
-                                          + vector[2] * jac[c, 2, j])
+                    wrenches[j, m + i] = sticks * (vector[0] * jac[c, 0, j] + vector[1] * jac[c, 1, j]
+                                                   + vector[2] * jac[c, 2, j])
         for i in range(n_one):
             for r in range(m):
                 phi_one[i, r] = wrenches[one[i], r]

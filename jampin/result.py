@@ -10,6 +10,7 @@ import numpy as np
 from .certificate import certificate_residual, witness_margin
 from .exact import ExactProof, verify_exact
 from .exceptions import UnknownNameError
+from .jammed import REASON_TEXT
 from .jamming_matrix import JammingMatrix
 from .stability import StabilityFailure
 from .tolerances import Tolerances
@@ -66,6 +67,13 @@ class JamResult:
             configuration but are no declared contact (their forces are not analysed).
         centres_of_pressure: world centre of pressure [m], shape (3,), of each face
             contact by name (see :meth:`centre_of_pressure`).
+        jammed_joints: labels of the position-controlled coordinates taken as
+            jammed (E_J, the rows of ``jamming_matrix``).
+        left_out: the position-controlled coordinates not in E_J, by label, with the
+            reason: ``"still"`` (slower than ``Tolerances.moving``), ``"free"`` (no
+            conversion force changes its effort), ``"unnamed"`` (not in the given
+            list) or ``"alone"`` (policy ``"each"``: another joint jams on its own);
+            see :data:`jampin.jammed.REASON_TEXT` and docs/theory.md §4.
     """
 
     verdict: Verdict
@@ -89,6 +97,8 @@ class JamResult:
     exact: ExactProof | None = None
     undeclared_touching: tuple[str, ...] = ()
     centres_of_pressure: Mapping[str, np.ndarray] = field(default_factory=dict)
+    jammed_joints: tuple[str, ...] = ()
+    left_out: Mapping[str, str] = field(default_factory=dict)
 
     def centre_of_pressure(self, name: str) -> np.ndarray:
         """Centre of pressure of face contact ``name`` in world coordinates [m], shape (3,).
@@ -158,6 +168,10 @@ class JamResult:
                 "neither a witness nor a certificate could be verified "
                 f"(solver status {self.solver_status}); treat jamming as possible"
             )
+        if self.jammed_joints or self.left_out:
+            lines.append(f"jammed joints (E_J): {', '.join(self.jammed_joints) or 'none'}")
+        for label, reason in self.left_out.items():
+            lines.append(f"left out of E_J: {label}, {REASON_TEXT[reason]}")
         if self.undeclared_touching:
             lines.append(
                 "touching but not declared contacts (not analysed): "

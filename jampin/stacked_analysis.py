@@ -16,7 +16,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .batch import BatchResult
-from .certificate import decide_batch
 from .constraints import (
     planar_error,
     refuse_planar_system,
@@ -26,8 +25,9 @@ from .constraints import (
     stacked_slip,
 )
 from .equilibration import equilibrated_solve, equilibration
-from .exceptions import NoSlipError, PlanarSystemError, note_configuration
+from .exceptions import InputError, NoSlipError, PlanarSystemError, note_configuration
 from .failures import nonfinite_failure, weakest_entries
+from .jammed import STILL, decide_jam, initial_reasons, still_joints
 from .jamming_matrix import rounding_rows, row_norms, stacked_jamming
 from .kinematics import ContactKinematics
 from .patch import all_face_states, centres_of_pressure, face_of, spinning_faces
@@ -50,19 +50,24 @@ def analyze_stack(
     keep: np.ndarray,
     check_q: bool,
     noted: bool | None = None,
+    policy: np.ndarray | None = None,
 ) -> BatchResult:
     """The analysis of Theorem 1 on a stack of B configurations (docs/theory.md §3–5).
 
     Args:
         qs: configurations, (B, nq). v_two: planned group-II velocities, (B, n_II).
-        tau_one: group-I efforts, (B, n_I). keep: jammed group-II coordinates, (B, n_II).
+        tau_one: group-I efforts, (B, n_I). keep: candidate jammed group-II
+            coordinates, (B, n_II) (:mod:`jampin.jammed` chooses E_J among them).
         check_q: check that each q is normalized (a single analysis did already).
+        policy: the E_J policy code of each configuration, (B,) (default: moving).
     """
-    out = BatchResult(analyzer.context, len(qs), keep)
+    policy = np.zeros(len(qs), dtype=np.int8) if policy is None else policy
+    out = BatchResult(analyzer.context, len(qs), keep, initial_reasons(keep, policy[:, None]))
     stack, errors = placed_stack(analyzer, qs, check_q, out)
-    stack.add(v_two=v_two, tau_one=tau_one, jammed=keep)
+    stack.add(v_two=v_two, tau_one=tau_one, jammed=keep, policy=policy)
     if errors:
         stack.drop(errors)  # nothing dropped before: positions are configurations
+    moving_stage(analyzer, stack, out, errors)
     condition_one(analyzer, stack, out, errors)
     slip_stage(analyzer, stack, out, errors)
     faces = condition_two(analyzer, stack, out)
@@ -115,6 +120,33 @@ def coordinate_sizes(jacobians: np.ndarray, one: slice | np.ndarray) -> tuple[np
     return column_norms, column_norms.max(axis=1)[:, one]
 
 
+def moving_stage(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult, errors: Errors) -> None:
+    """Leaves out of E_J the candidates that stand still up to noise (:func:`jampin.jammed.still_joints`).
+
+    Adds ``column_norms`` and ``reach``. A list of jammed joints none of which
+    moves is an input error of that configuration.
+    """
+    column_norms, reach = coordinate_sizes(stack.jacobians, analyzer._one)
+    stack.column_norms, stack.reach = column_norms, reach
+    lever = column_norms[:, :, analyzer._two].max(axis=1, initial=0.0)
+    still = stack.jammed & still_joints(stack.v_two, lever, analyzer.tolerances.moving)
+    if not still.any():
+        return
+    stack.jammed = stack.jammed & ~still
+    out.jammed[stack.rows] = stack.jammed
+    out.left_out[stack.rows] = np.where(still, STILL, out.left_out[stack.rows])
+    idle = ~stack.jammed.any(axis=1)
+    if idle.any():  # only a list of names can leave nothing (the fastest moving joint is never still)
+        for j in np.flatnonzero(idle):
+            named = [analyzer.position_labels[c] for c in np.flatnonzero(still[j])]
+            errors[int(stack.index[j])] = (0, InputError(
+                "jammed", f"the jammed joints {named} stand still: each moves the contacts at most "
+                f"Tolerances.moving = {analyzer.tolerances.moving:g} of the fastest joint's speed, so "
+                "their errors have no trustworthy sign; name moving joints or use jammed='moving'",
+            ))
+        stack.keep(~idle)
+
+
 def condition_one(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchResult, errors: Errors) -> None:
     """Condition 1: A_I square and invertible; v_I = −A_I⁻¹ A_II v_II (adds ``velocity``)."""
     one, two = analyzer._one, analyzer._two  # slices where the groups are contiguous (views, no copies)
@@ -122,14 +154,14 @@ def condition_one(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
     a_one = constraints[:, :, one]
     rhs = constraints[:, :, two] @ stack.v_two[:, :, None]
     jac = stack.jacobians
-    column_norms, reach = coordinate_sizes(jac, one)
+    column_norms, reach = stack.column_norms, stack.reach
     threshold = analyzer.tolerances.singular_condition
     solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
     out.conditioning[stack.rows, 0] = kinematic_condition
     velocity = np.empty((len(stack.index), analyzer.model.nv))
     velocity[:, two] = stack.v_two
     velocity[:, one] = -solved[..., 0]
-    stack.column_norms, stack.reach, stack.velocity = column_norms, reach, velocity
+    stack.velocity = velocity
     ill = singular.copy()  # the derived v_I is named only where A_I is regular
     if not math.isfinite(solved.sum()):  # a finite sum has finite terms: the usual case, one call
         singular |= ~np.isfinite(solved).all(axis=(1, 2))  # also non-finite A, D or v_I: never decided
@@ -270,7 +302,7 @@ def condition_two(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
                 ))
             out.fail(int(stack.index[j]), failure)
         stack.intensities, stack.values = intensities, values
-        stack.keep(~singular, carry=("points", "normals", "directions", "jammed", "intensities", "values"))
+        stack.keep(~singular, carry=("points", "normals", "directions", "jammed", "policy", "intensities", "values"))
         efforts, size, static_condition = efforts[~singular], size[~singular], static_condition[~singular]
     else:
         stack.intensities, stack.values = intensities, values
@@ -299,13 +331,26 @@ def condition_three(analyzer: JamAnalyzer, stack: ConfigurationStack, out: Batch
     out.pulls[stack.rows], out.outside[stack.rows] = pulls, outside
     if cone_bad.any():
         out.failed[stack.index[cone_bad]] = 3
-        stack.keep(~cone_bad, carry=("values", "row_scale", "jammed", "noise"))
+        stack.keep(~cone_bad, carry=("values", "row_scale", "jammed", "policy", "noise"))
     if len(stack.index):
         normalized = stack.values / stack.row_scale[..., None]
-        decision = decide_batch(
-            normalized, stack.jammed, out.n_y, analyzer.tolerances, analyzer.margin_programs, stack.noise
-        )
-        out.decided(stack.rows, decision, stack.row_scale)
+        decide_stack(out, stack.rows, normalized, stack.jammed, stack.noise, stack.row_scale, stack.policy,
+                     analyzer)
+
+
+def decide_stack(
+    out: BatchResult, rows: np.ndarray | slice, normalized: np.ndarray, candidates: np.ndarray,
+    noise: np.ndarray, row_scale: np.ndarray, policy: np.ndarray, analyzer: JamAnalyzer,
+) -> None:
+    """The decision of the configurations ``rows`` of ``out`` (:func:`jampin.jammed.decide_jam`),
+    stored with their E_J and the reasons of the rows it left out; for both pipelines."""
+    decision, jammed, reasons = decide_jam(
+        normalized, candidates, noise, out.n_y, analyzer.tolerances, analyzer.margin_programs, policy,
+    )
+    if jammed is not candidates:
+        out.jammed[rows] = jammed
+        out.left_out[rows] = np.where(reasons != 0, reasons, out.left_out[rows])
+    out.decided(rows, decision, row_scale)
 
 
 def configuration_view(

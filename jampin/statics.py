@@ -35,8 +35,13 @@ def stacked_wrenches(
     part, so both choices give the same jamming matrix in exact arithmetic; the
     difference form avoids the cancellation (μ = 0 gives an exactly zero column).
 
+    A frictionless sliding point (μ = 0) cannot convert to rolling (its cone is
+    the normal ray): its z column is exactly zero and its y column is set to zero.
+
     ``mu``: friction of the sliding points per configuration, (B, k_s), instead
-    of the layout's (the columns are affine in each μ: docs/theory.md §4).
+    of the layout's. The columns are then affine in each μ (docs/theory.md §4):
+    the y column of a μ = 0 point is kept, the limit μ → 0⁺, so that a sign proven
+    at the vertices of a friction box holds inside it.
     """
     vectors = row_directions
     contacts = layout.row_take
@@ -49,7 +54,12 @@ def stacked_wrenches(
         edges = normal - friction
         vectors[:, edge_rows] = edges if layout.edge_pick is None else edges[:, layout.edge_pick]
         inward = 2.0 * friction if difference else normal + friction
-        extra = [inward] if layout.planar else [cross(normal, s), inward]
+        if layout.planar:
+            extra = [inward]
+        elif mu is None:  # a frictionless contact cannot stick: no y column either (docs/theory.md §6)
+            extra = [cross(normal, s) * layout.sticks[None, :, None], inward]
+        else:  # friction dependence: the affine extension to μ = 0 (y kept), which covers μ → 0⁺
+            extra = [cross(normal, s), inward]
         vectors = np.concatenate([vectors, *extra], axis=1)
     return (vectors[:, :, None, :] @ jacobians[:, contacts])[:, :, 0].transpose(0, 2, 1)
 

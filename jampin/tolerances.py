@@ -28,6 +28,10 @@ SAFE_RANGES: dict[str, tuple[float, float]] = {
     "cone": (1e-12, 1e-2),
     # Below 1e-13 (≈ 500 eps) rounding-level rows would be decided by their noise.
     "zero_row": (1e-13, 1e-6),
+    # Below 1e-6 the rate noise of inverse kinematics and QP-based IK (~1e-9 … 1e-7 of the plan's
+    # speed) would count as motion and give X a random sign; above 1e-1 joints that clearly move
+    # would be left out (sound, but the test loses power).
+    "moving": (1e-6, 1e-1),
 }
 
 # witness_margin must be at least this many times certificate_residual.
@@ -52,6 +56,12 @@ class Tolerances:
             unknown, so it is left out of the decision, and a system that is not
             impossible without it is ``undetermined``. (Rows that are exactly zero
             because all their terms are, e.g. planar μ = 0, stay.)
+        moving: a position-controlled joint is *moving* (may jam, and enters E_J)
+            when the speed it gives a contact point, ``|v_j| · max_k ‖D_k[:, j]‖``,
+            exceeds this fraction of the fastest joint's; slower joints stand
+            still up to planner noise, their position error has no trustworthy
+            sign, and they are left out of E_J (which can only remove
+            inequalities, never create an ``impossible``).
         witness_margin: a witness ``c`` (``|c| ≤ 1``, ``c_z ≥ 0``) must make every
             unit-normalized row of ``X E_J M`` at least this positive.
         certificate_residual: a certificate ``λ`` must bound every witness's
@@ -66,6 +76,7 @@ class Tolerances:
     slip: float = 1e-9
     cone: float = 1e-9
     zero_row: float = 1e-12
+    moving: float = 1e-4
     witness_margin: float = 1e-8
     certificate_residual: float = 1e-12
     require_exact: bool = False

@@ -129,7 +129,8 @@ def independent_jamming_matrix(scene: RandomScene, analyzer, result, tau) -> tup
         slip = slip - normal * (normal @ slip)
         s = slip / np.linalg.norm(slip)
         assert np.allclose(s, direction, atol=1e-8), "sliding direction differs from an independent one"
-        y_cols.append(relative.T @ np.cross(normal, s))
+        # A frictionless contact's cone is its normal ray: converting to rolling adds no force off it.
+        y_cols.append(relative.T @ np.cross(normal, s) * (contact.mu > 0.0))
         z_cols.append(relative.T @ (normal + contact.mu * s))
     columns = ([] if scene.planar else y_cols) + z_cols
     one, two = analyzer.partition.group_one, analyzer.partition.group_two

@@ -8,7 +8,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import InputError, JamAnalyzer, UnknownNameError, VertexFaceContact, Verdict
+from jampin import InputError, JamAnalyzer, Tolerances, UnknownNameError, VertexFaceContact, Verdict
 from jampin.compliance import assignment_count, holding_efforts, impossibility_margin, search_roles
 from jampin.scenes.robot_data import load_example_robot
 
@@ -41,10 +41,34 @@ def wiping():
     return model, contacts, q, v, tau
 
 
+# The plan translates the tool: shoulder_pan and wrist_3 then turn at 1.3e-4 and 6.3e-6 of the
+# elbow's speed at the contacts. The default Tolerances.moving (1e-4) leaves wrist_3 out of E_J
+# as standing still (test_default_leaves_the_slowest_joint_out); the search below keeps it in
+# (moving=1e-6), so that it explores the partitions whose certificate needs wrist_3's row.
+KEEP_WRIST_3 = Tolerances(moving=1e-6)
+
+
 @pytest.fixture(scope="module")
 def search(wiping):
     model, contacts, q, v, tau = wiping
-    return search_roles(model, contacts, q, v, tau=tau)
+    return search_roles(model, contacts, q, v, tau=tau, tolerances=KEEP_WRIST_3)
+
+
+def test_default_leaves_the_slowest_joint_out(wiping):
+    """With the default tolerance wrist_3 (6.3e-6 of the fastest joint's speed) stands still: the
+    partition that wrist_3's row made impossible (wrist_1 + wrist_2 compliant) becomes possible,
+    since a joint moving the contacts that slowly need not accrue an error of its planned sign."""
+    model, contacts, q, v, tau = wiping
+    roles = {n: "position" for n in model.names[1:]}
+    roles.update(wrist_1_joint="effort", wrist_2_joint="effort")
+    plan = {n: v[model.joints[model.getJointId(n)].idx_v] for n in roles if roles[n] == "position"}
+    efforts = {n: tau[n] for n in ("wrist_1_joint", "wrist_2_joint")}
+    default = JamAnalyzer(model, contacts, roles).analyze(q, plan, efforts)
+    assert default.left_out == {"wrist_3_joint": "still"}
+    assert default.verdict is Verdict.POSSIBLE and default.verify()
+    kept = JamAnalyzer(model, contacts, roles, tolerances=KEEP_WRIST_3).analyze(q, plan, efforts)
+    assert kept.left_out == {} and "wrist_3_joint" in kept.jammed_joints
+    assert kept.verdict is Verdict.IMPOSSIBLE and kept.verify()
 
 
 def test_tries_every_assignment_once(search):
@@ -83,7 +107,7 @@ def test_impossible_assignments_reproduce_and_verify(wiping, search):
     model, contacts, q, v, tau = wiping
     for assignment in search.impossible:
         assert assignment.result.verify()
-        analyzer = JamAnalyzer(model, contacts, assignment.roles)
+        analyzer = JamAnalyzer(model, contacts, assignment.roles, tolerances=KEEP_WRIST_3)
         position = analyzer.partition.joints_with_role("position")
         again = analyzer.analyze(
             q, {n: v[model.joints[model.getJointId(n)].idx_v] for n in position},

@@ -294,7 +294,7 @@ def test_error_inputs_of_analyze(palm):
         analyzer.analyze(palm_q(0.3), {"finger_joint": -1.0}, tau={"finger_joint": 1.0})
     with pytest.raises(InputError, match="tau\\['block_planar'\\]: expected shape \\(3,\\)"):
         analyzer.analyze(palm_q(0.3), {"finger_joint": -1.0}, tau={"block_planar": 1.0})
-    with pytest.raises(InputError, match="jammed: expected a list of joint names, got the string 'finger_joint'"):
+    with pytest.raises(InputError, match="jammed: expected a list of joint names or a policy \\('moving', 'each'\\), got the string 'finger_joint'"):
         analyzer.analyze(palm_q(0.3), {"finger_joint": -1.0}, jammed="finger_joint")
     with pytest.raises(UnknownNameError, match="'block_planar' in jammed"):
         analyzer.analyze(palm_q(0.3), {"finger_joint": -1.0}, jammed=["block_planar"])
@@ -324,15 +324,3 @@ def test_fixed_world_contact_source():
     np.testing.assert_array_equal(points, [[0.3, 0.0, 0.0]])
     np.testing.assert_array_equal(normals, [[0.0, 1.0, 0.0]])
     assert bound.joint_a == (0,) and bound.joint_b == (model.getJointId("block_planar"),)
-
-
-
-
-def test_rounding_level_planned_rates_are_not_jammed():
-    """A position joint at 1e-17 of the fastest one's rate is held: not in E_J, no sign in X."""
-    from jampin.scenes import stacked_boxes
-
-    analyzer = stacked_boxes().analyzer
-    assert analyzer.position_labels == ("pusher_lower_joint", "pusher_upper_joint")
-    np.testing.assert_array_equal(analyzer._jammed_mask(np.array([1e-17, 0.2]), None), [False, True])
-    np.testing.assert_array_equal(analyzer._jammed_mask(np.array([-1e-3, 0.2]), None), [True, True])

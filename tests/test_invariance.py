@@ -19,7 +19,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from jampin import JamAnalyzer, VertexFaceContact, Verdict
+from jampin import JamAnalyzer, Tolerances, VertexFaceContact, Verdict
+
+KEEP_WRIST_3 = Tolerances(moving=1e-6)
 from jampin.compliance import holding_efforts
 from jampin.scenes import allegro_ball, block_in_palm
 from jampin.scenes.allegro_ball import allegro_ball_contacts, allegro_ball_model
@@ -236,7 +238,9 @@ def wiping(request):
     roles.update({n: "effort" for n in request.param})
     tau = holding_efforts(model, contacts, q, v, [4.0, 6.0])
     effort = {n: tau[n] for n in request.param}
-    analyzer = JamAnalyzer(model, contacts, roles)
+    # wrist_3 turns at 6.3e-6 of the elbow's speed at the contacts: kept in E_J (moving=1e-6), as
+    # the impossible partition's certificate needs its row (test_compliance)
+    analyzer = JamAnalyzer(model, contacts, roles, tolerances=KEEP_WRIST_3)
     v_plan = {n: v[model.joints[model.getJointId(n)].idx_v] for n in analyzer.partition.joints_with_role("position")}
     result = analyzer.analyze(q, v_plan, effort)
     assert result.verdict is (Verdict.IMPOSSIBLE if "wrist_1_joint" in request.param else Verdict.POSSIBLE)
@@ -250,7 +254,7 @@ def test_arm_invariance(wiping, quaternion, translation, length, mass):
     world = world_transform(quaternion, translation)
     rebuilt = rebuild(model, list(range(1, model.njoints)), world, length, mass)
     moved = [map_contact(c, world, length) for c in contacts]
-    analyzer = JamAnalyzer(rebuilt.model, moved, roles)
+    analyzer = JamAnalyzer(rebuilt.model, moved, roles, tolerances=KEEP_WRIST_3)
     scaled_effort = {n: t * mass * length for n, t in effort.items()}
     result = analyzer.analyze(q, v_plan, scaled_effort)
     assert_same_decision(reference, result)

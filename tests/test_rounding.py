@@ -81,16 +81,18 @@ TRANSFORMS = [
 
 
 @pytest.mark.parametrize("transform", range(len(TRANSFORMS)))
-def test_a_jamming_matrix_zero_in_exact_arithmetic_is_never_decided_by_its_noise(transform):
+def test_a_frictionless_sliding_corner_gives_an_exactly_zero_jamming_matrix(transform):
+    """The sliding corner is frictionless, so it cannot stick: both its columns are exactly zero
+    (its y column used to be free and its M entries zero only up to rounding, hence
+    ``undetermined``), and jamming is impossible in every frame and unit system."""
     for yaw in YAWS:
         analyzer, q, v, tau = tilted_box(yaw, **TRANSFORMS[transform])
         result = analyzer.analyze(q, v, tau=tau)
         assert result.failure is None, (yaw, result.failure)
         values = result.jamming_matrix.values
-        assert np.abs(values).max() < 1e-12 * max(1.0, TRANSFORMS[transform].get("length", 1.0))
-        assert result.verdict is Verdict.UNDETERMINED, (yaw, values.tolist())
-        assert "rounding level" in result.solver_status
-        assert result.witness is None and result.certificate is None and not result.verify()
+        assert not values.any(), (yaw, values.tolist())
+        assert result.verdict is Verdict.IMPOSSIBLE and result.verify(), yaw
+        assert result.verify(exact=True)
 
 
 def test_the_same_scene_with_friction_at_the_edge_is_decided_alike_everywhere():

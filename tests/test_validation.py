@@ -333,11 +333,12 @@ def test_no_position_joint_moving(analyzer, point):
 
 
 def test_jammed_joint_that_does_not_move():
+    """Named jammed joints none of which has planned motion: nothing named can jam."""
     model = pusher_model()
     analyzer = JamAnalyzer(model, pusher_contacts(finger_normal=(1.0, 0.0, 0.0)), {"pusher": "position", "lift": "position"}, plane="xy")
     q = pin.neutral(model)
-    with pytest.raises(InputError, match=r"jammed: joints \['lift'\] have zero planned velocity"):
-        analyzer.analyze(q, {"pusher": 1.0, "lift": 0.0}, jammed=["pusher", "lift"])
+    with pytest.raises(InputError, match=r"jammed: none of the jammed joints \['lift'\] moves"):
+        analyzer.analyze(q, {"pusher": 1.0, "lift": 0.0}, jammed=["lift"])
 
 
 def test_jammed_names_no_joint(analyzer, point):
