@@ -31,6 +31,7 @@ try:  # importing Pinocchio, coal and numba takes seconds: Ctrl-C may come meanw
     )
     from .friction import CriticalFriction, critical_friction, with_friction
     from .friction_box import IntervalVerdict, verdict_over_intervals
+    from .jammed import JamPolicy
     from .jamming_matrix import JammingMatrix
     from .recipes import SceneRecipe
     from .report import plan_report
@@ -69,6 +70,7 @@ __all__ = [
     "Interval",
     "IntervalVerdict",
     "JamAnalyzer",
+    "JamPolicy",
     "JammingMatrix",
     "JampinError",
     "JamResult",

@@ -74,6 +74,8 @@ class JamAnalyzer:
             raise InputError("roles", f"expected a mapping of joint names to roles, got {roles!r}")
         self.partition = partition_roles(model, roles)
         self.bound_contacts = bind_all(model, contacts)
+        self.contacts = tuple(contacts)  # the sources, as given (with_tolerances rebuilds from them)
+        self.roles = None if roles is None else dict(roles)
         self.contact_names = tuple(n for c in self.bound_contacts for n in c.names)
         self.modes = tuple(m for c in self.bound_contacts for m in c.modes)
         self.mu = np.concatenate([c.mu for c in self.bound_contacts])
@@ -120,6 +122,12 @@ class JamAnalyzer:
         if self._pipeline is None:
             return reference(self, qs, v_two, tau_one, keep, check_q, noted, policy)
         return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted, policy)
+
+    def with_tolerances(self, tolerances: Tolerances) -> JamAnalyzer:
+        """The same analyzer (model, contacts, roles, plane) with other tolerances."""
+        if tolerances == self.tolerances:
+            return self
+        return JamAnalyzer(self.model, self.contacts, self.roles, self.plane, tolerances)
 
     @property
     def planar(self) -> bool:

@@ -212,11 +212,7 @@ def friction_dependence(
         start += count
     one = analyzer.partition.group_one
     labels = analyzer.partition.coordinate_labels
-    rows = (
-        np.array([labels.index(r) for r in nominal.jamming_matrix.rows], dtype=int)
-        if nominal.jamming_matrix is not None
-        else _default_jammed(analyzer, nominal)
-    )
+    rows = np.array([labels.index(r) for r in nominal.jammed_joints], dtype=int)  # E_J as the analysis chose it
     return FrictionDependence(
         view=view,
         layout=analyzer.layout,
@@ -229,12 +225,6 @@ def friction_dependence(
         planar=analyzer.planar,
         threshold=analyzer.tolerances.singular_condition,
     )
-
-
-def _default_jammed(analyzer: JamAnalyzer, nominal: JamResult) -> np.ndarray:
-    """Velocity indices of the jammed coordinates by the analyzer's own default rule."""
-    two = analyzer.partition.group_two
-    return two[analyzer._jammed_mask(nominal.velocity[two], None)]
 
 
 # --------------------------------------------------------------------------- friction scale

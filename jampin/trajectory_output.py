@@ -14,12 +14,15 @@ from .verdict import Verdict
 
 
 def report_table(report: TrajectoryReport) -> tuple[list[str], list[list[object]]]:
-    """Header and rows: ``t, phase, verdict, failed_condition, margin`` and every ``X E_J M`` entry."""
+    """Header and rows: ``t, phase, verdict, failed_condition, margin, jammed, left_out`` and every
+    ``X E_J M`` entry. ``jammed``: E_J's labels, space-separated; ``left_out``: ``label:reason``
+    of each position-controlled coordinate not in E_J (reasons as ``JamResult.left_out``)."""
     entries = report.matrix_entries()
-    header = ["t", "phase", "verdict", "failed_condition", "margin", *entries]
-    margins, failed = report.margins, report.failed_conditions
+    header = ["t", "phase", "verdict", "failed_condition", "margin", "jammed", "left_out", *entries]
+    margins, failed, jammed = report.margins, report.failed_conditions, report.jammed_joints()
     rows = [
         [float(t), int(report.phases[i]), report.verdicts[i].value, int(failed[i]), float(margins[i]),
+         " ".join(jammed[i][0]), " ".join(f"{label}:{reason}" for label, reason in jammed[i][1].items()),
          *(float(values[i]) for values in entries.values())]
         for i, t in enumerate(report.times)
     ]

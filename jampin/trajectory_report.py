@@ -78,6 +78,11 @@ class TrajectoryReport:
         """First-order stability condition that failed per time (0: none), shape (N,)."""
         return np.array([batch.failed[i] for batch, i in self._rows], dtype=int)
 
+    def jammed_joints(self) -> tuple[tuple[tuple[str, ...], dict[str, str]], ...]:
+        """Per time: E_J by label, and the position-controlled coordinates left out with their
+        reasons (:attr:`jampin.JamResult.left_out`)."""
+        return tuple(batch.jammed_joints(i) for batch, i in self._rows)
+
     def matrix_entries(self) -> dict[str, np.ndarray]:
         """Every entry of ``X E_J M`` over time, by ``"row/column"`` label, each shape (N,).
 

@@ -39,7 +39,7 @@ def reference_of(analyzer, monkeypatch, run):
 
 def assert_same_batch(compiled, reference) -> None:
     """Two batches of the same configurations agree: arrays to 1e-12, everything else exactly."""
-    for name in ("verdict", "failed", "method", "jammed", "pulls", "outside"):
+    for name in ("verdict", "failed", "method", "jammed", "left_out", "pulls", "outside"):
         assert np.array_equal(getattr(compiled, name), getattr(reference, name)), name
     assert compiled.solver_status == reference.solver_status
     assert compiled.touching == reference.touching
