@@ -100,6 +100,7 @@ class JamAnalyzer:
         self._zero_efforts = np.zeros(len(self.partition.group_one))
         self._zero_efforts.flags.writeable = False
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
+        self._retuned: dict[Tolerances, JamAnalyzer] = {}  # see with_tolerances
         self.context = BatchContext(
             self.layout, self.contact_names, self.intensity_labels, self.position_labels,
             self.column_labels, tuple(labels), np.asarray(self.partition.group_two), model.nv, tolerances,
@@ -124,10 +125,12 @@ class JamAnalyzer:
         return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted, policy)
 
     def with_tolerances(self, tolerances: Tolerances) -> JamAnalyzer:
-        """The same analyzer (model, contacts, roles, plane) with other tolerances."""
+        """The same analyzer (model, contacts, roles, plane) with other tolerances (made once per value)."""
         if tolerances == self.tolerances:
             return self
-        return JamAnalyzer(self.model, self.contacts, self.roles, self.plane, tolerances)
+        if tolerances not in self._retuned:
+            self._retuned[tolerances] = JamAnalyzer(self.model, self.contacts, self.roles, self.plane, tolerances)
+        return self._retuned[tolerances]
 
     @property
     def planar(self) -> bool:
@@ -306,7 +309,7 @@ class JamAnalyzer:
         conversion force loads: :mod:`jampin.jammed`); a list takes the named ones
         that move.
         """
-        policy, named = self._policy(jammed)
+        policy, named = self.policy_of(jammed)
         moving = v_two != 0.0
         candidates = moving if named is None else moving & named
         idle = ~candidates.any(axis=1)
@@ -321,7 +324,7 @@ class JamAnalyzer:
             )
         return candidates, policy
 
-    def _policy(self, jammed: JammedJoints) -> tuple[int, np.ndarray | None]:
+    def policy_of(self, jammed: JammedJoints) -> tuple[int, np.ndarray | None]:
         """The policy code of ``jammed`` and, for a list of names, its E_J mask (n_II,) (else None)."""
         if jammed is None:
             return MOVING, None

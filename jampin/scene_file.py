@@ -61,6 +61,7 @@ __all__ = [
 ]
 
 FORMAT = 1
+POLICIES = tuple(policy.value for policy in JamPolicy)
 PLAN_KEYS = ("q", "v", "tau", "jammed", "trajectory")
 SECTIONS = {
     "scene": "name, description and format of the file",
@@ -307,13 +308,17 @@ class SceneFile:
         return analyze
 
 
-def _jammed(reader: Reader) -> list[str] | None:
-    """``jammed`` of a plan table: a list of joint names, or None when absent."""
+def _jammed(reader: Reader) -> list[str] | str | None:
+    """``jammed`` of a plan table: a list of joint names, a policy (``"moving"``, ``"each"``),
+    or None when absent."""
     if "jammed" not in reader.table:
         return None
     jammed = reader.raw("jammed")
+    if isinstance(jammed, str) and jammed in POLICIES:
+        return jammed
     if not isinstance(jammed, list) or not all(isinstance(j, str) for j in jammed):
-        raise reader.error("jammed", "must be an array of joint names", jammed)
+        choices = " or ".join(repr(p) for p in POLICIES)
+        raise reader.error("jammed", f"must be an array of joint names or a policy ({choices})", jammed)
     return jammed
 
 

@@ -154,7 +154,7 @@ def condition_one(analyzer: JamAnalyzer, stack: ConfigurationStack, out: BatchRe
     a_one = constraints[:, :, one]
     rhs = constraints[:, :, two] @ stack.v_two[:, :, None]
     jac = stack.jacobians
-    column_norms, reach = stack.column_norms, stack.reach
+    reach = stack.reach
     threshold = analyzer.tolerances.singular_condition
     solved, kinematic_condition, singular = equilibrated_solve(a_one, rhs, threshold, reach, "columns")
     out.conditioning[stack.rows, 0] = kinematic_condition

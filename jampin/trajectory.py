@@ -27,14 +27,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .analyzer import JamAnalyzer
 from .batch import BatchResult
-from .exceptions import InputError, UnknownNameError
-from .roles import Role
+from .exceptions import InputError
 from .trajectory_path import (
     Path,
     configuration_samples,
@@ -81,11 +80,12 @@ def check_trajectory(
     times: Sequence[float] | np.ndarray | None = None,
     t_range: tuple[float, float] | None = None,
     tau: Efforts | None = None,
-    jammed: Sequence[str] | None = None,
+    jammed: Sequence[str] | str | None = None,
     phases: Sequence[Phase] | None = None,
     tol: float = 1e-9,
     executor: Executor | None = None,
     chunk: int = 4096,
+    moving: float | None = None,
 ) -> TrajectoryReport:
     """Whether jamming is impossible along a planned trajectory, as verdict intervals.
 
@@ -110,9 +110,11 @@ def check_trajectory(
         tau: efforts of the passive and effort-controlled joints [N, N·m], constant
             (numbers by joint name, or shape (n_I,) in group-I order; default 0);
             efforts that change along the plan are phases.
-        jammed: the position-controlled joints that may jam (default: the
-            moving ones). At a point where one of them stands still it is not
-            jammed there.
+        jammed: the position-controlled joints that may jam: a list of names,
+            or a policy (``"moving"``, the default, or ``"each"``; see
+            :meth:`JamAnalyzer.analyze`). At a point where one of them stands
+            still, or no conversion force loads it, it is not jammed there, and
+            the report says so per point (``jammed_joints()``, the CSV).
         phases: optional phases with their own analyzer, efforts or jammed
             joints; the first must start at or before the trajectory's start.
         tol: width [s] to which each change of verdict of a callable path is refined.
@@ -120,6 +122,9 @@ def check_trajectory(
             :class:`concurrent.futures.Executor` or ``distributed.Client``
             (see :mod:`jampin.executor`).
         chunk: points per batch [-] (the same with or without an executor).
+        moving: ``Tolerances.moving`` for this trajectory (default: each
+            analyzer's own): a joint whose speed at the contacts is at most this
+            fraction of the fastest joint's stands still (docs/theory.md §4).
 
     Returns:
         A :class:`TrajectoryReport`.
@@ -135,7 +140,10 @@ def check_trajectory(
         raise InputError("tol", f"must be a positive number of seconds, got {tol!r}")
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError("chunk", f"must be a positive integer, got {chunk!r}")
-    model = analyzer_of(analyzer, "analyzer").model
+    own = analyzer_of(analyzer, "analyzer")
+    if moving is not None:
+        replace(own.tolerances, moving=moving)  # refuses a value outside the safe range, naming it
+    model = own.model
     if callable(trajectory):
         if t_range is None:
             raise InputError("t_range", "a callable trajectory needs t_range=(t0, t1)")
@@ -143,7 +151,7 @@ def check_trajectory(
         grid = np.linspace(lo, hi, DEFAULT_GRID) if times is None else sample_times(times, len(times))
         if grid[0] < lo or grid[-1] > hi:
             raise InputError("times", f"the evaluation grid must lie inside t_range = ({lo!r}, {hi!r})")
-        plan = _Plan(analyzer, phases, tau, jammed, lo, hi, chunk)
+        plan = _Plan(analyzer, phases, tau, jammed, lo, hi, chunk, moving)
         step = difference_step((lo, hi), tol)
         grid = np.union1d(grid, plan.edges(tol))
         return _refine(plan, trajectory, grid, (lo, hi), step, float(tol), executor)
@@ -153,7 +161,7 @@ def check_trajectory(
         raise InputError("times", "sampled configurations need their times")
     q = configuration_samples(model, trajectory)
     t = sample_times(times, len(q))
-    plan = _Plan(analyzer, phases, tau, jammed, float(t[0]), float(t[-1]), chunk)
+    plan = _Plan(analyzer, phases, tau, jammed, float(t[0]), float(t[-1]), chunk, moving)
     v = sample_velocities(model, t, q)
     phase = plan.phase_of(t)
     rows = plan.analyze(t, q, v, phase, executor)
@@ -169,10 +177,11 @@ class _Plan:
         source: AnalyzerSource,
         phases: Sequence[Phase] | None,
         tau: Efforts | None,
-        jammed: Sequence[str] | None,
+        jammed: Sequence[str] | str | None,
         lo: float,
         hi: float,
         chunk: int,
+        moving: float | None = None,
     ) -> None:
         phases = [Phase(lo)] if not phases else list(phases)
         starts = [float(p.t_start) for p in phases]
@@ -200,7 +209,7 @@ class _Plan:
                     "give efforts that change along the plan as phases",
                 )
             self.settings.append((own, efforts, jammed if p.jammed is None else p.jammed))
-        self.lo, self.hi, self.chunk = lo, hi, chunk
+        self.lo, self.hi, self.chunk, self.moving = lo, hi, chunk, moving
 
     def edges(self, tol: float) -> np.ndarray:
         """Times where each inner phase begins, and its predecessor's last point ``tol/2`` before."""
@@ -228,7 +237,7 @@ class _Plan:
                 for first in range(0, len(where), self.chunk):
                     part = where[first : first + self.chunk]
                     picked = members[part]
-                    chunks.append(Chunk(k, t[picked], q[picked], v_two[part], tau, names))
+                    chunks.append(Chunk(k, t[picked], q[picked], v_two[part], tau, names, self.moving))
                     points.append(picked)
         rows: list[tuple[BatchResult, int] | None] = [None] * len(t)
         for picked, batch in zip(points, analyze_chunks(self.sources, self.keys, chunks, executor)):
@@ -251,9 +260,12 @@ def _varying(analyzer: JamAnalyzer, efforts: Efforts | None) -> bool:
 
 
 def _jammed_groups(
-    analyzer: JamAnalyzer, t: np.ndarray, v_two: np.ndarray, jammed: Sequence[str] | None
-) -> dict[tuple[str, ...] | None, np.ndarray]:
-    """The points grouped by their jammed joints: names (None: the moving ones) -> indices."""
+    analyzer: JamAnalyzer, t: np.ndarray, v_two: np.ndarray, jammed: Sequence[str] | str | None
+) -> dict[tuple[str, ...] | str | None, np.ndarray]:
+    """The points grouped by their jammed joints: names or a policy (None: the moving ones) -> indices.
+
+    One group: the analyzer leaves out, point by point, the named joints that stand still.
+    """
     speed = np.abs(v_two)
     moving = speed > HELD * speed.max(axis=1, keepdims=True)
     idle = ~moving.any(axis=1)
@@ -263,24 +275,13 @@ def _jammed_groups(
             f"at t = {float(t[int(np.argmax(idle))])!r} s no position-controlled joint moves, so nothing can "
             "jam and no sliding contact slips; start the trajectory after the rest or split it into phases",
         )
-    if jammed is None:
-        return {None: np.arange(len(t))}
-    if isinstance(jammed, str):
-        raise InputError("jammed", f"expected a list of joint names, got the string {jammed!r}")
-    labels = analyzer.position_labels
-    names = analyzer.partition.joints_with_role(Role.POSITION)
-    columns = {}
-    for name in jammed:
-        if name not in names:
-            raise UnknownNameError("position-controlled joint", name, names, "jammed")
-        columns[name] = [c for c, label in enumerate(labels) if label == name or label.startswith(f"{name}[")]
-    keys = [tuple(n for n in jammed if moving[i, columns[n]].all()) for i in range(len(t))]
-    groups: dict[tuple[str, ...] | None, list[int]] = {}
-    for i, key in enumerate(keys):
-        if not key:
-            raise InputError("jammed", f"at t = {float(t[i])!r} s none of the jammed joints {list(jammed)} moves")
-        groups.setdefault(key, []).append(i)
-    return {key: np.array(indices) for key, indices in groups.items()}
+    _, named = analyzer.policy_of(jammed)  # refuses an unknown policy or joint name
+    if named is None:
+        return {jammed: np.arange(len(t))}
+    stopped = ~(moving & named).any(axis=1)
+    if stopped.any():
+        raise InputError("jammed", f"at t = {float(t[int(np.argmax(stopped))])!r} s none of the jammed joints {list(jammed)} moves")
+    return {tuple(jammed): np.arange(len(t))}
 
 
 def _time_range(t_range: object) -> tuple[float, float]:

@@ -16,7 +16,7 @@ from __future__ import annotations
 import re
 from collections.abc import Mapping, Sequence
 from concurrent.futures import Executor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 
 import numpy as np
@@ -41,7 +41,8 @@ class Chunk:
         q: configurations, shape (B, nq).
         v_two: planned velocities of the position-controlled coordinates, shape (B, n_II).
         tau: the phase's efforts, as for :meth:`JamAnalyzer.analyze_batch`.
-        jammed: the jammed joints (None: the moving ones).
+        jammed: the jammed joints: names, a policy name, or None (the moving ones).
+        moving: ``Tolerances.moving`` for this chunk's analysis (None: the analyzer's own).
     """
 
     phase: int
@@ -49,7 +50,8 @@ class Chunk:
     q: np.ndarray
     v_two: np.ndarray
     tau: Efforts | None
-    jammed: tuple[str, ...] | None
+    jammed: tuple[str, ...] | str | None
+    moving: float | None = None
 
     def __len__(self) -> int:
         return len(self.t)
@@ -106,7 +108,10 @@ def analyze_chunks(
 def analyze_chunk(analyzer: JamAnalyzer, chunk: Chunk) -> BatchResult:
     """``analyzer.analyze_batch`` of the chunk; an error names the time it is about."""
     try:
-        return analyzer.analyze_batch(chunk.q, chunk.v_two, chunk.tau, None if chunk.jammed is None else list(chunk.jammed))
+        if chunk.moving is not None:
+            analyzer = analyzer.with_tolerances(replace(analyzer.tolerances, moving=chunk.moving))
+        jammed = list(chunk.jammed) if isinstance(chunk.jammed, tuple) else chunk.jammed
+        return analyzer.analyze_batch(chunk.q, chunk.v_two, chunk.tau, jammed)
     except JampinError as error:
         raise _at_time(error, chunk.t) from None
 
