@@ -9,19 +9,33 @@ the peg's tip.
 
 For each friction coefficient μ and clearance ratio c = (D − d)/D the script finds
 
-* the **earliest depth** l* from which jamming is impossible, with the depth
-  ratio l*/d next to Whitney's wedging rule (no wedging once l/d > μ);
+* the **earliest depth** l* from which jamming is impossible, as the depth
+  ratio l*/d, next to Whitney's small-angle wedging boundary l/d = μ (no
+  wedging once l/d > μ, for one μ and a small clearance);
 * the **highest compliance centre** h_max for which the insertion stays
   first-order stable all the way, so that the test applies and jamming is
   impossible from l* on; above h_max a stretch of the insertion is not
   first-order stable (Φ_I becomes singular where the two sliding-force lines
   meet straight above the compliance centre).
 
-The jamming matrix does not depend on h (efforts and the compliance centre
-only decide first-order stability), so l* is the same for every h ≤ h_max:
-any compliance centre from the tip (Whitney's design rule for a remote centre
-compliance) up to h_max makes jamming impossible from the earliest possible
-depth, and no choice of h makes it impossible earlier.
+The efforts never change the jamming matrix; the compliance height h does
+(at φ = 0.2, μ = 0.3 it is about [−1.38, 0.33] for h = 0 and [12.07, −2.84]
+for h = 2), but not the corner element's zero crossing, which fixes l*: each
+element is −det[Φ₁ Φ₂ Z_k] / det Φ_I, and the numerator, a determinant of
+three planar wrenches, is the same about any point, so it does not involve the
+compliance centre, while det Φ_I does. The wall element's sign changes only
+where det Φ_I does, at a tilt that depends on h and lies outside the insertion
+for every h ≤ h_max. So l* is the same for every h ≤ h_max: any compliance
+centre from the tip (Whitney's design rule for a remote centre compliance) up
+to h_max makes jamming impossible from the earliest possible depth, and no
+choice of h makes it impossible earlier.
+
+The two depth ratios answer different questions and differ by design. Whitney's
+l/d = μ is where wedging stops being possible (small angles, one μ). jampin's
+l*/d is where its sufficient condition for impossibility starts to hold; its
+exact location is the tilt φ where (D cos φ − d)/sin φ = μ_wall D (docs/plan.md), i.e.
+l*/d = μ_wall D/(d cos φ) + tan φ ≈ μ D/d + tan φ, deeper than Whitney's, and
+the gap grows with the clearance.
 
 Run: ``python examples/peg_compliance_centre.py [OUT_DIR]`` (writes
 ``peg_compliance_centre.png``).
@@ -85,7 +99,7 @@ def highest_centre(mu: float, clearance: float, tol: float = 5e-3) -> float:
 
 
 def study() -> list[dict[str, float]]:
-    """One row per (μ, clearance): l*/d from jampin and Whitney, and h_max."""
+    """One row per (μ, clearance): jampin's l*/d (jamming impossible beyond), Whitney's l/d = μ (no wedging beyond), h_max."""
     rows = []
     for clearance in CLEARANCES:
         for mu in MUS:
@@ -106,10 +120,10 @@ def plot(rows: list[dict[str, float]], path: Path) -> Path:
     for k, clearance in enumerate(CLEARANCES):
         part = [r for r in rows if r["clearance"] == clearance]
         mus = [r["mu"] for r in part]
-        left.plot(mus, [r["ratio"] for r in part], "o-", color=f"C{k}", label=f"jampin, c = {clearance:.0%}")
+        left.plot(mus, [r["ratio"] for r in part], "o-", color=f"C{k}", label=f"jampin l*/d: jamming impossible, c = {clearance:.0%}")
         right.plot(mus, [r["highest"] for r in part], "s-", color=f"C{k}", label=f"c = {clearance:.0%}")
-    left.plot(MUS, MUS, "k--", label="Whitney: l/d = mu")
-    left.set(xlabel="mu", ylabel="l*/d: jamming impossible beyond", title="earliest safe depth")
+    left.plot(MUS, MUS, "k--", label="Whitney l/d = mu: no wedging (small angle)")
+    left.set(xlabel="mu", ylabel="depth / d", title="jamming impossible vs. no wedging")
     right.set(xlabel="mu", ylabel="h_max [m] above the tip", title="highest compliance centre")
     left.legend(fontsize=8), right.legend(fontsize=8)
     fig.tight_layout()
@@ -119,9 +133,9 @@ def plot(rows: list[dict[str, float]], path: Path) -> Path:
 
 def main(out: Path = Path(".")) -> list[dict[str, float]]:
     rows = study()
-    print(" mu   clearance  l*/d (jampin)  l/d (Whitney)  h_max [m]")
+    print(" mu   clearance  l*/d: jamming impossible (jampin)  l/d: no wedging (Whitney, small angle)  h_max [m]")
     for r in rows:
-        print(f"{r['mu']:4.2f}  {r['clearance']:8.0%}  {r['ratio']:13.4f}  {r['whitney_ratio']:13.2f}  {r['highest']:9.3f}")
+        print(f"{r['mu']:4.2f}  {r['clearance']:8.0%}  {r['ratio']:32.4f}  {r['whitney_ratio']:37.2f}  {r['highest']:9.3f}")
     out.mkdir(parents=True, exist_ok=True)
     print(f"picture: {plot(rows, out / 'peg_compliance_centre.png')}")
     return rows

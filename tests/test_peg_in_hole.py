@@ -109,6 +109,39 @@ def test_efforts_and_compliance_height_leave_the_crossing_alone():
     assert max(crossings) - min(crossings) < 1e-8
 
 
+def test_compliance_height_changes_the_matrix_but_not_the_corner_zero():
+    """h changes X·M; it does not move the corner element's zero crossing φ*.
+
+    Both elements are −det[Φ₁ Φ₂ Z_k] / det Φ_I. The numerator, a 3×3 determinant of planar
+    wrenches, is the same about any reference point, so it does not involve the compliance
+    centre; det Φ_I (moments about the compliance centre) does. So h scales the whole row by
+    one factor per tilt, of either sign, and leaves only the zeros of the numerators in place.
+
+    The values at φ = 0.2, μ = 0.3 were measured on this scene with
+    ``peg_in_hole(mu=0.3, compliance_height=h).analyze(0.2).jamming_matrix.values``
+    (columns wall:z, corner:z): h = 0 gives [−1.38353021, 0.32544041] and h = 2 gives
+    [12.07347521, −2.83997898] (det Φ_I has changed sign between them, at φ = 0.189265 for
+    h = 2). φ* = 0.136212 for every h (docs/plan.md's table, μ = 0.3).
+    """
+    phi = 0.2
+    low = peg_in_hole(mu=0.3, compliance_height=0.0).analyze(phi).jamming_matrix
+    high = peg_in_hole(mu=0.3, compliance_height=2.0).analyze(phi).jamming_matrix
+    assert low.columns == high.columns == ("wall:z", "corner:z")
+    np.testing.assert_allclose(low.values, [[-1.38353021, 0.32544041]], rtol=1e-6)
+    np.testing.assert_allclose(high.values, [[12.07347521, -2.83997898]], rtol=1e-6)
+    factor = high.values / low.values  # one factor for both elements: the numerators are h-free
+    assert factor[0, 0] < 0.0 and factor[0, 1] == pytest.approx(factor[0, 0], rel=1e-9)
+
+    crossings = []
+    for height in (0.0, 0.25, 2.0):
+        scene = peg_in_hole(mu=0.3, compliance_height=height)
+        first = find_boundaries(scene.analyze, *scene.default_range, samples=30)[0]
+        assert first.cause == "jamming matrix" and first.signals == ("peg_y/corner:z",)
+        crossings.append(first.s)
+    assert max(crossings) - min(crossings) < 1e-8
+    assert crossings[0] == pytest.approx(0.136212, abs=1e-6)
+
+
 def test_bad_arguments():
     with pytest.raises(InputError, match="smaller than hole width"):
         peg_in_hole(d=1.0, D=1.0)
