@@ -1,9 +1,10 @@
-"""Face contacts: a planar patch of one body sliding flat on a plane of another.
+"""Face contacts: a planar patch of one body flat on a plane of another, sliding or stuck.
 
 A :class:`FaceContact` is one contact between the convex patch of body B with
-vertices ``r_1 … r_k`` (coplanar, in convex order) and a plane of body A whose
-unit normal ``n`` is the direction of the force on B (docs/theory.md §8).
-The patch translates on A's plane (it may not turn about ``n``):
+vertices ``r_1 … r_k`` (coplanar, the corners of a convex polygon in any order,
+:mod:`jampin.face_polygon`) and a plane of body A whose unit normal ``n`` is the
+direction of the force on B (docs/theory.md §8). A sliding patch translates on
+A's plane (it may not turn about ``n``):
 
 * rows of ``A``: ``nᵀ D_j`` at d + 1 affinely independent *basis* vertices
   (d = 2 for a polygon: normal translation and two tilt rates; d = 1 for an
@@ -19,8 +20,10 @@ The patch translates on A's plane (it may not turn about ``n``):
 * conversion columns, one pair per vertex: ``y_i = D_iᵀ(n × s)`` (free sign)
   and ``z_i = D_iᵀ(2 μ s)`` (≥ 0).
 
-A point contact is the same thing with one vertex (d = 0), which is how
-:class:`jampin.layout.ContactLayout` treats both.
+A rolling patch sticks: 6 rows (the full relative twist; 3 for an edge in a
+planar analysis) and its wrench strictly inside the contact wrench cone
+(:mod:`jampin.wrench_cone`). A point contact is a sliding face with one vertex
+(d = 0), which is how :class:`jampin.layout.ContactLayout` treats both.
 """
 
 from __future__ import annotations
@@ -48,28 +51,36 @@ from .patch import build_patch
 
 @dataclass(frozen=True)
 class FaceContact:
-    """A planar patch of one body sliding flat on a plane (face) of another.
+    """A planar patch of one body flat on a plane (face) of another, sliding or stuck.
 
     Body A is the face's body and body B the patch's; the normal is the face's
     outward normal (the force on B pushes it out of the face), as for
     :class:`jampin.VertexFaceContact`.
 
     Attributes:
-        name: contact name; its vertices are the points ``"<name>[i]"``.
+        name: contact name; its vertices are the points ``"<name>[i]"``, i the
+            index in ``vertices``.
         vertex_body: frame or joint name of the body carrying the patch (B).
         vertices: patch vertices in that frame [m], shape (k, 3): k ≥ 3 coplanar
-            points in convex order (a polygon) or k = 2 (an edge).
+            points, each a corner of their convex hull, in any order (a polygon),
+            or k = 2 (an edge). They keep their indices; the patch axis e₁ runs
+            from vertex 0 to its hull neighbour of lower index (the first edge
+            of a polygon given in convex order).
         face_body: frame or joint name of the body carrying the face (A).
         face_normal: outward unit normal of the face in that frame, shape (3,).
         face_point: optional point of the face in the face frame [m]; when given,
             every vertex must lie on the face within ``touch_tolerance``.
-        mode: ``"sliding"`` (the only mode of a face so far).
+        mode: ``"sliding"`` (the patch slips on the face without turning about
+            its normal: d + 1 rows, reports ``N`` and its first moments) or
+            ``"rolling"`` (the patch sticks: 6 rows, reports the contact wrench;
+            an edge rolls only in a planar analysis).
         mu: Coulomb friction coefficient, dimensionless, ≥ 0.
         touch_tolerance: allowed distance of a vertex from the face (and from the
             patch's plane) [m].
-        basis: optional indices of the d + 1 vertices carrying the rows and Φ
-            columns (default: the largest triangle, or the edge's ends); the
-            verdict does not depend on it.
+        basis: optional indices (into ``vertices``) of the d + 1 vertices carrying
+            the rows and Φ columns (default: the edge's ends; the largest triangle
+            up to 12 vertices, else one with at least 1/4 of the patch's area,
+            :func:`jampin.face_polygon.default_basis`); the verdict does not depend on it.
     """
 
     name: str
@@ -84,7 +95,13 @@ class FaceContact:
     basis: Sequence[int] | None = None
 
     def bind(self, model: pin.Model) -> BoundContacts:
-        """Validate the face against ``model``."""
+        """Validate the face against ``model`` (its vertices once, in B's frame).
+
+        Raises:
+            ContactError: naming the contact (and the vertex, by its index) for
+                malformed vertices (:func:`jampin.face_polygon.patch_frame`), an
+                invalid ``basis``, mode, μ or tolerance, or unknown bodies.
+        """
         where = f"contact {self.name!r}"
         face = resolve_body(model, self.face_body, where)
         body = resolve_body(model, self.vertex_body, where)

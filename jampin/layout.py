@@ -96,10 +96,10 @@ class ContactLayout:
         for k, mode in enumerate(modes):
             if k in owner:
                 first, patch = owner[k]
-                if any(modes[first + i] is not patch.mode for i in range(patch.points)):
-                    raise InputError("contacts", f"the vertices of face {patch.name!r} must all be {patch.mode.value}")
                 if k != first:
                     continue
+                if any(modes[first + i] is not patch.mode for i in range(patch.points)):  # once per face
+                    raise InputError("contacts", f"the vertices of face {patch.name!r} must all be {patch.mode.value}")
                 starts[first] = len(row_contact)
                 for vertex, kind in patch.row_terms(planar):
                     if kind == TRANSVERSE:

@@ -12,7 +12,6 @@ wrench strictly inside the contact wrench cone (:mod:`jampin.wrench_cone`).
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -20,6 +19,7 @@ import numpy as np
 
 from .contact import BoundContacts, Mode
 from .exceptions import ContactError, InputError
+from .face_polygon import default_basis, patch_frame
 
 TRANSVERSE = 3  # row kind of a rolling face's torsion row: along n × (p_b − p_a)
 
@@ -38,6 +38,11 @@ class Patch:
         basis: local indices of the d + 1 basis vertices carrying the rows.
         suffixes: labels of the reported intensities (``"n"``, ``"m1"``, ``"m2"``).
         start: index of the first vertex among the points of its source.
+        mode: the face's planned mode (sliding or rolling).
+        axis: the two local vertices whose edge gives the patch axis e₁ (from the
+            first to the second): vertex 0 and its hull neighbour of lower index
+            for a :class:`jampin.FaceContact` (:func:`jampin.face_polygon.patch_frame`),
+            (0, 1) for coal's patches.
     """
 
     name: str
@@ -46,6 +51,7 @@ class Patch:
     suffixes: tuple[str, ...] = ("n", "m1", "m2")
     start: int = 0
     mode: Mode = Mode.SLIDING
+    axis: tuple[int, int] = (0, 1)
 
     @property
     def rows(self) -> int:
@@ -76,70 +82,6 @@ class Patch:
         return ((first, 0), (first, 1), (first, 2), (others[0], 0), (others[1], 0), (others[0], TRANSVERSE))
 
 
-def patch_frame(vertices: np.ndarray, name: str, tolerance: float) -> tuple[np.ndarray, np.ndarray, int]:
-    """Vertex coordinates in the patch's own axes, the axes, and the dimension d.
-
-    The first axis runs along the first edge, the second (polygons) completes
-    the plane; the origin is the vertex mean.
-
-    Returns:
-        ``(coordinates (k, d), axes (d, 3), d)``.
-
-    Raises:
-        ContactError: fewer than two vertices, repeated vertices, vertices not
-            coplanar within ``tolerance`` [m], three or more collinear vertices
-            given as an edge, or a polygon not in convex order.
-    """
-    k = len(vertices)
-    if k < 2:
-        raise ContactError(name, f"a face needs at least 2 vertices (an edge) or 3 (a polygon), got {k}")
-    centred = vertices - vertices.mean(axis=0)
-    _, singular, axes = np.linalg.svd(centred)
-    size = singular[0]
-    if size == 0.0:
-        raise ContactError(name, "all vertices coincide: the face is degenerate")
-    spread = np.abs(centred @ axes[2]).max() if k >= 3 else 0.0
-    if spread > tolerance:
-        raise ContactError(
-            name, f"vertices are not coplanar: one is {spread:.3g} m off their plane (tolerance {tolerance:g} m)"
-        )
-    first = vertices[1] - vertices[0]
-    if np.linalg.norm(first) <= 1e-12 * size:
-        raise ContactError(name, "vertices 0 and 1 coincide")
-    e1 = first / np.linalg.norm(first)
-    flat = k >= 3 and singular[1] > 1e-9 * size
-    if not flat:
-        if k != 2:
-            raise ContactError(name, f"the {k} vertices are collinear: give an edge by its two end points")
-        return (centred @ e1)[:, None], e1[None], 1
-    normal = np.cross(axes[0], axes[1])
-    e2 = np.cross(normal, e1)
-    coordinates = centred @ np.stack([e1, e2]).T
-    edges = np.roll(coordinates, -1, axis=0) - coordinates
-    turns = edges[:, 0] * np.roll(edges, -1, axis=0)[:, 1] - edges[:, 1] * np.roll(edges, -1, axis=0)[:, 0]
-    scale = size * size
-    if not (np.all(turns > 1e-9 * scale) or np.all(turns < -1e-9 * scale)):
-        raise ContactError(
-            name, "vertices are not in convex order (each consecutive pair must be an edge of a convex polygon, "
-            "with no repeated or collinear consecutive vertices)"
-        )
-    return coordinates, np.stack([e1, e2]), 2
-
-
-def default_basis(coordinates: np.ndarray) -> tuple[int, ...]:
-    """The d + 1 vertices spanning the largest simplex (both ends of an edge)."""
-    k, d = coordinates.shape
-    if d == 1:
-        return (int(np.argmin(coordinates[:, 0])), int(np.argmax(coordinates[:, 0])))
-    best, chosen = -1.0, (0, 1, 2)
-    for triple in itertools.combinations(range(k), 3):
-        a, b, c = coordinates[list(triple)]
-        area = abs((b - a)[0] * (c - a)[1] - (b - a)[1] * (c - a)[0])
-        if area > best:
-            best, chosen = area, triple
-    return tuple(sorted(int(i) for i in chosen))
-
-
 def build_patch(
     name: str,
     vertices: np.ndarray,
@@ -147,9 +89,13 @@ def build_patch(
     basis: Sequence[int] | None = None,
     mode: Mode = Mode.SLIDING,
 ) -> Patch:
-    """Validate a face's vertices (in B's frame, [m], shape (k, 3)) and lay out its patch."""
-    coordinates, _, d = patch_frame(vertices, name, tolerance)
-    k = len(vertices)
+    """Validate a face's vertices (in B's frame, [m], shape (k, 3), any order) and lay out its patch.
+
+    The vertices keep their indices (``basis`` is in those indices); only the
+    patch axis e₁ follows the hull order (:func:`jampin.face_polygon.patch_frame`).
+    """
+    coordinates, _, d, ring = patch_frame(vertices, name, tolerance)
+    k, axis = len(vertices), (int(ring[0]), int(ring[1]))
     if basis is None:
         chosen = default_basis(coordinates)
     else:
@@ -162,9 +108,9 @@ def build_patch(
     if abs(np.linalg.det(simplex)) <= 1e-9 * np.abs(coordinates).max() ** d:
         raise ContactError(name, f"basis vertices {list(chosen)} are affinely dependent")
     if mode is Mode.SLIDING:
-        return Patch(name, k, chosen, ("n", "m1", "m2")[: d + 1])
+        return Patch(name, k, chosen, ("n", "m1", "m2")[: d + 1], axis=axis)
     suffixes = ("n", "t", "m") if d == 1 else ("n", "t1", "t2", "m1", "m2", "mn")
-    return Patch(name, k, chosen, suffixes, mode=Mode.ROLLING)
+    return Patch(name, k, chosen, suffixes, mode=Mode.ROLLING, axis=axis)
 
 
 @dataclass(frozen=True)
@@ -173,7 +119,7 @@ class FaceState:
 
     Attributes:
         origin: the vertex mean [m], world, shape (B, 3).
-        axes: the patch axes e₁ (along the first edge) and, for a polygon,
+        axes: the patch axes e₁ (along the edge :attr:`Patch.axis`) and, for a polygon,
             e₂ = n × e₁, world, shape (B, d, 3).
         coordinates: the vertices in those axes about the origin [m], (B, k, d).
         report: reported intensities = ``report @ c``, shape (B, R, R): a sliding
@@ -206,7 +152,7 @@ def face_state(
     d = len(patch.basis) - 1
     origin = points.mean(axis=1)
     centred = points - origin[:, None]
-    first = points[:, 1] - points[:, 0]
+    first = points[:, patch.axis[1]] - points[:, patch.axis[0]]
     e1 = first / np.linalg.norm(first, axis=-1, keepdims=True)
     axes = e1[:, None] if d == 1 else np.stack([e1, np.cross(normals, e1)], axis=1)
     coordinates = centred @ axes.transpose(0, 2, 1)  # (B, k, d)

@@ -268,7 +268,7 @@ def test_planar_edge_face_is_two_point_model():
     ("vertices", "message"),
     [
         ([(0, 0, 0), (0.4, 0, 0), (0.4, 0.3, 0.01), (0, 0.3, 0)], "not coplanar"),
-        ([(0, 0, 0), (0.4, 0.3, 0), (0.4, 0, 0), (0, 0.3, 0)], "convex order"),
+        ([(0, 0, 0), (0.4, 0.3, 0), (0.4, 0.3, 0), (0, 0.3, 0)], "vertices 1 and 2 coincide"),
         ([(0, 0, 0), (0.2, 0, 0), (0.4, 0, 0)], "collinear"),
         ([(0, 0, 0), (0, 0, 0)], "coincide"),
         ([(0, 0, 0)], "at least 2 vertices"),

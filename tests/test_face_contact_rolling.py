@@ -26,8 +26,9 @@ RIDER_AT = np.array([0.1, 0.0, 0.2])  # rider frame (centre of its bottom face) 
 MU_RIDER = 0.1
 
 
-def rider_scene(weld: bool):
-    """The pushed box with the rider: as a second body on a rolling face, or welded to the box."""
+def rider_scene(weld: bool, order=(0, 1, 2, 3)):
+    """The pushed box with the rider: as a second body on a rolling face (its corners in ``order``),
+    or welded to the box."""
     analyzer, q, v = pushed("face")
     model = analyzer.model.copy()
     box = model.getJointId("box_joint")
@@ -40,7 +41,7 @@ def rider_scene(weld: bool):
     model.appendBodyToJoint(top, inertia, pin.SE3.Identity())
     model.addBodyFrame("rider", top, pin.SE3.Identity(), 0)
     hx, hy = RIDER[0] / 2, RIDER[1] / 2
-    corners = [(-hx, -hy, 0.0), (hx, -hy, 0.0), (hx, hy, 0.0), (-hx, hy, 0.0)]
+    corners = [[(-hx, -hy, 0.0), (hx, -hy, 0.0), (hx, hy, 0.0), (-hx, hy, 0.0)][j] for j in order]
     sources.append(FaceContact("rider", "rider", corners, "box", (0, 0, 1), (0, 0, 0.2), mode="rolling", mu=MU_RIDER))
     rider_q = pin.SE3ToXYZQUAT(pin.SE3(np.eye(3), RIDER_AT + [BOX_X, 0.0, 0.0]))
     return JamAnalyzer(model, sources, roles={"pusher0_joint": "position"}), np.concatenate([q, rider_q]), v
@@ -92,6 +93,34 @@ def test_rolling_face_leaves_its_cone_where_the_closed_form_says(component, thre
         assert failed is not inside, (factor, result.explain())
         if failed:
             assert "contact wrench cone" in result.explain()
+
+
+def test_rolling_face_corners_in_any_order():
+    """The rider's corners in every order: the same verdict, margin, wrench (as world vectors) and CoP."""
+    import itertools
+
+    riding, q, v = rider_scene(weld=False)
+    load = {"rider_joint": np.array([0.2, -0.1, 0.0, 0.01, 0.0, 0.03])}
+    reference = riding.analyze(q, v, tau=load)
+
+    def world_wrench(analyzer, result, order):
+        patch = analyzer.layout.patches[-1][2]
+        corners = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)], dtype=float)[list(order)] * np.array(RIDER[:2]) / 2
+        e1 = corners[patch.axis[1]] - corners[patch.axis[0]]
+        e1 = np.r_[e1, 0.0] / np.linalg.norm(e1)
+        e2 = np.cross((0.0, 0.0, 1.0), e1)
+        n, t1, t2, m1, m2, mn = result.intensities[-6:]
+        return n, t1 * e1 + t2 * e2, m1 * e1 + m2 * e2, mn
+
+    expected = world_wrench(riding, reference, (0, 1, 2, 3))
+    for order in itertools.permutations(range(4)):
+        analyzer, q2, _ = rider_scene(weld=False, order=order)
+        result = analyzer.analyze(q2, v, tau=load)
+        assert result.verdict is reference.verdict and result.verdict is not Verdict.NOT_STABLE
+        assert result.margin == pytest.approx(reference.margin, rel=1e-12)
+        for got, want in zip(world_wrench(analyzer, result, order), expected):
+            np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(result.centre_of_pressure("rider"), reference.centre_of_pressure("rider"), atol=1e-12)
 
 
 def test_wrench_cone_tests_against_brute_force():
