@@ -11,13 +11,16 @@ velocities off the samples and gives the verdict intervals.
 Scene (``jampin.scenes.panda_push``): the fingertips roll on two side faces
 of the box (coal finds the contacts), one bottom corner of the box slides on
 the table; the right finger squeezes with a force-controlled 10 N, the arm
-and the left finger are position-controlled. The jammed joints are the arm
-joints that move in the arm's vertical plane (2, 4 and 6). A box lying flat
+and the left finger are position-controlled. The jammed joints are jampin's
+default: the joints that move, which are the arm joints of the arm's vertical
+plane (2, 4 and 6); the IK leaves ~1e-9 rad/s on joints 1, 3, 5 and 7, and the
+report lists them as standing still at every sample. A box lying flat
 on the table would need face contacts; a box tilted in the grasp touches the
 table with one corner, which point contacts model exactly.
 
-Result: close to the base (hand x below about 0.33 m) jamming is possible;
-from there on it is impossible: that is where the push is safe.
+Result: close to the base (t up to 0.8 s, hand x below 0.3124 m) jamming is
+possible; from t = 0.81 s on it is impossible: that is where the push is safe.
+(With ``jammed="each"`` it is possible throughout: joint 2 alone can jam.)
 
 Run: ``python examples/panda_push_trajectory.py [OUT_DIR]`` (writes
 ``panda_push_trajectory.png`` and ``panda_push_trajectory.csv``).
@@ -77,7 +80,6 @@ def main(out: Path = Path(".")) -> jampin.TrajectoryReport:
     times, q = straight_line_ik(model, scene.plan(0.0).q, relative)
     report = jampin.check_trajectory(
         scene.analyzer, q, times=times, tau={RIGHT_FINGER: -GRIP},
-        jammed=["panda_joint2", "panda_joint4", "panda_joint6"],
     )
     data = model.createData()
     for interval in report.intervals:

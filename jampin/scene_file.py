@@ -26,6 +26,7 @@ import numpy as np
 
 from .analyzer import JamAnalyzer
 from .exceptions import JampinError
+from .jammed import JamPolicy
 from .result import JamResult
 from .scene_build import BuiltScene, build_scene
 from .scene_expression import RESERVED

@@ -30,7 +30,10 @@ def test_panda_push_is_safe_away_from_the_base(push):
     module, report, out = push
     assert [i.verdict for i in report.intervals] == [Verdict.POSSIBLE, Verdict.IMPOSSIBLE]
     assert report.first_unsafe == 0.0
-    assert 0.5 < report.intervals[1].start < 1.2  # hand x ≈ 0.30–0.33 m
+    assert report.intervals[1].start == pytest.approx(0.81)  # hand x = 0.3124 m (docstring)
+    # the default E_J is joints 2, 4, 6 at every sample; the IK's noise-level joints stand still
+    assert {jammed for jammed, _ in report.jammed_joints()} == {("panda_joint2", "panda_joint4", "panda_joint6")}
+    assert all({"panda_joint1", "panda_joint3", "panda_joint5", "panda_joint7"} <= set(left) for _, left in report.jammed_joints())
     assert all(r.verify() for r in report.results)  # every verdict carries a proof
     assert (out / "panda_push_trajectory.png").stat().st_size > 10_000
     assert (out / "panda_push_trajectory.csv").read_text().startswith("t,phase,verdict")

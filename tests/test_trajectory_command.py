@@ -38,8 +38,9 @@ def test_prints_intervals_and_writes_files(push_file, tmp_path, capsys):
     assert f"{t[k]:14.6g} {1.0:14.6g}  not-stable" in out
     assert f"first unsafe t = {t[k]:.6g} s (the change lies after t = {t[k - 1]:.6g} s)" in out
     table = (tmp_path / "out" / "block_in_palm_trajectory.csv").read_text().splitlines()
-    assert table[0].startswith("t,phase,verdict,failed_condition,margin,finger_joint/left_palm:z")
+    assert table[0].startswith("t,phase,verdict,failed_condition,margin,jammed,left_out,finger_joint/left_palm:z")
     assert len(table) == len(t) + 1 and table[1].split(",")[2] == "impossible"
+    assert table[1].split(",")[5:7] == ["finger_joint", ""]  # E_J, and no joint left out
     assert (tmp_path / "out" / "block_in_palm_trajectory.png").stat().st_size > 10_000
     assert "wrote" in err
 
