@@ -21,6 +21,7 @@ from jampin import InputError, JamAnalyzer, Tolerances, Verdict, VertexFaceConta
 from jampin.friction import with_friction
 from jampin.scenes.block_in_palm import FINGER_SPEED, block_in_palm
 from jampin.scenes.peg_in_hole import PegGeometry, peg_in_hole, peg_in_hole_contacts, peg_in_hole_model
+from model_checks import check_model, wheeled, with_wheel
 from random_scenes import RandomScene, analyze_stable, random_case, random_scene
 
 BUNDLED = ["block_in_palm", "peg_in_hole", "stacked_boxes", "panda_push", "allegro_ball", "block_in_palm_face"]
@@ -83,22 +84,6 @@ def test_perturbing_standing_rates_below_the_tolerance_never_changes_a_verdict()
 
 
 # -- 2. a joint no contact can load is not jammed -----------------------------------------
-
-
-def with_wheel(model: pin.Model) -> pin.Model:
-    """``model`` with a position-controlled wheel ``wheel_spin`` on the universe that nothing touches."""
-    wheel = model.copy()
-    joint = wheel.addJoint(0, pin.JointModelRZ(), pin.SE3(np.eye(3), np.array([5.0, 5.0, 0.0])), "wheel_spin")
-    wheel.appendBodyToJoint(joint, pin.Inertia.FromCylinder(1.0, 0.1, 0.05), pin.SE3.Identity())
-    wheel.addBodyFrame("wheel", joint, pin.SE3.Identity(), wheel.addJointFrame(joint))
-    return wheel
-
-
-def wheeled(analyzer: JamAnalyzer) -> JamAnalyzer:
-    """The same analysis with the decoupled wheel added and position-controlled."""
-    roles = dict(analyzer.roles or {})
-    roles["wheel_spin"] = "position"
-    return JamAnalyzer(with_wheel(analyzer.model), analyzer.contacts, roles, analyzer.plane, analyzer.tolerances)
 
 
 def test_a_wheel_no_contact_touches_is_free_of_the_jam():
@@ -271,6 +256,18 @@ def test_bundled_scenes_without_friction_at_sliding_contacts_are_impossible_wher
                 assert not result.jamming_matrix.values.any(), (name, s)
                 assert result.verdict is Verdict.IMPOSSIBLE and result.verify(), (name, s)
     assert sum(decided.values()) >= 8, decided
+
+
+def test_model_checks_on_random_scenes():
+    """The hunt's model-layer checks (tests/model_checks.py) on a short run of random scenes."""
+    from collections import Counter
+
+    tally: Counter = Counter()
+    rng = np.random.default_rng(19)
+    for _ in range(150):
+        check_model(random_case(rng), tally)
+    assert tally["model:decided"] >= 30 and tally["model:wheel"] == tally["model:decided"], tally
+    assert tally["model:perturbed"] >= 5 and tally["model:frictionless-impossible"] >= 5, tally
 
 
 # -- the policies -------------------------------------------------------------------------

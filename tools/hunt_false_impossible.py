@@ -1,7 +1,9 @@
 """The long hunt for a false ``impossible``, outside CI (docs/reliability.md, "The long hunt").
 
-Draws random scenes, scenes pushed to the boundary of impossibility, and raw matrices, and
-holds every verdict to independent oracles (the margin LP by scipy's HiGHS and, on small
+Draws random scenes, scenes pushed to the boundary of impossibility, raw matrices, and
+model-layer perturbations of random scenes (``--kind model``: a decoupled wheel, standing
+joints' rates below ``Tolerances.moving``, μ = 0 at sliding contacts, the ``each`` policy;
+tests/model_checks.py), and holds every verdict to independent oracles (the margin LP by scipy's HiGHS and, on small
 cases, vertex enumeration; exact rational checks of every proof) with the same checks as
 tests/test_adversarial.py (tests/fuzz_checks.py). A case whose check fails is recorded in
 full and the hunt goes on; so is any error that is not a jampin error (a crash).
@@ -29,12 +31,15 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from fuzz_checks import check_boundary, check_matrix, check_scene  # noqa: E402
+from model_checks import check_model  # noqa: E402
 from random_scenes import random_case, random_matrix  # noqa: E402
 
 
 def one_case(kind: str, rng: np.random.Generator, tally: Counter, worst: dict[str, float]) -> None:
     if kind == "scenes":
         check_scene(random_case(rng), tally, worst=worst)
+    elif kind == "model":
+        check_model(random_case(rng), tally)
     elif kind == "boundaries":
         check_boundary(random_case(rng), int(rng.integers(1, 13)), tally, worst=worst)
     else:
@@ -79,7 +84,7 @@ def hunt(kind: str, cases: int, seed: int, out: Path, every: int) -> dict:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--kind", choices=("scenes", "boundaries", "matrices"), required=True)
+    parser.add_argument("--kind", choices=("scenes", "boundaries", "matrices", "model"), required=True)
     parser.add_argument("--cases", type=int, default=10000)
     parser.add_argument("--seed", type=int, default=0, help="case i uses numpy seed [seed, i]")
     parser.add_argument("--out", type=Path, required=True, help="JSON summary (rewritten as the hunt goes)")
