@@ -5,7 +5,8 @@ On one random scene (docs/theory.md §4, §6):
 
 * adding a position-controlled wheel that no contact touches changes no verdict;
 * rates of 1e-7 of the plan's fastest on the joints the analysis found standing still change
-  no verdict;
+  neither the verdict nor E_J (where the plan stays first-order stable: the rates do move the
+  slip, so a contact at the edge of its cone may leave it);
 * μ = 0 at every sliding contact gives ``impossible``, verified, wherever first-order stable;
 * the ``each`` policy is ``impossible`` only where the default is, and only if every row of the
   jamming matrix is impossible on its own.
@@ -72,9 +73,13 @@ def check_model(scene: RandomScene, tally: Counter) -> None:
             again = analyzer.analyze(scene.q, plan, tau)
         except JampinError as error:  # e.g. the new rate makes a slip of rounding size
             tally[f"model:perturbed-error:{type(error).__name__}"] += 1
-        else:
-            assert again.verdict is result.verdict, f"rates below Tolerances.moving changed the verdict: {context}"
-            tally["model:perturbed"] += 1
+        else:  # the rates move the slip, hence the intensities: condition 3 may flip at its boundary
+            if again.failure is not None:
+                tally["model:perturbed-not-stable"] += 1
+            else:
+                assert again.verdict is result.verdict, f"rates below Tolerances.moving changed the verdict: {context}"
+                assert again.jammed_joints == result.jammed_joints, context
+                tally["model:perturbed"] += 1
     sliding_free = [replace(c, mu=0.0) if c.mode == "sliding" else c for c in scene.contacts]
     try:
         frictionless = JamAnalyzer(scene.model, sliding_free, scene.roles, analyzer.plane).analyze(
