@@ -4,7 +4,8 @@ Shared by tests/test_sound_defaults.py and tools/hunt_false_impossible.py (``--k
 On one random scene (docs/theory.md §4, §6):
 
 * adding a position-controlled wheel that no contact touches changes no verdict;
-* rates of 1e-7 of the plan's fastest on the joints the analysis found standing still change
+* rates of 1e-2 · ``Tolerances.moving`` (measured at the contacts) on the joints the analysis
+  found standing still change
   neither the verdict nor E_J (where the plan stays first-order stable: the rates do move the
   slip, so a contact at the edge of its cone may leave it);
 * μ = 0 at every sliding contact gives ``impossible``, verified, wherever first-order stable;
@@ -24,6 +25,7 @@ import pinocchio as pin
 
 from jampin import JamAnalyzer, JampinError, Verdict
 from jampin.certificate import row_margins
+from jampin.stacked_analysis import configuration_view
 from random_scenes import RandomScene, analyze_stable
 
 WHEEL = "wheel_spin"
@@ -43,6 +45,20 @@ def wheeled(analyzer: JamAnalyzer) -> JamAnalyzer:
     roles = dict(analyzer.roles or {})
     roles[WHEEL] = "position"
     return JamAnalyzer(with_wheel(analyzer.model), analyzer.contacts, roles, analyzer.plane, analyzer.tolerances)
+
+
+def standing_rates(analyzer: JamAnalyzer, scene: RandomScene, still: list[str], rng: np.random.Generator) -> dict:
+    """Rates (random signs) giving each joint of ``still`` a speed at the contacts of 1e-2 ·
+    ``Tolerances.moving`` of the fastest joint's, by the analysis' own measure, recomputed here."""
+    view = configuration_view(analyzer, scene.q)
+    labels = list(analyzer.position_labels)
+    lever = view.column_norms[0][:, analyzer.partition.group_two].max(axis=0)
+    rates = np.array([scene.v_plan[label] for label in labels])
+    top = np.max(np.abs(rates) * lever)
+    size = 1e-2 * analyzer.tolerances.moving * top
+    # a joint that moves no contact (lever 0, held in the plan) may take any rate: it stays free
+    return {label: float(rng.choice([-1.0, 1.0])) * (size / lever[labels.index(label)] if lever[labels.index(label)] > 0
+                                                      else 1e-3 * np.abs(rates).max()) for label in still}
 
 
 def check_model(scene: RandomScene, tally: Counter) -> None:
@@ -67,8 +83,7 @@ def check_model(scene: RandomScene, tally: Counter) -> None:
     tally["model:wheel"] += 1
     still = [label for label, reason in result.left_out.items() if reason == "still"]
     if still:
-        fastest = max(abs(v) for v in scene.v_plan.values())
-        plan = {**scene.v_plan, **{label: 1e-7 * fastest * float(rng.choice([-1.0, 1.0])) for label in still}}
+        plan = {**scene.v_plan, **standing_rates(analyzer, scene, still, rng)}
         try:
             again = analyzer.analyze(scene.q, plan, tau)
         except JampinError as error:  # e.g. the new rate makes a slip of rounding size

@@ -264,7 +264,7 @@ def test_model_checks_on_random_scenes():
 
     tally: Counter = Counter()
     rng = np.random.default_rng(19)
-    for _ in range(150):
+    for _ in range(250):
         check_model(random_case(rng), tally)
     assert tally["model:decided"] >= 30 and tally["model:wheel"] == tally["model:decided"], tally
     assert tally["model:perturbed"] >= 5 and tally["model:frictionless-impossible"] >= 5, tally
