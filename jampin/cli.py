@@ -23,7 +23,7 @@ import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .interrupt import catch_interrupts, interrupted_while_importing, running_as_command
+from .interrupt import catch_interrupts, interrupted_while_importing, running_as_command, was_interrupted
 
 try:  # the commands' modules (plots, the viewer) may still be importing at Ctrl-C
     from . import __version__
@@ -237,6 +237,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
         return EXIT_IMPOSSIBLE
+    except Exception:
+        if not was_interrupted():
+            raise
+        # The interrupt was lost inside a C callback (numba compiling) and left an object
+        # half-built, whose next use raised (e.g. llvmlite's "no compiled object yet").
+        print("jampin: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     finally:
         if restore is not None and not running_as_command():  # an in-process caller gets its own back
             restore()  # (the command keeps its hook to the end: finalizers run at exit)

@@ -78,6 +78,11 @@ def _on_interrupt(_signum: int, _frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def was_interrupted() -> bool:
+    """True once the command's SIGINT handler ran (until :func:`catch_interrupts`' restore)."""
+    return _interrupted
+
+
 def raise_if_interrupted() -> None:
     """Raise ``KeyboardInterrupt`` if the command was interrupted and the exception was lost."""
     if _interrupted:
