@@ -19,7 +19,7 @@ import pytest
 import jampin
 from jampin import InputError, JamAnalyzer, Tolerances, Verdict, VertexFaceContact
 from jampin.friction import with_friction
-from jampin.scenes.block_in_palm import FINGER_SPEED, block_in_palm
+from jampin.scenes.block_in_palm import FINGER_SPEED, block_in_palm, block_in_palm_contacts, slider_finger_model
 from jampin.scenes.peg_in_hole import PegGeometry, peg_in_hole, peg_in_hole_contacts, peg_in_hole_model
 from model_checks import check_model, wheeled, with_wheel
 from random_scenes import RandomScene, analyze_stable, random_case, random_scene
@@ -308,3 +308,49 @@ def test_policy_names():
         assert scene.analyzer.analyze(point.q, point.v_plan, jammed=policy).verdict is Verdict.IMPOSSIBLE
     with pytest.raises(InputError, match=r"a policy \('moving', 'each'\), got the string 'robust'"):
         scene.analyzer.analyze(point.q, point.v_plan, jammed="robust")
+
+
+# -- where the settings are given: scene files and check_trajectory ------------------------
+
+
+def test_scene_files_take_the_policy_and_the_moving_tolerance(tmp_path):
+    from jampin.scene_file import SceneFileError, bundled_files, load
+
+    text = bundled_files()["peg_in_hole"].read_text()
+    text = text.replace('[analysis]\nplane = "xy"', '[analysis]\nplane = "xy"\ntolerances = { moving = 1e-3 }')
+    text = text.replace("v = { peg_y = -1.0 }", 'v = { peg_y = -1.0 }\njammed = "each"')
+    path = tmp_path / "peg.toml"
+    path.write_text(text)
+    file = load(path)
+    built = file.build(file.values())
+    assert built.analyzer.tolerances.moving == 1e-3
+    point = file.plan(built, file.values())
+    assert point.jammed == "each"
+    result = built.analyzer.analyze(point.q, point.v_plan, point.tau, point.jammed)
+    assert result.verdict is peg_in_hole().analyze(0.1).verdict
+    path.write_text(text.replace('jammed = "each"', 'jammed = "robust"'))
+    with pytest.raises(SceneFileError, match=r"jammed.*array of joint names or a policy \('moving' or 'each'\)"):
+        file = load(path)
+        file.plan(file.build(file.values()), file.values())
+    path.write_text(text.replace("moving = 1e-3", "moving = 1e-9"))
+    with pytest.raises(SceneFileError, match=r"moving.*safe range"):
+        file = load(path)
+        file.build(file.values())
+
+
+def test_check_trajectory_takes_the_moving_tolerance():
+    """The finger pivot of the block in the palm on a slider that creeps at 3 µm/s while the
+    finger turns at ~0.5 rad/s: the slider stands still at the default tolerance (its speed at
+    the contacts is ~6e-6 of the finger's) and is jammed once ``moving`` is set below that."""
+    model = slider_finger_model(1.0, 2.0)
+    analyzer = JamAnalyzer(model, block_in_palm_contacts(0.5, 1.0, 2.0),
+                           {"slider": "position", "finger_joint": "position"}, plane="xy")
+    times = np.linspace(0.0, 0.2, 9)
+    x, pivot = 0.3 + 0.5 * times, -0.1 + 3e-6 * times
+    q = np.stack([pivot, np.arctan2(1.0, x - pivot), x, 0 * x, 1 + 0 * x, 0 * x], axis=1)
+    default = jampin.check_trajectory(analyzer, q, times=times)
+    assert all(j == ("finger_joint",) and left == {"slider": "still"} for j, left in default.jammed_joints())
+    strict = jampin.check_trajectory(analyzer, q, times=times, moving=1e-6)
+    assert all(j == ("slider", "finger_joint") and not left for j, left in strict.jammed_joints())
+    with pytest.raises(InputError, match=r"Tolerances.moving: 0.5 is outside its safe range"):
+        jampin.check_trajectory(analyzer, q, times=times, moving=0.5)
