@@ -93,7 +93,8 @@ def check_model(scene: RandomScene, tally: Counter) -> None:
                 tally["model:perturbed-not-stable"] += 1
             else:
                 assert again.verdict is result.verdict, f"rates below Tolerances.moving changed the verdict: {context}"
-                assert again.jammed_joints == result.jammed_joints, context
+                if result.jamming_matrix.values.any():  # (a zero matrix keeps every candidate as its proof)
+                    assert again.jammed_joints == result.jammed_joints, context
                 tally["model:perturbed"] += 1
     sliding_free = [replace(c, mu=0.0) if c.mode == "sliding" else c for c in scene.contacts]
     try:

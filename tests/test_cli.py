@@ -107,6 +107,7 @@ def test_analyze_json_has_the_full_result_and_the_exit_code():
     np.testing.assert_allclose(result["certificate"], expected.certificate)
     np.testing.assert_allclose(result["intensities"], [1.75, 1.25, 2.2361], atol=5e-5)
     assert result["position_labels"] == ["finger_joint"] and result["margin"] == 0.0
+    assert result["jammed_joints"] == ["finger_joint"] and result["left_out"] == {}
     assert result["witness"] is None and result["failure"] is None
 
 
