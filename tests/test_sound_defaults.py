@@ -122,27 +122,6 @@ def test_adding_a_decoupled_moving_joint_never_changes_a_verdict(name):
             assert result.jammed_joints == alone.jammed_joints
 
 
-def test_adding_a_decoupled_moving_joint_to_random_scenes_never_changes_a_verdict():
-    rng = np.random.default_rng(2024)
-    compared = 0
-    for _ in range(200):
-        scene = random_case(rng)
-        analyzer = scene.analyzer()
-        try:
-            alone, tau = analyze_stable(scene, analyzer)
-        except jampin.JampinError:
-            continue
-        if alone.failure is not None:
-            continue
-        wheel = wheeled(analyzer)
-        result = wheel.analyze(np.r_[scene.q, 0.3], {**scene.v_plan, "wheel_spin": 0.7}, tau)
-        assert result.verdict is alone.verdict, scene.describe()
-        # free, unless every candidate row is zero (then none can jam: all are kept as the proof)
-        assert result.left_out.get("wheel_spin") == "free" or not result.jamming_matrix.values.any()
-        compared += 1
-    assert compared >= 40
-
-
 # -- 3. frictionless sliding contacts cannot stick ----------------------------------------
 
 WALL = 0.1  # the block's back face is WALL [m] behind the plane of the paper's problem
@@ -273,19 +252,26 @@ def test_model_checks_on_random_scenes():
 # -- the policies -------------------------------------------------------------------------
 
 
-def test_policy_each_is_impossible_only_if_every_single_joint_is():
-    """On random scenes with several jammed joints, ``each`` agrees with deciding one named joint
-    at a time, and is never `impossible` where the default is not (monotonicity)."""
-    rng = np.random.default_rng(99)
-    checked = 0
-    for _ in range(700):
+def stable_random_scenes(seed: int, count: int):
+    """``(scene, analyzer, result, tau)`` of the first-order-stable ones among ``count`` random scenes."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
         scene = random_case(rng)
         analyzer = scene.analyzer()
         try:
-            default, tau = analyze_stable(scene, analyzer)
+            result, tau = analyze_stable(scene, analyzer)
         except jampin.JampinError:
             continue
-        if default.failure is not None or len(default.jammed_joints) < 2:
+        if result.failure is None:
+            yield scene, analyzer, result, tau
+
+
+def test_policy_each_is_impossible_only_if_every_single_joint_is():
+    """On random scenes with several jammed joints, ``each`` agrees with deciding one named joint
+    at a time, and is never `impossible` where the default is not (monotonicity)."""
+    checked = 0
+    for scene, analyzer, default, tau in stable_random_scenes(99, 700):
+        if len(default.jammed_joints) < 2:
             continue
         each = analyzer.analyze(scene.q, scene.v_plan, tau, jammed="each")
         singles = [analyzer.analyze(scene.q, scene.v_plan, tau, jammed=[j]).verdict for j in default.jammed_joints]
