@@ -101,6 +101,7 @@ class JamAnalyzer:
         self._zero_efforts.flags.writeable = False
         self._jammed_cache: dict[tuple, np.ndarray] = {}  # names -> E_J, see _named_jammed
         self._retuned: dict[Tolerances, JamAnalyzer] = {}  # see with_tolerances
+        self._policies = {code: np.full(1, code, dtype=np.int8) for code in (MOVING, NAMED, EACH)}  # one analysis
         self.context = BatchContext(
             self.layout, self.contact_names, self.intensity_labels, self.position_labels,
             self.column_labels, tuple(labels), np.asarray(self.partition.group_two), model.nv, tolerances,
@@ -119,7 +120,8 @@ class JamAnalyzer:
         ``keep``: the candidate jammed coordinates (B, n_II); ``policy``: a code of
         :mod:`jampin.jammed` per configuration, shape (B,), or one for all.
         """
-        policy = np.broadcast_to(np.asarray(policy, dtype=np.int8), (len(qs),))
+        if not isinstance(policy, np.ndarray):
+            policy = self._policies[policy] if len(qs) == 1 else np.full(len(qs), policy, dtype=np.int8)
         if self._pipeline is None:
             return reference(self, qs, v_two, tau_one, keep, check_q, noted, policy)
         return self._pipeline.analyze(self, qs, v_two, tau_one, keep, check_q, noted, policy)
@@ -312,8 +314,8 @@ class JamAnalyzer:
         policy, named = self.policy_of(jammed)
         moving = v_two != 0.0
         candidates = moving if named is None else moving & named
-        idle = ~candidates.any(axis=1)
-        if idle.any():
+        if np.count_nonzero(candidates.any(axis=1) if batch else candidates) < (len(candidates) if batch else 1):
+            idle = ~candidates.any(axis=1)
             row = int(np.argmax(idle)) if batch else None
             if named is None:
                 raise note_configuration(InputError("v_plan", "no position-controlled joint moves: nothing can jam"), row)

@@ -10,7 +10,8 @@ tolerances), so it pickles and never reaches back into its analyzer.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
+from types import MappingProxyType
 from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 
@@ -81,6 +82,17 @@ class BatchContext:
     def n_y(self) -> int:
         """Number of free (``c_y``) columns of the jamming matrix."""
         return 0 if self.layout.planar else len(self.layout.sliding)
+
+    def left_out_labels(self, codes: np.ndarray) -> Mapping[str, str]:
+        """The group-II coordinates not in E_J, by label, with their reasons, for codes (n_II,) int8
+        (read-only; remembered per pattern)."""
+        key = b"left" + codes.tobytes()
+        left = self._labels.get(key)
+        if left is None:
+            left = {self.position_labels[j]: REASONS[int(codes[j])] for j in np.flatnonzero(codes)}
+            if len(self._labels) < 256:
+                self._labels[key] = left
+        return MappingProxyType(left)  # (the cache pickles with the context; a proxy would not)
 
     def row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
         """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
@@ -264,12 +276,7 @@ class BatchResult:
 
     def jammed_joints(self, i: int) -> tuple[tuple[str, ...], dict[str, str]]:
         """E_J of configuration ``i`` by label, and the coordinates left out with their reasons."""
-        context = self.context
-        codes = self.left_out[i]
-        left = {} if not codes.any() else {
-            context.position_labels[j]: REASONS[int(codes[j])] for j in np.flatnonzero(codes)
-        }
-        return context.row_labels(self.jammed[i]), left
+        return self.context.row_labels(self.jammed[i]), self.context.left_out_labels(self.left_out[i])
 
     def result(self, i: int) -> JamResult:
         """The :class:`JamResult` of configuration ``i`` (``seconds`` is the batch's share)."""

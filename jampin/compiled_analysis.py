@@ -98,7 +98,7 @@ class CompiledPipeline:
         v_two, tau_one = _writable(v_two, float), _writable(tau_one, float)
         keep = np.array(candidates, dtype=bool)  # the kernel leaves out the still joints in place
         status = np.zeros(count, dtype=np.int8)
-        out = BatchResult(analyzer.context, count, candidates, initial_reasons(candidates, policy[:, None]))
+        out = BatchResult(analyzer.context, count, candidates, initial_reasons(candidates, policy))
         n_two, n_c = len(self.two), int(self.sizes[kernel.N_C])
         noise = np.zeros((count, n_two), dtype=bool)
         normalized = np.empty((count, n_two, n_c))
@@ -115,10 +115,9 @@ class CompiledPipeline:
             jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
         kernel.analyze_points(jacobians, normals, gravity, v_two, tau_one, keep, self.one, self.two,
                               *self.layout_arrays, *results)
-        still = candidates & ~keep
-        if still.any():
+        if np.count_nonzero(keep) != np.count_nonzero(candidates):  # keep ⊆ candidates
             out.jammed[:] = keep
-            out.left_out[still] = STILL
+            out.left_out[candidates & ~keep] = STILL
         if count == 1:  # the usual single analysis: no index arrays
             code = int(status[0])
             if code == kernel.CLEAR:

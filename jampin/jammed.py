@@ -72,11 +72,18 @@ MOVING, NAMED, EACH = 0, 1, 2
 def initial_reasons(candidates: np.ndarray, policy: int) -> np.ndarray:
     """Reason codes before the pipeline: candidates ``JAMMED``, the rest ``UNNAMED`` or ``STILL``.
 
-    ``candidates``: shape (B, n_II) bool; ``policy``: codes broadcasting to it
-    (e.g. (B, 1)). Returns int8 codes of the candidates' shape.
+    ``candidates``: shape (B, n_II) bool; ``policy``: the policy code of each
+    configuration, (B,). Returns int8 codes of the candidates' shape.
     """
-    other = np.where(np.asarray(policy) == NAMED, np.int8(UNNAMED), np.int8(STILL))
-    return np.where(candidates, np.int8(JAMMED), other).astype(np.int8)
+    if np.count_nonzero(candidates) == candidates.size:  # the usual case (count_nonzero: no ufunc)
+        return np.zeros(candidates.shape, dtype=np.int8)
+    if len(policy) == 1:
+        return (~candidates).view(np.int8) * np.int8(UNNAMED if policy[0] == NAMED else STILL)
+    codes = (~candidates).view(np.int8) * np.int8(STILL)
+    named = policy == NAMED
+    if np.count_nonzero(named):
+        codes[named] = (~candidates[named]).view(np.int8) * np.int8(UNNAMED)
+    return codes
 
 
 def still_joints(v_two: np.ndarray, lever: np.ndarray, moving: float) -> np.ndarray:
@@ -115,9 +122,8 @@ def select_rows(
         out; where every candidate is free, ``jammed`` is all candidates and, if any
         of them is only zero up to rounding, all are noise (so ``undetermined``).
     """
-    zero = ~(normalized != 0.0).any(axis=2)
-    free = candidates & (noise | zero)
-    if not free.any():  # the usual case
+    free = candidates & (noise | ~normalized.any(axis=2))  # rounding-level or exactly zero rows
+    if not np.count_nonzero(free):  # the usual case
         return candidates, noise, free
     real = candidates & ~free
     loaded = real.any(axis=1, keepdims=True)
@@ -139,14 +145,16 @@ def decide_jam(
 
     ``policy``: the policy code of each configuration, (B,) int. Returns ``(decision, jammed, reasons)``: the decision (certificates over the
     group-II rows), E_J (B, n_II) bool, and the codes of the rows this step left
-    out (``FREE`` or ``ALONE``; ``JAMMED`` elsewhere), (B, n_II) int8.
+    out (``FREE`` or ``ALONE``; ``JAMMED`` elsewhere), (B, n_II) int8, or None
+    if it left none out.
     """
     jammed, unsure, free = select_rows(normalized, candidates, noise)
-    reasons = np.where(free, np.int8(FREE), np.int8(JAMMED)).astype(np.int8)
     decision = decide_batch(normalized, jammed, n_y, tolerances, programs, unsure)
     each = policy == EACH
-    if not each.any():
+    reasons = None if jammed is candidates else free.astype(np.int8) * np.int8(FREE)
+    if not np.count_nonzero(each):
         return decision, jammed, reasons
+    reasons = np.zeros(jammed.shape, dtype=np.int8) if reasons is None else reasons
     return _decide_each(normalized, jammed, each & ~unsure.any(axis=1), n_y, tolerances, programs, decision, reasons)
 
 

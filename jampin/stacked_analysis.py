@@ -62,7 +62,7 @@ def analyze_stack(
         policy: the E_J policy code of each configuration, (B,) (default: moving).
     """
     policy = np.zeros(len(qs), dtype=np.int8) if policy is None else policy
-    out = BatchResult(analyzer.context, len(qs), keep, initial_reasons(keep, policy[:, None]))
+    out = BatchResult(analyzer.context, len(qs), keep, initial_reasons(keep, policy))
     stack, errors = placed_stack(analyzer, qs, check_q, out)
     stack.add(v_two=v_two, tau_one=tau_one, jammed=keep, policy=policy)
     if errors:
@@ -347,7 +347,7 @@ def decide_stack(
     decision, jammed, reasons = decide_jam(
         normalized, candidates, noise, out.n_y, analyzer.tolerances, analyzer.margin_programs, policy,
     )
-    if jammed is not candidates:
+    if reasons is not None:
         out.jammed[rows] = jammed
         out.left_out[rows] = np.where(reasons != 0, reasons, out.left_out[rows])
     out.decided(rows, decision, row_scale)
