@@ -10,8 +10,7 @@ tolerances), so it pickles and never reaches back into its analyzer.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from types import MappingProxyType
+from collections.abc import Iterator
 from dataclasses import dataclass, field, replace
 from functools import cached_property, partial
 
@@ -83,16 +82,16 @@ class BatchContext:
         """Number of free (``c_y``) columns of the jamming matrix."""
         return 0 if self.layout.planar else len(self.layout.sliding)
 
-    def left_out_labels(self, codes: np.ndarray) -> Mapping[str, str]:
+    def left_out_labels(self, codes: np.ndarray) -> dict[str, str]:
         """The group-II coordinates not in E_J, by label, with their reasons, for codes (n_II,) int8
-        (read-only; remembered per pattern)."""
+        (remembered per pattern)."""
         key = b"left" + codes.tobytes()
         left = self._labels.get(key)
         if left is None:
             left = {self.position_labels[j]: REASONS[int(codes[j])] for j in np.flatnonzero(codes)}
             if len(self._labels) < 256:
                 self._labels[key] = left
-        return MappingProxyType(left)  # (the cache pickles with the context; a proxy would not)
+        return dict(left)  # each result its own (results pickle; a read-only proxy would not)
 
     def row_labels(self, jammed: np.ndarray) -> tuple[str, ...]:
         """Labels of the jammed group-II coordinates, for E_J as a (n_II,) bool mask."""
