@@ -3,7 +3,7 @@
 The public entry point is :class:`JamAnalyzer`; see ``README.md``.
 """
 
-from .interrupt import interrupted_while_importing
+from . import interrupt as _interrupt
 
 try:  # importing Pinocchio, coal and numba takes seconds: Ctrl-C may come meanwhile
     from .analyzer import JamAnalyzer
@@ -44,7 +44,7 @@ try:  # importing Pinocchio, coal and numba takes seconds: Ctrl-C may come meanw
     from .trajectory import Interval, Phase, TrajectoryReport, check_trajectory
     from .verdict import Verdict
 except KeyboardInterrupt:
-    interrupted_while_importing()  # the command exits 130 with one line; a library user gets the exception
+    _interrupt.interrupted_while_importing()  # the command exits 130 with one line; a library user gets the exception
     raise
 
 __version__ = "0.1.0"

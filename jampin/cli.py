@@ -36,7 +36,7 @@ try:  # the commands' modules (plots, the viewer) may still be importing at Ctrl
     )
     from .cli_exit import (
         EXIT_CODES,
-        EXIT_IMPOSSIBLE,
+        EXIT_BROKEN_PIPE,
         EXIT_INTERRUPTED,
         EXIT_USAGE,
         UsageError,
@@ -233,10 +233,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         ending = "\n" if sys.stderr.isatty() else ""  # after a progress bar's line
         print(f"{ending}jampin: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except BrokenPipeError:
+    except BrokenPipeError:  # never "impossible" (0): the reader saw only part of the answer
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return EXIT_IMPOSSIBLE
+        return EXIT_BROKEN_PIPE
     except Exception:
         if not was_interrupted():
             raise

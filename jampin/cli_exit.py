@@ -12,6 +12,7 @@ EXIT_USAGE = 2
 EXIT_POSSIBLE = 3
 EXIT_UNDETERMINED = 4
 EXIT_NOT_STABLE = 5
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, as a shell reports a command killed by a closed pipe
 EXIT_CODES = {
     EXIT_IMPOSSIBLE: "jamming is impossible at every analysed configuration (or: command done)",
     1: "internal error (a bug: please report it with the traceback)",
@@ -20,6 +21,7 @@ EXIT_CODES = {
     EXIT_UNDETERMINED: "undetermined at some configuration (no proof either way), none possible",
     EXIT_NOT_STABLE: "not first-order stable at some configuration, none possible or undetermined",
     EXIT_INTERRUPTED: "interrupted (Ctrl-C): no partial file is left; the manifest says so",
+    EXIT_BROKEN_PIPE: "standard output was closed early (broken pipe): the printed verdicts are incomplete",
 }
 VERDICT_EXIT = {
     Verdict.IMPOSSIBLE: EXIT_IMPOSSIBLE,

@@ -258,3 +258,16 @@ def test_ctrl_c_while_numba_compiles_exits_130_with_one_line(tmp_path, delay):
     out, err = run.communicate(timeout=300)
     assert (run.returncode, err, out) == (130, "jampin: interrupted\n", ""), err[-3000:]
     assert not list((tmp_path / "out").glob("*.csv"))  # no table from an interrupted run
+
+
+def test_a_reader_that_closes_early_gets_exit_141_never_impossible():
+    """``jampin sweep ... --json | head``: the JSON of 20,000 samples is far larger than the
+    pipe's buffer, so the writer meets the closed pipe whatever the timing; exit 141 (128 +
+    SIGPIPE), not 0, which would say "impossible everywhere" about verdicts nobody read."""
+    run = start("sweep", "block_in_palm", "--param", "x=0.05:0.7:20000", "--json")
+    assert run.stdout.read(100)  # the answer has started
+    run.stdout.close()
+    run.wait(timeout=300)
+    err = run.stderr.read()
+    assert run.returncode == 141, err[-2000:]
+    assert "Traceback" not in err
