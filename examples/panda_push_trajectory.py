@@ -45,10 +45,13 @@ RATE = 100.0  # [Hz] of the differential-IK loop
 GRIP = 10.0  # [N], right finger
 
 
-def straight_line_ik(model: pin.Model, q0: np.ndarray, relative: pin.SE3) -> tuple[np.ndarray, np.ndarray]:
+def straight_line_ik(
+    model: pin.Model, q0: np.ndarray, relative: pin.SE3, heading: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
     """Samples of the push: times (T,) and configurations (T, nq) from differential IK.
 
-    Each step solves ``J_arm q̇ = V + K log(hand⁻¹ target)`` in the hand's local
+    The hand moves at SPEED along the world direction ``heading`` [rad] from +x, in the
+    table's plane. Each step solves ``J_arm q̇ = V + K log(hand⁻¹ target)`` in the hand's local
     frame by damped least squares, integrates ``q̇ / RATE`` on the manifold and
     places the box in the grasp.
     """
@@ -61,7 +64,8 @@ def straight_line_ik(model: pin.Model, q0: np.ndarray, relative: pin.SE3) -> tup
     q, samples = q0.copy(), []
     for t in times:
         samples.append(q.copy())
-        target = pin.SE3(start.rotation, start.translation + np.array([SPEED * (t + 1.0 / RATE), 0.0, 0.0]))
+        along = SPEED * (t + 1.0 / RATE) * np.array([np.cos(heading), np.sin(heading), 0.0])
+        target = pin.SE3(start.rotation, start.translation + along)
         pin.framesForwardKinematics(model, data, q)
         error = pin.log6(data.oMf[hand].actInv(target)).vector  # local twist to the next target
         jacobian = pin.computeFrameJacobian(model, data, q, hand, pin.LOCAL)[:, arm]

@@ -10,6 +10,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import jampin
 from jampin import Verdict
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -37,6 +38,20 @@ def test_panda_push_is_safe_away_from_the_base(push):
     assert all(r.verify() for r in report.results)  # every verdict carries a proof
     assert (out / "panda_push_trajectory.png").stat().st_size > 10_000
     assert (out / "panda_push_trajectory.csv").read_text().startswith("t,phase,verdict")
+
+
+def test_panda_push_verdicts_do_not_flip_with_a_microradian_turn_of_the_push(push):
+    """Turning the push by 1e-6 rad gives joints 1, 3, 5, 7 rates of ~1e-6 of the others': they
+    stand still (Tolerances.moving), so every sample keeps its verdict (with the old 1e-12 rule
+    their signs entered X and the verdict flipped)."""
+    module, report, _ = push
+    scene = module["panda_push"](start=module["START"], grip=module["GRIP"])
+    model = scene.analyzer.model
+    grasp = module["Grasp"]()
+    relative = pin.SE3(pin.rpy.rpyToMatrix(*grasp.rpy), np.array(grasp.offset))
+    times, q = module["straight_line_ik"](model, scene.plan(0.0).q, relative, heading=1e-6)
+    turned = jampin.check_trajectory(scene.analyzer, q, times=times, tau={module["RIGHT_FINGER"]: -module["GRIP"]})
+    assert [r.verdict for r in turned.results] == [r.verdict for r in report.results]
 
 
 def test_panda_push_path_is_the_planned_line(push):

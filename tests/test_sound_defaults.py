@@ -340,3 +340,21 @@ def test_check_trajectory_takes_the_moving_tolerance():
     assert all(j == ("slider", "finger_joint") and not left for j, left in strict.jammed_joints())
     with pytest.raises(InputError, match=r"Tolerances.moving: 0.5 is outside its safe range"):
         jampin.check_trajectory(analyzer, q, times=times, moving=0.5)
+
+
+def test_a_frictionless_face_has_no_conversion_columns():
+    """The 3D block in the palm with face contacts (palm face, finger edge) at μ = 0: every face
+    vertex's y and z columns are zero, so M = 0 (computed also where condition 3 fails, since M
+    does not depend on the efforts) and the verdict is `impossible` wherever stable."""
+    scene = jampin.scenes.block_in_palm_face(mu=0.0)
+    computed = 0
+    for x in np.linspace(*scene.default_range, 6):
+        result = scene.analyze(float(x))
+        if result.jamming_matrix is None:
+            continue
+        computed += 1
+        assert not result.jamming_matrix.values.any() and len(result.jamming_matrix.columns) > 0, x
+        if result.failure is None:
+            assert result.verdict is Verdict.IMPOSSIBLE and result.verify(), x
+    assert computed > 0
+    assert jampin.scenes.block_in_palm_face(mu=0.5).analyze(0.3).jamming_matrix.values.any()
