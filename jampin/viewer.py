@@ -1,6 +1,6 @@
 """The interactive view in the browser: ``jampin view SCENE`` and ``jampin.view(...)``.
 
-Built on `viser <https://viser.studio>`_ through Pinocchio's own
+Built on viser through Pinocchio's own
 ``pinocchio.visualize.ViserVisualizer``, which draws the model's visual and
 collision geometry (meshes included) and moves it with ``display(q)``; jampin
 adds the contacts and the controls. The page is served on 127.0.0.1 only.
