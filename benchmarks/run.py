@@ -39,7 +39,8 @@ sys.path.insert(0, str(HERE))
 
 import jampin  # noqa: E402
 from jampin import Verdict  # noqa: E402
-from jampin.certificate import METHODS, MarginPrograms, _decide_by_lp  # noqa: E402
+from jampin.certificate import METHODS, MarginPrograms  # noqa: E402
+from jampin.margin_lp import decide_by_lp  # noqa: E402
 from jampin.scenes import block_in_palm  # noqa: E402
 
 import scenes as registry  # noqa: E402
@@ -269,10 +270,10 @@ def section_lp(quick: bool) -> None:
     agree = {"fresh_vs_analysis": 0, "reuse_vs_analysis": 0, "highs_vs_clarabel": 0}
     for normalized, n_y, verdict in problems:
         t = time.perf_counter()
-        fresh = _decide_by_lp(normalized, n_y, tolerances)
+        fresh = decide_by_lp(normalized, n_y, tolerances)
         times["clarabel_fresh"].append(time.perf_counter() - t)
         t = time.perf_counter()
-        reused = _decide_by_lp(normalized, n_y, tolerances, programs)
+        reused = decide_by_lp(normalized, n_y, tolerances, programs)
         times["clarabel_reuse"].append(time.perf_counter() - t)
         t = time.perf_counter()
         margin = highs_margin(normalized, n_y)
@@ -324,7 +325,7 @@ def section_decide(quick: bool) -> None:
     methods = {METHODS[int(batch_of_one().method[0])] for _ in stacks}
     fast = timed(batch_of_one, number, repeats)
     cycle2 = iter(range(10**12))
-    lp = timed(lambda: _decide_by_lp(systems[next(cycle2) % len(systems)].normalized,
+    lp = timed(lambda: decide_by_lp(systems[next(cycle2) % len(systems)].normalized,
                                      systems[0].n_y, tolerances, programs), number, repeats)
     line(f"decide_batch (batch of one; methods {sorted(methods)}) median", fast["median_us"], unit="µs")
     line("the margin LP with setup reuse and its proof check (before) median", lp["median_us"], unit="µs")

@@ -16,7 +16,7 @@ from functools import cached_property, partial
 
 import numpy as np
 
-from .certificate import METHODS, VERDICT_CODES, BatchDecision
+from .certificate import METHODS, STABILITY, BatchDecision
 from .exact import ExactProof, check_certificate, check_witness
 from .jammed import REASONS
 from .jamming_matrix import JammingMatrix
@@ -25,10 +25,7 @@ from .result import Conditioning, DeferredResult, JamResult
 from .failures import cone_failure
 from .stability import StabilityFailure
 from .tolerances import Tolerances
-from .verdict import Verdict
-
-NOT_STABLE = VERDICT_CODES.index(Verdict.NOT_STABLE)
-STABILITY = METHODS.index("stability")
+from .verdict import IMPOSSIBLE, NOT_STABLE, POSSIBLE, UNDETERMINED, VERDICT_CODES, Verdict
 
 
 @dataclass(frozen=True)
@@ -181,7 +178,7 @@ class BatchResult:
         self.proof_value[index] = decision.proof_value
         self.method[index] = decision.method
         self.witness[index] = decision.witness
-        impossible = decision.verdict == 0
+        impossible = decision.verdict == IMPOSSIBLE
         if impossible.all():  # the rows are those of `index`, in order
             weights = decision.certificate / row_scale
             self.certificate[index] = weights / weights.sum(axis=1, keepdims=True)
@@ -195,7 +192,8 @@ class BatchResult:
                 if status is not None:
                     self.solver_status[int(rows[j])] = status
         if self.context.tolerances.require_exact:
-            self._require_exact(np.arange(len(self))[index][decision.verdict <= 1])
+            decided = decision.verdict <= POSSIBLE  # impossible or possible: a proof to check
+            self._require_exact(np.arange(len(self))[index][decided])
 
     def _decided_one(self, decision: BatchDecision, row_scale: np.ndarray) -> None:
         """:meth:`decided` of a batch of one configuration."""
@@ -203,12 +201,12 @@ class BatchResult:
         self.verdict[0], self.method[0] = verdict, decision.method[0]
         self.margin[0], self.proof_value[0] = decision.margin[0], decision.proof_value[0]
         self.witness[0] = decision.witness[0]
-        if verdict == 0:
+        if verdict == IMPOSSIBLE:
             weights = decision.certificate[0] / row_scale
             self.certificate[0] = weights / weights.sum()
         if decision.solver_status[0] is not None:
             self.solver_status[0] = decision.solver_status[0]
-        if self.context.tolerances.require_exact and verdict <= 1:
+        if self.context.tolerances.require_exact and verdict in (IMPOSSIBLE, POSSIBLE):
             self._require_exact(np.zeros(1, dtype=int))
 
     def insert(self, rows: np.ndarray, other: BatchResult) -> None:
@@ -233,13 +231,13 @@ class BatchResult:
         """
         for i in positions.tolist():
             matrix = self.jamming_matrix(i)
-            if self.verdict[i] == 1:
+            if self.verdict[i] == POSSIBLE:
                 proof = check_witness(matrix.values, matrix.n_y, self.witness[i])
             else:
                 proof = check_certificate(matrix.values, matrix.n_y, self.certificate[i][self.jammed[i]])
             self.exact[i] = proof
             if not proof.holds:
-                self.verdict[i] = VERDICT_CODES.index(Verdict.UNDETERMINED)
+                self.verdict[i] = UNDETERMINED
                 self.margin[i] = np.nan
                 self.solver_status[i] = f"exact check failed: {proof.detail}"
 

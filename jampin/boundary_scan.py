@@ -22,7 +22,8 @@ import numpy as np
 from .boundary_results import Probe, State, sign_differs
 from .signal_spill import SignalSpill, median_magnitude
 from .sweep import Sweep
-from .sweep_parts import VERDICTS, Layout, SweepBlock, sweep_blocks_of
+from .sweep_parts import Layout, SweepBlock, sweep_blocks_of
+from .verdict import VERDICT_CODES
 
 BLOCK = 16384
 """Samples read at once from a sweep's arrays."""
@@ -115,7 +116,7 @@ class SampleScan:
                 self._keep(here, signals, dip.centre - 1 - start, dip.centre + 1 - start)
 
     def _state(self, code: int, condition: int) -> State:
-        return self._states.setdefault((code, condition), State(VERDICTS[code], condition))
+        return self._states.setdefault((code, condition), State(VERDICT_CODES[code], condition))
 
     def _keep(self, here: SweepBlock, signals: np.ndarray, lo: int, hi: int) -> None:
         """Keep the probes of the samples ``lo .. hi`` of ``here`` (local indices)."""

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .margin_lp import Decision, MarginPrograms, _decide_by_lp, margin_problem, witness_margin
+from .margin_lp import Decision, MarginPrograms, decide_by_lp, margin_problem, witness_margin
 from .motzkin import (
     VERTEX_LIMIT,
     certificate_residual,
@@ -36,7 +36,7 @@ from .motzkin import (
 )
 from .presolve import residual_floor
 from .tolerances import Tolerances
-from .verdict import Verdict
+from .verdict import IMPOSSIBLE, POSSIBLE, UNDETERMINED, VERDICT_CODES, Verdict
 
 
 def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
@@ -54,7 +54,6 @@ __all__ = [
     "BatchDecision",
     "Decision",
     "MarginPrograms",
-    "_decide_by_lp",
     "certificate_residual",
     "certificate_support",
     "decide",
@@ -67,8 +66,11 @@ __all__ = [
     "witness_margin",
 ]
 
-VERDICT_CODES = tuple(Verdict)  # verdict code i is VERDICT_CODES[i]
+#: How a verdict was reached, as integer codes (``JamResult.method`` names them):
+#: code ``i`` is ``METHODS[i]``.
 METHODS = ("rows", "lp", "stability", "vertices")
+#: The code of each method (in the order of :data:`METHODS`).
+ROWS, LP, STABILITY, VERTICES = range(4)
 
 
 @dataclass(frozen=True)
@@ -76,13 +78,14 @@ class BatchDecision:
     """Decisions of a stack of B jamming systems, as arrays.
 
     Attributes:
-        verdict: index into ``tuple(Verdict)`` (impossible, possible, undetermined), (B,).
+        verdict: verdict codes (:mod:`jampin.verdict`: ``IMPOSSIBLE``, ``POSSIBLE``,
+            ``UNDETERMINED``), (B,).
         margin: the jam margin t* (0 when impossible, NaN when undetermined), (B,).
         witness: ``c = [c_y; c_z]`` where possible, else NaN, (B, n_c).
         certificate: ``λ`` over the rows of the normalized matrix where impossible
             (0 on rows outside the system), else NaN, (B, r).
         proof_value: verified witness margin or certificate residual δ, (B,).
-        method: index into ``METHODS``, (B,).
+        method: method codes (``ROWS``, ``LP``, ``VERTICES``; index into ``METHODS``), (B,).
         solver_status: Clarabel's status where the LP ran, else None, length B.
     """
 
@@ -153,16 +156,16 @@ def decide_batch(
         broken = ~finite.all(axis=1)
         decision = decide_batch(np.where(finite[..., None], normalized, 0.0), rows & finite, n_y, tolerances,
                                 programs, noise)
-        decision.verdict[broken], decision.margin[broken] = VERDICT_CODES.index(Verdict.UNDETERMINED), np.nan
+        decision.verdict[broken], decision.margin[broken] = UNDETERMINED, np.nan
         decision.witness[broken], decision.certificate[broken] = np.nan, np.nan
         for i in np.flatnonzero(broken):
             decision.solver_status[i] = "not decided: X E_J M has NaN or infinite entries"
         return decision
     if noise is not None and noise.any():
         decision = decide_batch(normalized, rows & ~noise, n_y, tolerances, programs)
-        unsure = noise.any(axis=1) & (decision.verdict != 0)
+        unsure = noise.any(axis=1) & (decision.verdict != IMPOSSIBLE)
         for i in np.flatnonzero(unsure):
-            decision.verdict[i] = VERDICT_CODES.index(Verdict.UNDETERMINED)
+            decision.verdict[i] = UNDETERMINED
             decision.margin[i] = np.nan
             decision.witness[i] = np.nan
             decision.solver_status[i] = "not decided: rows of X E_J M at rounding level"
@@ -179,15 +182,15 @@ def decide_batch(
     floats = np.full((count, 2 + width + rows.shape[1]), np.nan)
     margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
     proof = best_margin
-    method = np.zeros(count, dtype=int)
+    method = np.full(count, ROWS)
     if impossible.all():  # every system has a certificate row: no LP, no single-row witness
-        verdict = np.zeros(count, dtype=int)
+        verdict = np.full(count, IMPOSSIBLE)
         margin[:] = 0.0
         certificate[:] = 0.0
         certificate[index, best] = 1.0
         return BatchDecision(verdict, margin, witness, certificate, proof, method, [None] * count)
     single = ~impossible & ((rows.shape[1] == 1) if all_rows else (rows.sum(axis=1) == 1))
-    verdict = np.where(impossible, 0, 2)
+    verdict = np.where(impossible, IMPOSSIBLE, UNDETERMINED)
     if impossible.any():
         margin[impossible] = 0.0
         certificate[impossible] = 0.0
@@ -196,22 +199,22 @@ def decide_batch(
         row = normalized[index, best]
         trial, value = row_witness(row, n_y)
         possible = single & (value >= tolerances.witness_margin)
-        verdict[possible], margin[possible], proof[possible] = 1, value[possible], value[possible]
+        verdict[possible], margin[possible], proof[possible] = POSSIBLE, value[possible], value[possible]
         witness[possible] = trial[possible]
     status: list = [None] * count
     out = BatchDecision(verdict, margin, witness, certificate, proof, method, status)
     needs_lp = ~impossible & ~single & rows.any(axis=1)
     if needs_lp.any() and not enumerated:
         _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, out)
-        needs_lp &= verdict == 2
+        needs_lp &= verdict == UNDETERMINED
     if needs_lp.any():
         _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, out)
-        needs_lp &= verdict == 2
+        needs_lp &= verdict == UNDETERMINED
     if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
-            decision = _decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
+            decision = decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
             verdict[i] = VERDICT_CODES.index(decision.verdict)
-            margin[i], proof[i], method[i] = decision.margin, decision.proof_value, 1
+            margin[i], proof[i], method[i] = decision.margin, decision.proof_value, LP
             status[i] = decision.solver_status
             if decision.witness is not None:
                 witness[i] = decision.witness
@@ -260,14 +263,14 @@ def _decide_one(
         value = float(margins[best])
         if not value <= tolerances.certificate_residual:
             return False
-        method = 0
+        method = ROWS
         weights = np.zeros(height)
         weights[best] = 1.0
     elif kind == 1:
         value = certificate_residual(system, n_y, weights)
         if not value <= tolerances.certificate_residual:  # the numpy re-check decides
             return True
-        method = 3  # METHODS.index("vertices")
+        method = VERTICES
     else:
         return kind == 2
     floats = np.full((1, 2 + width + normalized.shape[1]), np.nan)
@@ -278,7 +281,7 @@ def _decide_one(
         floats[0, 2 + width :] = 0.0
         floats[0, 2 + width :][rows[0]] = weights
     return BatchDecision(
-        np.zeros(1, dtype=int), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
+        np.array([IMPOSSIBLE]), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
         np.array([method]), [None],
     )
 
@@ -313,14 +316,14 @@ def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: 
         margin[:] = 0.0
         certificate[:] = 0.0
         certificate[0, best] = 1.0
-        verdict = np.zeros(1, dtype=int)
+        verdict = np.array([IMPOSSIBLE])
     else:
         trial, value = row_witness(row, n_y)
-        verdict = np.full(1, 2)
+        verdict = np.array([UNDETERMINED])
         if value[0] >= tolerances.witness_margin:
-            verdict[0], margin[0], proof[0] = 1, value[0], value[0]
+            verdict[0], margin[0], proof[0] = POSSIBLE, value[0], value[0]
             witness[0] = trial[0]
-    return BatchDecision(verdict, margin, witness, certificate, proof, np.zeros(1, dtype=int), [None])
+    return BatchDecision(verdict, margin, witness, certificate, proof, np.array([ROWS]), [None])
 
 
 def _decide_by_blocks(
@@ -345,7 +348,7 @@ def _decide_by_blocks(
         for block_rows, columns, free in blocks:
             stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])
             index = 0
-            while index >= 0 and out.verdict[i] != 0:
+            while index >= 0 and out.verdict[i] != IMPOSSIBLE:
                 index, found = kernel.first_vertex_certificate(stack, free, tolerances.certificate_residual, index)
                 if index < 0:
                     break
@@ -353,7 +356,7 @@ def _decide_by_blocks(
                 weights[np.flatnonzero(rows[i])[block_rows[index]]] = found
                 _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
                 index += 1
-            if out.verdict[i] == 0:
+            if out.verdict[i] == IMPOSSIBLE:
                 break
 
 
@@ -396,6 +399,6 @@ def _record_vertex(
     of ``out`` if numpy's re-check on the system's rows passes."""
     residual = certificate_residual(system, n_y, weights[rows])
     if residual <= tolerances.certificate_residual:  # the numpy re-check decides
-        out.verdict[i], out.margin[i], out.proof_value[i] = 0, 0.0, residual
-        out.method[i] = METHODS.index("vertices")
+        out.verdict[i], out.margin[i], out.proof_value[i] = IMPOSSIBLE, 0.0, residual
+        out.method[i] = VERTICES
         out.certificate[i] = weights

@@ -29,16 +29,13 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from fractions import Fraction
-from typing import TYPE_CHECKING
+from typing import Protocol, TypeVar
 
 import numpy as np
 
-from .certificate import certificate_support
+from .motzkin import certificate_support
 from .rational import solve_exact
 from .verdict import Verdict
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .result import JamResult
 
 # (support, active) relative thresholds tried in turn when reconstructing a certificate.
 RECONSTRUCTION_THRESHOLDS: tuple[tuple[float, float], ...] = (
@@ -255,8 +252,40 @@ def check_certificate(values: np.ndarray, n_y: int, certificate: np.ndarray) -> 
     )
 
 
-def verify_exact(result: JamResult) -> ExactProof:
-    """Exactly check the proof a :class:`~jampin.JamResult` carries.
+class ProvedMatrix(Protocol):
+    """What an exact check reads of a jamming matrix (:class:`jampin.JammingMatrix` is one):
+    ``values``, ``X E_J M`` as computed, shape (n_J, n_y + n_z), and ``n_y``, the number
+    of free (``c_y``) columns, which come first."""
+
+    @property
+    def values(self) -> np.ndarray: ...
+
+    @property
+    def n_y(self) -> int: ...
+
+
+class ProvedResult(Protocol):
+    """What an exact check reads of a result (:class:`jampin.JamResult` is one): the
+    verdict, the jamming matrix it rests on, and its witness or certificate."""
+
+    @property
+    def verdict(self) -> Verdict: ...
+
+    @property
+    def jamming_matrix(self) -> ProvedMatrix | None: ...
+
+    @property
+    def witness(self) -> np.ndarray | None: ...
+
+    @property
+    def certificate(self) -> np.ndarray | None: ...
+
+
+Result = TypeVar("Result", bound=ProvedResult)
+
+
+def verify_exact(result: ProvedResult) -> ExactProof:
+    """Exactly check the proof a result (a :class:`~jampin.JamResult`) carries.
 
     ``possible`` checks the witness, ``impossible`` the certificate; other
     verdicts carry no proof (``kind="none"``, ``holds=False``).
@@ -274,8 +303,11 @@ def verify_exact(result: JamResult) -> ExactProof:
     return replace(proof, seconds=time.perf_counter() - start)
 
 
-def require_exact(result: JamResult) -> JamResult:
+def require_exact(result: Result) -> Result:
     """``result`` with its exact check attached; a proof that fails makes it ``undetermined``.
+
+    ``result`` is a :class:`~jampin.JamResult` (a dataclass with the fields of
+    :class:`ProvedResult` and ``margin`` and ``exact``).
 
     Verdicts without a proof (``not-stable``, ``undetermined``) are returned
     unchanged. A failed proof keeps the matrix but drops the witness or

@@ -22,10 +22,6 @@ MASK32 = (1 << 32) - 1
 MASK64 = (1 << 64) - 1
 
 
-def _pow5bits(e: int) -> int:
-    return ((e * 1217359) >> 19) + 1
-
-
 def _tables() -> tuple[np.ndarray, np.ndarray]:
     """5^-q as ceil(2^(bits(5^q) - 1 + 125) / 5^q), q < 342, and 5^i to 125 bits, i < 326: (n, 2) uint64."""
     inverse = np.zeros((342, 2), dtype=np.uint64)

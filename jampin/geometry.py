@@ -329,7 +329,6 @@ def private_object(source: pin.GeometryObject, pair: str, meshes: str) -> pin.Ge
     return copy
 
 
-POLYTOPE_SHAPES = (coal.Box, coal.Halfspace, coal.ConvexBase)
 CURVED_SHAPES = (coal.Sphere, coal.Cylinder, coal.Capsule, coal.Cone, coal.Ellipsoid)
 
 

@@ -32,8 +32,9 @@ from enum import Enum
 
 import numpy as np
 
-from .certificate import BatchDecision, decide_batch
+from .certificate import ROWS, BatchDecision, decide_batch
 from .tolerances import Tolerances
+from .verdict import IMPOSSIBLE, POSSIBLE, UNDETERMINED
 
 # Why a position-controlled coordinate is or is not in E_J (``BatchResult.left_out``).
 JAMMED = 0  # in E_J
@@ -191,9 +192,9 @@ def _decide_each(
     for b in np.flatnonzero(several).tolist():
         mine = np.flatnonzero(owners == b)
         codes = singles.verdict[mine]
-        if (codes == 1).any():
-            best = mine[np.argmax(np.where(codes == 1, singles.margin[mine], -np.inf))]
-            verdict[b], margin[b], proof[b] = 1, singles.margin[best], singles.proof_value[best]
+        if (codes == POSSIBLE).any():
+            best = mine[np.argmax(np.where(codes == POSSIBLE, singles.margin[mine], -np.inf))]
+            verdict[b], margin[b], proof[b] = POSSIBLE, singles.margin[best], singles.proof_value[best]
             witness[b], certificate[b], method[b] = singles.witness[best], np.nan, singles.method[best]
             status[b] = singles.solver_status[best]
             others = jammed[b].copy()
@@ -201,15 +202,15 @@ def _decide_each(
             reasons[b, others] = ALONE
             jammed[b] = False
             jammed[b, rows[best]] = True
-        elif (codes == 0).all():
-            verdict[b], margin[b], method[b], status[b] = 0, 0.0, 0, None
+        elif (codes == IMPOSSIBLE).all():
+            verdict[b], margin[b], method[b], status[b] = IMPOSSIBLE, 0.0, ROWS, None
             proof[b] = singles.proof_value[mine].max()
             witness[b] = np.nan
             certificate[b] = 0.0
             certificate[b, rows[mine]] = 1.0 / len(mine)
         else:
-            undecided = mine[np.flatnonzero(codes == 2)[0]]
-            verdict[b], margin[b], proof[b], method[b] = 2, np.nan, np.nan, singles.method[undecided]
+            undecided = mine[np.flatnonzero(codes == UNDETERMINED)[0]]
+            verdict[b], margin[b], proof[b], method[b] = UNDETERMINED, np.nan, np.nan, singles.method[undecided]
             witness[b], certificate[b] = np.nan, np.nan
             status[b] = singles.solver_status[undecided] or "not decided: a single joint's system"
     decision = BatchDecision(verdict, margin, witness, certificate, proof, method, status)

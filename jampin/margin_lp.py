@@ -110,10 +110,20 @@ class MarginPrograms(SolverCache):
     """The analyzer's Clarabel setups of the margin LP, one per structure (a :class:`SolverCache`)."""
 
 
-def _decide_by_lp(
+def decide_by_lp(
     normalized: np.ndarray, n_y: int, tolerances: Tolerances, programs: SolverCache | None = None
 ) -> Decision:
-    """The margin LP (presolved, Clarabel), its witness or certificate re-checked on ``normalized`` by numpy."""
+    """Decide the jamming inequalities by the margin LP (presolved, Clarabel), with proof.
+
+    The LP's witness or certificate is re-checked on ``normalized`` by numpy; one
+    that fails the check leaves the system ``undetermined``.
+
+    Args:
+        normalized: row-normalized ``X E_J M``, shape (m, n_y + n_z).
+        n_y: number of free (``c_y``) columns, which come first.
+        tolerances: the acceptance thresholds of witnesses and certificates.
+        programs: set-up solvers to reuse (a fresh solver when None).
+    """
     m, k = normalized.shape
     reduced = presolve(normalized, n_y)
     if reduced is None:

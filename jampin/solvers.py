@@ -1,10 +1,11 @@
-"""Linear programs: a problem in, a :class:`Solution` with its evidence out (Clarabel).
+"""Conic programs: a problem in, a :class:`Solution` with its evidence out (Clarabel).
 
-Every linear program of the package goes through :func:`solve`: the margin LP
-of the decision (:mod:`jampin.certificate`), the impossibility margin of the
-role search (:mod:`jampin.compliance`), the certificates and witnesses over
-friction boxes (:mod:`jampin.friction_box`) and the grasp forces of the
-Allegro scene. A problem is
+This is the one module that calls Clarabel. Every linear program of the
+package goes through :func:`solve`: the margin LP of the decision
+(:mod:`jampin.certificate`), the impossibility margin of the role search
+(:mod:`jampin.compliance`), the certificates and witnesses over friction boxes
+(:mod:`jampin.friction_box`) and the grasp forces of the Allegro scene. A
+problem is
 
     minimize costᵀx  subject to  A_eq x = b_eq,  A_ub x ≤ b_ub,  lower ≤ x ≤ upper
 
@@ -18,6 +19,12 @@ part of the problem's :attr:`LinearProgram.structure`; a :class:`SolverCache`
 keeps one set-up Clarabel solver per structure (the most recent
 :data:`CACHE_SIZE`) and later problems of the same structure only overwrite
 values (``solver.update``; presolve is off so updates are allowed).
+
+The second-order cone program of :mod:`jampin.wrench_cone` (a rolling face's
+wrench strictly inside its contact wrench cone) is a :class:`ConeProgram`, solved
+by :func:`solve_cone`: ``A x + s = b`` with the rows ``[A_eq; A_cone]``, the
+first block in the zero cone, then one second-order cone per entry of
+:attr:`ConeProgram.cones` (a fresh setup each time, Clarabel's presolve on).
 
 Every Clarabel status is mapped to a :class:`Status` explicitly. A status is
 evidence, never a verdict: callers re-check what they use with numpy.
@@ -143,6 +150,28 @@ class LinearProgram:
 
 
 @dataclass(frozen=True)
+class ConeProgram:
+    """``min costᵀx`` s.t. ``A_eq x = b_eq`` and ``b_cone − A_cone x`` in second-order cones.
+
+    ``s = b_cone − A_cone x`` is cut, in order, into blocks of the sizes in
+    ``cones``; each block must satisfy ``‖s[1:]‖₂ ≤ s[0]``.
+
+    Attributes:
+        cost: shape (n,).
+        A_eq, b_eq: shape (p, n) and (p,) (p may be 0).
+        A_cone, b_cone: shape (Σ cones, n) and (Σ cones,).
+        cones: the size of each second-order cone, in row order.
+    """
+
+    cost: np.ndarray
+    A_eq: np.ndarray
+    b_eq: np.ndarray
+    A_cone: np.ndarray
+    b_cone: np.ndarray
+    cones: tuple[int, ...]
+
+
+@dataclass(frozen=True)
 class Solution:
     """The answer of one solve and its evidence.
 
@@ -151,8 +180,9 @@ class Solution:
         raw_status: Clarabel's own status name.
         x: the primal point, shape (n,) (meaningful only when :attr:`found`).
         duals: Clarabel's ``z`` over the rows ``[A_eq; A_ub; finite upper; finite lower]``
-            (see :attr:`eq_duals` and the others); for an infeasible problem, a Farkas
-            certificate (to be re-checked).
+            of a linear program (see :attr:`eq_duals` and the others), ``[A_eq; A_cone]``
+            of a :class:`ConeProgram`; for an infeasible problem, a Farkas certificate
+            (to be re-checked).
         objective: ``costᵀx`` as the solver reports it.
         primal_residual, dual_residual: Clarabel's scaled residuals.
         duality_gap: ``|primal objective − dual objective|``.
@@ -174,7 +204,7 @@ class Solution:
     setup_seconds: float
     solve_seconds: float
     reused: bool
-    problem: LinearProgram = field(repr=False)
+    problem: LinearProgram | ConeProgram = field(repr=False)
 
     @property
     def found(self) -> bool:
@@ -192,18 +222,18 @@ class Solution:
 
     @property
     def ub_duals(self) -> np.ndarray:
-        """Multipliers of ``A_ub x ≤ b_ub`` (≥ 0), shape (m,)."""
+        """Multipliers of ``A_ub x ≤ b_ub`` (≥ 0), shape (m,) (a linear program's)."""
         p = len(self.problem.b_eq)
         return self.duals[p : p + len(self.problem.b_ub)]
 
     @property
     def upper_duals(self) -> np.ndarray:
-        """Multipliers of ``x ≤ upper``, shape (n,), 0 where the bound is infinite."""
+        """Multipliers of ``x ≤ upper``, shape (n,), 0 where the bound is infinite (a linear program's)."""
         return self._bound_duals(upper=True)
 
     @property
     def lower_duals(self) -> np.ndarray:
-        """Multipliers of ``lower ≤ x``, shape (n,), 0 where the bound is infinite."""
+        """Multipliers of ``lower ≤ x``, shape (n,), 0 where the bound is infinite (a linear program's)."""
         return self._bound_duals(upper=False)
 
     def _bound_duals(self, upper: bool) -> np.ndarray:
@@ -255,7 +285,7 @@ class SolverCache:
             if len(self._setups) > CACHE_SIZE:
                 del self._setups[next(iter(self._setups))]
             self.setups += 1
-            return _solve(setup, problem, start, reused=False)
+            return _run(setup.solver, setup.b, problem, start, reused=False)
         self._setups[key] = setup  # most recently used last
         data = setup.data
         data[setup.dense] = _dense_block(problem).T.ravel()[setup.take]
@@ -275,7 +305,7 @@ class SolverCache:
         setup.problem = problem
         setup.solver.update(**changes)
         self.updates += 1
-        return _solve(setup, problem, start, reused=True)
+        return _run(setup.solver, setup.b, problem, start, reused=True)
 
 
 def solve(problem: LinearProgram, cache: SolverCache | None = None) -> Solution:
@@ -283,13 +313,31 @@ def solve(problem: LinearProgram, cache: SolverCache | None = None) -> Solution:
     if cache is not None:
         return cache.solve(problem)
     start = time.perf_counter()
-    return _solve(_set_up(problem), problem, start, reused=False)
+    setup = _set_up(problem)
+    return _run(setup.solver, setup.b, problem, start, reused=False)
 
 
-def _settings():
+def solve_cone(problem: ConeProgram) -> Solution:
+    """Solve ``problem`` with Clarabel (a fresh setup, with Clarabel's presolve)."""
+    start = time.perf_counter()
+    n, p = len(problem.cost), len(problem.b_eq)
+    A = sparse.csc_matrix(np.vstack([problem.A_eq, problem.A_cone]))
+    b = np.concatenate([problem.b_eq, problem.b_cone])
+    cones = [clarabel.ZeroConeT(p)] if p else []
+    cones += [clarabel.SecondOrderConeT(size) for size in problem.cones]
+    solver = clarabel.DefaultSolver(
+        sparse.csc_matrix((n, n)), problem.cost, A, b, cones, _settings(updatable=False)
+    )
+    return _run(solver, b, problem, start, reused=False)
+
+
+def _settings(updatable: bool = True):
+    """Clarabel's default settings, quiet; ``updatable``: presolve off, which keeps the
+    pattern fixed, so updates are allowed."""
     settings = clarabel.DefaultSettings()
     settings.verbose = False
-    settings.presolve_enable = False  # keeps the pattern fixed, so updates are allowed
+    if updatable:
+        settings.presolve_enable = False
     return settings
 
 
@@ -349,16 +397,19 @@ def _set_up(problem: LinearProgram) -> _Setup:
     return _Setup(solver, A.data, dense, take, b, q, problem)
 
 
-def _solve(setup: _Setup, problem: LinearProgram, start: float, reused: bool) -> Solution:
+def _run(
+    solver: object, b: np.ndarray, problem: LinearProgram | ConeProgram, start: float, reused: bool
+) -> Solution:
+    """Solve with the set-up ``solver`` (right-hand side ``b``); ``start``: when its setup began."""
     ready = time.perf_counter()
-    raw = setup.solver.solve()
+    raw = solver.solve()
     solved = time.perf_counter()
     duals = np.array(raw.z, dtype=float)
-    if duals.shape != setup.b.shape:  # no duals of the expected size: NaN rather than a guess
-        duals = np.full(setup.b.shape, np.nan)
+    if duals.shape != b.shape:  # no duals of the expected size: NaN rather than a guess
+        duals = np.full(b.shape, np.nan)
     raw_status = str(raw.status)
     return Solution(
-        _CLARABEL_STATUS.get(raw_status, Status.UNKNOWN),
+        map_status(raw_status),
         raw_status,
         np.array(raw.x, dtype=float),
         duals,

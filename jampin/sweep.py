@@ -19,8 +19,8 @@ import numpy as np
 
 from .executor import map_chunks
 from .result import JamResult
-from .sweep_parts import VERDICTS, Assembly, SweepPart, part_of_batch, part_of_results
-from .verdict import Verdict
+from .sweep_parts import Assembly, SweepPart, part_of_batch, part_of_results
+from .verdict import VERDICT_CODES, Verdict
 
 
 @dataclass(frozen=True)
@@ -59,7 +59,7 @@ class Sweep:
     @cached_property
     def verdict_codes(self) -> np.ndarray:
         """Verdicts as integers, index into ``tuple(Verdict)``, shape (N,) (made once)."""
-        index = {verdict: k for k, verdict in enumerate(VERDICTS)}
+        index = {verdict: k for k, verdict in enumerate(VERDICT_CODES)}
         codes = np.fromiter(map(index.__getitem__, self.verdicts), dtype=int, count=len(self.verdicts))
         codes.flags.writeable = False
         return codes

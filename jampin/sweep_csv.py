@@ -23,7 +23,8 @@ from numba import njit
 from .float_text import write_int, write_repr
 from .output_files import write_blocks
 from .sweep import Sweep
-from .sweep_parts import VERDICTS, Layout, SweepBlock, sweep_blocks_of
+from .sweep_parts import Layout, SweepBlock, sweep_blocks_of
+from .verdict import VERDICT_CODES
 
 BLOCK = 8192
 """Samples formatted at once."""
@@ -77,7 +78,7 @@ class SweepTable:
                  compiled: bool | None = None, block: int = BLOCK) -> None:
         self.handle, self.parameter, self.labels, self.size = handle, parameter, labels, block
         self.compiled = samples >= COMPILED_FROM if compiled is None else compiled
-        names = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICTS]
+        names = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICT_CODES]
         self.verdicts = np.zeros((len(names), max(map(len, names))), dtype=np.uint8)
         for k, name in enumerate(names):
             self.verdicts[k, : len(name)] = np.frombuffer(name.encode(), dtype=np.uint8)
@@ -104,7 +105,7 @@ class SweepTable:
         if not self.compiled:
             text = io.StringIO()
             csv.writer(text).writerows(
-                [row[0], VERDICTS[int(row[1])].value, row[2], int(row[3])] + row[4:]
+                [row[0], VERDICT_CODES[int(row[1])].value, row[2], int(row[3])] + row[4:]
                 for row in values.tolist()
             )
             return text.getvalue()

@@ -18,12 +18,11 @@ import numpy as np
 
 from .batch import BatchResult
 from .result import JamResult
-from .verdict import Verdict
+from .verdict import NOT_STABLE, VERDICT_CODES
 
 if TYPE_CHECKING:  # pragma: no cover
     from .sweep import Sweep
 
-VERDICTS = tuple(Verdict)
 FILES = ("s", "verdicts", "margins", "failed_condition", "statics_condition",
          "intensities", "position_efforts", "jamming_matrices")
 LABELS = "labels.json"
@@ -102,7 +101,7 @@ def part_of_results(results: Sequence[JamResult]) -> SweepPart:
             row_set[i] = row_sets.setdefault(matrix.rows, len(row_sets))
             matrices[i, : matrix.shape[0]] = matrix.values
     return SweepPart(
-        np.array([VERDICTS.index(r.verdict) for r in results], dtype=int),
+        np.array([VERDICT_CODES.index(r.verdict) for r in results], dtype=int),
         np.array([r.margin for r in results], dtype=float),
         np.array([r.failure.condition if r.failure else 0 for r in results], dtype=int),
         np.array([r.conditioning.statics for r in results], dtype=float),
@@ -224,7 +223,7 @@ class Assembly:
         if folder is not None:
             folder.mkdir(parents=True, exist_ok=True)
         self._new("s", (self.n,), float)[:] = s
-        self._new("verdicts", (self.n,), np.int8, VERDICTS.index(Verdict.NOT_STABLE))
+        self._new("verdicts", (self.n,), np.int8, NOT_STABLE)
         self._new("margins", (self.n,), float)
         self._new("failed_condition", (self.n,), np.int8, 0)
         self._new("statics_condition", (self.n,), float, np.inf)
@@ -298,7 +297,7 @@ def from_arrays(cls: type[Sweep], arrays: dict[str, np.ndarray], labels: dict, s
     """A :class:`jampin.Sweep` of named arrays (those of :data:`FILES`)."""
     return cls(
         arrays["s"],
-        tuple(VERDICTS[c] for c in arrays["verdicts"].tolist()),
+        tuple(VERDICT_CODES[c] for c in arrays["verdicts"].tolist()),
         arrays["margins"],
         arrays["intensities"],
         tuple(labels["intensity"]),

@@ -21,8 +21,8 @@ from typing import Protocol
 import numpy as np
 
 from .stability import StabilityFailure
-from .sweep_parts import VERDICTS, Layout, SweepBlock, SweepPart
-from .verdict import Verdict
+from .sweep_parts import Layout, SweepBlock, SweepPart
+from .verdict import VERDICT_CODES, Verdict
 
 
 class BlockConsumer(Protocol):
@@ -112,7 +112,7 @@ class Run:
 
     @property
     def verdict(self) -> Verdict:
-        return VERDICTS[self.code]
+        return VERDICT_CODES[self.code]
 
 
 class SweepSummary:

@@ -8,9 +8,8 @@ from functools import cached_property
 import numpy as np
 
 from .batch import BatchResult
-from .certificate import VERDICT_CODES
 from .result import JamResult
-from .verdict import Verdict
+from .verdict import VERDICT_CODES, Verdict
 
 
 @dataclass(frozen=True)

@@ -23,3 +23,10 @@ class Verdict(str, Enum):
 
     def __str__(self) -> str:
         return self.value
+
+
+#: Verdicts as integer codes, the way batched results store them: code ``i`` is
+#: ``VERDICT_CODES[i]``.
+VERDICT_CODES = tuple(Verdict)
+#: The code of each verdict (in the order of :data:`VERDICT_CODES`).
+IMPOSSIBLE, POSSIBLE, UNDETERMINED, NOT_STABLE = range(4)

@@ -201,11 +201,6 @@ def camera_pose(
     return target + distance * direction, target, radius
 
 
-def quaternion_wxyz(rotation: np.ndarray) -> np.ndarray:
-    """The rotation matrix (3, 3) as a unit quaternion (w, x, y, z)."""
-    return pin.Quaternion(rotation).coeffs()[[3, 0, 1, 2]]
-
-
 def turn_z_to(directions: np.ndarray) -> np.ndarray:
     """Quaternions (w, x, y, z) turning +z onto each unit direction, shape (n, 4)."""
     z = np.array([0.0, 0.0, 1.0])

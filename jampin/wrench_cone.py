@@ -11,9 +11,9 @@ their cones produce it. That is what is tested, with the second-order
 * an edge in a planar analysis: exactly, with no optimisation — the two end
   forces' normal parts are fixed by ``(N, M)``; strictly inside iff both are
   positive and ``|F_t| < μ N``;
-* a polygon in 3D: Clarabel maximises the smallest cone margin
-  ``t = min_i (μ f_i,n − ‖f_i,t‖)`` over the vertex forces that produce the
-  wrench; the answer is "inside" only for a witness re-checked here: its
+* a polygon in 3D: Clarabel (:func:`jampin.solvers.solve_cone`) maximises
+  the smallest cone margin ``t = min_i (μ f_i,n − ‖f_i,t‖)`` over the vertex
+  forces that produce the wrench; the answer is "inside" only for a witness re-checked here: its
   vertex forces are projected back onto the wrench equations and each must be
   inside its cone by more than the margin. Anything else (no witness, solver
   trouble) counts as not strictly inside: a first-order stability failure,
@@ -22,9 +22,9 @@ their cones produce it. That is what is tested, with the second-order
 
 from __future__ import annotations
 
-import clarabel
 import numpy as np
-from scipy import sparse
+
+from .solvers import ConeProgram, Status, solve_cone
 
 
 def edge_inside(wrench: np.ndarray, ends: np.ndarray, mu: float, margin: float) -> bool:
@@ -64,26 +64,23 @@ def polygon_inside(
     if mu <= 0.0 or not np.isfinite(target).all():
         return False, None
     # Variables [f (3k), t]; maximise t with (μ f_n − t, f_1, f_2) in a second-order cone per vertex.
-    cones = np.zeros((3 * k, 3 * k + 1))
+    cone_rows = np.zeros((3 * k, 3 * k + 1))
     for i in range(k):
-        cones[3 * i, 3 * i + 2], cones[3 * i, -1] = -mu, 1.0
-        cones[3 * i + 1, 3 * i] = -1.0
-        cones[3 * i + 2, 3 * i + 1] = -1.0
-    matrix = sparse.csc_matrix(np.vstack([np.hstack([equations, np.zeros((6, 1))]), cones]))
-    settings = clarabel.DefaultSettings()
-    settings.verbose = False
-    solver = clarabel.DefaultSolver(
-        sparse.csc_matrix((3 * k + 1, 3 * k + 1)),
-        np.concatenate([np.zeros(3 * k), [-1.0]]),
-        matrix,
-        np.concatenate([target, np.zeros(3 * k)]),
-        [clarabel.ZeroConeT(6)] + [clarabel.SecondOrderConeT(3)] * k,
-        settings,
+        cone_rows[3 * i, 3 * i + 2], cone_rows[3 * i, -1] = -mu, 1.0
+        cone_rows[3 * i + 1, 3 * i] = -1.0
+        cone_rows[3 * i + 2, 3 * i + 1] = -1.0
+    program = ConeProgram(
+        cost=np.concatenate([np.zeros(3 * k), [-1.0]]),
+        A_eq=np.hstack([equations, np.zeros((6, 1))]),
+        b_eq=target,
+        A_cone=cone_rows,
+        b_cone=np.zeros(3 * k),
+        cones=(3,) * k,
     )
-    solution = solver.solve()
-    if solution.status not in (clarabel.SolverStatus.Solved, clarabel.SolverStatus.AlmostSolved):
+    solution = solve_cone(program)
+    if solution.status not in (Status.SOLVED, Status.ALMOST_SOLVED):
         return False, None
-    forces = np.asarray(solution.x[: 3 * k])
+    forces = solution.x[: 3 * k]
     # Re-check: put the forces back on the wrench equations, then test every cone strictly.
     correction = np.linalg.lstsq(equations, target - equations @ forces, rcond=None)[0]
     forces = (forces + correction).reshape(k, 3)

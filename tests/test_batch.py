@@ -10,7 +10,8 @@ import pytest
 
 import jampin
 from jampin import ContactError, InputError, JamAnalyzer, Verdict
-from jampin.certificate import METHODS, MarginPrograms, _decide_by_lp, decide_batch
+from jampin.certificate import METHODS, MarginPrograms, decide_batch
+from jampin.margin_lp import decide_by_lp
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model, slider_finger_model
 from jampin.equilibration import condition_screen, equilibrated_condition
@@ -156,7 +157,7 @@ def test_vertex_certificates_decide_like_the_lp():
     for i in decided:
         result = batch.result(int(i))
         assert result.verify()
-        lp = _decide_by_lp(result.jamming_matrix.normalized, result.jamming_matrix.n_y, analyzer.tolerances, programs)
+        lp = decide_by_lp(result.jamming_matrix.normalized, result.jamming_matrix.n_y, analyzer.tolerances, programs)
         assert lp.verdict is result.verdict is Verdict.IMPOSSIBLE
     assert programs.updates == len(decided) - 1  # the LP setup was reused
 
@@ -171,8 +172,8 @@ def test_reused_lp_setup_decides_like_a_fresh_setup():
     for i in lp:
         result = batch.result(int(i))
         normalized = result.jamming_matrix.normalized
-        fresh = _decide_by_lp(normalized, result.jamming_matrix.n_y, tolerances)
-        reused = _decide_by_lp(normalized, result.jamming_matrix.n_y, tolerances, programs)
+        fresh = decide_by_lp(normalized, result.jamming_matrix.n_y, tolerances)
+        reused = decide_by_lp(normalized, result.jamming_matrix.n_y, tolerances, programs)
         assert fresh.verdict is reused.verdict is result.verdict
         np.testing.assert_allclose(reused.margin, fresh.margin, atol=1e-7)
     assert programs.setups == 1 and programs.updates == len(lp) - 1

@@ -8,15 +8,15 @@ import pytest
 from jampin import Tolerances, Verdict
 from jampin.jamming_matrix import rounding_rows, stacked_jamming
 from jampin.certificate import (
-    VERDICT_CODES,
     MarginPrograms,
-    _decide_by_lp,
     certificate_residual,
     decide,
     decide_batch,
     nonnegative_certificate,
     witness_margin,
 )
+from jampin.margin_lp import decide_by_lp
+from jampin.verdict import VERDICT_CODES
 
 
 def certified_problem(seed: int, rows: int = 6, columns: int = 12, n_y: int = 6) -> np.ndarray:
@@ -48,7 +48,7 @@ def test_lp_decision_is_impossible_with_a_verified_certificate(seed):
     normalized = certified_problem(seed)
     tolerances = Tolerances()
     for programs in (None, MarginPrograms()):
-        decision = _decide_by_lp(normalized, 6, tolerances, programs)
+        decision = decide_by_lp(normalized, 6, tolerances, programs)
         assert decision.verdict is Verdict.IMPOSSIBLE
         assert certificate_residual(normalized, 6, decision.certificate) <= tolerances.certificate_residual
     assert decide(normalized, 6, tolerances).verdict is Verdict.IMPOSSIBLE
@@ -92,7 +92,7 @@ DEGENERATE = np.array([
 
 def test_degenerate_lp_gets_an_exact_certificate():
     tolerances = Tolerances()
-    decision = _decide_by_lp(DEGENERATE, 6, tolerances)
+    decision = decide_by_lp(DEGENERATE, 6, tolerances)
     assert decision.verdict is Verdict.IMPOSSIBLE
     assert decision.proof_value <= 1e-12
     assert certificate_residual(DEGENERATE, 6, decision.certificate) <= tolerances.certificate_residual

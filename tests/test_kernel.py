@@ -10,7 +10,8 @@ import pytest
 
 from jampin import Tolerances, Verdict, scenes
 from jampin import kernel
-from jampin.certificate import _decide_by_lp, decide
+from jampin.certificate import decide
+from jampin.margin_lp import decide_by_lp
 from jampin.motzkin import certificate_residual, vertex_certificate, vertex_subsets
 
 from oracles import highs_margin
@@ -90,7 +91,7 @@ def test_vertex_certificates_agree_with_the_lp_and_highs(bundled):
             continue
         weights = kernel.vertex_certificate(normalized, n_y, TOLERANCE)
         highs, _ = highs_margin(normalized, n_y)
-        lp = _decide_by_lp(normalized, n_y, tolerances)
+        lp = decide_by_lp(normalized, n_y, tolerances)
         decision = decide(normalized, n_y, tolerances)
         if np.isfinite(weights).all():
             assert highs <= 1e-9 and lp.verdict is Verdict.IMPOSSIBLE

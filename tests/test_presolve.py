@@ -14,7 +14,7 @@ from oracles import highs_margin
 from jampin import Tolerances, Verdict
 from jampin import solvers
 from jampin.certificate import METHODS, decide_batch
-from jampin.margin_lp import _decide_by_lp, margin_problem
+from jampin.margin_lp import decide_by_lp, margin_problem
 from jampin.motzkin import certificate_residual, support_blocks
 from jampin.presolve import presolve
 
@@ -58,7 +58,7 @@ def test_presolved_lp_keeps_the_margin_and_its_proofs(seed):
         reduced_cases += reduction is not None
         oracle, _ = highs_margin(matrix, n_y)
         assert unreduced_margin(matrix, n_y) == pytest.approx(oracle, abs=1e-7)
-        decision = _decide_by_lp(matrix, n_y, TOLERANCES)
+        decision = decide_by_lp(matrix, n_y, TOLERANCES)
         if decision.verdict is Verdict.POSSIBLE:
             assert oracle > 0.0
             assert decision.margin == pytest.approx(oracle, abs=1e-7)
@@ -92,7 +92,7 @@ def test_presolve_fixes_one_signed_columns_at_their_best_bound():
 
 def test_all_rows_constant_is_decided_without_a_solver():
     matrix = normalized(np.array([[1.0, -0.5, 2.0], [0.3, -1.0, 0.0]]))
-    decision = _decide_by_lp(matrix, 1, TOLERANCES)
+    decision = decide_by_lp(matrix, 1, TOLERANCES)
     oracle, _ = highs_margin(matrix, 1)
     assert decision.verdict is Verdict.POSSIBLE and decision.solver_status is None
     assert decision.margin == pytest.approx(oracle, abs=1e-9)
@@ -133,7 +133,7 @@ def test_block_certificates_agree_with_the_lp_and_highs(seed):
         decision = decide_batch(matrix[None], np.ones((1, len(matrix)), dtype=bool), fingers, TOLERANCES)
         verdict = tuple(Verdict)[int(decision.verdict[0])]
         oracle, _ = highs_margin(matrix, fingers)
-        lp = _decide_by_lp(matrix, fingers, TOLERANCES)
+        lp = decide_by_lp(matrix, fingers, TOLERANCES)
         assert verdict is lp.verdict
         if verdict is Verdict.IMPOSSIBLE:
             assert oracle <= 1e-7
@@ -190,7 +190,7 @@ def test_a_one_row_system_decides_exactly_like_the_stack():
 def test_a_constant_row_at_zero_is_a_certificate_without_a_solver():
     # row 1 is constant (its only entry is in a z-column ≤ 0, fixed at 0) with value 0
     matrix = normalized(np.array([[1.0, -1.0, -0.5], [0.0, 0.0, -1.0], [-1.0, 1.0, 0.0]]))
-    decision = _decide_by_lp(matrix, 2, TOLERANCES)
+    decision = decide_by_lp(matrix, 2, TOLERANCES)
     assert decision.verdict is Verdict.IMPOSSIBLE and decision.solver_status is None
     np.testing.assert_array_equal(decision.certificate, [0.0, 1.0, 0.0])
 

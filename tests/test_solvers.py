@@ -8,7 +8,7 @@ import pytest
 from scipy.optimize import linprog
 
 from jampin import solvers
-from jampin.solvers import LinearProgram, SolverCache, Status
+from jampin.solvers import ConeProgram, LinearProgram, SolverCache, Status
 
 
 def test_every_clarabel_status_is_mapped():
@@ -105,3 +105,31 @@ def test_setup_reuse_only_overwrites_values():
         if fresh.found:
             assert reused.objective == pytest.approx(fresh.objective, rel=1e-6, abs=1e-7)
     assert cache.setups == 1 and cache.updates == 5
+
+
+def test_cone_program_reaches_the_distance_to_the_cone_boundary():
+    # maximize t with ‖(x, 0.4)‖ ≤ 1 − t and x = 0.3: t* = 1 − 0.5 = 0.5 (variables [t, x])
+    problem = ConeProgram(
+        cost=np.array([-1.0, 0.0]),
+        A_eq=np.array([[0.0, 1.0]]),
+        b_eq=np.array([0.3]),
+        A_cone=np.array([[1.0, 0.0], [0.0, -1.0], [0.0, 0.0]]),
+        b_cone=np.array([1.0, 0.0, 0.4]),
+        cones=(3,),
+    )
+    solution = solvers.solve_cone(problem)
+    assert solution.found and not solution.reused
+    assert solution.x == pytest.approx([0.5, 0.3], abs=1e-7)
+    assert solution.objective == pytest.approx(-0.5, abs=1e-7)
+    s = problem.b_cone - problem.A_cone @ solution.x
+    assert np.hypot(s[1], s[2]) <= s[0] + 1e-8
+
+
+def test_infeasible_cone_program_is_reported():
+    # ‖(1, 0)‖ ≤ x with x = 0.5: no point
+    problem = ConeProgram(
+        np.zeros(1), np.array([[1.0]]), np.array([0.5]), np.array([[-1.0], [0.0], [0.0]]),
+        np.array([0.0, 1.0, 0.0]), (3,),
+    )
+    solution = solvers.solve_cone(problem)
+    assert solution.status is Status.INFEASIBLE and not solution.found
