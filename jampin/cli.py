@@ -23,7 +23,8 @@ import threading
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
-from .interrupt import catch_interrupts, interrupted_while_importing, running_as_command, was_interrupted
+from .interrupt import catch_interrupts, interrupted_while_importing, running_as_command
+from .interrupt_flag import was_interrupted
 
 try:  # the commands' modules (plots, the viewer) may still be importing at Ctrl-C
     from . import __version__

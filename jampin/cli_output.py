@@ -17,8 +17,8 @@ import numpy as np
 from .boundaries import BoundarySearch
 from .cli_sweep import SweepRun, boundary_search, sample_scan, stream_sweep, sweep_executor
 from .output_files import atomic_file, output_path
+from .plan_point import PlanScene
 from .scene_file import CONFIGURATION, BuiltScene, SceneFile
-from .scenes.scene import PlanScene
 from .sweep_csv import SweepTable
 
 PICTURE_SAMPLES = 2000
@@ -132,7 +132,6 @@ def write_scene_picture(
 
 def demo_pictures(folder: Path) -> list[Path]:
     """The main job's pictures: Figure 4 and a drawing for each planar scene, one per 3D scene."""
-    from .plots import write_scene_images
-    from .plots3d import write_3d_scene_images
+    from .scenes.pictures import write_3d_scene_images, write_scene_images
 
     return write_scene_images(folder) + write_3d_scene_images(folder)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from .contact import Mode
-from .scenes.scene import PlanScene
+from .plan_point import PlanScene
 from .shapes3d import Focus
 
 

@@ -34,7 +34,7 @@ from typing import TypeVar
 from tqdm import tqdm
 
 from .exceptions import InputError, WorkerError
-from .interrupt import raise_if_interrupted
+from .interrupt_flag import raise_if_interrupted
 
 Chunk = TypeVar("Chunk")
 Part = TypeVar("Part")

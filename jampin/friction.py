@@ -41,9 +41,9 @@ from .contact import BoundContacts, Mode
 from .exceptions import InputError, UnknownNameError
 from .layout import ContactLayout, rows_per_contact
 from .patch import refuse_faces
+from .plan_point import PlanPoint
 from .result import JamResult
 from .roles import Role
-from .scenes.scene import PlanPoint
 from .stack import ConfigurationStack
 from .stacked_analysis import configuration_view, solve_statics
 from .statics import stacked_wrenches

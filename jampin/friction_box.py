@@ -33,7 +33,7 @@ from .analyzer import JamAnalyzer
 from .certificate import certificate_residual, margin_problem, nonnegative_certificate, refine_certificate
 from .exceptions import InputError
 from .friction import FrictionDependence, analyze_point, friction_dependence, friction_vector, with_friction
-from .scenes.scene import PlanPoint
+from .plan_point import PlanPoint
 from .verdict import Verdict
 
 MAX_UNCERTAIN = 12  # 2**12 vertices

@@ -6,7 +6,8 @@ so the package can call :func:`interrupted_while_importing` from its own
 imports: the command then ends as an interrupted run does, and a library user
 gets the ``KeyboardInterrupt`` as usual. Once the command runs,
 :func:`catch_interrupts` is its SIGINT handling (an interrupt lost inside a C
-callback is raised again by :func:`raise_if_interrupted`).
+callback is raised again between chunks of work: the handler sets the flag of
+:mod:`jampin.interrupt_flag`, which the library's work loops read).
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ import os
 import signal
 import sys
 from collections.abc import Callable
+
+from . import interrupt_flag
 
 EXIT_INTERRUPTED = 130  # the exit code of an interrupted run (jampin.cli_exit.EXIT_CODES)
 
@@ -39,51 +42,35 @@ def interrupted_while_importing() -> None:
         os._exit(EXIT_INTERRUPTED)
 
 
-_interrupted = False  # set by the command's SIGINT handler, even where the exception is lost
-
-
 def catch_interrupts() -> Callable[[], None]:
     """Install the command's SIGINT handling; returns the function that puts Python's back.
 
     Like Python's own handler it raises ``KeyboardInterrupt``; it also remembers the
-    interrupt, because an exception raised inside a C callback (llvmlite calls back
-    into Python while numba compiles) is reported as "Exception ignored" and dropped,
-    and the run would go on. :func:`raise_if_interrupted` raises it again between
+    interrupt (in :mod:`jampin.interrupt_flag`), because an exception raised inside a
+    C callback (llvmlite calls back into Python while numba compiles) is reported as
+    "Exception ignored" and dropped, and the run would go on:
+    :func:`jampin.interrupt_flag.raise_if_interrupted` raises it again between
     chunks of work. Reports of such lost interrupts, and once interrupted every
     report of an object half-built by the interrupted code, are not printed: the run
     says "jampin: interrupted" once.
     """
-    global _interrupted
-    _interrupted = False
+    interrupt_flag.set_interrupted(False)
     handler, hook = signal.signal(signal.SIGINT, _on_interrupt), sys.unraisablehook
 
     def unraisable(report: object) -> None:
-        if not (_interrupted or issubclass(report.exc_type, KeyboardInterrupt)):
+        if not (interrupt_flag.was_interrupted() or issubclass(report.exc_type, KeyboardInterrupt)):
             hook(report)
 
     sys.unraisablehook = unraisable
 
     def restore() -> None:
-        global _interrupted
         signal.signal(signal.SIGINT, handler)
         sys.unraisablehook = hook
-        _interrupted = False
+        interrupt_flag.set_interrupted(False)
 
     return restore
 
 
 def _on_interrupt(_signum: int, _frame: object) -> None:
-    global _interrupted
-    _interrupted = True
+    interrupt_flag.set_interrupted(True)
     raise KeyboardInterrupt
-
-
-def was_interrupted() -> bool:
-    """True once the command's SIGINT handler ran (until :func:`catch_interrupts`' restore)."""
-    return _interrupted
-
-
-def raise_if_interrupted() -> None:
-    """Raise ``KeyboardInterrupt`` if the command was interrupted and the exception was lost."""
-    if _interrupted:
-        raise KeyboardInterrupt

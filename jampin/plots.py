@@ -18,7 +18,7 @@ import pinocchio as pin
 from .boundaries import BoundarySearch, find_boundaries
 from .contact import Mode
 from .output_files import atomic_file
-from .scenes.scene import PlanScene
+from .plan_point import PlanScene
 from .sweep import sweep
 from .verdict import Verdict
 
@@ -331,29 +331,3 @@ def _draw_contact(ax, point, normal, flip, analyzer, sliding, k, arrow) -> None:
     if first:
         ax.plot([], [], color="k", lw=1.6, label="normal (force on moving body)")
     ax.plot(*p, "o", color="k", ms=5)
-
-
-def write_scene_images(
-    folder: str | Path,
-    block_mus: Sequence[float] = (0.3, 0.5, 0.7),
-    peg_mus: Sequence[float] = (0.1, 0.3, 0.6),
-) -> list[Path]:
-    """Write the pictures of both bundled scenes into ``folder``; returns the paths.
-
-    Files: ``block_in_palm.png`` / ``peg_in_hole.png`` (jamming-matrix elements
-    for several μ) and ``block_in_palm_scene.png`` / ``peg_in_hole_scene.png``
-    (the scene at one configuration).
-    """
-    from .scenes import block_in_palm, peg_in_hole
-
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    written = [
-        plot_jamming_matrix(
-            lambda mu: block_in_palm(mu=mu), block_mus, folder / "block_in_palm.png"
-        ),
-        plot_jamming_matrix(lambda mu: peg_in_hole(mu=mu), peg_mus, folder / "peg_in_hole.png"),
-        draw_planar_scene(block_in_palm(), 0.5, folder / "block_in_palm_scene.png"),
-        draw_planar_scene(peg_in_hole(), 0.2, folder / "peg_in_hole_scene.png"),
-    ]
-    return written

@@ -1,15 +1,15 @@
 """Pictures of 3D scenes (matplotlib mplot3d, Agg backend, PNG files; nothing is shown).
 
-* :func:`draw_scene_3d`: one configuration of a 3D :class:`~jampin.scenes.PlanScene`:
+* :func:`draw_scene_3d`: one configuration of a 3D :class:`~jampin.plan_point.PlanScene`:
   the collision geometry near the contacts (boxes, cylinders, convex prisms,
   spheres, half-spaces and link meshes of a ``pin.GeometryModel`` at their
   ``oMg`` placements; :mod:`jampin.shapes3d`), a skeleton through the joint
   origins only for links without geometry, the contact
   points, their normals (the force on body B), friction cones and sliding
   directions (B relative to A), with the verdict in the title.
-* :func:`jampin.scenes.collision_geometry.bundled_geometry`: the collision
-  geometry of the bundled 3D scenes.
-* :func:`write_3d_scene_images`: one picture per bundled 3D scene.
+  The geometry is the caller's, or else the scene's own (``scene.geometry``;
+  the bundled 3D scenes have one, and
+  :func:`jampin.scenes.pictures.write_3d_scene_images` draws a picture of each).
 
 The view is zoomed on the contacts: everything is clipped to a cube around
 them, drawn with equal axis scaling.
@@ -18,7 +18,6 @@ them, drawn with equal axis scaling.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import coal
@@ -28,8 +27,7 @@ import pinocchio as pin
 from .exceptions import InputError
 from .geometry import check_geometry_joints
 from .plots import _pyplot, save_png
-from .scenes.collision_geometry import bundled_geometry
-from .scenes.scene import PlanScene
+from .plan_point import PlanScene
 from .contacts3d import draw_contacts
 from .shapes3d import Focus, clip_polygon, clip_segment, pad_polygons, shape_faces
 
@@ -58,10 +56,11 @@ def draw_scene_3d(
         s: plan parameter, in the unit of ``scene.parameter``.
         path: PNG file to write.
         geometry: collision geometry of ``scene.analyzer.model`` (joint
-            indices of that model). None: :func:`bundled_geometry` for the
-            bundled scenes; a scene it does not know is drawn as its skeleton
-            and contacts only. Meshes are drawn as their triangles (the files
-            at the objects' ``meshPath``, loaded with trimesh).
+            indices of that model). None: ``scene.geometry(scene)`` if the
+            scene has that function (the bundled 3D scenes do); a scene
+            without geometry is drawn as its skeleton and contacts only.
+            Meshes are drawn as their triangles (the files at the objects'
+            ``meshPath``, loaded with trimesh).
         view: camera ``(elevation, azimuth)`` [deg].
         half: half side of the cube shown [m] (default: from the spread of the
             contact points).
@@ -79,7 +78,8 @@ def draw_scene_3d(
     plt = _pyplot()
     path = Path(path)
     model = scene.analyzer.model
-    geometry = bundled_geometry(scene) if geometry is None else geometry
+    if geometry is None and scene.geometry is not None:
+        geometry = scene.geometry(scene)
     if geometry is not None:
         check_geometry_joints(model, geometry)
     q = np.asarray(scene.plan(s).q, dtype=float)
@@ -307,61 +307,3 @@ def draw_skeleton(
             label="links without geometry (joint origins)" if first else None,
         )
         first = False
-
-
-# --- bundled scenes --------------------------------------------------------------------------
-
-
-@dataclass(frozen=True)
-class Picture:
-    """How a bundled scene is pictured: plan parameter, camera, cube half side [m]."""
-
-    s: float
-    view: tuple[float, float]
-    half: float | None = None
-    labels: bool = True
-    cut: tuple[tuple[float, float, float], float] | None = None
-
-
-PICTURES = {
-    "panda_push": Picture(0.05, (16.0, -40.0), 0.065),
-    "panda_peg_in_hole": Picture(0.2, (25.0, -70.0), 0.024, cut=((0.0, -1.0, 0.0), 0.0)),
-    "allegro_ball": Picture(0.5, (25.0, 35.0), 0.065),
-    "stacked_boxes": Picture(0.05, (24.0, -58.0), 0.42, labels=False),
-}
-
-
-def write_3d_scene_images(folder: str | Path, names: Sequence[str] = tuple(PICTURES)) -> list[Path]:
-    """Write ``<name>.png`` into ``folder`` for the bundled 3D scenes; returns the paths.
-
-    Args:
-        folder: output folder (created).
-        names: which of ``panda_push``, ``panda_peg_in_hole``, ``allegro_ball``,
-            ``stacked_boxes`` (default: all four).
-
-    Raises:
-        InputError: an unknown scene name (the message lists the known ones).
-    """
-    from . import scenes
-
-    unknown = [name for name in names if name not in PICTURES]
-    if unknown:
-        raise InputError("names", f"{unknown} are not bundled 3D scenes; known: {list(PICTURES)}")
-    folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name in names:
-        picture = PICTURES[name]
-        scene = getattr(scenes, name)()
-        written.append(
-            draw_scene_3d(
-                scene,
-                picture.s,
-                folder / f"{name}.png",
-                view=picture.view,
-                half=picture.half,
-                labels=picture.labels,
-                cut=picture.cut,
-            )
-        )
-    return written

@@ -43,7 +43,7 @@ def built(key: object, build: Callable[[], Any]) -> Any:
 
 @dataclass(frozen=True)
 class SceneRecipe:
-    """A scene (e.g. :class:`jampin.scenes.PlanScene`) as ``build(**arguments)``.
+    """A scene (e.g. :class:`jampin.plan_point.PlanScene`) as ``build(**arguments)``.
 
     It analyses like the scene it builds (``analyze``, ``analyze_batch``), so
     :func:`jampin.sweep` takes it in place of the scene, and sends it to workers.

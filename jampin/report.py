@@ -8,8 +8,8 @@ from collections.abc import Sequence
 
 from .boundaries import Boundary, find_boundaries
 from .friction import critical_friction
+from .plan_point import PlanScene
 from .verdict import Verdict
-from .scenes.scene import PlanScene
 
 WIDTH = 80
 

@@ -20,8 +20,8 @@ import numpy as np
 
 from .batch import BatchResult
 from .exceptions import JampinError
+from .plan_point import PlanBatch, PlanPoint
 from .scene_file import CONFIGURATION, SceneFile
-from .scenes.scene import PlanBatch, PlanPoint
 
 
 class SceneFileBatch:

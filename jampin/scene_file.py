@@ -27,6 +27,7 @@ import numpy as np
 from .analyzer import JamAnalyzer
 from .exceptions import JampinError
 from .jammed import JamPolicy
+from .plan_point import PlanPoint
 from .result import JamResult
 from .scene_build import BuiltScene, build_scene
 from .scene_expression import RESERVED
@@ -41,7 +42,6 @@ from .scene_values import (
     joint_values,
     sweep_spec,
 )
-from .scenes.scene import PlanPoint
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -349,7 +349,7 @@ def load(path: str | Path) -> SceneFile:
 
 def bundled_files() -> dict[str, Path]:
     """The scene files bundled with jampin, by name (file stem)."""
-    folder = resources.files("jampin.scenes").joinpath("files")
+    folder = resources.files("jampin") / "scenes" / "files"  # data only: no scene is imported
     return {
         Path(str(p)).stem: Path(str(p))
         for p in sorted(folder.iterdir(), key=lambda p: p.name)

@@ -16,6 +16,7 @@ import coal
 import numpy as np
 import pinocchio as pin
 
+from .bundled_urdf import urdf_path
 from .exceptions import JampinError
 from . import robots
 from .robots import (
@@ -30,7 +31,6 @@ from .robots import (
 )
 from .scene_reader import Reader
 from .scene_values import configuration_vector
-from .scenes.scene import urdf_path
 
 SHAPES = {
     "box": "size = [lx, ly, lz]",

@@ -89,7 +89,7 @@ def sweep(
     """Analyse ``analyze(s)`` for every ``s`` in ``s_values`` and collect arrays.
 
     When ``analyze`` is a scene (anything with ``analyze_batch(s_values)``, such
-    as :class:`jampin.scenes.PlanScene` or :class:`jampin.SceneRecipe`) or such
+    as :class:`jampin.plan_point.PlanScene` or :class:`jampin.SceneRecipe`) or such
     a scene's bound ``analyze`` method, the sweep runs batched: ``chunk`` values
     at a time through :meth:`jampin.JamAnalyzer.analyze_batch` (Pinocchio per
     configuration, the linear algebra stacked). Any other callable is called

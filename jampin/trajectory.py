@@ -99,7 +99,7 @@ def check_trajectory(
     Args:
         analyzer: the analyzer (model, contacts, roles) of the plan, or a
             :class:`jampin.SceneRecipe` whose builder returns one or a scene
-            holding one as ``.analyzer`` (such as :class:`jampin.scenes.PlanScene`).
+            holding one as ``.analyzer`` (such as :class:`jampin.plan_point.PlanScene`).
         trajectory: configurations, shape (T, nq) in Pinocchio's order or a
             mapping from joint name to samples, with ``times``; or a callable
             ``t -> q`` (shape (nq,)) with ``t_range``.

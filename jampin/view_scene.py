@@ -21,11 +21,11 @@ import numpy as np
 import pinocchio as pin
 from matplotlib.colors import to_rgba
 
+from .bundled_urdf import urdf_path
 from .plots3d import ROOT_JOINTS, body_colour
 from .robots import example_robot_data_share, robot_files
 from .scene_build import BuiltScene
 from .scene_file import SceneFile
-from .scenes.scene import urdf_path
 
 # What Pinocchio's ViserVisualizer can load (the rest is listed as not drawn).
 DRAWABLE = (coal.Box, coal.Sphere, coal.Cylinder, coal.Convex, coal.BVHModelBase)

@@ -111,7 +111,7 @@ def test_an_explicit_contact_off_its_face_is_named_when_checked_on_the_collision
     from jampin import VertexFaceContact
     from jampin.clearance import OnSurfaces
     from jampin.robots import load_urdf
-    from jampin.scenes import urdf_path
+    from jampin.bundled_urdf import urdf_path
     from jampin.scenes.block_in_palm import block_in_palm, block_in_palm_contacts, block_in_palm_model
 
     point = block_in_palm().plan(0.3)

@@ -15,9 +15,11 @@ import numpy as np
 import pytest
 
 import jampin
+import jampin.scenes
 from jampin import JampinError, Verdict
 from jampin.batch import field_layout
 from jampin.certificate import METHODS
+from jampin.plan_point import PlanPoint
 from jampin.scene_file import bundled_files, load
 from jampin.scene_values import CONFIGURATION
 from random_scenes import random_case, stabilizing_efforts
@@ -146,8 +148,8 @@ def test_random_scenes(seed, monkeypatch):
     analyzer = case.analyzer()
     assert analyzer.compiled is None
     tau = reference_of(analyzer, monkeypatch, lambda: _stabilizing(analyzer, case))
-    point = jampin.scenes.PlanPoint(case.q, case.v_plan)
-    points = [point] + ([] if tau is None else [jampin.scenes.PlanPoint(case.q, case.v_plan, tau)])
+    point = PlanPoint(case.q, case.v_plan)
+    points = [point] + ([] if tau is None else [PlanPoint(case.q, case.v_plan, tau)])
     compare_points(analyzer, points, monkeypatch)
 
 

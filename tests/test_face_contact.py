@@ -289,7 +289,7 @@ def test_face_must_lie_on_its_plane():
 
 def test_point_only_analyses_refuse_faces():
     from jampin import critical_friction, holding_efforts
-    from jampin.scenes.scene import PlanPoint
+    from jampin.plan_point import PlanPoint
 
     analyzer, q, v = pushed("face")
     with pytest.raises(InputError, match="face contacts \\['floor'\\]"):

@@ -180,7 +180,7 @@ def test_3d_friction_dependence_and_critical_friction():
     # 6 free y columns). The independent mu-affine rebuild must match the analyzer exactly.
     from conftest import pushed_box
 
-    from jampin.scenes import PlanPoint
+    from jampin.plan_point import PlanPoint
 
     analyzer, q = pushed_box()
     point = PlanPoint(q, {"pusher_joint": 1.0})

@@ -9,8 +9,9 @@ import pytest
 import jampin
 from jampin import Verdict
 from jampin.boundaries import find_boundaries
+from jampin.bundled_urdf import urdf_path
 from jampin.exceptions import InputError
-from jampin.scenes import PegGeometry, peg_in_hole, urdf_path
+from jampin.scenes import PegGeometry, peg_in_hole
 
 MUS = (0.1, 0.2, 0.3, 0.6)
 GEOMETRY = PegGeometry(0.95, 1.0, 0.25, 2.0)  # the scene's defaults

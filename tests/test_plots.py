@@ -4,8 +4,9 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from jampin.plots import draw_planar_scene, plot_jamming_matrix, write_scene_images
+from jampin.plots import draw_planar_scene, plot_jamming_matrix
 from jampin.scenes import block_in_palm, peg_in_hole
+from jampin.scenes.pictures import write_scene_images
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -13,15 +13,15 @@ import pytest
 from jampin.exceptions import InputError
 from jampin.plots3d import (
     Focus,
-    bundled_geometry,
     clip_polygon,
     clip_segment,
     contact_frames,
     display_axes,
     draw_scene_3d,
-    write_3d_scene_images,
 )
 from jampin.scenes import allegro_ball, panda_peg_in_hole, stacked_boxes
+from jampin.scenes.collision_geometry import bundled_geometry
+from jampin.scenes.pictures import write_3d_scene_images
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 DOC = Path(__file__).resolve().parents[1] / "docs" / "pictures.md"

@@ -8,6 +8,7 @@ import pinocchio as pin
 import pytest
 
 from jampin import InputError, UnknownNameError
+from jampin.bundled_urdf import urdf_path
 from jampin.robots import (
     Obstacle,
     Primitive,
@@ -18,7 +19,6 @@ from jampin.robots import (
     load_robot,
     load_urdf,
 )
-from jampin.scenes import urdf_path
 
 
 @pytest.fixture(scope="module")

@@ -208,7 +208,7 @@ def test_a_large_file_is_refused_before_it_is_read(tmp_path):
 
 def test_a_scene_file_with_a_nan_mass_exits_2_naming_the_link(tmp_path, capsys):
     from jampin.cli import main
-    from jampin.scenes import urdf_path
+    from jampin.bundled_urdf import urdf_path
 
     scene = (Path(__file__).parent.parent / "jampin" / "scenes" / "files" / "block_in_palm.toml").read_text()
     assert 'bundled_urdf = "block_in_palm.urdf"' in scene

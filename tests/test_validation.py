@@ -26,8 +26,9 @@ from jampin import (
     UnknownNameError,
     VertexFaceContact,
 )
+from jampin.bundled_urdf import urdf_path
 from jampin.inputs import numeric_array
-from jampin.scenes import block_in_palm, urdf_path
+from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
 
 ROLES = {"finger_joint": "position"}

@@ -10,7 +10,8 @@ from jampin.compliance import scaled_conditioning
 from jampin.constraints import constraint_matrix
 from jampin.friction import analyze_point, friction_dependence, with_friction
 from jampin.kinematics import contact_kinematics
-from jampin.scenes import PlanPoint, block_in_palm, block_in_palm_geometry
+from jampin.plan_point import PlanPoint
+from jampin.scenes import block_in_palm, block_in_palm_geometry
 from jampin.stack import ConfigurationStack
 from jampin.stacked_analysis import configuration_view
 from jampin.statics import wrench_matrix

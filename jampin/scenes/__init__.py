@@ -1,5 +1,7 @@
 """Bundled scenes: the paper's examples and real robots."""
 
+from ..bundled_urdf import urdf_path
+from ..plan_point import PlanBatch, PlanPoint, PlanScene
 from .allegro_ball import allegro_ball
 from .block_in_palm import block_in_palm
 from .block_in_palm_face import block_in_palm_face
@@ -8,7 +10,6 @@ from .panda_face_push import panda_face_push
 from .panda_peg_in_hole import panda_peg_in_hole
 from .panda_push import panda_push
 from .peg_in_hole import PegGeometry, peg_in_hole
-from .scene import PlanBatch, PlanPoint, PlanScene, urdf_path
 from .stacked_boxes import stacked_boxes
 
 __all__ = [

@@ -44,11 +44,12 @@ from ..analyzer import JamAnalyzer
 from ..holding import holding_efforts
 from ..exceptions import InputError
 from ..kinematics import contact_kinematics, point_jacobian
+from ..plan_point import PlanPoint, PlanScene
 from ..solvers import LinearProgram
 from ..stacked_analysis import configuration_view
+from .collision_geometry import bundled_geometry
 from .fingertip import FingertipOnBall
 from .robot_data import load_example_robot
-from .scene import PlanPoint, PlanScene
 
 HAND_URDF = "allegro_hand_description/urdf/allegro_right_hand.urdf"
 TIP_RADIUS = 0.012  # [m], the collision spheres of the URDF's *_tip links
@@ -280,6 +281,7 @@ def allegro_ball(mu: float = 0.8, compliant: tuple[str, str] = COMPLIANT) -> Pla
         plan,
         (0.0, 1.0),
         "an Allegro hand turns a ball: thumb and index roll, middle and ring slide",
+        geometry=bundled_geometry,
     )
 
 

@@ -17,8 +17,9 @@ import numpy as np
 import pinocchio as pin
 
 from ..analyzer import JamAnalyzer
+from ..bundled_urdf import urdf_path
 from ..contact import VertexFaceContact
-from .scene import PlanBatch, PlanPoint, PlanScene, urdf_path
+from ..plan_point import PlanBatch, PlanPoint, PlanScene
 
 FINGER_SPEED = -1.0  # [rad/s], clockwise
 DEPTH = 0.2  # [m], thickness along z of the collision geometry

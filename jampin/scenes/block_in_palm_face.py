@@ -24,8 +24,8 @@ import pinocchio as pin
 
 from ..analyzer import JamAnalyzer
 from ..face_contact import FaceContact
+from ..plan_point import PlanPoint, PlanScene
 from .block_in_palm import FINGER_SPEED
-from .scene import PlanPoint, PlanScene
 
 
 def block_in_palm_face(

@@ -16,10 +16,11 @@ import numpy as np
 import pinocchio as pin
 
 from ..analyzer import JamAnalyzer
+from ..bundled_urdf import urdf_path
 from ..geometry import ContactPair, GeometryContacts
+from ..plan_point import PlanScene
 from ..robots import load_urdf
 from .block_in_palm import DEPTH, block_in_palm, block_in_palm_model
-from .scene import PlanScene, urdf_path
 
 
 def block_in_palm_collisions(alpha: float, beta: float) -> pin.GeometryModel:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import coal
 import pinocchio as pin
 
-from .scene import PlanScene
+from ..plan_point import PlanScene
 
 
 def bundled_geometry(scene: PlanScene) -> pin.GeometryModel | None:
@@ -30,8 +30,8 @@ def bundled_geometry(scene: PlanScene) -> pin.GeometryModel | None:
     if scene.name == "allegro_ball":
         return allegro_geometry(model)
     if scene.name == "stacked_boxes":
+        from ..bundled_urdf import urdf_path
         from ..robots import name_collisions
-        from .scene import urdf_path
 
         urdf = urdf_path("stacked_boxes.urdf")
         geometry = pin.buildGeomFromUrdf(model, str(urdf), pin.GeometryType.COLLISION)

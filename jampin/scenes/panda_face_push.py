@@ -26,6 +26,7 @@ from ..analyzer import JamAnalyzer
 from ..contact import VertexFaceContact
 from ..exceptions import InputError
 from ..geometry import ContactPair, GeometryContacts
+from ..plan_point import PlanPoint, PlanScene
 from .panda_push import (
     ARM_JOINTS,
     HAND,
@@ -39,7 +40,6 @@ from .panda_push import (
     panda_push_world,
     tip_corners_in_hand,
 )
-from .scene import PlanPoint, PlanScene
 
 BOX = Grasp(size=(0.1, 0.1, 0.06), mass=0.3)
 FENCE_Y = 0.08  # [m] the fence plane y = FENCE_Y; the box's back face slides on it

@@ -55,8 +55,9 @@ from ..contact import BoundContacts
 from ..exceptions import InputError
 from ..geometry import ContactPair, GeometryContacts
 from ..kinematics import contact_kinematics
+from ..plan_point import PlanPoint, PlanScene
+from .collision_geometry import bundled_geometry
 from .robot_data import load_example_robot
-from .scene import PlanPoint, PlanScene
 
 PEG_RADIUS = 0.0095  # [m]
 HOLE_RADIUS = 0.010  # [m]
@@ -265,6 +266,7 @@ def panda_peg_in_hole(
         plan,
         (0.02, top),
         "a Panda inserts a cylindrical peg into a round hole with two-point contact",
+        geometry=bundled_geometry,
     )
 
 

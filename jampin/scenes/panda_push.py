@@ -39,8 +39,9 @@ import pinocchio as pin
 from ..analyzer import JamAnalyzer
 from ..exceptions import InputError
 from ..geometry import ContactPair, GeometryContacts
+from ..plan_point import PlanPoint, PlanScene
 from ..robots import Obstacle, Primitive, Robot, Workpiece, compose_scene, load_robot
-from .scene import PlanPoint, PlanScene
+from .collision_geometry import bundled_geometry
 
 ARM_JOINTS = tuple(f"panda_joint{k}" for k in range(1, 8))
 LEFT_FINGER, RIGHT_FINGER = "panda_finger_joint1", "panda_finger_joint2"
@@ -124,6 +125,7 @@ def panda_push(
         plan,
         (-0.1, 0.1),
         "the Panda drags a box grasped between its fingertips; one corner slides on the table",
+        geometry=bundled_geometry,
     )
 
 

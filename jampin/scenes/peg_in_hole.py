@@ -31,9 +31,10 @@ import numpy as np
 import pinocchio as pin
 
 from ..analyzer import JamAnalyzer
+from ..bundled_urdf import urdf_path
 from ..contact import VertexFaceContact
 from ..exceptions import InputError
-from .scene import PlanPoint, PlanScene, urdf_path
+from ..plan_point import PlanPoint, PlanScene
 
 INSERTION_SPEED = -1.0  # [m/s] of peg_y: downward
 DEPTH = 0.2  # [m], thickness along z (for the peg's inertia only)

@@ -27,8 +27,10 @@ import numpy as np
 import pinocchio as pin
 
 from ..analyzer import JamAnalyzer
+from ..bundled_urdf import urdf_path
 from ..contact import VertexFaceContact
-from .scene import PlanPoint, PlanScene, urdf_path
+from ..plan_point import PlanPoint, PlanScene
+from .collision_geometry import bundled_geometry
 
 LOWER_SIZE = (0.4, 0.3, 0.2)  # [m]
 UPPER_SIZE = (0.2, 0.3, 0.15)  # [m]
@@ -131,4 +133,5 @@ def stacked_boxes(
         lambda s: stacked_boxes_plan(model, s, axes),
         (0.0, 0.1),
         "two pushers slide two stacked boxes along a fence; the upper box slides over the lower one",
+        geometry=bundled_geometry,
     )

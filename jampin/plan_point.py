@@ -1,17 +1,22 @@
-"""A bundled scene: an analyzer plus a one-parameter plan through it."""
+"""A plan parametrized by one number s: its inputs at one point, along many, and the scene.
+
+* :class:`PlanPoint`: the inputs of :meth:`JamAnalyzer.analyze` at one s;
+* :class:`PlanBatch`: the inputs of :meth:`JamAnalyzer.analyze_batch` at B values of s;
+* :class:`PlanScene`: an analyzer and ``plan(s)``; the bundled scenes
+  (:mod:`jampin.scenes`) are builders returning one.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from importlib import resources
-from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..batch import BatchResult
-from ..result import JamResult
+from .analyzer import JamAnalyzer
+from .batch import BatchResult
+from .result import JamResult
 
 
 @dataclass(frozen=True)
@@ -59,6 +64,11 @@ class PlanScene:
         plan_batch: optional vectorized plan, ``plan_batch(s_values)`` gives a
             :class:`PlanBatch` equal to stacking ``plan(s)`` (tested); without it
             :meth:`analyze_batch` calls ``plan`` per value.
+        geometry: optional ``geometry(scene)`` giving the collision geometry of
+            ``scene.analyzer.model`` for a 3D drawing, or None (used by
+            :func:`jampin.plots3d.draw_scene_3d` when it is given none). It takes
+            the scene: the bundled 3D scenes' function knows them by name, so a
+            renamed copy has no geometry.
     """
 
     name: str
@@ -71,6 +81,9 @@ class PlanScene:
         default=None, repr=False
     )
     plan_batch: Callable[[np.ndarray], PlanBatch] | None = field(default=None, repr=False)
+    geometry: Callable[[PlanScene], pin.GeometryModel | None] | None = field(
+        default=None, repr=False
+    )
 
     def analyze(self, s: float) -> JamResult:
         """Analyse the plan at parameter value ``s``."""
@@ -87,25 +100,3 @@ class PlanScene:
             batch = self.plan_batch(s)
             return self.analyzer.analyze_batch(batch.q, batch.v_plan, batch.tau, batch.jammed)
         return self.analyzer.analyze_points([self.plan(float(value)) for value in s])
-
-
-def urdf_folder() -> Path:
-    """The folder of the bundled URDFs.
-
-    Installed, it is the package data ``jampin.urdf``; run from a source checkout
-    without installing (``python -m jampin`` in the repository), ``jampin.urdf``
-    does not exist and the repository's top-level ``urdf/`` folder is the same files.
-    """
-    try:
-        return Path(str(resources.files("jampin.urdf")))
-    except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[2] / "urdf"
-
-
-def urdf_path(name: str) -> Path:
-    """Path of a URDF bundled with jampin (the repository's ``urdf/`` folder)."""
-    path = urdf_folder() / name
-    if not path.is_file():
-        available = sorted(p.name for p in path.parent.glob("*.urdf"))
-        raise FileNotFoundError(f"no bundled URDF {name!r}; bundled: {available}")
-    return path
