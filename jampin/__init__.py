@@ -113,10 +113,15 @@ __all__ = [
 ]
 
 
-def __getattr__(name: str):
-    """``jampin.view`` (the browser view, :func:`jampin.view_serve.view`) is imported on first use."""
+def __getattr__(name: str) -> object:
+    """Made on first use, not by ``import jampin``: ``jampin.view`` (the browser view,
+    :func:`jampin.view_serve.view`) and ``jampin.scenes`` (the bundled examples)."""
     if name == "view":
         from .view_serve import view
 
         return view
+    if name == "scenes":
+        import importlib
+
+        return importlib.import_module("jampin.scenes")
     raise AttributeError(f"module 'jampin' has no attribute {name!r}")

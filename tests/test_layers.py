@@ -38,8 +38,9 @@ COMMAND_LINE = frozenset({
 SCENES = "jampin.scenes"
 """The bundled scenes: examples, which only they and the command line import."""
 
-SCENE_IMPORTERS = COMMAND_LINE
-"""The modules outside ``jampin.scenes`` allowed to import it."""
+SCENE_IMPORTERS = COMMAND_LINE | {"jampin"}
+"""The modules outside ``jampin.scenes`` allowed to import it: the command line, and the
+package's ``__init__``, whose ``__getattr__`` offers ``jampin.scenes`` on first use (never at import)."""
 
 INTERRUPT = "jampin.interrupt"
 """The command's Ctrl-C handling (the library reads :mod:`jampin.interrupt_flag` instead)."""
@@ -157,3 +158,13 @@ def test_the_scenes_package_still_offers_the_core_types(name):
 
     home = jampin.bundled_urdf if name == "urdf_path" else jampin.plan_point
     assert getattr(jampin.scenes, name) is getattr(home, name)
+
+
+def test_jampin_scenes_is_there_on_first_use():
+    code = (
+        "import sys, jampin\n"
+        "assert 'jampin.scenes' not in sys.modules\n"
+        "print(jampin.scenes.block_in_palm().analyze(0.3).verdict.value)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert (run.returncode, run.stdout.strip()) == (0, "impossible"), run.stderr[-3000:]
