@@ -70,7 +70,7 @@ class JamPolicy(str, Enum):
 MOVING, NAMED, EACH = 0, 1, 2
 
 
-def initial_reasons(candidates: np.ndarray, policy: int) -> np.ndarray:
+def initial_reasons(candidates: np.ndarray, policy: np.ndarray) -> np.ndarray:
     """Reason codes before the pipeline: candidates ``JAMMED``, the rest ``UNNAMED`` or ``STILL``.
 
     ``candidates``: shape (B, n_II) bool; ``policy``: the policy code of each
@@ -144,10 +144,11 @@ def decide_jam(
 ) -> tuple[BatchDecision, np.ndarray, np.ndarray]:
     """The decision of Theorem 1 over the jammed rows chosen by :func:`select_rows`.
 
-    ``policy``: the policy code of each configuration, (B,) int. Returns ``(decision, jammed, reasons)``: the decision (certificates over the
-    group-II rows), E_J (B, n_II) bool, and the codes of the rows this step left
-    out (``FREE`` or ``ALONE``; ``JAMMED`` elsewhere), (B, n_II) int8, or None
-    if it left none out.
+    ``policy``: the policy code of each configuration, (B,) int. Returns
+    ``(decision, jammed, reasons)``: the decision (certificates over the group-II
+    rows), E_J (B, n_II) bool, and the codes of the rows this step left out
+    (``FREE`` or ``ALONE``; ``JAMMED`` elsewhere), (B, n_II) int8, or None if it
+    left none out.
     """
     jammed, unsure, free = select_rows(normalized, candidates, noise)
     decision = decide_batch(normalized, jammed, n_y, tolerances, programs, unsure)

@@ -340,6 +340,11 @@ def test_check_trajectory_takes_the_moving_tolerance():
     assert all(j == ("slider", "finger_joint") and not left for j, left in strict.jammed_joints())
     with pytest.raises(InputError, match=r"Tolerances.moving: 0.5 is outside its safe range"):
         jampin.check_trajectory(analyzer, q, times=times, moving=0.5)
+    # named as the only jammed joint, the creeping slider is an input error: its sign is noise
+    for pipeline in (analyzer._pipeline, None):  # compiled, then the numpy reference
+        analyzer._pipeline = pipeline
+        with pytest.raises(InputError, match=r"jammed: the jammed joints \['slider'\] stand still"):
+            analyzer.analyze(q[0], {"slider": 3e-6, "finger_joint": -0.46}, jammed=["slider"])
 
 
 def test_a_frictionless_face_has_no_conversion_columns():
