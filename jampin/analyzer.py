@@ -340,6 +340,8 @@ class JamAnalyzer:
                 ) from None
         if isinstance(jammed, JamPolicy):
             return (EACH if jammed is JamPolicy.EACH else MOVING), None
+        if isinstance(jammed, (bytes, bytearray)):
+            raise InputError("jammed", f"expected a list of joint names or a policy, got {jammed!r}")
         named = self._named_jammed(jammed)
         if not named.any():
             raise InputError("jammed", "names no joint")
