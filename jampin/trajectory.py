@@ -224,21 +224,20 @@ class _Plan:
     def analyze(
         self, t: np.ndarray, q: np.ndarray, v: np.ndarray, phase: np.ndarray, executor: Executor | None = None
     ) -> list[tuple[BatchResult, int]]:
-        """Analyse every point in batches (per phase and jammed set, at most ``chunk`` points
-        each), here or on ``executor``; (batch, row) per point."""
+        """Analyse every point in batches (per phase, at most ``chunk`` points each), here or on
+        ``executor``; (batch, row) per point."""
         chunks: list[Chunk] = []
         points: list[np.ndarray] = []
         for k in np.unique(phase).tolist():
             analyzer, tau, jammed = self.settings[k]
             members = np.flatnonzero(phase == k)
             v_two = v[members][:, analyzer.partition.group_two]
-            groups = _jammed_groups(analyzer, t[members], v_two, jammed)
-            for names, where in groups.items():
-                for first in range(0, len(where), self.chunk):
-                    part = where[first : first + self.chunk]
-                    picked = members[part]
-                    chunks.append(Chunk(k, t[picked], q[picked], v_two[part], tau, names, self.moving))
-                    points.append(picked)
+            names = _jammed_key(analyzer, t[members], v_two, jammed)
+            for first in range(0, len(members), self.chunk):
+                part = slice(first, first + self.chunk)
+                picked = members[part]
+                chunks.append(Chunk(k, t[picked], q[picked], v_two[part], tau, names, self.moving))
+                points.append(picked)
         rows: list[tuple[BatchResult, int] | None] = [None] * len(t)
         for picked, batch in zip(points, analyze_chunks(self.sources, self.keys, chunks, executor)):
             for row, i in enumerate(picked.tolist()):
@@ -259,13 +258,12 @@ def _varying(analyzer: JamAnalyzer, efforts: Efforts | None) -> bool:
     )
 
 
-def _jammed_groups(
+def _jammed_key(
     analyzer: JamAnalyzer, t: np.ndarray, v_two: np.ndarray, jammed: Sequence[str] | str | None
-) -> dict[tuple[str, ...] | str | None, np.ndarray]:
-    """The points grouped by their jammed joints: names or a policy (None: the moving ones) -> indices.
-
-    One group: the analyzer leaves out, point by point, the named joints that stand still.
-    """
+) -> tuple[str, ...] | str | None:
+    """The phase's jammed joints for its chunks (names, a policy, or None: the moving ones),
+    checked at every time ``t`` (the analyzer leaves out, point by point, the named joints
+    that stand still)."""
     speed = np.abs(v_two)
     moving = speed > HELD * speed.max(axis=1, keepdims=True)
     idle = ~moving.any(axis=1)
@@ -277,11 +275,11 @@ def _jammed_groups(
         )
     _, named = analyzer.policy_of(jammed)  # refuses an unknown policy or joint name
     if named is None:
-        return {jammed: np.arange(len(t))}
+        return jammed
     stopped = ~(moving & named).any(axis=1)
     if stopped.any():
         raise InputError("jammed", f"at t = {float(t[int(np.argmax(stopped))])!r} s none of the jammed joints {list(jammed)} moves")
-    return {tuple(jammed): np.arange(len(t))}
+    return tuple(jammed)
 
 
 def _time_range(t_range: object) -> tuple[float, float]:

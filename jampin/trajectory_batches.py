@@ -110,8 +110,7 @@ def analyze_chunk(analyzer: JamAnalyzer, chunk: Chunk) -> BatchResult:
     try:
         if chunk.moving is not None:
             analyzer = analyzer.with_tolerances(replace(analyzer.tolerances, moving=chunk.moving))
-        jammed = list(chunk.jammed) if isinstance(chunk.jammed, tuple) else chunk.jammed
-        return analyzer.analyze_batch(chunk.q, chunk.v_two, chunk.tau, jammed)
+        return analyzer.analyze_batch(chunk.q, chunk.v_two, chunk.tau, chunk.jammed)
     except JampinError as error:
         raise _at_time(error, chunk.t) from None
 
