@@ -145,9 +145,10 @@ def rounding_rows(
     ``zero_row · size · cond`` (``size`` from :func:`stacked_jamming`, ``condition``
     shape (B,): the larger equilibrated condition number of ``A_I`` and ``Φ_I``)
     and its terms are not all zero. So a row that is exactly zero because all its
-    terms are (planar μ = 0) is a true zero row, while one that is (nearly) zero
-    because its terms cancelled, in the solve or after it, is noise. A non-finite
-    size counts as noise.
+    terms are (μ = 0, a joint no contact touches) is a true zero row, while one that
+    is (nearly) zero because its terms cancelled, in the solve or after it, is
+    noise. A non-finite size counts as noise. Both leave their joint out of E_J as
+    free; they differ only where every candidate is free (:func:`jampin.jammed.select_rows`).
     """
     floor = zero_row * size * np.maximum(condition, 1.0)[:, None]
     return ~(norms > floor) & (size != 0.0)

@@ -56,7 +56,7 @@ def stacked_wrenches(
         inward = 2.0 * friction if difference else normal + friction
         if layout.planar:
             extra = [inward]
-        elif mu is None:  # a frictionless contact cannot stick: no y column either (docs/theory.md §6)
+        elif mu is None:  # a frictionless contact cannot stick: no y column either (docs/theory.md §4)
             extra = [cross(normal, s) * layout.sticks[None, :, None], inward]
         else:  # friction dependence: the affine extension to μ = 0 (y kept), which covers μ → 0⁺
             extra = [cross(normal, s), inward]

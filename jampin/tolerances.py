@@ -52,10 +52,11 @@ class Tolerances:
         zero_row: a nonzero jamming-matrix row smaller than this fraction of the
             size of the terms it is computed from (before the solve cancels them,
             see :func:`jampin.jamming_matrix.stacked_jamming`), times the condition
-            numbers of ``A_I`` and ``Φ_I``, is at rounding level: its sign is
-            unknown, so it is left out of the decision, and a system that is not
-            impossible without it is ``undetermined``. (Rows that are exactly zero
-            because all their terms are, e.g. planar μ = 0, stay.)
+            numbers of ``A_I`` and ``Φ_I``, is at rounding level: its joint is one
+            no conversion force measurably loads, so it is left out of E_J as free,
+            like an exactly zero row (:mod:`jampin.jammed`). Where every candidate
+            row is free, exactly zero rows are a certificate and rounding-level rows
+            make the verdict ``undetermined``.
         moving: a position-controlled joint is *moving* (may jam, and enters E_J)
             when the speed it gives a contact point, ``|v_j| · max_k ‖D_k[:, j]‖``,
             exceeds this fraction of the fastest joint's; slower joints stand
