@@ -33,6 +33,7 @@ from enum import Enum
 import numpy as np
 
 from .certificate import ROWS, BatchDecision, decide_batch
+from .motzkin import certificate_residual
 from .tolerances import Tolerances
 from .verdict import IMPOSSIBLE, POSSIBLE, UNDETERMINED
 
@@ -203,12 +204,18 @@ def _decide_each(
             reasons[b, others] = ALONE
             jammed[b] = False
             jammed[b, rows[best]] = True
-        elif (codes == IMPOSSIBLE).all():
+        elif (codes == IMPOSSIBLE).all() and (
+            residual := certificate_residual(normalized[b][rows[mine]], n_y, np.full(len(mine), 1.0 / len(mine)))
+        ) <= tolerances.certificate_residual:  # the mean of the rows' own certificates, checked as a whole
             verdict[b], margin[b], method[b], status[b] = IMPOSSIBLE, 0.0, ROWS, None
-            proof[b] = singles.proof_value[mine].max()
+            proof[b] = residual
             witness[b] = np.nan
             certificate[b] = 0.0
             certificate[b, rows[mine]] = 1.0 / len(mine)
+        elif (codes == IMPOSSIBLE).all():  # cannot happen (δ is convex in λ); never certified unchecked
+            verdict[b], margin[b], proof[b], method[b] = UNDETERMINED, np.nan, np.nan, ROWS
+            witness[b], certificate[b] = np.nan, np.nan
+            status[b] = "not decided: the mean of the rows' certificates fails its check"
         else:
             undecided = mine[np.flatnonzero(codes == UNDETERMINED)[0]]
             verdict[b], margin[b], proof[b], method[b] = UNDETERMINED, np.nan, np.nan, singles.method[undecided]
