@@ -14,8 +14,8 @@ import time
 import numpy as np
 
 import jampin
-from jampin.friction import critical_friction
-from jampin.friction_box import verdict_over_intervals
+from jampin.plan.friction import critical_friction
+from jampin.plan.friction_box import verdict_over_intervals
 from jampin.scenes import block_in_palm, peg_in_hole
 
 # name: (target seconds, description)

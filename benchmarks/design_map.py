@@ -2,7 +2,7 @@
 
 Over a million configurations of the paper's peg-in-hole (``jampin.scenes.peg_in_hole``,
 hole width D = 1 m, a lateral force ``force_x`` = -1 N and a moment of 1 N·m at the compliance
-centre), analysed in chunks on jampin's process pool (``jampin.map_chunks``): each chunk is
+centre), analysed in chunks on jampin's process pool (``jampin.plan.executor.map_chunks``): each chunk is
 one (clearance, height) pair and a block of μ values, at every insertion depth; the chunk
 rebuilds its scenes in the worker and sends back the verdict codes, which are streamed into
 a ``.npy`` file in order. The same map is computed on 1 and on 2 worker processes, checked
@@ -82,7 +82,7 @@ def run(workers: int, mus: np.ndarray, samples: int, path: Path) -> tuple[np.nda
     start = time.perf_counter()
     with jampin.ProcessPool(workers) as pool:
         sizes = [len(c[2]) * samples for c in work]
-        for index, block in enumerate(jampin.map_chunks(pool, verdict_block, work, sizes=sizes,
+        for index, block in enumerate(jampin.plan.executor.map_chunks(pool, verdict_block, work, sizes=sizes,
                                                         label=f"{workers} worker(s)")):
             panel, first = divmod(index, -(-len(mus) // MU_BLOCK))
             flat[panel, first * MU_BLOCK : first * MU_BLOCK + len(block)] = block

@@ -22,8 +22,8 @@ import time
 import numpy as np
 
 from jampin import JamAnalyzer, Tolerances, Verdict
-from jampin.certificate import decide
-from jampin.exact import check_certificate, check_witness
+from jampin.decision.certificate import decide
+from jampin.decision.exact import check_certificate, check_witness
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from jampin.kinematics import SKEW
+from jampin.contacts.kinematics import SKEW
 
 
 def block_in_palm_floor(scene):

@@ -6,10 +6,10 @@ For each scene, at a few plan points, best-of-repeats wall time per call [µs] o
 * geometry:   ``locate(data)`` of the contact sources (for geometry contacts:
               placements, coal distances, exact patches, merging, ordering);
 * matrices:   contact Jacobians D (after the geometry), A, Φ and the conversion
-              columns Φʸᶻ (``jampin.kinematics`` / ``jampin.constraints`` / ``jampin.statics`` /
-              ``jampin.jamming_matrix``), without the geometry;
+              columns Φʸᶻ (``jampin.contacts.kinematics`` / ``jampin.analysis.constraints`` / ``jampin.analysis.statics`` /
+              ``jampin.analysis.jamming_matrix``), without the geometry;
 * decide:     the jamming decision on the result's jamming matrix
-              (``jampin.certificate.decide``: rows test or Clarabel LP);
+              (``jampin.decision.certificate.decide``: rows test or Clarabel LP);
 * analyze:    the whole ``JamAnalyzer.analyze`` call;
 * rest:       analyze − kinematics − geometry − matrices − decide (solves, the
               jamming matrix product, checks, building the result).
@@ -32,11 +32,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from jampin.certificate import decide
-from jampin.jamming_matrix import conversion_columns
-from jampin.kinematics import ContactKinematics, point_jacobian
-from jampin.constraints import constraint_matrix
-from jampin.statics import wrench_matrix
+from jampin.analysis.constraints import constraint_matrix
+from jampin.analysis.jamming_matrix import conversion_columns
+from jampin.analysis.statics import wrench_matrix
+from jampin.contacts.kinematics import ContactKinematics, point_jacobian
+from jampin.decision.certificate import decide
 from jampin.scenes import block_in_palm, block_in_palm_geometry, panda_push
 
 

@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 from jampin import diagnose, search_roles
-from jampin.compliance import bound_holding_efforts
+from jampin.advice.compliance import bound_holding_efforts
 from jampin.scenes import allegro_ball, panda_peg_in_hole, stacked_boxes
 from jampin.scenes.panda_peg_in_hole import ARM, FINGERS, HOLDING, panda_peg_model, peg_contacts
 

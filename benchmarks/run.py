@@ -37,13 +37,13 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+import scenes as registry  # noqa: E402
+
 import jampin  # noqa: E402
 from jampin import Verdict  # noqa: E402
-from jampin.certificate import METHODS, MarginPrograms  # noqa: E402
-from jampin.margin_lp import decide_by_lp  # noqa: E402
+from jampin.decision.certificate import METHODS, MarginPrograms  # noqa: E402
+from jampin.decision.margin_lp import decide_by_lp  # noqa: E402
 from jampin.scenes import block_in_palm  # noqa: E402
-
-import scenes as registry  # noqa: E402
 
 RESULTS: dict[str, dict] = {}
 FLOOR: dict[str, float] = {}  # the pure-Python floor of this run [µs], once measured
@@ -305,7 +305,7 @@ def section_lp(quick: bool) -> None:
 
 def section_decide(quick: bool) -> None:
     """The decision alone on panda_push's jamming systems: vertex certificates vs the LP."""
-    from jampin.certificate import decide_batch
+    from jampin.decision.certificate import decide_batch
 
     print("\n== the decision alone, panda_push (µs per system) ==")
     scene = registry.load("panda_push")
@@ -341,7 +341,7 @@ def rss_mb() -> float:
 
 def section_memory(quick: bool) -> None:
     """RSS over a 10⁶-configuration sweep: per chunk (flat) and for the full result."""
-    from jampin.sweep import sweep_chunks
+    from jampin.plan.sweep import sweep_chunks
 
     print("\n== memory over a long sweep (RSS, MB) ==")
     scene = block_in_palm()

@@ -22,7 +22,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin import Contact, JamAnalyzer, VertexFaceContact
-from jampin.stacked_analysis import configuration_view
+from jampin.analysis.stacked_analysis import configuration_view
 
 AXES = (pin.JointModelRZ, pin.JointModelRY, pin.JointModelRX)
 
@@ -50,7 +50,7 @@ def _chain(model: pin.Model, name: str, joints: int, base: np.ndarray, link: flo
 def _balanced(analyzer: JamAnalyzer, q: np.ndarray, v: np.ndarray, target: np.ndarray) -> np.ndarray:
     """Group-I efforts that make the contact intensities equal ``target``."""
     first = analyzer.analyze(q, v)
-    view = configuration_view(analyzer, q, first.sliding_directions)  # the analysis's own Φ and g(q)
+    view = configuration_view(analyzer.setup, q, first.sliding_directions)  # the analysis's own Φ and g(q)
     phi, gravity = view.wrenches[0, :, : analyzer.layout.rows], view.gravity[0]
     one = analyzer.partition.group_one
     return gravity[one] - phi[one] @ target

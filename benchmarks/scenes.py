@@ -1,6 +1,6 @@
 """Registry of named benchmark scenes.
 
-Adding a bundled :class:`jampin.plan_point.PlanScene` is one line::
+Adding a bundled :class:`jampin.plan.plan_point.PlanScene` is one line::
 
     register("peg_in_hole", "jampin.scenes.peg_in_hole:peg_in_hole")
 
@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jampin import JamAnalyzer
-from jampin.plan_point import PlanPoint, PlanScene
+from jampin.plan.plan_point import PlanPoint, PlanScene
 from jampin.scenes.block_in_palm import block_in_palm_contacts, slider_finger_model
 
 

@@ -22,16 +22,16 @@ import time
 from collections import defaultdict
 
 STAGES = {
-    "plan points": [("jampin.scene_batch", "SceneFileBatch.points"),
-                    ("jampin.scene_batch", "SceneFileBatch.plan_batch")],
-    "analyze_batch": [("jampin.analyzer", "JamAnalyzer.analyze_batch")],
-    "chunk arrays": [("jampin.recipes", "part_of_batch")],
-    "sweep (all chunks)": [("jampin.cli_commands", "run_sweep"), ("jampin.cli_output", "stream_sweep")],
-    "CSV": [("jampin.cli_commands", "write_sweep_csv"), ("jampin.sweep_csv", "SweepTable.add")],
-    "boundary search": [("jampin.cli_commands", "boundary_search"), ("jampin.cli_output", "boundary_search")],
-    "report": [("jampin.cli_commands", "sweep_report")],
-    "picture": [("jampin.cli_commands", "write_sweep_picture")],
-    "manifest": [("jampin.cli_manifest", "OutputRun.write")],
+    "plan points": [("jampin.files.scene_batch", "SceneFileBatch.points"),
+                    ("jampin.files.scene_batch", "SceneFileBatch.plan_batch")],
+    "analyze_batch": [("jampin.analysis.analyzer", "JamAnalyzer.analyze_batch")],
+    "chunk arrays": [("jampin.plan.recipes", "part_of_batch")],
+    "sweep (all chunks)": [("jampin.cli.commands", "run_sweep"), ("jampin.cli.output", "stream_sweep")],
+    "CSV": [("jampin.cli.commands", "write_sweep_csv"), ("jampin.files.sweep_csv", "SweepTable.add")],
+    "boundary search": [("jampin.cli.commands", "boundary_search"), ("jampin.cli.output", "boundary_search")],
+    "report": [("jampin.cli.commands", "sweep_report")],
+    "picture": [("jampin.cli.commands", "write_sweep_picture")],
+    "manifest": [("jampin.cli.manifest", "OutputRun.write")],
 }
 WALL: dict[str, float] = defaultdict(float)
 CPU: dict[str, float] = defaultdict(float)
@@ -70,7 +70,7 @@ def main() -> None:
     parser.add_argument("samples", type=int, nargs="?", default=100_000)
     args = parser.parse_args()
     import jampin
-    from jampin.cli import main as jampin_main
+    from jampin.cli.main import main as jampin_main
 
     install()
     with tempfile.TemporaryDirectory() as folder:

@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-import jampin.geometry as geometry
+import jampin.geometry.geometry_contacts as geometry
 from jampin.scenes.panda_push import panda_push
 
 

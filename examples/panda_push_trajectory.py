@@ -35,8 +35,16 @@ import numpy as np
 import pinocchio as pin
 
 import jampin
-from jampin.scenes.panda_push import ARM_JOINTS, HAND, RIGHT_FINGER, Grasp, hand_height, panda_push, place_box
-from jampin.trajectory_output import plot_trajectory, write_report_csv
+from jampin.cli.trajectory_output import plot_trajectory, write_report_csv
+from jampin.scenes.panda_push import (
+    ARM_JOINTS,
+    HAND,
+    RIGHT_FINGER,
+    Grasp,
+    hand_height,
+    panda_push,
+    place_box,
+)
 
 START = (0.28, 0.0)  # hand (x, y) at t = 0 [m]
 SPEED = 0.04  # [m/s] along world +x

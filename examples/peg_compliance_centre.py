@@ -113,7 +113,7 @@ def study() -> list[dict[str, float]]:
 
 
 def plot(rows: list[dict[str, float]], path: Path) -> Path:
-    from jampin.plots import _pyplot, save_png
+    from jampin.plots.plan_plots import _pyplot, save_png
 
     plt = _pyplot()
     fig, (left, right) = plt.subplots(1, 2, figsize=(9, 3.6))

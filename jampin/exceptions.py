@@ -1,20 +1,24 @@
-"""Errors raised by jampin for bad input.
+"""Errors raised by jampin for bad input: every one of them, in this module.
 
-A verdict is never an exception (see :class:`jampin.result.JamResult`); these
+A verdict is never an exception (see :class:`jampin.analysis.result.JamResult`); these
 errors mean the question itself was malformed. Every error keeps the offending
-values as attributes and its message names them.
+values as attributes and its message names them. (Two signals never reach a user
+as such: a scene-file expression's ``ExpressionError`` becomes a :class:`SceneFileError`,
+and the command's ``UsageError`` becomes exit 2 with one line.)
 """
 
 from __future__ import annotations
 
+import reprlib
 from collections.abc import Iterable
+from pathlib import Path
 
 
 class JampinError(Exception):
     """Base class of every error jampin raises on purpose.
 
     Errors pickle with their fields, so that an error raised in a worker
-    process (see :mod:`jampin.executor`) reaches the caller unchanged.
+    process (see :mod:`jampin.plan.executor`) reaches the caller unchanged.
     """
 
     def __reduce__(self) -> tuple[object, ...]:
@@ -158,6 +162,88 @@ class WorkerError(JampinError):
         self.total = total
         super().__init__(
             f"chunk {chunk} of {total} was lost ({done} done): {cause}"
+        )
+
+
+MISSING = object()
+
+
+def quoting() -> reprlib.Repr:
+    """How an offending value is quoted in a message: bounded in length and depth, whatever the value."""
+    shown = reprlib.Repr()
+    shown.maxlevel, shown.maxlist, shown.maxtuple, shown.maxdict = 3, 8, 8, 8
+    shown.maxstring, shown.maxlong, shown.maxother = 120, 40, 120
+    return shown
+
+
+SHOWN = quoting()
+
+
+class SceneFileError(InputError):
+    """A scene file that cannot be read, or whose content is wrong.
+
+    Attributes:
+        file: path of the scene file.
+        key: dotted key at fault, e.g. ``contacts[2].mu`` (empty for the whole file).
+        message: what is wrong, with the value and the valid choices.
+        value: the offending value (None if the key is missing).
+        valid: the valid choices, if there is a finite list of them.
+    """
+
+    def __init__(
+        self,
+        file: Path | str,
+        key: str,
+        message: str,
+        value: object = MISSING,
+        valid: Iterable[str] | None = None,
+    ) -> None:
+        self.file = str(file)
+        self.key = key
+        self.value = None if value is MISSING else value
+        self.valid = None if valid is None else list(valid)
+        text = message
+        if value is not MISSING:
+            text += f" (got {SHOWN.repr(value)})"
+        if self.valid is not None:
+            text += f"; valid: {', '.join(self.valid)}"
+        self.message = text
+        super().__init__(f"{self.file}: {key}" if key else self.file, text)
+
+
+class TrajectoryFileError(InputError):
+    """A trajectory file that cannot be read, or whose content is wrong.
+
+    Attributes:
+        file: path of the file.
+        line: 1-based line of a CSV file (None for the whole file or an NPZ file).
+        column: the column (coordinate name, or ``t``) at fault, or None.
+        entry: the NPZ array entry at fault, e.g. ``q[3, 2]``, or None.
+    """
+
+    def __init__(
+        self, file: Path | str, message: str, line: int | None = None, column: str | None = None,
+        entry: str | None = None,
+    ) -> None:
+        self.file, self.line, self.column, self.entry = str(file), line, column, entry
+        where = [self.file]
+        if line is not None:
+            where.append(f"line {line}")
+        if entry is not None:
+            where.append(entry)
+        if column is not None:
+            where.append(f"column {column!r}")
+        super().__init__(", ".join(where), message)
+
+
+class ViewerUnavailableError(JampinError, ImportError):
+    """The browser view needs packages that are not installed (the ``view`` extra)."""
+
+    def __init__(self, missing: str) -> None:
+        self.missing = missing
+        super().__init__(
+            f"the browser view needs {missing}, which is not installed: "
+            "pip install 'jampin[view]' (viser)"
         )
 
 

@@ -13,8 +13,8 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import InputError, UnknownNameError
-from .roles import Role, RolePartition
+from jampin.exceptions import InputError, UnknownNameError
+from jampin.roles import Role, RolePartition
 
 NOT_NUMBERS = (bool, np.bool_, complex, np.complexfloating, str, bytes)
 

@@ -13,7 +13,7 @@ from enum import Enum
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import RoleError, UnknownNameError
+from jampin.exceptions import RoleError, UnknownNameError
 
 
 class Role(str, Enum):

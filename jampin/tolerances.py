@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-from .exceptions import InputError
+from jampin.exceptions import InputError
 
 # (smallest, largest) accepted value of each numerical tolerance, and why (docs/reliability.md);
 # checked in this order, the one that guards `impossible` first.
@@ -51,10 +51,10 @@ class Tolerances:
             fraction of ``max|c|``.
         zero_row: a nonzero jamming-matrix row smaller than this fraction of the
             size of the terms it is computed from (before the solve cancels them,
-            see :func:`jampin.jamming_matrix.stacked_jamming`), times the condition
+            see :func:`jampin.analysis.jamming_matrix.stacked_jamming`), times the condition
             numbers of ``A_I`` and ``Φ_I``, is at rounding level: its joint is one
             no conversion force measurably loads, so it is left out of E_J as free,
-            like an exactly zero row (:mod:`jampin.jammed`). Where every candidate
+            like an exactly zero row (:mod:`jampin.analysis.jammed`). Where every candidate
             row is free, exactly zero rows are a certificate and rounding-level rows
             make the verdict ``undetermined``.
         moving: a position-controlled joint is *moving* (may jam, and enters E_J)
@@ -66,10 +66,10 @@ class Tolerances:
         witness_margin: a witness ``c`` (``|c| ≤ 1``, ``c_z ≥ 0``) must make every
             unit-normalized row of ``X E_J M`` at least this positive.
         certificate_residual: a certificate ``λ`` must bound every witness's
-            normalized margin by at most this (see :func:`jampin.certificate.certificate_residual`).
+            normalized margin by at most this (see :func:`jampin.decision.certificate.certificate_residual`).
             Must be at most ``witness_margin / MARGIN_FACTOR`` so no case can be both.
         require_exact: re-check every ``possible``/``impossible`` proof in exact
-            rational arithmetic (:mod:`jampin.exact`); a proof that does not hold
+            rational arithmetic (:mod:`jampin.decision.exact`); a proof that does not hold
             exactly for the computed jamming matrix makes the verdict ``undetermined``.
     """
 

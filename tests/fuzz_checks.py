@@ -18,12 +18,12 @@ from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
-
-from jampin import JamAnalyzer, JampinError, Tolerances, Verdict
-from jampin.certificate import decide
-from jampin.exact import check_certificate, check_witness
 from oracles import highs_margin, vertex_margin
 from random_scenes import RandomScene, analyze_stable
+
+from jampin import JamAnalyzer, JampinError, Tolerances, Verdict
+from jampin.decision.certificate import decide
+from jampin.decision.exact import check_certificate, check_witness
 
 TOLERANCES = Tolerances()
 AnalyzerFactory = Callable[[RandomScene, Tolerances], JamAnalyzer]

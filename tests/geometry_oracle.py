@@ -1,7 +1,7 @@
 """The contact geometry as numpy and Python code: the oracle of the compiled kernels.
 
 The reference implementation that jampin's contact geometry had before it was
-compiled (:mod:`jampin.contact_kernel`, :mod:`jampin.polygon`): the
+compiled (:mod:`jampin.geometry.contact_kernel`, :mod:`jampin.geometry.polygon`): the
 separating-axis search with numpy (:func:`polytope_contact`), the contact
 patch with 2D work on Python floats (:func:`intersect_features`), and the
 undeclared-pair check with its bounding-sphere test alone (:func:`sphere_check`).
@@ -16,7 +16,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.exceptions import PenetrationError
-from jampin.polytope import Polytope, PolytopeContact
+from jampin.geometry.polytope import Polytope, PolytopeContact
 
 
 def edge_crosses(a: Polytope, b_edges_in_a: np.ndarray) -> np.ndarray:
@@ -40,7 +40,7 @@ def polytope_contact(
     feature_tolerance: float,
     distance: float | None = None,
 ) -> PolytopeContact:
-    """:func:`jampin.polytope.polytope_contact` in numpy (same arguments, same result)."""
+    """:func:`jampin.geometry.polytope.polytope_contact` in numpy (same arguments, same result)."""
     rot_a, pos_a = placement_a
     rot_b, pos_b = placement_b
     if a.halfspace and b.halfspace:
@@ -297,7 +297,7 @@ def segment_segment(first: list[Point2], second: list[Point2], tolerance: float)
 
 
 def sphere_check(check, data: pin.Data) -> tuple[str, ...]:
-    """:meth:`jampin.clearance.UndeclaredCheck.check` with the bounding-sphere test alone (numpy)."""
+    """:meth:`jampin.geometry.clearance.UndeclaredCheck.check` with the bounding-sphere test alone (numpy)."""
     pairs = check.pairs
     if not len(pairs):
         return ()
@@ -339,7 +339,7 @@ def sphere_check(check, data: pin.Data) -> tuple[str, ...]:
 
 
 def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
-    """:func:`jampin.frames.tangent_bases` in numpy: (..., r, 3)."""
+    """:func:`jampin.contacts.frames.tangent_bases` in numpy: (..., r, 3)."""
     def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
                          a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
@@ -353,7 +353,7 @@ def tangent_bases(normals: np.ndarray, plane: np.ndarray | None) -> np.ndarray:
 
 
 def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> np.ndarray:
-    """:func:`jampin.pair_points.merge_in_plane` on Python floats."""
+    """:func:`jampin.geometry.pair_points.merge_in_plane` on Python floats."""
     projected = (points - np.outer(points @ plane, plane)).tolist()
     groups: list[list[int]] = []
     for index, point in enumerate(projected):

@@ -22,11 +22,11 @@ from dataclasses import replace
 
 import numpy as np
 import pinocchio as pin
+from random_scenes import RandomScene, analyze_stable
 
 from jampin import JamAnalyzer, JampinError, Verdict
-from jampin.certificate import row_margins
-from jampin.stacked_analysis import configuration_view
-from random_scenes import RandomScene, analyze_stable
+from jampin.analysis.stacked_analysis import configuration_view
+from jampin.decision.certificate import row_margins
 
 WHEEL = "wheel_spin"
 
@@ -50,7 +50,7 @@ def wheeled(analyzer: JamAnalyzer) -> JamAnalyzer:
 def standing_rates(analyzer: JamAnalyzer, scene: RandomScene, still: list[str], rng: np.random.Generator) -> dict:
     """Rates (random signs) giving each joint of ``still`` a speed at the contacts of 1e-2 ·
     ``Tolerances.moving`` of the fastest joint's, by the analysis' own measure, recomputed here."""
-    view = configuration_view(analyzer, scene.q)
+    view = configuration_view(analyzer.setup, scene.q)
     labels = list(analyzer.position_labels)
     lever = view.column_norms[0][:, analyzer.partition.group_two].max(axis=0)
     rates = np.array([scene.v_plan[label] for label in labels])

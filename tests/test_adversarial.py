@@ -4,7 +4,7 @@ A false ``impossible`` tells a planner a plan is safe when it is not. Here
 random planar and 3D scenes (built in code: workpieces on free-flyer or planar
 joints, revolute/prismatic manipulator trees, random contacts, modes, μ and
 roles), scenes pushed to the boundary of impossibility, and raw matrices fed
-to :func:`jampin.certificate.decide` are checked against oracles that share no
+to :func:`jampin.decision.certificate.decide` are checked against oracles that share no
 code with jampin's decision (:mod:`fuzz_checks`, :mod:`oracles`). Every run
 counts what it exercised and must reach minimums (decided cases, both
 verdicts, boundaries found), and the same checks fail on deliberately broken
@@ -23,19 +23,25 @@ import os
 from collections import Counter
 from dataclasses import replace
 
+import fuzz_checks
 import numpy as np
 import pytest
+from fuzz_checks import (
+    TOLERANCES,
+    assert_minimums,
+    check_boundary,
+    check_matrix,
+    check_scene,
+    real_analyzer,
+)
 from hypothesis import HealthCheck, Phase, given, note, settings
 from hypothesis import strategies as st
-
-import fuzz_checks
-from fuzz_checks import (
-    TOLERANCES, assert_minimums, check_boundary, check_matrix, check_scene, real_analyzer,
-)
-from jampin import InputError, JamAnalyzer, NoSlipError, Verdict
-from jampin.certificate import decide
-from jampin.exact import check_certificate, check_witness
 from random_scenes import random_case, random_matrix, random_scene
+
+from jampin import InputError, JamAnalyzer, Verdict
+from jampin.decision.certificate import decide
+from jampin.decision.exact import check_certificate, check_witness
+from jampin.exceptions import NoSlipError
 
 EXAMPLES = int(os.environ.get("JAMPIN_FUZZ_EXAMPLES", "300"))
 

@@ -7,9 +7,9 @@ import pinocchio as pin
 import pytest
 
 from jampin import Verdict
-from jampin.compliance import holding_efforts, search_roles
-from jampin.kinematics import contact_kinematics
-from jampin.frames import tangent_basis
+from jampin.advice.compliance import holding_efforts, search_roles
+from jampin.contacts.frames import tangent_basis
+from jampin.contacts.kinematics import contact_kinematics
 from jampin.scenes.allegro_ball import (
     COMPLIANT,
     LIFT,

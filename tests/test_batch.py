@@ -7,16 +7,19 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import pushed_box
 
 import jampin
 from jampin import ContactError, InputError, JamAnalyzer, Verdict
-from jampin.certificate import METHODS, MarginPrograms, decide_batch
-from jampin.margin_lp import decide_by_lp
+from jampin.analysis.equilibration import condition_screen, equilibrated_condition
+from jampin.decision.certificate import METHODS, MarginPrograms, decide_batch
+from jampin.decision.margin_lp import decide_by_lp
 from jampin.scenes import block_in_palm
-from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model, slider_finger_model
-from jampin.equilibration import condition_screen, equilibrated_condition
-
-from conftest import pushed_box
+from jampin.scenes.block_in_palm import (
+    block_in_palm_contacts,
+    block_in_palm_model,
+    slider_finger_model,
+)
 
 GRID = np.concatenate([np.linspace(0.05, 1.5, 59), [0.75, 0.7499999, 0.7500001, 1.0]])
 

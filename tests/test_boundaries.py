@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from jampin import NoSlipError, Verdict
-from jampin.boundaries import State, find_boundaries
+from jampin import Verdict
+from jampin.exceptions import NoSlipError
+from jampin.plan.boundaries import State, find_boundaries
+from jampin.plan.sweep import sweep
 from jampin.scenes import PegGeometry, block_in_palm, peg_in_hole
-from jampin.sweep import sweep
 
 
 def state_of(result):
@@ -179,9 +180,9 @@ def search_outcome(found):
     ("block", 0.05, 1.5, 301), ("peg", 0.02, 0.3, 121), ("stacked", 0.0, 0.1, 61)])
 def test_the_samples_read_in_blocks_give_the_search_read_at_once(scene, lo, hi, samples, monkeypatch):
     """Blocks of 5 samples put many block seams among brackets, dips and peaks."""
-    from jampin import boundary_scan
-    from jampin.recipes import SceneFileSweep
-    from jampin.scene_file import bundled_files
+    from jampin.files.scene_file import bundled_files
+    from jampin.files.scene_file_sweep import SceneFileSweep
+    from jampin.plan import boundary_scan
 
     path = bundled_files()[{"block": "block_in_palm", "peg": "peg_in_hole", "stacked": "stacked_boxes"}[scene]]
     function = SceneFileSweep(path.resolve(), {"block": "x", "peg": "phi", "stacked": "s"}[scene], {})

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from jampin import Tolerances, Verdict
-from jampin.jamming_matrix import rounding_rows, stacked_jamming
-from jampin.certificate import (
+from jampin.analysis.jamming_matrix import rounding_rows, stacked_jamming
+from jampin.decision.certificate import (
     MarginPrograms,
     certificate_residual,
     decide,
@@ -15,7 +15,7 @@ from jampin.certificate import (
     nonnegative_certificate,
     witness_margin,
 )
-from jampin.margin_lp import decide_by_lp
+from jampin.decision.margin_lp import decide_by_lp
 from jampin.verdict import VERDICT_CODES
 
 

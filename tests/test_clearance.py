@@ -1,4 +1,4 @@
-"""Collision pairs that are not declared contacts (jampin.clearance, through GeometryContacts)."""
+"""Collision pairs that are not declared contacts (jampin.geometry.clearance, through GeometryContacts)."""
 
 from __future__ import annotations
 
@@ -11,11 +11,18 @@ import pytest
 
 from jampin import ContactError, JamAnalyzer
 from jampin.exceptions import PenetrationError, UnknownNameError
-from jampin.geometry import ContactPair, GeometryContacts
-from jampin.polytope import MAX_HULL_VERTICES
-from jampin.robots import Obstacle, compose_scene
+from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
+from jampin.geometry.polytope import MAX_HULL_VERTICES
+from jampin.robots.models import Obstacle, compose_scene
 from jampin.scenes.panda_push import (
-    ARM_JOINTS, HAND, LEFT_FINGER, LEFT_TIP, RIGHT_FINGER, RIGHT_TIP, panda_push, panda_push_world,
+    ARM_JOINTS,
+    HAND,
+    LEFT_FINGER,
+    LEFT_TIP,
+    RIGHT_FINGER,
+    RIGHT_TIP,
+    panda_push,
+    panda_push_world,
 )
 
 
@@ -109,10 +116,14 @@ def test_a_large_mesh_hull_is_bounded():
 
 def test_an_explicit_contact_off_its_face_is_named_when_checked_on_the_collision_geometry():
     from jampin import VertexFaceContact
-    from jampin.clearance import OnSurfaces
-    from jampin.robots import load_urdf
-    from jampin.bundled_urdf import urdf_path
-    from jampin.scenes.block_in_palm import block_in_palm, block_in_palm_contacts, block_in_palm_model
+    from jampin.geometry.clearance import OnSurfaces
+    from jampin.robots.bundled_urdf import urdf_path
+    from jampin.robots.models import load_urdf
+    from jampin.scenes.block_in_palm import (
+        block_in_palm,
+        block_in_palm_contacts,
+        block_in_palm_model,
+    )
 
     point = block_in_palm().plan(0.3)
     geometry = load_urdf(urdf_path("block_in_palm.urdf")).geometry

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jampin.scene_file import bundled_files
+from jampin.files.scene_file import bundled_files
 from jampin.scenes import block_in_palm
 
 BLOCK = bundled_files()["block_in_palm"]
@@ -181,7 +181,7 @@ def test_peg_in_hole_possible_exits_3_with_a_witness_and_boundaries(tmp_path):
 
 
 def test_analyze_friction_gives_the_critical_friction_scale():
-    from jampin.friction import critical_friction
+    from jampin.plan.friction import critical_friction
     from jampin.scenes import block_in_palm
 
     scene = block_in_palm()

@@ -1,7 +1,7 @@
 """What ``jampin`` writes into ``--out`` can be relied on; hostile input exits 2 at once.
 
 Scene names that try to leave ``--out``, the manifest, and sizes or expressions
-that used to exhaust memory or hang run through :func:`jampin.cli.main` in this
+that used to exhaust memory or hang run through :func:`jampin.cli.main.main` in this
 process; Ctrl-C and two sweeps into one folder run ``python -m jampin`` in
 subprocesses, as a user runs it.
 """
@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jampin.scene_file import MAX_SAMPLES, bundled_files
+from jampin.files.scene_file import MAX_SAMPLES, bundled_files
 
 BLOCK = bundled_files()["block_in_palm"]
 
@@ -39,8 +39,8 @@ def jampin(*args: str) -> subprocess.CompletedProcess:
 
 
 def run_main(capsys, *args: str) -> subprocess.CompletedProcess:
-    """``jampin ARGS`` through :func:`jampin.cli.main` here; output captured."""
-    from jampin.cli import main
+    """``jampin ARGS`` through :func:`jampin.cli.main.main` here; output captured."""
+    from jampin.cli.main import main
 
     code = main(list(args))
     captured = capsys.readouterr()
@@ -177,12 +177,12 @@ def test_sizes_and_expressions_that_exhausted_memory_or_hung_exit_2(tmp_path, ca
 
 def test_the_table_is_written_before_the_refinement(tmp_path, capsys, monkeypatch):
     """Ctrl-C during the boundary refinement: the sweep's CSV is already whole and listed."""
-    import jampin.cli_sweep
+    import jampin.cli.sweep
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(jampin.cli_sweep, "find_boundaries", interrupted)
+    monkeypatch.setattr(jampin.cli.sweep, "find_boundaries", interrupted)
     run = run_main(
         capsys, "sweep", "block_in_palm", "--param", "x=0.2:0.9:8", "--out", str(tmp_path)
     )
@@ -199,8 +199,8 @@ def test_the_table_is_written_before_the_refinement(tmp_path, capsys, monkeypatc
 
 
 def test_trajectory_files_stay_in_out_and_have_a_manifest(tmp_path, capsys):
+    from jampin.files.trajectory_files import write_trajectory
     from jampin.scenes import block_in_palm
-    from jampin.trajectory_files import write_trajectory
 
     t = np.linspace(0.0, 0.5, 6)
     x = 0.3 + 0.7 * t
@@ -235,8 +235,9 @@ def test_ctrl_c_while_still_importing_exits_130_with_one_line(tmp_path, delay):
 
 
 def test_a_library_user_interrupted_while_importing_gets_the_exception():
-    from jampin.cli_exit import EXIT_INTERRUPTED
-    from jampin.interrupt import EXIT_INTERRUPTED as EARLY, running_as_command
+    from jampin.cli.exit_codes import EXIT_INTERRUPTED
+    from jampin.cli.interrupt import EXIT_INTERRUPTED as EARLY
+    from jampin.cli.interrupt import running_as_command
 
     assert EARLY == EXIT_INTERRUPTED
     assert not running_as_command()  # pytest is not the jampin command: the exception propagates

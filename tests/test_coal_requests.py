@@ -8,8 +8,8 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from jampin.coal_requests import geometry_data
-from jampin.scene_file import load, resolve
+from jampin.files.scene_file import load, resolve
+from jampin.geometry.coal_requests import geometry_data
 
 
 def _penetrating_pair() -> pin.GeometryModel:

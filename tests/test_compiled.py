@@ -1,8 +1,8 @@
 """The compiled analysis (numba) against the numpy reference, on every bundled scene.
 
-Each analyzer's configurations go through :class:`jampin.compiled_analysis.CompiledPipeline`
+Each analyzer's configurations go through :class:`jampin.analysis.compiled_analysis.CompiledPipeline`
 and, with the pipeline switched off, through the reference
-(:func:`jampin.stacked_analysis.analyze_stack`). Numbers agree to 1e-12 (relative to
+(:func:`jampin.analysis.stacked_analysis.analyze_stack`). Numbers agree to 1e-12 (relative to
 each field's size at that configuration); verdicts, methods, failures, certificates,
 witnesses and errors are identical.
 """
@@ -13,16 +13,16 @@ import pickle
 
 import numpy as np
 import pytest
+from random_scenes import random_case, stabilizing_efforts
 
 import jampin
 import jampin.scenes
 from jampin import JampinError, Verdict
-from jampin.batch import field_layout
-from jampin.certificate import METHODS
-from jampin.plan_point import PlanPoint
-from jampin.scene_file import bundled_files, load
-from jampin.scene_values import CONFIGURATION
-from random_scenes import random_case, stabilizing_efforts
+from jampin.analysis.batch import field_layout
+from jampin.decision.certificate import METHODS
+from jampin.files.scene_file import bundled_files, load
+from jampin.files.scene_values import CONFIGURATION
+from jampin.plan.plan_point import PlanPoint
 
 SCENES = [
     "block_in_palm", "block_in_palm_geometry", "peg_in_hole", "stacked_boxes", "panda_push",
@@ -77,7 +77,7 @@ def assert_same_batch(compiled, reference) -> None:
             assert ours.verify() and theirs.verify()
 
 
-def compare_points(analyzer, points, monkeypatch) -> jampin.batch.BatchResult:
+def compare_points(analyzer, points, monkeypatch) -> jampin.analysis.batch.BatchResult:
     """``analyze_points`` and ``analyze`` compiled vs the reference; returns the compiled batch."""
     try:
         theirs = reference_of(analyzer, monkeypatch, lambda: analyzer.analyze_points(points))
@@ -108,10 +108,10 @@ def test_bundled_scenes(scene, monkeypatch):
     points = [scene.plan(float(s)) for s in np.linspace(lo, hi, 24)]
     batch = compare_points(analyzer, points, monkeypatch)
     if scene.name in FACES:  # faces: the reference analyses everything
-        assert analyzer.compiled is not None and "face" in analyzer.compiled
+        assert not analyzer.compiled and "face" in analyzer.reference_reason
         assert batch is None or batch.referred.all()
         return
-    assert analyzer.compiled is None
+    assert analyzer.compiled and analyzer.reference_reason is None
     assert batch is not None
     assert not batch.referred[batch.failed != 1].all()  # the kernel cleared configurations
 
@@ -146,7 +146,7 @@ def test_random_scenes(seed, monkeypatch):
     rng = np.random.default_rng(1000 + seed)
     case = random_case(rng)
     analyzer = case.analyzer()
-    assert analyzer.compiled is None
+    assert analyzer.compiled and analyzer.reference_reason is None
     tau = reference_of(analyzer, monkeypatch, lambda: _stabilizing(analyzer, case))
     point = PlanPoint(case.q, case.v_plan)
     points = [point] + ([] if tau is None else [PlanPoint(case.q, case.v_plan, tau)])

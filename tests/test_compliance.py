@@ -1,4 +1,4 @@
-"""Searching role partitions (jampin.compliance) on a real UR5 wiping a table with a two-tip tool."""
+"""Searching role partitions (jampin.advice.compliance) on a real UR5 wiping a table with a two-tip tool."""
 
 from __future__ import annotations
 
@@ -8,8 +8,14 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import InputError, JamAnalyzer, Tolerances, UnknownNameError, VertexFaceContact, Verdict
-from jampin.compliance import assignment_count, holding_efforts, impossibility_margin, search_roles
+from jampin import InputError, JamAnalyzer, Tolerances, Verdict, VertexFaceContact
+from jampin.advice.compliance import (
+    assignment_count,
+    holding_efforts,
+    impossibility_margin,
+    search_roles,
+)
+from jampin.exceptions import UnknownNameError
 from jampin.scenes.robot_data import load_example_robot
 
 PRESS = 5.0  # [N] per tool tip

@@ -15,18 +15,22 @@ import subprocess
 import sys
 
 import coal
+import geometry_oracle as oracle
 import numpy as np
 import pinocchio as pin
 import pytest
 
-import geometry_oracle as oracle
-from jampin import pair_points, polygon
-from jampin.clearance import BOUND_MARGIN, UndeclaredCheck, object_bounds, undeclared_pairs
-from jampin.compiled_contact import clearance_kernel, kernel
-from jampin.frames import tangent_bases
-from jampin.placements import PlacementViews
-from jampin.polytope import (
-    bounded_hull, box_polytope, convex_polytope, halfspace_polytope, polytope_contact,
+from jampin.contacts.frames import tangent_bases
+from jampin.contacts.placements import PlacementViews
+from jampin.geometry import pair_points, polygon
+from jampin.geometry.clearance import BOUND_MARGIN, UndeclaredCheck, object_bounds, undeclared_pairs
+from jampin.geometry.kernels import clearance_kernel
+from jampin.geometry.polytope import (
+    bounded_hull,
+    box_polytope,
+    convex_polytope,
+    halfspace_polytope,
+    polytope_contact,
 )
 from jampin.scenes import block_in_palm_geometry, panda_face_push, panda_peg_in_hole, panda_push
 from jampin.scenes.panda_push import LEFT_TIP, RIGHT_TIP, panda_push_world
@@ -359,8 +363,8 @@ def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process(tmp_path):
     # cache, the second loads every overload from it. (A private folder, so that other
     # processes of the suite writing the package's own cache cannot interfere.)
     code = (
-        "import numpy as np; from jampin.polytope import box_polytope, polytope_contact\n"
-        "from jampin.compiled_contact import kernel\n"
+        "import numpy as np; from jampin.geometry.polytope import box_polytope, polytope_contact\n"
+        "from jampin.geometry.kernels import kernel\n"
         "polytope_contact(box_polytope(np.ones(3)), (np.eye(3), np.zeros(3)), box_polytope(np.ones(3)),"
         " (np.eye(3), np.array([0.0, 0.0, 2.0])), 1e-9)\n"
         "stats = kernel().separating_contact.stats\n"

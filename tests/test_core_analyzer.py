@@ -8,22 +8,11 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
-
-from jampin import (
-    Contact,
-    ContactError,
-    InputError,
-    JamAnalyzer,
-    NoSlipError,
-    PlanarSystemError,
-    RoleError,
-    UnknownNameError,
-    Verdict,
-    VertexFaceContact,
-)
-from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
-
 from conftest import pushed_box, pushed_box_contacts
+
+from jampin import Contact, ContactError, InputError, JamAnalyzer, Verdict, VertexFaceContact
+from jampin.exceptions import NoSlipError, PlanarSystemError, RoleError, UnknownNameError
+from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
 
 ROLES = {"finger_joint": "position"}
 

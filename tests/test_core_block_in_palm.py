@@ -7,11 +7,10 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from conftest import generalized_contact_force
 
 from jampin import Verdict
 from jampin.scenes import block_in_palm
-
-from conftest import generalized_contact_force
 
 
 def paper_intensities(x: float) -> np.ndarray:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import jampin
 from jampin import Verdict
-from jampin.certificate import LP, METHODS, ROWS, STABILITY, VERTICES
+from jampin.decision.certificate import LP, METHODS, ROWS, STABILITY, VERTICES
 from jampin.verdict import IMPOSSIBLE, NOT_STABLE, POSSIBLE, UNDETERMINED, VERDICT_CODES
 
 PACKAGE = Path(jampin.__file__).parent
@@ -50,11 +50,11 @@ def test_only_the_solver_layer_calls_clarabel():
         path for path, tree in modules().items()
         if any(name.split(".")[0] == "clarabel" for name in imported(tree))
     }
-    assert callers == {"solvers.py"}
+    assert callers == {"solvers/clarabel_backend.py"}
 
 
 def test_exact_checks_do_not_import_results():
-    assert not {".result", "jampin.result"} & imported(modules()["exact.py"])
+    assert not {".result", "jampin.analysis.result"} & imported(modules()["decision/exact.py"])
 
 
 def exported(tree: ast.Module) -> list[str]:
@@ -70,6 +70,6 @@ def exported(tree: ast.Module) -> list[str]:
 
 def test_no_private_name_is_exported():
     lists = {path: exported(tree) for path, tree in modules().items()}
-    assert "decide" in lists["certificate.py"] and "JamAnalyzer" in lists["__init__.py"]
+    assert "decide" in lists["decision/certificate.py"] and "JamAnalyzer" in lists["__init__.py"]
     private = {path: [name for name in names if name.startswith("_")] for path, names in lists.items()}
     assert not any(private.values()), private

@@ -1,4 +1,4 @@
-"""Per-contact diagnosis (jampin.diagnosis) on the stacked-boxes scene, cross-checked with HiGHS."""
+"""Per-contact diagnosis (jampin.advice.diagnosis) on the stacked-boxes scene, cross-checked with HiGHS."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 from scipy.optimize import linprog
 
 from jampin import InputError, Tolerances, Verdict
-from jampin.diagnosis import diagnose, restricted_decision
+from jampin.advice.diagnosis import diagnose, restricted_decision
 from jampin.scenes import block_in_palm
 from jampin.scenes.stacked_boxes import stacked_boxes
 

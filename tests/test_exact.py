@@ -1,4 +1,4 @@
-"""Exact rational verification of proofs (jampin/exact.py)."""
+"""Exact rational verification of proofs (jampin/decision/exact.py)."""
 
 from __future__ import annotations
 
@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from jampin import Tolerances, Verdict
-from jampin.certificate import decide
-from jampin.exact import (
+from jampin.decision.certificate import decide
+from jampin.decision.exact import (
     check_certificate,
     check_witness,
     exact_products,
     require_exact,
     verify_exact,
 )
-from jampin.rational import solve_exact
+from jampin.decision.rational import solve_exact
 from jampin.scenes import block_in_palm
 
 

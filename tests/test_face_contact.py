@@ -23,9 +23,9 @@ import pinocchio as pin
 import pytest
 
 from jampin import ContactError, FaceContact, InputError, JamAnalyzer, Verdict, VertexFaceContact
-from jampin.kinematics import contact_kinematics
-from jampin.constraints import row_vectors
-from jampin.statics import stacked_wrenches
+from jampin.analysis.constraints import row_vectors
+from jampin.analysis.statics import stacked_wrenches
+from jampin.contacts.kinematics import contact_kinematics
 from jampin.scenes.block_in_palm import block_in_palm, block_in_palm_contacts
 
 TRIANGLE = [(0.0, 0.0, 0.0), (0.4, -0.15, 0.0), (0.4, 0.15, 0.0)]
@@ -288,8 +288,9 @@ def test_face_must_lie_on_its_plane():
 
 
 def test_point_only_analyses_refuse_faces():
-    from jampin import critical_friction, holding_efforts
-    from jampin.plan_point import PlanPoint
+    from jampin.advice.holding import holding_efforts
+    from jampin.plan.friction import critical_friction
+    from jampin.plan.plan_point import PlanPoint
 
     analyzer, q, v = pushed("face")
     with pytest.raises(InputError, match="face contacts \\['floor'\\]"):
@@ -329,7 +330,7 @@ def test_batch_equals_single_analyses_with_faces():
 
 
 def test_face_vertices_belong_to_their_face():
-    from jampin.patch import face_of
+    from jampin.contacts.patch import face_of
 
     analyzer, _, _ = pushed("face", vertices=RECTANGLE)
     assert [face_of(analyzer.layout, k) for k in range(len(analyzer.contact_names))] == ["floor"] * 4 + [None] * 3

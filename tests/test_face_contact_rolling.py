@@ -18,7 +18,7 @@ import pytest
 from test_face_contact import BOX_X, pushed
 
 from jampin import ContactError, FaceContact, JamAnalyzer, Verdict
-from jampin.wrench_cone import edge_inside, polygon_inside
+from jampin.analysis.wrench_cone import edge_inside, polygon_inside
 
 RIDER = (0.2, 0.3, 0.1)
 RIDER_MASS = 0.5
@@ -49,6 +49,7 @@ def rider_scene(weld: bool, order=(0, 1, 2, 3)):
 
 def _contacts(analyzer):
     from test_face_contact import TRIANGLE  # the same contacts as pushed("face"), rebuilt
+
     from jampin import VertexFaceContact
 
     fixed = dict(face_body="universe", mode="sliding")

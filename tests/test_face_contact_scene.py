@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from test_scene_file import assert_same_result
 
-from jampin import ContactError, ContactPair, FaceContact, GeometryContacts, JamAnalyzer, OnSurfaces, Verdict
-from jampin.scene_file import bundled_files, load
+from jampin import ContactError, ContactPair, FaceContact, GeometryContacts, JamAnalyzer, Verdict
+from jampin.files.scene_file import bundled_files, load
+from jampin.geometry.clearance import OnSurfaces
 from jampin.scenes import panda_face_push
 from jampin.scenes.panda_face_push import BOX, FENCE_Y, face_push_contacts
 from jampin.scenes.panda_push import panda_push_world
@@ -80,7 +81,10 @@ def test_face_pair_must_slide(scene):
 def test_planar_face_pair_keeps_two_points():
     """points = "face" in a planar analysis is today's two determinate points."""
     from jampin.scenes.block_in_palm import block_in_palm_model
-    from jampin.scenes.block_in_palm_geometry import block_in_palm_collisions, block_in_palm_geometry
+    from jampin.scenes.block_in_palm_geometry import (
+        block_in_palm_collisions,
+        block_in_palm_geometry,
+    )
 
     reference = block_in_palm_geometry()
     contacts = GeometryContacts(

@@ -1,4 +1,4 @@
-"""A face's vertices in any order: validation, hull order, axes and basis (jampin.face_polygon).
+"""A face's vertices in any order: validation, hull order, axes and basis (jampin.contacts.face_polygon).
 
 Scenes: the pushed box of ``test_face_contact`` (floor face in its box frame,
 which is parallel to the world's), with the floor face's vertices given in other
@@ -17,7 +17,7 @@ import pytest
 from test_face_contact import RECTANGLE, box_tau, pushed
 
 from jampin import ContactError, FaceContact, Verdict
-from jampin.face_polygon import default_basis, largest_triangle, patch_frame, wide_triangle
+from jampin.contacts.face_polygon import default_basis, largest_triangle, patch_frame, wide_triangle
 
 UP = np.array([0.0, 0.0, 1.0])
 

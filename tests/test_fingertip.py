@@ -6,7 +6,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import ContactError, UnknownNameError
+from jampin import ContactError
+from jampin.exceptions import UnknownNameError
 from jampin.scenes.fingertip import FingertipOnBall
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from jampin.float_text import write_int, write_repr
+from jampin.files.float_text import write_int, write_repr
 
 
 @njit(cache=True)

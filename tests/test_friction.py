@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from jampin import UnknownNameError, Verdict
-from jampin.exceptions import InputError
-from jampin.friction import (
+from jampin import Verdict
+from jampin.exceptions import InputError, UnknownNameError
+from jampin.plan.friction import (
     analyze_point,
     critical_friction,
     friction_dependence,
     with_friction,
 )
-from jampin.friction_box import verdict_over_intervals
+from jampin.plan.friction_box import verdict_over_intervals
 from jampin.scenes import block_in_palm, peg_in_hole
 
 
@@ -138,7 +138,7 @@ def test_interval_arguments(block):
 def test_box_certificate_combines_rows_when_no_single_row_works():
     # Two jammed rows, two vertices (pure linear algebra on the vertex values; no scene has two
     # jammed joints yet). Neither row is nonpositive, their average is, at both vertices.
-    from jampin.friction_box import _box_certificate
+    from jampin.plan.friction_box import _box_certificate
 
     matrix = np.array([[[1.0, -2.0], [-2.0, 1.0]], [[0.5, -3.0], [-3.0, 0.5]]])
     values = dict(matrix=matrix, det=np.array([2.0, 1.0]), scale=np.ones((2, 2)))
@@ -162,7 +162,7 @@ def test_box_certificate_combines_rows_when_no_single_row_works():
 def test_stability_on_box_uses_the_inner_pyramid_for_3d_rolling_contacts():
     from types import SimpleNamespace
 
-    from jampin.friction_box import _stable_on_box
+    from jampin.plan.friction_box import _stable_on_box
 
     dependence = SimpleNamespace(rolling=(None, (1, 2, 3)))
     vertices = np.array([[0.3, 0.5], [0.3, 0.9]])  # mu of the rolling contact: 0.5 and 0.9
@@ -180,7 +180,7 @@ def test_3d_friction_dependence_and_critical_friction():
     # 6 free y columns). The independent mu-affine rebuild must match the analyzer exactly.
     from conftest import pushed_box
 
-    from jampin.plan_point import PlanPoint
+    from jampin.plan.plan_point import PlanPoint
 
     analyzer, q = pushed_box()
     point = PlanPoint(q, {"pusher_joint": 1.0})
@@ -210,7 +210,7 @@ def test_box_certificate_and_witness_agree_with_highs(seed):
     for every vertex, and a box witness exactly where HiGHS finds c with positive margin."""
     from scipy.optimize import linprog
 
-    from jampin.friction_box import _box_certificate, _box_witness
+    from jampin.plan.friction_box import _box_certificate, _box_witness
 
     rng = np.random.default_rng(seed)
     agreements = 0

@@ -1,4 +1,4 @@
-"""Contacts found by coal on collision geometry (jampin.geometry, jampin.polytope)."""
+"""Contacts found by coal on collision geometry (jampin.geometry.geometry_contacts, jampin.geometry.polytope)."""
 
 from __future__ import annotations
 
@@ -7,22 +7,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import (
-    ContactError,
-    ContactPair,
-    GeometryContacts,
-    InputError,
-    UnknownNameError,
-    Verdict,
-)
-from jampin.kinematics import contact_kinematics
-from jampin.polytope import box_polytope, polytope_contact
-from jampin.robots import Obstacle, Primitive, Workpiece, compose_scene, load_robot
+from jampin import ContactError, ContactPair, GeometryContacts, InputError, Verdict
+from jampin.analysis.constraints import constraint_matrix
+from jampin.analysis.statics import wrench_matrix
+from jampin.contacts.kinematics import contact_kinematics
+from jampin.exceptions import UnknownNameError
+from jampin.geometry.polytope import box_polytope, polytope_contact
+from jampin.robots.models import Obstacle, Primitive, Workpiece, compose_scene, load_robot
 from jampin.scenes import block_in_palm, block_in_palm_geometry
 from jampin.scenes.block_in_palm import block_in_palm_model
 from jampin.scenes.block_in_palm_geometry import block_in_palm_collisions
-from jampin.constraints import constraint_matrix
-from jampin.statics import wrench_matrix
 
 GRID = np.linspace(0.02, 1.48, 25)
 PALM = ContactPair("palm", "palm", "block_box", 0.5, "sliding", 2, ("left_palm", "right_palm"))

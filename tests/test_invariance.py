@@ -19,10 +19,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from jampin import JamAnalyzer, Tolerances, VertexFaceContact, Verdict
+from jampin import JamAnalyzer, Tolerances, Verdict, VertexFaceContact
 
 KEEP_WRIST_3 = Tolerances(moving=1e-6)
-from jampin.compliance import holding_efforts
+from jampin.advice.compliance import holding_efforts
 from jampin.scenes import allegro_ball, block_in_palm
 from jampin.scenes.allegro_ball import allegro_ball_contacts, allegro_ball_model
 from jampin.scenes.robot_data import load_example_robot

@@ -1,4 +1,4 @@
-"""The compiled kernels (jampin.kernel) against their numpy references, and the vertex path
+"""The compiled kernels (jampin.decision.kernel) against their numpy references, and the vertex path
 of the decision against the margin LP and the HiGHS oracle."""
 
 from __future__ import annotations
@@ -7,14 +7,13 @@ import os
 
 import numpy as np
 import pytest
+from oracles import highs_margin
 
 from jampin import Tolerances, Verdict, scenes
-from jampin import kernel
-from jampin.certificate import decide
-from jampin.margin_lp import decide_by_lp
-from jampin.motzkin import certificate_residual, vertex_certificate, vertex_subsets
-
-from oracles import highs_margin
+from jampin.decision import kernel
+from jampin.decision.certificate import decide
+from jampin.decision.margin_lp import decide_by_lp
+from jampin.decision.motzkin import certificate_residual, vertex_certificate, vertex_subsets
 
 TOLERANCE = Tolerances().certificate_residual
 

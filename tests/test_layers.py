@@ -19,33 +19,40 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "jampin"
 
-COMMAND_LINE = frozenset({
-    "jampin.__main__",
-    "jampin.cli",
-    "jampin.cli_commands",
-    "jampin.cli_exit",
-    "jampin.cli_json",
-    "jampin.cli_manifest",
-    "jampin.cli_output",
-    "jampin.cli_sweep",
-    "jampin.cli_sweep_report",
-    "jampin.cli_text",
-    "jampin.trajectory_command",
-    "jampin.view_command",
-})
-"""The modules of the ``jampin`` command."""
+LAYERS = (
+    ("jampin.exceptions", "jampin.verdict", "jampin.tolerances", "jampin.roles", "jampin.inputs"),
+    ("jampin.solvers",),
+    ("jampin.decision",),
+    ("jampin.contacts",),
+    ("jampin.robots",),
+    ("jampin.geometry",),
+    ("jampin.analysis",),
+    ("jampin.plan",),
+    ("jampin.trajectory",),
+    ("jampin.advice",),
+    ("jampin.files",),
+    ("jampin.plots",),
+    ("jampin.browser",),
+    ("jampin.scenes",),
+    ("jampin.cli", "jampin.__main__"),
+)
+"""The layers of the package, lowest first: a module imports only from its own layer or below.
+The package's ``__init__`` (the public names) sits on top of them all."""
+
+COMMAND_LINE = "jampin.cli"
+"""The ``jampin`` command: one module per command, its output and exit codes."""
 
 SCENES = "jampin.scenes"
 """The bundled scenes: examples, which only they and the command line import."""
 
-SCENE_IMPORTERS = COMMAND_LINE | {"jampin"}
+SCENE_IMPORTERS = {COMMAND_LINE, "jampin"}
 """The modules outside ``jampin.scenes`` allowed to import it: the command line, and the
 package's ``__init__``, whose ``__getattr__`` offers ``jampin.scenes`` on first use (never at import)."""
 
-INTERRUPT = "jampin.interrupt"
-"""The command's Ctrl-C handling (the library reads :mod:`jampin.interrupt_flag` instead)."""
+INTERRUPT = "jampin.cli.interrupt"
+"""The command's Ctrl-C handling (the library reads :mod:`jampin.plan.interrupt_flag` instead)."""
 
-INTERRUPT_IMPORTERS = COMMAND_LINE | {"jampin"}
+INTERRUPT_IMPORTERS = {COMMAND_LINE, "jampin"}
 """The modules allowed to import it: the command, and the package's ``__init__``, which ends the
 command with one line when Ctrl-C lands while the package is still importing."""
 
@@ -102,8 +109,69 @@ def importers_of(target: str) -> set[str]:
     }
 
 
-def test_the_command_line_modules_exist():
-    assert COMMAND_LINE <= set(modules())
+def layer_of(module: str) -> int:
+    """The index in :data:`LAYERS` of the layer holding ``module`` (-1: the package's ``__init__``)."""
+    if module == "jampin":
+        return len(LAYERS)
+    for index, members in enumerate(LAYERS):
+        if any(within(module, member) for member in members):
+            return index
+    raise AssertionError(f"{module} is in no layer of LAYERS")
+
+
+def internal_imports() -> dict[str, set[str]]:
+    """Per module, the package's modules it imports (a name that is no module counts as its module)."""
+    names = modules()
+    found = {}
+    for name, path in names.items():
+        targets = set()
+        for target in imported(name, path):
+            while target and target not in names:
+                target = target.rpartition(".")[0]
+            if target.startswith("jampin.") and target != name:
+                targets.add(target)
+        found[name] = targets
+    return found
+
+
+def test_every_module_is_in_a_layer_and_few_are_at_the_top():
+    names = modules()
+    for name in names:
+        layer_of(name)
+    top = sorted(n for n in names if n.count(".") == 1 and not names[n].name == "__init__.py")
+    packages = sorted(n for n in names if n.count(".") == 1 and names[n].name == "__init__.py")
+    assert len(top) <= 12, top
+    assert len(packages) >= 8, packages
+
+
+def test_imports_go_down_the_layers():
+    upward = sorted(
+        f"{name} imports {target}"
+        for name, targets in internal_imports().items()
+        for target in targets
+        if target != "jampin" and layer_of(target) > layer_of(name)
+    )
+    assert not upward, "\n".join(upward)
+
+
+def test_no_import_cycle_between_modules():
+    graph = internal_imports()
+    state: dict[str, int] = {}
+    cycles = []
+
+    def visit(name: str, trail: list[str]) -> None:
+        state[name] = 1
+        for target in sorted(graph[name]):
+            if state.get(target) == 1:
+                cycles.append(trail[trail.index(target):] + [target] if target in trail else [name, target])
+            elif target not in state:
+                visit(target, trail + [target])
+        state[name] = 2
+
+    for name in sorted(graph):
+        if name not in state:
+            visit(name, [name])
+    assert not cycles, "\n".join(" -> ".join(c) for c in cycles)
 
 
 def test_imports_are_found_wherever_they_are(tmp_path):
@@ -118,27 +186,27 @@ def test_imports_are_found_wherever_they_are(tmp_path):
         "def f():\n"
         "    from . import scenes\n"
         "    import importlib\n"
-        "    return importlib.import_module('jampin.interrupt')\n"
+        "    return importlib.import_module('jampin.cli.interrupt')\n"
     )
     found = imported("jampin.probe", path)
-    assert {"jampin.scenes.block_in_palm", "jampin.scenes", "jampin.interrupt"} <= found
+    assert {"jampin.scenes.block_in_palm", "jampin.scenes", "jampin.cli.interrupt"} <= found
 
 
 def test_only_the_command_line_imports_the_bundled_scenes():
-    breaches = importers_of(SCENES) - SCENE_IMPORTERS
+    breaches = {n for n in importers_of(SCENES) if not any(within(n, m) for m in SCENE_IMPORTERS)}
     assert not breaches, f"{sorted(breaches)} import {SCENES}; only {sorted(SCENE_IMPORTERS)} may"
 
 
 def test_the_library_does_not_import_the_command_s_interrupt_handling():
-    assert "jampin.executor" not in importers_of(INTERRUPT)  # it reads jampin.interrupt_flag
-    breaches = importers_of(INTERRUPT) - INTERRUPT_IMPORTERS
+    assert "jampin.plan.executor" not in importers_of(INTERRUPT)  # it reads jampin.plan.interrupt_flag
+    breaches = {n for n in importers_of(INTERRUPT) if not any(within(n, m) for m in INTERRUPT_IMPORTERS)}
     assert not breaches, f"{sorted(breaches)} import {INTERRUPT}; only {sorted(INTERRUPT_IMPORTERS)} may"
 
 
 def test_importing_the_library_loads_no_scene():
     # The same rule checked at run time: every module outside the scenes and the command line,
     # imported, leaves no jampin.scenes module in sys.modules.
-    library = sorted(n for n in modules() if n not in COMMAND_LINE and not within(n, SCENES))
+    library = sorted(n for n in modules() if layer_of(n) < layer_of(SCENES))
     code = (
         "import importlib, sys\n"
         f"for name in {library!r}:\n"
@@ -152,11 +220,11 @@ def test_importing_the_library_loads_no_scene():
 
 @pytest.mark.parametrize("name", ["PlanPoint", "PlanBatch", "PlanScene", "urdf_path"])
 def test_the_scenes_package_still_offers_the_core_types(name):
-    import jampin.bundled_urdf
-    import jampin.plan_point
+    import jampin.plan.plan_point
+    import jampin.robots.bundled_urdf
     import jampin.scenes
 
-    home = jampin.bundled_urdf if name == "urdf_path" else jampin.plan_point
+    home = jampin.robots.bundled_urdf if name == "urdf_path" else jampin.plan.plan_point
     assert getattr(jampin.scenes, name) is getattr(home, name)
 
 

@@ -16,14 +16,14 @@ import pinocchio as pin
 import pytest
 
 from jampin import InputError, JamAnalyzer, Verdict
-from jampin.cli import main
-from jampin.cli_exit import EXIT_NOT_STABLE
-from jampin.scene_file import bundled_files
+from jampin.analysis.stability import stacked_cones
+from jampin.cli.exit_codes import EXIT_NOT_STABLE
+from jampin.cli.main import main
+from jampin.contacts.contact import Mode
+from jampin.contacts.layout import ContactLayout
+from jampin.files.scene_file import bundled_files
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
-from jampin.layout import ContactLayout
-from jampin.stability import stacked_cones
-from jampin.contact import Mode
 
 ROLES = {"finger_joint": "position"}
 
@@ -115,7 +115,7 @@ def test_verify_is_false_on_non_finite_data():
 
 def test_the_decision_never_decides_a_non_finite_matrix():
     from jampin import Tolerances
-    from jampin.certificate import decide
+    from jampin.decision.certificate import decide
 
     for matrix in ([[np.nan, -1.0]], [[-1.0, -1.0], [np.inf, 0.0]], [[-np.inf, -1.0], [-1.0, -1.0]]):
         decision = decide(np.array(matrix), 1, Tolerances())

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from jampin.output_files import (
+from jampin.files.output_files import (
     atomic_file,
     output_path,
     safe_stem,

@@ -16,8 +16,8 @@ import pinocchio as pin
 import pytest
 
 from jampin import Verdict, sweep
-from jampin.compliance import bound_holding_efforts, search_roles
-from jampin.kinematics import contact_kinematics
+from jampin.advice.compliance import bound_holding_efforts, search_roles
+from jampin.contacts.kinematics import contact_kinematics
 from jampin.scenes.panda_peg_in_hole import (
     ARM,
     FINGERS,

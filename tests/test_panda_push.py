@@ -19,10 +19,10 @@ import pytest
 from scipy.optimize import linprog
 
 from jampin import ContactError, Verdict
-from jampin.kinematics import contact_kinematics
+from jampin.analysis.statics import wrench_matrix
+from jampin.contacts.kinematics import contact_kinematics
 from jampin.scenes import panda_push
 from jampin.scenes.panda_push import Grasp, panda_push_world
-from jampin.statics import wrench_matrix
 
 PLAN = (-0.1, -0.05, 0.05, 0.1)
 
@@ -146,7 +146,7 @@ def test_contact_forces_balance_by_rnea(results, scene):
     Σ Jᵀf = g − τ with τ the grip and the efforts the result says the arm must supply."""
     from conftest import generalized_contact_force
 
-    from jampin.frames import tangent_basis
+    from jampin.contacts.frames import tangent_basis
 
     analyzer = scene.analyzer
     model, data = analyzer.model, analyzer.model.createData()

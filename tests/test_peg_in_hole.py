@@ -8,9 +8,9 @@ import pytest
 
 import jampin
 from jampin import Verdict
-from jampin.boundaries import find_boundaries
-from jampin.bundled_urdf import urdf_path
 from jampin.exceptions import InputError
+from jampin.plan.boundaries import find_boundaries
+from jampin.robots.bundled_urdf import urdf_path
 from jampin.scenes import PegGeometry, peg_in_hole
 
 MUS = (0.1, 0.2, 0.3, 0.6)

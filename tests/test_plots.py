@@ -4,7 +4,7 @@ import matplotlib.image
 import numpy as np
 import pytest
 
-from jampin.plots import draw_planar_scene, plot_jamming_matrix
+from jampin.plots.plan_plots import draw_planar_scene, plot_jamming_matrix
 from jampin.scenes import block_in_palm, peg_in_hole
 from jampin.scenes.pictures import write_scene_images
 
@@ -37,7 +37,7 @@ def test_scene_drawing(tmp_path, scene, s):
 @pytest.mark.parametrize("scene, s", [(block_in_palm(), 0.5), (peg_in_hole(), 0.2)])
 def test_outlines_touch_at_the_contacts(scene, s):
     # Every contact point lies on the outline of at least two drawn bodies (within 1e-9 m).
-    from jampin.plots import _contact_frames
+    from jampin.plots.plan_plots import _contact_frames
 
     points, _, _ = _contact_frames(scene.analyzer, scene.plan(s).q)
     bodies = scene.outlines(s)
@@ -70,16 +70,16 @@ def test_zx_scene_is_drawn_in_x_and_z_without_warnings(tmp_path):
     # ur5_forearm_push is analysed in the zx plane: its contacts differ in x and z, not in y.
     import warnings
 
-    from jampin.cli_output import plan_scene
-    from jampin.plots import drawing_plane
-    from jampin.scene_file import load, resolve
+    from jampin.cli.output import plan_scene
+    from jampin.files.scene_file import load, resolve
+    from jampin.plots.plan_plots import drawing_plane
 
     file = load(resolve("ur5_forearm_push"))
     fixed = file.values()
     scene = plan_scene(file, "x", fixed, (0.0, 0.1))
     axes, names = drawing_plane(scene.analyzer.plane, np.asarray(scene.analyzer.model.gravity.linear))
     assert names == ("x", "z")
-    from jampin.plots import _contact_frames
+    from jampin.plots.plan_plots import _contact_frames
 
     points, _, _ = _contact_frames(scene.analyzer, scene.plan(0.03).q)
     drawn = points @ axes.T
@@ -90,7 +90,7 @@ def test_zx_scene_is_drawn_in_x_and_z_without_warnings(tmp_path):
 
 
 def test_drawing_plane_of_each_world_plane_and_of_a_tilted_one():
-    from jampin.plots import drawing_plane
+    from jampin.plots.plan_plots import drawing_plane
 
     down_z, down_y = np.array([0.0, 0.0, -9.81]), np.array([0.0, -9.81, 0.0])
     assert drawing_plane(None, down_y)[1] == ("x", "y")
@@ -104,7 +104,7 @@ def test_drawing_plane_of_each_world_plane_and_of_a_tilted_one():
 
 
 def test_labels_of_coincident_contacts_are_grouped():
-    from jampin.plots import contact_labels
+    from jampin.plots.plan_plots import contact_labels
 
     points = np.array([[0.0, 0.0], [1e-4, 0.0], [1.0, 0.0]])
     labels = contact_labels(points, ["forearm", "left_support", "right_support"], 0.01)
@@ -117,9 +117,9 @@ def test_sweep_plot_with_many_elements_names_only_the_largest():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from jampin.plots import SHOWN, _element_curves
+    from jampin.plan.sweep import sweep
+    from jampin.plots.plan_plots import SHOWN, _element_curves
     from jampin.scenes import stacked_boxes
-    from jampin.sweep import sweep
 
     scene = stacked_boxes()
     values = sweep(scene.analyze, np.linspace(0.0, 0.1, 5), progress=False)

@@ -11,7 +11,7 @@ import pinocchio as pin
 import pytest
 
 from jampin.exceptions import InputError
-from jampin.plots3d import (
+from jampin.plots.scene_plots import (
     Focus,
     clip_polygon,
     clip_segment,
@@ -20,7 +20,6 @@ from jampin.plots3d import (
     draw_scene_3d,
 )
 from jampin.scenes import allegro_ball, panda_peg_in_hole, stacked_boxes
-from jampin.scenes.collision_geometry import bundled_geometry
 from jampin.scenes.pictures import write_3d_scene_images
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -65,7 +64,7 @@ def test_bundled_geometry_touches_the_contacts():
     # shapes drawn from the URDF (the contacts are given separately, as vertices on faces).
     scene = stacked_boxes()
     model = scene.analyzer.model
-    geometry = bundled_geometry(scene)
+    geometry = scene.geometry(scene)
     data, geometry_data = model.createData(), pin.GeometryData(geometry)
     pin.framesForwardKinematics(model, data, scene.plan(0.05).q)
     pin.updateGeometryPlacements(model, data, geometry, geometry_data)
@@ -107,10 +106,9 @@ def test_display_axes_put_up_on_top():
     assert np.allclose(axes @ flipped.gravity.linear, [0.0, 0.0, -9.81]) and names[2] == "-y"
 
 
-def test_a_scene_without_known_geometry_is_drawn_from_its_model(tmp_path):
-    # Not a bundled name: no geometry, only the skeleton (pusher rods skipped) and contacts.
-    scene = dataclasses.replace(stacked_boxes(), name="my_boxes")
-    assert bundled_geometry(scene) is None
+def test_a_scene_without_geometry_is_drawn_from_its_model(tmp_path):
+    # No geometry function: only the skeleton (pusher rods skipped) and contacts.
+    scene = dataclasses.replace(stacked_boxes(), name="my_boxes", geometry=None)
     check_png(draw_scene_3d(scene, 0.0, tmp_path / "my_boxes.png"))
 
 
@@ -139,12 +137,12 @@ def test_link_meshes_are_drawn_from_their_files_and_replace_the_skeleton():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from jampin.plots3d import contact_focus, draw_geometry, skeleton_segments
+    from jampin.plots.scene_plots import contact_focus, draw_geometry, skeleton_segments
+    from jampin.plots.shapes3d import bvh_triangles, mesh_triangles
     from jampin.scenes import panda_push
-    from jampin.shapes3d import bvh_triangles, mesh_triangles
 
     scene = panda_push()
-    geometry = bundled_geometry(scene)
+    geometry = scene.geometry(scene)
     meshes = [o for o in geometry.geometryObjects if isinstance(o.geometry, coal.BVHModelBase)]
     assert len(meshes) >= 8
     for obj in meshes:

@@ -11,12 +11,11 @@ import numpy as np
 import pytest
 from oracles import highs_margin
 
-from jampin import Tolerances, Verdict
-from jampin import solvers
-from jampin.certificate import METHODS, decide_batch
-from jampin.margin_lp import decide_by_lp, margin_problem
-from jampin.motzkin import certificate_residual, support_blocks
-from jampin.presolve import presolve
+from jampin import Tolerances, Verdict, solvers
+from jampin.decision.certificate import METHODS, decide_batch
+from jampin.decision.margin_lp import decide_by_lp, margin_problem
+from jampin.decision.motzkin import certificate_residual, support_blocks
+from jampin.decision.presolve import presolve
 
 TOLERANCES = Tolerances()
 
@@ -198,7 +197,7 @@ def test_a_constant_row_at_zero_is_a_certificate_without_a_solver():
 @pytest.mark.parametrize("compiled", [False, True])
 def test_the_batch_of_one_path_with_and_without_numba_loaded(compiled):
     """Both orders of the batch-of-one path (numpy row test first, or the compiled proposal) decide alike."""
-    from jampin.certificate import _decide_one
+    from jampin.decision.certificate import _decide_one
 
     rng = np.random.default_rng(5)
     decided = set()
@@ -220,8 +219,8 @@ def test_the_batch_of_one_path_with_and_without_numba_loaded(compiled):
 
 
 def test_residual_floor_bounds_every_certificate_and_the_kernel_agrees():
-    from jampin import kernel
-    from jampin.presolve import residual_floor
+    from jampin.decision import kernel
+    from jampin.decision.presolve import residual_floor
 
     rng = np.random.default_rng(9)
     positive = 0

@@ -3,7 +3,7 @@
 import math
 import re
 
-from jampin import plan_report
+from jampin.plan.report import plan_report
 from jampin.scenes import block_in_palm, peg_in_hole
 
 

@@ -1,4 +1,4 @@
-"""Loading URDFs and example-robot-data robots, composing scenes (jampin.robots)."""
+"""Loading URDFs and example-robot-data robots, composing scenes (jampin.robots.models)."""
 
 from __future__ import annotations
 
@@ -7,9 +7,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import InputError, UnknownNameError
-from jampin.bundled_urdf import urdf_path
-from jampin.robots import (
+from jampin import InputError
+from jampin.exceptions import UnknownNameError
+from jampin.robots.bundled_urdf import urdf_path
+from jampin.robots.models import (
     Obstacle,
     Primitive,
     Workpiece,

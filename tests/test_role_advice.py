@@ -1,15 +1,16 @@
-"""Efforts proposed by an LP over τ, and why a role search found nothing (jampin.role_advice)."""
+"""Efforts proposed by an LP over τ, and why a role search found nothing (jampin.advice.role_advice)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from test_compliance import wiping  # noqa: F401  (the UR5 wiping fixture)
 
-from jampin import JamAnalyzer, Mode, Verdict, propose_efforts
-from jampin.compliance import holding_efforts, search_roles
+from jampin import JamAnalyzer, Mode, Verdict
+from jampin.advice.compliance import holding_efforts, search_roles
+from jampin.advice.role_advice import propose_efforts
 from jampin.scenes import panda_push, peg_in_hole
 from jampin.scenes.panda_push import RIGHT_FINGER
-from test_compliance import wiping  # noqa: F401  (the UR5 wiping fixture)
 
 
 def cone_slack(analyzer, c):
@@ -52,7 +53,7 @@ def test_no_proposal_within_tight_limits(push):
 
 def test_efforts_are_read_as_analyze_reads_them(push):
     """tau names are checked against the passive and effort joints, as analyze() checks them."""
-    from jampin import UnknownNameError
+    from jampin.exceptions import UnknownNameError
 
     scene, point = push
     with pytest.raises(UnknownNameError, match="panda_finger_jointX"):

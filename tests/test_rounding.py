@@ -11,7 +11,7 @@ sideways force s⊥ = n × s is along the edge and goes straight into the rollin
 no joint; and with μ = 0 the inward column Dᵀ(n + μ s) equals the contact's own Φ column. The
 computed matrix has entries ~1e-16, and their signs depend on the yaw. The rows are compared
 with the size of the terms they are computed from *before* the solve Φ_I⁻¹ Φʸᶻ_I cancels them
-(:func:`jampin.jamming_matrix.stacked_jamming`), so the verdict is ``undetermined`` at every
+(:func:`jampin.analysis.jamming_matrix.stacked_jamming`), so the verdict is ``undetermined`` at every
 yaw, in any world frame and in any units: a row within rounding of zero could be, in truth, a
 tiny row of either sign, and normalized, that is "possible with margin 1" as much as
 "impossible". No witness or certificate is made of noise.

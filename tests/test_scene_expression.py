@@ -5,10 +5,9 @@ from __future__ import annotations
 import math
 
 import numpy as np
-
 import pytest
 
-from jampin.scene_expression import ExpressionError, evaluate
+from jampin.files.scene_expression import ExpressionError, evaluate
 
 
 def test_expressions_evaluate_with_parameters_and_record_use():
@@ -61,7 +60,7 @@ def test_expressions_that_would_hang_or_crash_are_refused_before_the_work(text, 
 
 
 def test_limits_leave_ordinary_arithmetic_alone():
-    from jampin.scene_expression import MAX_DEPTH, MAX_LENGTH
+    from jampin.files.scene_expression import MAX_DEPTH, MAX_LENGTH
 
     assert evaluate("-" * (MAX_DEPTH - 1) + "1", {}) == -1.0
     assert evaluate("+".join(["x"] * (MAX_DEPTH - 1)), {"x": 0.5}) == (MAX_DEPTH - 1) / 2

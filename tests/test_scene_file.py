@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jampin.scene_file import SceneFileError, bundled_files, load, resolve
+from jampin.files.scene_file import SceneFileError, bundled_files, load, resolve
 from jampin.scenes import (
     block_in_palm,
     block_in_palm_geometry,

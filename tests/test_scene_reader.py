@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from jampin.scene_file import MAX_SAMPLES, SceneFileError, bundled_files, load
+from jampin.files.scene_file import MAX_SAMPLES, SceneFileError, bundled_files, load
 
 BLOCK = bundled_files()["block_in_palm"]
 PANDA = bundled_files()["panda_push"]
@@ -106,7 +106,7 @@ def test_misspelled_mode_names_the_unknown_key_and_the_missing_one(tmp_path):
 
 
 def test_a_missing_key_points_at_a_close_unknown_one(tmp_path):
-    from jampin.scene_reader import Reader
+    from jampin.files.scene_reader import Reader
 
     reader = Reader(tmp_path / "f.toml", "robot", {"gravty": [0, 0, -9.81]}, {}, set())
     error = reader.missing("gravity")

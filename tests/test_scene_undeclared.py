@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from jampin.cli import main
-from jampin.scene_file import resolve
+from jampin.cli.main import main
+from jampin.files.scene_file import resolve
 
 SHELF = """
 [[environment]]
@@ -65,8 +65,8 @@ def test_bad_undeclared_pair_settings_name_their_key(tmp_path, capsys, analysis,
 def test_touching_undeclared_pairs_are_printed_as_a_warning_and_in_json():
     from dataclasses import replace
 
-    from jampin.cli_json import result_dict
-    from jampin.cli_text import result_report
+    from jampin.cli.json_output import result_dict
+    from jampin.cli.text import result_report
     from jampin.scenes import block_in_palm
 
     result = replace(block_in_palm().analyze(0.3), undeclared_touching=("box/stop",))

@@ -15,14 +15,24 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from model_checks import check_model, wheeled, with_wheel
+from random_scenes import RandomScene, analyze_stable, random_case, random_scene
 
 import jampin
 from jampin import InputError, JamAnalyzer, Tolerances, Verdict, VertexFaceContact
-from jampin.friction import with_friction
-from jampin.scenes.block_in_palm import FINGER_SPEED, block_in_palm, block_in_palm_contacts, slider_finger_model
-from jampin.scenes.peg_in_hole import PegGeometry, peg_in_hole, peg_in_hole_contacts, peg_in_hole_model
-from model_checks import check_model, wheeled, with_wheel
-from random_scenes import RandomScene, analyze_stable, random_case, random_scene
+from jampin.plan.friction import with_friction
+from jampin.scenes.block_in_palm import (
+    FINGER_SPEED,
+    block_in_palm,
+    block_in_palm_contacts,
+    slider_finger_model,
+)
+from jampin.scenes.peg_in_hole import (
+    PegGeometry,
+    peg_in_hole,
+    peg_in_hole_contacts,
+    peg_in_hole_model,
+)
 
 BUNDLED = ["block_in_palm", "peg_in_hole", "stacked_boxes", "panda_push", "allegro_ball", "block_in_palm_face"]
 
@@ -300,7 +310,7 @@ def test_policy_names():
 
 
 def test_scene_files_take_the_policy_and_the_moving_tolerance(tmp_path):
-    from jampin.scene_file import SceneFileError, bundled_files, load
+    from jampin.files.scene_file import SceneFileError, bundled_files, load
 
     text = bundled_files()["peg_in_hole"].read_text()
     text = text.replace('[analysis]\nplane = "xy"', '[analysis]\nplane = "xy"\ntolerances = { moving = 1e-3 }')

@@ -7,13 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jampin.boundaries import find_boundaries
-from jampin.cli_sweep import boundary_search, stream_sweep
-from jampin.recipes import SceneFileSweep
-from jampin.scene_batch import SceneFileBatch
-from jampin.scene_batch import stack_points
-from jampin.scene_file import CONFIGURATION, SceneFileError, bundled_files, load
-from jampin.sweep import collect
+from jampin.cli.sweep import boundary_search, stream_sweep
+from jampin.files.scene_batch import SceneFileBatch, stack_points
+from jampin.files.scene_file import CONFIGURATION, SceneFileError, bundled_files, load
+from jampin.files.scene_file_sweep import SceneFileSweep
+from jampin.plan.boundaries import find_boundaries
+from jampin.plan.sweep import collect
 
 FIELDS = ("s", "margins", "intensities", "position_efforts", "jamming_matrices",
           "failed_condition", "statics_condition")
@@ -144,7 +143,7 @@ def test_a_bad_value_in_a_chunk_is_reported_as_the_per_value_sweep_reports_it(tm
 def test_rows_of_configurations_are_normalized_as_pinocchio_says_row_by_row() -> None:
     import pinocchio as pin
 
-    from jampin.scene_values import normalized
+    from jampin.files.scene_values import normalized
 
     model = load(bundled_files()["block_in_palm"]).build().analyzer.model  # planar + revolute
     theta = np.linspace(-3.0, 3.0, 50)

@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from jampin.cli_sweep import stream_sweep
-from jampin.scene_file import bundled_files, load
-from jampin.sweep import Sweep
-from jampin.sweep_csv import sweep_blocks, sweep_header, write_sweep_table
+from jampin.cli.sweep import stream_sweep
+from jampin.files.scene_file import bundled_files, load
+from jampin.files.sweep_csv import sweep_blocks, sweep_header, write_sweep_table
+from jampin.plan.sweep import Sweep
 from jampin.verdict import Verdict
 
 

@@ -14,13 +14,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_compliance import wiping  # noqa: F401  (the UR5 wiping scene, a fixture)
 
 import jampin
-from jampin.cli import main
-from jampin.recipes import SceneFileSweep
-from jampin.scene_file import resolve
+from jampin.cli.main import main
+from jampin.files.scene_file import resolve
+from jampin.files.scene_file_sweep import SceneFileSweep
 from jampin.scenes import peg_in_hole
-from test_compliance import wiping  # noqa: F401  (the UR5 wiping scene, a fixture)
 
 RECIPE = jampin.SceneRecipe(peg_in_hole, {"mu": 0.3, "compliance_height": 0.25})
 CHUNK = 250
@@ -130,7 +130,7 @@ def test_plain_process_pool_with_a_killed_worker_raises_worker_error(tilts, tmp_
     kill_when_stalled(marker)
     out = tmp_path / "out"
     with ProcessPoolExecutor(2) as executor:
-        with pytest.raises(jampin.WorkerError, match="worker process died") as raised:
+        with pytest.raises(jampin.exceptions.WorkerError, match="worker process died") as raised:
             jampin.sweep(work, tilts, chunk=CHUNK, progress=False, executor=executor, out=out)
     assert raised.value.total == len(tilts) // CHUNK
     assert not any(out.iterdir())  # no partial arrays left behind
@@ -152,8 +152,8 @@ def test_input_error_in_a_worker_reaches_the_caller_with_its_fields(tilts):
 
 @pytest.fixture(scope="module")
 def dask_client():
-    import distributed  # the test extra installs it: a missing Dask must fail, not skip
     import cloudpickle
+    import distributed  # the test extra installs it: a missing Dask must fail, not skip
 
     # Dask's workers are spawned: they unpickle this module's StallOnce by value.
     cloudpickle.register_pickle_by_value(sys.modules[__name__])

@@ -7,13 +7,13 @@ import io
 import numpy as np
 import pytest
 
-from jampin.boundaries import find_boundaries
-from jampin.boundary_scan import SampleScan
-from jampin.cli_sweep import stream_sweep, sweep_function
-from jampin.scene_file import bundled_files, load
-from jampin.signal_spill import SignalSpill, median_magnitude
-from jampin.sweep_csv import SweepTable, sweep_blocks
-from jampin.sweep_parts import Layout, sweep_blocks_of
+from jampin.cli.sweep import stream_sweep, sweep_function
+from jampin.files.scene_file import bundled_files, load
+from jampin.files.sweep_csv import SweepTable, sweep_blocks
+from jampin.plan.boundaries import find_boundaries
+from jampin.plan.boundary_scan import SampleScan
+from jampin.plan.signal_spill import SignalSpill, median_magnitude
+from jampin.plan.sweep_parts import Layout, sweep_blocks_of
 
 
 @pytest.fixture(scope="module")
@@ -120,7 +120,7 @@ def test_a_signal_spill_reads_back_columns_and_leaves_no_file(tmp_path) -> None:
 def test_an_error_mid_sweep_leaves_no_table_and_no_temporary_file(tmp_path, capsys) -> None:
     """peg_in_hole's plan divides by zero at phi = 0, the third of five samples: by then the
     table, the waiting chunks and the scan's signals have files; none stays."""
-    from jampin.cli import main
+    from jampin.cli.main import main
 
     out = tmp_path / "out"
     code = main(["sweep", "peg_in_hole", "--param", "phi=-0.1:0.1:5", "--out", str(out), "--no-progress"])

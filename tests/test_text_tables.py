@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from jampin.cli import main
-from jampin.cli_sweep_report import where_lines
-from jampin.cli_text import WIDTH, matrix_table
+from jampin.cli.main import main
+from jampin.cli.sweep_report import where_lines
+from jampin.cli.text import WIDTH, matrix_table
 
 
 def test_long_column_names_get_a_key_with_the_full_names():
@@ -37,7 +37,7 @@ def test_bundled_sweeps_and_analyses_print_no_cut_names(capsys):
 
 
 def test_a_long_scene_file_path_is_printed_whole_on_wrapped_lines(tmp_path, capsys):
-    from jampin.scene_file import resolve
+    from jampin.files.scene_file import resolve
 
     deep = tmp_path / ("a_rather_long_folder_name_" * 3) / "and_another_long_one"
     deep.mkdir(parents=True)

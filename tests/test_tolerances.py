@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 
 from jampin import InputError, Tolerances, Verdict
-from jampin.certificate import decide
-from jampin.cli import main
-from jampin.cli_exit import EXIT_POSSIBLE
-from jampin.scene_file import bundled_files, load
+from jampin.cli.exit_codes import EXIT_POSSIBLE
+from jampin.cli.main import main
+from jampin.decision.certificate import decide
+from jampin.files.scene_file import bundled_files, load
 from jampin.tolerances import MARGIN_FACTOR, SAFE_RANGES
 
 PEG = bundled_files()["peg_in_hole"]

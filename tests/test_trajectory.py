@@ -13,9 +13,10 @@ import numpy as np
 import pytest
 
 import jampin
-from jampin import InputError, Phase, Verdict, check_trajectory
+from jampin import InputError, Verdict, check_trajectory
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, slider_finger_model
+from jampin.trajectory.check import Phase
 
 T_STAR = 0.45 / 0.7  # x(t*) = 3/4
 

@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from jampin.cli import main
-from jampin.cli_exit import EXIT_IMPOSSIBLE, EXIT_NOT_STABLE, EXIT_USAGE
-from jampin.scene_file import bundled_files
+from jampin.cli.exit_codes import EXIT_IMPOSSIBLE, EXIT_NOT_STABLE, EXIT_USAGE
+from jampin.cli.main import main
+from jampin.files.scene_file import bundled_files
+from jampin.files.trajectory_files import write_trajectory
 from jampin.scenes import block_in_palm
-from jampin.trajectory_files import write_trajectory
 
 T_STAR = 0.45 / 0.7
 

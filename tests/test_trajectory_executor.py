@@ -7,12 +7,13 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 import pytest
+from test_trajectory import T_STAR, push, push_samples
 
 import jampin
-from jampin import InputError, Phase, Verdict, check_trajectory
+from jampin import InputError, Verdict, check_trajectory
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts
-from test_trajectory import T_STAR, push, push_samples
+from jampin.trajectory.check import Phase
 
 RECIPE = jampin.SceneRecipe(block_in_palm)
 SLIPPERY = jampin.SceneRecipe(block_in_palm, {"mu": 0.2})

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from jampin import check_trajectory
+from jampin.exceptions import TrajectoryFileError
+from jampin.files.trajectory_files import coordinate_names, read_trajectory, write_trajectory
 from jampin.scenes import block_in_palm
-from jampin.trajectory_files import TrajectoryFileError, coordinate_names, read_trajectory, write_trajectory
 
 HEADER = "t,block_planar[0],block_planar[1],block_planar[2],block_planar[3],finger_joint"
 

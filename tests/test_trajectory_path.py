@@ -6,8 +6,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from jampin import InputError, UnknownNameError
-from jampin.trajectory_path import (
+from jampin import InputError
+from jampin.exceptions import UnknownNameError
+from jampin.trajectory.path import (
     configuration_samples,
     difference_step,
     path_velocities,

@@ -1,4 +1,4 @@
-"""URDFs are checked before Pinocchio reads them (jampin.urdf_check)."""
+"""URDFs are checked before Pinocchio reads them (jampin.robots.urdf_check)."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from jampin.exceptions import InputError, UrdfError
-from jampin.example_robots import example_robot_data_share, robot_files
-from jampin.robots import load_urdf
-from jampin.urdf_check import UrdfLimits, check_urdf
+from jampin.robots.example_robots import example_robot_data_share, robot_files
+from jampin.robots.models import load_urdf
+from jampin.robots.urdf_check import UrdfLimits, check_urdf
 
 INERTIAL = (
     '<inertial><mass value="{mass}"/>'
@@ -70,7 +70,7 @@ def test_a_deep_chain_is_refused_before_pinocchio_parses_it(tmp_path):
     # process so that a crash shows up as a failed test rather than a dead test session.
     path = write(tmp_path, chain(5000, "fixed"))
     code = (
-        "import sys\nfrom jampin.robots import load_urdf\nfrom jampin.exceptions import UrdfError\n"
+        "import sys\nfrom jampin.robots.models import load_urdf\nfrom jampin.exceptions import UrdfError\n"
         f"try:\n    load_urdf({str(path)!r})\nexcept UrdfError as e:\n    print(e)\n    sys.exit(3)\n"
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
@@ -207,8 +207,8 @@ def test_a_large_file_is_refused_before_it_is_read(tmp_path):
 
 
 def test_a_scene_file_with_a_nan_mass_exits_2_naming_the_link(tmp_path, capsys):
-    from jampin.cli import main
-    from jampin.bundled_urdf import urdf_path
+    from jampin.cli.main import main
+    from jampin.robots.bundled_urdf import urdf_path
 
     scene = (Path(__file__).parent.parent / "jampin" / "scenes" / "files" / "block_in_palm.toml").read_text()
     assert 'bundled_urdf = "block_in_palm.urdf"' in scene

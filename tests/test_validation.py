@@ -19,15 +19,12 @@ from jampin import (
     InputError,
     JamAnalyzer,
     JampinError,
-    NoSlipError,
-    PlanarSystemError,
-    RoleError,
     Tolerances,
-    UnknownNameError,
     VertexFaceContact,
 )
-from jampin.bundled_urdf import urdf_path
+from jampin.exceptions import NoSlipError, PlanarSystemError, RoleError, UnknownNameError
 from jampin.inputs import numeric_array
+from jampin.robots.bundled_urdf import urdf_path
 from jampin.scenes import block_in_palm
 from jampin.scenes.block_in_palm import block_in_palm_contacts, block_in_palm_model
 

@@ -20,11 +20,11 @@ import pytest
 from PIL import Image
 
 import jampin
-from jampin.scene_file import SceneFileError, load, resolve
+from jampin.browser.frames import scene_frames
+from jampin.browser.panel import VERDICT_RGB
+from jampin.browser.serve import view
+from jampin.files.scene_file import SceneFileError, load, resolve
 from jampin.verdict import Verdict
-from jampin.view_frames import scene_frames
-from jampin.view_panel import VERDICT_RGB
-from jampin.view_serve import view
 
 CHROMIUM_FLAGS = [
     "--no-sandbox",
@@ -277,9 +277,9 @@ def test_play_steps_through_the_positions_and_pauses():
 
 def test_view_along_a_trajectory_file(tmp_path):
     """``trajectory=``: one position per sample, the verdicts of ``check_trajectory``."""
+    from jampin.browser.trajectory import trajectory_frames
+    from jampin.files.trajectory_files import write_trajectory
     from jampin.scenes import block_in_palm
-    from jampin.trajectory_files import write_trajectory
-    from jampin.view_trajectory import trajectory_frames
 
     t = np.linspace(0.0, 1.0, 15)
     x = 0.3 + 0.7 * t  # the finger pushes the block from x = 0.3 to 1.0: impossible, then not

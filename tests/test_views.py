@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 from conftest import pushed_box
 
-from jampin.compliance import scaled_conditioning
-from jampin.constraints import constraint_matrix
-from jampin.friction import analyze_point, friction_dependence, with_friction
-from jampin.kinematics import contact_kinematics
-from jampin.plan_point import PlanPoint
+from jampin.advice.compliance import scaled_conditioning
+from jampin.analysis.constraints import constraint_matrix
+from jampin.analysis.stack import ConfigurationStack
+from jampin.analysis.stacked_analysis import configuration_view
+from jampin.analysis.statics import wrench_matrix
+from jampin.contacts.kinematics import contact_kinematics
+from jampin.plan.friction import analyze_point, friction_dependence, with_friction
+from jampin.plan.plan_point import PlanPoint
 from jampin.scenes import block_in_palm, block_in_palm_geometry
-from jampin.stack import ConfigurationStack
-from jampin.stacked_analysis import configuration_view
-from jampin.statics import wrench_matrix
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +35,7 @@ def test_contact_kinematics_is_the_analyzers_kinematics(scenes, name):
         np.testing.assert_array_equal(one.points, stacked.points[i])
         np.testing.assert_array_equal(one.normals, stacked.normals[i])
         np.testing.assert_array_equal(one.jacobians, stacked.jacobians[i])
-        view = configuration_view(analyzer, q)
+        view = configuration_view(analyzer.setup, q)
         np.testing.assert_array_equal(view.jacobians[0], stacked.jacobians[i])
         np.testing.assert_array_equal(view.gravity[0], stacked.gravity[i])
 
@@ -50,12 +50,12 @@ def test_the_view_holds_the_analysis_arrays(scenes, name):
     for s in (0.3, 0.5):
         point = scene.plan(s)
         result = analyze_point(analyzer, point)
-        view = configuration_view(analyzer, point.q, result.sliding_directions)
+        view = configuration_view(analyzer.setup, point.q, result.sliding_directions)
         constraints, phi, gravity = view.constraints[0], view.wrenches[0, :, :m], view.gravity[0]
         scale = np.abs(constraints) @ np.abs(result.velocity)
         assert np.all(np.abs(constraints @ result.velocity) <= 1e-12 * scale.max())
         tau = np.zeros(analyzer.model.nv)
-        tau[one] = analyzer._read.one(point.tau, "effort", "tau")
+        tau[one] = analyzer.efforts(point.tau)
         tau[two] = result.position_efforts
         np.testing.assert_allclose(tau + phi @ result.intensities, gravity, atol=1e-10 * np.abs(gravity).max())
         kinematics = contact_kinematics(analyzer.model, analyzer.model.createData(), point.q, analyzer.bound_contacts)
@@ -129,4 +129,4 @@ def test_contact_kinematics_raises_what_locate_raises(scenes):
     with pytest.raises(ContactError, match="vertex is 0.01 m away from the face"):
         contact_kinematics(analyzer.model, analyzer.model.createData(), q, analyzer.bound_contacts)
     with pytest.raises(ContactError, match="vertex is 0.01 m away from the face"):
-        configuration_view(analyzer, q)
+        configuration_view(analyzer.setup, q)

@@ -9,10 +9,16 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-
-from jampin.scenes.panda_face_push import BOX, FENCE_Y, fingertip_in_finger, fingertip_in_hand, panda_face_push
-from jampin.scenes.panda_push import panda_push_world
 from make_panda_push_scene_file import SPEED, jammed, velocities
+
+from jampin.scenes.panda_face_push import (
+    BOX,
+    FENCE_Y,
+    fingertip_in_finger,
+    fingertip_in_hand,
+    panda_face_push,
+)
+from jampin.scenes.panda_push import panda_push_world
 
 S_VALUES = np.linspace(-0.04, 0.02, 4)  # [m] hand displacements of the configuration list
 

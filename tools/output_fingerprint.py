@@ -88,7 +88,7 @@ After a refactor
 
 Everything of jampin is imported lazily, inside functions, through ``ENTRY`` below
 (name -> module path), with the builders listed in ``SCENES``; after moving modules,
-edit only ``ENTRY`` (e.g. ``"main": "jampin.cli"`` -> ``"jampin.app.cli"``). The
+edit only ``ENTRY`` (e.g. ``"main": "jampin.cli.main"`` -> ``"jampin.app.cli"``). The
 command line, the builders, ``bundled_files`` and ``JamResult``'s fields are public API
 and stay; the numba cache is rebuilt on the first run after a move (slower once).
 """
@@ -117,8 +117,8 @@ from pathlib import Path
 #: Where each thing the script uses lives: name -> module path. The only place to edit
 #: after the package's modules move.
 ENTRY = {
-    "bundled_files": "jampin.scene_file",  # name -> path of every bundled scene file
-    "main": "jampin.cli",  # the command line: main(argv) -> exit code
+    "bundled_files": "jampin.files.scene_file",  # name -> path of every bundled scene file
+    "main": "jampin.cli.main",  # the command line: main(argv) -> exit code
     "package": "jampin",  # the package itself (its folder, for path normalization)
     "block_in_palm": "jampin.scenes",  # the test suite's scene builders ...
     "block_in_palm_geometry": "jampin.scenes",

@@ -17,7 +17,7 @@ grasp inside the cones):
 
 Counting (the paper's §3): the ball's 6 coordinates plus two effort-controlled
 joints balance 3 + 3 + 1 + 1 = 8 constraint rows. Which two joints to make
-compliant is chosen by :func:`jampin.compliance.search_roles` over all
+compliant is chosen by :func:`jampin.advice.compliance.search_roles` over all
 C(16, 2) = 120 partitions (``COMPLIANT`` holds the best one; a test re-runs
 the search), with the efforts that hold the grasp forces of
 :func:`grasp_intensities` at the start. Those efforts stay fixed along the
@@ -36,20 +36,20 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 
+import coal
 import numpy as np
 import pinocchio as pin
 
-from .. import solvers
-from ..analyzer import JamAnalyzer
-from ..holding import holding_efforts
-from ..exceptions import InputError
-from ..kinematics import contact_kinematics, point_jacobian
-from ..plan_point import PlanPoint, PlanScene
-from ..solvers import LinearProgram
-from ..stacked_analysis import configuration_view
-from .collision_geometry import bundled_geometry
-from .fingertip import FingertipOnBall
-from .robot_data import load_example_robot
+from jampin import solvers
+from jampin.advice.holding import holding_efforts
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.analysis.stacked_analysis import configuration_view
+from jampin.contacts.kinematics import contact_kinematics, point_jacobian
+from jampin.exceptions import InputError
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.scenes.fingertip import FingertipOnBall
+from jampin.scenes.robot_data import example_robot_urdf, load_example_robot
+from jampin.solvers import LinearProgram
 
 HAND_URDF = "allegro_hand_description/urdf/allegro_right_hand.urdf"
 TIP_RADIUS = 0.012  # [m], the collision spheres of the URDF's *_tip links
@@ -176,7 +176,7 @@ def grasp_intensities(analyzer: JamAnalyzer, q: np.ndarray, v: np.ndarray) -> np
     """
     model = analyzer.model
     result = analyzer.analyze(q, {n: _joint_velocity(model, n, v) for n in analyzer.partition.joints_with_role("position")})
-    view = configuration_view(analyzer, q, result.sliding_directions)  # the analysis's own Φ and g(q)
+    view = configuration_view(analyzer.setup, q, result.sliding_directions)  # the analysis's own Φ and g(q)
     m = analyzer.layout.rows
     wrench, gravity = view.wrenches[0, :, :m], view.gravity[0]
     ball = model.joints[model.getJointId("ball_joint")]
@@ -281,7 +281,7 @@ def allegro_ball(mu: float = 0.8, compliant: tuple[str, str] = COMPLIANT) -> Pla
         plan,
         (0.0, 1.0),
         "an Allegro hand turns a ball: thumb and index roll, middle and ring slide",
-        geometry=bundled_geometry,
+        geometry=allegro_scene_geometry,
     )
 
 
@@ -295,3 +295,24 @@ def _integrate(model, analyzer, contacts, q0: np.ndarray, duration: float) -> li
     for _ in range(int(round(duration / STEP))):
         nodes.append(_advance(model, analyzer, contacts, nodes[-1], STEP))
     return nodes
+
+
+def allegro_scene_geometry(scene: PlanScene) -> pin.GeometryModel:
+    """The collision geometry of :func:`allegro_ball`'s model, for its pictures."""
+    return allegro_geometry(scene.analyzer.model)
+
+
+def allegro_geometry(model: pin.Model) -> pin.GeometryModel:
+    """The Allegro hand's URDF collision geometry plus the ball (sphere on ``ball_joint``)."""
+    from jampin.robots.models import example_robot_data_share
+
+    urdf = str(example_robot_urdf(HAND_URDF))
+    geometry = pin.buildGeomFromUrdf(
+        model, urdf, pin.GeometryType.COLLISION, None, [str(example_robot_data_share())]
+    )
+    radius = allegro_ball_model()[1]
+    ball = pin.GeometryObject(
+        "ball", model.getJointId("ball_joint"), pin.SE3.Identity(), coal.Sphere(radius)
+    )
+    geometry.addGeometryObject(ball)
+    return geometry

@@ -16,10 +16,10 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..bundled_urdf import urdf_path
-from ..contact import VertexFaceContact
-from ..plan_point import PlanBatch, PlanPoint, PlanScene
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.contacts.contact import VertexFaceContact
+from jampin.plan.plan_point import PlanBatch, PlanPoint, PlanScene
+from jampin.robots.bundled_urdf import urdf_path
 
 FINGER_SPEED = -1.0  # [rad/s], clockwise
 DEPTH = 0.2  # [m], thickness along z of the collision geometry

@@ -22,10 +22,10 @@ import math
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..face_contact import FaceContact
-from ..plan_point import PlanPoint, PlanScene
-from .block_in_palm import FINGER_SPEED
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.contacts.face_contact import FaceContact
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.scenes.block_in_palm import FINGER_SPEED
 
 
 def block_in_palm_face(

@@ -15,12 +15,12 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..bundled_urdf import urdf_path
-from ..geometry import ContactPair, GeometryContacts
-from ..plan_point import PlanScene
-from ..robots import load_urdf
-from .block_in_palm import DEPTH, block_in_palm, block_in_palm_model
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
+from jampin.plan.plan_point import PlanScene
+from jampin.robots.bundled_urdf import urdf_path
+from jampin.robots.models import load_urdf
+from jampin.scenes.block_in_palm import DEPTH, block_in_palm, block_in_palm_model
 
 
 def block_in_palm_collisions(alpha: float, beta: float) -> pin.GeometryModel:

@@ -16,9 +16,16 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..contact import BoundContacts, check_bodies, check_mu, finite_vector, parse_mode, resolve_body
-from ..contact import Mode
-from ..exceptions import ContactError
+from jampin.contacts.contact import (
+    BoundContacts,
+    Mode,
+    check_bodies,
+    check_mu,
+    finite_vector,
+    parse_mode,
+    resolve_body,
+)
+from jampin.exceptions import ContactError
 
 
 @dataclass(frozen=True)

@@ -22,12 +22,12 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..contact import VertexFaceContact
-from ..exceptions import InputError
-from ..geometry import ContactPair, GeometryContacts
-from ..plan_point import PlanPoint, PlanScene
-from .panda_push import (
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.contacts.contact import VertexFaceContact
+from jampin.exceptions import InputError
+from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.scenes.panda_push import (
     ARM_JOINTS,
     HAND,
     LEFT_FINGER,

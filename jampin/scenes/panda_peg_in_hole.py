@@ -11,7 +11,7 @@ peg touches in its tilt plane are exactly at ±``HOLE_RADIUS``.
 The peg's collision shape is by default a 32-sided prism (a coal ``Convex``
 whose vertices lie on the cylinder, one vertex line in the tilt plane on each
 side), so the contacts are polytope features that
-:class:`jampin.geometry.GeometryContacts` computes exactly; ``peg="cylinder"``
+:class:`jampin.geometry.geometry_contacts.GeometryContacts` computes exactly; ``peg="cylinder"``
 uses coal's ``Cylinder``, whose contact normals come from coal's curved-shape
 patch and are only good to ~1e-6 rad — enough to give the transverse (y)
 columns of the jamming matrix spurious entries of that size (see docs).
@@ -27,7 +27,7 @@ The arm works in its vertical xz plane (joints 1, 3, 5 at 0 and joint 7 at
 π/4), so the tilt plane of the peg is the world xz plane: joints 2, 4 and 6
 (axes along y) move the peg in that plane; joints 1, 3, 5, 7 and the fingers
 are position-controlled and held still. Two contact rows need two effort-
-controlled joints: by default joints 4 and 6 (:func:`jampin.compliance.search_roles`
+controlled joints: by default joints 4 and 6 (:func:`jampin.advice.compliance.search_roles`
 finds that only pairs of the pitch joints 2, 4, 6 are first-order stable), which
 apply the efforts that hold ``HOLDING`` [N] at the two contacts (recomputed
 along the plan); joint 2 is position-controlled and drives the insertion.
@@ -49,15 +49,14 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..compliance import bound_holding_efforts
-from ..contact import BoundContacts
-from ..exceptions import InputError
-from ..geometry import ContactPair, GeometryContacts
-from ..kinematics import contact_kinematics
-from ..plan_point import PlanPoint, PlanScene
-from .collision_geometry import bundled_geometry
-from .robot_data import load_example_robot
+from jampin.advice.compliance import bound_holding_efforts
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.contacts.contact import BoundContacts
+from jampin.contacts.kinematics import contact_kinematics
+from jampin.exceptions import InputError
+from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.scenes.robot_data import load_example_robot
 
 PEG_RADIUS = 0.0095  # [m]
 HOLE_RADIUS = 0.010  # [m]
@@ -134,6 +133,12 @@ def panda_peg_model(peg: str = "prism") -> tuple[pin.Model, pin.GeometryModel]:
 def _joint_from_peg_centre(hand: pin.Frame) -> pin.SE3:
     joint_from_peg = hand.placement * pin.SE3(pin.utils.rotate("x", math.pi), np.array([0, 0, PEG_IN_HAND]))
     return joint_from_peg * pin.SE3(np.eye(3), np.array([0.0, 0.0, PEG_LENGTH / 2]))
+
+
+def peg_scene_geometry(scene: PlanScene) -> pin.GeometryModel:
+    """The collision geometry of a peg-in-hole scene's model, for its pictures: the peg prism and
+    the hole's ring of boxes."""
+    return peg_geometry(scene.analyzer.model)
 
 
 def peg_geometry(model: pin.Model, peg: str = "prism") -> pin.GeometryModel:
@@ -266,7 +271,7 @@ def panda_peg_in_hole(
         plan,
         (0.02, top),
         "a Panda inserts a cylindrical peg into a round hole with two-point contact",
-        geometry=bundled_geometry,
+        geometry=peg_scene_geometry,
     )
 
 

@@ -36,12 +36,11 @@ import coal
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..exceptions import InputError
-from ..geometry import ContactPair, GeometryContacts
-from ..plan_point import PlanPoint, PlanScene
-from ..robots import Obstacle, Primitive, Robot, Workpiece, compose_scene, load_robot
-from .collision_geometry import bundled_geometry
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.exceptions import InputError
+from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.robots.models import Obstacle, Primitive, Robot, Workpiece, compose_scene, load_robot
 
 ARM_JOINTS = tuple(f"panda_joint{k}" for k in range(1, 8))
 LEFT_FINGER, RIGHT_FINGER = "panda_finger_joint1", "panda_finger_joint2"
@@ -125,8 +124,14 @@ def panda_push(
         plan,
         (-0.1, 0.1),
         "the Panda drags a box grasped between its fingertips; one corner slides on the table",
-        geometry=bundled_geometry,
+        geometry=panda_push_geometry,
     )
+
+
+def panda_push_geometry(scene: PlanScene) -> pin.GeometryModel:
+    """The collision geometry of :func:`panda_push` (default ``Grasp``), for its pictures: the Panda
+    (its fingers are boxes; its links are meshes, not drawn), the box and the table half-space."""
+    return panda_push_world().geometry
 
 
 def panda_push_world(grasp: Grasp = Grasp()) -> Robot:

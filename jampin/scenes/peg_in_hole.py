@@ -30,11 +30,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..bundled_urdf import urdf_path
-from ..contact import VertexFaceContact
-from ..exceptions import InputError
-from ..plan_point import PlanPoint, PlanScene
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.contacts.contact import VertexFaceContact
+from jampin.exceptions import InputError
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.robots.bundled_urdf import urdf_path
 
 INSERTION_SPEED = -1.0  # [m/s] of peg_y: downward
 DEPTH = 0.2  # [m], thickness along z (for the peg's inertia only)

@@ -2,9 +2,9 @@
 
 * :func:`write_scene_images`: the jamming-matrix elements of block-in-palm and
   peg-in-hole for several μ (the paper's Figure 4) and a drawing of each at one
-  configuration (:mod:`jampin.plots`);
+  configuration (:mod:`jampin.plots.plan_plots`);
 * :func:`write_3d_scene_images`: one picture per bundled 3D scene
-  (:mod:`jampin.plots3d`), each as :data:`PICTURES` says.
+  (:mod:`jampin.plots.scene_plots`), each as :data:`PICTURES` says.
 """
 
 from __future__ import annotations
@@ -13,12 +13,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import scenes
-from ..exceptions import InputError
-from ..plots import draw_planar_scene, plot_jamming_matrix
-from ..plots3d import draw_scene_3d
-from .block_in_palm import block_in_palm
-from .peg_in_hole import peg_in_hole
+from jampin import scenes
+from jampin.exceptions import InputError
+from jampin.plots.plan_plots import draw_planar_scene, plot_jamming_matrix
+from jampin.plots.scene_plots import draw_scene_3d
+from jampin.scenes.block_in_palm import block_in_palm
+from jampin.scenes.peg_in_hole import peg_in_hole
 
 
 def write_scene_images(

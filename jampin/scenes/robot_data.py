@@ -1,6 +1,6 @@
 """Kinematic models of example-robot-data URDFs, without loading their meshes.
 
-:func:`jampin.robots.load_robot` loads a robot with its collision geometry;
+:func:`jampin.robots.models.load_robot` loads a robot with its collision geometry;
 the scenes here bring their own contact geometry and need only the kinematic
 model, which loads in milliseconds.
 """
@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pinocchio as pin
 
-from ..robots import example_robot_data_share
+from jampin.robots.models import example_robot_data_share
 
 
 def example_robot_urdf(relative: str) -> Path:

@@ -26,11 +26,10 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..analyzer import JamAnalyzer
-from ..bundled_urdf import urdf_path
-from ..contact import VertexFaceContact
-from ..plan_point import PlanPoint, PlanScene
-from .collision_geometry import bundled_geometry
+from jampin.analysis.analyzer import JamAnalyzer
+from jampin.contacts.contact import VertexFaceContact
+from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.robots.bundled_urdf import urdf_path
 
 LOWER_SIZE = (0.4, 0.3, 0.2)  # [m]
 UPPER_SIZE = (0.2, 0.3, 0.15)  # [m]
@@ -133,5 +132,16 @@ def stacked_boxes(
         lambda s: stacked_boxes_plan(model, s, axes),
         (0.0, 0.1),
         "two pushers slide two stacked boxes along a fence; the upper box slides over the lower one",
-        geometry=bundled_geometry,
+        geometry=stacked_boxes_geometry,
     )
+
+
+def stacked_boxes_geometry(scene: PlanScene) -> pin.GeometryModel:
+    """The collision geometry of :func:`stacked_boxes`'s URDF, for its pictures: the boxes, floor,
+    fence and pusher rods."""
+    from jampin.robots.models import name_collisions
+
+    urdf = urdf_path("stacked_boxes.urdf")
+    geometry = pin.buildGeomFromUrdf(scene.analyzer.model, str(urdf), pin.GeometryType.COLLISION)
+    name_collisions(geometry, urdf)  # floor, fence, lower_box, upper_box, pusher_*_rod
+    return geometry

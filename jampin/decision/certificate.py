@@ -1,0 +1,414 @@
+"""Deciding Theorem 1 with a proof that numpy alone can re-check (docs/theory.md §5).
+
+Let ``N`` be ``X E_J M`` with rows scaled to unit norm, its first ``n_y``
+columns free (``c_y``) and the rest sign-constrained (``c_z ≥ 0``).
+
+* Jamming is **possible** iff some ``c`` with ``c_z ≥ 0`` has ``N c > 0``. The
+  **margin** is ``t* = max { min_j (N c)_j : |c|∞ ≤ 1, c_z ≥ 0 }``, scale-free.
+* By Motzkin's transposition theorem it is **impossible** iff some ``λ ≥ 0``,
+  ``Σλ = 1`` has ``N_yᵀλ = 0`` and ``N_zᵀλ ≤ 0`` (a certificate).
+
+In floating point a certificate is checked through its residual
+``δ = ‖N_yᵀλ‖₁ + Σ max(N_zᵀλ, 0)``: for every ``c`` in the box,
+``min_j (N c)_j ≤ λᵀ N c ≤ δ``, so ``δ`` bounds the margin of any witness.
+A certificate is accepted when ``δ ≤ certificate_residual``, a witness when its
+margin is ``≥ witness_margin``; the first is smaller than the second, so no
+problem can get both.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from jampin.decision.margin_lp import (
+    Decision,
+    MarginPrograms,
+    decide_by_lp,
+    margin_problem,
+    witness_margin,
+)
+from jampin.decision.motzkin import (
+    VERTEX_LIMIT,
+    certificate_residual,
+    certificate_support,
+    nonnegative_certificate,
+    refine_certificate,
+    support_blocks,
+    vertex_certificate,
+    vertex_subsets,
+)
+from jampin.decision.presolve import residual_floor
+from jampin.tolerances import Tolerances
+from jampin.verdict import IMPOSSIBLE, POSSIBLE, UNDETERMINED, VERDICT_CODES, Verdict
+
+
+def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
+    """Each row's own best value over the box (any leading stack axes): ``‖N_y,j‖₁ + Σ max(N_z,j, 0)``.
+
+    A row with value 0 is a certificate by itself (λ = e_j); with one row the
+    value is exactly the margin t*.
+    """
+    return np.abs(normalized[..., :n_y]).sum(axis=-1) + np.maximum(normalized[..., n_y:], 0.0).sum(
+        axis=-1
+    )
+
+
+__all__ = [
+    "BatchDecision",
+    "Decision",
+    "MarginPrograms",
+    "certificate_residual",
+    "certificate_support",
+    "decide",
+    "decide_batch",
+    "margin_problem",
+    "nonnegative_certificate",
+    "refine_certificate",
+    "row_margins",
+    "vertex_certificate",
+    "witness_margin",
+]
+
+#: How a verdict was reached, as integer codes (``JamResult.method`` names them):
+#: code ``i`` is ``METHODS[i]``.
+METHODS = ("rows", "lp", "stability", "vertices")
+#: The code of each method (in the order of :data:`METHODS`).
+ROWS, LP, STABILITY, VERTICES = range(4)
+
+
+@dataclass(frozen=True)
+class BatchDecision:
+    """Decisions of a stack of B jamming systems, as arrays.
+
+    Attributes:
+        verdict: verdict codes (:mod:`jampin.verdict`: ``IMPOSSIBLE``, ``POSSIBLE``,
+            ``UNDETERMINED``), (B,).
+        margin: the jam margin t* (0 when impossible, NaN when undetermined), (B,).
+        witness: ``c = [c_y; c_z]`` where possible, else NaN, (B, n_c).
+        certificate: ``λ`` over the rows of the normalized matrix where impossible
+            (0 on rows outside the system), else NaN, (B, r).
+        proof_value: verified witness margin or certificate residual δ, (B,).
+        method: method codes (``ROWS``, ``LP``, ``VERTICES``; index into ``METHODS``), (B,).
+        solver_status: Clarabel's status where the LP ran, else None, length B.
+    """
+
+    verdict: np.ndarray
+    margin: np.ndarray
+    witness: np.ndarray
+    certificate: np.ndarray
+    proof_value: np.ndarray
+    method: np.ndarray
+    solver_status: list
+
+
+def decide(normalized: np.ndarray, n_y: int, tolerances: Tolerances) -> Decision:
+    """Decide the jamming inequalities for the row-normalized matrix, with proof.
+
+    The one-system view of :func:`decide_batch`.
+    """
+    batch = decide_batch(normalized[None], np.ones((1, len(normalized)), dtype=bool), n_y, tolerances)
+    verdict = VERDICT_CODES[int(batch.verdict[0])]
+    return Decision(
+        verdict,
+        float(batch.margin[0]),
+        batch.witness[0] if verdict is Verdict.POSSIBLE else None,
+        batch.certificate[0] if verdict is Verdict.IMPOSSIBLE else None,
+        float(batch.proof_value[0]),
+        METHODS[int(batch.method[0])],
+        batch.solver_status[0],
+    )
+
+
+def decide_batch(
+    normalized: np.ndarray,
+    rows: np.ndarray,
+    n_y: int,
+    tolerances: Tolerances,
+    programs: MarginPrograms | None = None,
+    noise: np.ndarray | None = None,
+) -> BatchDecision:
+    """Decide B jamming systems at once, each with its proof.
+
+    The exact row test runs on the whole stack: a row whose own best value
+    ``‖N_y,j‖₁ + Σ max(N_z,j, 0)`` (:func:`row_margins`) is within
+    ``certificate_residual`` of 0 is a certificate; a system with a single row
+    gets the witness ``[sign N_y; N_z > 0]``. Only the others go to the margin
+    LP (Clarabel, one system at a time, reusing ``programs``' solvers).
+
+    Args:
+        normalized: row-normalized ``X E_J M`` of every system, shape (B, r, n_c).
+        rows: which rows belong to each system (its jammed coordinates), (B, r) bool.
+        n_y: number of free columns, which come first.
+        tolerances: the acceptance thresholds of witnesses and certificates.
+        programs: reusable margin-LP solvers (a fresh set when None).
+        noise: rows whose values are at rounding level (sign unknown), (B, r) bool.
+            They are left out of the system: a certificate on the other rows is
+            still a certificate, but a witness for the other rows says nothing
+            about them, so such a system is ``undetermined`` instead of ``possible``.
+
+    A system with a NaN or infinite entry in its rows is ``undetermined``.
+    """
+    enumerated = False  # whether the batch-of-one path already enumerated the vertices
+    if normalized.shape[0] == 1 and (noise is None or not noise.any()):
+        decision = _decide_one(normalized, rows, n_y, tolerances, f"{__package__}.kernel" in sys.modules)
+        if isinstance(decision, BatchDecision):
+            return decision
+        enumerated = decision
+    finite = np.isfinite(normalized).all(axis=2) | ~rows
+    if not finite.all():  # non-finite entries are never decided: the system is undetermined
+        broken = ~finite.all(axis=1)
+        decision = decide_batch(np.where(finite[..., None], normalized, 0.0), rows & finite, n_y, tolerances,
+                                programs, noise)
+        decision.verdict[broken], decision.margin[broken] = UNDETERMINED, np.nan
+        decision.witness[broken], decision.certificate[broken] = np.nan, np.nan
+        for i in np.flatnonzero(broken):
+            decision.solver_status[i] = "not decided: X E_J M has NaN or infinite entries"
+        return decision
+    if noise is not None and noise.any():
+        decision = decide_batch(normalized, rows & ~noise, n_y, tolerances, programs)
+        unsure = noise.any(axis=1) & (decision.verdict != IMPOSSIBLE)
+        for i in np.flatnonzero(unsure):
+            decision.verdict[i] = UNDETERMINED
+            decision.margin[i] = np.nan
+            decision.witness[i] = np.nan
+            decision.solver_status[i] = "not decided: rows of X E_J M at rounding level"
+        return decision
+    count, width = normalized.shape[0], normalized.shape[2]
+    index = np.arange(count)
+    margins = row_margins(normalized, n_y)
+    all_rows = rows.all()
+    if not all_rows:
+        margins = np.where(rows, margins, np.inf)
+    best = margins.argmin(axis=1)
+    best_margin = margins.min(axis=1)  # margins[index, best]
+    impossible = best_margin <= tolerances.certificate_residual
+    floats = np.full((count, 2 + width + rows.shape[1]), np.nan)
+    margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
+    proof = best_margin
+    method = np.full(count, ROWS)
+    if impossible.all():  # every system has a certificate row: no LP, no single-row witness
+        verdict = np.full(count, IMPOSSIBLE)
+        margin[:] = 0.0
+        certificate[:] = 0.0
+        certificate[index, best] = 1.0
+        return BatchDecision(verdict, margin, witness, certificate, proof, method, [None] * count)
+    single = ~impossible & ((rows.shape[1] == 1) if all_rows else (rows.sum(axis=1) == 1))
+    verdict = np.where(impossible, IMPOSSIBLE, UNDETERMINED)
+    if impossible.any():
+        margin[impossible] = 0.0
+        certificate[impossible] = 0.0
+        certificate[index[impossible], best[impossible]] = 1.0
+    if single.any():
+        row = normalized[index, best]
+        trial, value = row_witness(row, n_y)
+        possible = single & (value >= tolerances.witness_margin)
+        verdict[possible], margin[possible], proof[possible] = POSSIBLE, value[possible], value[possible]
+        witness[possible] = trial[possible]
+    status: list = [None] * count
+    out = BatchDecision(verdict, margin, witness, certificate, proof, method, status)
+    needs_lp = ~impossible & ~single & rows.any(axis=1)
+    if needs_lp.any() and not enumerated:
+        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, out)
+        needs_lp &= verdict == UNDETERMINED
+    if needs_lp.any():
+        _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, out)
+        needs_lp &= verdict == UNDETERMINED
+    if needs_lp.any():
+        for i in np.flatnonzero(needs_lp):
+            decision = decide_by_lp(normalized[i][rows[i]], n_y, tolerances, programs)
+            verdict[i] = VERDICT_CODES.index(decision.verdict)
+            margin[i], proof[i], method[i] = decision.margin, decision.proof_value, LP
+            status[i] = decision.solver_status
+            if decision.witness is not None:
+                witness[i] = decision.witness
+            if decision.certificate is not None:
+                certificate[i] = 0.0
+                certificate[i, rows[i]] = decision.certificate
+    return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
+
+
+def _decide_one(
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, compiled: bool
+) -> BatchDecision | bool:
+    """:func:`decide_batch` of one small system by its row test or a vertex certificate.
+
+    The same tests, in the same order, with the same numpy checks as the stack
+    path, without its stack bookkeeping (~15 µs instead of ~40 µs). With
+    ``compiled`` (numba already loaded), :func:`jampin.decision.kernel.small_certificate`
+    proposes the row test's outcome and the vertex certificate in one call;
+    otherwise the numpy row test runs first, so analyses that it decides never
+    load numba. Numpy decides either way: :func:`row_margins` whenever a row
+    comes within twice the tolerance (so the kernel's rounding cannot change
+    which test applies), :func:`certificate_residual` of a vertex. Otherwise it
+    leaves the system to the stack path (a single row, more than
+    ``VERTEX_LIMIT`` subsets, no proof) and returns whether the vertices were
+    already enumerated.
+    """
+    every = rows.all()
+    system = normalized[0] if every else normalized[0][rows[0]]
+    height, width = system.shape
+    if height == 1:
+        return _decide_row(normalized, rows, n_y, tolerances)
+    if height < 2 or vertex_subsets(height, width, n_y) > VERTEX_LIMIT:
+        return False
+    kind = 0
+    if not compiled:
+        if not np.isfinite(system).all():
+            return False
+        compiled = float(row_margins(system, n_y).min()) > tolerances.certificate_residual
+    if compiled:
+        from jampin.decision import (
+            kernel,  # numba loads its compiled cache only when a system needs it
+        )
+
+        kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
+    if kind == 0:
+        margins = row_margins(system, n_y)
+        best = int(margins.argmin())
+        value = float(margins[best])
+        if not value <= tolerances.certificate_residual:
+            return False
+        method = ROWS
+        weights = np.zeros(height)
+        weights[best] = 1.0
+    elif kind == 1:
+        value = certificate_residual(system, n_y, weights)
+        if not value <= tolerances.certificate_residual:  # the numpy re-check decides
+            return True
+        method = VERTICES
+    else:
+        return kind == 2
+    floats = np.full((1, 2 + width + normalized.shape[1]), np.nan)
+    floats[0, :2] = 0.0, value
+    if every:
+        floats[0, 2 + width :] = weights
+    else:
+        floats[0, 2 + width :] = 0.0
+        floats[0, 2 + width :][rows[0]] = weights
+    return BatchDecision(
+        np.array([IMPOSSIBLE]), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
+        np.array([method]), [None],
+    )
+
+
+def row_witness(row: np.ndarray, n_y: int) -> tuple[np.ndarray, np.ndarray]:
+    """The witness ``[sign N_y; N_z > 0]`` of single rows (B, n_c) and its value ``N c``, (B,).
+
+    With one row that value is the margin t*; both decision paths take it from here.
+    """
+    trial = np.concatenate([np.sign(row[:, :n_y]), (row[:, n_y:] > 0.0).astype(float)], axis=1)
+    return trial, (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
+
+
+def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
+    """:func:`decide_batch` of one system of one row, by the same expressions as the stack path.
+
+    The row's own value (:func:`row_margins`) within ``certificate_residual`` of 0
+    is a certificate; otherwise the witness ``[sign N_y; N_z > 0]`` decides
+    ``possible`` when its value reaches ``witness_margin``, and nothing else can
+    (with one row that value is the margin t*). A non-finite row goes to the stack
+    path (False), which calls it undetermined.
+    """
+    best = int(np.flatnonzero(rows[0])[0])
+    row = normalized[:, best]  # (1, n_c)
+    if not np.isfinite(row).all():
+        return False
+    width = normalized.shape[2]
+    floats = np.full((1, 2 + width + rows.shape[1]), np.nan)
+    margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
+    proof = row_margins(row, n_y)  # (1,)
+    if proof[0] <= tolerances.certificate_residual:
+        margin[:] = 0.0
+        certificate[:] = 0.0
+        certificate[0, best] = 1.0
+        verdict = np.array([IMPOSSIBLE])
+    else:
+        trial, value = row_witness(row, n_y)
+        verdict = np.array([UNDETERMINED])
+        if value[0] >= tolerances.witness_margin:
+            verdict[0], margin[0], proof[0] = POSSIBLE, value[0], value[0]
+            witness[0] = trial[0]
+    return BatchDecision(verdict, margin, witness, certificate, proof, np.array([ROWS]), [None])
+
+
+def _decide_by_blocks(
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
+    out: BatchDecision,
+) -> None:
+    """Vertex certificates of row blocks (:func:`jampin.decision.motzkin.support_blocks`) for larger systems.
+
+    Blocks of one shape are enumerated together (:func:`jampin.decision.kernel.first_vertex_certificate`);
+    the first certificate, shape by shape and in block order, that numpy
+    re-checks on the whole system (:func:`certificate_residual`) decides ``impossible``.
+    """
+    for i in np.flatnonzero(candidates):
+        system = normalized[i][rows[i]]
+        if residual_floor(system, n_y) > 2.0 * tolerances.certificate_residual:
+            continue  # no λ can pass the check (docs/theory.md §5, "Presolve")
+        blocks = support_blocks(system, n_y)
+        if not blocks:
+            continue
+        from jampin.decision import (
+            kernel,  # numba loads its compiled cache only when a system needs it
+        )
+
+        for block_rows, columns, free in blocks:
+            stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])
+            index = 0
+            while index >= 0 and out.verdict[i] != IMPOSSIBLE:
+                index, found = kernel.first_vertex_certificate(stack, free, tolerances.certificate_residual, index)
+                if index < 0:
+                    break
+                weights = np.zeros(len(normalized[i]))
+                weights[np.flatnonzero(rows[i])[block_rows[index]]] = found
+                _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
+                index += 1
+            if out.verdict[i] == IMPOSSIBLE:
+                break
+
+
+def _decide_by_vertices(
+    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
+    out: BatchDecision,
+) -> None:
+    """Certificates at vertices (:func:`jampin.decision.kernel.vertex_certificates`) for small systems.
+
+    Writes ``impossible`` where one is found and re-checked by numpy
+    (:func:`certificate_residual`); leaves the others (still undetermined) to the LP.
+    """
+    sizes = rows.sum(axis=1)
+    width = normalized.shape[2]
+    small = [
+        i for i in np.flatnonzero(candidates) if vertex_subsets(int(sizes[i]), width, n_y) <= VERTEX_LIMIT
+    ]
+    if not small:
+        return
+    from jampin.decision import kernel  # numba loads its compiled cache only when a system needs it
+
+    systems = np.array(small, dtype=np.int64)
+    found = kernel.vertex_certificates(
+        np.ascontiguousarray(normalized, dtype=float),
+        np.ascontiguousarray(rows, dtype=bool),
+        int(n_y),
+        float(tolerances.certificate_residual),
+        systems,
+    )
+    for weights, i in zip(found, small):
+        if np.isfinite(weights).all():
+            _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
+
+
+def _record_vertex(
+    out: BatchDecision, i: int, system: np.ndarray, rows: np.ndarray, n_y: int, weights: np.ndarray,
+    tolerances: Tolerances,
+) -> None:
+    """Write ``impossible`` with the vertex certificate ``weights`` (over all r rows) into system i
+    of ``out`` if numpy's re-check on the system's rows passes."""
+    residual = certificate_residual(system, n_y, weights[rows])
+    if residual <= tolerances.certificate_residual:  # the numpy re-check decides
+        out.verdict[i], out.margin[i], out.proof_value[i] = IMPOSSIBLE, 0.0, residual
+        out.method[i] = VERTICES
+        out.certificate[i] = weights

@@ -1,0 +1,131 @@
+"""A scene file's sweep rebuilt in each worker process: :class:`SceneFileSweep`.
+
+The recipe holds the file's path, the swept parameter and the other parameters'
+values; each process builds the file's sweep function and batch once
+(:func:`jampin.plan.recipes.built`), and a chunk of values comes back as a
+:class:`SweepChunk` of plain arrays.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from jampin.analysis.batch import BatchResult
+from jampin.analysis.result import JamResult
+from jampin.analysis.stability import StabilityFailure
+from jampin.plan.recipes import built
+from jampin.plan.sweep_parts import SweepPart, part_of_batch, part_of_results
+
+if TYPE_CHECKING:
+    from jampin.files.scene_batch import SceneFileBatch
+
+
+@dataclass(frozen=True)
+class SweepChunk:
+    """A chunk of a scene file's sweep: its arrays, its failures and, if kept, its results.
+
+    Attributes:
+        part: the arrays of the chunk's values.
+        failures: per value, the failed first-order stability condition and where
+            (``detail`` left empty), or None.
+        results: every :class:`JamResult`, or None when not kept.
+    """
+
+    part: SweepPart
+    failures: list[StabilityFailure | None]
+    results: list[JamResult] | None = None
+
+
+def _brief(failure: StabilityFailure | None) -> StabilityFailure | None:
+    """``failure`` without its sentence (a sweep keeps only condition and contacts)."""
+    return None if failure is None else StabilityFailure(failure.condition, failure.where, "")
+
+
+@dataclass(frozen=True)
+class SceneFileSweep:
+    """``analyze(s)`` of a scene file with ``parameter`` set to s, rebuilt in each process.
+
+    The same function as :meth:`jampin.files.scene_file.SceneFile.sweep_function`;
+    its errors say at which value of ``parameter`` they arose.
+
+    Attributes:
+        path: the scene file.
+        parameter: the swept parameter (or ``"configuration"``).
+        fixed: values of the other parameters.
+    """
+
+    path: Path
+    parameter: str
+    fixed: Mapping[str, float]
+
+    def function(self) -> Callable[[float], JamResult]:
+        """The file's sweep function, built on first use in this process."""
+        from jampin.files.scene_file import load
+
+        stat = os.stat(self.path)  # a rewritten file is built again
+        key = (str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter, sorted(self.fixed.items()))
+        return built(key, lambda: load(self.path).sweep_function(self.parameter, self.fixed))
+
+    def batch(self) -> SceneFileBatch:
+        """The file's batched sweep, built on first use in this process."""
+        from jampin.files.scene_batch import SceneFileBatch
+        from jampin.files.scene_file import load
+
+        self.function()  # the per-value function's checks of the parameter come first
+        stat = os.stat(self.path)
+        key = ("batch", str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter,
+               sorted(self.fixed.items()))
+        return built(key, lambda: SceneFileBatch(load(self.path), self.parameter, self.fixed))
+
+    def chunk(self, s: np.ndarray, keep: bool = False) -> SweepChunk:
+        """The values ``s`` analysed in one batch (value by value where they cannot be stacked).
+
+        Args:
+            s: parameter values, shape (B,).
+            keep: also return every :class:`JamResult` (for ``--json``).
+        """
+        batch = self.batch().analyze(s)
+        if batch is None:
+            results = [self(float(value)) for value in s]
+            return SweepChunk(
+                part_of_results(results), [_brief(r.failure) for r in results],
+                results if keep else None,
+            )
+        results = [batch.result(i) for i in range(len(batch))] if keep else None
+        return SweepChunk(part_of_batch(batch), brief_failures(batch), results)
+
+    def __call__(self, s: float) -> JamResult:
+        from jampin.files.scene_file import SceneFileError
+
+        try:
+            return self.function()(s)
+        except SceneFileError as error:
+            message = f"at {self.parameter} = {s:.9g}: {error.message}"
+            raise SceneFileError(error.file, error.key, message) from None
+
+
+def brief_failures(batch: BatchResult) -> list[StabilityFailure | None]:
+    """Per configuration of ``batch``, its failed condition and where (:func:`_brief`), or None.
+
+    A condition-3 failure names the contacts that pull or leave their cone, so
+    the configurations with the same such contacts share one failure, made once.
+    """
+    failures: list[StabilityFailure | None] = [None] * len(batch)
+    cone = batch.failed == 3
+    for i in np.flatnonzero((batch.failed != 0) & ~cone).tolist():
+        failures[i] = _brief(batch.failure(i))
+    if cone.any():
+        members = np.flatnonzero(cone)
+        patterns, first, group = np.unique(
+            (batch.pulls | batch.outside)[members], axis=0, return_index=True, return_inverse=True
+        )
+        shared = [_brief(batch.failure(int(members[k]))) for k in first.tolist()]
+        for i, g in zip(members.tolist(), group.ravel().tolist()):
+            failures[i] = shared[g]
+    return failures

@@ -1,0 +1,162 @@
+"""The sweep's CSV table: one row per sample, formatted a block of samples at a time.
+
+The text is what Python's :mod:`csv` writer makes of the rows (numbers as
+``repr``, rows ended by ``\r\n``): the header through the csv module (its
+labels quoted where needed), the rows by a compiled loop over a block
+(:func:`format_rows`, numbers by :func:`jampin.files.float_text.write_repr`), or
+for a short sweep by the csv writer itself.
+:class:`SweepTable` writes a sweep's blocks as they stream; :func:`write_sweep_table`
+streams an assembled sweep into an atomically written file (:mod:`jampin.files.output_files`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+from collections.abc import Callable, Iterator, Sequence
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+from numba import njit
+
+from jampin.files.float_text import write_int, write_repr
+from jampin.files.output_files import write_blocks
+from jampin.plan.sweep import Sweep
+from jampin.plan.sweep_parts import Layout, SweepBlock, sweep_blocks_of
+from jampin.verdict import VERDICT_CODES
+
+BLOCK = 8192
+"""Samples formatted at once."""
+COMPILED_FROM = 100_000
+"""Samples from which the rows are formatted by the compiled loop: below, the csv
+writer is as fast as loading the compiled code (about 0.4 s of CPU, once per process)."""
+TERMINATOR = "\r\n"
+"""The csv module's default line terminator."""
+REPR_BYTES = 24
+"""Longest ``repr`` of a float64 (``-2.2250738585072014e-308``) [characters]."""
+FLOAT, VERDICT, INTEGER = 0, 1, 2
+"""How a column is written: ``repr`` of a float, a verdict's name by its code, an integer."""
+
+
+def csv_line(fields: Sequence[object]) -> str:
+    """One CSV row as the :mod:`csv` writer writes it (quoting where needed)."""
+    text = io.StringIO()
+    csv.writer(text).writerow(fields)
+    return text.getvalue()
+
+
+def sweep_header(swept: Sweep, parameter: str, labels: Sequence[str]) -> list[str]:
+    """The column names: parameter, verdict, margin, conditions, c, τ, X E_J M entries."""
+    return layout_header(Layout.of_sweep(swept), parameter, labels)
+
+
+def layout_header(layout: Layout, parameter: str, labels: Sequence[str]) -> list[str]:
+    """The column names of a sweep with columns ``layout`` (:func:`sweep_header`)."""
+    return (
+        [parameter, "verdict", "margin", "failed_condition", "statics_condition"]
+        + [f"c:{label}" for label in layout.intensity_labels or ()]
+        + [f"tau:{label}" for label in labels]
+        + [f"XEJM:{row}:{column}" for row in layout.rows or () for column in layout.columns]
+    )
+
+
+class SweepTable:
+    """The CSV text of a sweep, written to ``handle`` as its blocks arrive (a block consumer,
+    :class:`jampin.plan.sweep_stream.SweepStream`).
+
+    Args:
+        handle: a text file opened with ``newline=""``.
+        parameter, labels: the first column's name, the position labels (τ columns;
+            or a function giving them, called once the first block arrives).
+        samples: the sweep's number of samples (chooses ``compiled`` by default).
+        compiled: rows by :func:`format_rows` (default from :data:`COMPILED_FROM`
+            samples on) or by the csv writer; the same text.
+    """
+
+    def __init__(self, handle: IO[str], parameter: str, labels: Sequence[str] | Callable[[], Sequence[str]], samples: int,
+                 compiled: bool | None = None, block: int = BLOCK) -> None:
+        self.handle, self.parameter, self.labels, self.size = handle, parameter, labels, block
+        self.compiled = samples >= COMPILED_FROM if compiled is None else compiled
+        names = [csv_line([verdict.value]).removesuffix(TERMINATOR) for verdict in VERDICT_CODES]
+        self.verdicts = np.zeros((len(names), max(map(len, names))), dtype=np.uint8)
+        for k, name in enumerate(names):
+            self.verdicts[k, : len(name)] = np.frombuffer(name.encode(), dtype=np.uint8)
+        self.lengths = np.array([len(name) for name in names], dtype=np.int64)
+
+    def start(self, layout: Layout) -> None:
+        labels = self.labels() if callable(self.labels) else self.labels
+        self.handle.write(csv_line(layout_header(layout, self.parameter, labels)))
+
+    def add(self, block: SweepBlock) -> None:
+        for first in range(0, len(block), self.size):
+            self.handle.write(self.rows(block, slice(first, first + self.size)))
+
+    def rows(self, block: SweepBlock, part: slice) -> str:
+        """The CSV lines of the samples ``part`` of ``block``."""
+        rows = len(block.s[part])
+        matrices = block.matrices[part].reshape(rows, -1)
+        width = 5 + block.intensities.shape[1] + block.efforts.shape[1] + matrices.shape[1]
+        values = np.empty((rows, width))
+        values[:, 0], values[:, 2] = block.s[part], block.margins[part]
+        values[:, 1], values[:, 3] = block.codes[part], block.failed[part]
+        values[:, 4] = block.statics[part]
+        values[:, 5:] = np.concatenate([block.intensities[part], block.efforts[part], matrices], axis=1)
+        if not self.compiled:
+            text = io.StringIO()
+            csv.writer(text).writerows(
+                [row[0], VERDICT_CODES[int(row[1])].value, row[2], int(row[3])] + row[4:]
+                for row in values.tolist()
+            )
+            return text.getvalue()
+        kinds = np.zeros(width, dtype=np.int8)
+        kinds[1], kinds[3] = VERDICT, INTEGER
+        out = np.empty(rows * (width * (REPR_BYTES + 1) + self.verdicts.shape[1] + 2), dtype=np.uint8)
+        end = format_rows(values, kinds, self.verdicts, self.lengths, out)
+        return out[:end].tobytes().decode("ascii")
+
+
+def sweep_blocks(
+    swept: Sweep, parameter: str, labels: Sequence[str], block: int = BLOCK, compiled: bool | None = None
+) -> Iterator[str]:
+    """The CSV text of ``swept``: the header, then the rows of ``block`` samples at a time
+    (``compiled``: as for :class:`SweepTable`)."""
+    text = io.StringIO()
+    table = SweepTable(text, parameter, labels, len(swept.s), compiled, block)
+    table.start(Layout.of_sweep(swept))
+    yield text.getvalue()
+    for part in sweep_blocks_of(swept, block):
+        yield table.rows(part, slice(None))
+
+
+def write_sweep_table(path: Path, swept: Sweep, parameter: str, labels: Sequence[str]) -> Path:
+    """Write the CSV of ``swept`` to ``path`` atomically, a block at a time."""
+    return write_blocks(path, sweep_blocks(swept, parameter, labels), newline="")
+
+
+@njit(cache=True)
+def format_rows(values, kinds, verdicts, lengths, out):
+    """Rows of ``values`` (B, columns) as CSV lines into ``out``; returns the bytes written.
+
+    A column of kind :data:`FLOAT` is written as ``repr``, :data:`INTEGER` as
+    an integer, :data:`VERDICT` as the row of ``verdicts`` (names, padded;
+    ``lengths`` long) of its code.
+    """
+    at = 0
+    for i in range(values.shape[0]):
+        for k in range(values.shape[1]):
+            if k:
+                out[at] = 44  # ,
+                at += 1
+            if kinds[k] == FLOAT:
+                at = write_repr(out, at, values[i, k])
+            elif kinds[k] == INTEGER:
+                at = write_int(out, at, np.int64(values[i, k]))
+            else:
+                code = np.int64(values[i, k])
+                for c in range(lengths[code]):
+                    out[at + c] = verdicts[code, c]
+                at += lengths[code]
+        out[at], out[at + 1] = 13, 10  # \r\n
+        at += 2
+    return at

@@ -1,0 +1,180 @@
+"""Trajectory files: a planner's samples ``t, q`` in a CSV or ``.npz`` file.
+
+* **CSV**: a header ``t,<coordinate names>`` then one row per sample. A
+  1-coordinate joint is named by its joint name; a joint with several
+  configuration coordinates as ``name[0]``, ``name[1]``, … in Pinocchio's
+  order (a free-flyer: x, y, z, qx, qy, qz, qw; a planar joint: x, y, cos θ,
+  sin θ). Columns may come in any order; every coordinate must be there.
+  Blank lines and lines starting with ``#`` are skipped.
+* **NPZ** (``numpy.savez``): arrays ``t`` (T,), ``q`` (T, n) and ``names``
+  (n,), the coordinate names of the columns of ``q`` as in the CSV header.
+
+Every malformation raises :class:`TrajectoryFileError` naming the file, the
+line (CSV) or array entry (NPZ) and the column.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from jampin.exceptions import InputError, TrajectoryFileError
+from jampin.files.output_files import atomic_file, write_text
+
+SUFFIXES = (".csv", ".npz")
+
+
+def coordinate_names(model: pin.Model) -> list[str]:
+    """The trajectory-file name of every configuration coordinate, in Pinocchio's order, length nq."""
+    names = []
+    for j in range(1, model.njoints):
+        joint, name = model.joints[j], model.names[j]
+        names += [name] if joint.nq == 1 else [f"{name}[{k}]" for k in range(joint.nq)]
+    return names
+
+
+def read_trajectory(path: str | Path, model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
+    """Times [s], shape (T,), and configurations, shape (T, nq), from a CSV or NPZ file.
+
+    Raises:
+        TrajectoryFileError: the file is missing, unreadable or malformed.
+    """
+    path = Path(path)
+    if path.suffix.lower() not in SUFFIXES:
+        raise TrajectoryFileError(path, f"unknown trajectory file type {path.suffix!r}; valid: {', '.join(SUFFIXES)}")
+    if not path.is_file():
+        raise TrajectoryFileError(path, "no such file")
+    if path.suffix.lower() == ".csv":
+        times, q, place = _read_csv(path, model)
+    else:
+        times, q, place = _read_npz(path, model)
+    _check_samples(path, model, times, q, place)
+    return times, q
+
+
+def _read_csv(path: Path, model: pin.Model):
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise TrajectoryFileError(path, f"cannot be read as UTF-8 text ({error})") from None
+    rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1)
+            if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
+    if not rows:
+        raise TrajectoryFileError(path, "is empty: expected a header 't,<coordinate names>' and samples")
+    header_line, header = rows[0]
+    header = [cell.strip() for cell in header]
+    order = _columns(path, model, header, lambda column: dict(line=header_line, column=column))
+    values = np.empty((len(rows) - 1, len(header)))
+    lines = []
+    for k, (n, row) in enumerate(rows[1:]):
+        if len(row) != len(header):
+            raise TrajectoryFileError(path, f"has {len(row)} fields, the header has {len(header)}", line=n)
+        for c, cell in enumerate(row):
+            try:
+                values[k, c] = float(cell)
+            except ValueError:
+                raise TrajectoryFileError(path, f"not a number: {cell.strip()!r}", line=n, column=header[c]) from None
+        lines.append(n)
+    return values[:, 0], values[:, order], lambda i, c=None: dict(line=lines[i], column=c)
+
+
+def _read_npz(path: Path, model: pin.Model):
+    try:
+        with np.load(path, allow_pickle=False) as archive:
+            arrays = {key: archive[key] for key in archive.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as error:
+        raise TrajectoryFileError(path, f"is not a readable .npz archive ({error})") from None
+    missing = [key for key in ("t", "q", "names") if key not in arrays]
+    if missing:
+        raise TrajectoryFileError(path, f"has no array(s) {missing}; it has {sorted(arrays)}; expected t, q, names")
+    t, q, names = arrays["t"], arrays["q"], arrays["names"]
+    if names.ndim != 1 or names.dtype.kind not in "US":
+        raise TrajectoryFileError(path, f"must be a 1-D array of strings, got {names.dtype} of shape {names.shape}", entry="names")
+    header = ["t"] + [str(n).strip() for n in names]
+    order = _columns(path, model, header, lambda column: dict(entry="names", column=column))
+    if t.ndim != 1:
+        raise TrajectoryFileError(path, f"must have shape (T,), got {t.shape}", entry="t")
+    if q.ndim != 2 or q.shape != (len(t), len(names)):
+        raise TrajectoryFileError(path, f"must have shape ({len(t)}, {len(names)}) (len(t), len(names)), got {q.shape}", entry="q")
+    if t.dtype.kind not in "iuf" or q.dtype.kind not in "iuf":
+        raise TrajectoryFileError(path, f"must be numbers, got t: {t.dtype}, q: {q.dtype}", entry="t, q")
+    values = np.column_stack([t.astype(float), q.astype(float)])
+    return values[:, 0], values[:, order], lambda i, c=None: dict(entry=f"t[{i}]" if c == "t" else f"q[{i}]", column=c)
+
+
+def _columns(path: Path, model: pin.Model, header: list[str], where) -> list[int]:
+    """Positions of the model's coordinates among the header's columns (the first is ``t``)."""
+    if header[0] != "t":
+        raise TrajectoryFileError(path, f"the first column must be 't' (time in seconds), got {header[0]!r}", **where(header[0]))
+    valid = coordinate_names(model)
+    seen: dict[str, int] = {}
+    for c, name in enumerate(header[1:], start=1):
+        if name not in valid:
+            raise TrajectoryFileError(path, f"is not a coordinate of the model; valid: {', '.join(valid)}", **where(name))
+        if name in seen:
+            raise TrajectoryFileError(path, "appears twice", **where(name))
+        seen[name] = c
+    missing = [n for n in valid if n not in seen]
+    if missing:
+        raise TrajectoryFileError(path, f"no column for coordinates {missing}", **where(None))
+    return [seen[n] for n in valid]
+
+
+def _check_samples(path: Path, model: pin.Model, t: np.ndarray, q: np.ndarray, place) -> None:
+    names = coordinate_names(model)
+    if len(t) < 2:
+        raise TrajectoryFileError(path, f"has {len(t)} sample(s); a trajectory needs at least 2")
+    for i in range(len(t)):
+        if not math.isfinite(t[i]):
+            raise TrajectoryFileError(path, f"time is {float(t[i])!r}", **place(i, "t"))
+        if i and t[i] <= t[i - 1]:
+            raise TrajectoryFileError(
+                path, f"times must increase strictly: {float(t[i])!r} s follows {float(t[i - 1])!r} s", **place(i, "t")
+            )
+        bad = np.flatnonzero(~np.isfinite(q[i]))
+        if bad.size:
+            raise TrajectoryFileError(path, f"value is {float(q[i, bad[0]])!r}", **place(i, names[bad[0]]))
+        if not pin.isNormalized(model, q[i], 1e-9):
+            joint = _unnormalized_joint(model, q[i])
+            raise TrajectoryFileError(
+                path, f"joint {joint!r} is not normalized (a quaternion or (cos, sin) must have unit norm)",
+                **place(i, None),
+            )
+
+
+_UNIT_PARTS = {"FreeFlyer": slice(3, 7), "Planar": slice(2, 4), "Spherical": slice(0, 4), "RUB": slice(0, 2)}
+
+
+def _unnormalized_joint(model: pin.Model, q: np.ndarray) -> str:
+    """The first joint whose unit quaternion or (cos, sin) pair is not of unit norm."""
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        kind = joint.shortname().removeprefix("JointModel")
+        part = next((p for prefix, p in _UNIT_PARTS.items() if kind.startswith(prefix)), None)
+        if part is not None and abs(np.linalg.norm(q[joint.idx_q :][part]) - 1.0) > 1e-9:
+            return model.names[j]
+    return "?"
+
+
+def write_trajectory(path: str | Path, model: pin.Model, times: Sequence[float] | np.ndarray, q: np.ndarray) -> Path:
+    """Write samples as a trajectory file (CSV or NPZ by suffix) that :func:`read_trajectory` reads back."""
+    path = Path(path)
+    times, q = np.asarray(times, dtype=float), np.asarray(q, dtype=float)
+    names = coordinate_names(model)
+    if path.suffix.lower() not in SUFFIXES:
+        raise TrajectoryFileError(path, f"unknown trajectory file type {path.suffix!r}; valid: {', '.join(SUFFIXES)}")
+    if q.shape != (len(times), len(names)):
+        raise InputError("q", f"expected shape ({len(times)}, {len(names)}), got {q.shape}")
+    if path.suffix.lower() == ".npz":
+        with atomic_file(path, "wb") as handle:  # savez would append .npz to a path
+            np.savez(handle, t=times, q=q, names=np.array(names))
+        return path
+    lines = [",".join(["t", *names])]
+    lines += [",".join(repr(float(x)) for x in (t, *row)) for t, row in zip(times, q)]
+    return write_text(path, "\n".join(lines) + "\n")

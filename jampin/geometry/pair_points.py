@@ -1,0 +1,208 @@
+"""Where a bound contact pair touches at one configuration: its points, normal and order.
+
+The per-configuration half of :class:`jampin.geometry.geometry_contacts.GeometryContacts`: coal's
+signed distance, the exact polytope contact (:mod:`jampin.geometry.polytope`) or coal's
+contact patch for curved shapes, the planar merge and the deterministic order.
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.optimize import linear_sum_assignment
+
+from jampin.contacts.contact import Mode
+from jampin.contacts.placements import PlacementViews
+from jampin.exceptions import ContactError
+from jampin.geometry.kernels import kernel
+from jampin.geometry.polytope import Polytope, polytope_contact
+
+
+@dataclass(frozen=True)
+class BoundPair:
+    """A contact pair resolved against a private geometry model (internal)."""
+
+    name: str
+    object_a: str
+    object_b: str
+    index_a: int
+    index_b: int
+    collision_pair: int
+    polytope_a: Polytope | None
+    polytope_b: Polytope | None
+    joint_a: int
+    joint_b: int
+    names: tuple[str, ...]
+    modes: tuple[Mode, ...]
+    mu: float
+    anchors: np.ndarray | None
+
+
+class PairLocator:
+    """``locate(data)`` of :class:`GeometryContacts`: points and normals of the pairs, each (k, 3).
+
+    Args:
+        model: the model whose ``data.oMi`` place the objects.
+        geometry, geometry_data: the private geometry model of the pairs and its data.
+        pairs: the bound pairs, in contact order.
+        plane: the unit normal of a planar analysis, or None.
+        tolerance: the touch tolerance [m].
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        geometry: pin.GeometryModel,
+        geometry_data: pin.GeometryData,
+        pairs: tuple[BoundPair, ...],
+        plane: np.ndarray | None,
+        tolerance: float,
+    ) -> None:
+        self.model, self.geometry, self.geometry_data = model, geometry, geometry_data
+        self.pairs, self.plane, self.tolerance = pairs, plane, tolerance
+        self.count = sum(len(pair.names) for pair in pairs)
+        self.placements = PlacementViews(geometry_data.oMg)
+
+    def __call__(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
+        geometry, geometry_data, plane, tolerance = self.geometry, self.geometry_data, self.plane, self.tolerance
+        pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
+        rotations, translations = self.placements.current()
+        points, normals = np.empty((self.count, 3)), np.empty((self.count, 3))
+        start = 0
+        for pair in self.pairs:
+            placement_a = rotations[pair.index_a], translations[pair.index_a]
+            placement_b = rotations[pair.index_b], translations[pair.index_b]
+            pair_points, normal = pair_contact(geometry, geometry_data, pair, tolerance, placement_a, placement_b)
+            if plane is not None and len(pair_points) > 1:
+                pair_points = merge_in_plane(pair_points, plane, tolerance)
+            stop = start + len(pair.names)
+            points[start:stop] = order_points(pair, placement_b, pair_points, tolerance)
+            normals[start:stop] = normal
+            start = stop
+        return points, normals
+
+
+Placement = tuple[np.ndarray, np.ndarray]
+
+
+def pair_contact(
+    geometry: pin.GeometryModel,
+    geometry_data: pin.GeometryData,
+    pair: BoundPair,
+    tolerance: float,
+    placement_a: Placement,
+    placement_b: Placement,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Contact patch points (m, 3) and the normal (3,) of one pair at the current placements.
+
+    ``placement_a``, ``placement_b``: (rotation (3, 3), translation (3,)) of the
+    pair's objects, as in ``geometry_data.oMg``.
+    """
+    distance = signed_distance(geometry, geometry_data, pair)
+    check_touching(pair, distance, tolerance)
+    if pair.polytope_a is not None and pair.polytope_b is not None:
+        contact = polytope_contact(
+            pair.polytope_a, placement_a, pair.polytope_b, placement_b, tolerance, distance
+        )
+        check_touching(pair, contact.separation, tolerance)
+        return contact.points, contact.normal
+    return coal_patch(geometry, geometry_data, pair, tolerance)
+
+
+def signed_distance(
+    geometry: pin.GeometryModel, geometry_data: pin.GeometryData, pair: BoundPair
+) -> float:
+    """coal's signed distance [m] between the pair's objects (negative: penetration)."""
+    geometry_data.distanceResults[pair.collision_pair].clear()
+    result = pin.computeDistance(geometry, geometry_data, pair.collision_pair)
+    return float(result.min_distance)
+
+
+def check_touching(pair: BoundPair, distance: float, tolerance: float) -> None:
+    """Raise unless ``|distance| <= tolerance``."""
+    if abs(distance) <= tolerance:
+        return
+    state = "apart" if distance > 0 else "penetrating"
+    raise ContactError(
+        pair.name,
+        f"objects {pair.object_a!r} and {pair.object_b!r} are {state}: signed distance "
+        f"{distance:.6g} m exceeds the touching tolerance {tolerance:g} m at this configuration",
+    )
+
+
+def coal_patch(
+    geometry: pin.GeometryModel,
+    geometry_data: pin.GeometryData,
+    pair: BoundPair,
+    tolerance: float,
+) -> tuple[np.ndarray, np.ndarray]:
+    """coal's contact patch of a pair with a curved shape: points (m, 3), normal A→B (3,)."""
+    request = geometry_data.collisionRequests[pair.collision_pair]
+    request.enable_contact = True
+    request.num_max_contacts = 1
+    request.security_margin = tolerance
+    patch_request = geometry_data.contactPatchRequests[pair.collision_pair]
+    patch_request.setPatchTolerance(tolerance)
+    geometry_data.collisionResults[pair.collision_pair].clear()
+    pin.computeCollision(geometry, geometry_data, pair.collision_pair)
+    pin.computeContactPatch(geometry, geometry_data, pair.collision_pair)
+    patches = geometry_data.contactPatchResults[pair.collision_pair]
+    if patches.numContactPatches() == 0:
+        raise ContactError(
+            pair.name, f"coal found no contact patch between {pair.object_a!r} and {pair.object_b!r}"
+        )
+    patch = patches.getContactPatch(0)
+    points = np.array([patch.getPoint(k) for k in range(patch.size())], dtype=float)
+    normal = np.array(patch.getNormal(), dtype=float)
+    return points, normal / np.linalg.norm(normal)
+
+
+def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> np.ndarray:
+    """Merge points whose projections onto the plane coincide within ``tolerance``.
+
+    Each group is replaced by its mean, in order of first appearance. Shape (m', 3)
+    (compiled: :func:`jampin.geometry.contact_kernel.merge_in_plane`).
+    """
+    return kernel().merge_in_plane(np.ascontiguousarray(points, dtype=float), plane, tolerance)
+
+
+def order_points(
+    pair: BoundPair, placement_b: Placement, points: np.ndarray, tolerance: float
+) -> np.ndarray:
+    """The pair's points in contact order (anchors, else lexicographic in B's frame).
+
+    ``placement_b``: (rotation (3, 3), translation (3,)) of object B in the world.
+    """
+    if len(points) != len(pair.names):
+        raise ContactError(
+            pair.name,
+            f"coal found {len(points)} contact point(s) between {pair.object_a!r} and "
+            f"{pair.object_b!r} but the pair declares {len(pair.names)} ({', '.join(pair.names)}); "
+            "the contact changed (an edge or face came into or out of contact) or points= is wrong",
+        )
+    if len(points) == 1:
+        return points
+    rotation, translation = placement_b
+    local = (points - translation) @ rotation
+    if pair.anchors is not None:
+        cost = np.sum((local[:, None, :] - pair.anchors[None, :, :]) ** 2, axis=2)
+        found, anchor = linear_sum_assignment(cost)
+        order = found[np.argsort(anchor)]
+    else:
+        coordinates = local.tolist()
+        order = sorted(range(len(points)), key=functools.cmp_to_key(
+            lambda i, j: lexicographic(coordinates[i], coordinates[j], tolerance)
+        ))
+    return points[np.asarray(order, dtype=int)]
+
+
+def lexicographic(first: Sequence[float], second: Sequence[float], tolerance: float) -> int:
+    """Compare two points by x, then y, then z; coordinates within ``tolerance`` tie."""
+    for a, b in zip(first, second):
+        if abs(a - b) > tolerance:
+            return -1 if a < b else 1
+    return 0

@@ -1,0 +1,2 @@
+"""Pictures (matplotlib, Agg backend, PNG files): plans over s, 3D scenes with their contacts.
+"""

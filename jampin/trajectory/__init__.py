@@ -1,0 +1,2 @@
+"""Trajectories in, verdict intervals out: :func:`jampin.check_trajectory`, its paths, chunks and report.
+"""

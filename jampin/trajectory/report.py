@@ -1,0 +1,139 @@
+"""The result of :func:`jampin.check_trajectory`: verdicts over time and their intervals."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from jampin.analysis.batch import BatchResult
+from jampin.analysis.result import JamResult
+from jampin.verdict import VERDICT_CODES, Verdict
+
+
+@dataclass(frozen=True)
+class Interval:
+    """A stretch of the trajectory with one verdict at every point evaluated in it.
+
+    Attributes:
+        start, end: the first and last evaluated times with this verdict [s];
+            the change to the neighbouring interval lies in the gap between
+            this ``end`` and the next ``start`` (at most ``tol`` wide for a
+            callable path, one sample step for samples).
+        verdict: the verdict throughout.
+    """
+
+    start: float
+    end: float
+    verdict: Verdict
+
+    def __str__(self) -> str:
+        return f"[{self.start:.9g}, {self.end:.9g}] s: {self.verdict.value}"
+
+
+@dataclass(frozen=True)
+class TrajectoryReport:
+    """The verdicts along a trajectory.
+
+    Attributes:
+        times: evaluated times [s], increasing, shape (N,) (the samples, or for
+            a callable the grid and every bisection point).
+        verdicts: verdict per time, length N.
+        intervals: maximal runs of equal verdict, in time order.
+        first_unsafe: earliest evaluated time whose verdict is not
+            ``impossible`` [s]; None when jamming is impossible throughout.
+        configurations: q per time, shape (N, nq).
+        velocities: planned generalized velocity per time, from the path,
+            shape (N, nv) [m/s, rad/s; free-flyer and planar body-local].
+        phases: the phase index of each time, shape (N,).
+        tol: time tolerance of refined changes [s] (callable paths).
+        source: ``"samples"`` or ``"path"``.
+    """
+
+    times: np.ndarray
+    verdicts: tuple[Verdict, ...]
+    intervals: tuple[Interval, ...]
+    first_unsafe: float | None
+    configurations: np.ndarray = field(repr=False)
+    velocities: np.ndarray = field(repr=False)
+    phases: np.ndarray = field(repr=False)
+    tol: float
+    source: str
+    _rows: tuple[tuple[BatchResult, int], ...] = field(repr=False)
+
+    @cached_property
+    def results(self) -> tuple[JamResult, ...]:
+        """The :class:`JamResult` at each time (built on first access)."""
+        return tuple(batch.result(i) for batch, i in self._rows)
+
+    @property
+    def margins(self) -> np.ndarray:
+        """Jam margin per time, shape (N,) (NaN where it does not apply)."""
+        return np.array([batch.margin[i] for batch, i in self._rows])
+
+    @property
+    def failed_conditions(self) -> np.ndarray:
+        """First-order stability condition that failed per time (0: none), shape (N,)."""
+        return np.array([batch.failed[i] for batch, i in self._rows], dtype=int)
+
+    def jammed_joints(self) -> tuple[tuple[tuple[str, ...], dict[str, str]], ...]:
+        """Per time: E_J by label, and the position-controlled coordinates left out with their
+        reasons (:attr:`jampin.JamResult.left_out`)."""
+        return tuple(batch.jammed_joints(i) for batch, i in self._rows)
+
+    def matrix_entries(self) -> dict[str, np.ndarray]:
+        """Every entry of ``X E_J M`` over time, by ``"row/column"`` label, each shape (N,).
+
+        NaN where the entry does not exist at a time (the joint is not jammed
+        there, or conditions 1 or 2 failed).
+        """
+        entries: dict[str, np.ndarray] = {}
+        for k, (batch, i) in enumerate(self._rows):
+            matrix = batch.jamming_matrix(i)
+            if matrix is None:
+                continue
+            for r, row in enumerate(matrix.rows):
+                for c, column in enumerate(matrix.columns):
+                    label = f"{row}/{column}"
+                    if label not in entries:
+                        entries[label] = np.full(len(self._rows), np.nan)
+                    entries[label][k] = matrix.values[r, c]
+        return entries
+
+    def explain(self) -> str:
+        """A few readable lines: the intervals, and why the first unsafe point is unsafe."""
+        kind = "samples" if self.source == "samples" else f"points (changes refined to {self.tol:.2g} s)"
+        lines = [f"trajectory: {len(self.times)} {kind} over [{self.times[0]:.9g}, {self.times[-1]:.9g}] s"]
+        lines += [f"  {interval}" for interval in self.intervals]
+        if self.first_unsafe is None:
+            lines.append("jamming is impossible at every evaluated point")
+            return "\n".join(lines)
+        i = int(np.searchsorted(self.times, self.first_unsafe))
+        before = f" (after t = {self.times[i - 1]:.9g} s)" if i > 0 else ""
+        lines.append(f"first unsafe at t = {self.first_unsafe:.9g} s{before}:")
+        lines += ["  " + line for line in self.results[i].explain().splitlines()]
+        return "\n".join(lines)
+
+
+def trajectory_report(
+    t: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    phase: np.ndarray,
+    rows: list[tuple[BatchResult, int]],
+    tol: float,
+    source: str,
+) -> TrajectoryReport:
+    """The report of points sorted by time: each point's (batch, row), its phase, q and v."""
+    verdicts = tuple(VERDICT_CODES[int(batch.verdict[i])] for batch, i in rows)
+    intervals: list[Interval] = []
+    start = 0
+    for k in range(1, len(t) + 1):
+        if k == len(t) or verdicts[k] is not verdicts[start]:
+            intervals.append(Interval(float(t[start]), float(t[k - 1]), verdicts[start]))
+            start = k
+    unsafe = next((float(t[k]) for k, verdict in enumerate(verdicts) if verdict is not Verdict.IMPOSSIBLE), None)
+    return TrajectoryReport(
+        t, verdicts, tuple(intervals), unsafe, q, v, phase, tol, source, tuple(rows)
+    )
