@@ -44,6 +44,15 @@ def numeric_array(values: object, what: str, expected: str = "numbers") -> np.nd
         raise InputError(what, f"expected {expected}, got {short_repr(values)}") from None
 
 
+def iterable(values: object, what: str) -> object:
+    """``values`` if it can be iterated, else an :class:`InputError` naming ``what``."""
+    try:
+        iter(values)
+    except TypeError:
+        raise InputError(what, f"expected a sequence, got {values!r}") from None
+    return values
+
+
 def finite_vector(vector: Sequence[float] | np.ndarray, size: int, what: str) -> np.ndarray:
     """Return ``vector`` as a float array of shape (size,), or raise naming ``what``."""
     array = numeric_array(vector, what, f"{size} numbers")

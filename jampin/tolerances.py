@@ -37,6 +37,26 @@ SAFE_RANGES: dict[str, tuple[float, float]] = {
 # witness_margin must be at least this many times certificate_residual.
 MARGIN_FACTOR = 1e3
 
+# Fixed thresholds of input checks and numerics, the same wherever they are used (not tunable:
+# each is a property of the input's representation, not of the analysis).
+
+#: A configuration's quaternions and unit complex numbers are normalized when their norm is 1
+#: within this (``pin.isNormalized``'s precision; Pinocchio's own integrators keep 1e-12).
+NORMALIZED_Q = 1e-9
+#: A vector given as unit length (contact normals, plane normals) may be off by this.
+UNIT_LENGTH = 1e-6
+#: A planar analysis refuses a contact whose normal, or whose motion relative to the size of
+#: its Jacobian, leaves the plane by more than this.
+OFF_PLANE = 1e-9
+#: Norms outside (TINY_NORM, HUGE_NORM) (but nonzero) would under- or overflow when squared:
+#: such rows are left to the numpy reference, which rescales them.
+TINY_NORM, HUGE_NORM = 1e-150, 1e150
+#: Default resolution of the bisections along a plan (boundaries, trajectories, friction) in s.
+BISECTION = 1e-9
+#: Default touching tolerance [m] of contacts checked on collision geometry (a gap or a
+#: penetration larger than this is not a touch): coal's GJK tolerance is 1e-6 m.
+TOUCH = 1e-6
+
 
 @dataclass(frozen=True)
 class Tolerances:

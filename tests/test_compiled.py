@@ -18,7 +18,7 @@ from random_scenes import random_case, stabilizing_efforts
 import jampin
 import jampin.scenes
 from jampin import JampinError, Verdict
-from jampin.analysis.batch import field_layout
+from jampin.analysis.batch_context import field_layout
 from jampin.decision.certificate import METHODS
 from jampin.files.scene_file import bundled_files, load
 from jampin.files.scene_values import CONFIGURATION

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import jampin
 from jampin import Verdict
-from jampin.decision.certificate import LP, METHODS, ROWS, STABILITY, VERTICES
+from jampin.decision.decision_record import LP, METHODS, ROWS, STABILITY, VERTICES
 from jampin.verdict import IMPOSSIBLE, NOT_STABLE, POSSIBLE, UNDETERMINED, VERDICT_CODES
 
 PACKAGE = Path(jampin.__file__).parent

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from jampin.analysis.batch import BatchContext
+from jampin.analysis.batch_context import BatchContext
 from jampin.contacts.kinematics import KinematicsPlan
 from jampin.contacts.layout import ContactLayout
 from jampin.decision.certificate import MarginPrograms

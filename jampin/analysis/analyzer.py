@@ -10,7 +10,8 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.analysis.analysis_setup import AnalysisSetup, StackInput
-from jampin.analysis.batch import BatchContext, BatchResult
+from jampin.analysis.batch import BatchResult
+from jampin.analysis.batch_context import BatchContext
 from jampin.analysis.compiled_analysis import CompiledPipeline, reference, unsupported
 from jampin.analysis.jammed import EACH, MOVING, NAMED, JamPolicy
 from jampin.analysis.result import JamResult
@@ -21,9 +22,9 @@ from jampin.contacts.layout import ContactLayout
 from jampin.contacts.patch import placed_patches, refuse_planar_polygons
 from jampin.decision.certificate import MarginPrograms
 from jampin.exceptions import InputError, RoleError, UnknownNameError, note_configuration
-from jampin.inputs import CoordinateValues, check_model, finite_vector, numeric_array
+from jampin.inputs import CoordinateValues, check_model, finite_vector, iterable, numeric_array
 from jampin.roles import Role, partition_roles
-from jampin.tolerances import Tolerances
+from jampin.tolerances import NORMALIZED_Q, Tolerances
 
 JointValues = Mapping[str, float | Sequence[float]] | Sequence[float] | np.ndarray
 #: Which joints are jammed (E_J): None or a :class:`JamPolicy` (or its name), or a list of joint names.
@@ -134,6 +135,11 @@ class JamAnalyzer:
         if self._pipeline is None:
             return reference(self.setup, inputs)
         return self._pipeline.analyze(self.setup, inputs)
+
+    def planned_velocities(self, v_plan: JointValues) -> np.ndarray:
+        """The group-II planned velocities ``v_plan`` (by joint name, or shape (n_II,)), read and
+        checked as :meth:`analyze` reads them, shape (n_II,) [m/s or rad/s]."""
+        return self._read.one(v_plan, Role.POSITION, "v_plan")
 
     def efforts(self, tau: JointValues | None) -> np.ndarray:
         """The group-I efforts ``tau`` (by joint name, or shape (n_I,); None: zero), read and
@@ -273,7 +279,7 @@ class JamAnalyzer:
         start = time.perf_counter()
         qs, v_two, tau_one, keep, policies = [], [], [], [], []
         failure: Exception | None = None
-        for i, point in enumerate(_iterable(points, "points")):
+        for i, point in enumerate(iterable(points, "points")):
             try:
                 if not all(hasattr(point, name) for name in ("q", "v_plan", "tau", "jammed")):
                     raise InputError(f"points[{i}]", f"expected a plan point (q, v_plan, tau, jammed), got {point!r}")
@@ -303,17 +309,17 @@ class JamAnalyzer:
         """One configuration's inputs, validated: ``(q, v_II, τ_I, candidates, policy)``,
         shapes (nq,), (n_II,), (n_I,), (n_II,) and a policy code (:mod:`jampin.analysis.jammed`)."""
         q = self._configuration(q)
-        v_two = self._read.one(v_plan, Role.POSITION, "v_plan")
+        v_two = self.planned_velocities(v_plan)
         tau_one = self.efforts(tau)
         candidates, policy = self._candidates(v_two[None], jammed, batch=False)
         return q, v_two, tau_one, candidates[0], policy
 
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
         if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.model.nq,):
-            if math.isfinite(q.sum()) and pin.isNormalized(self.model, q, 1e-9):  # the usual case
+            if math.isfinite(q.sum()) and pin.isNormalized(self.model, q, NORMALIZED_Q):  # the usual case
                 return q
         q = finite_vector(q, self.model.nq, "q")
-        if not pin.isNormalized(self.model, q, 1e-9):
+        if not pin.isNormalized(self.model, q, NORMALIZED_Q):
             raise normalization_error(self.model, q)
         return q
 
@@ -386,11 +392,3 @@ class JamAnalyzer:
         if key is not None and len(self._jammed_cache) < 256:
             self._jammed_cache[key] = named
         return named
-
-
-def _iterable(values: object, what: str) -> object:
-    try:
-        iter(values)
-    except TypeError:
-        raise InputError(what, f"expected a sequence, got {values!r}") from None
-    return values

@@ -19,9 +19,11 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.analysis.analysis_setup import AnalysisSetup, StackInput
-from jampin.analysis.batch import BatchResult, field_layout
+from jampin.analysis.batch import BatchResult
+from jampin.analysis.batch_context import field_layout
 from jampin.analysis.jammed import STILL, initial_reasons
 from jampin.analysis.stacked_analysis import analyze_stack, decide_stack
+from jampin.tolerances import NORMALIZED_Q
 
 
 def unsupported(setup: AnalysisSetup) -> str | None:
@@ -162,7 +164,7 @@ class CompiledPipeline:
         jacobian = data.J  # a view of data's own array
         for i in range(count):
             q = qs[i]
-            if check_q and not pin.isNormalized(model, q, 1e-9):
+            if check_q and not pin.isNormalized(model, q, NORMALIZED_Q):
                 status[i] = kernel.REFER  # the reference names the joints at fault
                 world[i], gravity[i], placements[i, 1:] = 0.0, 0.0, _EYE4
                 continue

@@ -16,6 +16,7 @@ from jampin.contacts.frames import cross, tangent_bases
 from jampin.contacts.kinematics import ContactKinematics
 from jampin.contacts.layout import ContactLayout
 from jampin.exceptions import NoSlipError, PlanarSystemError
+from jampin.tolerances import OFF_PLANE
 
 
 def row_vectors(
@@ -49,7 +50,7 @@ def stacked_planar_violations(
     along = plane @ jacobians
     out = np.sqrt((along * along).sum(axis=-1))
     size = np.sqrt((jacobians * jacobians).sum(axis=(-2, -1)))
-    return (np.abs(normals @ plane) > 1e-9) | (out > 1e-9 * np.maximum(size, 1e-300))
+    return (np.abs(normals @ plane) > OFF_PLANE) | (out > OFF_PLANE * np.maximum(size, 1e-300))
 
 
 def planar_error(name: str, plane: np.ndarray) -> PlanarSystemError:
@@ -68,7 +69,7 @@ def detect_planar(kinematics: ContactKinematics) -> np.ndarray | None:
     if singular[0] == 0.0 or singular[-1] > 1e-10 * singular[0]:
         return None
     direction = left[:, -1]
-    if np.max(np.abs(kinematics.normals @ direction)) > 1e-9:
+    if np.max(np.abs(kinematics.normals @ direction)) > OFF_PLANE:
         return None
     return direction
 

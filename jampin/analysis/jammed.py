@@ -32,7 +32,8 @@ from enum import Enum
 
 import numpy as np
 
-from jampin.decision.certificate import ROWS, BatchDecision, decide_batch
+from jampin.decision.certificate import decide_batch
+from jampin.decision.decision_record import ROWS, BatchDecision
 from jampin.decision.motzkin import certificate_residual
 from jampin.tolerances import Tolerances
 from jampin.verdict import IMPOSSIBLE, POSSIBLE, UNDETERMINED

@@ -23,6 +23,7 @@ from jampin.analysis.statics import stacked_wrenches
 from jampin.contacts.contact import Mode
 from jampin.contacts.kinematics import ContactKinematics
 from jampin.contacts.layout import ContactLayout
+from jampin.tolerances import HUGE_NORM, TINY_NORM
 
 
 @dataclass(frozen=True)
@@ -128,7 +129,7 @@ def row_norms(values: np.ndarray) -> np.ndarray:
     """Euclidean norms over the last axis, without overflow or underflow of the squares."""
     with np.errstate(over="ignore", under="ignore"):
         norms = np.sqrt((values * values).sum(axis=-1))
-    if np.all((norms < 1e150) & (norms > 1e-150)):
+    if np.all((norms < HUGE_NORM) & (norms > TINY_NORM)):
         return norms
     peak = np.abs(values).max(axis=-1, initial=0.0)
     safe = np.where((peak > 0.0) & np.isfinite(peak), peak, 1.0)

@@ -26,6 +26,7 @@ from jampin.plan.executor import ProcessPool, map_chunks
 from jampin.plan.sweep import Sweep, chunked
 from jampin.plan.sweep_parts import Assembly
 from jampin.plan.sweep_stream import BlockConsumer, SweepStream, SweepSummary
+from jampin.tolerances import BISECTION
 
 CHUNK = 4096
 """Most values analysed in one batch (and sent to a worker at once)."""
@@ -237,7 +238,7 @@ def boundary_search(
         swept = None
     try:
         return find_boundaries(
-            analyze, lo, hi, tol=1e-9, samples=samples, initial=swept,
+            analyze, lo, hi, tol=BISECTION, samples=samples, initial=swept,
             analyze_many=lambda values: analyze.chunk(np.array(values), keep=True).results,
         )
     except RuntimeError as error:  # the evaluation budget: report, keep the sweep

@@ -32,6 +32,7 @@ import pinocchio as pin
 
 from jampin.exceptions import ContactError, InputError, UnknownNameError
 from jampin.inputs import NOT_NUMBERS, finite_vector, short_repr
+from jampin.tolerances import TOUCH, UNIT_LENGTH
 
 UNIVERSE_NAMES = ("universe", "world")
 
@@ -181,12 +182,12 @@ def nonnegative(value: float, contact: str, what: str, unit: str = "") -> float:
 def unit_vector(vector: Sequence[float], contact: str, what: str = "normal") -> np.ndarray:
     """Return ``vector`` as a float array, shape (3,), after checking it is unit length.
 
-    A normal that is not unit length within 1e-6 is an input error, not
+    A normal that is not unit length within :data:`~jampin.tolerances.UNIT_LENGTH` is an input error, not
     something to normalize silently: it usually means a wrong frame.
     """
     array = finite_vector(vector, 3, f"contact {contact!r} {what}")
     norm = float(np.linalg.norm(array))
-    if abs(norm - 1.0) > 1e-6:
+    if abs(norm - 1.0) > UNIT_LENGTH:
         raise ContactError(contact, f"{what} {array.tolist()} has norm {norm:.6g}, not 1")
     return array / norm
 
@@ -301,7 +302,7 @@ class VertexFaceContact:
     mode: Mode | str
     mu: float
     face_point: Sequence[float] | None = None
-    touch_tolerance: float = 1e-6
+    touch_tolerance: float = TOUCH
 
     def bind(self, model: pin.Model) -> BoundContacts:
         """Validate the contact against ``model``."""

@@ -47,6 +47,7 @@ from jampin.contacts.contact import (
 )
 from jampin.contacts.patch import build_patch
 from jampin.exceptions import ContactError
+from jampin.tolerances import TOUCH
 
 
 @dataclass(frozen=True)
@@ -91,7 +92,7 @@ class FaceContact:
     face_point: Sequence[float] | None = None
     mode: Mode | str = "sliding"
     mu: float = 0.5
-    touch_tolerance: float = 1e-6
+    touch_tolerance: float = TOUCH
     basis: Sequence[int] | None = None
 
     def bind(self, model: pin.Model) -> BoundContacts:

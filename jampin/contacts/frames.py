@@ -9,6 +9,7 @@ import numpy as np
 from jampin.contacts.kinematics import SKEW
 from jampin.exceptions import InputError
 from jampin.inputs import numeric_array
+from jampin.tolerances import UNIT_LENGTH
 
 PLANES = {"xy": (0.0, 0.0, 1.0), "yz": (1.0, 0.0, 0.0), "zx": (0.0, 1.0, 0.0)}
 
@@ -30,7 +31,7 @@ def plane_normal(plane: str | Sequence[float] | None) -> np.ndarray | None:
     normal = numeric_array(plane, "plane", "a unit vector of shape (3,)")
     if normal.shape != (3,) or not np.all(np.isfinite(normal)):
         raise InputError("plane", f"expected a unit vector of shape (3,), got {plane!r}")
-    if abs(np.linalg.norm(normal) - 1.0) > 1e-6:
+    if abs(np.linalg.norm(normal) - 1.0) > UNIT_LENGTH:
         raise InputError("plane", f"normal {normal.tolist()} is not unit length")
     return normal / np.linalg.norm(normal)
 

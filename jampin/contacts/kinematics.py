@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from jampin.contacts.contact import BoundContacts, RigidPlacement, off_face_error
 from jampin.exceptions import InputError
+from jampin.tolerances import NORMALIZED_Q
 
 # skew(p) = p @ SKEW, reshaped to (3, 3): skew(p)_{ij} = −ε_{ijk} p_k.
 SKEW = np.zeros((3, 9))
@@ -213,7 +214,7 @@ class KinematicsPlan:
         compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
         for i in range(count):
             q = qs[i]
-            if check_q and not pin.isNormalized(model, q, 1e-9):
+            if check_q and not pin.isNormalized(model, q, NORMALIZED_Q):
                 errors[i] = (-1, normalization_error(model, q, f"q[{i}]"))
                 world[i] = 0.0
                 gravity[i] = 0.0
@@ -290,7 +291,7 @@ def normalization_error(model: pin.Model, q: np.ndarray, what: str = "q") -> Inp
     for j in range(1, model.njoints):
         joint = model.joints[j]
         part = q[joint.idx_q : joint.idx_q + joint.nq]
-        if joint.nq != joint.nv and not pin.isNormalized(model, _with(q, joint, pin.neutral(model)), 1e-9):
+        if joint.nq != joint.nv and not pin.isNormalized(model, _with(q, joint, pin.neutral(model)), NORMALIZED_Q):
             bad.append(f"{model.names[j]} {np.round(part, 9).tolist()}")
     return InputError(
         what,

@@ -19,10 +19,10 @@ problem can get both.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass
 
 import numpy as np
 
+from jampin.decision.decision_record import LP, METHODS, ROWS, STABILITY, VERTICES, BatchDecision
 from jampin.decision.margin_lp import (
     Decision,
     MarginPrograms,
@@ -36,11 +36,10 @@ from jampin.decision.motzkin import (
     certificate_support,
     nonnegative_certificate,
     refine_certificate,
-    support_blocks,
     vertex_certificate,
     vertex_subsets,
 )
-from jampin.decision.presolve import residual_floor
+from jampin.decision.vertex_search import decide_by_blocks, decide_by_vertices
 from jampin.tolerances import Tolerances
 from jampin.verdict import IMPOSSIBLE, POSSIBLE, UNDETERMINED, VERDICT_CODES, Verdict
 
@@ -57,6 +56,11 @@ def row_margins(normalized: np.ndarray, n_y: int) -> np.ndarray:
 
 
 __all__ = [
+    "LP",
+    "METHODS",
+    "ROWS",
+    "STABILITY",
+    "VERTICES",
     "BatchDecision",
     "Decision",
     "MarginPrograms",
@@ -71,38 +75,6 @@ __all__ = [
     "vertex_certificate",
     "witness_margin",
 ]
-
-#: How a verdict was reached, as integer codes (``JamResult.method`` names them):
-#: code ``i`` is ``METHODS[i]``.
-METHODS = ("rows", "lp", "stability", "vertices")
-#: The code of each method (in the order of :data:`METHODS`).
-ROWS, LP, STABILITY, VERTICES = range(4)
-
-
-@dataclass(frozen=True)
-class BatchDecision:
-    """Decisions of a stack of B jamming systems, as arrays.
-
-    Attributes:
-        verdict: verdict codes (:mod:`jampin.verdict`: ``IMPOSSIBLE``, ``POSSIBLE``,
-            ``UNDETERMINED``), (B,).
-        margin: the jam margin t* (0 when impossible, NaN when undetermined), (B,).
-        witness: ``c = [c_y; c_z]`` where possible, else NaN, (B, n_c).
-        certificate: ``λ`` over the rows of the normalized matrix where impossible
-            (0 on rows outside the system), else NaN, (B, r).
-        proof_value: verified witness margin or certificate residual δ, (B,).
-        method: method codes (``ROWS``, ``LP``, ``VERTICES``; index into ``METHODS``), (B,).
-        solver_status: Clarabel's status where the LP ran, else None, length B.
-    """
-
-    verdict: np.ndarray
-    margin: np.ndarray
-    witness: np.ndarray
-    certificate: np.ndarray
-    proof_value: np.ndarray
-    method: np.ndarray
-    solver_status: list
-
 
 def decide(normalized: np.ndarray, n_y: int, tolerances: Tolerances) -> Decision:
     """Decide the jamming inequalities for the row-normalized matrix, with proof.
@@ -211,10 +183,10 @@ def decide_batch(
     out = BatchDecision(verdict, margin, witness, certificate, proof, method, status)
     needs_lp = ~impossible & ~single & rows.any(axis=1)
     if needs_lp.any() and not enumerated:
-        _decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, out)
+        decide_by_vertices(normalized, rows, n_y, tolerances, needs_lp, out)
         needs_lp &= verdict == UNDETERMINED
     if needs_lp.any():
-        _decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, out)
+        decide_by_blocks(normalized, rows, n_y, tolerances, needs_lp, out)
         needs_lp &= verdict == UNDETERMINED
     if needs_lp.any():
         for i in np.flatnonzero(needs_lp):
@@ -260,9 +232,7 @@ def _decide_one(
             return False
         compiled = float(row_margins(system, n_y).min()) > tolerances.certificate_residual
     if compiled:
-        from jampin.decision import (
-            kernel,  # numba loads its compiled cache only when a system needs it
-        )
+        from jampin.decision import kernel  # noqa: I001  (numba loads its cache only when a system needs it)
 
         kind, best, _, weights = kernel.small_certificate(system, n_y, tolerances.certificate_residual)
     if kind == 0:
@@ -332,83 +302,3 @@ def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: 
             verdict[0], margin[0], proof[0] = POSSIBLE, value[0], value[0]
             witness[0] = trial[0]
     return BatchDecision(verdict, margin, witness, certificate, proof, np.array([ROWS]), [None])
-
-
-def _decide_by_blocks(
-    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
-    out: BatchDecision,
-) -> None:
-    """Vertex certificates of row blocks (:func:`jampin.decision.motzkin.support_blocks`) for larger systems.
-
-    Blocks of one shape are enumerated together (:func:`jampin.decision.kernel.first_vertex_certificate`);
-    the first certificate, shape by shape and in block order, that numpy
-    re-checks on the whole system (:func:`certificate_residual`) decides ``impossible``.
-    """
-    for i in np.flatnonzero(candidates):
-        system = normalized[i][rows[i]]
-        if residual_floor(system, n_y) > 2.0 * tolerances.certificate_residual:
-            continue  # no λ can pass the check (docs/theory.md §5, "Presolve")
-        blocks = support_blocks(system, n_y)
-        if not blocks:
-            continue
-        from jampin.decision import (
-            kernel,  # numba loads its compiled cache only when a system needs it
-        )
-
-        for block_rows, columns, free in blocks:
-            stack = np.ascontiguousarray(system[block_rows[:, :, None], columns[:, None, :]])
-            index = 0
-            while index >= 0 and out.verdict[i] != IMPOSSIBLE:
-                index, found = kernel.first_vertex_certificate(stack, free, tolerances.certificate_residual, index)
-                if index < 0:
-                    break
-                weights = np.zeros(len(normalized[i]))
-                weights[np.flatnonzero(rows[i])[block_rows[index]]] = found
-                _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
-                index += 1
-            if out.verdict[i] == IMPOSSIBLE:
-                break
-
-
-def _decide_by_vertices(
-    normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, candidates: np.ndarray,
-    out: BatchDecision,
-) -> None:
-    """Certificates at vertices (:func:`jampin.decision.kernel.vertex_certificates`) for small systems.
-
-    Writes ``impossible`` where one is found and re-checked by numpy
-    (:func:`certificate_residual`); leaves the others (still undetermined) to the LP.
-    """
-    sizes = rows.sum(axis=1)
-    width = normalized.shape[2]
-    small = [
-        i for i in np.flatnonzero(candidates) if vertex_subsets(int(sizes[i]), width, n_y) <= VERTEX_LIMIT
-    ]
-    if not small:
-        return
-    from jampin.decision import kernel  # numba loads its compiled cache only when a system needs it
-
-    systems = np.array(small, dtype=np.int64)
-    found = kernel.vertex_certificates(
-        np.ascontiguousarray(normalized, dtype=float),
-        np.ascontiguousarray(rows, dtype=bool),
-        int(n_y),
-        float(tolerances.certificate_residual),
-        systems,
-    )
-    for weights, i in zip(found, small):
-        if np.isfinite(weights).all():
-            _record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
-
-
-def _record_vertex(
-    out: BatchDecision, i: int, system: np.ndarray, rows: np.ndarray, n_y: int, weights: np.ndarray,
-    tolerances: Tolerances,
-) -> None:
-    """Write ``impossible`` with the vertex certificate ``weights`` (over all r rows) into system i
-    of ``out`` if numpy's re-check on the system's rows passes."""
-    residual = certificate_residual(system, n_y, weights[rows])
-    if residual <= tolerances.certificate_residual:  # the numpy re-check decides
-        out.verdict[i], out.margin[i], out.proof_value[i] = IMPOSSIBLE, 0.0, residual
-        out.method[i] = VERTICES
-        out.certificate[i] = weights

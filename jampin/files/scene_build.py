@@ -27,7 +27,7 @@ from jampin.geometry.geometry_contacts import (
 )
 from jampin.robots.models import Robot
 from jampin.roles import Role
-from jampin.tolerances import Tolerances
+from jampin.tolerances import TOUCH, Tolerances
 
 CONTACT_KINDS = ("vertex-face", "fixed")
 
@@ -73,7 +73,7 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
             GeometryContacts(
                 robot.geometry,
                 pairs,
-                analysis.number("touch_tolerance", 1e-6),
+                analysis.number("touch_tolerance", TOUCH),
                 plane,
                 meshes,
                 check_undeclared=analysis.boolean("check_undeclared", True),
@@ -231,7 +231,7 @@ def read_contact(entry: Reader, model: pin.Model) -> ContactSource:
             mode,
             mu,
             None if "face_point" not in entry.table else tuple(entry.numbers("face_point", 3)),
-            entry.number("touch_tolerance", 1e-6),
+            entry.number("touch_tolerance", TOUCH),
         )
     for key in ("body_a", "body_b"):
         check_body(model, entry, key)

@@ -19,6 +19,7 @@ import numpy as np
 
 from jampin.exceptions import MISSING, SHOWN, SceneFileError
 from jampin.files.scene_expression import ExpressionError, evaluate
+from jampin.tolerances import UNIT_LENGTH
 
 
 @dataclass
@@ -166,7 +167,7 @@ class Reader:
         """The unit 3-vector at ``key`` (norm 1 within 1e-6), shape (3,)."""
         vector = self.numbers(key, 3)
         norm = float(np.linalg.norm(vector))
-        if abs(norm - 1.0) > 1e-6:
+        if abs(norm - 1.0) > UNIT_LENGTH:
             raise self.error(key, f"must be a unit vector, has norm {norm:.6g}", self.raw(key))
         return vector
 

@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.files.scene_reader import Reader, stack_numbers
+from jampin.tolerances import NORMALIZED_Q
 
 CONFIGURATION = "configuration"
 MAX_SAMPLES = 1_000_000
@@ -134,7 +135,7 @@ def normalized(model: pin.Model, q: np.ndarray) -> bool:
     distinct row of those is checked once.
     """
     if q.ndim == 1:
-        return bool(pin.isNormalized(model, q, 1e-9))
+        return bool(pin.isNormalized(model, q, NORMALIZED_Q))
     columns = []
     for joint in list(model.joints)[1:]:
         if joint.nq > joint.nv:
@@ -144,7 +145,7 @@ def normalized(model: pin.Model, q: np.ndarray) -> bool:
     distinct = part[:1] if bool(np.all(part == part[0])) else np.unique(part, axis=0)
     for values in distinct:
         row[columns] = values
-        if not pin.isNormalized(model, row, 1e-9):
+        if not pin.isNormalized(model, row, NORMALIZED_Q):
             return False
     return True
 
@@ -165,12 +166,12 @@ def joint_coordinates(reader: Reader, key: str, value: Any, joint: pin.JointMode
         if kind == "JointModelFreeFlyer":
             for quaternion in _rows(numbers[..., 3:]):
                 norm = np.linalg.norm(quaternion)
-                if abs(norm - 1.0) > 1e-9:
+                if abs(norm - 1.0) > NORMALIZED_Q:
                     raise reader.error(
                         key, f"the quaternion [qx, qy, qz, qw] has norm {norm:.6g}, not 1", value
                     )
         if kind == "JointModelPlanar" and any(
-            abs(np.hypot(*pair) - 1.0) > 1e-9 for pair in _rows(numbers[..., 2:]).tolist()
+            abs(np.hypot(*pair) - 1.0) > NORMALIZED_Q for pair in _rows(numbers[..., 2:]).tolist()
         ):
             raise reader.error(
                 key, "cos, sin of a planar joint are not unit; give [x, y, theta]", value

@@ -26,6 +26,7 @@ import pinocchio as pin
 
 from jampin.exceptions import InputError, TrajectoryFileError
 from jampin.files.output_files import atomic_file, write_text
+from jampin.tolerances import NORMALIZED_Q
 
 SUFFIXES = (".csv", ".npz")
 
@@ -140,7 +141,7 @@ def _check_samples(path: Path, model: pin.Model, t: np.ndarray, q: np.ndarray, p
         bad = np.flatnonzero(~np.isfinite(q[i]))
         if bad.size:
             raise TrajectoryFileError(path, f"value is {float(q[i, bad[0]])!r}", **place(i, names[bad[0]]))
-        if not pin.isNormalized(model, q[i], 1e-9):
+        if not pin.isNormalized(model, q[i], NORMALIZED_Q):
             joint = _unnormalized_joint(model, q[i])
             raise TrajectoryFileError(
                 path, f"joint {joint!r} is not normalized (a quaternion or (cos, sin) must have unit norm)",
@@ -157,7 +158,7 @@ def _unnormalized_joint(model: pin.Model, q: np.ndarray) -> str:
         joint = model.joints[j]
         kind = joint.shortname().removeprefix("JointModel")
         part = next((p for prefix, p in _UNIT_PARTS.items() if kind.startswith(prefix)), None)
-        if part is not None and abs(np.linalg.norm(q[joint.idx_q :][part]) - 1.0) > 1e-9:
+        if part is not None and abs(np.linalg.norm(q[joint.idx_q :][part]) - 1.0) > NORMALIZED_Q:
             return model.names[j]
     return "?"
 

@@ -31,6 +31,7 @@ from jampin.exceptions import ContactError, InputError, PenetrationError, Unknow
 from jampin.geometry.coal_requests import geometry_data as new_geometry_data
 from jampin.geometry.kernels import clearance_kernel
 from jampin.geometry.polytope import convex_polytope
+from jampin.tolerances import TOUCH
 
 #: Contacts coal reports per mesh pair; the deepest one gives the depth.
 MAX_CONTACTS = 64
@@ -290,7 +291,7 @@ class OnSurfaces:
 
     geometry: pin.GeometryModel
     contacts: Sequence[object]
-    touch_tolerance: float = 1e-6
+    touch_tolerance: float = TOUCH
 
     def bind(self, model: pin.Model) -> BoundContacts:
         """Bind the contacts and attach the surface check.

@@ -65,6 +65,7 @@ from jampin.geometry.polytope import (
     convex_polytope,
     halfspace_polytope,
 )
+from jampin.tolerances import TOUCH
 
 MESH_POLICIES = ("refuse", "convex-hull")
 MAX_PAIR_POINTS = 64  # points (or face anchors) one pair may declare; a box-box patch has at most 8
@@ -179,7 +180,7 @@ class GeometryContacts:
 
     geometry: pin.GeometryModel
     pairs: Sequence[ContactPair]
-    touch_tolerance: float = 1e-6
+    touch_tolerance: float = TOUCH
     plane: str | Sequence[float] | None = None
     meshes: str = "refuse"
     check_undeclared: bool = True

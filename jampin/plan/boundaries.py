@@ -71,6 +71,7 @@ from jampin.plan.boundary_results import (
 )
 from jampin.plan.boundary_scan import PEAK, SampleScan
 from jampin.plan.sweep import Sweep, sweep
+from jampin.tolerances import BISECTION
 
 __all__ = ["Boundary", "BoundarySearch", "Probe", "SignChange", "State", "find_boundaries"]
 
@@ -83,7 +84,7 @@ def find_boundaries(
     analyze: Callable[[float], JamResult],
     lo: float,
     hi: float,
-    tol: float = 1e-9,
+    tol: float = BISECTION,
     samples: int = 201,
     refine: bool = True,
     max_evaluations: int | None = None,

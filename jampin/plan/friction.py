@@ -46,6 +46,7 @@ from jampin.contacts.patch import refuse_faces
 from jampin.exceptions import InputError, UnknownNameError
 from jampin.plan.boundaries import Boundary, BoundarySearch, find_boundaries
 from jampin.plan.plan_point import PlanPoint
+from jampin.tolerances import BISECTION
 from jampin.verdict import Verdict
 
 # --------------------------------------------------------------------------- analyzers
@@ -256,7 +257,7 @@ def critical_friction(
     analyzer: JamAnalyzer,
     point: PlanPoint,
     k_range: tuple[float, float] = (0.01, 4.0),
-    tol: float = 1e-9,
+    tol: float = BISECTION,
     samples: int = 41,
 ) -> CriticalFriction:
     """Friction scales k at which the verdict at ``point`` changes (all μ times k).

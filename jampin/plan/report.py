@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from jampin.plan.boundaries import Boundary, find_boundaries
 from jampin.plan.friction import critical_friction
 from jampin.plan.plan_point import PlanScene
+from jampin.tolerances import BISECTION
 from jampin.verdict import Verdict
 
 WIDTH = 80
@@ -17,7 +18,7 @@ WIDTH = 80
 def plan_report(
     scene: PlanScene,
     configurations: Sequence[float] | None = None,
-    tol: float = 1e-9,
+    tol: float = BISECTION,
     samples: int = 201,
     k_range: tuple[float, float] = (0.01, 4.0),
 ) -> str:

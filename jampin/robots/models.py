@@ -37,6 +37,7 @@ from jampin.exceptions import InputError, UnknownNameError
 from jampin.robots.example_robots import available_robots, example_robot_data_share, robot_files  # noqa: F401 (re-exported)
 from jampin.robots.primitive import Primitive
 from jampin.robots.urdf_check import UrdfLimits, check_urdf
+from jampin.tolerances import NORMALIZED_Q
 
 JOINT_TYPES = ("free-flyer", "planar")
 
@@ -167,7 +168,7 @@ def lock_joints(
         joint = model.joints[model.getJointId(name)]
         if value is not None:
             full[joint.idx_q : joint.idx_q + joint.nq] = joint_coordinates(joint, value, name)
-    if not pin.isNormalized(model, full, 1e-9):
+    if not pin.isNormalized(model, full, NORMALIZED_Q):
         raise InputError("locked_joints", "the coordinates of a locked joint are not normalized")
     ids = [model.getJointId(name) for name in values]
     reduced, geometry = pin.buildReducedModel(model, robot.geometry, ids, full)

@@ -34,6 +34,7 @@ import numpy as np
 from jampin.analysis.analyzer import JamAnalyzer
 from jampin.analysis.batch import BatchResult
 from jampin.exceptions import InputError
+from jampin.tolerances import BISECTION
 from jampin.trajectory.batches import AnalyzerSource, Chunk, Efforts, analyze_chunks, analyzer_of
 from jampin.trajectory.path import (
     Path,
@@ -82,7 +83,7 @@ def check_trajectory(
     tau: Efforts | None = None,
     jammed: Sequence[str] | str | None = None,
     phases: Sequence[Phase] | None = None,
-    tol: float = 1e-9,
+    tol: float = BISECTION,
     executor: Executor | None = None,
     chunk: int = 4096,
     moving: float | None = None,

@@ -38,6 +38,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.exceptions import InputError, UnknownNameError
+from jampin.tolerances import NORMALIZED_Q
 
 Path = Callable[[float], Sequence[float] | np.ndarray]
 
@@ -109,7 +110,7 @@ def check_configurations(model: pin.Model, q: np.ndarray, what: str, times: np.n
         where = f"sample {i}" if times is None else f"t = {float(times[i])!r} s"
         if not finite[i]:
             raise InputError(what, f"configuration at {where} contains NaN or infinite values")
-        if not pin.isNormalized(model, row, 1e-9):
+        if not pin.isNormalized(model, row, NORMALIZED_Q):
             raise InputError(
                 what,
                 f"configuration at {where} is not normalized (a free-flyer quaternion, or a "
