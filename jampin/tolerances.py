@@ -51,6 +51,12 @@ OFF_PLANE = 1e-9
 #: Norms outside (TINY_NORM, HUGE_NORM) (but nonzero) would under- or overflow when squared:
 #: such rows are left to the numpy reference, which rescales them.
 TINY_NORM, HUGE_NORM = 1e-150, 1e150
+#: The weights λ of a Motzkin certificate are a convex combination when they sum to 1 within this.
+SIMPLEX = 1e-12
+#: In the vertex search, a column whose QR pivot is below this fraction of the largest is dependent.
+RANK = 1e-10
+#: A basic solution of the vertex search must solve its system to this residual (relative).
+CONSISTENT = 1e-12
 #: Default resolution of the bisections along a plan (boundaries, trajectories, friction) in s.
 BISECTION = 1e-9
 #: Default touching tolerance [m] of contacts checked on collision geometry (a gap or a

@@ -13,7 +13,6 @@ from jampin.files.sweep_csv import SweepTable, sweep_blocks
 from jampin.plan.boundaries import find_boundaries
 from jampin.plan.boundary_scan import SampleScan
 from jampin.plan.signal_spill import SignalSpill, median_magnitude
-from jampin.plan.sweep_parts import Layout, sweep_blocks_of
 
 
 @pytest.fixture(scope="module")
@@ -59,8 +58,8 @@ def test_the_scan_of_blocks_is_that_of_the_arrays_whatever_the_block_size(swept,
     swept = swept if which == "brackets" else dipping
     whole = SampleScan.of_sweep(swept, refine=True)
     scan = SampleScan(refine=True)
-    scan.start(Layout.of_sweep(swept))
-    for block in sweep_blocks_of(swept, size):
+    scan.start(swept.layout())
+    for block in swept.blocks(size):
         scan.add(block)
     try:
         assert len(whole.pairs if which == "brackets" else whole.dips) > 0

@@ -16,6 +16,13 @@ from jampin.analysis.stacked_analysis import configuration_view
 from jampin.contacts.contact import Mode
 from jampin.contacts.layout import rows_per_contact
 from jampin.solvers import LinearProgram, SolverCache, Status
+from jampin.tolerances import SIMPLEX
+
+#: The impossibility margin's λ must cancel the y columns to this (absolute, rows of unit norm).
+FREE_COLUMNS = 1e-9
+#: Polishing keeps the weights above this fraction of the largest, and the z columns within
+#: ACTIVE of the optimum as active.
+SUPPORT, ACTIVE = 1e-7, 1e-6
 
 
 def impossibility_margin(normalized: np.ndarray, n_y: int, cache: SolverCache | None = None) -> float:
@@ -47,7 +54,7 @@ def impossibility_margin(normalized: np.ndarray, n_y: int, cache: SolverCache | 
     weights = _polish(normalized, n_y, solution.x[:m], float(solution.x[m]))
     combined = normalized.T @ weights
     # the value the λ actually achieves, not the solver's claim
-    if np.abs(combined[:n_y]).sum() > 1e-9:
+    if np.abs(combined[:n_y]).sum() > FREE_COLUMNS:
         return np.nan
     return float(-np.max(combined[n_y:]))
 
@@ -56,9 +63,9 @@ def _polish(normalized: np.ndarray, n_y: int, weights: np.ndarray, value: float)
     """Solve the optimal face exactly: support of λ, y-columns zero, active z-columns at −s."""
     weights = np.maximum(weights, 0.0)
     weights /= weights.sum()
-    support = weights > 1e-7 * weights.max()
+    support = weights > SUPPORT * weights.max()
     combined = normalized.T @ weights
-    active = np.flatnonzero(combined[n_y:] > -value - 1e-6) + n_y
+    active = np.flatnonzero(combined[n_y:] > -value - ACTIVE) + n_y
     columns = list(range(n_y)) + list(active)
     k = int(support.sum())
     # unknowns [λ_S, s]: N_yᵀλ = 0, N_activeᵀλ + s = 0, Σλ = 1
@@ -71,10 +78,10 @@ def _polish(normalized: np.ndarray, n_y: int, weights: np.ndarray, value: float)
     solution, *_ = np.linalg.lstsq(system, rhs, rcond=None)
     polished = np.zeros_like(weights)
     polished[support] = solution[:k]
-    if np.any(polished < 0.0) or abs(polished.sum() - 1.0) > 1e-12:
+    if np.any(polished < 0.0) or abs(polished.sum() - 1.0) > SIMPLEX:
         return weights
     better = normalized.T @ polished
-    if np.abs(better[:n_y]).sum() <= np.abs(combined[:n_y]).sum() + 1e-12 and np.max(better[n_y:]) <= np.max(combined[n_y:]) + 1e-12:
+    if np.abs(better[:n_y]).sum() <= np.abs(combined[:n_y]).sum() + SIMPLEX and np.max(better[n_y:]) <= np.max(combined[n_y:]) + SIMPLEX:
         return polished
     return weights
 

@@ -40,6 +40,9 @@ from jampin.exceptions import InputError
 from jampin.roles import Role
 from jampin.solvers import LinearProgram, Status
 
+#: A proposal must keep its contacts inside their cones by more than this (relative to max|c|).
+SLACK = 1e-9
+
 POLYGON_SIDES = 8
 
 
@@ -116,7 +119,7 @@ def propose_efforts(
     if best is None:
         return EffortProposal(None, np.nan, None, "the effort LP failed (solver trouble); no proposal")
     best_slack, _ = best
-    if not best_slack > 1e-9 * max(1.0, float(np.abs(c0).max())):
+    if not best_slack > SLACK * max(1.0, float(np.abs(c0).max())):
         return EffortProposal(
             None, slack, None,
             f"no efforts with |tau| <= {dict(zip(efforts, bounds.tolist()))} put every contact strictly "

@@ -14,6 +14,9 @@ from jampin.contacts.kinematics import contact_kinematics
 from jampin.exceptions import InputError, UnknownNameError
 from jampin.roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
 
+#: A planned velocity violates the contact constraints when its residual exceeds this (relative).
+CONSISTENT_PLAN = 1e-8
+
 
 def check_joint(name: str, joint_names: list[str], where: str) -> None:
     """Raise UnknownNameError unless ``name`` is a joint with velocity coordinates."""
@@ -75,7 +78,7 @@ def check_plan(
     constraints = constraint_matrix(kinematics, modes, plane_normal(plane))
     residual = constraints @ v
     scale = np.abs(constraints) @ np.abs(v)
-    if np.any(np.abs(residual) > 1e-8 * np.maximum(scale, 1e-300)):
+    if np.any(np.abs(residual) > CONSISTENT_PLAN * np.maximum(scale, 1e-300)):
         worst = int(np.argmax(np.abs(residual)))
         raise InputError(
             "v",

@@ -81,7 +81,7 @@ class CompiledPipeline:
                 np.ascontiguousarray(plan.masks, dtype=float), ints(plan.checked),
                 np.ascontiguousarray(plan.tolerance, dtype=float),
             )
-            self.slots = plan._slots
+            self.slots = plan.slots
             self._world = np.empty((1, 6, setup.model.nv))  # of one analysis, reused
             self._placements = np.empty((1, len(self.slots) + 1, 4, 4))
             self._placements[0, 0] = _EYE4

@@ -16,7 +16,7 @@ from jampin.contacts.frames import cross, tangent_bases
 from jampin.contacts.kinematics import ContactKinematics
 from jampin.contacts.layout import ContactLayout
 from jampin.exceptions import NoSlipError, PlanarSystemError
-from jampin.tolerances import OFF_PLANE
+from jampin.tolerances import OFF_PLANE, RANK
 
 
 def row_vectors(
@@ -66,7 +66,7 @@ def detect_planar(kinematics: ContactKinematics) -> np.ndarray | None:
     """A world direction that every contact's normal and motion is orthogonal to, if any."""
     stacked = np.hstack(list(kinematics.jacobians))
     left, singular, _ = np.linalg.svd(stacked)
-    if singular[0] == 0.0 or singular[-1] > 1e-10 * singular[0]:
+    if singular[0] == 0.0 or singular[-1] > RANK * singular[0]:
         return None
     direction = left[:, -1]
     if np.max(np.abs(kinematics.normals @ direction)) > OFF_PLANE:

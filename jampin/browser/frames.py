@@ -31,6 +31,9 @@ from jampin.files.scene_file import SceneFile
 from jampin.files.scene_values import CONFIGURATION
 from jampin.verdict import Verdict
 
+#: Slider steps equal within this (relative) are evenly spaced.
+EVEN_STEPS = 1e-6
+
 T = TypeVar("T")
 
 
@@ -66,14 +69,14 @@ class ViewFrames:
     contact_names: tuple[str, ...]
     modes: tuple[Mode, ...]
     mu: np.ndarray
-    _rows: tuple[tuple[BatchResult, int], ...] = field(repr=False, default=())
+    samples: tuple[tuple[BatchResult, int], ...] = field(repr=False, default=())
 
     def __len__(self) -> int:
         return len(self.values)
 
     def result(self, i: int) -> JamResult:
         """The full :class:`JamResult` at position ``i`` (built on demand)."""
-        batch, row = self._rows[i]
+        batch, row = self.samples[i]
         return batch.result(row)
 
     @property
@@ -82,7 +85,7 @@ class ViewFrames:
         if len(self.values) < 2:
             return False
         steps = np.diff(self.values)
-        return bool(steps[0] > 0.0 and np.allclose(steps, steps[0], rtol=1e-6, atol=0.0))
+        return bool(steps[0] > 0.0 and np.allclose(steps, steps[0], rtol=EVEN_STEPS, atol=0.0))
 
     def position(self, slider_value: float) -> int:
         """The position a slider value stands for (a value when :attr:`even`, else a position)."""
@@ -187,7 +190,7 @@ def concatenate(parts: Sequence[ViewFrames]) -> ViewFrames:
         first.contact_names,
         first.modes,
         first.mu,
-        tuple(row for p in parts for row in p._rows),
+        tuple(row for p in parts for row in p.samples),
     )
 
 

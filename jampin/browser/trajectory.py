@@ -52,7 +52,7 @@ def report_frames(report: TrajectoryReport, analyzer: JamAnalyzer) -> ViewFrames
     Its rows come in runs analysed in one batch each; every run gives its frames
     from that batch's arrays, without rebuilding results.
     """
-    rows = report._rows
+    rows = report.samples
     parts, start = [], 0
     while start < len(rows):
         batch, stop = rows[start][0], start

@@ -28,6 +28,9 @@ from jampin.plan.sweep_parts import Assembly
 from jampin.plan.sweep_stream import BlockConsumer, SweepStream, SweepSummary
 from jampin.tolerances import BISECTION
 
+#: Sample steps equal within this (relative) are evenly spaced.
+EVEN_STEPS = 1e-9
+
 CHUNK = 4096
 """Most values analysed in one batch (and sent to a worker at once)."""
 
@@ -202,7 +205,7 @@ def refinable(parameter: str, s_values: np.ndarray) -> bool:
     swept over an interval (equal steps), not a list of configurations."""
     if parameter == CONFIGURATION or len(s_values) < 2:
         return False
-    return bool(np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=1e-9, atol=0.0))
+    return bool(np.allclose(np.diff(s_values), s_values[1] - s_values[0], rtol=EVEN_STEPS, atol=0.0))
 
 
 def sample_scan(parameter: str, s_values: np.ndarray, folder: Path | None) -> SampleScan | None:

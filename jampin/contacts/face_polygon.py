@@ -31,6 +31,9 @@ import numpy as np
 
 from jampin.exceptions import ContactError
 
+#: A face axis or an area excess below this (relative to the face's size) is rounding.
+DEGENERATE = 1e-12
+
 EDGE_TOLERANCE = 1e-9  # relative to the face's radius: a corner this close to its chord is on an edge
 EXHAUSTIVE_BASIS = 12  # up to this many vertices the default basis is the largest triangle (all triples)
 
@@ -82,7 +85,7 @@ def patch_frame(vertices: np.ndarray, name: str, tolerance: float) -> PatchFrame
             )
     if k == 2:
         first = vertices[1] - vertices[0]
-        if np.linalg.norm(first) <= 1e-12 * size:
+        if np.linalg.norm(first) <= DEGENERATE * size:
             raise ContactError(name, "vertices 0 and 1 coincide")
         e1 = first / np.linalg.norm(first)
         return PatchFrame((centred @ e1)[:, None], e1[None], 1, np.arange(2))
@@ -236,7 +239,7 @@ def wide_triangle(coordinates: np.ndarray, rounds: int = 100) -> tuple[int, ...]
         for slot in range(3):
             p, q = (coordinates[corners[j]] for j in range(3) if j != slot)
             best, twice = far_from(p, q)
-            if twice > area * (1.0 + 1e-12):
+            if twice > area * (1.0 + DEGENERATE):
                 corners[slot], area, moved = best, twice, True
         if not moved:
             break

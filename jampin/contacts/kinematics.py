@@ -167,7 +167,7 @@ class KinematicsPlan:
             slots.setdefault(placed.normal_joint, len(slots))
         self.slot_joints = tuple(j for j, _ in sorted(slots.items(), key=lambda kv: kv[1]) if j != 0)
         self.generic = tuple(generic)
-        self._slots = tuple(enumerate(self.slot_joints, start=1))  # (slot, joint)
+        self.slots = tuple(enumerate(self.slot_joints, start=1))  # (slot, joint)
         self.rigid_index = np.array([k for k, _, _ in rigid], dtype=int)
         self.all_rigid = len(rigid) == self.k and np.array_equal(self.rigid_index, np.arange(self.k))
         entries = [placed for _, placed, _ in rigid]
@@ -206,7 +206,7 @@ class KinematicsPlan:
         placements[:, 0] = _EYE4
         errors: dict[int, tuple[int, Exception]] = {}
         touching: dict[int, tuple[str, ...]] = {}
-        slots = self._slots
+        slots = self.slots
         generic = self.generic
         if generic:
             points = np.empty((count, self.k, 3))

@@ -21,6 +21,9 @@ from jampin.contacts.contact import BoundContacts, Mode
 from jampin.contacts.face_polygon import default_basis, patch_frame
 from jampin.exceptions import ContactError, InputError
 
+#: A simplex whose volume is below this fraction of its size to the power d is flat.
+FLAT = 1e-9
+
 TRANSVERSE = 3  # row kind of a rolling face's torsion row: along n × (p_b − p_a)
 
 
@@ -105,7 +108,7 @@ def build_patch(
                 name, f"basis {list(basis)} must be {d + 1} distinct vertex indices in 0..{k - 1}"
             )
     simplex = np.hstack([np.ones((d + 1, 1)), coordinates[list(chosen)]])
-    if abs(np.linalg.det(simplex)) <= 1e-9 * np.abs(coordinates).max() ** d:
+    if abs(np.linalg.det(simplex)) <= FLAT * np.abs(coordinates).max() ** d:
         raise ContactError(name, f"basis vertices {list(chosen)} are affinely dependent")
     if mode is Mode.SLIDING:
         return Patch(name, k, chosen, ("n", "m1", "m2")[: d + 1], axis=axis)

@@ -16,8 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-RANK = 1e-10  # a column whose QR pivot is below this fraction of the largest is dependent
-CONSISTENT = 1e-12  # a basic solution must solve its system to this residual (relative)
+from jampin.tolerances import CONSISTENT, RANK, SIMPLEX
 
 
 @njit(cache=True)
@@ -43,7 +42,7 @@ def _residual(matrix: np.ndarray, n_y: int, weights: np.ndarray) -> float:
         if not np.isfinite(weights[j]) or weights[j] < 0.0:
             return np.inf
         total += weights[j]
-    if abs(total - 1.0) > 1e-12:
+    if abs(total - 1.0) > SIMPLEX:
         return np.inf
     delta = 0.0
     for c in range(k):

@@ -17,12 +17,17 @@ import math
 
 import numpy as np
 
+from jampin.tolerances import CONSISTENT, RANK, SIMPLEX
+
+#: A weight or a column value within this (relative) of the best is part of a certificate's support.
+SUPPORT = 1e-6
+
 
 def certificate_residual(normalized: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     """The residual δ of a Motzkin certificate λ (``inf`` unless λ ≥ 0 and Σλ = 1)."""
     # ufunc reductions called directly: the same sums as ``.sum()``/``.min()``, without their wrappers
     total = np.add.reduce(weights)  # NaN or inf in λ makes the test below fail
-    if not (abs(total - 1.0) <= 1e-12 and np.minimum.reduce(weights) >= 0.0):
+    if not (abs(total - 1.0) <= SIMPLEX and np.minimum.reduce(weights) >= 0.0):
         return np.inf
     combination = normalized.T @ weights
     return float(np.add.reduce(np.abs(combination[:n_y])) + np.add.reduce(np.maximum(combination[n_y:], 0.0)))
@@ -121,14 +126,14 @@ def vertex_certificate(normalized: np.ndarray, n_y: int, tolerance: float) -> np
             block = system[:, basis]
             q, r = np.linalg.qr(block)
             pivots = np.abs(np.diag(r))
-            if np.any(pivots <= 1e-10 * pivots.max()):
+            if np.any(pivots <= RANK * pivots.max()):
                 continue
             x = np.linalg.solve(np.triu(r), q[-1])
             terms = np.abs(block * x)
             scale = max(1.0, float(terms.max()))
             error = block @ x
             error[-1] -= 1.0
-            if np.abs(error).max() > 1e-12 * scale or np.any(x < -1e-12 * scale):
+            if np.abs(error).max() > CONSISTENT * scale or np.any(x < -CONSISTENT * scale):
                 continue
             weights = np.zeros(m)
             chosen = np.array(basis) < m
@@ -172,7 +177,7 @@ def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray
     """
     if not np.all(np.isfinite(approximate)):
         return approximate
-    support, active = certificate_support(normalized, n_y, approximate, 1e-6, 1e-6)
+    support, active = certificate_support(normalized, n_y, approximate, SUPPORT, SUPPORT)
     system = np.vstack([normalized[support][:, active].T, np.ones(support.sum())])
     rhs = np.zeros(system.shape[0])
     rhs[-1] = 1.0
@@ -183,7 +188,7 @@ def refine_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray
     return refined / total if total > 0 else approximate
 
 
-def support_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray, support: float = 1e-6) -> np.ndarray:
+def support_certificate(normalized: np.ndarray, n_y: int, approximate: np.ndarray, support: float = SUPPORT) -> np.ndarray:
     """A certificate on the rows where an approximate one lives, by NNLS on that subsystem.
 
     Rows ``S`` with ``λ_j > support · max λ`` and the columns ``C`` where ``N_S``

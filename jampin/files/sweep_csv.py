@@ -23,7 +23,7 @@ from numba import njit
 from jampin.files.float_text import write_int, write_repr
 from jampin.files.output_files import write_blocks
 from jampin.plan.sweep import Sweep
-from jampin.plan.sweep_parts import Layout, SweepBlock, sweep_blocks_of
+from jampin.plan.sweep_parts import Layout, SweepBlock
 from jampin.verdict import VERDICT_CODES
 
 BLOCK = 8192
@@ -48,7 +48,7 @@ def csv_line(fields: Sequence[object]) -> str:
 
 def sweep_header(swept: Sweep, parameter: str, labels: Sequence[str]) -> list[str]:
     """The column names: parameter, verdict, margin, conditions, c, τ, X E_J M entries."""
-    return layout_header(Layout.of_sweep(swept), parameter, labels)
+    return layout_header(swept.layout(), parameter, labels)
 
 
 def layout_header(layout: Layout, parameter: str, labels: Sequence[str]) -> list[str]:
@@ -123,9 +123,9 @@ def sweep_blocks(
     (``compiled``: as for :class:`SweepTable`)."""
     text = io.StringIO()
     table = SweepTable(text, parameter, labels, len(swept.s), compiled, block)
-    table.start(Layout.of_sweep(swept))
+    table.start(swept.layout())
     yield text.getvalue()
-    for part in sweep_blocks_of(swept, block):
+    for part in swept.blocks(block):
         yield table.rows(part, slice(None))
 
 

@@ -15,6 +15,9 @@ import math
 import numpy as np
 from numba import njit
 
+#: Two polygon edges whose cross rate is below this are parallel (no crossing point).
+PARALLEL_EDGES = 1e-15
+
 
 @njit(cache=True)
 def dedupe(points, count, tolerance):
@@ -148,7 +151,7 @@ def clip_segment(segment, polygon, polygon_size, tolerance):
         ex, ey = polygon[(k + 1) % polygon_size, 0], polygon[(k + 1) % polygon_size, 1]
         inside_start = _offset(sx, sy, ex, ey, x0, y0)
         rate = _offset(sx, sy, ex, ey, x1, y1) - inside_start
-        if abs(rate) < 1e-15:
+        if abs(rate) < PARALLEL_EDGES:
             continue
         bound = -(inside_start + tolerance) / rate
         if rate > 0.0:

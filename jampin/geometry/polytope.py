@@ -29,6 +29,12 @@ from scipy.spatial import cKDTree
 
 from jampin.geometry.kernels import kernel
 
+#: A triangle normal, a hull's rank or an axis shorter than this (relative to the largest, or to
+#: the bodies' radii) is degenerate.
+DEGENERATE = 1e-12
+#: Two unit directions closer than this are the same one.
+SAME_DIRECTION = 1e-9
+
 
 @dataclass(frozen=True)
 class Polytope:
@@ -87,7 +93,7 @@ def convex_polytope(convex: coal.Convex) -> Polytope:
     a, b, c = points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]]
     normals = cross(b - a, c - a)
     lengths = np.linalg.norm(normals, axis=1)
-    keep = lengths > 1e-12 * max(float(np.max(lengths, initial=0.0)), 1e-300)
+    keep = lengths > DEGENERATE * max(float(np.max(lengths, initial=0.0)), 1e-300)
     normals = normals[keep] / lengths[keep, None]
     centroid = points.mean(axis=0)
     flip = np.einsum("ij,ij->i", normals, a[keep] - centroid) < 0.0
@@ -100,7 +106,7 @@ def convex_polytope(convex: coal.Convex) -> Polytope:
     return Polytope(points, normals, offsets, unique_directions(edges, signed=False))
 
 
-def unique_directions(directions: np.ndarray, signed: bool, tolerance: float = 1e-9) -> np.ndarray:
+def unique_directions(directions: np.ndarray, signed: bool, tolerance: float = SAME_DIRECTION) -> np.ndarray:
     """Unit directions with (near-)duplicates removed; ``signed=False`` also merges ±d.
 
     Each direction is kept unless an earlier kept one lies within ``tolerance``;
@@ -160,7 +166,7 @@ def bounded_hull(vertices: np.ndarray, name: str) -> coal.ConvexBase:
             f"mesh {name!r} has {len(points)} distinct vertices, more than the {MAX_HULL_INPUT} "
             "whose convex hull jampin computes; simplify the mesh or model the part with primitives"
         )
-    if len(points) < 4 or np.linalg.matrix_rank(points[1:] - points[0], tol=1e-12) < 3:
+    if len(points) < 4 or np.linalg.matrix_rank(points[1:] - points[0], tol=DEGENERATE) < 3:
         raise ValueError(f"mesh {name!r} is flat or degenerate: it has no solid convex hull")
     stacked = coal.StdVec_Vec3s()
     stacked.extend(points)
@@ -233,7 +239,7 @@ def polytope_contact(
     separation, normal, points = kernel().separating_contact(
         a.vertices, a.normals, a.edges, b.vertices, b.normals, b.edges, rot_a, pos_a, rot_b, pos_b,
         feature_tolerance, 0.0 if distance is None else distance, distance is not None,
-        1e-12 * (a.radius + b.radius),
+        DEGENERATE * (a.radius + b.radius),
     )
     return PolytopeContact(separation, normal, points)
 

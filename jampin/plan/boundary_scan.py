@@ -22,7 +22,7 @@ import numpy as np
 from jampin.plan.boundary_results import Probe, State, sign_differs
 from jampin.plan.signal_spill import SignalSpill, median_magnitude
 from jampin.plan.sweep import Sweep
-from jampin.plan.sweep_parts import Layout, SweepBlock, sweep_blocks_of
+from jampin.plan.sweep_parts import Layout, SweepBlock
 from jampin.verdict import VERDICT_CODES
 
 BLOCK = 16384
@@ -73,8 +73,8 @@ class SampleScan:
         """The scan of every sample of ``initial``, read from its arrays a block at a time."""
         scan = cls(refine)
         try:
-            scan.start(Layout.of_sweep(initial))
-            for block in sweep_blocks_of(initial, BLOCK):
+            scan.start(initial.layout())
+            for block in initial.blocks(BLOCK):
                 scan.add(block)
         except BaseException:
             scan.close()

@@ -49,6 +49,9 @@ from jampin.plan.plan_point import PlanPoint
 from jampin.tolerances import BISECTION
 from jampin.verdict import Verdict
 
+#: A polynomial root whose imaginary part is below this fraction of the interval is real.
+REAL_ROOT = 1e-9
+
 # --------------------------------------------------------------------------- analyzers
 
 
@@ -321,6 +324,6 @@ def _scale_roots(
             continue
         series = np.polynomial.Chebyshev.fit(nodes, signal, degree, domain=[lo, hi])
         for root in series.roots():
-            if abs(root.imag) <= 1e-9 * (hi - lo) and lo < root.real < hi:
+            if abs(root.imag) <= REAL_ROOT * (hi - lo) and lo < root.real < hi:
                 roots.append(float(root.real))
     return sorted(set(roots))

@@ -12,6 +12,9 @@ from jampin.plan.plan_point import PlanScene
 from jampin.tolerances import BISECTION
 from jampin.verdict import Verdict
 
+#: Two boundaries closer than this in s are reported as one place.
+SAME_PLACE = 1e-6
+
 WIDTH = 80
 
 
@@ -87,7 +90,7 @@ def _side(direction: str, boundaries: list[Boundary]) -> str:
     )
     if far.verdict is Verdict.UNDETERMINED and len(boundaries) > 1:
         second = boundaries[1]
-        if abs(second.s - first.s) < 1e-6:
+        if abs(second.s - first.s) < SAME_PLACE:
             beyond = second.left_state if direction == "down" else second.right_state
             return (
                 f"{direction}: k = {first.s:.9g}: {near} -> {beyond} (through an undetermined "

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Executor
 from dataclasses import dataclass
 from functools import cached_property, partial
@@ -19,7 +19,14 @@ import numpy as np
 
 from jampin.analysis.result import JamResult
 from jampin.plan.executor import map_chunks
-from jampin.plan.sweep_parts import Assembly, SweepPart, part_of_batch, part_of_results
+from jampin.plan.sweep_parts import (
+    Assembly,
+    Layout,
+    SweepBlock,
+    SweepPart,
+    part_of_batch,
+    part_of_results,
+)
 from jampin.verdict import VERDICT_CODES, Verdict
 
 
@@ -55,6 +62,23 @@ class Sweep:
     failed_condition: np.ndarray
     statics_condition: np.ndarray
     seconds: float
+
+    def layout(self) -> Layout:
+        """The columns of this sweep's blocks (:class:`jampin.plan.sweep_parts.Layout`)."""
+        layout = Layout()
+        layout.intensity_labels, layout.n_efforts = self.intensity_labels, self.position_efforts.shape[1]
+        layout.rows, layout.columns = self.matrix_rows, self.matrix_columns
+        return layout
+
+    def blocks(self, size: int) -> Iterator[SweepBlock]:
+        """The samples as blocks of ``size`` (the last may be shorter)."""
+        for first in range(0, len(self.s), max(int(size), 1)):
+            part = slice(first, first + size)
+            yield SweepBlock(
+                first, self.s[part], self.verdict_codes[part], self.margins[part],
+                self.failed_condition[part], self.statics_condition[part], self.intensities[part],
+                self.position_efforts[part], self.jamming_matrices[part],
+            )
 
     @cached_property
     def verdict_codes(self) -> np.ndarray:

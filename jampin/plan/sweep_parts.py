@@ -9,33 +9,16 @@ flushed after every part — and makes the :class:`jampin.Sweep`.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Protocol, TypeVar
+from typing import Callable, TypeVar
 
 import numpy as np
 
 from jampin.analysis.batch import BatchResult
 from jampin.analysis.result import JamResult
 from jampin.verdict import NOT_STABLE, VERDICT_CODES
-
-
-class SweepArrays(Protocol):
-    """What the blocks and columns of an assembled sweep read of it (a :class:`jampin.Sweep`)."""
-
-    s: np.ndarray
-    verdict_codes: np.ndarray
-    margins: np.ndarray
-    failed_condition: np.ndarray
-    statics_condition: np.ndarray
-    intensities: np.ndarray
-    intensity_labels: tuple[str, ...]
-    position_efforts: np.ndarray
-    jamming_matrices: np.ndarray
-    matrix_rows: tuple[str, ...]
-    matrix_columns: tuple[str, ...]
-
 
 Swept = TypeVar("Swept")
 """The sweep type an :class:`Assembly` makes (:class:`jampin.Sweep`), passed as ``cls``."""
@@ -171,14 +154,6 @@ class Layout:
         self.rows: tuple[str, ...] | None = None
         self.columns: tuple[str, ...] = ()
 
-    @classmethod
-    def of_sweep(cls, swept: SweepArrays) -> Layout:
-        """The columns of an assembled sweep."""
-        layout = cls()
-        layout.intensity_labels, layout.n_efforts = swept.intensity_labels, swept.position_efforts.shape[1]
-        layout.rows, layout.columns = swept.matrix_rows, swept.matrix_columns
-        return layout
-
     @property
     def complete(self) -> bool:
         """Whether no later part can change the columns."""
@@ -210,18 +185,6 @@ class Layout:
         return SweepBlock(
             first, s[first : first + n], part.codes, part.margins, part.failed, part.statics,
             intensities, efforts, matrices,
-        )
-
-
-def sweep_blocks_of(swept: SweepArrays, size: int) -> Iterator[SweepBlock]:
-    """The samples of ``swept`` as blocks of ``size`` (the last may be shorter)."""
-    n = len(swept.s)
-    for first in range(0, n, max(int(size), 1)):
-        part = slice(first, first + size)
-        yield SweepBlock(
-            first, swept.s[part], swept.verdict_codes[part], swept.margins[part],
-            swept.failed_condition[part], swept.statics_condition[part], swept.intensities[part],
-            swept.position_efforts[part], swept.jamming_matrices[part],
         )
 
 

@@ -38,6 +38,9 @@ from xml.parsers import expat
 
 from jampin.exceptions import UrdfError
 
+#: A joint axis shorter than this has no direction.
+ZERO_AXIS = 1e-9
+
 #: Degrees of freedom of each URDF joint type (Pinocchio's nv).
 JOINT_DOFS = {"fixed": 0, "revolute": 1, "continuous": 1, "prismatic": 1, "planar": 3, "floating": 6}
 MOVING_AXIS = ("revolute", "continuous", "prismatic", "planar")
@@ -267,7 +270,7 @@ def check_axis(path: Path, joint: ElementTree.Element) -> None:
     values = [1.0, 0.0, 0.0] if axis is None or axis.get("xyz") is None else numbers(axis.get("xyz"))
     if values is None or len(values) != 3:
         raise UrdfError(path, f"joint {joint.get('name')!r}: <axis xyz> needs 3 numbers")
-    if math.sqrt(sum(v * v for v in values)) < 1e-9:
+    if math.sqrt(sum(v * v for v in values)) < ZERO_AXIS:
         raise UrdfError(
             path, f"joint {joint.get('name')!r} ({joint.get('type')}) has the zero axis "
             f"{axis.get('xyz')!r}: it would not move"

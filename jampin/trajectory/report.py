@@ -49,6 +49,7 @@ class TrajectoryReport:
         phases: the phase index of each time, shape (N,).
         tol: time tolerance of refined changes [s] (callable paths).
         source: ``"samples"`` or ``"path"``.
+        samples: per evaluated time, the batch that analysed it and its row in that batch.
     """
 
     times: np.ndarray
@@ -60,27 +61,27 @@ class TrajectoryReport:
     phases: np.ndarray = field(repr=False)
     tol: float
     source: str
-    _rows: tuple[tuple[BatchResult, int], ...] = field(repr=False)
+    samples: tuple[tuple[BatchResult, int], ...] = field(repr=False)  # per sample: its batch and row
 
     @cached_property
     def results(self) -> tuple[JamResult, ...]:
         """The :class:`JamResult` at each time (built on first access)."""
-        return tuple(batch.result(i) for batch, i in self._rows)
+        return tuple(batch.result(i) for batch, i in self.samples)
 
     @property
     def margins(self) -> np.ndarray:
         """Jam margin per time, shape (N,) (NaN where it does not apply)."""
-        return np.array([batch.margin[i] for batch, i in self._rows])
+        return np.array([batch.margin[i] for batch, i in self.samples])
 
     @property
     def failed_conditions(self) -> np.ndarray:
         """First-order stability condition that failed per time (0: none), shape (N,)."""
-        return np.array([batch.failed[i] for batch, i in self._rows], dtype=int)
+        return np.array([batch.failed[i] for batch, i in self.samples], dtype=int)
 
     def jammed_joints(self) -> tuple[tuple[tuple[str, ...], dict[str, str]], ...]:
         """Per time: E_J by label, and the position-controlled coordinates left out with their
         reasons (:attr:`jampin.JamResult.left_out`)."""
-        return tuple(batch.jammed_joints(i) for batch, i in self._rows)
+        return tuple(batch.jammed_joints(i) for batch, i in self.samples)
 
     def matrix_entries(self) -> dict[str, np.ndarray]:
         """Every entry of ``X E_J M`` over time, by ``"row/column"`` label, each shape (N,).
@@ -89,7 +90,7 @@ class TrajectoryReport:
         there, or conditions 1 or 2 failed).
         """
         entries: dict[str, np.ndarray] = {}
-        for k, (batch, i) in enumerate(self._rows):
+        for k, (batch, i) in enumerate(self.samples):
             matrix = batch.jamming_matrix(i)
             if matrix is None:
                 continue
@@ -97,7 +98,7 @@ class TrajectoryReport:
                 for c, column in enumerate(matrix.columns):
                     label = f"{row}/{column}"
                     if label not in entries:
-                        entries[label] = np.full(len(self._rows), np.nan)
+                        entries[label] = np.full(len(self.samples), np.nan)
                     entries[label][k] = matrix.values[r, c]
         return entries
 
