@@ -222,16 +222,64 @@ def test_trajectory_files_stay_in_out_and_have_a_manifest(tmp_path, capsys):
     assert {f["name"] for f in manifest["files"]} == {"x_trajectory.csv", "x_trajectory.png"}
 
 
-@pytest.mark.parametrize("delay", [0.3, 0.8])
-def test_ctrl_c_while_still_importing_exits_130_with_one_line(tmp_path, delay):
+# Ctrl-C at a chosen moment, without racing the machine's load: the command runs in a subprocess
+# that first wraps one function of a dependency so that it sends SIGINT to its own process when
+# it is first called (before or after the real call). The interrupt then lands exactly there,
+# however slow the machine is.
+INTERRUPTED_RUN = """
+import importlib, os, runpy, signal, sys
+target, when, argv = sys.argv[1], sys.argv[2], sys.argv[3:]
+fired = []
+def interrupt():
+    if not fired:
+        fired.append(True)
+        os.kill(os.getpid(), signal.SIGINT)
+if target == "import:pinocchio":  # while the package still imports its dependencies
+    class Finder:
+        def find_spec(self, name, path=None, target=None):
+            if name == "pinocchio":
+                interrupt()
+            return None
+    sys.meta_path.insert(0, Finder())
+else:
+    module_name, attribute = target.split(":")
+    owner_name, _, name = attribute.rpartition(".")
+    owner = importlib.import_module(module_name)
+    owner = getattr(owner, owner_name) if owner_name else owner
+    original = owner.__dict__[name]
+    function = original.__func__ if isinstance(original, classmethod) else original
+    def wrapped(*args, **kwargs):
+        if when == "before" or (when == "cached" and caching(*args)):
+            interrupt()
+        result = function(*args, **kwargs)
+        if when == "after":
+            interrupt()
+        return result
+    setattr(owner, name, classmethod(wrapped) if isinstance(original, classmethod) else wrapped)
+def caching(cls, ll_module, buf):  # the object code of a kernel numba caches (not of its helpers)
+    library = getattr(ll_module, "_CPUCodeLibrary__library", None)
+    return bool(getattr(library, "_object_caching_enabled", False))
+sys.argv = ["jampin", *argv]
+runpy.run_module("jampin", run_name="__main__")
+"""
+
+
+def interrupted_run(target: str, when: str, args: list[str], env: dict | None = None) -> subprocess.CompletedProcess:
+    """The command ``jampin ARGS`` interrupted when ``target`` (``module:attribute``) is first called."""
+    return subprocess.run(
+        [sys.executable, "-c", INTERRUPTED_RUN, target, when, *args],
+        capture_output=True, text=True, timeout=600, cwd=tempfile.gettempdir(), env=env,
+    )
+
+
+def test_ctrl_c_while_still_importing_exits_130_with_one_line(tmp_path):
     # Importing Pinocchio, coal and numba takes seconds; a signal in that window used to print
     # a traceback from inside the imports. (A signal after them meets the command's own handler,
     # with the same line and code.)
-    run = start("sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000", "--out", str(tmp_path))
-    time.sleep(delay)
-    run.send_signal(signal.SIGINT)
-    out, err = run.communicate(timeout=120)
-    assert (run.returncode, err, out) == (130, "jampin: interrupted\n", ""), err[-3000:]
+    run = interrupted_run("import:pinocchio", "before",
+                          ["sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000", "--out", str(tmp_path)])
+    assert (run.returncode, run.stderr, run.stdout) == (130, "jampin: interrupted\n", ""), run.stderr[-3000:]
+    assert not list(tmp_path.iterdir())
 
 
 def test_a_library_user_interrupted_while_importing_gets_the_exception():
@@ -243,22 +291,28 @@ def test_a_library_user_interrupted_while_importing_gets_the_exception():
     assert not running_as_command()  # pytest is not the jampin command: the exception propagates
 
 
-@pytest.mark.parametrize("delay", [2.0, 4.0])
-def test_ctrl_c_while_numba_compiles_exits_130_with_one_line(tmp_path, delay):
-    # With an empty compile cache the command spends its first seconds in numba, where an
-    # interrupt can land inside an llvmlite callback: Python reports it as "Exception ignored"
-    # and drops it, and the sweep used to run to its end (exit 5) after printing that report.
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    run = subprocess.Popen(
-        [sys.executable, "-m", "jampin", "sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000",
-         "--out", str(tmp_path / "out")],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=tempfile.gettempdir(), env=env,
-    )
-    time.sleep(delay)
-    run.send_signal(signal.SIGINT)
-    out, err = run.communicate(timeout=300)
-    assert (run.returncode, err, out) == (130, "jampin: interrupted\n", ""), err[-3000:]
+@pytest.mark.parametrize("target, when", [
+    # inside the callback LLVM makes into Python when object code is ready: Python reports the
+    # KeyboardInterrupt as "Exception ignored" and drops it, leaving numba's library half-built
+    # (its next use raises "no compiled object yet")
+    ("numba.core.codegen:CPUCodeLibrary._object_compiled_hook", "cached"),
+    # in numba's compiler itself (Python code: the interrupt propagates)
+    ("numba.core.compiler:compile_extra", "before"),
+    # while numba writes a compiled kernel to its cache: the data file is written, not its index
+    ("numba.core.caching:IndexDataCacheFile._save_data", "after"),
+])
+def test_ctrl_c_while_numba_compiles_exits_130_with_one_line(tmp_path, target, when):
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))  # empty: numba compiles
+    run = interrupted_run(target, when, ["sweep", "block_in_palm", "--param", "x=0.05:1.5:1000000",
+                                         "--out", str(tmp_path / "out")], env)
+    assert (run.returncode, run.stderr, run.stdout) == (130, "jampin: interrupted\n", ""), run.stderr[-3000:]
     assert not list((tmp_path / "out").glob("*.csv"))  # no table from an interrupted run
+    if "caching" in target:  # what the interrupted save left in the cache does not break the next run
+        again = subprocess.run(
+            [sys.executable, "-m", "jampin", "analyze", "block_in_palm", "--set", "x=0.3"],
+            capture_output=True, text=True, timeout=600, cwd=tempfile.gettempdir(), env=env,
+        )
+        assert again.returncode == 0 and "impossible" in again.stdout, again.stderr[-3000:]
 
 
 def test_a_reader_that_closes_early_gets_exit_141_never_impossible():

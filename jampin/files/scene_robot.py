@@ -8,7 +8,6 @@ or planar joints) and fixed obstacles are composed onto it
 
 from __future__ import annotations
 
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -20,7 +19,7 @@ from jampin.exceptions import JampinError
 from jampin.files.scene_reader import Reader
 from jampin.files.scene_values import configuration_vector
 from jampin.robots import models as robots
-from jampin.robots.bundled_urdf import urdf_path
+from jampin.robots.bundled_urdf import urdf_folder, urdf_path
 from jampin.robots.models import (
     JOINT_TYPES,
     Obstacle,
@@ -102,9 +101,7 @@ def read_model(robot: Reader) -> Robot:
         try:
             path = urdf_path(name)
         except FileNotFoundError:
-            bundled = sorted(
-                p.name for p in resources.files("jampin.urdf").iterdir() if p.name.endswith(".urdf")
-            )
+            bundled = sorted(p.name for p in urdf_folder().glob("*.urdf"))
             raise robot.error("bundled_urdf", "no such bundled URDF", name, bundled) from None
     dirs = [
         scene_folder(robot, f"package_dirs[{i}]", d)

@@ -16,7 +16,7 @@ def urdf_folder() -> Path:
     try:
         return Path(str(resources.files("jampin.urdf")))
     except ModuleNotFoundError:
-        return Path(__file__).resolve().parents[1] / "urdf"
+        return Path(__file__).resolve().parents[2] / "urdf"
 
 
 def urdf_path(name: str) -> Path:
