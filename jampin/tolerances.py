@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
+import numpy as np
+
 from jampin.exceptions import InputError
 
 # (smallest, largest) accepted value of each numerical tolerance, and why (docs/reliability.md);
@@ -58,6 +60,9 @@ RANK = 1e-10
 #: A basic solution of the vertex search must solve its system to this residual (relative).
 CONSISTENT = 1e-12
 #: Default resolution of the bisections along a plan (boundaries, trajectories, friction) in s.
+#: A bracket is done when it is at most this wide *or* when it is as narrow as the float spacing at
+#: its place allows (its midpoint rounds onto an end): a ``tol`` below the resolution at ``|s|``
+#: (about ``2.2e-16 |s|``) is met by that resolution (:func:`bracket_open`).
 BISECTION = 1e-9
 #: Default touching tolerance [m] of contacts checked on collision geometry (a gap or a
 #: penetration larger than this is not a touch): coal's GJK tolerance is 1e-6 m.
@@ -141,3 +146,39 @@ class Tolerances:
     def describe(self) -> str:
         """``"name=value, ..."`` of the non-default tolerances, or ``""`` if all are defaults."""
         return ", ".join(f"{name}={value!r}" for name, value in self.changed().items())
+
+
+def bisection_tol(tol: object, what: str = "tol") -> float:
+    """``tol`` of a bisection as a float, or an :class:`InputError` naming ``what``.
+
+    It must be a finite positive real number; ``True``/``False``, complex numbers,
+    strings, NaN, infinity, zero and negative values are refused (not converted).
+    """
+    if isinstance(tol, (bool, np.bool_)) or not isinstance(tol, (int, float, np.integer, np.floating)):
+        raise InputError(what, f"must be a positive real number, got {tol!r}")
+    value = float(tol)
+    if not (math.isfinite(value) and value > 0.0):
+        raise InputError(what, f"must be a finite positive number, got {tol!r}")
+    return value
+
+
+def midpoint(lo: np.ndarray | float, hi: np.ndarray | float) -> np.ndarray | float:
+    """The bisection point of ``[lo, hi]``: ``lo/2 + hi/2`` (never overflows; rounds onto an
+    end only when ``lo`` and ``hi`` are neighbouring floats)."""
+    return 0.5 * lo + 0.5 * hi
+
+
+def bracket_open(lo: np.ndarray | float, hi: np.ndarray | float, tol: float) -> np.ndarray | bool:
+    """True where the bracket ``[lo, hi]`` still needs a midpoint: wider than ``tol``, and
+    with a midpoint strictly inside (else ``lo`` and ``hi`` are neighbouring floats and the
+    bracket is at the float resolution at ``|s|``, whatever ``tol`` asked). Elementwise."""
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    mid = midpoint(lo, hi)
+    result = (hi - lo > tol) & (lo < mid) & (mid < hi)
+    return bool(result) if result.ndim == 0 else result
+
+
+def beside(s: np.ndarray | float, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """The points ``s ∓ tol``, or the neighbouring floats where ``tol`` is below the spacing at s."""
+    s = np.asarray(s, dtype=float)
+    return np.minimum(s - tol, np.nextafter(s, -np.inf)), np.maximum(s + tol, np.nextafter(s, np.inf))

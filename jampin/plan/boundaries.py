@@ -5,7 +5,9 @@ stability condition that failed (0 if none), so a change from "not stable
 because Φ_I is singular" to "not stable because a contact pulls" is a boundary
 too. :func:`find_boundaries` samples the plan, then bisects every pair of
 neighbouring evaluated points whose states differ until they are at most
-``tol`` apart.
+``tol`` apart, or neighbouring floats: a ``tol`` below the float resolution at
+``|s|`` (about ``2.2e-16 |s|``) is met by that resolution, and the bracket's
+``hi − lo`` is the width achieved (:func:`jampin.tolerances.bracket_open`).
 
 Between samples, a boundary can hide only if the state changes and changes
 back. Three signals point at such places and are refined as well:
@@ -22,7 +24,7 @@ back. Three signals point at such places and are refined as well:
 What is guaranteed and what is not (``analyze`` assumed deterministic):
 
 1. Every reported :class:`Boundary` is a bracket ``[lo, hi]`` with
-   ``hi − lo ≤ tol`` at whose ends ``analyze`` was evaluated and returned
+   ``hi − lo ≤ tol`` (or one float spacing, where that is wider) at whose ends ``analyze`` was evaluated and returned
    different states (so at least one change lies inside). When a sample lands
    exactly on a singular point (the block at x = 3/4 on a grid through it), the
    state there differs from both sides; the two brackets around it are joined
@@ -71,7 +73,7 @@ from jampin.plan.boundary_results import (
 )
 from jampin.plan.boundary_scan import PEAK, SampleScan
 from jampin.plan.sweep import Sweep, sweep
-from jampin.tolerances import BISECTION
+from jampin.tolerances import BISECTION, bisection_tol, bracket_open, midpoint
 
 __all__ = ["Boundary", "BoundarySearch", "Probe", "SignChange", "State", "find_boundaries"]
 
@@ -97,7 +99,8 @@ def find_boundaries(
     Args:
         analyze: ``analyze(s)`` returns a :class:`JamResult`, e.g. ``scene.analyze``.
         lo, hi: the interval of the parameter, ``lo < hi``.
-        tol: bracket width of every reported boundary [units of s].
+        tol: bracket width of every reported boundary [units of s], or the float
+            resolution at the boundary where that is coarser; finite, positive, not a bool.
         samples: number of equally spaced initial samples (≥ 2), endpoints included.
         refine: also run the dip and peak refinements (module docstring).
         max_evaluations: upper bound on ``analyze`` calls (samples included);
@@ -118,10 +121,12 @@ def find_boundaries(
         A :class:`BoundarySearch` (a sequence of :class:`Boundary`).
 
     Raises:
-        ValueError: bad interval, tolerance or sample count.
+        ValueError: bad interval or sample count; :class:`jampin.exceptions.InputError`
+            (a ValueError) naming ``tol`` for a bad tolerance.
         RuntimeError: more than ``max_evaluations`` analyses were needed.
     """
-    lo, hi, tol = float(lo), float(hi), float(tol)
+    tol = bisection_tol(tol)
+    lo, hi = float(lo), float(hi)
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"find_boundaries: need finite lo < hi, got lo={lo!r}, hi={hi!r}")
     if not tol > 0.0:
@@ -265,11 +270,9 @@ class _Search:
         return [self.add(probe_from_result(s, r, len(self.labels))) for s, r in zip(values, results)]
 
     def _split(self, left: Probe, right: Probe) -> bool:
-        """True if the pair needs a midpoint: wider than tol and differing in state or signs."""
-        if right.s - left.s <= self.tol:
-            return False
-        mid = 0.5 * (left.s + right.s)
-        if not left.s < mid < right.s:
+        """True if the pair needs a midpoint: open (wider than tol, above the float resolution)
+        and differing in state or signs."""
+        if not bracket_open(left.s, right.s, self.tol):
             return False
         return left.state != right.state or sign_differs(left.signals, right.signals).any()
 
@@ -282,7 +285,7 @@ class _Search:
         work = [pair for pair in self.pairs() if self._split(*pair)]
         while work:
             halves = []
-            mids = self.evaluate_many([0.5 * (left.s + right.s) for left, right in work])
+            mids = self.evaluate_many([float(midpoint(left.s, right.s)) for left, right in work])
             for (left, right), mid in zip(work, mids):
                 halves += [pair for pair in ((left, mid), (mid, right)) if self._split(*pair)]
             work = halves
@@ -311,11 +314,12 @@ class _Search:
         return sum(1 for pair in self.pairs() if self._split(*pair))
 
     def _golden(self, a: float, b: float, objective: Callable[[Probe], float], seed: Probe) -> None:
-        """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed."""
+        """Minimize ``objective`` over [a, b]; stop once the state or a sign differs from seed, or
+    [a, b] is at most tol wide or too narrow for two distinct inner points (float resolution)."""
         x1, x2 = b - GOLDEN * (b - a), a + GOLDEN * (b - a)
         p1, p2 = self.evaluate(x1), self.evaluate(x2)
         for _ in range(GOLDEN_STEPS):
-            if _differs(p1, seed) or _differs(p2, seed) or b - a <= self.tol:
+            if _differs(p1, seed) or _differs(p2, seed) or b - a <= self.tol or not a < x1 < x2 < b:
                 return
             f1, f2 = objective(p1), objective(p2)
             if not (math.isfinite(f1) and math.isfinite(f2)):

@@ -18,6 +18,7 @@ import numpy as np
 
 from jampin.analysis.result import JamResult
 from jampin.plan.sweep import Sweep
+from jampin.tolerances import bracket_open
 from jampin.verdict import Verdict
 
 SINGULAR_CONDITION = 1e6  # Φ_I condition above which a bracket end counts as near-singular
@@ -224,7 +225,8 @@ def merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
     At a singular point sampled exactly (e.g. x = 3/4 on a grid), the state
     there ("not stable, condition 2") differs from both neighbours; the two
     resulting boundaries are reported as one across that point, with a bracket
-    of at most ``2 tol``. A state met only inside such a window between two
+    of at most ``2 tol`` (or two float spacings, where ``tol`` is below the float
+    resolution there and both brackets ended at it). A state met only inside such a window between two
     equal states is kept as two boundaries.
     """
     merged: list[Boundary] = []
@@ -232,7 +234,7 @@ def merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
         previous = merged[-1] if merged else None
         if (
             previous is not None
-            and boundary.hi - previous.lo <= 2.0 * tol
+            and (boundary.hi - previous.lo <= 2.0 * tol or _at_resolution(previous, boundary, tol))
             and previous.left_state != boundary.right_state
         ):
             signals = tuple(dict.fromkeys(previous.signals + boundary.signals))
@@ -249,6 +251,13 @@ def merge(boundaries: list[Boundary], tol: float) -> list[Boundary]:
             continue
         merged.append(boundary)
     return merged
+
+
+def _at_resolution(previous: Boundary, boundary: Boundary, tol: float) -> bool:
+    """True if two brackets around one evaluated point both ended at the float resolution."""
+    return previous.hi == boundary.lo and not (
+        bracket_open(previous.lo, previous.hi, tol) or bracket_open(boundary.lo, boundary.hi, tol)
+    )
 
 
 def attribute_bands(boundaries: list[Boundary], changes: list[SignChange]) -> list[Boundary]:

@@ -46,7 +46,7 @@ from jampin.contacts.patch import refuse_faces
 from jampin.exceptions import InputError, UnknownNameError
 from jampin.plan.boundaries import Boundary, BoundarySearch, find_boundaries
 from jampin.plan.plan_point import PlanPoint
-from jampin.tolerances import BISECTION
+from jampin.tolerances import BISECTION, beside, bisection_tol
 from jampin.verdict import Verdict
 
 #: A polynomial root whose imaginary part is below this fraction of the interval is real.
@@ -273,8 +273,12 @@ def critical_friction(
     of first-order stability lies at a seeded root and is bracketed to ``tol``;
     a change of a multi-row LP verdict elsewhere is found under the sampling
     guarantees of :mod:`jampin.plan.boundaries`. ``k_range`` starts above 0 because
-    at k = 0 the jamming matrix is zero and its sign is rounding noise.
+    at k = 0 the jamming matrix is zero and its sign is rounding noise. ``tol`` is
+    finite, positive and not a bool (an :class:`InputError` naming it, before any
+    analysis); below the float resolution at k it is met by that resolution (the
+    seeds are then the floats next to each root).
     """
+    tol = bisection_tol(tol)
     k_lo, k_hi = float(k_range[0]), float(k_range[1])
     if not 0.0 < k_lo < k_hi:
         raise InputError("k_range", f"need 0 < lo < hi, got {k_range!r}")
@@ -285,7 +289,7 @@ def critical_friction(
 
     nominal = analyze(1.0)
     roots = _scale_roots(analyzer, point, nominal, nominal_mu, k_lo, k_hi)
-    seeds = [r + d for r in roots for d in (-tol, tol)]
+    seeds = [float(x) for side in beside(np.array(roots, dtype=float), tol) for x in side]
     search = find_boundaries(analyze, k_lo, k_hi, tol=tol, samples=samples, points=seeds)
     below = max((b for b in search if b.hi <= 1.0), key=lambda b: b.s, default=None)
     above = min((b for b in search if b.lo >= 1.0), key=lambda b: b.s, default=None)

@@ -9,7 +9,7 @@ from collections.abc import Sequence
 from jampin.plan.boundaries import Boundary, find_boundaries
 from jampin.plan.friction import critical_friction
 from jampin.plan.plan_point import PlanScene
-from jampin.tolerances import BISECTION
+from jampin.tolerances import BISECTION, bisection_tol
 from jampin.verdict import Verdict
 
 #: Two boundaries closer than this in s are reported as one place.
@@ -31,13 +31,15 @@ def plan_report(
         scene: a bundled or user scene (``scene.analyze(s)``, ``scene.plan(s)``).
         configurations: parameter values for the critical friction (default:
             a quarter, half and three quarters of the default range).
-        tol: bracket width of the boundaries, in units of s and of k.
+        tol: bracket width of the boundaries, in units of s and of k (or the float
+            resolution there, where that is coarser); finite, positive, not a bool.
         samples: initial samples of the boundary search.
         k_range: range of the friction scale k searched.
 
     Returns:
         Text of at most 80 columns per line.
     """
+    tol = bisection_tol(tol)
     start = time.perf_counter()
     lo, hi = scene.default_range
     search = find_boundaries(scene.analyze, lo, hi, tol=tol, samples=samples)

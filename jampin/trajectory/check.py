@@ -13,7 +13,10 @@ For samples the verdict is known at the samples only: a change of verdict
 lies between the two neighbouring samples that bracket it. For a callable
 path a grid is evaluated first, then every neighbouring pair with different
 verdicts is bisected, all pairs in one batch per step, until it is at most
-``tol`` wide. A change that happens and reverts between two grid points goes
+``tol`` wide or its two times are neighbouring floats (a ``tol`` below the
+float resolution at ``|t|``, e.g. 1e-9 s on Unix timestamps, where floats are
+2.4e-7 s apart, is met by that resolution; :attr:`TrajectoryReport.resolution`
+is the width achieved). A change that happens and reverts between two grid points goes
 unseen; pass a finer grid through ``times`` where that matters.
 
 With an ``executor`` the batches of the samples (or of a callable's grid) go
@@ -34,7 +37,7 @@ import numpy as np
 from jampin.analysis.analyzer import JamAnalyzer
 from jampin.analysis.batch import BatchResult
 from jampin.exceptions import InputError
-from jampin.tolerances import BISECTION
+from jampin.tolerances import BISECTION, beside, bisection_tol, bracket_open, midpoint
 from jampin.trajectory.batches import AnalyzerSource, Chunk, Efforts, analyze_chunks, analyzer_of
 from jampin.trajectory.path import (
     Path,
@@ -118,7 +121,9 @@ def check_trajectory(
             the report says so per point (``jammed_joints()``, the CSV).
         phases: optional phases with their own analyzer, efforts or jammed
             joints; the first must start at or before the trajectory's start.
-        tol: width [s] to which each change of verdict of a callable path is refined.
+        tol: width [s] to which each change of verdict of a callable path is refined,
+            or the float resolution at the change's time where that is coarser (module
+            docstring); a finite positive number (not a bool).
         executor: where to analyse the points: None here, or any
             :class:`concurrent.futures.Executor` or ``distributed.Client``
             (see :mod:`jampin.plan.executor`).
@@ -137,8 +142,7 @@ def check_trajectory(
         The analyzer's errors (e.g. :class:`jampin.exceptions.NoSlipError`), with a note
         naming the time.
     """
-    if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0.0):
-        raise InputError("tol", f"must be a positive number of seconds, got {tol!r}")
+    tol = bisection_tol(tol)
     if isinstance(chunk, bool) or not isinstance(chunk, int) or chunk < 1:
         raise InputError("chunk", f"must be a positive integer, got {chunk!r}")
     own = analyzer_of(analyzer, "analyzer")
@@ -155,7 +159,7 @@ def check_trajectory(
         plan = _Plan(analyzer, phases, tau, jammed, lo, hi, chunk, moving)
         step = difference_step((lo, hi), tol)
         grid = np.union1d(grid, plan.edges(tol))
-        return _refine(plan, trajectory, grid, (lo, hi), step, float(tol), executor)
+        return _refine(plan, trajectory, grid, (lo, hi), step, tol, executor)
     if t_range is not None:
         raise InputError("t_range", "only a callable trajectory takes t_range; samples take times")
     if times is None:
@@ -166,7 +170,7 @@ def check_trajectory(
     v = sample_velocities(model, t, q)
     phase = plan.phase_of(t)
     rows = plan.analyze(t, q, v, phase, executor)
-    return trajectory_report(t, q, v, phase, rows, float(tol), "samples")
+    return trajectory_report(t, q, v, phase, rows, tol, "samples")
 
 
 class _Plan:
@@ -213,9 +217,10 @@ class _Plan:
         self.lo, self.hi, self.chunk, self.moving = lo, hi, chunk, moving
 
     def edges(self, tol: float) -> np.ndarray:
-        """Times where each inner phase begins, and its predecessor's last point ``tol/2`` before."""
+        """Times where each inner phase begins, and its predecessor's last point ``tol/2`` before
+        (the float just before, where ``tol/2`` is below the resolution there)."""
         inner = self.starts[(self.starts > self.lo) & (self.starts < self.hi)]
-        before = inner - tol / 2.0
+        before = beside(inner, tol / 2.0)[0]
         return np.concatenate([inner, before[before > self.lo]])
 
     def phase_of(self, t: np.ndarray) -> np.ndarray:
@@ -303,7 +308,7 @@ def _refine(
     executor: Executor | None,
 ) -> TrajectoryReport:
     """Evaluate ``grid`` (on ``executor``), then bisect every change of verdict within a phase
-    to ``tol`` (here: one small batch per step)."""
+    to ``tol`` or the float resolution (here: one small batch per step)."""
     model = plan.settings[0][0].model
     t = grid
     q, v = path_velocities(model, path, t, t_range, step)
@@ -314,13 +319,13 @@ def _refine(
         t, q, v, phase = t[order], q[order], v[order], phase[order]
         rows = [rows[i] for i in order.tolist()]
         codes = np.array([batch.verdict[i] for batch, i in rows])
-        split = (codes[1:] != codes[:-1]) & (phase[1:] == phase[:-1]) & (np.diff(t) > tol)
+        split = (codes[1:] != codes[:-1]) & (phase[1:] == phase[:-1]) & bracket_open(t[:-1], t[1:], tol)
         if not split.any():
             break
         if len(t) > MAX_EVALUATIONS:
             raise InputError("trajectory", f"more than {MAX_EVALUATIONS} evaluations needed to refine its changes")
         left = np.flatnonzero(split)
-        middle = 0.5 * (t[left] + t[left + 1])
+        middle = midpoint(t[left], t[left + 1])
         q_new, v_new = path_velocities(model, path, middle, t_range, step)
         phase_new = phase[left]
         rows += plan.analyze(middle, q_new, v_new, phase_new)

@@ -26,7 +26,10 @@ and planar joints).
 * **A callable** ``t ↦ q``: the central difference ``(difference(q, q(t+h)) −
   difference(q, q(t−h)))/(2h)`` at ``q = q(t)``, one-sided second order within
   ``h`` of an end of the time range, with ``h`` chosen from the time
-  tolerance (:func:`difference_step`).
+  tolerance (:func:`difference_step`) and at least :data:`STEP_SPACINGS` float
+  spacings of the latest time; the steps actually taken (``(t + h) − t``,
+  exact in floats) are the ones divided by, so rounding of ``t ± h`` at large
+  ``|t|`` (Unix timestamps) costs no accuracy.
 """
 
 from __future__ import annotations
@@ -38,9 +41,14 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.exceptions import InputError, UnknownNameError
+from jampin.inputs import numeric_array, short_repr
 from jampin.tolerances import NORMALIZED_Q
 
 Path = Callable[[float], Sequence[float] | np.ndarray]
+
+#: The difference step of a callable path is at least this many float spacings at the latest time
+#: of its range, so that ``t ± h`` and ``t ± 2h`` are distinct floats well apart from ``t``.
+STEP_SPACINGS = 64
 
 
 def sample_times(times: Sequence[float] | np.ndarray, count: int) -> np.ndarray:
@@ -161,18 +169,41 @@ def difference_step(t_range: tuple[float, float], tol: float) -> float:
     rounding error ``O(ε/h)``; ``h = √(tol · span)`` makes the first
     comparable to the time tolerance (a relative velocity error of about
     ``tol/span``), clipped to ``[ε^⅓ span, 10⁻³ span]`` so that neither error
-    dominates for very small or large ``tol``.
+    dominates for very small or large ``tol``, and raised to :data:`STEP_SPACINGS`
+    float spacings at ``max(|t0|, |t1|)`` where the times are that coarse.
+
+    Raises:
+        InputError: the range is too short for that step (``2h > span``: fewer than
+            ``2 STEP_SPACINGS`` floats in it), naming ``t_range``.
     """
-    span = t_range[1] - t_range[0]
+    lo, hi = t_range
+    span = hi - lo
     eps = np.finfo(float).eps
-    return float(np.clip(math.sqrt(tol * span), eps ** (1.0 / 3.0) * span, 1e-3 * span))
+    h = float(np.clip(math.sqrt(tol * span), eps ** (1.0 / 3.0) * span, 1e-3 * span))
+    spacing = float(np.spacing(max(abs(lo), abs(hi))))
+    h = max(h, STEP_SPACINGS * spacing)
+    if 2.0 * h > span:
+        raise InputError(
+            "t_range",
+            f"({lo!r}, {hi!r}) holds only {span / spacing:.0f} representable times (spacing {spacing:.3g} s); "
+            f"its velocities need at least {2 * STEP_SPACINGS}: shift the times nearer 0 or lengthen the range",
+        )
+    return h
 
 
 def path_configurations(model: pin.Model, path: Path, t: np.ndarray) -> np.ndarray:
-    """``path(t)`` for every t, shape (len(t), nq), validated."""
+    """``path(t)`` for every t, shape (len(t), nq), validated: real numbers (no complex values,
+    bools or strings, which a float conversion would truncate or reinterpret), finite, normalized;
+    an :class:`InputError` names the first time where they are not."""
     q = np.empty((len(t), model.nq))
     for i, value in enumerate(t.tolist()):
-        row = np.asarray(path(value), dtype=float)
+        returned = path(value)
+        try:
+            row = numeric_array(returned, "trajectory")
+        except InputError:
+            raise InputError(
+                "trajectory", f"the path returned {short_repr(returned)} at t = {value!r} s; expected {model.nq} real numbers"
+            ) from None
         if row.shape != (model.nq,):
             raise InputError("trajectory", f"the path returned shape {row.shape} at t = {value!r}; expected ({model.nq},)")
         q[i] = row
@@ -187,7 +218,10 @@ def path_velocities(
 
     Central differences with step ``step``; within ``step`` of an end of
     ``t_range`` the one-sided second-order difference inward (the path is
-    never evaluated outside ``t_range``).
+    never evaluated outside ``t_range``). Both are the derivative at 0 of the
+    parabola through ``(0, 0), (a, e₁), (b, e₂)``, ``v = (e₁ b/a − e₂ a/b)/(b − a)``,
+    with the offsets ``a = t₁ − t``, ``b = t₂ − t`` of the times actually evaluated
+    (``a = −b = h`` central, ``b = 2a = ±2h`` one-sided).
     """
     q = path_configurations(model, path, t)
     lo, hi = t_range
@@ -196,12 +230,10 @@ def path_velocities(
     second = np.where(side == 0.0, t - step, t + 2.0 * side * step)
     near = path_configurations(model, path, first)
     far = path_configurations(model, path, second)
+    a, b = first - t, second - t  # the steps taken (to one rounding), not the ones asked for
     v = np.empty((len(t), model.nv))
     for i in range(len(t)):
         e1 = pin.difference(model, q[i], near[i])
         e2 = pin.difference(model, q[i], far[i])
-        if side[i] == 0.0:
-            v[i] = (e1 - e2) / (2.0 * step)
-        else:  # q(t ± h), q(t ± 2h): v = ±(4 e₁ − e₂) / (2h)
-            v[i] = side[i] * (4.0 * e1 - e2) / (2.0 * step)
+        v[i] = (e1 * (b[i] / a[i]) - e2 * (a[i] / b[i])) / (b[i] - a[i])
     return q, v

@@ -47,7 +47,8 @@ class TrajectoryReport:
         velocities: planned generalized velocity per time, from the path,
             shape (N, nv) [m/s, rad/s; free-flyer and planar body-local].
         phases: the phase index of each time, shape (N,).
-        tol: time tolerance of refined changes [s] (callable paths).
+        tol: time tolerance of refined changes [s] (callable paths), as asked;
+            :attr:`resolution` is the width achieved.
         source: ``"samples"`` or ``"path"``.
         samples: per evaluated time, the batch that analysed it and its row in that batch.
     """
@@ -67,6 +68,16 @@ class TrajectoryReport:
     def results(self) -> tuple[JamResult, ...]:
         """The :class:`JamResult` at each time (built on first access)."""
         return tuple(batch.result(i) for batch, i in self.samples)
+
+    @property
+    def resolution(self) -> float:
+        """Widest gap [s] between neighbouring evaluated times with different verdicts in the
+        same phase (0.0 if there is none): at most ``tol`` for a callable path, unless the float
+        resolution at those times is coarser (then one float spacing, e.g. 2.4e-7 s at
+        t = 1.7e9); for samples, the widest sample step across a change."""
+        codes = np.array([batch.verdict[i] for batch, i in self.samples])
+        change = (codes[1:] != codes[:-1]) & (self.phases[1:] == self.phases[:-1])
+        return float(np.diff(self.times)[change].max()) if change.any() else 0.0
 
     @property
     def margins(self) -> np.ndarray:
@@ -105,6 +116,8 @@ class TrajectoryReport:
     def explain(self) -> str:
         """A few readable lines: the intervals, and why the first unsafe point is unsafe."""
         kind = "samples" if self.source == "samples" else f"points (changes refined to {self.tol:.2g} s)"
+        if self.source != "samples" and self.resolution > self.tol:
+            kind = f"points (changes refined to {self.resolution:.2g} s, the float resolution there; tol {self.tol:.2g} s)"
         lines = [f"trajectory: {len(self.times)} {kind} over [{self.times[0]:.9g}, {self.times[-1]:.9g}] s"]
         lines += [f"  {interval}" for interval in self.intervals]
         if self.first_unsafe is None:
