@@ -364,10 +364,10 @@ def test_kernels_are_cached_on_disk_and_loaded_by_a_new_process(tmp_path):
     # processes of the suite writing the package's own cache cannot interfere.)
     code = (
         "import numpy as np; from jampin.geometry.polytope import box_polytope, polytope_contact\n"
-        "from jampin.geometry.kernels import kernel\n"
+        "from jampin.geometry.kernels import contact_kernel\n"
         "polytope_contact(box_polytope(np.ones(3)), (np.eye(3), np.zeros(3)), box_polytope(np.ones(3)),"
         " (np.eye(3), np.array([0.0, 0.0, 2.0])), 1e-9)\n"
-        "stats = kernel().separating_contact.stats\n"
+        "stats = contact_kernel().separating_contact.stats\n"
         "print(sum(stats.cache_hits.values()), sum(stats.cache_misses.values()), stats.cache_path)"
     )
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path))

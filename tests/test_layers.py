@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "jampin"
 
 LAYERS = (
-    ("jampin.exceptions", "jampin.verdict", "jampin.tolerances", "jampin.roles", "jampin.inputs"),
+    ("jampin.exceptions", "jampin.verdict", "jampin.tolerances", "jampin.roles", "jampin.inputs", "jampin.compiled"),
     ("jampin.solvers",),
     ("jampin.decision",),
     ("jampin.contacts",),

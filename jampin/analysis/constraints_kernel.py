@@ -4,13 +4,13 @@ directions of the constraint rows and the planar check, for :mod:`jampin.analysi
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from jampin.analysis.equilibration_kernel import cross
+from jampin.compiled import kernel
 from jampin.tolerances import OFF_PLANE
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def leaves_plane(jac: np.ndarray, normal: np.ndarray, plane: np.ndarray) -> bool:
     """Whether a contact leaves the plane of a planar analysis (normal or motion off it), as
     :func:`jampin.analysis.constraints.stacked_planar_violations`."""
@@ -28,7 +28,7 @@ def leaves_plane(jac: np.ndarray, normal: np.ndarray, plane: np.ndarray) -> bool
     return bad
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
                     planar: bool, plane: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> None:
     """``[n, t₁, t₂]`` of each row into ``out`` (m, 3), as :func:`jampin.analysis.constraints.row_vectors`.

@@ -9,19 +9,19 @@ solve, and κ₁ of the equilibrated matrix, or −1 where the reference must de
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from jampin.compiled import kernel
 from jampin.tolerances import HUGE_NORM, TINY_NORM
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def cross(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
     out[2] = a[0] * b[1] - a[1] * b[0]
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, scale_columns: bool,
                         threshold: float, solved: np.ndarray, other: np.ndarray,
                         lu: np.ndarray, work: np.ndarray) -> float:
@@ -98,7 +98,7 @@ def equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, s
     return condition
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def norm(values: np.ndarray) -> float:
     total = 0.0
     for v in values:
@@ -106,7 +106,7 @@ def norm(values: np.ndarray) -> float:
     return np.sqrt(total)
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def regular_norm(value: float) -> bool:
     """A norm the direct formula gives as the reference does (no overflow or underflow)."""
     return value == 0.0 or (value > TINY_NORM and value < HUGE_NORM)

@@ -32,10 +32,10 @@ failure.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from jampin.analysis.constraints_kernel import leaves_plane, row_directions
 from jampin.analysis.equilibration_kernel import cross, equilibrated_solve, norm, regular_norm
+from jampin.compiled import kernel
 
 CLEAR = 0  # conditions 1–3 hold: the decision comes next
 CONE = 3  # conditions 1 and 2 hold, condition 3 fails (a cone test)
@@ -48,7 +48,7 @@ N_ONE, N_TWO, M, K, NV, N_Y, N_C, PLANAR = range(8)
 SINGULAR, SLIP, ZERO_ROW, CONE_TOLERANCE, PLANE, MOVING = 0, 1, 2, 3, 4, 7
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def constraint_stage(jac: np.ndarray, normal: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
                      planar: bool, plane: np.ndarray, directions: np.ndarray, constraints: np.ndarray,
                      column_norms: np.ndarray, scratch: np.ndarray) -> None:
@@ -66,7 +66,7 @@ def constraint_stage(jac: np.ndarray, normal: np.ndarray, row_contact: np.ndarra
             column_norms[c, j] = np.sqrt(jac[c, 0, j] ** 2 + jac[c, 1, j] ** 2 + jac[c, 2, j] ** 2)
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def moving_stage(column_norms: np.ndarray, v_two: np.ndarray, keep: np.ndarray, two: np.ndarray,
                  moving: float, lever: np.ndarray) -> bool:
     """Clear from ``keep`` (n_II,) the candidates that stand still up to noise
@@ -89,7 +89,7 @@ def moving_stage(column_norms: np.ndarray, v_two: np.ndarray, keep: np.ndarray, 
     return remaining
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def condition_one(constraints: np.ndarray, column_norms: np.ndarray, v_two: np.ndarray, one: np.ndarray,
                   two: np.ndarray, threshold: float, reach: np.ndarray, a_one: np.ndarray, rhs: np.ndarray,
                   solved: np.ndarray, other: np.ndarray, lu: np.ndarray, work: np.ndarray,
@@ -119,7 +119,7 @@ def condition_one(constraints: np.ndarray, column_norms: np.ndarray, v_two: np.n
     return kinematic
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def slip_stage(jac: np.ndarray, normal: np.ndarray, velocity: np.ndarray, column_norms: np.ndarray,
                sliding: np.ndarray, slip_tolerance: float, slip: np.ndarray, vector: np.ndarray) -> bool:
     """The unit slip directions of the sliding contacts into ``slip`` (k, 3), one speed scale for
@@ -149,7 +149,7 @@ def slip_stage(jac: np.ndarray, normal: np.ndarray, velocity: np.ndarray, column
     return stuck
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def wrench_stage(jac: np.ndarray, normal: np.ndarray, directions: np.ndarray, row_contact: np.ndarray,
                  sliding: np.ndarray, normal_row: np.ndarray, mu: np.ndarray, slip: np.ndarray, n_y: int,
                  planar: bool, wrenches: np.ndarray, vector: np.ndarray) -> None:
@@ -180,7 +180,7 @@ def wrench_stage(jac: np.ndarray, normal: np.ndarray, directions: np.ndarray, ro
                                                + vector[2] * jac[c, 2, j])
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def condition_two(wrenches: np.ndarray, gravity: np.ndarray, tau_one: np.ndarray, v_two: np.ndarray,
                   keep: np.ndarray, one: np.ndarray, two: np.ndarray, reach: np.ndarray, threshold: float,
                   kinematic: float, zero_row: float, phi_one: np.ndarray, statics: np.ndarray,
@@ -244,7 +244,7 @@ def condition_two(wrenches: np.ndarray, gravity: np.ndarray, tau_one: np.ndarray
     return static, finite
 
 
-@njit(cache=True, error_model="numpy", inline="always")  # inlined into analyze_points
+@kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def condition_three(intensities: np.ndarray, normal_row: np.ndarray, rolling: np.ndarray,
                     tangent_rows: np.ndarray, mu: np.ndarray, margin: float, pulls: np.ndarray,
                     outside: np.ndarray) -> bool:
@@ -266,7 +266,7 @@ def condition_three(intensities: np.ndarray, normal_row: np.ndarray, rolling: np
     return failed
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def analyze_points(
     jacobians: np.ndarray, normals: np.ndarray, gravity: np.ndarray,
     v_two: np.ndarray, tau_one: np.ndarray, keep: np.ndarray,

@@ -11,12 +11,12 @@ source file, so a compiled call across files could keep a stale copy of its call
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
 from jampin.analysis.pipeline_kernel import REFER
+from jampin.compiled import kernel
 
 
-@njit(cache=True, error_model="numpy")  # x / 0 is inf or NaN, as in numpy
+@kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def place_rigid(
     world: np.ndarray,
     placements: np.ndarray,

@@ -20,6 +20,7 @@ import argparse
 import os
 import sys
 import threading
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -215,9 +216,15 @@ def parser() -> argparse.ArgumentParser:
     return main_parser
 
 
+def _one_line_warning(message: Warning | str, *_details: object, **_options: object) -> None:
+    """How the command shows a warning: one line on stderr."""
+    print(f"jampin: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``jampin`` console script and ``python -m jampin``; returns the exit code."""
     restore = catch_interrupts() if threading.current_thread() is threading.main_thread() else None
+    shown, warnings.showwarning = warnings.showwarning, _one_line_warning
     try:
         arguments = parser()
         args = arguments.parse_args(argv)
@@ -246,6 +253,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("jampin: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
     finally:
+        warnings.showwarning = shown
         if restore is not None and not running_as_command():  # an in-process caller gets its own back
             restore()  # (the command keeps its hook to the end: finalizers run at exit)
 

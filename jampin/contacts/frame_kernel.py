@@ -11,10 +11,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from jampin.compiled import kernel
 
 
-@njit(cache=True)
+@kernel()
 def tangent_pair(n0, n1, n2):
     """The tangents of the unit normal (n0, n1, n2) as six floats: ``t₁ = n × e`` for the world
     axis e least aligned with n (the first of equals), normalized, then ``t₂ = n × t₁``."""
@@ -30,14 +31,14 @@ def tangent_pair(n0, n1, n2):
     return t0, t1, t2, n1 * t2 - n2 * t1, n2 * t0 - n0 * t2, n0 * t1 - n1 * t0
 
 
-@njit(cache=True)
+@kernel()
 def plane_basis(normal):
     """The two tangents of :func:`tangent_pair` as arrays (3,), (3,)."""
     t0, t1, t2, s0, s1, s2 = tangent_pair(normal[0], normal[1], normal[2])
     return np.array([t0, t1, t2]), np.array([s0, s1, s2])
 
 
-@njit(cache=True)
+@kernel()
 def tangent_bases(normals, plane, planar):
     """Unit tangents of unit normals (N, 3): (N, 1, 3) ``plane × n`` in a plane, else (N, 2, 3)
     by :func:`tangent_pair`."""

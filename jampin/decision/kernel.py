@@ -14,12 +14,12 @@ A kernel only proposes; every certificate it returns is re-checked by
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
 
+from jampin.compiled import kernel
 from jampin.tolerances import CONSISTENT, RANK, SIMPLEX
 
 
-@njit(cache=True)
+@kernel()
 def _motzkin_system(matrix: np.ndarray, n_y: int) -> np.ndarray:
     """``G = [N_yᵀ 0; N_zᵀ I; 1ᵀ 0]``, shape (k + 1, m + n_z), for ``G [λ; s] = e_last``."""
     m, k = matrix.shape
@@ -33,7 +33,7 @@ def _motzkin_system(matrix: np.ndarray, n_y: int) -> np.ndarray:
     return system
 
 
-@njit(cache=True)
+@kernel()
 def _residual(matrix: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     """The certificate residual δ (inf unless weights ≥ 0 sum to 1 within 1e-12)."""
     m, k = matrix.shape
@@ -53,7 +53,7 @@ def _residual(matrix: np.ndarray, n_y: int, weights: np.ndarray) -> float:
     return delta
 
 
-@njit(cache=True)
+@kernel()
 def _basic_solution(system: np.ndarray, basis: np.ndarray, m: int) -> np.ndarray:
     """λ of the basic solution on the columns ``basis`` of G, or an empty array.
 
@@ -133,7 +133,7 @@ def _basic_solution(system: np.ndarray, basis: np.ndarray, m: int) -> np.ndarray
     return weights / total
 
 
-@njit(cache=True)
+@kernel()
 def residual_floor(matrix: np.ndarray, n_y: int) -> float:
     """``min_j d_j``, with ``d`` the offset of the one-signed columns: a lower bound on every δ(λ).
 
@@ -163,7 +163,7 @@ def residual_floor(matrix: np.ndarray, n_y: int) -> float:
     return floor
 
 
-@njit(cache=True)
+@kernel()
 def vertex_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> np.ndarray:
     """A Motzkin certificate at a vertex of its polytope, or NaN (m,) if none is found.
 
@@ -199,7 +199,7 @@ def vertex_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> np.nda
     return np.full(m, np.nan)
 
 
-@njit(cache=True)
+@kernel()
 def small_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> tuple[int, int, float, np.ndarray]:
     """One system's row test, then :func:`vertex_certificate`: ``(kind, best, value, λ)``.
 
@@ -230,7 +230,7 @@ def small_certificate(matrix: np.ndarray, n_y: int, tolerance: float) -> tuple[i
     return 2, best, value, weights
 
 
-@njit(cache=True)
+@kernel()
 def first_vertex_certificate(stack: np.ndarray, n_y: int, tolerance: float, start: int) -> tuple[int, np.ndarray]:
     """The first system of ``stack`` (G, h, w) from ``start`` on with a vertex certificate.
 
@@ -243,7 +243,7 @@ def first_vertex_certificate(stack: np.ndarray, n_y: int, tolerance: float, star
     return -1, np.full(stack.shape[1], np.nan)
 
 
-@njit(cache=True)
+@kernel()
 def vertex_certificates(
     normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerance: float, systems: np.ndarray
 ) -> np.ndarray:

@@ -14,7 +14,8 @@ still holds one. ``tests/test_float_text.py`` compares it with ``repr``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+
+from jampin.compiled import kernel
 
 POW5_INV_BITS = 125
 POW5_BITS = 125
@@ -45,7 +46,7 @@ MANTISSA_MASK = np.uint64((1 << 52) - 1)
 HIDDEN = np.uint64(1 << 52)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _umul128(a, b):
     """(low, high) 64-bit words of the 128-bit product of two uint64."""
     a_lo, a_hi = a & UMASK32, a >> U32
@@ -58,7 +59,7 @@ def _umul128(a, b):
     return low, high
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _mul_shift(m, mul_lo, mul_hi, j):
     """(m · mul) >> j for a 125-bit ``mul`` and 64 < j < 128 (m < 2^55)."""
     _, high0 = _umul128(m, mul_lo)
@@ -69,7 +70,7 @@ def _mul_shift(m, mul_lo, mul_hi, j):
     return (total_hi << (U64 - shift)) | (total_lo >> shift)
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _pow5_factor(value):
     count = 0
     while value % U5 == U0:
@@ -78,7 +79,7 @@ def _pow5_factor(value):
     return count
 
 
-@njit(cache=True)
+@kernel()
 def _shortest(bits):
     """Ryū: (digits, exponent) with x = digits · 10^exponent, the shortest round-trip decimal."""
     mantissa = bits & MANTISSA_MASK
@@ -163,7 +164,7 @@ def _shortest(bits):
     return output, e10 + removed
 
 
-@njit(cache=True, inline="always")
+@kernel(inline="always")
 def _pow5bits_jit(e):
     return ((e * 1217359) >> 19) + 1
 
@@ -172,7 +173,7 @@ POWERS_OF_TEN = np.array([10**k for k in range(20)], dtype=np.uint64)
 DIGIT_PAIRS = np.frombuffer(b"".join(b"%02d" % k for k in range(100)), dtype=np.uint8).copy()
 
 
-@njit(cache=True)
+@kernel()
 def _write_digits(out, at, value):
     """The decimal digits of ``value`` (uint64) at ``out[at:]``, two at a time; returns the new end."""
     count = 1
@@ -193,7 +194,7 @@ def _write_digits(out, at, value):
     return end
 
 
-@njit(cache=True)
+@kernel()
 def write_repr(out, at, x):
     """``repr(x)`` of a float64 as ASCII at ``out[at:]`` (at most 24 bytes); returns the new end."""
     bits = np.float64(x).view(np.uint64)
@@ -250,7 +251,7 @@ def write_repr(out, at, x):
     return _write_digits(out, end, np.uint64(power))
 
 
-@njit(cache=True)
+@kernel()
 def write_int(out, at, value):
     """``str(value)`` of an int64 as ASCII at ``out[at:]``; returns the new end."""
     if value < 0:

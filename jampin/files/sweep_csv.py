@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import IO
 
 import numpy as np
-from numba import njit
 
+from jampin.compiled import kernel
 from jampin.files.float_text import write_int, write_repr
 from jampin.files.output_files import write_blocks
 from jampin.plan.sweep import Sweep
@@ -134,7 +134,7 @@ def write_sweep_table(path: Path, swept: Sweep, parameter: str, labels: Sequence
     return write_blocks(path, sweep_blocks(swept, parameter, labels), newline="")
 
 
-@njit(cache=True)
+@kernel()
 def format_rows(values, kinds, verdicts, lengths, out):
     """Rows of ``values`` (B, columns) as CSV lines into ``out``; returns the bytes written.
 

@@ -14,13 +14,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from jampin.compiled import kernel
 
 #: Kinds of objects in :func:`clearance_bounds`.
 BOUNDED, HALFSPACE, UNBOUNDED = 0, 1, 2
 
 
-@njit(cache=True)
+@kernel()
 def clearance_bounds(
     rotations, translations, centres, radii, box_centres, halves, pairs, kinds, plane_normals, plane_offsets,
     hull_vertices, hull_starts, face_normals, face_supports, face_starts,
@@ -70,7 +71,7 @@ def clearance_bounds(
     return spheres, bounds
 
 
-@njit(cache=True)
+@kernel()
 def clearance_candidates(
     rotations, translations, centres, radii, box_centres, halves, pairs, kinds, plane_normals, plane_offsets,
     hull_vertices, hull_starts, face_normals, face_supports, face_starts, sphere_limit, bound_limit,
@@ -105,7 +106,7 @@ def clearance_candidates(
     return chosen[:count]
 
 
-@njit(cache=True)
+@kernel()
 def _placed_centres(rotations, translations, centres, box_centres):
     """World centres of the bounding spheres and of the boxes, each (o, 3)."""
     objects = rotations.shape[0]
@@ -121,7 +122,7 @@ def _placed_centres(rotations, translations, centres, box_centres):
     return world, boxes
 
 
-@njit(cache=True)
+@kernel()
 def _world_plane(plane, rotations, translations, plane_normals, plane_offsets):
     """World normal (n0, n1, n2) and offset of half-space ``plane``: ``n·x ≤ offset``."""
     rotation, local = rotations[plane], plane_normals[plane]
@@ -132,7 +133,7 @@ def _world_plane(plane, rotations, translations, plane_normals, plane_offsets):
     return n0, n1, n2, offset
 
 
-@njit(cache=True)
+@kernel()
 def _pair_case(a, b, kinds):
     """``(case, plane, other)``: case 0 no bound (an unbounded object, two half-spaces),
     1 a half-space ``plane`` and a bounded ``other``, 2 two bounded objects."""
@@ -146,7 +147,7 @@ def _pair_case(a, b, kinds):
     return 2, a, b
 
 
-@njit(cache=True)
+@kernel()
 def _box_low(n0, n1, n2, box, rotations, boxes, halves) -> float:
     """``min n·x`` over the placed bounding box of object ``box`` [m]."""
     lowest = n0 * boxes[box, 0] + n1 * boxes[box, 1] + n2 * boxes[box, 2]
@@ -155,7 +156,7 @@ def _box_low(n0, n1, n2, box, rotations, boxes, halves) -> float:
     return lowest
 
 
-@njit(cache=True)
+@kernel()
 def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normals, plane_offsets) -> float:
     """Gap of the bounding spheres of a and b (of a sphere above a half-space) [m]."""
     case, plane, other = _pair_case(a, b, kinds)
@@ -168,7 +169,7 @@ def _sphere_gap(a, b, rotations, translations, world, radii, kinds, plane_normal
     return n0 * world[other, 0] + n1 * world[other, 1] + n2 * world[other, 2] - offset - radii[other]
 
 
-@njit(cache=True)
+@kernel()
 def _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals, plane_offsets) -> float:
     """Lower bound on the distance of the bounding boxes of a and b (a box above a half-space) [m]."""
     case, plane, other = _pair_case(a, b, kinds)
@@ -180,7 +181,7 @@ def _box_gap(a, b, rotations, translations, boxes, halves, kinds, plane_normals,
     return _box_separation(rotations[a], boxes[a], halves[a], rotations[b], boxes[b], halves[b])
 
 
-@njit(cache=True)
+@kernel()
 def _hull_gap(a, b, rotations, translations, boxes, halves, hull_vertices, hull_starts, placed_hulls, placed) -> float:
     """Largest separation of one object's listed vertices from the other's box, along the box's axes [m].
 
@@ -213,7 +214,7 @@ def _hull_gap(a, b, rotations, translations, boxes, halves, hull_vertices, hull_
     return best
 
 
-@njit(cache=True)
+@kernel()
 def _face_gap(a, b, rotations, translations, boxes, halves, face_normals, face_supports, face_starts) -> float:
     """Largest separation of one object's box from the other's extent along its listed directions [m].
 
@@ -237,7 +238,7 @@ def _face_gap(a, b, rotations, translations, boxes, halves, face_normals, face_s
 SHORT_AXIS = 1e-3
 
 
-@njit(cache=True)
+@kernel()
 def _box_separation(rot_a, centre_a, half_a, rot_b, centre_b, half_b) -> float:
     """Largest separation of two oriented boxes over the 15 separating-axis candidates [m].
 

@@ -19,8 +19,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from jampin.compiled import kernel
 from jampin.contacts.frame_kernel import plane_basis
 from jampin.geometry.polygon import intersect_features
 
@@ -28,7 +28,7 @@ from jampin.geometry.polygon import intersect_features
 PARALLEL = 1e-6
 
 
-@njit(cache=True)
+@kernel()
 def _mat_t_vec(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
     """``rotationᵀ @ vector``, shape (3,)."""
     out = np.empty(3)
@@ -37,7 +37,7 @@ def _mat_t_vec(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel()
 def _mat_vec(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
     """``rotation @ vector``, shape (3,)."""
     out = np.empty(3)
@@ -46,7 +46,7 @@ def _mat_vec(rotation: np.ndarray, vector: np.ndarray) -> np.ndarray:
     return out
 
 
-@njit(cache=True)
+@kernel()
 def _support_point(vertex: np.ndarray, middle: float, normal: np.ndarray) -> np.ndarray:
     """``vertex`` moved along ``normal`` onto the mid-plane ``normal·x = middle``."""
     step = middle - (vertex[0] * normal[0] + vertex[1] * normal[1] + vertex[2] * normal[2])
@@ -56,7 +56,7 @@ def _support_point(vertex: np.ndarray, middle: float, normal: np.ndarray) -> np.
     return out
 
 
-@njit(cache=True)
+@kernel()
 def separating_contact(
     vertices_a, normals_a, edges_a, vertices_b, normals_b, edges_b,
     rot_a, pos_a, rot_b, pos_b, tolerance, distance, use_distance, tie,
@@ -173,7 +173,7 @@ def separating_contact(
     return bottom[index] - top[index], normal, points
 
 
-@njit(cache=True)
+@kernel()
 def _project(vertices_a, b_local, axes, start, stop, top, bottom) -> None:
     """``top[x] = max_A a_x·v``, ``bottom[x] = min_B a_x·v`` for axes ``start..stop``."""
     for x in range(start, stop):
@@ -187,7 +187,7 @@ def _project(vertices_a, b_local, axes, start, stop, top, bottom) -> None:
         top[x], bottom[x] = high, low
 
 
-@njit(cache=True)
+@kernel()
 def _project_both_signs(vertices_a, b_local, axes, start, kept, top, bottom) -> None:
     """:func:`_project` for axes ``start..start+kept`` and their negations (the next ``kept``).
 
@@ -207,7 +207,7 @@ def _project_both_signs(vertices_a, b_local, axes, start, kept, top, bottom) -> 
         top[x + kept], bottom[x + kept] = -low_a, -high_b
 
 
-@njit(cache=True)
+@kernel()
 def halfspace_support(plane_normal, plane_offset, plane_rot, plane_pos, vertices, rot, pos, tolerance, plane_first):
     """Contact of a polytope with a half-space ``plane_normal·x ≤ plane_offset`` (own frames).
 
@@ -251,7 +251,7 @@ def halfspace_support(plane_normal, plane_offset, plane_rot, plane_pos, vertices
     return bottom - top, normal, points
 
 
-@njit(cache=True)
+@kernel()
 def face_patch(normal, middle, feature_a, has_a, feature_b, has_b, tolerance):
     """The contact patch on the mid-plane ``normal·x = middle`` of two features, (k, 3).
 
@@ -271,7 +271,7 @@ def face_patch(normal, middle, feature_a, has_a, feature_b, has_b, tolerance):
     return points
 
 
-@njit(cache=True)
+@kernel()
 def _flatten(points, first, second):
     """Coordinates of 3D points (n, 3) along two tangents, (n, 2)."""
     flat = np.empty((points.shape[0], 2))
@@ -281,7 +281,7 @@ def _flatten(points, first, second):
     return flat
 
 
-@njit(cache=True)
+@kernel()
 def merge_in_plane(points, plane, tolerance):
     """Points (m, 3) whose projections onto the plane (unit normal) lie within ``tolerance``
     of a group's first point join that group; each group becomes its mean, in order of first

@@ -21,7 +21,7 @@ def _load(name: str) -> ModuleType:
     return module
 
 
-def kernel() -> ModuleType:
+def contact_kernel() -> ModuleType:
     """:mod:`jampin.geometry.contact_kernel`, imported on the first call."""
     return _load("contact_kernel")
 

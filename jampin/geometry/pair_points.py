@@ -18,7 +18,7 @@ from scipy.optimize import linear_sum_assignment
 from jampin.contacts.contact import Mode
 from jampin.contacts.placements import PlacementViews
 from jampin.exceptions import ContactError
-from jampin.geometry.kernels import kernel
+from jampin.geometry.kernels import contact_kernel
 from jampin.geometry.polytope import Polytope, polytope_contact
 
 
@@ -167,7 +167,7 @@ def merge_in_plane(points: np.ndarray, plane: np.ndarray, tolerance: float) -> n
     Each group is replaced by its mean, in order of first appearance. Shape (m', 3)
     (compiled: :func:`jampin.geometry.contact_kernel.merge_in_plane`).
     """
-    return kernel().merge_in_plane(np.ascontiguousarray(points, dtype=float), plane, tolerance)
+    return contact_kernel().merge_in_plane(np.ascontiguousarray(points, dtype=float), plane, tolerance)
 
 
 def order_points(

@@ -13,13 +13,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from jampin.compiled import kernel
 
 #: Two polygon edges whose cross rate is below this are parallel (no crossing point).
 PARALLEL_EDGES = 1e-15
 
 
-@njit(cache=True)
+@kernel()
 def dedupe(points, count, tolerance):
     """The first ``count`` points with those within ``tolerance`` of an earlier kept one removed, order kept."""
     kept = np.empty((max(count, 1), 2))
@@ -38,13 +39,13 @@ def dedupe(points, count, tolerance):
     return kept, size
 
 
-@njit(cache=True)
+@kernel()
 def _before(first, second) -> bool:
     """Lexicographic order of two 2D points (x, then y)."""
     return first[0] < second[0] or (first[0] == second[0] and first[1] < second[1])
 
 
-@njit(cache=True)
+@kernel()
 def _half_chain(ordered, count, step, tolerance):
     """One monotone chain of the hull over ``ordered`` (``step`` ±1), collinear points dropped."""
     chain = np.empty((count, 2))
@@ -64,7 +65,7 @@ def _half_chain(ordered, count, step, tolerance):
     return chain, size
 
 
-@njit(cache=True)
+@kernel()
 def extreme_pair(points, count):
     """The two points farthest apart (the last such pair in index order), in index order."""
     best, first, second = -1.0, 0, 0
@@ -78,7 +79,7 @@ def extreme_pair(points, count):
     return pair, 2
 
 
-@njit(cache=True)
+@kernel()
 def hull(points, tolerance):
     """Convex hull of 2D points (n, 2), counter-clockwise, collinear points dropped.
 
@@ -107,13 +108,13 @@ def hull(points, tolerance):
     return out, size
 
 
-@njit(cache=True)
+@kernel()
 def _offset(sx, sy, ex, ey, px, py) -> float:
     """Distance of point p to the left of the directed line s → e."""
     return ((ex - sx) * (py - sy) - (ey - sy) * (px - sx)) / math.hypot(sx - ex, sy - ey)
 
 
-@njit(cache=True)
+@kernel()
 def clip_polygon(subject, subject_size, clip, clip_size, tolerance):
     """Sutherland–Hodgman: ``subject`` clipped by the convex CCW polygon ``clip``."""
     output, size = subject[:subject_size].copy(), subject_size
@@ -141,7 +142,7 @@ def clip_polygon(subject, subject_size, clip, clip_size, tolerance):
     return output, size
 
 
-@njit(cache=True)
+@kernel()
 def clip_segment(segment, polygon, polygon_size, tolerance):
     """The part of ``segment`` (2, 2) inside the convex CCW ``polygon``, as its endpoints."""
     x0, y0, x1, y1 = segment[0, 0], segment[0, 1], segment[1, 0], segment[1, 1]
@@ -164,7 +165,7 @@ def clip_segment(segment, polygon, polygon_size, tolerance):
     return dedupe(ends, 2, tolerance)
 
 
-@njit(cache=True)
+@kernel()
 def segment_segment(first, second, tolerance):
     """Intersection of two segments (2, 2): their crossing point, or the overlap's endpoints."""
     ax, ay, bx, by = first[0, 0], first[0, 1], first[1, 0], first[1, 1]
@@ -186,7 +187,7 @@ def segment_segment(first, second, tolerance):
     return dedupe(ends, 2, tolerance)
 
 
-@njit(cache=True)
+@kernel()
 def intersect_features(feature_a, has_a, feature_b, has_b, tolerance):
     """Vertices of the intersection of two convex features in the contact plane, (k, 2).
 

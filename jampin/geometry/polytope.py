@@ -27,7 +27,7 @@ import coal
 import numpy as np
 from scipy.spatial import cKDTree
 
-from jampin.geometry.kernels import kernel
+from jampin.geometry.kernels import contact_kernel
 
 #: A triangle normal, a hull's rank or an axis shorter than this (relative to the largest, or to
 #: the bodies' radii) is degenerate.
@@ -236,7 +236,7 @@ def polytope_contact(
         raise ValueError("two half-spaces have no contact patch")
     if a.halfspace or b.halfspace:
         return halfspace_contact(a, rot_a, pos_a, b, rot_b, pos_b, feature_tolerance)
-    separation, normal, points = kernel().separating_contact(
+    separation, normal, points = contact_kernel().separating_contact(
         a.vertices, a.normals, a.edges, b.vertices, b.normals, b.edges, rot_a, pos_a, rot_b, pos_b,
         feature_tolerance, 0.0 if distance is None else distance, distance is not None,
         DEGENERATE * (a.radius + b.radius),
@@ -256,7 +256,7 @@ def halfspace_contact(
     """Contact of a polytope with a half-space: the half-space's normal, the other's support feature."""
     plane_first = a.halfspace
     plane, rot_p, pos_p, body, rot, pos = (a, rot_a, pos_a, b, rot_b, pos_b) if plane_first else (b, rot_b, pos_b, a, rot_a, pos_a)
-    separation, normal, points = kernel().halfspace_support(
+    separation, normal, points = contact_kernel().halfspace_support(
         plane.normals[0], float(plane.offsets[0]), rot_p, pos_p, body.vertices, rot, pos, feature_tolerance, plane_first
     )
     return PolytopeContact(separation, normal, points)
