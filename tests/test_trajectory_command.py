@@ -99,3 +99,33 @@ def test_no_trajectory_and_a_standstill_are_named(tmp_path, capsys):
     (tmp_path / "scene.toml").write_text(scene.replace("[plan]\n", '[plan]\ntrajectory = "none.csv"\n'))
     assert main(["trajectory", str(tmp_path / "scene.toml")]) == EXIT_USAGE
     assert "plan.trajectory" in capsys.readouterr().err
+
+
+def npz_claiming(tmp_path, shape):
+    """An .npz whose q.npy header claims ``shape`` (and holds no data)."""
+    import io
+    import zipfile
+
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": shape})
+    path = tmp_path / "claims.npz"
+    with zipfile.ZipFile(path, "w") as archive:
+        for name in ("t.npy", "names.npy", "q.npy"):
+            archive.writestr(name, header.getvalue())
+    return path
+
+
+@pytest.mark.parametrize("command", [["trajectory", "block_in_palm"], ["view", "block_in_palm", "--trajectory"]])
+def test_hostile_npz_files_exit_2_with_one_line(tmp_path, capsys, command):
+    """Before: EOFError and MemoryError tracebacks, exit 1."""
+    (tmp_path / "empty.npz").write_bytes(b"")
+    (tmp_path / "text.npz").write_text("t,q\n")
+    for path, message in [
+        (tmp_path / "empty.npz", "empty.npz: is empty"),
+        (tmp_path / "text.npz", "text.npz: is not a readable .npz archive"),
+        (npz_claiming(tmp_path, (10**6, 10**6)), "claims.npz, t: its header claims 1000000000000 elements"),
+    ]:
+        assert main([*command, str(path)]) == EXIT_USAGE
+        err = capsys.readouterr().err
+        assert err.startswith("jampin: error: ") and message in err and "Traceback" not in err
+        assert len(err.strip().splitlines()) == 1

@@ -9,15 +9,14 @@
 * **NPZ** (``numpy.savez``): arrays ``t`` (T,), ``q`` (T, n) and ``names``
   (n,), the coordinate names of the columns of ``q`` as in the CSV header.
 
-Every malformation raises :class:`TrajectoryFileError` naming the file, the
+Limits (file size, samples, numbers) are in :mod:`jampin.files.trajectory_csv` and
+:mod:`jampin.files.trajectory_npz`. Every malformation raises :class:`TrajectoryFileError` naming the file, the
 line (CSV) or array entry (NPZ) and the column.
 """
 
 from __future__ import annotations
 
-import csv
 import math
-import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -26,6 +25,10 @@ import pinocchio as pin
 
 from jampin.exceptions import InputError, TrajectoryFileError
 from jampin.files.output_files import atomic_file, write_text
+from jampin.files.trajectory_csv import (
+    check_count, csv_rows, decode, find_header, parse_body, parse_rows, read_bytes, simple,
+)
+from jampin.files.trajectory_npz import read_npz_arrays
 from jampin.tolerances import NORMALIZED_Q
 
 SUFFIXES = (".csv", ".npz")
@@ -60,40 +63,28 @@ def read_trajectory(path: str | Path, model: pin.Model) -> tuple[np.ndarray, np.
 
 
 def _read_csv(path: Path, model: pin.Model):
-    try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise TrajectoryFileError(path, f"cannot be read as UTF-8 text ({error})") from None
-    rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1)
-            if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
-    if not rows:
-        raise TrajectoryFileError(path, "is empty: expected a header 't,<coordinate names>' and samples")
-    header_line, header = rows[0]
-    header = [cell.strip() for cell in header]
-    order = _columns(path, model, header, lambda column: dict(line=header_line, column=column))
-    values = np.empty((len(rows) - 1, len(header)))
-    lines = []
-    for k, (n, row) in enumerate(rows[1:]):
-        if len(row) != len(header):
-            raise TrajectoryFileError(path, f"has {len(row)} fields, the header has {len(header)}", line=n)
-        for c, cell in enumerate(row):
-            try:
-                values[k, c] = float(cell)
-            except ValueError:
-                raise TrajectoryFileError(path, f"not a number: {cell.strip()!r}", line=n, column=header[c]) from None
-        lines.append(n)
-    return values[:, 0], values[:, order], lambda i, c=None: dict(line=lines[i], column=c)
+    data = read_bytes(path)
+    if simple(data):
+        found = find_header(path, data)
+        if found is None:
+            raise TrajectoryFileError(path, "is empty: expected a header 't,<coordinate names>' and samples")
+        header_line, header, body = found
+        order = _columns(path, model, header, lambda column: dict(line=header_line, column=column))
+        values, lines = parse_body(path, header, data, body, header_line + 1)
+    else:  # quoted fields or other line breaks: the csv module reads the whole file
+        rows = csv_rows(path, decode(path, data))
+        del data
+        if not rows:
+            raise TrajectoryFileError(path, "is empty: expected a header 't,<coordinate names>' and samples")
+        header_line, header = rows[0][0], [cell.strip() for cell in rows[0][1]]
+        order = _columns(path, model, header, lambda column: dict(line=header_line, column=column))
+        check_count(path, len(rows) - 1, len(header))
+        values, lines = parse_rows(path, header, rows[1:]), np.array([n for n, _ in rows[1:]], dtype=np.int64)
+    return values[:, 0], values[:, order], lambda i, c=None: dict(line=int(lines[i]), column=c)
 
 
 def _read_npz(path: Path, model: pin.Model):
-    try:
-        with np.load(path, allow_pickle=False) as archive:
-            arrays = {key: archive[key] for key in archive.files}
-    except (OSError, ValueError, zipfile.BadZipFile) as error:
-        raise TrajectoryFileError(path, f"is not a readable .npz archive ({error})") from None
-    missing = [key for key in ("t", "q", "names") if key not in arrays]
-    if missing:
-        raise TrajectoryFileError(path, f"has no array(s) {missing}; it has {sorted(arrays)}; expected t, q, names")
+    arrays = read_npz_arrays(path)
     t, q, names = arrays["t"], arrays["q"], arrays["names"]
     if names.ndim != 1 or names.dtype.kind not in "US":
         raise TrajectoryFileError(path, f"must be a 1-D array of strings, got {names.dtype} of shape {names.shape}", entry="names")
@@ -128,25 +119,58 @@ def _columns(path: Path, model: pin.Model, header: list[str], where) -> list[int
 
 
 def _check_samples(path: Path, model: pin.Model, t: np.ndarray, q: np.ndarray, place) -> None:
-    names = coordinate_names(model)
+    """The checks of every sample, vectorised; the first failing sample is named as a sample-by-sample check would."""
     if len(t) < 2:
         raise TrajectoryFileError(path, f"has {len(t)} sample(s); a trajectory needs at least 2")
-    for i in range(len(t)):
-        if not math.isfinite(t[i]):
-            raise TrajectoryFileError(path, f"time is {float(t[i])!r}", **place(i, "t"))
-        if i and t[i] <= t[i - 1]:
-            raise TrajectoryFileError(
-                path, f"times must increase strictly: {float(t[i])!r} s follows {float(t[i - 1])!r} s", **place(i, "t")
-            )
-        bad = np.flatnonzero(~np.isfinite(q[i]))
-        if bad.size:
-            raise TrajectoryFileError(path, f"value is {float(q[i, bad[0]])!r}", **place(i, names[bad[0]]))
-        if not pin.isNormalized(model, q[i], NORMALIZED_Q):
-            joint = _unnormalized_joint(model, q[i])
-            raise TrajectoryFileError(
-                path, f"joint {joint!r} is not normalized (a quaternion or (cos, sin) must have unit norm)",
-                **place(i, None),
-            )
+    suspect = ~np.isfinite(t) | ~np.isfinite(q).all(axis=1)
+    suspect[1:] |= ~(t[1:] > t[:-1])
+    unit = _unit_norm_deviation(model, q)
+    if unit is None:  # a joint kind whose normalization only Pinocchio knows: every sample
+        suspect[:] = True
+    else:  # a quarter of the tolerance: Pinocchio decides each suspect sample
+        suspect |= ~(unit <= NORMALIZED_Q / 4)
+    for i in np.flatnonzero(suspect):
+        _check_sample(path, model, t, q, int(i), place)
+
+
+def _check_sample(path: Path, model: pin.Model, t: np.ndarray, q: np.ndarray, i: int, place) -> None:
+    """Sample ``i``'s checks, in the order their errors are reported."""
+    names = coordinate_names(model)
+    if not math.isfinite(t[i]):
+        raise TrajectoryFileError(path, f"time is {float(t[i])!r}", **place(i, "t"))
+    if i and t[i] <= t[i - 1]:
+        raise TrajectoryFileError(
+            path, f"times must increase strictly: {float(t[i])!r} s follows {float(t[i - 1])!r} s", **place(i, "t")
+        )
+    bad = np.flatnonzero(~np.isfinite(q[i]))
+    if bad.size:
+        raise TrajectoryFileError(path, f"value is {float(q[i, bad[0]])!r}", **place(i, names[bad[0]]))
+    if not pin.isNormalized(model, q[i], NORMALIZED_Q):
+        joint = _unnormalized_joint(model, q[i])
+        raise TrajectoryFileError(
+            path, f"joint {joint!r} is not normalized (a quaternion or (cos, sin) must have unit norm)",
+            **place(i, None),
+        )
+
+
+def _unit_norm_deviation(model: pin.Model, q: np.ndarray) -> np.ndarray | None:
+    """Per sample, the largest ``|norm - 1|`` of a unit quaternion or (cos, sin) pair, shape (T,).
+
+    None if a joint has more configuration than velocity coordinates and is none of the kinds of
+    ``_UNIT_PARTS`` (a composite joint, say): then only Pinocchio can tell.
+    """
+    deviation = np.zeros(len(q))
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq == joint.nv:
+            continue
+        kind = joint.shortname().removeprefix("JointModel")
+        part = next((p for prefix, p in _UNIT_PARTS.items() if kind.startswith(prefix)), None)
+        if part is None:
+            return None
+        block = q[:, joint.idx_q : joint.idx_q + joint.nq][:, part]
+        np.fmax(deviation, np.abs(np.sqrt(np.einsum("ij,ij->i", block, block)) - 1.0), out=deviation)
+    return deviation
 
 
 _UNIT_PARTS = {"FreeFlyer": slice(3, 7), "Planar": slice(2, 4), "Spherical": slice(0, 4), "RUB": slice(0, 2)}
