@@ -8,8 +8,7 @@ say so, they never skip.
 from __future__ import annotations
 
 import io
-import os
-import shutil
+import re
 import signal
 import subprocess
 import sys
@@ -17,6 +16,7 @@ import time
 
 import numpy as np
 import pytest
+from chromium_page import VIEWPORT, launch_chromium, wait_for
 from PIL import Image
 
 import jampin
@@ -26,20 +26,6 @@ from jampin.browser.serve import view
 from jampin.files.scene_file import SceneFileError, load, resolve
 from jampin.verdict import Verdict
 
-CHROMIUM_FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    # WebGL without a GPU: ANGLE on SwiftShader (without these the canvas stays blank).
-    "--use-gl=angle",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-]
-VIEWPORT = {"width": 1000, "height": 700}
 PANEL_LEFT = 590  # the control panel covers x > PANEL_LEFT at this width
 
 
@@ -103,19 +89,7 @@ def test_bad_parameter_names_the_file_and_choices():
 @pytest.fixture(scope="module")
 def chromium():
     """Debian's Chromium through playwright; fails (never skips) when it cannot be had."""
-    executable = shutil.which("chromium") or "/usr/bin/chromium"
-    if not os.path.isfile(executable):
-        pytest.fail(
-            "the browser view tests need Chromium at /usr/bin/chromium: "
-            "apt-get install -y chromium chromium-driver (.ci/run does this)",
-            pytrace=False,
-        )
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=executable, args=CHROMIUM_FLAGS)
-        yield browser
-        browser.close()
+    yield from launch_chromium()
 
 
 def screenshot(page) -> np.ndarray:
@@ -136,18 +110,6 @@ def hue_pixels(region: np.ndarray, rgb: tuple[int, int, int]) -> int:
     if rgb == VERDICT_RGB[Verdict.NOT_STABLE]:
         return int(np.sum((r > g + 25) & (b > g + 25)))
     raise ValueError(rgb)
-
-
-def wait_for(condition, timeout: float, what: str):
-    """Poll ``condition()`` until it returns something other than None or False; fail naming
-    ``what`` after ``timeout`` s."""
-    end = time.monotonic() + timeout
-    while time.monotonic() < end:
-        value = condition()
-        if value is not None and value is not False:
-            return value
-        time.sleep(0.2)
-    pytest.fail(f"timed out after {timeout:g} s waiting for {what}")
 
 
 def test_page_shows_the_robot_and_the_slider_recolours_the_contacts(chromium):
@@ -208,6 +170,7 @@ def test_command_prints_the_url_and_serves_until_interrupted(chromium, tmp_path)
         assert "http://127.0.0.1:" in line, (line, process.stderr.read() if process.poll() else "")
         assert line.startswith("jampin view: block_in_palm at http://127.0.0.1:")
         url = line[line.index("http://") :].split()[0]
+        assert re.fullmatch(r"http://127\.0\.0\.1:\d+/[\w-]{24}/", url), url  # the session's token
         page = chromium.new_page(viewport=VIEWPORT)
         page.goto(url)
         wait_for(lambda: "impossible" in page.inner_text("body"), 30, "the panel's verdict")
@@ -236,7 +199,6 @@ def test_view_is_exported():
 
 def test_view_doc_example_runs(capsys):
     """The Python example of docs/view.md runs as written and prints what it says."""
-    import re
     from pathlib import Path
 
     doc = Path(__file__).resolve().parents[1] / "docs" / "view.md"

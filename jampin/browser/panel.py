@@ -1,10 +1,14 @@
 """The browser view's control panel: the slider, the status lines and the colour key.
 
 Colours are RGB in 0–255: one per verdict for the contacts, black normals, blue
-sliding directions.
+sliding directions. viser puts HTML (and markdown, which may hold HTML) into the
+page as it is, so every string from a scene file (contact, joint, parameter,
+body and file names, notes) is escaped with :func:`html.escape` here.
 """
 
 from __future__ import annotations
+
+from html import escape
 
 from jampin.browser.frames import ViewFrames
 from jampin.browser.scene import ViewGeometry
@@ -47,10 +51,18 @@ def status_html(frames: ViewFrames, i: int) -> str:
     rgb = "rgb({}, {}, {})".format(*VERDICT_RGB[verdict])
     where = "plan" if frames.parameter == "plan" else f"{frames.parameter} = {frames.values[i]:.6g}"
     faults = [n for n, bad in zip(frames.contact_names, frames.at_fault[i]) if bad]
-    fault_line = f"<br>contacts at fault (larger balls): {', '.join(faults)}" if faults else ""
+    fault_line = f"<br>contacts at fault (larger balls): {escape(', '.join(faults))}" if faults else ""
     return (
-        f'<div style="font-size: 0.9em; line-height: 1.35; padding: 0 0.75em">{where}: '
-        f'<b style="color: {rgb}">{verdict.value}</b><br>{_escape(frames.notes[i])}{fault_line}</div>'
+        f'<div style="font-size: 0.9em; line-height: 1.35; padding: 0 0.75em">{escape(where)}: '
+        f'<b style="color: {rgb}">{verdict.value}</b><br>{escape(frames.notes[i])}{fault_line}</div>'
+    )
+
+
+def text_html(text: str) -> str:
+    """``text`` (an ``explain()``, with the scene's names) as preformatted, escaped HTML."""
+    return (
+        '<pre style="font-size: 0.75em; line-height: 1.3; margin: 0 0.75em; overflow-x: auto">'
+        f"{escape(text)}</pre>"
     )
 
 
@@ -66,13 +78,10 @@ def legend_html(geometry: ViewGeometry) -> str:
         + '<span style="color: rgb(10, 88, 202)">blue arrow</span>: sliding of B relative to A',
     ]
     if geometry.visual_note and geometry.collision.ngeoms:
-        lines.append(f"collision geometry shown: {_escape(geometry.visual_note)}")
+        lines.append(f"collision geometry shown: {escape(geometry.visual_note)}")
     elif geometry.visual_note:
-        lines.append(f"links drawn as lines: {_escape(geometry.visual_note)}, no collision geometry")
+        lines.append(f"links drawn as lines: {escape(geometry.visual_note)}, no collision geometry")
     if geometry.skipped:
-        lines.append(f"not drawn: {_escape(', '.join(geometry.skipped))}")
+        lines.append(f"not drawn: {escape(', '.join(geometry.skipped))}")
     return f'<div style="font-size: 0.8em; line-height: 1.35; padding: 0 0.75em">{"<br>".join(lines)}</div>'
 
-
-def _escape(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")

@@ -21,7 +21,7 @@ def view(
     values: Sequence[float] | np.ndarray | None = None,
     fixed: Mapping[str, float] | None = None,
     trajectory: str | Path | None = None,
-    port: int = 8080,
+    port: int = 0,
     fps: float = 10.0,
     lighting: str = "plain",
 ) -> Viewer:
@@ -31,7 +31,8 @@ def view(
     one, the view shows the ``[plan]`` alone), or along the samples of a
     ``trajectory`` file (CSV or .npz of t and q, analysed by
     :func:`jampin.check_trajectory` with the ``[plan]``'s ``tau`` and ``jammed``).
-    Open :attr:`Viewer.url`;
+    Open :attr:`Viewer.url` (it holds the session's token; other web pages and
+    addresses are refused, see :mod:`jampin.browser.guard`);
     :meth:`Viewer.wait` serves until Ctrl-C, :meth:`Viewer.close` stops.
 
     Args:
@@ -40,7 +41,7 @@ def view(
         values: the parameter's values (default: the file's ``[sweep]`` values).
         fixed: the other parameters' values (default: the file's).
         trajectory: a trajectory file, instead of ``parameter``.
-        port: TCP port on 127.0.0.1 (0: any free port; a busy port: the next free one).
+        port: TCP port on 127.0.0.1 (0, the default: any free port; a busy port: the next free one).
         fps: positions per second when playing.
         lighting: ``"plain"`` or ``"environment"`` (see :class:`Viewer`).
 

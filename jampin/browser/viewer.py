@@ -3,7 +3,8 @@
 Built on viser through Pinocchio's own
 ``pinocchio.visualize.ViserVisualizer``, which draws the model's visual and
 collision geometry (meshes included) and moves it with ``display(q)``; jampin
-adds the contacts and the controls. The page is served on 127.0.0.1 only.
+adds the contacts and the controls. The page is served on 127.0.0.1 only, to
+same-origin requests with the session's token (:mod:`jampin.browser.guard`).
 
 At each slider position the view shows the configuration, each contact as a
 ball coloured by the verdict there (larger where a failed stability condition
@@ -27,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.browser.frames import ViewFrames
+from jampin.browser.guard import Guard, start_guarded
 from jampin.browser.panel import (
     NORMAL_RGB,
     SLIDE_RGB,
@@ -34,6 +36,7 @@ from jampin.browser.panel import (
     legend_html,
     slider_for,
     status_html,
+    text_html,
 )
 from jampin.browser.scene import (
     ViewGeometry,
@@ -73,7 +76,7 @@ class Viewer:
         geometry: the bodies to draw.
         title: shown at the top of the control panel.
         plane: normal of the plane of a planar analysis (the camera looks across it), or None.
-        port: TCP port on 127.0.0.1 (0: any free port).
+        port: TCP port on 127.0.0.1 (0, the default: any free port; a busy port: the next free one).
         fps: positions per second when playing.
         lighting: ``"plain"`` (lamps: a sky-to-ground fill and the default lights) or
             ``"environment"`` (image-based lighting, glossier; a browser without a GPU
@@ -81,6 +84,7 @@ class Viewer:
 
     Attributes:
         server: the ``viser.ViserServer`` (its scene and GUI handles hold the state).
+        guard: the session's token and origin checks (:class:`~jampin.browser.guard.Guard`).
         index: the slider position shown, in ``range(len(frames))``.
     """
 
@@ -91,7 +95,7 @@ class Viewer:
         geometry: ViewGeometry,
         title: str,
         plane: np.ndarray | None = None,
-        port: int = 8080,
+        port: int = 0,
         fps: float = 10.0,
         lighting: str = "plain",
     ) -> None:
@@ -103,8 +107,11 @@ class Viewer:
         self._lock = threading.RLock()
         self._playing = threading.Event()
         self._closed = threading.Event()
+        self.guard = Guard()
         with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the caller prints the URL
-            self.server = viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
+            self.server = start_guarded(
+                self.guard, lambda: viser.ViserServer(host=HOST, port=port, label=title, verbose=False)
+            )
         try:
             self._build(visualizer_class, title, plane, lighting)
         except BaseException:
@@ -170,16 +177,16 @@ class Viewer:
         k = len(frames.contact_names)
         self.balls, self.cones, self.labels = [], [], []
         for c, name in enumerate(frames.contact_names):
-            self.balls.append(scene.add_icosphere(f"/contacts/{name}/point", radius=0.15 * length))
+            self.balls.append(scene.add_icosphere(f"/contacts/{c}/point", radius=0.15 * length))
             vertices, faces = cone_mesh(float(frames.mu[c]), length)
             self.cones.append(
                 scene.add_mesh_simple(
-                    f"/contacts/{name}/cone", vertices, faces, opacity=0.35, side="double",
+                    f"/contacts/{c}/cone", vertices, faces, opacity=0.35, side="double",
                     cast_shadow=False, receive_shadow=False,
                 )
             )
             self.labels.append(
-                scene.add_label(f"/contacts/{name}/label", name, font_screen_scale=0.8)
+                scene.add_label(f"/contacts/{c}/label", name, font_screen_scale=0.8)
             )
         self.normals = scene.add_arrows(
             "/contacts/normals", np.zeros((k, 2, 3)), NORMAL_RGB,
@@ -225,7 +232,7 @@ class Viewer:
             labels.on_update(lambda e: self._set_visible(self.labels, e.target.value))
         gui.add_html(legend_html(self.geometry))
         with gui.add_folder("analysis at this position", expand_by_default=False):
-            self.explanation = gui.add_markdown("")
+            self.explanation = gui.add_html("")
 
     def _look_at(self, client, which: str) -> None:
         """Move ``client``'s camera (all clients' if None) to the view named ``which``."""
@@ -320,7 +327,7 @@ class Viewer:
             if self.skeleton.visible:
                 self._update_skeleton(frames.q[i])
             self.status.content = status_html(frames, i)
-            self.explanation.content = f"```\n{frames.result(i).explain()}\n```"
+            self.explanation.content = text_html(frames.result(i).explain())
 
     def _update_skeleton(self, q: np.ndarray) -> None:
         data = self.model.createData()
@@ -332,8 +339,8 @@ class Viewer:
 
     @property
     def url(self) -> str:
-        """The page's address, ``http://127.0.0.1:PORT``."""
-        return f"http://{HOST}:{self.server.get_port()}"
+        """The page's address, ``http://127.0.0.1:PORT/TOKEN/`` (without the token: refused)."""
+        return self.guard.url(HOST, self.server.get_port())
 
     def wait(self) -> None:
         """Serve until interrupted (Ctrl-C) or :meth:`close`."""

@@ -12,7 +12,8 @@ from jampin.files.scene_file import load, resolve
 
 VIEW_HELP = "look at the scene in the browser, with a slider along its plan"
 VIEW_DESCRIPTION = (
-    "serve the scene on 127.0.0.1 and print the address: the robot and workpieces, the "
+    "serve the scene on 127.0.0.1 and print the address (with a token; only that page may "
+    "connect): the robot and workpieces, the "
     "contacts with their normals, friction cones and sliding directions, each contact "
     "coloured by the verdict, and a slider (and play button) along the scene's [sweep], "
     "--param or --trajectory; Ctrl-C stops. Needs the 'view' extra: pip install 'jampin[view]'"
@@ -32,8 +33,8 @@ def view_arguments(sub: argparse.ArgumentParser) -> None:
         ".npz with t, q, names; as for jampin trajectory)",
     )
     sub.add_argument(
-        "--port", type=int, default=8080,
-        help="TCP port on 127.0.0.1 (default 8080; the next free one if busy; 0: any free port)",
+        "--port", type=int, default=0,
+        help="TCP port on 127.0.0.1 (default 0: any free port; a busy port: the next free one)",
     )
     sub.add_argument("--fps", type=float, default=10.0, help="positions per second when playing")
     sub.add_argument(
