@@ -211,6 +211,27 @@ class SceneFileError(InputError):
         super().__init__(f"{self.file}: {key}" if key else self.file, text)
 
 
+class SceneTextError(SceneFileError):
+    """A scene file's text whose SHA-256 is not the one it was read with: refused, never analysed.
+
+    The text of a scene file travels to the workers of a sweep with the SHA-256 of the
+    bytes read (:class:`jampin.files.scene_source.SceneSource`); a text altered on its way
+    (or by hand) is refused.
+
+    Attributes:
+        file: path of the scene file the text was read from.
+        expected: the SHA-256 of the bytes read, as hex.
+        actual: the SHA-256 of the text received, as hex.
+    """
+
+    def __init__(self, file: Path | str, expected: str, actual: str) -> None:
+        self.expected, self.actual = expected, actual
+        super().__init__(
+            file, "", f"the scene text received has SHA-256 {actual}, not the {expected} of the "
+            "file as read: it was altered on its way, refused",
+        )
+
+
 class TrajectoryFileError(InputError):
     """A trajectory file that cannot be read, or whose content is wrong.
 

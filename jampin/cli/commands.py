@@ -20,7 +20,7 @@ from jampin.cli.sweep import TABLE_SAMPLES, parse_param
 from jampin.cli.sweep_report import sweep_report
 from jampin.cli.text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from jampin.exceptions import JampinError
-from jampin.files.scene_file import BuiltScene, SceneFile, bundled_files, load, resolve
+from jampin.files.scene_file import BuiltScene, SceneFile, SceneSource, bundled_files, load, resolve
 
 
 def parse_assignments(items: Sequence[str] | None, option: str) -> dict[str, float]:
@@ -72,7 +72,7 @@ def command_analyze(args: argparse.Namespace) -> int:
         )
     if args.out:
         details = {"parameters": values, "exit_code": code}
-        with output_run(args, file.name, "", {file.name: file.path}, details) as run:
+        with output_run(args, file.name, "", {file.name: file.source}, details) as run:
             written = run.add(write_scene_picture(file, built, values, Path(args.out)))
             if written is not None:
                 print(f"wrote {written}", file=sys.stderr)
@@ -104,7 +104,7 @@ def command_sweep(args: argparse.Namespace) -> int:
             "to": float(s_values[-1]),
         },
     }
-    with output_run(args, file.name, "_sweep", {file.name: file.path}, details) as run:
+    with output_run(args, file.name, "_sweep", {file.name: file.source}, details) as run:
         folder = Path(args.out) if args.out else None
         done, search = sweep_outputs(  # the table first: it survives whatever the refinement does
             file, parameter, s_values, fixed, progress, folder if run else None,
@@ -134,7 +134,7 @@ def output_run(
     args: argparse.Namespace,
     name: str,
     suffix: str,
-    scene_files: Mapping[str, Path],
+    scene_files: Mapping[str, SceneSource],
     details: Mapping[str, object],
 ) -> AbstractContextManager[OutputRun | None]:
     """The run's manifest in ``--out`` (:class:`OutputRun`), or None without ``--out``."""
@@ -224,8 +224,8 @@ def command_scenes(args: argparse.Namespace) -> int:
 
 def command_demo(args: argparse.Namespace) -> int:
     """``jampin demo``: every bundled scene along its default sweep (the main job)."""
-    files = bundled_files()
-    with output_run(args, "demo", "", files, {}) as run:
+    files = {name: load(path) for name, path in bundled_files().items()}  # each read once
+    with output_run(args, "demo", "", {name: file.source for name, file in files.items()}, {}) as run:
         written = demo_scenes(args, files, run)
         if run is not None:
             written += [run.add(path) for path in demo_pictures(Path(args.out))]
@@ -241,12 +241,11 @@ def command_demo(args: argparse.Namespace) -> int:
 
 
 def demo_scenes(
-    args: argparse.Namespace, files: Mapping[str, Path], run: OutputRun | None
+    args: argparse.Namespace, files: Mapping[str, SceneFile], run: OutputRun | None
 ) -> list[Path]:
     """The demo's report on every bundled scene; returns the files written into ``--out``."""
     written: list[Path] = []
-    for k, path in enumerate(files.values()):
-        file = load(path)
+    for k, file in enumerate(files.values()):
         fixed = file.values()
         lines = [] if k == 0 else [""]
         if file.sweep is None:

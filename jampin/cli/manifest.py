@@ -1,7 +1,8 @@
 """The manifest of one run of a ``jampin`` command that writes into ``--out``.
 
 ``<name>.manifest.json`` records the jampin version, the command, the scene
-file and its SHA-256, the parameters, when the run started and finished, its
+file and the SHA-256 of the text the run analysed (read once, see
+:class:`jampin.files.scene_source.SceneSource`: never the file hashed again), the parameters, when the run started and finished, its
 status and every file it wrote with size and SHA-256. It is written when the
 run starts (status ``running``, no files) and again when it ends (``complete``,
 ``interrupted`` on Ctrl-C, ``failed`` on an error), so a file in the folder is
@@ -19,6 +20,7 @@ from types import TracebackType
 
 from jampin import __version__
 from jampin.files.output_files import output_path, sha256, write_json
+from jampin.files.scene_source import SceneSource
 
 
 def _now() -> str:
@@ -33,7 +35,7 @@ class OutputRun:
         name: the scene's (or the run's) name, made a safe file stem.
         suffix: after the stem, e.g. ``"_sweep"`` (``<name>_sweep.manifest.json``).
         command: the command line's words after ``jampin``.
-        scene_files: the scene files the run reads, by scene name.
+        scene_files: the scene files' texts the run analyses, by scene name.
         details: what else identifies the run (parameters, the swept values).
     """
 
@@ -43,7 +45,7 @@ class OutputRun:
         name: str,
         suffix: str,
         command: list[str],
-        scene_files: Mapping[str, Path],
+        scene_files: Mapping[str, SceneSource],
         details: Mapping[str, object],
     ) -> None:
         self.folder = Path(folder)
@@ -54,8 +56,8 @@ class OutputRun:
             "python": sys.version.split()[0],
             "command": command,
             "scene_files": {
-                scene: {"path": str(Path(path).resolve()), "sha256": sha256(path)}
-                for scene, path in scene_files.items()
+                scene: {"path": str(source.path.resolve()), "sha256": source.sha256}
+                for scene, source in scene_files.items()
             },
             **details,
             "started": _now(),

@@ -8,7 +8,7 @@ import time
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 
@@ -17,6 +17,7 @@ import numpy as np
 from jampin.analysis.result import JamResult
 from jampin.analysis.stability import StabilityFailure
 from jampin.cli.exit_codes import UsageError
+from jampin.exceptions import InputError
 from jampin.files.scene_file import CONFIGURATION, SceneFile
 from jampin.files.scene_file_sweep import SceneFileSweep
 from jampin.files.scene_values import check_count
@@ -80,8 +81,15 @@ def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
 def sweep_function(
     file: SceneFile, parameter: str, fixed: Mapping[str, float]
 ) -> SceneFileSweep:
-    """``file.sweep_function`` (picklable), its errors saying at which value of ``parameter`` they arose."""
-    return SceneFileSweep(file.path.resolve(), parameter, dict(fixed))
+    """``file.sweep_function`` (picklable), its errors saying at which value of ``parameter`` they arose.
+
+    The recipe carries the text ``file`` was parsed from (its path made absolute, for
+    workers elsewhere), never a path to read again: what the workers analyse is what
+    the command read and what its manifest hashes.
+    """
+    if file.source is None:
+        raise InputError("file", "a SceneFile without its text (made by load or loads) cannot be swept")
+    return SceneFileSweep(replace(file.source, path=file.source.path.resolve()), parameter, dict(fixed))
 
 
 TABLE_SAMPLES = 60

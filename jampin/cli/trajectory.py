@@ -22,9 +22,9 @@ from jampin.cli.exit_codes import EXIT_CODES, UsageError, exit_code
 from jampin.cli.text import WIDTH, clip, emit, header, wrap
 from jampin.cli.trajectory_output import plot_trajectory, report_dict, write_report_csv
 from jampin.exceptions import InputError, JampinError
-from jampin.files.output_files import output_path, sha256
+from jampin.files.output_files import output_path
 from jampin.files.scene_file import load, resolve
-from jampin.files.trajectory_files import read_trajectory
+from jampin.files.trajectory_files import load_trajectory
 from jampin.trajectory.check import check_trajectory
 from jampin.trajectory.report import TrajectoryReport
 
@@ -49,7 +49,8 @@ def command_trajectory(args: argparse.Namespace) -> int:
     path = Path(args.trajectory) if args.trajectory else named
     if path is None:
         raise UsageError(f"give a TRAJECTORY file: the [plan] of {file.path} names none (trajectory = \"...\")")
-    times, q = read_trajectory(path, built.analyzer.model)
+    samples = load_trajectory(path, built.analyzer.model)  # read once: the manifest hashes these bytes
+    times, q = samples.times, samples.q
     try:
         report = check_trajectory(built.analyzer, q, times=times, tau=tau, jammed=jammed)
     except JampinError as error:  # say where: the trajectory file and the time
@@ -66,10 +67,10 @@ def command_trajectory(args: argparse.Namespace) -> int:
         folder = Path(args.out)
         details = {
             "parameters": values,
-            "trajectory": {"path": str(path.resolve()), "sha256": sha256(path)},
+            "trajectory": {"path": str(path.resolve()), "sha256": samples.sha256},
             "exit_code": code,
         }
-        with output_run(args, file.name, "_trajectory", {file.name: file.path}, details) as run:
+        with output_run(args, file.name, "_trajectory", {file.name: file.source}, details) as run:
             table = write_report_csv(report, output_path(folder, file.name, "_trajectory.csv"))
             print(f"wrote {run.add(table)}", file=sys.stderr)
             picture = output_path(folder, file.name, "_trajectory.png")

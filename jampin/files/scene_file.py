@@ -27,11 +27,12 @@ import numpy as np
 from jampin.analysis.analyzer import JamAnalyzer
 from jampin.analysis.jammed import JamPolicy
 from jampin.analysis.result import JamResult
-from jampin.exceptions import JampinError, SceneFileError
+from jampin.exceptions import JampinError, SceneFileError, SceneTextError
 from jampin.files.scene_build import BuiltScene, build_scene
 from jampin.files.scene_expression import RESERVED
 from jampin.files.scene_reader import Reader
 from jampin.files.scene_robot import scene_path
+from jampin.files.scene_source import SceneSource
 from jampin.files.scene_values import (
     CONFIGURATION,
     MAX_SAMPLES,
@@ -54,10 +55,13 @@ __all__ = [
     "BuiltScene",
     "SceneFile",
     "SceneFileError",
+    "SceneSource",
+    "SceneTextError",
     "SweepSpec",
     "bundled_files",
     "bundled_names",
     "load",
+    "loads",
     "resolve",
 ]
 
@@ -85,14 +89,19 @@ class SceneFile:
     Args:
         path: where the file is (relative paths inside it are relative to its folder).
         document: the parsed TOML.
+        source: the text ``document`` was parsed from (what a sweep sends to its workers
+            and a manifest hashes); None for a document made otherwise.
 
     Raises:
         SceneFileError: a section, key or value is wrong.
     """
 
-    def __init__(self, path: Path, document: Mapping[str, Any]) -> None:
+    def __init__(
+        self, path: Path, document: Mapping[str, Any], source: SceneSource | None = None
+    ) -> None:
         self.path = Path(path)
         self.document = document
+        self.source = source
         top = self._reader(document, {})
         top.check_keys(SECTIONS, required=("robot", "roles", "plan"))
         scene = top.child("scene", {})
@@ -324,7 +333,7 @@ def _jammed(reader: Reader) -> list[str] | str | None:
 
 
 def load(path: str | Path) -> SceneFile:
-    """Read and check a scene file.
+    """Read (once) and check a scene file.
 
     Raises:
         SceneFileError: the file is missing, is not valid TOML, or its content is wrong.
@@ -333,9 +342,20 @@ def load(path: str | Path) -> SceneFile:
     if not path.is_file():
         hint = f"; bundled scenes: {', '.join(bundled_names())}" if not path.suffix else ""
         raise SceneFileError(path, "", f"no such scene file{hint}")
+    return loads(SceneSource.read(path))
+
+
+def loads(source: SceneSource) -> SceneFile:
+    """Check a scene file's text (its SHA-256 first) and parse it; the file is not read.
+
+    Raises:
+        SceneTextError: the text is not the one its SHA-256 was taken of.
+        SceneFileError: the text is not valid TOML, or its content is wrong.
+    """
+    source.check()
+    path = source.path
     try:
-        with path.open("rb") as handle:
-            document = tomllib.load(handle)
+        document = tomllib.loads(source.text)
     except tomllib.TOMLDecodeError as error:
         raise SceneFileError(path, "", f"is not valid TOML: {error}") from None
     except ValueError as error:  # an integer of more than 4300 digits
@@ -344,7 +364,7 @@ def load(path: str | Path) -> SceneFile:
         raise SceneFileError(
             path, "", "is not valid TOML: arrays or inline tables nested too deeply"
         ) from None
-    return SceneFile(path, document)
+    return SceneFile(path, document, source)
 
 
 def bundled_files() -> dict[str, Path]:

@@ -1,14 +1,15 @@
 """A scene file's sweep rebuilt in each worker process: :class:`SceneFileSweep`.
 
-The recipe holds the file's path, the swept parameter and the other parameters'
-values; each process builds the file's sweep function and batch once
-(:func:`jampin.plan.recipes.built`), and a chunk of values comes back as a
+The recipe holds the file's text as read once (:class:`SceneSource`: path, text,
+SHA-256), the swept parameter and the other parameters' values; each process
+checks the text's SHA-256 and builds the sweep function and batch from the text
+once (:func:`jampin.plan.recipes.built`), never reading the file, so a file edited
+during a sweep cannot mix two scenes. A chunk of values comes back as a
 :class:`SweepChunk` of plain arrays.
 """
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 from jampin.analysis.batch import BatchResult
 from jampin.analysis.result import JamResult
 from jampin.analysis.stability import StabilityFailure
+from jampin.files.scene_source import SceneSource
 from jampin.plan.recipes import built
 from jampin.plan.sweep_parts import SweepPart, part_of_batch, part_of_results
 
@@ -55,33 +57,50 @@ class SceneFileSweep:
     its errors say at which value of ``parameter`` they arose.
 
     Attributes:
-        path: the scene file.
+        source: the scene file's text as read (a path given here is read now, once).
         parameter: the swept parameter (or ``"configuration"``).
         fixed: values of the other parameters.
     """
 
-    path: Path
+    source: SceneSource
     parameter: str
     fixed: Mapping[str, float]
 
-    def function(self) -> Callable[[float], JamResult]:
-        """The file's sweep function, built on first use in this process."""
-        from jampin.files.scene_file import load
+    def __post_init__(self) -> None:
+        if not isinstance(self.source, SceneSource):
+            object.__setattr__(self, "source", SceneSource.read(Path(self.source)))
 
-        stat = os.stat(self.path)  # a rewritten file is built again
-        key = (str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter, sorted(self.fixed.items()))
-        return built(key, lambda: load(self.path).sweep_function(self.parameter, self.fixed))
+    @property
+    def path(self) -> Path:
+        """The scene file the text was read from."""
+        return self.source.path
+
+    def _key(self, kind: str) -> tuple:
+        # The text itself, not the path, names the scene: an altered text is a new key,
+        # checked against its SHA-256 when built (loads).
+        source = self.source
+        return (kind, source.text, source.sha256, str(source.path), self.parameter,
+                sorted(self.fixed.items()))
+
+    def function(self) -> Callable[[float], JamResult]:
+        """The text's sweep function, built on first use in this process.
+
+        Raises:
+            SceneTextError: the text's SHA-256 is not the one it was read with.
+        """
+        from jampin.files.scene_file import loads
+
+        return built(self._key("function"),
+                     lambda: loads(self.source).sweep_function(self.parameter, self.fixed))
 
     def batch(self) -> SceneFileBatch:
-        """The file's batched sweep, built on first use in this process."""
+        """The text's batched sweep, built on first use in this process."""
         from jampin.files.scene_batch import SceneFileBatch
-        from jampin.files.scene_file import load
+        from jampin.files.scene_file import loads
 
-        self.function()  # the per-value function's checks of the parameter come first
-        stat = os.stat(self.path)
-        key = ("batch", str(self.path), stat.st_mtime_ns, stat.st_size, self.parameter,
-               sorted(self.fixed.items()))
-        return built(key, lambda: SceneFileBatch(load(self.path), self.parameter, self.fixed))
+        self.function()  # the text's check and the parameter's come first
+        return built(self._key("batch"),
+                     lambda: SceneFileBatch(loads(self.source), self.parameter, self.fixed))
 
     def chunk(self, s: np.ndarray, keep: bool = False) -> SweepChunk:
         """The values ``s`` analysed in one batch (value by value where they cannot be stacked).
@@ -101,10 +120,12 @@ class SceneFileSweep:
         return SweepChunk(part_of_batch(batch), brief_failures(batch), results)
 
     def __call__(self, s: float) -> JamResult:
-        from jampin.files.scene_file import SceneFileError
+        from jampin.files.scene_file import SceneFileError, SceneTextError
 
         try:
             return self.function()(s)
+        except SceneTextError:  # about the text, not about s
+            raise
         except SceneFileError as error:
             message = f"at {self.parameter} = {s:.9g}: {error.message}"
             raise SceneFileError(error.file, error.key, message) from None

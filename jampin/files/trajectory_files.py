@@ -16,9 +16,12 @@ line (CSV) or array entry (NPZ) and the column.
 from __future__ import annotations
 
 import csv
+import hashlib
+import io
 import math
 import zipfile
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -40,8 +43,35 @@ def coordinate_names(model: pin.Model) -> list[str]:
     return names
 
 
+@dataclass(frozen=True)
+class TrajectoryFile:
+    """A trajectory file as read once: its samples and the SHA-256 of the bytes they came from.
+
+    Attributes:
+        path: the file.
+        times: sample times [s], shape (T,).
+        q: configurations, shape (T, nq).
+        sha256: the SHA-256 of the bytes read, as hex (what a manifest records).
+    """
+
+    path: Path
+    times: np.ndarray
+    q: np.ndarray
+    sha256: str
+
+
 def read_trajectory(path: str | Path, model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
     """Times [s], shape (T,), and configurations, shape (T, nq), from a CSV or NPZ file.
+
+    Raises:
+        TrajectoryFileError: the file is missing, unreadable or malformed.
+    """
+    read = load_trajectory(path, model)
+    return read.times, read.q
+
+
+def load_trajectory(path: str | Path, model: pin.Model) -> TrajectoryFile:
+    """:func:`read_trajectory`, with the SHA-256 of the very bytes parsed (the file is read once).
 
     Raises:
         TrajectoryFileError: the file is missing, unreadable or malformed.
@@ -51,18 +81,22 @@ def read_trajectory(path: str | Path, model: pin.Model) -> tuple[np.ndarray, np.
         raise TrajectoryFileError(path, f"unknown trajectory file type {path.suffix!r}; valid: {', '.join(SUFFIXES)}")
     if not path.is_file():
         raise TrajectoryFileError(path, "no such file")
-    if path.suffix.lower() == ".csv":
-        times, q, place = _read_csv(path, model)
-    else:
-        times, q, place = _read_npz(path, model)
-    _check_samples(path, model, times, q, place)
-    return times, q
-
-
-def _read_csv(path: Path, model: pin.Model):
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
+        data = path.read_bytes()
+    except OSError as error:
+        raise TrajectoryFileError(path, f"cannot be read ({error.strerror or error})") from None
+    if path.suffix.lower() == ".csv":
+        times, q, place = _read_csv(path, data, model)
+    else:
+        times, q, place = _read_npz(path, data, model)
+    _check_samples(path, model, times, q, place)
+    return TrajectoryFile(path, times, q, hashlib.sha256(data).hexdigest())
+
+
+def _read_csv(path: Path, data: bytes, model: pin.Model):
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
         raise TrajectoryFileError(path, f"cannot be read as UTF-8 text ({error})") from None
     rows = [(n, row) for n, row in enumerate(csv.reader(text.splitlines()), start=1)
             if row and any(cell.strip() for cell in row) and not row[0].lstrip().startswith("#")]
@@ -85,9 +119,9 @@ def _read_csv(path: Path, model: pin.Model):
     return values[:, 0], values[:, order], lambda i, c=None: dict(line=lines[i], column=c)
 
 
-def _read_npz(path: Path, model: pin.Model):
+def _read_npz(path: Path, data: bytes, model: pin.Model):
     try:
-        with np.load(path, allow_pickle=False) as archive:
+        with np.load(io.BytesIO(data), allow_pickle=False) as archive:
             arrays = {key: archive[key] for key in archive.files}
     except (OSError, ValueError, zipfile.BadZipFile) as error:
         raise TrajectoryFileError(path, f"is not a readable .npz archive ({error})") from None
