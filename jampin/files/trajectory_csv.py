@@ -41,13 +41,17 @@ def check_size(path: Path, size: int, limit: int) -> None:
         raise TrajectoryFileError(path, f"is {size} bytes, more than the limit of {limit} bytes for a trajectory file")
 
 
-def read_bytes(path: Path) -> bytes:
-    """The bytes of a CSV file, refused by its size before any is read; ``\\r\\n`` becomes ``\\n``."""
+def read_limited(path: Path, limit: int) -> bytes:
+    """The bytes of a file, refused by its size (over ``limit`` bytes) before any is read."""
     try:
-        check_size(path, path.stat().st_size, MAX_CSV_BYTES)
-        data = path.read_bytes()
+        check_size(path, path.stat().st_size, limit)
+        return path.read_bytes()
     except OSError as error:
         raise TrajectoryFileError(path, f"cannot be read ({error})") from None
+
+
+def unix_lines(data: bytes) -> bytes:
+    """``data`` with ``\\r\\n`` line ends made ``\\n``."""
     return data.replace(b"\r\n", b"\n") if b"\r" in data else data
 
 

@@ -16,8 +16,10 @@ line (CSV) or array entry (NPZ) and the column.
 
 from __future__ import annotations
 
+import hashlib
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -26,9 +28,18 @@ import pinocchio as pin
 from jampin.exceptions import InputError, TrajectoryFileError
 from jampin.files.output_files import atomic_file, write_text
 from jampin.files.trajectory_csv import (
-    check_count, csv_rows, decode, find_header, parse_body, parse_rows, read_bytes, simple,
+    MAX_CSV_BYTES,
+    check_count,
+    csv_rows,
+    decode,
+    find_header,
+    parse_body,
+    parse_rows,
+    read_limited,
+    simple,
+    unix_lines,
 )
-from jampin.files.trajectory_npz import read_npz_arrays
+from jampin.files.trajectory_npz import MAX_NPZ_BYTES, read_npz_arrays
 from jampin.tolerances import NORMALIZED_Q
 
 SUFFIXES = (".csv", ".npz")
@@ -43,27 +54,54 @@ def coordinate_names(model: pin.Model) -> list[str]:
     return names
 
 
+@dataclass(frozen=True)
+class TrajectoryFile:
+    """A trajectory file as read once: its samples and the SHA-256 of the bytes they came from.
+
+    Attributes:
+        path: the file.
+        times: sample times [s], shape (T,).
+        q: configurations, shape (T, nq).
+        sha256: the SHA-256 of the bytes read, as hex (what a manifest records).
+    """
+
+    path: Path
+    times: np.ndarray
+    q: np.ndarray
+    sha256: str
+
+
 def read_trajectory(path: str | Path, model: pin.Model) -> tuple[np.ndarray, np.ndarray]:
     """Times [s], shape (T,), and configurations, shape (T, nq), from a CSV or NPZ file.
 
     Raises:
         TrajectoryFileError: the file is missing, unreadable or malformed.
     """
+    read = load_trajectory(path, model)
+    return read.times, read.q
+
+
+def load_trajectory(path: str | Path, model: pin.Model) -> TrajectoryFile:
+    """:func:`read_trajectory`, with the SHA-256 of the very bytes parsed (the file is read once,
+    after its size is checked against the limit of its kind).
+
+    Raises:
+        TrajectoryFileError: the file is missing, unreadable, over its limits or malformed.
+    """
     path = Path(path)
     if path.suffix.lower() not in SUFFIXES:
         raise TrajectoryFileError(path, f"unknown trajectory file type {path.suffix!r}; valid: {', '.join(SUFFIXES)}")
     if not path.is_file():
         raise TrajectoryFileError(path, "no such file")
-    if path.suffix.lower() == ".csv":
-        times, q, place = _read_csv(path, model)
-    else:
-        times, q, place = _read_npz(path, model)
+    csv_file = path.suffix.lower() == ".csv"
+    data = read_limited(path, MAX_CSV_BYTES if csv_file else MAX_NPZ_BYTES)
+    times, q, place = _read_csv(path, data, model) if csv_file else _read_npz(path, data, model)
     _check_samples(path, model, times, q, place)
-    return times, q
+    return TrajectoryFile(path, times, q, hashlib.sha256(data).hexdigest())
 
 
-def _read_csv(path: Path, model: pin.Model):
-    data = read_bytes(path)
+def _read_csv(path: Path, raw: bytes, model: pin.Model):
+    data = unix_lines(raw)
     if simple(data):
         found = find_header(path, data)
         if found is None:
@@ -83,8 +121,8 @@ def _read_csv(path: Path, model: pin.Model):
     return values[:, 0], values[:, order], lambda i, c=None: dict(line=int(lines[i]), column=c)
 
 
-def _read_npz(path: Path, model: pin.Model):
-    arrays = read_npz_arrays(path)
+def _read_npz(path: Path, data: bytes, model: pin.Model):
+    arrays = read_npz_arrays(path, data)
     t, q, names = arrays["t"], arrays["q"], arrays["names"]
     if names.ndim != 1 or names.dtype.kind not in "US":
         raise TrajectoryFileError(path, f"must be a 1-D array of strings, got {names.dtype} of shape {names.shape}", entry="names")

@@ -10,6 +10,7 @@ than the limits. Object (pickled) arrays are never loaded.
 
 from __future__ import annotations
 
+import io
 import math
 import struct
 import zipfile
@@ -20,7 +21,7 @@ import numpy as np
 from numpy.lib import format as npy
 
 from jampin.exceptions import TrajectoryFileError
-from jampin.files.trajectory_csv import MAX_SAMPLES, MAX_VALUES, check_size
+from jampin.files.trajectory_csv import MAX_SAMPLES, MAX_VALUES
 
 MAX_NPZ_BYTES = 256 * 2**20
 """Largest NPZ trajectory file [bytes] (256 MiB: the :data:`MAX_VALUES` numbers as float64, and room)."""
@@ -36,19 +37,18 @@ _ZIP64_LOCATOR = b"PK\x06\x07"
 _UNREADABLE = (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError, RuntimeError)
 
 
-def read_npz_arrays(path: Path) -> dict[str, np.ndarray]:
-    """The arrays ``t``, ``q``, ``names`` of an ``.npz`` file (each as stored: shape and dtype are unchecked).
+def read_npz_arrays(path: Path, data: bytes) -> dict[str, np.ndarray]:
+    """The arrays ``t``, ``q``, ``names`` of the ``.npz`` file ``path`` whose bytes are ``data``
+    (at most ``MAX_NPZ_BYTES``; each array as stored: shape and dtype are unchecked).
 
     Raises:
         TrajectoryFileError: not a readable zip, an array missing, or a header over the limits.
     """
-    size = path.stat().st_size
-    if size == 0:
+    if not data:
         raise TrajectoryFileError(path, "is empty: expected a .npz archive with arrays t, q, names")
-    check_size(path, size, MAX_NPZ_BYTES)
-    _check_directory(path, size)
+    _check_directory(path, data)
     try:
-        with zipfile.ZipFile(path) as archive:
+        with zipfile.ZipFile(io.BytesIO(data)) as archive:
             members = {info.filename.removesuffix(".npy"): info for info in archive.infolist()}
             missing = [key for key in ARRAYS if key not in members]
             if missing:
@@ -62,11 +62,9 @@ def read_npz_arrays(path: Path) -> dict[str, np.ndarray]:
         raise TrajectoryFileError(path, f"is not a readable .npz archive ({error})") from None
 
 
-def _check_directory(path: Path, size: int) -> None:
+def _check_directory(path: Path, data: bytes) -> None:
     """Refuse a file without a zip end record, or whose central directory is over the limit."""
-    with path.open("rb") as handle:
-        handle.seek(max(0, size - 22 - 65535))
-        tail = handle.read()
+    tail = data[max(0, len(data) - 22 - 65535):]
     at = tail.rfind(_END)
     if at < 0 or len(tail) - at < 22:
         raise TrajectoryFileError(path, "is not a readable .npz archive (no zip end record: not a zip file, or truncated)")
