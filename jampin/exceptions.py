@@ -72,6 +72,20 @@ class InputError(JampinError, ValueError):
         super().__init__(f"{what}: {message}")
 
 
+class OutputError(InputError):
+    """An output folder (``--out``) that cannot take the run's files: a file, not a folder;
+    unwritable; or full.
+
+    Attributes:
+        path: the folder (or the file in it) at fault.
+        reason: what is wrong, e.g. ``No space left on device``.
+    """
+
+    def __init__(self, path: Path | str, reason: str) -> None:
+        self.path, self.reason = str(path), reason
+        super().__init__(f"--out {self.path}", reason)
+
+
 class ContactError(JampinError, ValueError):
     """A contact is malformed or inconsistent with the configuration.
 

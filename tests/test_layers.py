@@ -20,7 +20,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE = ROOT / "jampin"
 
 LAYERS = (
-    ("jampin.exceptions", "jampin.verdict", "jampin.tolerances", "jampin.roles", "jampin.inputs"),
+    ("jampin.exceptions", "jampin.verdict", "jampin.tolerances", "jampin.roles", "jampin.inputs",
+     "jampin.part_files"),
     ("jampin.solvers",),
     ("jampin.decision",),
     ("jampin.contacts",),

@@ -43,6 +43,7 @@ try:  # the commands' modules (plots, the viewer) may still be importing at Ctrl
         UsageError,
         exit_code,
     )
+    from jampin.cli.manifest import check_out_folder
     from jampin.cli.trajectory import command_trajectory, trajectory_arguments
     from jampin.cli.view import VIEW_DESCRIPTION, VIEW_HELP, command_view, view_arguments
     from jampin.exceptions import JampinError
@@ -226,6 +227,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             words = ["demo", *words]
             args = arguments.parse_args(words)
         args.argv = words
+        if getattr(args, "out", None):  # before any work: a file, or a folder one cannot write in
+            check_out_folder(args.out)
         return args.run(args)
     except (UsageError, JampinError) as error:
         print(f"jampin: error: {error}", file=sys.stderr)

@@ -5,7 +5,8 @@ over the target (``os.replace``, atomic on one file system). A reader sees
 the previous file or the complete new one, never a part of one; two writers
 of the same file never interleave (the last rename wins, whole); an
 interruption (Ctrl-C) or an error while writing leaves no partial file and no
-temporary file behind. CSV, JSON and PNG files all go through :func:`atomic_file`.
+temporary file behind. CSV, JSON and PNG files all go through :func:`atomic_file`;
+the temporary files are named after their process (:mod:`jampin.part_files`).
 """
 
 from __future__ import annotations
@@ -15,11 +16,12 @@ import hashlib
 import json
 import os
 import re
-import tempfile
 from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager, suppress
 from pathlib import Path
 from typing import IO
+
+from jampin.part_files import make_part
 
 MAX_STEM = 100
 """Longest file stem made from a name [characters]."""
@@ -71,9 +73,7 @@ def atomic_file(path: str | Path, mode: str = "w", newline: str | None = None) -
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    descriptor, temporary = tempfile.mkstemp(
-        dir=path.parent, prefix=f".{path.name}.", suffix=".part"
-    )
+    descriptor, temporary = make_part(path.parent, path.name)
     try:
         encoding = None if "b" in mode else "utf-8"
         with os.fdopen(descriptor, mode, newline=newline, encoding=encoding) as handle:

@@ -11,11 +11,12 @@ blocks), never holding more than one block and a bounded candidate set.
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
 
 import numpy as np
+
+from jampin.part_files import make_part
 
 RADIX_BITS = 16
 """Bits of the magnitude decided per pass."""
@@ -45,8 +46,8 @@ class SignalSpill:
             self.width = signals.shape[1]
         data = np.ascontiguousarray(signals.T).tobytes()
         if self._file is None:
-            descriptor, name = tempfile.mkstemp(dir=self.folder, prefix=".jampin-signals.", suffix=".part")
-            self.path, self._file = Path(name), os.fdopen(descriptor, "w+b")
+            descriptor, self.path = make_part(self.folder, "jampin-signals")
+            self._file = os.fdopen(descriptor, "w+b")
         self._file.write(data)
         self._blocks.append((self._offset, signals.shape[0]))
         self._offset += len(data)

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 import pickle
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +20,7 @@ from typing import Protocol
 import numpy as np
 
 from jampin.analysis.stability import StabilityFailure
+from jampin.part_files import make_part
 from jampin.plan.sweep_parts import Layout, SweepBlock, SweepPart
 from jampin.verdict import VERDICT_CODES, Verdict
 
@@ -71,8 +71,8 @@ class SweepStream:
 
     def _wait(self, first: int, part: SweepPart) -> None:
         if self._waiting is None:
-            descriptor, name = tempfile.mkstemp(dir=self.folder, prefix=".jampin-sweep.", suffix=".part")
-            self._waiting = (Path(name), os.fdopen(descriptor, "w+b"))
+            descriptor, path = make_part(self.folder, "jampin-sweep")
+            self._waiting = (path, os.fdopen(descriptor, "w+b"))
         pickle.dump((first, part), self._waiting[1], protocol=pickle.HIGHEST_PROTOCOL)
 
     def _flush(self) -> None:
