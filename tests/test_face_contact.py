@@ -334,3 +334,16 @@ def test_face_vertices_belong_to_their_face():
 
     analyzer, _, _ = pushed("face", vertices=RECTANGLE)
     assert [face_of(analyzer.layout, k) for k in range(len(analyzer.contact_names))] == ["floor"] * 4 + [None] * 3
+
+
+def test_a_face_has_at_most_max_face_vertices_from_python_as_from_scene_files():
+    from jampin.contacts.face_polygon import MAX_FACE_VERTICES
+
+    def circle(k: int) -> np.ndarray:
+        angle = np.linspace(0.0, 2.0 * np.pi, k, endpoint=False)
+        return np.column_stack([0.2 * np.cos(angle), 0.2 * np.sin(angle), np.zeros(k)])
+
+    analyzer, q, v = pushed("face", vertices=circle(MAX_FACE_VERTICES))  # the limit itself is analysed
+    assert analyzer.analyze(q, v).verdict in set(Verdict)
+    with pytest.raises(ContactError, match=f"'floor'.*1025 vertices, more than the limit of {MAX_FACE_VERTICES}"):
+        pushed("face", vertices=circle(MAX_FACE_VERTICES + 1))

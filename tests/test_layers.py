@@ -237,3 +237,14 @@ def test_jampin_scenes_is_there_on_first_use():
     )
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert (run.returncode, run.stdout.strip()) == (0, "impossible"), run.stderr[-3000:]
+
+
+def test_the_public_surface_is_what_a_planner_needs():
+    import jampin
+
+    assert 20 <= len(jampin.__all__) <= 30, jampin.__all__
+    assert all(hasattr(jampin, name) for name in jampin.__all__)
+    assert callable(jampin.sweep) and not isinstance(jampin.sweep, type(jampin))  # the function, no module
+    layers = {members[0].split(".")[1] for members in LAYERS[1:]}
+    assert set(dir(jampin)) == set(jampin.__all__) | {"__version__"} | layers
+    assert not hasattr(jampin, "interrupted_while_importing")

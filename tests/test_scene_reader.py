@@ -149,5 +149,5 @@ def test_the_python_api_bounds_the_points_of_a_pair_too():
 
     with pytest.raises(ContactError, match="at most 64"):
         ContactPair("grip", "a", "b", mu=0.5, mode="sliding", points=10**9).names()
-    with pytest.raises(ContactError, match="at most 64"):
-        ContactPair("grip", "a", "b", mu=0.5, mode="sliding", points="face", anchors=[[0, 0, 0]] * 65).names()
+    with pytest.raises(ContactError, match="at most 1024"):  # a face's vertices: as for a FaceContact
+        ContactPair("grip", "a", "b", mu=0.5, mode="sliding", points="face", anchors=[[0, 0, 0]] * 1025).names()

@@ -36,6 +36,10 @@ DEGENERATE = 1e-12
 
 EDGE_TOLERANCE = 1e-9  # relative to the face's radius: a corner this close to its chord is on an edge
 EXHAUSTIVE_BASIS = 12  # up to this many vertices the default basis is the largest triangle (all triples)
+#: The most vertices a face may have, from Python (:class:`jampin.FaceContact`) and from scene files
+#: (a contact pair's face anchors) alike. Measured on the block in the palm's face: 1,024 vertices
+#: cost 41 ms to bind and 89 ms per analysis; 4,096 cost 0.4 s and 1.9 s.
+MAX_FACE_VERTICES = 1024
 
 
 class PatchFrame(NamedTuple):
@@ -67,6 +71,8 @@ def patch_frame(vertices: np.ndarray, name: str, tolerance: float) -> PatchFrame
             vertices, or a vertex that is not a strict corner of the hull.
     """
     k = len(vertices)
+    if k > MAX_FACE_VERTICES:
+        raise ContactError(name, f"has {k} vertices, more than the limit of {MAX_FACE_VERTICES} of a face")
     if k < 2:
         raise ContactError(name, f"a face needs at least 2 vertices (an edge) or 3 (a polygon), got {k}")
     centred = vertices - vertices.mean(axis=0)

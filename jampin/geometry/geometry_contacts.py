@@ -51,6 +51,7 @@ import numpy as np
 import pinocchio as pin
 
 from jampin.contacts.contact import BoundContacts, Mode, check_mu, parse_mode
+from jampin.contacts.face_polygon import MAX_FACE_VERTICES
 from jampin.contacts.frames import plane_normal
 from jampin.contacts.patch import Patch
 from jampin.exceptions import ContactError, InputError, UnknownNameError
@@ -68,7 +69,7 @@ from jampin.geometry.polytope import (
 from jampin.tolerances import TOUCH
 
 MESH_POLICIES = ("refuse", "convex-hull")
-MAX_PAIR_POINTS = 64  # points (or face anchors) one pair may declare; a box-box patch has at most 8
+MAX_PAIR_POINTS = 64  # points one pair may declare (a box-box patch has at most 8); face anchors: MAX_FACE_VERTICES
 
 
 @dataclass(frozen=True)
@@ -114,9 +115,9 @@ class ContactPair:
         if self.face:
             if planar:
                 return 2
-            if self.anchors is not None and len(self.anchors) > MAX_PAIR_POINTS:
+            if self.anchors is not None and len(self.anchors) > MAX_FACE_VERTICES:
                 raise ContactError(
-                    self.name, f"{len(self.anchors)} anchors is more than a face has (at most {MAX_PAIR_POINTS})"
+                    self.name, f"{len(self.anchors)} anchors is more than a face has (at most {MAX_FACE_VERTICES})"
                 )
             return 4 if self.anchors is None else len(self.anchors)
         if self.points is not None:
