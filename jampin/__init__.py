@@ -26,6 +26,7 @@ try:  # importing Pinocchio, coal and numba takes seconds: Ctrl-C may come meanw
     from jampin.plan.sweep import Sweep, sweep
     from jampin.roles import Role
     from jampin.tolerances import Tolerances
+    from jampin.trajectory.attachments import Attachment
     from jampin.trajectory.check import TrajectoryReport, check_trajectory
     from jampin.verdict import Verdict
 except KeyboardInterrupt:
@@ -35,6 +36,7 @@ except KeyboardInterrupt:
 __version__ = "0.1.0"
 
 __all__ = [
+    "Attachment",
     "BatchResult",
     "Contact",
     "ContactError",

@@ -38,6 +38,7 @@ from jampin.analysis.analyzer import JamAnalyzer
 from jampin.analysis.batch import BatchResult
 from jampin.exceptions import InputError
 from jampin.tolerances import BISECTION, beside, bisection_tol, bracket_open, midpoint
+from jampin.trajectory.attachments import Attachment, with_attachments
 from jampin.trajectory.batches import AnalyzerSource, Chunk, Efforts, analyze_chunks, analyzer_of
 from jampin.trajectory.path import (
     Path,
@@ -90,6 +91,8 @@ def check_trajectory(
     executor: Executor | None = None,
     chunk: int = 4096,
     moving: float | None = None,
+    attachments: Sequence[Attachment] | None = None,
+    q0: Sequence[float] | np.ndarray | None = None,
 ) -> TrajectoryReport:
     """Whether jamming is impossible along a planned trajectory, as verdict intervals.
 
@@ -131,6 +134,9 @@ def check_trajectory(
         moving: ``Tolerances.moving`` for this trajectory (default: each
             analyzer's own): a joint whose speed at the contacts is at most this
             fraction of the fastest joint's stands still (docs/theory.md §4).
+        attachments: workpiece joints riding on a frame (:class:`jampin.Attachment`), filled
+            at every point from that frame; the trajectory (by name) leaves them out.
+        q0: a full configuration (nq,) giving every joint a by-name trajectory leaves out.
 
     Returns:
         A :class:`TrajectoryReport`.
@@ -149,6 +155,7 @@ def check_trajectory(
     if moving is not None:
         replace(own.tolerances, moving=moving)  # refuses a value outside the safe range, naming it
     model = own.model
+    trajectory = with_attachments(model, trajectory, attachments, q0)  # jampin.trajectory.attachments
     if callable(trajectory):
         if t_range is None:
             raise InputError("t_range", "a callable trajectory needs t_range=(t0, t1)")
