@@ -287,16 +287,16 @@ def test_face_must_lie_on_its_plane():
         analyzer.analyze(q, v)
 
 
-def test_point_only_analyses_refuse_faces():
-    from jampin.advice.holding import holding_efforts
+def test_the_friction_analysis_refuses_faces_and_says_why():
     from jampin.plan.friction import critical_friction
+    from jampin.plan.friction_box import verdict_over_intervals
     from jampin.plan.plan_point import PlanPoint
 
     analyzer, q, v = pushed("face")
-    with pytest.raises(InputError, match="face contacts \\['floor'\\]"):
+    with pytest.raises(InputError, match="face contacts \\['floor'\\]: a face's d \\+ 1 Phi columns share one mu"):
         critical_friction(analyzer, PlanPoint(q, v))
-    with pytest.raises(InputError, match="face contacts"):
-        holding_efforts(analyzer.model, [FaceContact("floor", "box", TRIANGLE, "universe", (0, 0, 1))], q, np.zeros(7), [1.0])
+    with pytest.raises(InputError, match="not affine"):
+        verdict_over_intervals(analyzer, PlanPoint(q, v), 0.4, 0.6)
 
 
 @pytest.mark.parametrize("mu", [0.45, 0.5, 0.55])

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from jampin.advice.diagnosis import stability_advice
 from jampin.analysis.result import JamResult
 from jampin.roles import Role
 from jampin.verdict import Verdict
@@ -45,6 +46,8 @@ class RoleAssignment:
             efforts :func:`jampin.advice.role_advice.propose_efforts` found for an assignment that
             was not first-order stable with the given ones (``result`` is then
             the analysis with them); else None.
+        proposal_reason: why no efforts were proposed when they were asked for
+            and none was found ("" otherwise).
     """
 
     effort: tuple[str, ...]
@@ -56,6 +59,7 @@ class RoleAssignment:
     well_conditioned: bool = False
     conditioning: tuple[float, float] = (np.inf, np.inf)
     proposed_tau: dict[str, float] | None = None
+    proposal_reason: str = ""
 
     @property
     def verdict(self) -> Verdict | None:
@@ -81,6 +85,8 @@ class ComplianceSearch:
         candidates: the joints that were searched.
         seconds: wall-clock time of the search [s].
         tau: the efforts the search was given, by joint name.
+        proposed: the search proposed efforts for assignments failing condition 3
+            (``search_roles(..., propose_efforts=True)``).
     """
 
     impossible: tuple[RoleAssignment, ...]
@@ -90,6 +96,7 @@ class ComplianceSearch:
     candidates: tuple[str, ...]
     seconds: float
     tau: dict[str, float] = field(default_factory=dict)
+    proposed: bool = False
 
     @property
     def best(self) -> RoleAssignment | None:
@@ -151,12 +158,36 @@ def explain_search(search: ComplianceSearch) -> str:
         f"no role assignment makes jamming impossible: in {count} of {len(search.tried)}, "
         f"{example[key]}; with tau: {tau}"
     ]
-    if key[0] == "not-stable" and key[1] == 3:
-        lines.append(
-            "efforts decide condition 3: search_roles(..., propose_efforts=True) or "
-            "jampin.advice.role_advice.propose_efforts(analyzer, q, v_plan) finds efforts that put every contact "
-            "strictly inside its cone"
-        )
+    if key[0] == "not-stable":
+        lines.append(_next_step(search, key))
     for other, n in reasons.most_common()[1:4]:
         lines.append(f"  {n} more: {example[other]}")
     return "\n".join(lines)
+
+
+def _next_step(search: ComplianceSearch, key: tuple) -> str:
+    """What to try next for the dominant stability failure, never what the search already did."""
+    condition, where = key[1], list(key[2])
+    if condition != 3:
+        return stability_advice(condition, where, searched=True)
+    if search.effort_coordinates == 0:
+        return (
+            f"no joint can be effort-controlled with these contact modes (the passive coordinates fill "
+            f"every constraint row), so no efforts can keep {where} inside their cones: change the motion "
+            "direction (it sets the sliding friction) or the contact modes (a sliding contact planned "
+            "rolling adds rows, room for compliant joints), then search again"
+        )
+    if not search.proposed:
+        return (
+            "efforts decide condition 3: search_roles(..., propose_efforts=True) finds, for each "
+            "assignment, efforts that put every contact strictly inside its cone"
+        )
+    reasons = {a.proposal_reason for a in search.tried if a.proposal_reason and a.result is not None
+               and a.result.failure is not None and a.result.failure.condition == 3}
+    said = f" ({sorted(reasons)[0]})" if len(reasons) == 1 else ""
+    return (
+        f"efforts were proposed for every such assignment and none helps{said}: no role assignment "
+        f"and no efforts within the limits keep {where} inside their cones; change the plan: the "
+        "motion direction (it sets the sliding friction), the contact modes, or the limits "
+        "(jampin.advice.role_advice.propose_efforts(..., limit=))"
+    )

@@ -49,7 +49,7 @@ import pinocchio as pin
 from jampin.advice.assignments import ComplianceSearch, RoleAssignment
 from jampin.advice.holding import bound_holding_efforts, holding_efforts
 from jampin.advice.ranking import impossibility_margin, scaled_conditioning, stability_slack
-from jampin.advice.role_advice import propose_efforts
+from jampin.advice.effort_lp import stabilizing_efforts
 from jampin.advice.search_inputs import (
     check_candidates,
     check_joint,
@@ -59,7 +59,6 @@ from jampin.advice.search_inputs import (
 )
 from jampin.analysis.analyzer import JamAnalyzer
 from jampin.contacts.contact import BoundContacts, ContactSource, bind_all
-from jampin.contacts.patch import refuse_faces
 from jampin.exceptions import InputError, JampinError
 from jampin.plan.executor import map_chunks
 from jampin.roles import Role, joints_with_velocity
@@ -75,6 +74,7 @@ __all__ = [
     "holding_efforts",
     "impossibility_margin",
     "scaled_conditioning",
+    "search_analyzer_roles",
     "search_roles",
     "stability_slack",
 ]
@@ -109,7 +109,9 @@ def search_roles(
 
     Args:
         model: the Pinocchio model (robots and workpieces).
-        contacts: contact sources, as for :class:`JamAnalyzer`.
+        contacts: contact sources, as for :class:`JamAnalyzer` (point and face
+            contacts; a face has the rows of its mode, docs/theory.md §8). From a
+            bundled scene or an analyzer: :func:`search_analyzer_roles`.
         q: configuration, shape (nq,).
         v: the planned generalized velocity of the whole system, shape (nv,)
             [m/s, rad/s; free-flyer velocities body-local as in Pinocchio]. It
@@ -131,7 +133,8 @@ def search_roles(
             equilibrated condition numbers at most this.
         propose_efforts: for an assignment whose contacts leave their cones
             with ``tau`` (condition 3), analyse it again with the efforts of
-            :func:`jampin.advice.role_advice.propose_efforts` (recorded as ``proposed_tau``).
+            :func:`jampin.advice.role_advice.propose_efforts` (recorded as ``proposed_tau``;
+            rolling polygon faces are not proposed for, see there).
         executor: try the assignments in chunks on this
             :class:`concurrent.futures.Executor` (``contacts`` must pickle;
             see :mod:`jampin.plan.executor`); None tries them here.
@@ -163,7 +166,6 @@ def search_roles(
         raise InputError("v", f"expected shape ({model.nv},), got {v.shape}")
     sources = contacts
     bound_contacts = bind_all(model, contacts)
-    refuse_faces(bound_contacts, "the role search")
     contacts = [_PreBound(model, bound) for bound in bound_contacts]  # bind once
     constraint_rows = check_plan(model, contacts, q, v, plane)
     n_effort = constraint_rows - group_one_size(model, fixed_roles, candidates)
@@ -208,7 +210,8 @@ def search_roles(
         for a in tried
     )
     return ComplianceSearch(
-        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start, tau
+        tuple(impossible), tuple(tried), counts, n_effort, candidates, time.perf_counter() - start, tau,
+        proposed=propose_efforts,
     )
 
 
@@ -269,23 +272,25 @@ def _try(
             if name in tau
         }
         result = analyzer.analyze(q, v_plan, efforts)
-        proposed = None
+        proposed, reason = None, ""
         if propose and result.failure is not None and result.failure.condition == 3:
-            proposal = propose_efforts(analyzer, q, v_plan, tau=efforts)
+            proposal = stabilizing_efforts(analyzer, q, v_plan, tau=efforts)
             if proposal.tau is not None:
                 result, proposed = proposal.result, proposal.tau
+            else:
+                reason = proposal.reason
     except JampinError as error:
         return RoleAssignment(effort, roles, None, error=str(error))
     margin = np.nan
     if result.verdict in (Verdict.IMPOSSIBLE, Verdict.UNDETERMINED):
         matrix = result.jamming_matrix
         margin = impossibility_margin(matrix.normalized, matrix.n_y, cache)
-    slack = stability_slack(result, analyzer.modes, analyzer.mu, analyzer.planar)
+    slack = stability_slack(result, analyzer, q)
     conditioning = scaled_conditioning(analyzer, q, result)
     well = max(conditioning) <= max_condition
     return RoleAssignment(
         effort, roles, result, margin, slack, well_conditioned=well, conditioning=conditioning,
-        proposed_tau=proposed,
+        proposed_tau=proposed, proposal_reason=reason,
     )
 
 

@@ -1,4 +1,8 @@
-"""Per-contact diagnosis of a ``possible`` verdict.
+"""Per-contact diagnosis of a ``possible`` verdict (and, for a ``not-stable`` one, what failed).
+
+A ``not-stable`` result has no jamming test to split, so its diagnosis names
+the failed first-order stability condition, where it failed and the next step
+(:func:`stability_advice`); everything below is about ``possible`` results.
 
 Theorem 1 puts every sliding contact in one system, so a ``possible`` verdict
 says only that *some* set of sliding contacts could convert to rolling and
@@ -37,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from jampin.analysis.result import JamResult
+from jampin.analysis.stability import StabilityFailure
 from jampin.decision.certificate import Decision, decide
 from jampin.exceptions import InputError
 from jampin.tolerances import Tolerances
@@ -79,6 +84,9 @@ class Diagnosis:
         decisions: every set decided, by its contacts (sorted as in ``sliding``).
         undetermined: sets whose restricted test was undetermined (treated as
             jamming, the safe side).
+        failure: for a ``not-stable`` result, the failed condition (every set
+            above is then empty); else None.
+        next_step: for a ``not-stable`` result, what to do next; else "".
     """
 
     sliding: tuple[str, ...]
@@ -87,6 +95,8 @@ class Diagnosis:
     minimal_fixes: tuple[tuple[str, ...], ...]
     decisions: dict[tuple[str, ...], SubsetDecision]
     undetermined: tuple[tuple[str, ...], ...]
+    failure: StabilityFailure | None = None
+    next_step: str = ""
 
     @property
     def stick_alone(self) -> tuple[str, ...]:
@@ -100,6 +110,9 @@ class Diagnosis:
 
     def summary(self) -> str:
         """Readable lines for a planner."""
+        if self.failure is not None:
+            return (f"not first-order stable: condition {self.failure.condition} fails at "
+                    f"{list(self.failure.where)}: {self.failure.detail}\nnext: {self.next_step}")
         lines = [f"can stick on their own: {list(self.stick_alone) or 'none'}"]
         together = [list(s) for s in self.only_together]
         lines.append(f"can stick only together: {together or 'none'}")
@@ -114,19 +127,27 @@ def diagnose(
 ) -> Diagnosis:
     """Diagnose which sliding contacts of a ``possible`` result can jam, and how to fix it.
 
+    A ``not-stable`` result gets a :class:`Diagnosis` with its ``failure`` and
+    ``next_step`` (:func:`stability_advice`) and no sets.
+
     Args:
-        result: an analysis with verdict ``possible`` (or ``undetermined``).
+        result: an analysis with verdict ``possible``, ``undetermined`` or ``not-stable``.
         tolerances: tolerances of the restricted decisions (default: the result's).
         max_sliding: refuse results with more sliding contacts than this.
 
     Raises:
-        InputError: the result has no jamming matrix, is not ``possible`` or
-            ``undetermined``, or has too many sliding contacts.
+        InputError: the result is ``impossible`` (nothing to fix: its certificate
+            proves no contact can jam), has no jamming matrix, or has too many
+            sliding contacts.
     """
+    if result.verdict is Verdict.NOT_STABLE and result.failure is not None:
+        failure = result.failure
+        return Diagnosis((), {}, (), (), {}, (), failure, stability_advice(failure.condition, list(failure.where)))
     if result.verdict not in (Verdict.POSSIBLE, Verdict.UNDETERMINED):
-        raise InputError(
-            "result", f"verdict is {result.verdict.value}; diagnosis is for possible or undetermined results"
-        )
+        raise InputError("result", (
+            f"verdict is {result.verdict.value}: no sliding contact can stick and sustain a jam "
+            "(result.verify() re-checks the certificate), so there is nothing to fix"
+        ))
     matrix = result.jamming_matrix
     if matrix is None:
         raise InputError("result", "has no jamming matrix")
@@ -157,6 +178,25 @@ def diagnose(
     alone = {name: decide_set((name,)) for name in sliding}
     undetermined = tuple(s for s, d in decisions.items() if d.verdict is Verdict.UNDETERMINED)
     return Diagnosis(sliding, alone, tuple(minimal), fixes, decisions, undetermined)
+
+
+def stability_advice(condition: int, where: list[str], searched: bool = False) -> str:
+    """The next step for a failed first-order stability condition at ``where`` (docs/theory.md §3).
+
+    ``searched``: the advice follows a role search (so it does not suggest one).
+    """
+    search = "" if searched else "jampin.search_roles ranks the role choices that are first-order stable; "
+    if condition == 1:
+        return (f"the velocities of {where} are not determined by the roles (A_I singular): {search}"
+                "make other joints passive or effort-controlled, or change the contact modes")
+    if condition == 2:
+        return (f"the intensities {where} are not determined by the efforts (Phi_I singular): {search}"
+                "choose other compliant joints, change the contact modes, or move along the plan (a "
+                "configuration where Phi_I is singular is isolated)")
+    return (f"{where} pull or leave their friction cones: jampin.advice.role_advice.propose_efforts(analyzer, "
+            "q, v_plan) finds efforts of the effort-controlled joints that put every contact strictly inside "
+            "its cone (with no effort-controlled joint it names the joints that could be made compliant); "
+            "otherwise change the motion direction or the contact modes")
 
 
 def restricted_decision(

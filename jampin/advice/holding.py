@@ -7,12 +7,13 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from jampin.analysis.constraints import sliding_directions
-from jampin.analysis.statics import wrench_matrix
+from jampin.analysis.constraints import row_vectors, sliding_directions
+from jampin.analysis.statics import stacked_wrenches
 from jampin.contacts.contact import BoundContacts, ContactSource, bind_all
 from jampin.contacts.frames import plane_normal
 from jampin.contacts.kinematics import contact_kinematics
-from jampin.contacts.patch import refuse_faces
+from jampin.contacts.layout import ContactLayout
+from jampin.contacts.patch import all_face_states, placed_patches
 from jampin.exceptions import InputError
 from jampin.roles import joints_with_velocity
 from jampin.tolerances import Tolerances
@@ -35,14 +36,18 @@ def holding_efforts(
     ``τ``, the position joints the rest), so assignments differ only in their
     jamming matrix.
 
+    Face contacts are laid out as the analysis lays them out
+    (:class:`jampin.contacts.layout.ContactLayout`): a face's intensities are the
+    ones the analysis reports (``N, N·a, N·b`` for a sliding face, its wrench
+    for a rolling one), turned into the forces at its basis vertices with the
+    analysis's own report map (:func:`jampin.contacts.patch.face_state`).
+
     Args:
-        intensities: desired applicable intensities c_A [N], in the order of
-            :attr:`JamAnalyzer.intensity_labels` (3 per rolling contact, 2 in
-            a plane, 1 per sliding contact).
+        intensities: desired applicable intensities c_A [N, N·m for a face's
+            moments], in the order of :attr:`JamAnalyzer.intensity_labels` (3 per
+            rolling contact, 2 in a plane, 1 per sliding contact; a face as reported).
     """
-    bound = bind_all(model, contacts)
-    refuse_faces(bound, "holding_efforts")
-    return bound_holding_efforts(model, bound, q, v, intensities, plane)
+    return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)
 
 
 def bound_holding_efforts(
@@ -58,14 +63,21 @@ def bound_holding_efforts(
     names = [n for c in bound for n in c.names]
     mu = np.concatenate([c.mu for c in bound])
     normal = plane_normal(plane)
+    layout = ContactLayout.build(modes, mu, normal is not None, placed_patches(bound))
     data = model.createData()
     q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
     kinematics = contact_kinematics(model, data, q, bound)
-    directions = sliding_directions(kinematics, v, modes, names, Tolerances().slip)
-    wrench = wrench_matrix(kinematics, modes, mu, directions, normal)
+    slip = sliding_directions(kinematics, v, modes, names, Tolerances().slip)
+    points, normals = kinematics.points[None], kinematics.normals[None]
+    directions = row_vectors(normals, layout, normal, points if layout.transverse else None)
+    wrench = stacked_wrenches(kinematics.jacobians[None], directions, normals, slip[None], layout)[0, :, : layout.rows]
     c = np.asarray(intensities, dtype=float)
-    if c.shape != (wrench.shape[1],):
-        raise InputError("intensities", f"expected shape ({wrench.shape[1]},), got {c.shape}")
+    if c.shape != (layout.rows,):
+        raise InputError("intensities", f"expected shape ({layout.rows},), got {c.shape}")
+    c = c.copy()
+    for (_, row, patch), state in zip(layout.patches, all_face_states(layout, points, normals, directions)):
+        part = slice(row, row + patch.rows)  # reported = report @ c_vertices, so invert the face's report
+        c[part] = np.linalg.solve(state.report[0], c[part])
     efforts = pin.computeGeneralizedGravity(model, data, q) - wrench @ c
     return {
         model.names[j]: float(efforts[model.joints[j].idx_v])

@@ -5,16 +5,15 @@ Used by :func:`jampin.advice.compliance.search_roles`; see its module docstring.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
 from jampin import solvers
 from jampin.analysis.analyzer import JamAnalyzer
 from jampin.analysis.result import JamResult
 from jampin.analysis.stacked_analysis import configuration_view
+from jampin.analysis.wrench_cone import polygon_inside
 from jampin.contacts.contact import Mode
-from jampin.contacts.layout import rows_per_contact
+from jampin.contacts.patch import FaceState, Patch, all_face_states
 from jampin.solvers import LinearProgram, SolverCache, Status
 from jampin.tolerances import SIMPLEX
 
@@ -86,20 +85,51 @@ def _polish(normalized: np.ndarray, n_y: int, weights: np.ndarray, value: float)
     return weights
 
 
-def stability_slack(result: JamResult, modes: Sequence[Mode], mu: np.ndarray, planar: bool) -> float:
-    """Smallest cone slack ``μ c_n − ‖c_t‖`` (rolling) or ``c_n`` (sliding) over ``max|c|``."""
+def stability_slack(result: JamResult, analyzer: JamAnalyzer, q: np.ndarray) -> float:
+    """Smallest condition-3 slack over the contacts, over ``max|c|`` (> 0 when condition 3 holds).
+
+    A point: ``μ c_n − ‖c_t‖`` (rolling) or ``c_n`` (sliding). A face, from the
+    analysis's own face state at ``q`` (:func:`jampin.contacts.patch.all_face_states`):
+    sliding, ``min(N, N·h_e(CoP)/w_e)`` over its edges (the quantities
+    :func:`jampin.analysis.stability.face_cones` tests); a rolling edge in a plane,
+    the smaller end force or ``μN − |F_t|``; a rolling polygon, the largest
+    smallest vertex-cone margin that produces its wrench
+    (:func:`jampin.analysis.wrench_cone.polygon_inside`). NaN if the intensities
+    are unknown (or a rolling polygon's cone program fails).
+    """
     c = result.intensities
     if c is None:
         return np.nan
+    layout = analyzer.layout
     scale = float(np.max(np.abs(c))) or 1.0
-    slack, start = np.inf, 0
-    for mode, m in zip(modes, mu):
-        count = rows_per_contact(mode, planar)
-        normal, tangential = c[start], c[start + 1 : start + count]
-        start += count
-        value = normal if mode is Mode.SLIDING else min(normal, m * normal - np.linalg.norm(tangential))
-        slack = min(slack, value / scale)
-    return float(slack)
+    values = [float(c[layout.normal_row[k]]) for k in layout.single if layout.modes[k] is Mode.SLIDING]
+    for i, k in enumerate(layout.rolling):
+        normal = float(c[layout.normal_row[k]])
+        values.append(min(normal, layout.mu[k] * normal - float(np.linalg.norm(c[layout.tangent_rows[i]]))))
+    if layout.patches:
+        view = configuration_view(analyzer.setup, q)
+        states = all_face_states(layout, view.points, view.normals, view.directions)
+        for (first, row, patch), state in zip(layout.patches, states):
+            values.append(_face_slack(patch, state, c[row : row + patch.rows], float(layout.mu[first])))
+    return float(min(values) / scale) if values else np.nan
+
+
+def _face_slack(patch: Patch, state: FaceState, reported: np.ndarray, mu: float) -> float:
+    """A face's condition-3 slack [N] from its reported intensities (see :func:`stability_slack`)."""
+    total = float(reported[0])
+    if patch.mode is Mode.SLIDING:
+        vertex = np.linalg.solve(state.report[0], reported)  # the basis vertices' forces
+        return min(total, float(np.min(state.edges[0] @ vertex)))
+    if total <= 0.0:
+        return total
+    if patch.rows == 3:  # a planar edge: the end forces follow from (N, M) exactly, as in edge_inside
+        a0, a1 = state.coordinates[0, list(patch.basis), 0]
+        far = (float(reported[2]) - a0 * total) / (a1 - a0)
+        return min(total - far, far, mu * total - abs(float(reported[1])))
+    inside, forces = polygon_inside(reported, state.coordinates[0], mu, -np.inf)
+    if forces is None:
+        return np.nan
+    return float(np.min(mu * forces[:, 2] - np.hypot(forces[:, 0], forces[:, 1])))
 
 
 def scaled_conditioning(analyzer: JamAnalyzer, q: np.ndarray, result: JamResult) -> tuple[float, float]:

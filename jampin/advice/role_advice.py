@@ -1,68 +1,28 @@
 """Efforts that make a plan first-order stable: :func:`propose_efforts`.
 
 :func:`propose_efforts` answers "which efforts should the effort-controlled
-joints apply?". The contact intensities are affine in those efforts
-(``c = Φ_I⁻¹ (g_I − τ_I)``, eq. 2) and the jamming matrix does not depend on
-them, so efforts decide only condition 3: every rolling contact strictly
-inside its friction cone and every sliding contact compressive. The affine
-map is read off the analyzer itself (one batch: the efforts given, and each
-effort coordinate moved by 1), then a linear program over τ maximizes the
-smallest slack ``s`` of
-
-* ``c_n ≥ s`` for every contact (``c ≥ s`` for a sliding one),
-* ``±c_t ≤ μ c_n − s`` in a plane, and in 3D ``u_k · c_t ≤ μ cos(π/P) c_n − s``
-  for P unit directions ``u_k`` (the polygon inscribed in the cone: inside it
-  means strictly inside the cone),
-
-within ``|τ_j| ≤ limit_j``; a second LP then finds the smallest efforts
-(``Σ|τ_j|``) that keep a target slack: ``min(s*/2, 0.1 · max(1 N, |c|_∞))``
-by default, c the intensities for the given efforts (without a target the
-smallest efforts would be the ones on the border of a cone, and with the
-best slack the ones at the limits whenever gravity does not matter). The proposal is re-analysed: it is
-returned only if the analyzer finds condition 3 satisfied with the exact cone.
+joints apply?" with the effort LP of :mod:`jampin.advice.effort_lp` (the
+contact intensities are affine in those efforts, eq. 2, so efforts decide only
+condition 3). When no joint is effort-controlled it does not stop there: it
+makes each position-controlled joint effort-controlled in turn
+(:func:`jampin.advice.analyzer_roles.compliant_joints`, a real analysis each)
+and names the joints for which stabilizing efforts then exist, or says why none
+can be (the analyzer's count of passive + effort coordinates against constraint rows).
 (Why a role search found no assignment: :func:`jampin.advice.assignments.explain_search`.)
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 
-from jampin import solvers
+from jampin.advice.analyzer_roles import compliant_joints
+from jampin.advice.effort_lp import POLYGON_SIDES, SLACK, EffortProposal, stabilizing_efforts
 from jampin.analysis.analyzer import JamAnalyzer, JointValues
-from jampin.analysis.result import JamResult
-from jampin.contacts.contact import Mode
-from jampin.exceptions import InputError
 from jampin.roles import Role
-from jampin.solvers import LinearProgram, Status
 
-#: A proposal must keep its contacts inside their cones by more than this (relative to max|c|).
-SLACK = 1e-9
-
-POLYGON_SIDES = 8
-
-
-@dataclass(frozen=True)
-class EffortProposal:
-    """Efforts for the effort-controlled joints that make the plan first-order stable, or why none.
-
-    Attributes:
-        tau: the efforts by joint name [N, N·m] (the passive joints' as given),
-            or None if no proposal was found.
-        slack: the cone slack the proposal keeps at every contact in the LP [N]
-            (the best achievable when there is no proposal; NaN if unknown).
-        result: the analysis with the proposed efforts (None if no proposal).
-        reason: why there is no proposal ("" when there is one).
-    """
-
-    tau: dict[str, float] | None
-    slack: float
-    result: JamResult | None
-    reason: str = ""
+__all__ = ["POLYGON_SIDES", "SLACK", "EffortProposal", "propose_efforts"]
 
 
 def propose_efforts(
@@ -85,150 +45,22 @@ def propose_efforts(
             Default: the model's ``effortLimit`` where finite and positive, else
             ``10 · max(1, |g(q)|_∞, |c|_∞)`` with c the intensities for ``tau``.
         slack: the cone slack [N] the proposal must keep at every contact
-            (default: module docstring); capped at the best achievable.
+            (default: :mod:`jampin.advice.effort_lp`); capped at the best achievable.
 
     Returns:
-        An :class:`EffortProposal` (``tau`` None and a ``reason`` when there is none).
+        An :class:`EffortProposal` (``tau`` None and a ``reason`` when there is
+        none). With no effort-controlled joint the reason names the position-
+        controlled joints that could be made compliant (checked by
+        :func:`jampin.advice.analyzer_roles.compliant_joints`), or why none can.
     """
-    model = analyzer.model
-    efforts = list(analyzer.partition.joints_with_role(Role.EFFORT))
-    if not efforts:
-        return EffortProposal(None, np.nan, None, "no joint is effort-controlled")
-    group_one = list(analyzer.partition.group_one)
-    columns = []
-    for name in efforts:
-        joint = model.joints[model.getJointId(name)]
-        if joint.nv != 1:
-            raise InputError("efforts", f"effort-controlled joint {name!r} has {joint.nv} coordinates; one is supported")
-        columns.append(group_one.index(joint.idx_v))
-    start_efforts = analyzer.efforts(tau)  # group I, read (and checked) as analyze() reads it
-    given = dict(tau or {})
-    rows = np.tile(start_efforts, (len(efforts) + 1, 1))
-    rows[np.arange(1, len(efforts) + 1), columns] += 1.0
-    q = np.asarray(q, dtype=float)
-    batch = analyzer.analyze_batch(np.tile(q, (len(rows), 1)), _stack(v_plan), rows, jammed)
-    if batch.failed[0] in (1, 2):
-        failure = batch.failure(0)
-        return EffortProposal(None, np.nan, None, f"efforts cannot help: {failure.detail}")
-    c0 = batch.intensities[0]
-    gain = batch.intensities[1:] - c0  # (n_e, m): c(τ_E) = c0 + gainᵀ (τ_E − τ_E⁰), exactly affine
-    start = rows[0, columns]
-    bounds = _limits(model, efforts, limit, q, c0)
-    rows_g, rows_h = _cone_rows(analyzer, c0, gain)
-    best = _max_slack(rows_g, rows_h, start, bounds)
-    if best is None:
-        return EffortProposal(None, np.nan, None, "the effort LP failed (solver trouble); no proposal")
-    best_slack, _ = best
-    if not best_slack > SLACK * max(1.0, float(np.abs(c0).max())):
-        return EffortProposal(
-            None, slack, None,
-            f"no efforts with |tau| <= {dict(zip(efforts, bounds.tolist()))} put every contact strictly "
-            f"inside its friction cone (best slack {best_slack:.3g} N)",
-        )
-    target = min(0.5 * best_slack, 0.1 * max(1.0, float(np.abs(c0).max())) if slack is None else float(slack))
-    if not target > 0.0:
-        raise InputError("slack", f"must be positive [N], got {slack!r}")
-    chosen = _smallest(rows_g, rows_h, start, bounds, target)
-    if chosen is None:
-        return EffortProposal(None, best_slack, None, "the effort LP failed (solver trouble); no proposal")
-    proposal = given | {name: float(value) for name, value in zip(efforts, chosen)}
-    result = analyzer.analyze(q, v_plan, proposal, jammed)
-    if result.failure is not None:
-        return EffortProposal(None, target, result, f"the proposed efforts fail the exact check: {result.failure.detail}")
-    return EffortProposal(proposal, target, result)
-
-
-def _stack(v_plan: JointValues) -> JointValues:
-    """``v_plan`` as :meth:`JamAnalyzer.analyze_batch` broadcasts it to every row."""
-    return v_plan if isinstance(v_plan, Mapping) else np.asarray(v_plan, dtype=float)
-
-
-def _limits(model: pin.Model, efforts: list[str], limit, q: np.ndarray, c0: np.ndarray) -> np.ndarray:
-    values = []
-    scale = 10.0 * max(1.0, float(np.abs(pin.computeGeneralizedGravity(model, model.createData(), q)).max()),
-                       float(np.abs(c0).max()))
-    for name in efforts:
-        if isinstance(limit, Mapping):
-            value = limit.get(name)
-        else:
-            value = limit
-        if value is None:
-            own = float(model.effortLimit[model.joints[model.getJointId(name)].idx_v])
-            value = own if math.isfinite(own) and own > 0.0 else scale
-        if not (math.isfinite(float(value)) and float(value) > 0.0):
-            raise InputError("limit", f"must be a positive number for {name!r}, got {value!r}")
-        values.append(float(value))
-    return np.array(values)
-
-
-def _cone_rows(analyzer: JamAnalyzer, c0: np.ndarray, gain: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``a·Δτ + s ≤ b`` of the slack constraints, as ``(a | 1, b)``: shapes (r, n_e + 1), (r,)."""
-    layout = analyzer.layout
-    angles = 2.0 * math.pi * np.arange(POLYGON_SIDES) / POLYGON_SIDES
-    shrink = math.cos(math.pi / POLYGON_SIDES)
-    combos: list[tuple[np.ndarray, float]] = []  # (weights w over intensities): w·c ≥ s
-    m = len(c0)
-    for k, mode in enumerate(layout.modes):
-        normal = layout.normal_row[k]
-        weights = np.zeros(m)
-        weights[normal] = 1.0
-        combos.append(weights)
-        if mode is Mode.SLIDING:
-            continue
-        tangents = layout.tangent_rows[list(layout.rolling).index(k)]
-        mu = float(layout.mu[k])
-        directions = [np.array([1.0]), np.array([-1.0])] if layout.planar else [
-            np.array([math.cos(a), math.sin(a)]) for a in angles
-        ]
-        ratio = mu if layout.planar else mu * shrink
-        for u in directions:  # μ' c_n − u·c_t ≥ s
-            weights = np.zeros(m)
-            weights[normal] = ratio
-            weights[list(tangents)] = -u
-            combos.append(weights)
-    a = np.array([-(gain @ w) for w in combos])  # −w·(c0 + gainᵀΔτ) + s ≤ 0
-    b = np.array([float(w @ c0) for w in combos])
-    return np.hstack([a, np.ones((len(combos), 1))]), b
-
-
-def _solve(p_size: int, cost: np.ndarray, g: np.ndarray, h: np.ndarray):
-    """``argmin costᵀx`` s.t. ``g x ≤ h`` (:mod:`jampin.solvers`), or None unless solved."""
-    solution = solvers.solve(LinearProgram.build(cost, g, h))
-    if solution.status is not Status.SOLVED or solution.x.shape != (p_size,):
-        return None
-    return solution.x
-
-
-def _max_slack(g: np.ndarray, h: np.ndarray, start: np.ndarray, bounds: np.ndarray):
-    """``max s`` over ``τ = start + Δτ`` with ``|τ| ≤ bounds``; returns (s, τ) or None."""
-    n = len(start)
-    box = np.vstack([np.hstack([np.eye(n), np.zeros((n, 1))]), np.hstack([-np.eye(n), np.zeros((n, 1))])])
-    box_h = np.concatenate([bounds - start, bounds + start])
-    cost = np.zeros(n + 1)
-    cost[n] = -1.0
-    x = _solve(n + 1, cost, np.vstack([g, box]), np.concatenate([h, box_h]))
-    if x is None:
-        return None
-    step = x[:n]
-    slack = float(np.min(h - g[:, :n] @ step))  # the slack the efforts actually achieve
-    return slack, start + step
-
-
-def _smallest(g: np.ndarray, h: np.ndarray, start: np.ndarray, bounds: np.ndarray, slack: float):
-    """``min Σ|τ_j|`` keeping every slack row at least ``slack``; variables [Δτ, u]."""
-    n = len(start)
-    eye, zero = np.eye(n), np.zeros((n, n))
-    rows = [
-        np.hstack([g[:, :n], np.zeros((len(h), n))]),  # a·Δτ ≤ b − slack
-        np.hstack([eye, -eye]), np.hstack([-eye, -eye]),  # ±(start + Δτ) ≤ u
-        np.hstack([eye, zero]), np.hstack([-eye, zero]),  # |start + Δτ| ≤ bounds
-    ]
-    rhs = [h - slack, -start, start, bounds - start, bounds + start]
-    cost = np.concatenate([np.zeros(n), np.ones(n)])
-    x = _solve(2 * n, cost, np.vstack(rows), np.concatenate(rhs))
-    if x is None:
-        return None
-    chosen = start + x[:n]
-    if np.min(h - g[:, :n] @ x[:n]) < 0.5 * slack:  # the solution must keep (most of) the slack asked for
-        return None
-    return chosen
+    if analyzer.partition.joints_with_role(Role.EFFORT):
+        return stabilizing_efforts(analyzer, q, v_plan, tau, jammed, limit, slack)
+    found = compliant_joints(analyzer, q, v_plan, tau, jammed)
+    if found.joints:
+        step = (f"make one of {list(found.joints)} effort-controlled (roles=) and call propose_efforts "
+                "again with the new analyzer")
+    else:
+        step = ("a compliant joint needs one more constraint row than the passive coordinates fill: change "
+                "the contact modes (a sliding contact planned rolling adds 1 row in a plane, 2 in 3D) and "
+                "run jampin.search_roles on the new plan, or change the motion or the passive joints' efforts")
+    return EffortProposal(None, np.nan, None, f"no joint is effort-controlled; {found.summary()}; next: {step}")

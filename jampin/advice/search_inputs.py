@@ -7,10 +7,12 @@ from collections.abc import Sequence
 import numpy as np
 import pinocchio as pin
 
-from jampin.analysis.constraints import constraint_matrix
+from jampin.analysis.constraints import row_vectors, stacked_constraints
 from jampin.contacts.contact import ContactSource, bind_all
 from jampin.contacts.frames import plane_normal
 from jampin.contacts.kinematics import contact_kinematics
+from jampin.contacts.layout import ContactLayout
+from jampin.contacts.patch import placed_patches
 from jampin.exceptions import InputError, UnknownNameError
 from jampin.roles import UNACTUATED_JOINT_TYPES, Role, joints_with_velocity
 
@@ -71,11 +73,20 @@ def check_plan(
     v: np.ndarray,
     plane: str | Sequence[float] | None,
 ) -> int:
-    """Check ``A v = 0`` and return the number of constraint rows."""
+    """Check ``A v = 0`` and return the number of constraint rows.
+
+    ``A`` is laid out as the analysis lays it out (:class:`jampin.contacts.layout.ContactLayout`),
+    so a face contributes the rows of its mode (d + 1 sliding, 6 rolling, 3 for a rolling edge
+    in a plane).
+    """
     bound = bind_all(model, contacts)
     modes = [m for c in bound for m in c.modes]
+    normal = plane_normal(plane)
+    layout = ContactLayout.build(modes, np.zeros(len(modes)), normal is not None, placed_patches(bound))
     kinematics = contact_kinematics(model, model.createData(), q, bound)
-    constraints = constraint_matrix(kinematics, modes, plane_normal(plane))
+    points, normals = kinematics.points[None], kinematics.normals[None]
+    directions = row_vectors(normals, layout, normal, points if layout.transverse else None)
+    constraints = stacked_constraints(kinematics.jacobians[None], directions, layout)[0]
     residual = constraints @ v
     scale = np.abs(constraints) @ np.abs(v)
     if np.any(np.abs(residual) > CONSISTENT_PLAN * np.maximum(scale, 1e-300)):

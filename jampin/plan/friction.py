@@ -42,7 +42,6 @@ from jampin.analysis.stacked_analysis import configuration_view, solve_statics
 from jampin.analysis.statics import stacked_wrenches
 from jampin.contacts.contact import BoundContacts, Mode
 from jampin.contacts.layout import ContactLayout, rows_per_contact
-from jampin.contacts.patch import refuse_faces
 from jampin.exceptions import InputError, UnknownNameError
 from jampin.plan.boundaries import Boundary, BoundarySearch, find_boundaries
 from jampin.plan.plan_point import PlanPoint
@@ -196,6 +195,19 @@ class FrictionDependence:
         return dict(det=det, hadamard=hadamard, intensities=solved[..., 0], matrix=matrix, scale=scale)
 
 
+def refuse_friction_faces(analyzer: JamAnalyzer) -> None:
+    """Refuse face contacts in the friction analysis, saying why the module's argument fails for them."""
+    faces = [patch.name for _, _, patch in analyzer.layout.patches]
+    if faces:
+        raise InputError("contacts", (
+            f"the friction analysis (critical_friction, verdict_over_intervals) does not support face "
+            f"contacts {faces}: a face's d + 1 Phi columns share one mu, so det Phi_I is of degree d + 1 "
+            "in it, not affine (the vertices of a friction box then prove nothing about its inside), and "
+            "a rolling face's condition 3 is a cone program, not a polynomial sign (the roots along the "
+            "friction scale do not bound it); analyse the scene with a JamAnalyzer at each mu of interest"
+        ))
+
+
 def friction_dependence(
     analyzer: JamAnalyzer, point: PlanPoint, nominal: JamResult
 ) -> FrictionDependence:
@@ -204,7 +216,7 @@ def friction_dependence(
     The kinematics are the analyzer's pipeline arrays at ``point.q``; the sliding
     directions those of ``nominal``.
     """
-    refuse_faces(analyzer.bound_contacts, "the friction analysis")
+    refuse_friction_faces(analyzer)
     view = configuration_view(analyzer.setup, point.q, nominal.sliding_directions)
     rolling, start = [], 0
     for mode in analyzer.modes:
@@ -276,9 +288,12 @@ def critical_friction(
     at k = 0 the jamming matrix is zero and its sign is rounding noise. ``tol`` is
     finite, positive and not a bool (an :class:`InputError` naming it, before any
     analysis); below the float resolution at k it is met by that resolution (the
-    seeds are then the floats next to each root).
+    seeds are then the floats next to each root). Face contacts are refused
+    (:func:`refuse_friction_faces`): a rolling face's cone test is not a polynomial
+    sign in k, and the root layout here is written per point contact.
     """
     tol = bisection_tol(tol)
+    refuse_friction_faces(analyzer)
     k_lo, k_hi = float(k_range[0]), float(k_range[1])
     if not 0.0 < k_lo < k_hi:
         raise InputError("k_range", f"need 0 < lo < hi, got {k_range!r}")

@@ -42,6 +42,7 @@ from jampin.plan.friction import (
     analyze_point,
     friction_dependence,
     friction_vector,
+    refuse_friction_faces,
     with_friction,
 )
 from jampin.plan.plan_point import PlanPoint
@@ -107,7 +108,12 @@ def verdict_over_intervals(
 
     Returns:
         An :class:`IntervalVerdict`; ``impossible`` only with a proof that covers the box.
+
+    Raises:
+        InputError: a contact is a face (:func:`jampin.plan.friction.refuse_friction_faces`:
+            a face's columns share one μ, so the box's vertices do not bound its inside).
     """
+    refuse_friction_faces(analyzer)
     lo, hi = friction_vector(analyzer, mu_lo), friction_vector(analyzer, mu_hi)
     if np.any(lo > hi):
         bad = [n for n, a, b in zip(analyzer.contact_names, lo, hi) if a > b]
