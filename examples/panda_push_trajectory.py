@@ -3,8 +3,8 @@
 The Panda of example-robot-data holds a box between its fingertips and drags
 it along a straight Cartesian line on a table (world +x, 4 cm/s for 5 s),
 starting close to its base. The trajectory is what a planner would produce: a
-differential inverse-kinematics loop on the hand frame's Pinocchio Jacobian
-(damped least squares with feedback on the SE(3) error, 100 Hz), the box
+differential inverse-kinematics loop by pink (``pip install 'jampin[ik]'``: a
+frame task on the hand with feedback on the SE(3) error, 100 Hz), the box
 riding in the grasp. ``jampin.check_trajectory`` then reads the joint
 velocities off the samples and gives the verdict intervals.
 
@@ -32,12 +32,13 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pink
 import pinocchio as pin
+from pink.tasks import FrameTask
 
 import jampin
 from jampin.cli.trajectory_output import plot_trajectory, write_report_csv
 from jampin.scenes.panda_push import (
-    ARM_JOINTS,
     HAND,
     RIGHT_FINGER,
     Grasp,
@@ -56,31 +57,26 @@ GRIP = 10.0  # [N], right finger
 def straight_line_ik(
     model: pin.Model, q0: np.ndarray, relative: pin.SE3, heading: float = 0.0
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Samples of the push: times (T,) and configurations (T, nq) from differential IK.
+    """Samples of the push: times (T,) and configurations (T, nq) from pink's differential IK.
 
     The hand moves at SPEED along the world direction ``heading`` [rad] from +x, in the
-    table's plane. Each step solves ``J_arm q̇ = V + K log(hand⁻¹ target)`` in the hand's local
-    frame by damped least squares, integrates ``q̇ / RATE`` on the manifold and
-    places the box in the grasp.
+    table's plane. Each step, pink solves for the velocity that brings the hand frame to the
+    next target in one step (a frame task of gain 1: feedback on the SE(3) error), the
+    configuration is integrated on the manifold over ``1 / RATE`` and the box placed in the grasp.
     """
-    data = model.createData()
-    hand = model.getFrameId(HAND)
-    arm = [model.joints[model.getJointId(n)].idx_v for n in ARM_JOINTS]
-    pin.framesForwardKinematics(model, data, q0)
-    start = data.oMf[hand].copy()
+    configuration = pink.Configuration(model, model.createData(), q0)
+    start = configuration.get_transform_frame_to_world(HAND).copy()
+    task = FrameTask(HAND, position_cost=1.0, orientation_cost=1.0)
     times = np.arange(int(DURATION * RATE) + 1) / RATE
-    q, samples = q0.copy(), []
+    samples = []
     for t in times:
-        samples.append(q.copy())
+        samples.append(configuration.q.copy())
         along = SPEED * (t + 1.0 / RATE) * np.array([np.cos(heading), np.sin(heading), 0.0])
-        target = pin.SE3(start.rotation, start.translation + along)
-        pin.framesForwardKinematics(model, data, q)
-        error = pin.log6(data.oMf[hand].actInv(target)).vector  # local twist to the next target
-        jacobian = pin.computeFrameJacobian(model, data, q, hand, pin.LOCAL)[:, arm]
-        rates = np.zeros(model.nv)
-        rates[arm] = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + 1e-12 * np.eye(6), error * RATE)
-        q = pin.integrate(model, q, rates / RATE)
+        task.set_target(pin.SE3(start.rotation, start.translation + along))
+        velocity = pink.solve_ik(configuration, [task], 1.0 / RATE, solver="quadprog")
+        q = pin.integrate(model, configuration.q, velocity / RATE)
         place_box(model, q, relative)
+        configuration = pink.Configuration(model, configuration.data, q, copy_data=False)
     return times, np.array(samples)
 
 

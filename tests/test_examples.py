@@ -96,3 +96,25 @@ def test_peg_compliance_centre(tmp_path):
                 assert module["safe_depth"](report, geometry) == pytest.approx(row["depth"], abs=1e-6)
     highest = {(r["mu"], r["clearance"]): r["highest"] for r in rows}
     assert highest[(0.1, 0.05)] > highest[(0.3, 0.05)]  # more friction: the centre must come lower
+
+
+def test_ompl_push_plans_around_the_jamming_push():
+    """examples/ompl_push.py as a user runs it: the straight push is rejected, the motion along
+    +y is valid and back along -y not-stable, RRT finds a path that is jam-free throughout."""
+    pytest.importorskip("ompl")
+    import os
+    import subprocess
+    import sys
+
+    root = EXAMPLES.parent
+    done = subprocess.run([sys.executable, str(EXAMPLES / "ompl_push.py"), "1"], capture_output=True,
+                          text=True, timeout=600, cwd=root, env=os.environ | {"PYTHONPATH": str(root)})
+    assert done.returncode == 0, done.stderr[-2000:]
+    lines = done.stdout.splitlines()
+    straight = next(line for line in lines if line.startswith("straight push"))
+    assert "s: possible, [" in straight and straight.endswith("s: impossible")
+    assert "along +y: ['impossible'], back along -y: ['not-stable']" in lines
+    assert any(line.startswith("RRT: Exact solution") for line in lines)
+    assert any(line.startswith("the whole path as one trajectory:") and line.endswith("s: impossible")
+               and "possible," not in line for line in lines)
+    assert any("ms per check with IK" in line for line in lines)

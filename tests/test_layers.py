@@ -31,6 +31,7 @@ LAYERS = (
     ("jampin.plan",),
     ("jampin.trajectory",),
     ("jampin.advice",),
+    ("jampin.planners",),
     ("jampin.files",),
     ("jampin.plots",),
     ("jampin.browser",),
@@ -245,6 +246,7 @@ def test_the_public_surface_is_what_a_planner_needs():
     assert 20 <= len(jampin.__all__) <= 30, jampin.__all__
     assert all(hasattr(jampin, name) for name in jampin.__all__)
     assert callable(jampin.sweep) and not isinstance(jampin.sweep, type(jampin))  # the function, no module
-    layers = {members[0].split(".")[1] for members in LAYERS[1:]}
+    # jampin.planners holds adapters for optional planners (OMPL): imported only when used
+    layers = {members[0].split(".")[1] for members in LAYERS[1:]} - {"planners"}
     assert set(dir(jampin)) == set(jampin.__all__) | {"__version__"} | layers
     assert not hasattr(jampin, "interrupted_while_importing")
