@@ -28,6 +28,7 @@ without the inverse kinematics.
 from __future__ import annotations
 
 import sys
+from itertools import pairwise
 
 import numpy as np
 import pink
@@ -124,7 +125,7 @@ def main(seed: int = 1) -> dict[str, object]:
 
     dense = np.concatenate([
         [a + (b - a) * u for u in np.linspace(0.0, 1.0, max(3, int(np.ceil(np.linalg.norm(b - a) / STEP)) + 1))][:-1]
-        for a, b in zip(points, points[1:])] + [points[-1:]])
+        for a, b in pairwise(points)] + [points[-1:]])
     length = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(dense, axis=0), axis=1))])
     whole = jampin.check_trajectory(scene.analyzer, np.array([ik(x, y) for x, y in dense]),
                                     times=length, tau={RIGHT_FINGER: -GRIP})

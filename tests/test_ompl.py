@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 pytest.importorskip("ompl")  # the optional extra jampin[ompl]; CI installs it with jampin[test]
-from ompl import base as ob  # noqa: E402
+from ompl import base as ob
 
-import jampin  # noqa: E402
-from jampin import Verdict  # noqa: E402
-from jampin.exceptions import InputError  # noqa: E402
-from jampin.planners.ompl import JamMotionValidator  # noqa: E402
-from jampin.scenes.panda_push import RIGHT_FINGER, panda_push  # noqa: E402
+import jampin
+from jampin import Verdict
+from jampin.exceptions import InputError
+from jampin.planners.ompl import JamMotionValidator
+from jampin.scenes.panda_push import RIGHT_FINGER, panda_push
 
 ROOT = Path(__file__).resolve().parents[1]
 GRIP = 10.0
@@ -155,7 +155,7 @@ DIRECTED = textwrap.dedent("""
 def test_which_planners_respect_directed_motions():
     """RRT, RRTConnect (its goal tree checks new → tree) and RRT* only use a motion in the
     direction it was checked in; PRM checks an edge once and walks it both ways."""
-    done = subprocess.run([sys.executable, "-c", DIRECTED], capture_output=True, text=True, timeout=120)
+    done = subprocess.run([sys.executable, "-c", DIRECTED], capture_output=True, text=True, timeout=120, check=False)
     counts = dict(line.split()[1:] for line in done.stdout.splitlines() if line.startswith("edges "))
     assert counts["RRT"] == counts["RRTConnect"] == counts["RRTstar"] == "0"
     assert int(counts["PRM"]) > 0
@@ -163,6 +163,6 @@ def test_which_planners_respect_directed_motions():
 
 def test_import_jampin_does_not_import_ompl():
     code = "import sys, jampin, jampin.planners; assert 'ompl' not in sys.modules; print('ok')"
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False,
                           env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
     assert done.stdout.strip() == "ok", done.stderr

@@ -122,7 +122,7 @@ class JamMotionValidator(ob.MotionValidator):
         self.costs = MotionCosts()
         self.last_report: TrajectoryReport | None = None
 
-    def checkMotion(self, s1: ob.State, s2: ob.State, *last_valid: object) -> bool:  # noqa: N802 (OMPL's name)
+    def checkMotion(self, s1: ob.State, s2: ob.State, *last_valid: object) -> bool:
         """Whether the motion ``s1 → s2`` is valid (every sample's verdict in ``accept``).
 
         A zero-length motion moves no joint and cannot jam: it is valid. OMPL's overload
