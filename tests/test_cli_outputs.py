@@ -299,7 +299,7 @@ def test_a_library_user_interrupted_while_importing_gets_the_exception():
     # in numba's compiler itself (Python code: the interrupt propagates)
     ("numba.core.compiler:compile_extra", "before"),
     # while numba writes a compiled kernel to its cache: the data file is written, not its index
-    ("numba.core.caching:IndexDataCacheFile._save_data", "after"),
+    ("jampin.compiled:CheckedFiles._save_data", "after"),
 ])
 def test_ctrl_c_while_numba_compiles_exits_130_with_one_line(tmp_path, target, when):
     env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))  # empty: numba compiles
