@@ -70,6 +70,40 @@ def test_scene_file_names_its_trajectory(push_file, tmp_path, capsys):
     assert main(["analyze", str(tmp_path / "scene.toml")]) == EXIT_IMPOSSIBLE  # [plan] q, v still work
 
 
+def trajectory_only(tmp_path, trajectory: str | None) -> str:
+    """block_in_palm.toml whose [plan] has no q and no v, only ``trajectory`` (if given)."""
+    scene = bundled_files()["block_in_palm"].read_text()
+    plan = f'[plan]\ntrajectory = "{trajectory}"\n' if trajectory else "[plan]\n"
+    scene = scene.replace('q = ["x", 0.0, 1.0, 0.0, "atan2(alpha, x)"]\n', "").replace("v = { finger_joint = -1.0 }", "")
+    (tmp_path / "scene.toml").write_text(scene.replace("[plan]\n", plan))
+    return str(tmp_path / "scene.toml")
+
+
+def test_describe_a_scene_whose_plan_is_a_trajectory(push_file, tmp_path, capsys):
+    """Without [plan] q, describe shows the trajectory's first sample and says the plan comes from it."""
+    path, t = push_file
+    scene = trajectory_only(tmp_path, "push.csv")
+    assert main(["trajectory", scene]) == EXIT_NOT_STABLE
+    capsys.readouterr()
+    assert main(["describe", scene]) == EXIT_IMPOSSIBLE  # exit 0: the command ran
+    out = " ".join(capsys.readouterr().out.split())
+    assert f"plan: from the trajectory {path} (jampin trajectory): {len(t)} samples, t = 0 to 1 s" in out
+    assert "shown at its first sample, t = 0 s" in out
+    assert "joints at the trajectory's first sample" in out and "contacts at the trajectory's first sample" in out
+    assert "q [0.3, 0, 1, 0]" in out  # the block at x = 0.3 m: the finger touches its corner there
+    assert "finger sliding mu 0.5 point [0.3, 1, 0]" in out
+
+
+def test_describe_without_q_or_trajectory_shows_the_reference_configuration(tmp_path, capsys):
+    assert main(["describe", trajectory_only(tmp_path, None)]) == EXIT_IMPOSSIBLE
+    out = " ".join(capsys.readouterr().out.split())
+    assert "plan: [plan] has no q and names no trajectory" in out and "joints at the reference configuration" in out
+    (tmp_path / "push.csv").write_text("t,nothing\n0,1\n")
+    assert main(["describe", trajectory_only(tmp_path, "push.csv")]) == EXIT_IMPOSSIBLE
+    out = " ".join(capsys.readouterr().out.split())
+    assert "push.csv, which cannot be read" in out and "contacts at the reference configuration" in out
+
+
 @pytest.mark.parametrize(
     "edit, message",
     [

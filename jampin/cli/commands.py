@@ -21,6 +21,7 @@ from jampin.cli.sweep_report import sweep_report
 from jampin.cli.text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from jampin.exceptions import JampinError
 from jampin.files.scene_file import BuiltScene, SceneFile, SceneSource, bundled_files, load, resolve
+from jampin.files.trajectory_files import load_trajectory
 
 
 def parse_assignments(items: Sequence[str] | None, option: str) -> dict[str, float]:
@@ -144,23 +145,55 @@ def output_run(
     return OutputRun(Path(args.out), name, suffix, command, scene_files, plain(details))
 
 
+def described_configuration(
+    file: SceneFile, built: BuiltScene, values: Mapping[str, float]
+) -> tuple[np.ndarray, str, list[str]]:
+    """The configuration ``describe`` shows, what to call it, and lines saying where it comes from.
+
+    ``[plan] q`` when the file has one; else the first sample of ``[plan] trajectory``
+    (the plan comes from the trajectory, as for ``jampin trajectory``); else, or when that
+    file cannot be read, the model's reference configuration.
+    """
+    plan = file.document.get("plan")
+    if isinstance(plan, Mapping) and "q" in plan:
+        return file.plan(built, values).q, "the plan", []
+    reference = built.robot.neutral()
+    if not isinstance(plan, Mapping) or "trajectory" not in plan:
+        return reference, "the reference configuration", wrap(
+            "plan: [plan] has no q and names no trajectory: give the trajectory file to "
+            "jampin trajectory; joints and contacts are shown at the model's reference configuration", WIDTH)
+    path = plan["trajectory"]
+    try:
+        path = file.trajectory_plan(built, values)[0]
+        samples = load_trajectory(path, built.analyzer.model)
+    except JampinError as error:
+        return reference, "the reference configuration", wrap(
+            f"plan: from the trajectory {path}, which cannot be read ({error}); joints and "
+            "contacts are shown at the model's reference configuration", WIDTH)
+    t = samples.times
+    return samples.q[0], "the trajectory's first sample", wrap(
+        f"plan: from the trajectory {path} (jampin trajectory): {len(t)} samples, t = {t[0]:.6g} "
+        f"to {t[-1]:.6g} s, velocities read off the samples; shown at its first sample, t = {t[0]:.6g} s", WIDTH)
+
+
 def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, float]) -> list[str]:
-    """What a scene file builds: joints and their roles, collision objects, contacts at the plan."""
+    """What a scene file builds: joints and their roles, collision objects, contacts at the plan
+    (or, without ``[plan] q``, at the configuration :func:`described_configuration` chooses)."""
     import pinocchio as pin
 
     analyzer, robot = built.analyzer, built.robot
     model = analyzer.model
     data = model.createData()
-    point = file.plan(built, values)
-    pin.forwardKinematics(model, data, point.q)
+    q, at, origin = described_configuration(file, built, values)
+    pin.forwardKinematics(model, data, q)
     roles = analyzer.partition.joint_roles
 
     def vector(values: np.ndarray) -> str:
         return "[" + ", ".join(f"{v:.6g}" for v in values) + "]"
 
-    lines = [
+    lines = origin + [
         f"model       nq = {model.nq}, nv = {model.nv}, gravity {vector(model.gravity.linear)} m/s^2",
-        "joints at the plan: type, role; q, and the joint origin in the world [m]",
+        f"joints at {at}: type, role; q, and the joint origin in the world [m]",
     ]
     for j in range(1, model.njoints):
         joint, name = model.joints[j], model.names[j]
@@ -168,7 +201,7 @@ def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, floa
         lines.append(f"  {name:<28}{joint.shortname().removeprefix('JointModel'):<14}{role}")
         lines.append(
             clip(
-                f"      q {vector(point.q[joint.idx_q : joint.idx_q + joint.nq])}"
+                f"      q {vector(q[joint.idx_q : joint.idx_q + joint.nq])}"
                 f"  origin {vector(data.oMi[j].translation)}",
                 WIDTH,
             )
@@ -177,7 +210,7 @@ def describe_lines(file: SceneFile, built: BuiltScene, values: Mapping[str, floa
     for item in robot.geometry.geometryObjects:
         body = model.names[item.parentJoint] if item.parentJoint else "universe"
         lines.append(clip(f"  {item.name:<28}{type(item.geometry).__name__:<16}{body}", WIDTH))
-    lines.append("contacts at the plan: mode, mu; point [m] and normal (force on B) in the world")
+    lines.append(f"contacts at {at}: mode, mu; point [m] and normal (force on B) in the world")
     for bound in analyzer.bound_contacts:
         try:
             points, normals = bound.locate(data)
