@@ -98,6 +98,21 @@ class ContactError(JampinError, ValueError):
         super().__init__(f"contact {contact!r}: {message}")
 
 
+class NotTouchingError(ContactError):
+    """The two objects of a contact are apart, or penetrate, by more than the touch tolerance.
+
+    Attributes:
+        contact: the contact (or contact pair) name.
+        distance: signed distance [m] (negative: penetration).
+        tolerance: the touch tolerance it exceeds [m].
+        setting: the parameter that sets that tolerance, as the message names it.
+    """
+
+    def __init__(self, contact: str, message: str, distance: float, tolerance: float, setting: str) -> None:
+        self.distance, self.tolerance, self.setting = distance, tolerance, setting
+        super().__init__(contact, message)
+
+
 class NoSlipError(ContactError):
     """A contact declared sliding does not slip under the plan (docs/theory.md §3).
 

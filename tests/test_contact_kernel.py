@@ -198,7 +198,7 @@ def test_geometry_scenes_locate_as_the_oracle(build, monkeypatch):
         for n, o in zip(new_row, old_row):
             assert_same_outcome(n, o)
             kinds.add(o[0] if o[0] == "ok" else o[1])
-    assert "ok" in kinds and "ContactError" in kinds
+    assert "ok" in kinds and kinds & {"ContactError", "NotTouchingError"}  # some located, some refused
 
 
 def test_undeclared_check_equals_the_sphere_check_over_the_workspace():

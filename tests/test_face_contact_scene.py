@@ -24,7 +24,7 @@ def scene():
 def test_geometry_face_is_one_face_contact(scene):
     analyzer = scene.analyzer
     assert analyzer.intensity_labels[3:] == ("table:n", "table:m1", "table:m2")
-    assert [n for n in analyzer.contact_names if n.startswith("table")] == [f"table:{k}" for k in range(4)]
+    assert [n for n in analyzer.contact_names if n.startswith("table")] == [f"table[{k}]" for k in range(4)]
     result = scene.analyze(0.0)
     assert result.verdict is not Verdict.NOT_STABLE and result.verify()
     assert result.intensities[3] == pytest.approx(9.81 * BOX.mass, rel=1e-6)  # the pushes are horizontal

@@ -106,7 +106,7 @@ def test_in_3d_a_face_contact_is_its_four_corners_and_an_edge_its_two():
     theta = np.arctan2(1.0, 0.3)
     np.testing.assert_allclose(normals[:4], np.tile([0.0, 1.0, 0.0], (4, 1)), atol=1e-15)
     np.testing.assert_allclose(normals[4:], np.tile([np.sin(theta), -np.cos(theta), 0.0], (2, 1)), atol=1e-15)
-    assert bound.names == ("palm:0", "palm:1", "palm:2", "palm:3", "finger:0", "finger:1")
+    assert bound.names == ("palm[0]", "palm[1]", "palm[2]", "palm[3]", "finger[0]", "finger[1]")
 
 
 def test_normal_is_the_force_on_b_so_swapping_the_pair_flips_it():

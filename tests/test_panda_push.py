@@ -55,9 +55,9 @@ def test_first_order_stable_and_jamming_impossible(results, s):
     _, result = results[s]
     assert result.verdict is Verdict.IMPOSSIBLE, result.failure
     assert result.verify()
-    assert result.contact_names == ("left_tip:0", "right_tip:0", "table:0")
+    assert result.contact_names == ("left_tip[0]", "right_tip[0]", "table[0]")
     assert result.jamming_matrix.rows == ("panda_joint2", "panda_joint4", "panda_joint6")
-    assert result.jamming_matrix.columns == ("table:0:y", "table:0:z")
+    assert result.jamming_matrix.columns == ("table[0]:y", "table[0]:z")
     assert independent_margin(result.jamming_matrix.values, 1) < 1e-9
 
 
@@ -137,7 +137,7 @@ def test_dragging_the_other_way_tips_the_box_off_the_table():
     the table would have to pull, so the plan is not first-order stable (condition 3)."""
     result = panda_push(speed=-0.05).analyze(0.0)
     assert result.verdict is Verdict.NOT_STABLE
-    assert result.failure.condition == 3 and result.failure.where == ("table:0",)
+    assert result.failure.condition == 3 and result.failure.where == ("table[0]",)
     assert result.intensities[6] < 0.0
 
 

@@ -268,7 +268,7 @@ def off_face_error(contact: str, distance: float, tolerance: float) -> ContactEr
     return ContactError(
         contact,
         f"vertex {state} at this q; tolerance {tolerance:g} m "
-        "(signed distance along the face normal)",
+        "(signed distance along the face normal; set by the contact's touch_tolerance)",
     )
 
 

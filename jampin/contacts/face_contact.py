@@ -137,7 +137,8 @@ class FaceContact:
                 raise ContactError(
                     name,
                     f"vertex {worst} is {distance[worst]:.6g} m off the face along its normal at this q "
-                    f"(tolerance {tolerance:g} m): the patch does not lie flat on the face",
+                    f"(tolerance {tolerance:g} m, set by the contact's touch_tolerance): the patch does "
+                    "not lie flat on the face",
                 )
             return points, np.broadcast_to(normal, (k, 3)).copy()
 

@@ -69,15 +69,19 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
         meshes = analysis.string("meshes", MESH_POLICIES, "refuse")
         if meshes == "refuse":
             refuse_meshes(top, pairs, robot.geometry)
+        origin = f"[analysis] touch_tolerance of {top.file.name}"
+        if "touch_tolerance" not in analysis.table:
+            origin += f" (absent: the default {TOUCH:g} m)"
         contacts.append(
             GeometryContacts(
                 robot.geometry,
                 pairs,
-                analysis.number("touch_tolerance", TOUCH),
+                touch_tolerance(analysis, TOUCH),
                 plane,
                 meshes,
                 check_undeclared=analysis.boolean("check_undeclared", True),
                 ignored_pairs=read_ignored_pairs(analysis, robot.geometry),
+                tolerance_origin=origin,
             )
         )
     if not contacts:
@@ -92,6 +96,16 @@ def build_scene(top: Reader, name: str) -> BuiltScene:
         section = section_of(error, {pair.name for pair in pairs})
         raise SceneFileError(top.file, section, str(error)) from None
     return BuiltScene(analyzer, robot)
+
+
+def touch_tolerance(reader: Reader, default: float | None) -> float | None:
+    """``touch_tolerance`` of a table [m]: a finite length > 0 (``default`` if absent)."""
+    if "touch_tolerance" not in reader.table:
+        return default
+    value = reader.number("touch_tolerance")
+    if not value > 0.0:
+        raise reader.number_error("touch_tolerance", "must be a length > 0 [m]", value)
+    return value
 
 
 def read_ignored_pairs(analysis: Reader, geometry: pin.GeometryModel) -> tuple[tuple[str, str], ...]:
@@ -118,7 +132,7 @@ def read_pairs(top: Reader) -> list[ContactPair]:
     pairs = []
     for entry in top.children("contact_pairs"):
         entry.check_keys(
-            ("name", "a", "b", "mu", "mode", "points", "point_names", "anchors"),
+            ("name", "a", "b", "mu", "mode", "points", "point_names", "anchors", "touch_tolerance"),
             required=("name", "a", "b", "mu", "mode"),
         )
         modes = [m.value for m in Mode]
@@ -158,6 +172,7 @@ def read_pairs(top: Reader) -> list[ContactPair]:
                 points,
                 None if names is None else tuple(names),
                 anchors,
+                touch_tolerance(entry, None),
             )
         )
     return pairs

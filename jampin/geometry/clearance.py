@@ -326,7 +326,8 @@ class OnSurfaces:
                         raise ContactError(
                             name, f"its point {np.round(point, 9).tolist()} is {abs(gap):.6g} m "
                             f"{'outside' if gap > 0 else 'inside'} the surface of body {side} "
-                            f"(collision objects {objects}); touch tolerance {tolerance:g} m"
+                            f"(collision objects {objects}); touch tolerance {tolerance:g} m "
+                            "(set by OnSurfaces(touch_tolerance=...))"
                         )
             return points, normals
 

@@ -7,8 +7,9 @@
 1. the object placements follow the joints (``pin.updateGeometryPlacements``
    from ``data.oMi``);
 2. coal computes the signed distance; a pair apart, or penetrating, by more than
-   ``touch_tolerance`` is a :class:`ContactError` giving the distance and both
-   names;
+   its touch tolerance (the pair's ``touch_tolerance``, else the source's) is a
+   :class:`NotTouchingError` giving the distance, both names and the parameter
+   that sets the tolerance;
 3. the contact normal and the contact patch are computed: for polytopes
    (boxes, half-spaces, convex hulls) exactly, by the separating-axis theorem
    (:mod:`jampin.geometry.polytope`; coal's own EPA normals are only good to ~1e-5 rad on
@@ -43,6 +44,7 @@ For a planar analysis give the same ``plane`` to the source and the analyzer
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -77,7 +79,8 @@ class ContactPair:
     """Two collision objects that touch, and how the plan treats their contact points.
 
     Attributes:
-        name: pair name; point names are ``"<name>:<k>"`` unless ``point_names``.
+        name: pair name; point names are ``"<name>[k]"`` unless ``point_names``
+            (as a :class:`jampin.FaceContact` names its vertices).
         object_a: geometry object name of body A (the force on A is −f).
         object_b: geometry object name of body B (the normal is the force
             direction on B, from A into B).
@@ -89,11 +92,13 @@ class ContactPair:
             is one sliding :class:`jampin.FaceContact` in a 3D analysis (its
             ``len(anchors)`` vertices, default 4: a box face), and its two
             determinate points (an edge) in a planar one.
-        point_names: one name per point (default ``"<name>:0"``, ...).
+        point_names: one name per point (default ``"<name>[0]"``, ...).
         anchors: optional, one point per contact in object B's frame [m],
             shape (points, 3); found points are assigned to the nearest anchors,
             which pins contact identity along a path. Default: points ordered
             lexicographically by their coordinates in object B's frame.
+        touch_tolerance: this pair's touch tolerance [m] (> 0), or None for the
+            ``touch_tolerance`` of its :class:`GeometryContacts`.
     """
 
     name: str
@@ -104,6 +109,7 @@ class ContactPair:
     points: int | str | None = None
     point_names: Sequence[str] | None = None
     anchors: Sequence[Sequence[float]] | np.ndarray | None = None
+    touch_tolerance: float | None = None
 
     @property
     def face(self) -> bool:
@@ -148,7 +154,7 @@ class ContactPair:
         """One name per point."""
         count = self.count(planar)
         if self.point_names is None:
-            return tuple(f"{self.name}:{k}" for k in range(count))
+            return tuple(f"{self.name}[{k}]" for k in range(count))
         names = tuple(self.point_names)
         if len(names) != count:
             raise ContactError(self.name, f"{len(names)} point names given for {count} points")
@@ -165,7 +171,9 @@ class GeometryContacts:
         pairs: the touching pairs, in contact order.
         touch_tolerance: bodies closer than this [m] (signed distance in
             ``[−tol, tol]``) touch; a vertex within this distance of the
-            contact plane belongs to the patch.
+            contact plane belongs to the patch. Default 1e-6 m
+            (:data:`jampin.tolerances.TOUCH`, coal's GJK tolerance); a pair's own
+            ``touch_tolerance`` replaces it for that pair.
         plane: None for 3D, or ``"xy"``/``"yz"``/``"zx"``/a unit normal for a
             planar analysis (the same plane as the analyzer's): points that
             coincide when projected onto it are merged.
@@ -177,6 +185,10 @@ class GeometryContacts:
             :class:`PenetrationError`, touching pairs are reported by the bound
             contacts' ``touching()`` (and listed in each result).
         ignored_pairs: object name pairs (A, B) left out of that check.
+        tolerance_origin: how the caller sets ``touch_tolerance``, as errors
+            name it (a scene file: ``"[analysis] touch_tolerance of FILE"``, a
+            scene builder: ``"panda_push(touch_tolerance=...)"``); None:
+            ``"GeometryContacts(touch_tolerance=...)"``.
     """
 
     geometry: pin.GeometryModel
@@ -186,6 +198,7 @@ class GeometryContacts:
     meshes: str = "refuse"
     check_undeclared: bool = True
     ignored_pairs: Sequence[tuple[str, str]] = ()
+    tolerance_origin: str | None = None
 
     def bind(self, model: pin.Model) -> BoundContacts:
         """Check names, shapes and joints against ``model``; return the bound contacts.
@@ -212,7 +225,7 @@ class GeometryContacts:
         bound = [self._bind_pair(model, private, pair, plane is not None) for pair in self.pairs]
         geometry_data = new_geometry_data(private)
         tolerance = float(self.touch_tolerance)
-        located = PairLocator(model, private, geometry_data, tuple(bound), plane, tolerance)
+        located = PairLocator(model, private, geometry_data, tuple(bound), plane)
         if not self.check_undeclared:
             locate, touching = located, tuple
         else:
@@ -292,7 +305,22 @@ class GeometryContacts:
             pair.modes(planar),
             check_mu(pair.mu, pair.name),
             anchors,
+            *self._pair_tolerance(pair),
         )
+
+    def _pair_tolerance(self, pair: ContactPair) -> tuple[float, str]:
+        """The pair's touch tolerance [m] and the words naming the parameter that sets it."""
+        own = f"touch_tolerance of contact pair {pair.name!r}"
+        if pair.touch_tolerance is not None:
+            try:
+                tolerance = float(pair.touch_tolerance)
+            except (TypeError, ValueError):
+                tolerance = math.nan
+            if not 0.0 < tolerance < math.inf:
+                raise ContactError(pair.name, f"touch_tolerance must be a finite length > 0 [m], got {pair.touch_tolerance!r}")
+            return tolerance, own
+        origin = self.tolerance_origin or "GeometryContacts(touch_tolerance=...)"
+        return float(self.touch_tolerance), f"{origin}; for this pair alone: {own}"
 
 
 def face_patches(pairs: Sequence[ContactPair], bound: Sequence[BoundPair], planar: bool) -> tuple:

@@ -17,14 +17,18 @@ from scipy.optimize import linear_sum_assignment
 
 from jampin.contacts.contact import Mode
 from jampin.contacts.placements import PlacementViews
-from jampin.exceptions import ContactError
+from jampin.exceptions import ContactError, NotTouchingError
 from jampin.geometry.kernels import contact_kernel
 from jampin.geometry.polytope import Polytope, polytope_contact
 
 
 @dataclass(frozen=True)
 class BoundPair:
-    """A contact pair resolved against a private geometry model (internal)."""
+    """A contact pair resolved against a private geometry model (internal).
+
+    ``tolerance`` [m] is the pair's touch tolerance; ``setting`` names the parameter
+    that sets it, for errors (e.g. ``"touch_tolerance of contact pair 'table'"``).
+    """
 
     name: str
     object_a: str
@@ -40,6 +44,8 @@ class BoundPair:
     modes: tuple[Mode, ...]
     mu: float
     anchors: np.ndarray | None
+    tolerance: float
+    setting: str
 
 
 class PairLocator:
@@ -50,7 +56,8 @@ class PairLocator:
         geometry, geometry_data: the private geometry model of the pairs and its data.
         pairs: the bound pairs, in contact order.
         plane: the unit normal of a planar analysis, or None.
-        tolerance: the touch tolerance [m].
+
+    Each pair is checked, merged and ordered with its own ``tolerance`` [m].
     """
 
     def __init__(
@@ -60,20 +67,20 @@ class PairLocator:
         geometry_data: pin.GeometryData,
         pairs: tuple[BoundPair, ...],
         plane: np.ndarray | None,
-        tolerance: float,
     ) -> None:
         self.model, self.geometry, self.geometry_data = model, geometry, geometry_data
-        self.pairs, self.plane, self.tolerance = pairs, plane, tolerance
+        self.pairs, self.plane = pairs, plane
         self.count = sum(len(pair.names) for pair in pairs)
         self.placements = PlacementViews(geometry_data.oMg)
 
     def __call__(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-        geometry, geometry_data, plane, tolerance = self.geometry, self.geometry_data, self.plane, self.tolerance
+        geometry, geometry_data, plane = self.geometry, self.geometry_data, self.plane
         pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
         rotations, translations = self.placements.current()
         points, normals = np.empty((self.count, 3)), np.empty((self.count, 3))
         start = 0
         for pair in self.pairs:
+            tolerance = pair.tolerance
             placement_a = rotations[pair.index_a], translations[pair.index_a]
             placement_b = rotations[pair.index_b], translations[pair.index_b]
             pair_points, normal = pair_contact(geometry, geometry_data, pair, tolerance, placement_a, placement_b)
@@ -123,14 +130,18 @@ def signed_distance(
 
 
 def check_touching(pair: BoundPair, distance: float, tolerance: float) -> None:
-    """Raise unless ``|distance| <= tolerance``."""
+    """Raise :class:`NotTouchingError` (naming ``pair.setting``) unless ``|distance| <= tolerance``."""
     if abs(distance) <= tolerance:
         return
     state = "apart" if distance > 0 else "penetrating"
-    raise ContactError(
+    raise NotTouchingError(
         pair.name,
         f"objects {pair.object_a!r} and {pair.object_b!r} are {state}: signed distance "
-        f"{distance:.6g} m exceeds the touching tolerance {tolerance:g} m at this configuration",
+        f"{distance:.6g} m exceeds the touching tolerance {tolerance:g} m at this configuration "
+        f"(set by {pair.setting})",
+        distance,
+        tolerance,
+        pair.setting,
     )
 
 

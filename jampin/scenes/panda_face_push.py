@@ -38,6 +38,7 @@ from jampin.scenes.panda_push import (
     hand_ik,
     joint_q,
     panda_push_world,
+    TOUCH_TOLERANCE,
     tip_corners_in_hand,
 )
 
@@ -57,6 +58,7 @@ def panda_face_push(
     speed: float = 0.05,
     slant: float = 0.3,
     start: float = 0.45,
+    touch_tolerance: float = TOUCH_TOLERANCE,
 ) -> PlanScene:
     """The Panda pushing a flat box along a fence; ``scene.analyze(s)`` at hand displacement s [m].
 
@@ -67,6 +69,9 @@ def panda_face_push(
         slant: the path's y rate per unit x (> 0: the fingertip slides towards
             the fence, pressing the box onto it).
         start: x of the fingertip corner at s = 0 [m].
+        touch_tolerance: how far off its face [m] each contact may be and still
+            touch (the fingertip, the fence points and the table face); default
+            1e-7 m, 1e-6 m (coal's GJK tolerance) for a planner's configurations.
     """
     if not speed > 0.0:
         raise InputError("speed", f"must be > 0 [m/s] (the finger pushes), got {speed!r}")
@@ -74,7 +79,7 @@ def panda_face_push(
     model = world.model
     tip_in_hand = fingertip_in_hand(world)
     half = 0.5 * np.array(BOX.size)
-    contacts = face_push_contacts(world, mu_table, mu_fence, mu_finger)
+    contacts = face_push_contacts(world, mu_table, mu_fence, mu_finger, touch_tolerance)
     analyzer = JamAnalyzer(model, contacts, roles={name: "position" for name in (*ARM_JOINTS, LEFT_FINGER, RIGHT_FINGER)})
     direction = np.array([1.0, slant, 0.0]) / np.hypot(1.0, slant)
     tip_start = np.array([start, FENCE_Y - half[1], PUSH_HEIGHT])
@@ -103,26 +108,30 @@ def panda_face_push(
     )
 
 
-def face_push_contacts(world, mu_table: float, mu_fence: float, mu_finger: float) -> list:
-    """The fingertip, the two fence points and the table face (from coal), in the scene file's order."""
+def face_push_contacts(
+    world, mu_table: float, mu_fence: float, mu_finger: float, touch_tolerance: float = TOUCH_TOLERANCE
+) -> list:
+    """The fingertip, the two fence points and the table face (from coal), in the scene file's order;
+    each touching within ``touch_tolerance`` [m]."""
     half = 0.5 * np.array(BOX.size)
     tip = fingertip_in_finger(world, fingertip_in_hand(world))
     return [
         VertexFaceContact(
             "fingertip", "panda_leftfinger", tip, "box", (-1.0, 0.0, 0.0), "sliding", mu_finger,
-            face_point=(-half[0], 0.0, 0.0), touch_tolerance=1e-7,
+            face_point=(-half[0], 0.0, 0.0), touch_tolerance=touch_tolerance,
         ),
     ] + [
         VertexFaceContact(
             f"fence_{side}", "box", (x, half[1], 0.01 - half[2]), "universe", (0.0, -1.0, 0.0),
-            "sliding", mu_fence, face_point=(0.0, FENCE_Y, 0.0), touch_tolerance=1e-7,
+            "sliding", mu_fence, face_point=(0.0, FENCE_Y, 0.0), touch_tolerance=touch_tolerance,
         )
         for side, x in (("back", -half[0]), ("front", half[0]))
     ] + [
         GeometryContacts(
             world.geometry,
             [ContactPair("table", "table", "box", mu_table, "sliding", points="face")],
-            touch_tolerance=1e-7,
+            touch_tolerance=touch_tolerance,
+            tolerance_origin="panda_face_push(touch_tolerance=...)",
         )
     ]
 

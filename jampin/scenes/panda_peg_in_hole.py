@@ -56,6 +56,7 @@ from jampin.contacts.kinematics import contact_kinematics
 from jampin.exceptions import InputError
 from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
 from jampin.plan.plan_point import PlanPoint, PlanScene
+from jampin.scenes.panda_push import TOUCH_TOLERANCE
 from jampin.scenes.robot_data import load_example_robot
 
 PEG_RADIUS = 0.0095  # [m]
@@ -166,14 +167,21 @@ def peg_geometry(model: pin.Model, peg: str = "prism") -> pin.GeometryModel:
 
 
 def peg_contacts(
-    geometry: pin.GeometryModel, mu_wall: float, mu_corner: float, plane: str | None = None
+    geometry: pin.GeometryModel,
+    mu_wall: float,
+    mu_corner: float,
+    plane: str | None = None,
+    touch_tolerance: float = TOUCH_TOLERANCE,
 ) -> GeometryContacts:
-    """The two sliding contacts found by coal: ``wall`` then ``corner``."""
+    """The two sliding contacts found by coal: ``wall`` then ``corner`` (touching within ``touch_tolerance`` [m])."""
     pairs = [
         ContactPair("wall", "hole_0", "peg", mu_wall, "sliding", point_names=("wall",)),
         ContactPair("corner", f"hole_{SEGMENTS // 2}", "peg", mu_corner, "sliding", point_names=("corner",)),
     ]
-    return GeometryContacts(geometry, pairs, touch_tolerance=1e-7, plane=plane)
+    return GeometryContacts(
+        geometry, pairs, touch_tolerance=touch_tolerance, plane=plane,
+        tolerance_origin="panda_peg_in_hole(touch_tolerance=...)",
+    )
 
 
 def configuration(model: pin.Model, phi: float) -> np.ndarray:
@@ -229,6 +237,7 @@ def panda_peg_in_hole(
     holding: tuple[float, float] = HOLDING,
     plane: str | None = None,
     peg: str = "prism",
+    touch_tolerance: float = TOUCH_TOLERANCE,
 ) -> PlanScene:
     """The Panda peg-in-hole scene; ``scene.analyze(phi)`` analyses tilt φ [rad].
 
@@ -240,6 +249,9 @@ def panda_peg_in_hole(
             planar analysis of the arm reduced to joints 2, 4, 6 (the others
             locked at their held values), the same geometry in its tilt plane.
         peg: ``"prism"`` (32 sides, exact contacts) or ``"cylinder"`` (coal's).
+        touch_tolerance: how far apart or into each other [m] peg and hole may
+            be and still touch; default 1e-7 m (the plan's IK converges to
+            1e-13), 1e-6 m (coal's GJK tolerance) for a planner's configurations.
     """
     mu_wall, mu_corner = (mu, mu) if np.isscalar(mu) else tuple(mu)
     full, geometry = panda_peg_model(peg)
@@ -253,7 +265,7 @@ def panda_peg_in_hole(
         geometry = peg_geometry(model, peg)
         roles = {name: "position" for name in PITCH}
     roles.update({name: "effort" for name in compliant})
-    contacts = peg_contacts(geometry, mu_wall, mu_corner, plane)
+    contacts = peg_contacts(geometry, mu_wall, mu_corner, plane, touch_tolerance)
     analyzer = JamAnalyzer(model, [contacts], roles, plane=plane)
 
     def plan(phi: float) -> PlanPoint:

@@ -46,6 +46,8 @@ ARM_JOINTS = tuple(f"panda_joint{k}" for k in range(1, 8))
 LEFT_FINGER, RIGHT_FINGER = "panda_finger_joint1", "panda_finger_joint2"
 LEFT_TIP, RIGHT_TIP = "panda_leftfinger_3", "panda_rightfinger_3"
 HAND = "panda_hand"
+#: Default touch tolerance [m] of the Panda scenes: their configurations touch to ~1e-12 m.
+TOUCH_TOLERANCE = 1e-7
 
 
 @dataclass(frozen=True)
@@ -72,6 +74,7 @@ def panda_push(
     speed: float = 0.05,
     start: tuple[float, float] = (0.45, 0.0),
     grasp: Grasp = Grasp(),
+    touch_tolerance: float = TOUCH_TOLERANCE,
 ) -> PlanScene:
     """The Panda dragging a grasped box on a table; ``scene.analyze(s)`` at hand displacement s [m].
 
@@ -82,6 +85,12 @@ def panda_push(
         speed: planned hand speed along world +x [m/s] (its sign is the direction).
         start: hand position (x, y) in the world at s = 0 [m].
         grasp: the box and its pose in the hand.
+        touch_tolerance: how far apart or into each other [m] the contact pairs'
+            objects may be and still touch (:class:`GeometryContacts`). The
+            default 1e-7 m holds the plan's own configurations (inverse
+            kinematics to 1e-13) to a tight check; configurations from a
+            planner's IK (pink with its default QP tolerances: ~6e-7 m off) need
+            1e-6 m, coal's GJK tolerance.
     """
     if not grip > 0.0:
         raise InputError("grip", f"must be > 0 [N], got {grip!r}")
@@ -99,7 +108,8 @@ def panda_push(
             ContactPair("right_tip", RIGHT_TIP, "box", mu_fingers, "rolling"),
             ContactPair("table", "table", "box", mu_table, "sliding"),
         ],
-        touch_tolerance=1e-7,
+        touch_tolerance=touch_tolerance,
+        tolerance_origin="panda_push(touch_tolerance=...)",
     )
     roles = {name: "position" for name in (*ARM_JOINTS, LEFT_FINGER)} | {RIGHT_FINGER: "effort"}
     analyzer = JamAnalyzer(model, [contacts], roles=roles)
