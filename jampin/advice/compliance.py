@@ -74,7 +74,6 @@ __all__ = [
     "holding_efforts",
     "impossibility_margin",
     "scaled_conditioning",
-    "search_analyzer_roles",
     "search_roles",
     "stability_slack",
 ]
