@@ -2,9 +2,12 @@
 
 A planner's trajectory is a path ``q(t)``, given as samples at strictly
 increasing times or as a callable. The planned velocities of the
-position-controlled joints are the path's own derivative
-(:mod:`jampin.trajectory.path`), never the caller's; a joint that stands still
-at a point is not jammed there. Every point is analysed through
+position-controlled joints are the path's own: its geometric direction (so any
+retiming of the same samples gets the same verdicts, and the rest at either end
+of a rest-to-rest trajectory gets the path's one-sided direction, not the
+rounding noise of a vanishing derivative) times its speed
+(:mod:`jampin.trajectory.path`), or the planner's ``velocities`` when given;
+a joint that stands still at a point is not jammed there. Every point is analysed through
 :meth:`jampin.JamAnalyzer.analyze_batch` (Pinocchio per configuration, the
 rest stacked), phase by phase, so that roles, efforts and the jammed joints
 may change along the plan (:class:`Phase`).
@@ -46,6 +49,7 @@ from jampin.trajectory.path import (
     path_velocities,
     sample_times,
     sample_velocities,
+    velocity_samples,
 )
 from jampin.trajectory.report import Interval, TrajectoryReport, trajectory_report
 
@@ -90,6 +94,7 @@ def check_trajectory(
     executor: Executor | None = None,
     chunk: int = 4096,
     moving: float | None = None,
+    velocities: np.ndarray | Mapping[str, object] | None = None,
 ) -> TrajectoryReport:
     """Whether jamming is impossible along a planned trajectory, as verdict intervals.
 
@@ -131,6 +136,11 @@ def check_trajectory(
         moving: ``Tolerances.moving`` for this trajectory (default: each
             analyzer's own): a joint whose speed at the contacts is at most this
             fraction of the fastest joint's stands still (docs/theory.md §4).
+        velocities: the planner's own velocities at the samples [m/s, rad/s], shape
+            (T, nv) or a mapping from joint name to velocities (like the trajectory's);
+            used instead of the path's (only their direction at each sample matters).
+            A sample whose given velocity is exactly zero in every coordinate (rest)
+            takes the path's velocity there. Samples only.
 
     Returns:
         A :class:`TrajectoryReport`.
@@ -150,6 +160,8 @@ def check_trajectory(
         replace(own.tolerances, moving=moving)  # refuses a value outside the safe range, naming it
     model = own.model
     if callable(trajectory):
+        if velocities is not None:
+            raise InputError("velocities", "only sampled configurations take velocities; a callable's come from the path")
         if t_range is None:
             raise InputError("t_range", "a callable trajectory needs t_range=(t0, t1)")
         lo, hi = _time_range(t_range)
@@ -168,6 +180,10 @@ def check_trajectory(
     t = sample_times(times, len(q))
     plan = _Plan(analyzer, phases, tau, jammed, float(t[0]), float(t[-1]), chunk, moving)
     v = sample_velocities(model, t, q)
+    if velocities is not None:
+        given = velocity_samples(model, velocities, t)
+        rest = np.all(given == 0.0, axis=1)  # at rest the direction is the path's
+        v = np.where(rest[:, None], v, given)
     phase = plan.phase_of(t)
     rows = plan.analyze(t, q, v, phase, executor)
     return trajectory_report(t, q, v, phase, rows, tol, "samples")

@@ -1,35 +1,50 @@
 """Planned paths: configurations over time and the velocities they imply.
 
-A planner hands over a path, never velocities; the planned velocity of every
-coordinate is the time derivative of the path, taken on the configuration
-manifold (Pinocchio's ``difference`` and ``integrate``), so free-flyer,
-planar and continuous (unbounded revolute) joints are handled in their own
-Lie group and their velocities are Pinocchio's (body-local for free-flyer
-and planar joints).
+A planner hands over a path (its own velocities are optional,
+:func:`jampin.trajectory.check.check_trajectory`); the planned velocity is
+read off the path on the configuration manifold (Pinocchio's ``difference``
+and ``integrate``), so free-flyer, planar and continuous (unbounded revolute)
+joints are handled in their own Lie group and their velocities are
+Pinocchio's (body-local for free-flyer and planar joints).
 
-* **Samples** ``q_0 … q_{T-1}`` at strictly increasing times: the velocities
-  are those of the C¹ piecewise cubic Hermite interpolant in the Lie group
-  whose tangent at each sample is the derivative of the parabola through the sample and its two
-  neighbours (Bessel's tangents; the one-sided parabola at the two ends). In
-  the tangent space at ``q_i``, with ``h₋ = t_i − t_{i−1}``, ``h₊ = t_{i+1} − t_i``,
-  ``d₋ = −difference(q_i, q_{i−1})/h₋`` and ``d₊ = difference(q_i, q_{i+1})/h₊``:
+The quasistatic test reads the direction of motion, not the speed, so the
+direction comes from the path's geometry and the speed from its timing:
 
-      v_i = (h₊ d₋ + h₋ d₊) / (h₋ + h₊)                      (interior)
-      v_0 = (e₁ H/h₀ − e₂ h₀/H) / h₁,  H = h₀ + h₁             (first sample)
+* **Samples** ``q_0 … q_{T-1}`` at strictly increasing times: the direction at
+  each sample is the tangent over chord length (``c = ‖difference‖`` between
+  neighbouring distinct configurations) of the C¹ piecewise cubic Hermite
+  interpolant whose tangent is the derivative of the parabola through the
+  sample and its two neighbours (Bessel's tangents; the one-sided parabola at
+  the two ends). In the tangent space at ``q_i``, with ``c₋``, ``c₊`` the chords
+  to the previous and next configurations, ``d₋ = −difference(q_i, q_{i−1})/c₋``
+  and ``d₊ = difference(q_i, q_{i+1})/c₊``:
+
+      u_i = (c₊ d₋ + c₋ d₊) / (c₋ + c₊)                      (interior)
+      u_0 = (e₁ C/c₀ − e₂ c₀/C) / c₁,  C = c₀ + c₁             (first sample)
 
   with ``e₁ = difference(q_0, q_1)``, ``e₂ = difference(q_0, q_2)``, and the
-  mirror image at the last sample. The formula is exact for quadratic motion in
-  each coordinate chart, second-order accurate for uneven spacing, and odd
-  under time reversal: the same samples played backwards get exactly the
-  negated velocities (up to the rounding of the time steps). Verdicts are
-  taken at the samples, so only the interpolant's tangents there are needed.
+  mirror image at the last sample. The speed ``ṡ_i`` is the same parabola's
+  derivative in time of the arc length ``s(t)``, and ``v_i = u_i ṡ_i``: exact for
+  a constant generalized velocity and for any timing of a straight line in a
+  chart, odd under time reversal (the same samples played backwards get exactly
+  the negated velocities), and any retiming of the same samples changes only
+  ``ṡ_i``, never ``u_i``. Where ``ṡ_i`` is at most :data:`REST` of the mean speed
+  over the neighbouring steps (rest, such as both ends of a rest-to-rest
+  trajectory, where the time derivative is noise pointing anywhere), the speed
+  is that mean speed instead. Equal consecutive samples are one configuration
+  (a stop), skipped to the next distinct one; a sample with no motion on either
+  side is a dwell (``v = 0``). Verdicts are taken at the samples, so only the
+  interpolant's tangents there are needed.
 * **A callable** ``t ↦ q``: the central difference ``(difference(q, q(t+h)) −
   difference(q, q(t−h)))/(2h)`` at ``q = q(t)``, one-sided second order within
   ``h`` of an end of the time range, with ``h`` chosen from the time
   tolerance (:func:`difference_step`) and at least :data:`STEP_SPACINGS` float
   spacings of the latest time; the steps actually taken (``(t + h) − t``,
   exact in floats) are the ones divided by, so rounding of ``t ± h`` at large
-  ``|t|`` (Unix timestamps) costs no accuracy.
+  ``|t|`` (Unix timestamps) costs no accuracy. Its direction is that of the
+  path to ``O(h²)`` whatever the timing; at rest (the step's displacement is
+  the acceleration's alone) it is the direction of the step forward, or of the
+  step arriving at the end of the range.
 """
 
 from __future__ import annotations
@@ -49,6 +64,14 @@ Path = Callable[[float], Sequence[float] | np.ndarray]
 #: The difference step of a callable path is at least this many float spacings at the latest time
 #: of its range, so that ``t ± h`` and ``t ± 2h`` are distinct floats well apart from ``t``.
 STEP_SPACINGS = 64
+
+#: A point moving slower than this fraction of the mean speed over its neighbouring steps is at
+#: rest: its time derivative is rounding or truncation noise, and its direction is the path's.
+REST = 1e-3
+
+#: Consecutive samples whose step is at most this fraction of the plan's longest step are the
+#: same configuration (a stop): the path's direction skips to the next distinct configuration.
+SAME = 1e-12
 
 
 def sample_times(times: Sequence[float] | np.ndarray, count: int) -> np.ndarray:
@@ -111,6 +134,54 @@ def configuration_samples(model: pin.Model, samples: np.ndarray | Mapping[str, o
     return q
 
 
+def velocity_samples(model: pin.Model, velocities: np.ndarray | Mapping[str, object], times: np.ndarray) -> np.ndarray:
+    """A planner's velocities at the samples as an array of shape (T, nv) in Pinocchio's order.
+
+    Args:
+        model: the Pinocchio model.
+        velocities: shape (T, nv), or a mapping from joint name to velocities
+            (shape (T,) for a one-dof joint, (T, joint nv) otherwise) [m/s, rad/s];
+            every joint with a velocity must be given.
+        times: the sample times [s], shape (T,), to name a bad sample.
+
+    Raises:
+        InputError: wrong shape, a missing joint, a value that is not a real
+            number, NaN or infinity (naming ``velocities``, the joint and the sample).
+        UnknownNameError: a name is not a joint of the model.
+    """
+    count = len(times)
+    joints = [j for j in range(1, model.njoints) if model.joints[j].nv > 0]
+    names = [model.names[j] for j in joints]
+    if isinstance(velocities, Mapping):
+        for name in velocities:
+            if name not in names:
+                raise UnknownNameError("joint", name, names, "velocities")
+        missing = [n for n in names if n not in velocities]
+        if missing:
+            raise InputError("velocities", f"no velocities for joints {missing}")
+        v = np.empty((count, model.nv))
+        for name, j in zip(names, joints):
+            joint = model.joints[j]
+            column = numeric_array(velocities[name], f"velocities[{name!r}]")
+            if column.ndim == 1 and joint.nv == 1:
+                column = column[:, None]
+            if column.shape != (count, joint.nv):
+                raise InputError(f"velocities[{name!r}]", f"expected shape ({count}, {joint.nv}), got {column.shape}")
+            v[:, joint.idx_v : joint.idx_v + joint.nv] = column
+    else:
+        v = numeric_array(velocities, "velocities")
+        if v.shape != (count, model.nv):
+            raise InputError("velocities", f"expected shape ({count}, {model.nv}) (one row per sample), got {v.shape}")
+    bad = ~np.isfinite(v)
+    if bad.any():
+        i, k = (int(x) for x in np.argwhere(bad)[0])
+        name = names[int(np.searchsorted([model.joints[j].idx_v for j in joints], k, side="right")) - 1]
+        raise InputError(
+            "velocities", f"joint {name!r} at sample {i} (t = {float(times[i])!r} s) is {float(v[i, k])!r}; expected a finite number"
+        )
+    return v
+
+
 def check_configurations(model: pin.Model, q: np.ndarray, what: str, times: np.ndarray | None = None) -> None:
     """Raise InputError naming the first non-finite or unnormalized row of ``q`` (T, nq)."""
     finite = np.all(np.isfinite(q), axis=1)
@@ -127,7 +198,20 @@ def check_configurations(model: pin.Model, q: np.ndarray, what: str, times: np.n
 
 
 def sample_velocities(model: pin.Model, times: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Generalized velocities at the samples, shape (T, nv) (module docstring).
+    """Generalized velocities at the samples, shape (T, nv): the path's direction times its speed.
+
+    The direction is geometric, so any retiming of the same samples gets the same
+    directions: the tangent ``u_i`` of the path over its chord length (Bessel's
+    tangents of the module docstring with the chord lengths ``c = ‖difference‖`` in
+    place of the time steps), taken over the distinct configurations (a run of equal
+    samples is one configuration). The speed is ``ṡ_i``, Bessel's derivative in time
+    of the arc length ``s(t)`` (the sum of the chords), so ``v_i = u_i ṡ_i`` [units of
+    ``v`` per second]. Where ``ṡ_i`` is at most :data:`REST` of the mean speed over the
+    steps next to the sample (rest, e.g. the ends of a rest-to-rest trajectory, where
+    the time derivative is rounding noise), ``v_i = u_i`` times that mean speed.
+
+    A sample with no motion on either side (three equal samples in a row, or all
+    samples equal) gets ``v = 0``: a dwell, refused by :func:`check_trajectory`.
 
     Args:
         model: the Pinocchio model.
@@ -135,19 +219,60 @@ def sample_velocities(model: pin.Model, times: np.ndarray, q: np.ndarray) -> np.
         q: configurations, shape (T, nq).
     """
     count = len(times)
-    h = np.diff(times)
-    forward = np.array([pin.difference(model, q[i], q[i + 1]) for i in range(count - 1)])
-    backward = np.array([-pin.difference(model, q[i], q[i - 1]) for i in range(1, count)])
-    v = np.empty((count, model.nv))
-    if count == 2:
-        v[0] = forward[0] / h[0]
-        v[1] = backward[0] / h[0]
+    steps = np.array([pin.difference(model, q[i], q[i + 1]) for i in range(count - 1)])
+    chords = np.linalg.norm(steps, axis=1)
+    v = np.zeros((count, model.nv))
+    moved = chords > SAME * chords.max()
+    if not moved.any():
         return v
-    before, after = h[:-1, None], h[1:, None]  # h₋, h₊ at the interior samples
-    v[1:-1] = (after * backward[:-1] / before + before * forward[1:] / after) / (before + after)
-    v[0] = _end_velocity(model, q[0], q[1], q[2], h[0], h[1])
-    v[-1] = -_end_velocity(model, q[-1], q[-2], q[-3], h[-1], h[-2])
+    chords = np.where(moved, chords, 0.0)
+    run = np.concatenate([[0], np.cumsum(moved)])  # each sample's distinct configuration
+    first = np.concatenate([[0], np.flatnonzero(moved) + 1])  # its first sample
+    tangent = _chord_tangents(model, q[first])[run]
+    arc = np.concatenate([[0.0], np.cumsum(chords)])
+    speed = _bessel_slopes(times, arc)
+    mean = np.where(moved, chords / np.diff(times), 0.0)  # mean speed over each step
+    # the mean speed over the steps joining each sample's configuration to its neighbours
+    leaving = np.concatenate([mean[first[1:] - 1], [0.0]])[run]
+    arriving = np.concatenate([[0.0], mean[first[1:] - 1]])[run]
+    nearby = np.maximum(leaving, arriving)
+    rest = speed <= REST * nearby
+    v[:] = tangent * np.where(rest, nearby, speed)[:, None]
+    dwell = np.zeros(count, dtype=bool)
+    dwell[1:-1] = ~moved[:-1] & ~moved[1:]
+    v[dwell] = 0.0
     return v
+
+
+def _chord_tangents(model: pin.Model, p: np.ndarray) -> np.ndarray:
+    """Bessel's tangents over chord length at distinct configurations ``p`` (M ≥ 2, nq): shape (M, nv)."""
+    count = len(p)
+    forward = np.array([pin.difference(model, p[i], p[i + 1]) for i in range(count - 1)])
+    backward = np.array([-pin.difference(model, p[i], p[i - 1]) for i in range(1, count)])
+    c = np.linalg.norm(forward, axis=1)
+    u = np.empty((count, model.nv))
+    if count == 2:
+        u[:] = forward[0] / c[0]
+        return u
+    before, after = c[:-1, None], c[1:, None]
+    u[1:-1] = (after * backward[:-1] / before + before * forward[1:] / after) / (before + after)
+    u[0] = _end_velocity(model, p[0], p[1], p[2], c[0], c[1])
+    u[-1] = -_end_velocity(model, p[-1], p[-2], p[-3], c[-1], c[-2])
+    return u
+
+
+def _bessel_slopes(t: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Bessel's derivative of the samples ``y(t)`` (T ≥ 2,) at each sample: the parabola through it
+    and its two neighbours (the one-sided parabola at the ends; the secant for two samples)."""
+    h = np.diff(t)
+    slope = np.diff(y) / h
+    if len(t) == 2:
+        return np.array([slope[0], slope[0]])
+    d = np.empty(len(t))
+    d[1:-1] = (h[1:] * slope[:-1] + h[:-1] * slope[1:]) / (h[:-1] + h[1:])
+    d[0] = slope[0] + (slope[0] - slope[1]) * h[0] / (h[0] + h[1])
+    d[-1] = slope[-1] + (slope[-1] - slope[-2]) * h[-1] / (h[-1] + h[-2])
+    return d
 
 
 def _end_velocity(model: pin.Model, q0: np.ndarray, q1: np.ndarray, q2: np.ndarray, h0: float, h1: float) -> np.ndarray:
@@ -221,7 +346,10 @@ def path_velocities(
     never evaluated outside ``t_range``). Both are the derivative at 0 of the
     parabola through ``(0, 0), (a, e₁), (b, e₂)``, ``v = (e₁ b/a − e₂ a/b)/(b − a)``,
     with the offsets ``a = t₁ − t``, ``b = t₂ − t`` of the times actually evaluated
-    (``a = −b = h`` central, ``b = 2a = ±2h`` one-sided).
+    (``a = −b = h`` central, ``b = 2a = ±2h`` one-sided). Where ``‖v‖ |a|`` is at most
+    :data:`REST` of ``‖e₁‖`` (rest: the path moves by its acceleration alone, and ``v``
+    is truncation or rounding noise), ``v = e₁/a``: the mean velocity over the step
+    forward (at the end of ``t_range``, over the step arriving there).
     """
     q = path_configurations(model, path, t)
     lo, hi = t_range
@@ -236,4 +364,6 @@ def path_velocities(
         e1 = pin.difference(model, q[i], near[i])
         e2 = pin.difference(model, q[i], far[i])
         v[i] = (e1 * (b[i] / a[i]) - e2 * (a[i] / b[i])) / (b[i] - a[i])
+        if np.linalg.norm(v[i]) * abs(a[i]) <= REST * np.linalg.norm(e1):
+            v[i] = e1 / a[i]  # at rest: the mean velocity over the step to t + a (inward at an end)
     return q, v
