@@ -21,7 +21,7 @@ class RoleAssignment:
     Attributes:
         effort: the candidate joints made effort-controlled (the other
             candidates are position-controlled), in model order.
-        roles: the full role map passed to :class:`JamAnalyzer`.
+        roles: the full role map passed to :class:`jampin.analysis.analyzer.JamAnalyzer`.
         result: the analysis at the configuration, or None if the analyzer
             refused the assignment (see ``error``).
         impossibility_margin: ``s*`` of the module docstring for an
@@ -41,7 +41,7 @@ class RoleAssignment:
             singularity test, but its verdict hangs on rounding, so it is not
             ranked.
         conditioning: ``1/σ_min`` of ``A_I`` and ``Φ_I`` scaled by the whole
-            system (:func:`scaled_conditioning`).
+            system (:func:`jampin.advice.ranking.scaled_conditioning`).
         proposed_tau: with ``search_roles(..., propose_efforts=True)``, the
             efforts :func:`jampin.advice.role_advice.propose_efforts` found for an assignment that
             was not first-order stable with the given ones (``result`` is then

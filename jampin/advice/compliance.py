@@ -29,7 +29,7 @@ then by their conditioning, then by their first-order stability slack (how far t
 inside their cones and the sliding forces from zero, relative to ``max|c|``).
 Assignments whose ``A_I`` or ``Φ_I`` is nearly singular (``1/σ_min`` after
 scaling by the whole system above ``max_condition``, default 1e6; see
-:func:`scaled_conditioning`) are counted as ``ill-conditioned`` and not
+:func:`jampin.advice.ranking.scaled_conditioning`) are counted as ``ill-conditioned`` and not
 ranked: their verdict depends on rounding.
 """
 
@@ -110,7 +110,7 @@ def search_roles(
         model: the Pinocchio model (robots and workpieces).
         contacts: contact sources, as for :class:`JamAnalyzer` (point and face
             contacts; a face has the rows of its mode, docs/theory.md §8). From a
-            bundled scene or an analyzer: :func:`search_analyzer_roles`.
+            bundled scene or an analyzer: :func:`jampin.advice.analyzer_roles.search_analyzer_roles`.
         q: configuration, shape (nq,).
         v: the planned generalized velocity of the whole system, shape (nv,)
             [m/s, rad/s; free-flyer velocities body-local as in Pinocchio]. It

@@ -31,7 +31,7 @@ def holding_efforts(
 
     ``τ = g(q) − Φ c`` (eq. 2) for every joint with one velocity coordinate,
     with Φ built for the sliding directions of the motion ``v``. Used as
-    ``tau`` in :func:`search_roles`, every first-order stable assignment then
+    ``tau`` in :func:`jampin.advice.compliance.search_roles`, every first-order stable assignment then
     has exactly the intensities ``c`` (the effort joints supply their part of
     ``τ``, the position joints the rest), so assignments differ only in their
     jamming matrix.
@@ -44,7 +44,8 @@ def holding_efforts(
 
     Args:
         intensities: desired applicable intensities c_A [N, N·m for a face's
-            moments], in the order of :attr:`JamAnalyzer.intensity_labels` (3 per
+            moments], in the order of
+            :attr:`jampin.analysis.analyzer.JamAnalyzer.intensity_labels` (3 per
             rolling contact, 2 in a plane, 1 per sliding contact; a face as reported).
     """
     return bound_holding_efforts(model, bind_all(model, contacts), q, v, intensities, plane)

@@ -85,6 +85,9 @@ class JamAnalyzer:
         if self.planar:
             refuse_planar_polygons(self.layout)
         self.intensity_labels = self.layout.intensity_labels(self.contact_names)
+        """Labels of the reported intensities c_A (``JamResult.intensities``), in row order:
+        ``"name:n"`` (and ``:t``, or ``:t1``, ``:t2``, for a rolling contact) per point, a face's
+        rows as it reports them."""
         self.sliding_names = tuple(
             n for n, m in zip(self.contact_names, self.modes) if m is Mode.SLIDING
         )

@@ -59,7 +59,7 @@ def cone_failure(
     layout: ContactLayout,
     names: Sequence[str],
 ) -> StabilityFailure | None:
-    """The condition-3 failure of one configuration from its :func:`stacked_cones` rows.
+    """The condition-3 failure of one configuration from its :func:`jampin.analysis.stability.stacked_cones` rows.
 
     ``intensities`` as reported (:meth:`jampin.contacts.layout.ContactLayout.reported`).
     """

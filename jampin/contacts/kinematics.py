@@ -136,7 +136,8 @@ class KinematicsPlan:
     """Precomputed index arrays to evaluate contact kinematics over a stack of q.
 
     Contacts that carry their rigid placement (:class:`jampin.contacts.contact.RigidPlacement`,
-    e.g. :class:`Contact` and :class:`VertexFaceContact`) are placed by stacked
+    e.g. :class:`jampin.contacts.contact.Contact` and
+    :class:`jampin.contacts.contact.VertexFaceContact`) are placed by stacked
     numpy from the joint placements ``data.oMi``; any other source (geometry
     contacts) has its ``locate(data)`` called per configuration. Both give the
     points and normals the source's own ``locate`` gives (tested).

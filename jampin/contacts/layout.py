@@ -172,7 +172,7 @@ class ContactLayout:
 
     @cached_property
     def wrench_columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """For :func:`stacked_wrenches`: μ of the sliding points, the cone-edge rows, column points."""
+        """For :func:`jampin.analysis.statics.stacked_wrenches`: μ of the sliding points, the cone-edge rows, column points."""
         extra = 1 if self.planar else 2
         contacts = np.concatenate([self.row_contact, *([self.sliding] * extra)]) if len(self.sliding) else self.row_contact
         edge_rows = self.normal_row[self.sliding] if self.edge_rows is None else self.edge_rows

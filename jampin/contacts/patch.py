@@ -32,7 +32,7 @@ class Patch:
     """How the points of one source form a planar patch (the bound form of a face).
 
     The patch's edge test and reported moments are computed from the located
-    vertices at each configuration (:func:`face_matrices`), so a patch found by
+    vertices at each configuration (:func:`face_state`), so a patch found by
     coal may change shape along a path; its vertex count and basis may not.
 
     Attributes:

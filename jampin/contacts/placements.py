@@ -4,9 +4,9 @@
 bindings hand out numpy arrays that share the C++ memory of the placement, so
 views taken once follow every later ``pin.updateGeometryPlacements``; whether
 they do is checked when the views are made (a second read of the same element
-must give an array at the same address), and if not, every :meth:`current`
+must give an array at the same address), and if not, every :meth:`PlacementViews.current`
 reads the placements afresh. When the elements also lie evenly spaced in
-memory (a ``std::vector``), :meth:`stacked` is one strided view of all of them,
+memory (a ``std::vector``), :meth:`PlacementViews.stacked` is one strided view of all of them,
 checked element by element against the views.
 """
 

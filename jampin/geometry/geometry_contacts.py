@@ -8,7 +8,7 @@
    from ``data.oMi``);
 2. coal computes the signed distance; a pair apart, or penetrating, by more than
    its touch tolerance (the pair's ``touch_tolerance``, else the source's) is a
-   :class:`NotTouchingError` giving the distance, both names and the parameter
+   :class:`jampin.exceptions.NotTouchingError` giving the distance, both names and the parameter
    that sets the tolerance;
 3. the contact normal and the contact patch are computed: for polytopes
    (boxes, half-spaces, convex hulls) exactly, by the separating-axis theorem
@@ -182,7 +182,7 @@ class GeometryContacts:
         check_undeclared: check the pairs of objects that are not declared
             contacts at every configuration (:mod:`jampin.geometry.clearance`): a
             penetration deeper than ``touch_tolerance`` is a
-            :class:`PenetrationError`, touching pairs are reported by the bound
+            :class:`jampin.exceptions.PenetrationError`, touching pairs are reported by the bound
             contacts' ``touching()`` (and listed in each result).
         ignored_pairs: object name pairs (A, B) left out of that check.
         tolerance_origin: how the caller sets ``touch_tolerance``, as errors

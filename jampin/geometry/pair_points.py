@@ -49,7 +49,7 @@ class BoundPair:
 
 
 class PairLocator:
-    """``locate(data)`` of :class:`GeometryContacts`: points and normals of the pairs, each (k, 3).
+    """``locate(data)`` of :class:`jampin.geometry.geometry_contacts.GeometryContacts`: points and normals of the pairs, each (k, 3).
 
     Args:
         model: the model whose ``data.oMi`` place the objects.
@@ -130,7 +130,7 @@ def signed_distance(
 
 
 def check_touching(pair: BoundPair, distance: float, tolerance: float) -> None:
-    """Raise :class:`NotTouchingError` (naming ``pair.setting``) unless ``|distance| <= tolerance``."""
+    """Raise :class:`jampin.exceptions.NotTouchingError` (naming ``pair.setting``) unless ``|distance| <= tolerance``."""
     if abs(distance) <= tolerance:
         return
     state = "apart" if distance > 0 else "penetrating"

@@ -71,5 +71,5 @@ def find_srdf(description: Path, stem: str) -> Path | None:
 
 
 def available_robots() -> tuple[str, ...]:
-    """Names accepted by :func:`load_robot`, sorted."""
+    """Names accepted by :func:`jampin.robots.models.load_robot`, sorted."""
     return tuple(sorted(robot_files()))

@@ -143,7 +143,7 @@ class Solution:
         duality_gap: ``|primal objective − dual objective|``.
         iterations: interior-point iterations.
         setup_seconds, solve_seconds: time building (or updating) the solver, and solving [s].
-        reused: the set-up solver of a :class:`SolverCache` was updated instead of built.
+        reused: the set-up solver of a :class:`jampin.solvers.clarabel_backend.SolverCache` was updated instead of built.
         problem: the problem solved.
     """
 
