@@ -163,3 +163,20 @@ def test_hostile_npz_files_exit_2_with_one_line(tmp_path, capsys, command):
         err = capsys.readouterr().err
         assert err.startswith("jampin: error: ") and message in err and "Traceback" not in err
         assert len(err.strip().splitlines()) == 1
+
+
+def test_picture_draws_the_entries_the_proofs_use(push_file):
+    # block_in_palm has one jammed joint: a certificate weighs its row, so every entry is used
+    # wherever the verdict is impossible, and none where it is not-stable (no proof).
+    from jampin.cli.trajectory_output import proof_entries
+    from jampin.trajectory.check import check_trajectory
+    from jampin.verdict import Verdict
+
+    path, t = push_file
+    report = check_trajectory(block_in_palm().analyzer, samples(t), times=t)
+    weights = proof_entries(report)
+    assert set(weights) == set(report.matrix_entries())
+    impossible = np.array([v is Verdict.IMPOSSIBLE for v in report.verdicts])
+    for label, w in weights.items():
+        assert np.all(w[~impossible] == 0.0) and np.all(w[impossible] >= 0.0)
+    assert any(np.all(w[impossible] > 0.0) for w in weights.values())
