@@ -129,4 +129,30 @@ def test_sweep_plot_with_many_elements_names_only_the_largest():
     _element_curves(ax, values)
     labels = [line.get_label() for line in ax.get_lines() if not line.get_label().startswith("_")]
     plt.close(figure)
-    assert len(labels) == SHOWN + 1 and labels[0] == f"{elements - SHOWN} other elements"
+    named = sum(label.count(" = ") + 1 for label in labels[1:])  # equal elements share a curve
+    assert len(labels) == SHOWN + 1 and named >= SHOWN and labels[0] == f"{elements - named} other elements"
+
+
+def test_equal_elements_are_one_curve_and_the_sweep_axis_has_its_unit(tmp_path):
+    # block_in_palm's two palm corners give equal elements at every x: one curve, both names;
+    # the scene file's [sweep] unit = "m" puts "x [m]" on the picture's axis.
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from jampin.cli.output import plan_scene
+    from jampin.files.scene_file import load, resolve
+    from jampin.plan.sweep import sweep
+    from jampin.plots.plan_plots import _element_curves
+
+    values = sweep(block_in_palm().analyze, np.linspace(0.05, 0.7, 20), progress=False)
+    figure, ax = plt.subplots()
+    _element_curves(ax, values)
+    labels = [line.get_label() for line in ax.get_lines() if not line.get_label().startswith("_")]
+    plt.close(figure)
+    assert labels == ["left_palm:z = right_palm:z", "finger:z"]
+    for name in ("block_in_palm", "ur5_forearm_push"):
+        file = load(resolve(name))
+        assert file.sweep.unit == "m"
+        assert plan_scene(file, "x", file.values(), (0.0, 0.1)).parameter == "x [m]"

@@ -143,7 +143,7 @@ def test_configuration_table_by_joint_name_equals_raw_vector(tmp_path):
 
 
 def test_configuration_list_sweep(tmp_path):
-    text = BLOCK.read_text().replace(
+    text = BLOCK.read_text().split("\nunit = ")[0].replace(  # the unit goes too: a list takes no other key
         'parameter = "x"\nrange = [0.05, 1.5]\nsamples = 30',
         'configurations = [[0.3, 0, 1, 0, "atan2(1, 0.3)"], { block_planar = [0.9, 0, 0], finger_joint = "atan2(1, 0.9)" }]',
     )

@@ -72,12 +72,13 @@ def sweep_outputs(
 def plan_scene(
     file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]
 ) -> PlanScene:
-    """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer)."""
+    """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer),
+    named with the ``[sweep]``'s unit if it has one (``"x [m]"``: the pictures' axis label)."""
     built = file.build(fixed)
     return PlanScene(
         file.name,
         built.analyzer,
-        parameter,
+        file.sweep.label(parameter) if file.sweep is not None else parameter,
         lambda s: file.plan(built, {**fixed, parameter: s}),
         s_range,
         file.description,

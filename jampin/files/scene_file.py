@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Mapping
+from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -146,7 +147,7 @@ class SceneFile:
         return values
 
     def _sweep(self, reader: Reader, parameters: Mapping[str, float]) -> SweepSpec:
-        reader.check_keys(("parameter", "range", "samples", "values", "configurations"))
+        reader.check_keys(("parameter", "range", "samples", "values", "unit", "configurations"))
         if "configurations" in reader.table:
             if set(reader.table) - {"configurations"}:
                 raise reader.error(
@@ -165,7 +166,10 @@ class SceneFile:
                 )
             return SweepSpec(CONFIGURATION, len(configurations))
         name = reader.string("parameter", sorted(parameters))
-        return sweep_spec(reader, name, "range", "samples", "values")
+        unit = reader.string("unit", default=None)
+        if unit is not None and not unit.strip():
+            raise reader.error("unit", "must be a non-empty string, e.g. \"m\" or \"rad\"", unit)
+        return replace(sweep_spec(reader, name, "range", "samples", "values"), unit=unit)
 
     def values(self, overrides: Mapping[str, float] | None = None) -> dict[str, float]:
         """The parameter values: the file's defaults with ``overrides`` applied.

@@ -31,12 +31,20 @@ class SweepSpec:
         samples: number of values, 1 to :data:`MAX_SAMPLES`.
         span: ``(low, high)`` of evenly spaced values, endpoints included; None otherwise.
         listed: the values given one by one; None otherwise (neither: configuration indices).
+        unit: the parameter's unit, e.g. ``"m"`` (the file's ``[sweep] unit``), for axis labels; None if not given.
     """
 
     parameter: str
     samples: int
     span: tuple[float, float] | None = None
     listed: tuple[float, ...] | None = None
+    unit: str | None = None
+
+    def label(self, parameter: str | None = None) -> str:
+        """``parameter`` (default: the swept one) with the unit, ``"x [m]"``, if it is the swept
+        parameter and the file gives a unit; else the bare name."""
+        name = self.parameter if parameter is None else parameter
+        return f"{name} [{self.unit}]" if self.unit and name == self.parameter else name
 
     @property
     def values(self) -> np.ndarray:

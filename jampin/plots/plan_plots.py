@@ -102,36 +102,63 @@ def plot_jamming_matrix(
 
 
 SHOWN = 6  # elements drawn in colour and named; the others are thin grey lines
+MARKERS = ("o", "s", "^", "D", "v", "P")  # one per named element, with its own colour and line style
+STYLES = ("-", "--", "-.", ":")
 
 
 def _element_curves(ax, values) -> float:
     """Draw the jamming-matrix elements along the sweep; return the y half-range.
 
-    With more than :data:`SHOWN` elements only the :data:`SHOWN` largest (by
-    their 90th percentile of ``|value|``) are coloured and named in the legend;
-    the others are drawn thin and grey under one legend entry.
+    Elements equal at every sample (the block's two palm corners) are one curve,
+    labelled ``"left_palm:z = right_palm:z"``. With more than :data:`SHOWN` curves only
+    the :data:`SHOWN` largest (by their 90th percentile of ``|value|``) are coloured and
+    named in the legend, each with its own colour, line style and marker (markers
+    staggered along the curves so that close curves stay apart); the others are drawn
+    thin and grey under one legend entry. The y axis is symmetric-logarithmic, linear
+    within the smallest fifth of the values: curves that differ by a few tens of per cent
+    stay apart where elements diverge at a boundary.
     """
     matrices = values.jamming_matrices
     limit = _robust_limit(matrices)
     rows, columns = values.matrix_rows, values.matrix_columns
     elements = [(j, k) for j in range(len(rows)) for k in range(len(columns))]
+    groups: list[list[tuple[int, int]]] = []
+    for e in elements:  # elements equal at every sample: one curve
+        for group in groups:
+            a, b = matrices[:, group[0][0], group[0][1]], matrices[:, e[0], e[1]]
+            if np.array_equal(np.isnan(a), np.isnan(b)) and np.allclose(a, b, rtol=1e-12, atol=0.0, equal_nan=True):
+                group.append(e)
+                break
+        else:
+            groups.append([e])
     size = {
-        e: float(np.nanpercentile(np.abs(matrices[:, e[0], e[1]]), 90))
-        if np.isfinite(matrices[:, e[0], e[1]]).any() else 0.0
-        for e in elements
+        g[0]: float(np.nanpercentile(np.abs(matrices[:, g[0][0], g[0][1]]), 90))
+        if np.isfinite(matrices[:, g[0][0], g[0][1]]).any() else 0.0
+        for g in groups
     }
-    named = sorted(elements, key=lambda e: -size[e])[:SHOWN] if len(elements) > SHOWN else elements
-    styles = ("-", "--", ":", "-.")
-    rest = [e for e in elements if e not in named]
-    for n, (j, k) in enumerate(rest):
+    named = sorted(groups, key=lambda g: -size[g[0]])[:SHOWN] if len(groups) > SHOWN else groups
+    rest = [g for g in groups if g not in named]
+    for n, group in enumerate(rest):
+        j, k = group[0]
         curve = np.where(np.abs(matrices[:, j, k]) > 4 * limit, np.nan, matrices[:, j, k])
+        count = sum(len(g) for g in rest)
         ax.plot(values.s, curve, lw=0.7, color="0.55", alpha=0.7,
-                label=f"{len(rest)} other elements" if n == 0 else None)
-    for n, (j, k) in enumerate(named):
+                label=f"{count} other elements" if n == 0 else None)
+    step = max(len(values.s) // 12, 1)
+    for n, group in enumerate(named):
+        j, k = group[0]
         curve = np.where(np.abs(matrices[:, j, k]) > 4 * limit, np.nan, matrices[:, j, k])
-        label = columns[k] if len(rows) == 1 else f"{rows[j]} / {columns[k]}"
-        # equal elements (the block's two palm corners) stay visible as dashes over a line
-        ax.plot(values.s, curve, lw=1.8, ls=styles[n % len(styles)], label=label)
+        label = " = ".join(columns[c] if len(rows) == 1 else f"{rows[r]} / {columns[c]}" for r, c in group)
+        ax.plot(values.s, curve, lw=1.6, color=f"C{n}", ls=STYLES[n % len(STYLES)],
+                marker=MARKERS[n % len(MARKERS)], ms=5, markevery=(n * step // max(len(named), 1), step),
+                label=label)
+    finite = np.abs(matrices[np.isfinite(matrices)])
+    finite = finite[finite > 0.0]
+    linear = float(np.percentile(finite, 20)) if finite.size else 1.0
+    ax.set_yscale("symlog", linthresh=max(linear, 1e-9 * limit), linscale=1.0)
+    from matplotlib.ticker import FuncFormatter
+
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))  # 10, not 10¹
     return limit
 
 
