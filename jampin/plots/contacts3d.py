@@ -30,9 +30,13 @@ def draw_contacts(
             ax.text(
                 *label_position(point, normal, points.mean(axis=0), length),
                 analyzer.contact_names[k],
-                fontsize=7,
-                color="0.1",
+                fontsize=9,
+                color="0.05",
                 zorder=6,
+                ha="center",
+                va="center",
+                # an opaque-ish box: the name stays readable where it meets an arrow or an edge
+                bbox=dict(boxstyle="round,pad=0.15", fc="white", ec="0.6", lw=0.5, alpha=0.85),
             )
     if slides is None:
         return
@@ -52,12 +56,13 @@ def arrows(ax, points, directions, length: float, colour: str, width: float, hea
 def label_position(
     point: np.ndarray, normal: np.ndarray, centre: np.ndarray, length: float
 ) -> np.ndarray:
-    """Where a contact's name goes: off the point, away from the contacts' centre and the normal."""
+    """Where a contact's name goes: off the point, away from the contacts' centre and against the
+    normal (the normal and the cone point the other way), at about half an arrow's length."""
     away = point - centre
     away = away - (away @ normal) * normal
     size = np.linalg.norm(away)
     away = away / size if size > 1e-9 else np.zeros(3)
-    return point + length * (0.3 * away - 0.25 * normal)
+    return point + length * (0.55 * away - 0.45 * normal)  # behind the normal's foot, off the arrows
 
 
 def draw_cone(ax, point, normal, mu: float, length: float, first: bool) -> None:
