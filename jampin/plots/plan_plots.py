@@ -9,6 +9,8 @@
 
 from __future__ import annotations
 
+import math
+
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -155,9 +157,17 @@ def _element_curves(ax, values) -> float:
     finite = np.abs(matrices[np.isfinite(matrices)])
     finite = finite[finite > 0.0]
     linear = float(np.percentile(finite, 20)) if finite.size else 1.0
-    ax.set_yscale("symlog", linthresh=max(linear, 1e-9 * limit), linscale=1.0)
-    from matplotlib.ticker import FuncFormatter
+    threshold = 10.0 ** math.floor(math.log10(max(linear, 1e-9 * limit, 1e-300)))  # a decade
+    ax.set_yscale("symlog", linthresh=threshold, linscale=1.0)
+    from matplotlib.ticker import FixedLocator, FuncFormatter
 
+    # 0 and the decades outside the linear band; ±threshold too only where fewer than two decades
+    # show (on a panel spanning several decades it would crowd 0)
+    top = float(finite.max()) if finite.size else 1.0
+    decades = [threshold * 10.0**k for k in range(1, 40) if threshold * 10.0**k <= 4 * limit]
+    if sum(d <= top for d in decades) < 2:
+        decades.insert(0, threshold)
+    ax.yaxis.set_major_locator(FixedLocator(sorted([0.0, *decades, *(-d for d in decades)])))
     ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))  # 10, not 10¹
     return limit
 
