@@ -129,7 +129,9 @@ def test_sweep_plot_with_many_elements_names_only_the_largest():
     _element_curves(ax, values)
     labels = [line.get_label() for line in ax.get_lines() if not line.get_label().startswith("_")]
     plt.close(figure)
-    named = sum(label.count(" = ") + 1 for label in labels[1:])  # equal elements share a curve
+    # equal elements share a curve: "a = b (+n equal)", wrapped over lines
+    named = sum(label.count("=") + 1 + sum(int(n) for n in re.findall(r"\(\+(\d+)\s+equal\)", label))
+                for label in labels[1:])
     assert len(labels) == SHOWN + 1 and named >= SHOWN and labels[0] == f"{elements - named} other elements"
 
 

@@ -36,16 +36,9 @@ def propose_efforts(
 ) -> EffortProposal:
     """Efforts of the effort-controlled joints putting every contact strictly inside its cone.
 
-    Args:
-        analyzer: the analyzer (its roles say which joints are effort-controlled).
-        q, v_plan, jammed: as for :meth:`JamAnalyzer.analyze`.
-        tau: efforts of the passive joints (and starting efforts of the
-            effort-controlled ones) by joint name [N, N·m]; default 0.
-        limit: bound on each proposed effort, a number or by joint name.
-            Default: the model's ``effortLimit`` where finite and positive, else
-            ``10 · max(1, |g(q)|_∞, |c|_∞)`` with c the intensities for ``tau``.
-        slack: the cone slack [N] the proposal must keep at every contact
-            (default: :mod:`jampin.advice.effort_lp`); capped at the best achievable.
+    The arguments and the LP are those of :func:`jampin.advice.effort_lp.stabilizing_efforts`
+    (``q, v_plan, jammed`` as for :meth:`JamAnalyzer.analyze`; ``tau`` [N, N·m] by joint name;
+    ``limit`` on each effort; ``slack`` [N] kept at every contact).
 
     Returns:
         An :class:`EffortProposal` (``tau`` None and a ``reason`` when there is

@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import math
+import textwrap
 
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -71,7 +72,7 @@ def plot_jamming_matrix(
     fig, axes = plt.subplots(
         len(mus), 1, figsize=(10, 2.4 * len(mus) + 1.0), sharex=True, squeeze=False
     )
-    scene = None
+    scene, panel = None, 2.4  # inches per panel
     for ax, mu in zip(axes[:, 0], mus):
         scene = scene_for_mu(mu)
         lo, hi = s_range or scene.default_range
@@ -89,7 +90,10 @@ def plot_jamming_matrix(
             f"mu = {friction[0]:g}\nX E_J M" if len(friction) == 1
             else f"mu {friction.min():g} to {friction.max():g}\n(per contact)\nX E_J M"
         )
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        legend = ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        lines = sum(text.get_text().count("\n") + 1.5 for text in legend.get_texts())
+        panel = max(panel, LEGEND_LINE * lines + 0.3)  # inches a panel needs to hold its legend
+    fig.set_figheight(panel * len(mus) + 1.0)
     axes[-1, 0].set_xlabel(scene.parameter if scene else "s")
     handles = [plt.Rectangle((0, 0), 1, 1, color=c) for c in COLOURS.values()]
     fig.legend(
@@ -104,6 +108,8 @@ def plot_jamming_matrix(
 
 
 SHOWN = 6  # elements drawn in colour and named; the others are thin grey lines
+LABEL_WIDTH = 36  # characters per line of an element's name in the legend
+LEGEND_LINE = 0.15  # inches per line of an 8-point legend
 MARKERS = ("o", "s", "^", "D", "v", "P")  # one per named element, with its own colour and line style
 STYLES = ("-", "--", "-.", ":")
 
@@ -150,7 +156,9 @@ def _element_curves(ax, values) -> float:
     for n, group in enumerate(named):
         j, k = group[0]
         curve = np.where(np.abs(matrices[:, j, k]) > 4 * limit, np.nan, matrices[:, j, k])
-        label = " = ".join(columns[c] if len(rows) == 1 else f"{rows[r]} / {columns[c]}" for r, c in group)
+        names = [columns[c] if len(rows) == 1 else f"{rows[r]} / {columns[c]}" for r, c in group]
+        label = " = ".join(names[:2]) + (f" (+{len(names) - 2} equal)" if len(names) > 2 else "")
+        label = textwrap.fill(label, LABEL_WIDTH)  # a long legend would leave the axes no room
         ax.plot(values.s, curve, lw=1.6, color=f"C{n}", ls=STYLES[n % len(STYLES)],
                 marker=MARKERS[n % len(MARKERS)], ms=5, markevery=(n * step // max(len(named), 1), step),
                 label=label)

@@ -211,7 +211,7 @@ def sample_velocities(model: pin.Model, times: np.ndarray, q: np.ndarray) -> np.
     the time derivative is rounding noise), ``v_i = u_i`` times that mean speed.
 
     A sample with no motion on either side (three equal samples in a row, or all
-    samples equal) gets ``v = 0``: a dwell, refused by :func:`check_trajectory`.
+    samples equal) gets ``v = 0``: a dwell, refused by :func:`jampin.trajectory.check.check_trajectory`.
 
     Args:
         model: the Pinocchio model.
