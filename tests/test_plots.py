@@ -1,5 +1,7 @@
 """Pictures: Figure 4 style jamming-matrix plots and planar scene drawings (PNG, Agg)."""
 
+import re
+
 import matplotlib.image
 import numpy as np
 import pytest
