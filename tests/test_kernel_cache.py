@@ -1,15 +1,17 @@
 """A compiled-kernel cache that cannot be read never breaks a run nor changes a verdict.
 
-Each run is a fresh process with its own ``NUMBA_CACHE_DIR``: the first compiles the kernels of
-a block-in-palm analysis and caches them (:mod:`jampin.compiled`); then the cache files are
-damaged as a crash, a full disk or a bad sector would leave them (garbage in the index, bit
-flips in the object code, truncation), and the next run gives the same verdict and proof value
-bit for bit, says so in one warning, and leaves a cache the run after reads without a word.
+Each run is a fresh process with its own ``NUMBA_CACHE_DIR``. The kernels of a block-in-palm
+analysis are compiled and cached once (:mod:`jampin.compiled`); each test copies that cache and
+damages one kernel's file as a crash, a full disk or a bad sector would leave it (garbage in the
+index, bit flips in the object code, truncation). The next run gives the same verdict, proof
+value and method bit for bit, says so in one warning, and leaves a cache that the run after it
+reads without a word.
 """
 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -30,10 +32,23 @@ def run(cache: Path, *args: str) -> subprocess.CompletedProcess:
                           cwd=tempfile.gettempdir(), env=env)
 
 
-def files(cache: Path, pattern: str) -> list[Path]:
-    found = sorted(cache.rglob(pattern))
-    assert found, f"no {pattern} under {cache}"
-    return found
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory) -> tuple[Path, str]:
+    """A cache holding the analysis's kernels, and what the analysis printed."""
+    cache = tmp_path_factory.mktemp("kernels") / "cache"
+    first = run(cache, "-c", ANALYSIS)
+    assert first.returncode == 0 and "CacheWarning" not in first.stderr, first.stderr[-3000:]
+    return cache, first.stdout
+
+
+KERNEL = "pipeline_kernel.analyze_points-"  # the analysis's kernel, which Python calls (and loads)
+
+
+def kernel_file(cache: Path, suffix: str) -> Path:
+    """The cache file of :data:`KERNEL` ending in ``suffix`` (its index, or its object code)."""
+    found = sorted(cache.rglob(f"{KERNEL}*{suffix}"))
+    assert len(found) == 1, f"{KERNEL}*{suffix} under {cache}: {found}"
+    return found[0]
 
 
 def garbage_index(path: Path) -> None:
@@ -51,33 +66,28 @@ def truncated(path: Path) -> None:
     path.write_bytes(path.read_bytes()[: len(path.read_bytes()) // 2])
 
 
-@pytest.mark.parametrize("damage, pattern", [
-    (garbage_index, "*.jampin.nbi"),
-    (flipped_object_code, "*.jampin.*.nbc"),
-    (truncated, "*.jampin.*.nbc"),
+@pytest.mark.parametrize("damage, suffix", [
+    (garbage_index, ".jampin.nbi"),
+    (flipped_object_code, ".jampin.1.nbc"),
+    (truncated, ".jampin.1.nbc"),
 ])
-def test_a_damaged_cache_is_compiled_again_with_one_warning(tmp_path, damage, pattern):
-    cache = tmp_path / "cache"
-    first = run(cache, "-c", ANALYSIS)
-    assert first.returncode == 0 and "CacheWarning" not in first.stderr, first.stderr[-3000:]
-    for path in files(cache, pattern):
-        damage(path)
+def test_a_damaged_cache_is_compiled_again_with_one_warning(compiled, tmp_path, damage, suffix):
+    source, printed = compiled
+    cache = shutil.copytree(source, tmp_path / "cache")
+    damage(kernel_file(cache, suffix))
     damaged = run(cache, "-c", ANALYSIS)
     assert damaged.returncode == 0, damaged.stderr[-3000:]
-    assert damaged.stdout == first.stdout  # the same verdict, proof value and method, bit for bit
+    assert damaged.stdout == printed  # the same verdict, proof value and method, bit for bit
     assert damaged.stderr.count("CacheWarning") == 1 and "could not be read" in damaged.stderr
     again = run(cache, "-c", ANALYSIS)  # the cache written by the damaged run is whole again
-    assert (again.returncode, again.stdout, again.stderr) == (0, first.stdout, "")
+    assert (again.returncode, again.stdout, again.stderr) == (0, printed, "")
 
 
-def test_the_command_says_it_in_one_line(tmp_path):
-    cache = tmp_path / "cache"
-    command = ["-m", "jampin", "analyze", "block_in_palm", "--set", "x=0.3"]
-    first = run(cache, *command)
-    assert first.returncode == 0, first.stderr[-3000:]
-    for path in files(cache, "*.jampin.nbi"):
-        garbage_index(path)
-    damaged = run(cache, *command)
-    assert damaged.returncode == 0 and "impossible" in damaged.stdout
+def test_the_command_says_it_in_one_line(compiled, tmp_path):
+    source, _ = compiled
+    cache = shutil.copytree(source, tmp_path / "cache")
+    garbage_index(kernel_file(cache, ".jampin.nbi"))
+    damaged = run(cache, "-m", "jampin", "analyze", "block_in_palm", "--set", "x=0.3")
+    assert damaged.returncode == 0 and "impossible" in damaged.stdout, damaged.stderr[-3000:]
     lines = damaged.stderr.splitlines()
     assert len(lines) == 1 and lines[0].startswith("jampin: warning: the compiled-kernel cache in "), lines
