@@ -74,6 +74,17 @@ REST = 1e-3
 SAME = 1e-12
 
 
+
+def check_joint_keys(values: Mapping[str, object], names: Sequence[str], what: str, noun: str) -> None:
+    """Refuse a by-name mapping ``values`` (argument ``what``) that names a joint not in ``names``
+    or leaves one of them out (``no <noun> for joints [...]``)."""
+    for name in values:
+        if name not in names:
+            raise UnknownNameError("joint", name, names, what)
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise InputError(what, f"no {noun} for joints {missing}")
+
 def sample_times(times: Sequence[float] | np.ndarray, count: int) -> np.ndarray:
     """Validated sample times [s], shape (count,): finite and strictly increasing."""
     t = np.asarray(times, dtype=float)
@@ -106,12 +117,7 @@ def configuration_samples(model: pin.Model, samples: np.ndarray | Mapping[str, o
     """
     if isinstance(samples, Mapping):
         names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
-        for name in samples:
-            if name not in names:
-                raise UnknownNameError("joint", name, names, "trajectory")
-        missing = [n for n in names if n not in samples]
-        if missing:
-            raise InputError("trajectory", f"no samples for joints {missing}")
+        check_joint_keys(samples, names, "trajectory", "samples")
         columns = [np.asarray(samples[n], dtype=float) for n in names]
         count = len(columns[0]) if columns and columns[0].ndim else 0
         q = np.empty((count, model.nq))
@@ -153,12 +159,7 @@ def velocity_samples(model: pin.Model, velocities: np.ndarray | Mapping[str, obj
     joints = [j for j in range(1, model.njoints) if model.joints[j].nv > 0]
     names = [model.names[j] for j in joints]
     if isinstance(velocities, Mapping):
-        for name in velocities:
-            if name not in names:
-                raise UnknownNameError("joint", name, names, "velocities")
-        missing = [n for n in names if n not in velocities]
-        if missing:
-            raise InputError("velocities", f"no velocities for joints {missing}")
+        check_joint_keys(velocities, names, "velocities", "velocities")
         v = np.empty((count, model.nv))
         for name, j in zip(names, joints):
             joint = model.joints[j]
