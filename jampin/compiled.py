@@ -19,6 +19,7 @@ unchecked files of the same functions are never read.
 from __future__ import annotations
 
 import hashlib
+import io
 import os
 import pickle
 import warnings
@@ -34,7 +35,7 @@ _warned: list[str] = []  # the first unreadable cache folder of this process (on
 
 
 class CacheWarning(RuntimeWarning):
-    """A compiled-kernel cache file could not be read; the kernel was compiled again."""
+    """A compiled-kernel cache file could not be read (the kernel was compiled again) or written."""
 
 
 class CorruptCacheFile(Exception):
@@ -107,8 +108,6 @@ class CheckedFiles(IndexDataCacheFile):
 
 def _index_parts(body: bytes) -> tuple[object, object, dict]:
     """The numba version, the source stamp and the overloads of a checked index file's body."""
-    import io
-
     stream = io.BytesIO(body)
     version = pickle.load(stream)
     stamp, overloads = pickle.loads(stream.read())
@@ -128,22 +127,22 @@ class CheckedCache(FunctionCache):
         try:
             return super().load_overload(sig, target_context)
         except Exception as error:  # any unreadable file (not an interrupt): compile again
-            self._unreadable(error)
+            self._unusable(error, "could not be read", "compiled again")
             return None
 
     def save_overload(self, sig: object, data: object) -> None:
         try:
             super().save_overload(sig, data)
-        except Exception as error:  # e.g. an index made unreadable since it was loaded
-            self._unreadable(error)
+        except Exception as error:  # e.g. an index made unreadable since it was loaded, a full disk
+            self._unusable(error, "could not be written", "compiled, not cached")
 
-    def _unreadable(self, error: Exception) -> None:
+    def _unusable(self, error: Exception, what: str, then: str) -> None:
         self._cache_file.discard()
         if not _warned:
             _warned.append(self._cache_path)
             warnings.warn(
-                f"the compiled-kernel cache in {self._cache_path} could not be read "
-                f"({type(error).__name__}); unreadable kernels are compiled again",
+                f"the compiled-kernel cache in {self._cache_path} {what} "
+                f"({type(error).__name__}); its kernels are {then}",
                 CacheWarning,
                 stacklevel=2,
             )

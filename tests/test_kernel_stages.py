@@ -67,9 +67,9 @@ def test_each_kernel_stage_equals_its_numpy_twin(name):
 
         # constraint rows A and the column sizes ‖D_k[:, j]‖
         directions, constraints = np.empty((m, 3)), np.empty((m, nv))
-        column_norms, scratch = np.empty((k, nv)), np.empty((3, 3))
+        column_norms = np.empty((k, nv))
         stages.constraint_stage(jac, normal, row_contact, row_kind, planar, plane, directions,
-                                constraints, column_norms, scratch)
+                                constraints, column_norms)
         assert close(constraints, view.constraints[0]) and close(column_norms, view.column_norms[0])
 
         # E_J after the still joints: the reference's jammed joints

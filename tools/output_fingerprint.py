@@ -61,6 +61,8 @@ Found by running twice (and from two checkouts) and diffing:
 * **timestamps**: a manifest's ``"started"`` and ``"finished"`` become ``"<time>"``.
 * **versions**: ``"jampin": "..."`` and ``"python": "..."`` (manifests, ``--json``)
   become ``"<version>"``.
+* **the writing process**: a manifest's ``"pid"``, ``"pid_start"`` and ``"host"`` (which a
+  later run reads to recognise a dead run's leftovers) become ``"<process>"`` / ``"<host>"``.
 * **absolute paths**: the run's temporary folder becomes ``<tmp>``, the bundled
   scene files' folder ``<bundled>``, the package folder (``jampin/``) ``<package>``,
   the folder holding it ``<root>``, wherever they occur (stdout, stderr, CSV, JSON),
@@ -169,6 +171,8 @@ JSON_FIELDS = (
     (re.compile(r'("seconds":\s*)' + JSON_NUMBER), r'\1"<seconds>"'),
     (re.compile(r'("(?:started|finished)":\s*)"[^"]*"'), r'\1"<time>"'),
     (re.compile(r'("(?:jampin|python)":\s*)"[^"]*"'), r'\1"<version>"'),
+    (re.compile(r'("(?:pid|pid_start)":\s*)' + JSON_NUMBER), r'\1"<process>"'),
+    (re.compile(r'("host":\s*)"[^"]*"'), r'\1"<host>"'),
     (
         re.compile(r'("name":\s*"[^"]*\.png",\s*"bytes":\s*)\d+(,\s*"sha256":\s*)"[0-9a-f]*"'),
         r'\1"<png>"\2"<png>"',

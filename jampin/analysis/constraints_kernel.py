@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from jampin.analysis.equilibration_kernel import cross
+from jampin.contacts.frame_kernel import tangent_pair
 from jampin.compiled import kernel
 from jampin.tolerances import OFF_PLANE
 
@@ -30,33 +31,19 @@ def leaves_plane(jac: np.ndarray, normal: np.ndarray, plane: np.ndarray) -> bool
 
 @kernel(error_model="numpy")  # x / 0 is inf or NaN, as in numpy
 def row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
-                    planar: bool, plane: np.ndarray, out: np.ndarray, scratch: np.ndarray) -> None:
-    """``[n, t₁, t₂]`` of each row into ``out`` (m, 3), as :func:`jampin.analysis.constraints.row_vectors`.
-
-    ``scratch``: work space, shape (3, 3).
-    """
-    t1, t2, axis = scratch[0], scratch[1], scratch[2]
+                   planar: bool, plane: np.ndarray, out: np.ndarray) -> None:
+    """``[n, t₁, t₂]`` of each row into ``out`` (m, 3), as :func:`jampin.analysis.constraints.row_vectors`:
+    in a plane ``plane × n``, in 3D the tangents of :func:`jampin.contacts.frame_kernel.tangent_pair`."""
     for r in range(len(row_contact)):
         n = normals[row_contact[r]]
         kind = row_kind[r]
         if kind == 0:
             out[r] = n
-            continue
-        if planar:
+        elif planar:
             cross(plane, n, out[r])
-            continue
-        pick = 0
-        for a in range(1, 3):
-            if abs(n[a]) < abs(n[pick]):
-                pick = a
-        axis[:] = 0.0
-        axis[pick] = 1.0
-        cross(n, axis, t1)
-        length = np.sqrt(t1[0] * t1[0] + t1[1] * t1[1] + t1[2] * t1[2])
-        for a in range(3):
-            t1[a] /= length
-        if kind == 1:
-            out[r] = t1
         else:
-            cross(n, t1, t2)
-            out[r] = t2
+            t0, t1, t2, s0, s1, s2 = tangent_pair(n[0], n[1], n[2])
+            if kind == 1:
+                out[r, 0], out[r, 1], out[r, 2] = t0, t1, t2
+            else:
+                out[r, 0], out[r, 1], out[r, 2] = s0, s1, s2

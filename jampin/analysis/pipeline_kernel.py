@@ -51,10 +51,10 @@ SINGULAR, SLIP, ZERO_ROW, CONE_TOLERANCE, PLANE, MOVING = 0, 1, 2, 3, 4, 7
 @kernel(error_model="numpy", inline="always")  # inlined into analyze_points
 def constraint_stage(jac: np.ndarray, normal: np.ndarray, row_contact: np.ndarray, row_kind: np.ndarray,
                      planar: bool, plane: np.ndarray, directions: np.ndarray, constraints: np.ndarray,
-                     column_norms: np.ndarray, scratch: np.ndarray) -> None:
+                     column_norms: np.ndarray) -> None:
     """The row directions (m, 3), the constraint matrix ``A`` (m, nv) and the column sizes
     ``‖D_k[:, j]‖`` (k, nv) of one configuration, into the given arrays."""
-    row_directions(normal, row_contact, row_kind, planar, plane, directions, scratch)
+    row_directions(normal, row_contact, row_kind, planar, plane, directions)
     m, nv = constraints.shape
     for r in range(m):
         c = row_contact[r]
@@ -314,7 +314,6 @@ def analyze_points(
     statics = np.empty((n_one, 1 + n_c))
     solution = np.empty((n_one, 1 + n_c))
     right = np.empty(n_c)
-    scratch = np.empty((3, 3))
     lu = np.empty((n_one, n_one))
     work_one = np.empty((n_one, 1 + n_one))
     work_two = np.empty((n_one, 1 + n_c + n_one))
@@ -326,7 +325,7 @@ def analyze_points(
         if planar and leaves_plane(jac, normal, plane):  # the reference refuses contacts that leave the plane
             continue
         constraint_stage(jac, normal, row_contact, row_kind, planar, plane, directions, constraints,
-                         column_norms, scratch)
+                         column_norms)
         if not moving_stage(column_norms, v_two[b], keep[b], two, limits[MOVING], lever):
             continue  # a named E_J that stands still: the reference names the error
         kinematic = condition_one(constraints, column_norms, v_two[b], one, two, threshold, reach, a_one,
