@@ -15,6 +15,7 @@ from jampin.analysis.batch_context import BatchContext
 from jampin.analysis.compiled_analysis import CompiledPipeline, reference, unsupported
 from jampin.analysis.jammed import EACH, MOVING, NAMED, JamPolicy
 from jampin.analysis.result import JamResult
+from jampin.analysis.single_analysis import SingleAnalysis
 from jampin.contacts.contact import ContactSource, Mode, bind_all
 from jampin.contacts.frames import plane_normal
 from jampin.contacts.kinematics import KinematicsPlan, as_slice, normalization_error
@@ -122,6 +123,7 @@ class JamAnalyzer:
         #: True when the compiled kernel analyses this analyzer's configurations.
         self.compiled = self.reference_reason is None
         self._pipeline = CompiledPipeline(self.setup) if self.compiled else None
+        self._single = None if self._pipeline is None else SingleAnalysis(self.setup, self._pipeline)
 
     def _stack(
         self, qs: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray, candidates: np.ndarray,
@@ -219,6 +221,10 @@ class JamAnalyzer:
         """
         start = time.perf_counter()
         q, v_two, tau_one, candidates, policy = self._point(q, v_plan, tau, jammed)
+        if self._single is not None and self._pipeline is not None:  # the usual case, compiled to its result
+            result = self._single.analyze(self.setup, q, v_two, tau_one, candidates, policy, start)
+            if result is not None:
+                return result
         batch = self._stack(q[None], v_two[None], tau_one[None], candidates[None], False, None, policy)
         batch.seconds = time.perf_counter() - start
         result = batch.result(0)

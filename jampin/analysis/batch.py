@@ -10,7 +10,7 @@ tolerances), so it pickles and never reaches back into its analyzer.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 from functools import partial
 
@@ -233,36 +233,56 @@ class BatchResult:
             )
         verdict = VERDICT_CODES[int(self.verdict[i])]
         own = _owned if len(self) > 1 else _view  # a batch of one hands its buffer over
-        result = DeferredResult.of(
-            dict(
-                verdict=verdict,
-                contact_names=context.contact_names,
-                velocity=own(self.velocity[i]),
-                sliding_directions=own(self.slip[i]),
-                intensities=own(self.intensities[i]),
-                intensity_labels=context.intensity_labels,
-                position_efforts=own(self.efforts[i]),
-                margin=float(self.margin[i]),
-                witness=own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
-                certificate=self.certificate[i][self.jammed[i]] if verdict is Verdict.IMPOSSIBLE else None,
-                proof_value=float(self.proof_value[i]),
-                method=METHODS[int(self.method[i])],
-                solver_status=self.solver_status[i],
-                conditioning=conditioning,
-                tolerances=context.tolerances,
-                seconds=seconds,
-                exact=None,
-                undeclared_touching=(),
-                centres_of_pressure={},
-                jammed_joints=jammed,
-                left_out=left,
-            ),
-            jamming_matrix=partial(self.jamming_matrix, i),
-            failure=partial(self.failure, i) if condition == 3 else _no_failure,
+        result = decided_result(
+            context, verdict, own(self.velocity[i]), own(self.slip[i]), own(self.intensities[i]),
+            own(self.efforts[i]), float(self.margin[i]),
+            own(self.witness[i]) if verdict is Verdict.POSSIBLE else None,
+            self.certificate[i][self.jammed[i]] if verdict is Verdict.IMPOSSIBLE else None,
+            float(self.proof_value[i]), int(self.method[i]), self.solver_status[i], conditioning, seconds,
+            jammed, left, partial(self.jamming_matrix, i),
+            partial(self.failure, i) if condition == 3 else _no_failure,
         )
         if i in self.exact:  # the rational check made when the proof was decided
             return replace(result, exact=self.exact[i])
         return result
+
+
+def decided_result(
+    context: BatchContext, verdict: Verdict, velocity: np.ndarray, slip: np.ndarray, intensities: np.ndarray,
+    efforts: np.ndarray, margin: float, witness: np.ndarray | None, certificate: np.ndarray | None,
+    proof_value: float, method: int, solver_status: str | None, conditioning: Conditioning, seconds: float,
+    jammed: tuple[str, ...], left: dict[str, str], jamming_matrix: Callable[[], JammingMatrix | None],
+    failure: Callable[[], StabilityFailure | None],
+) -> JamResult:
+    """The :class:`JamResult` of a configuration past conditions 1 and 2, from its fields
+    (``method``: an index into ``METHODS``); the jamming matrix and the failure are made on first read."""
+    return DeferredResult.of(
+        dict(
+            verdict=verdict,
+            contact_names=context.contact_names,
+            velocity=velocity,
+            sliding_directions=slip,
+            intensities=intensities,
+            intensity_labels=context.intensity_labels,
+            position_efforts=efforts,
+            margin=margin,
+            witness=witness,
+            certificate=certificate,
+            proof_value=proof_value,
+            method=METHODS[method],
+            solver_status=solver_status,
+            conditioning=conditioning,
+            tolerances=context.tolerances,
+            seconds=seconds,
+            exact=None,
+            undeclared_touching=(),
+            centres_of_pressure={},
+            jammed_joints=jammed,
+            left_out=left,
+        ),
+        jamming_matrix=jamming_matrix,
+        failure=failure,
+    )
 
 
 class _BufferField:

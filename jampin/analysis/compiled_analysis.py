@@ -133,6 +133,12 @@ class CompiledPipeline:
             self._refer(setup, inputs, refer, out)
         return out
 
+    def kernels(self):
+        """The kernel modules ``(pipeline_kernel, rigid_kernel)``, loaded on first use."""
+        if self._kernel is None:
+            self._load()
+        return self._kernel, self._rigid_kernel
+
     def _load(self):
         """The kernel modules (numba loads with the first compiled analysis, not with jampin)."""
         from jampin.analysis import pipeline_kernel, rigid_kernel

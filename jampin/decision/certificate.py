@@ -68,9 +68,11 @@ __all__ = [
     "certificate_support",
     "decide",
     "decide_batch",
+    "decide_small",
     "margin_problem",
     "nonnegative_certificate",
     "refine_certificate",
+    "row_decision",
     "row_margins",
     "vertex_certificate",
     "witness_margin",
@@ -125,7 +127,7 @@ def decide_batch(
     """
     enumerated = False  # whether the batch-of-one path already enumerated the vertices
     if normalized.shape[0] == 1 and (noise is None or not noise.any()):
-        decision = _decide_one(normalized, rows, n_y, tolerances, f"{__package__}.kernel" in sys.modules)
+        decision = decide_small(normalized, rows, n_y, tolerances)
         if isinstance(decision, BatchDecision):
             return decision
         enumerated = decision
@@ -202,6 +204,13 @@ def decide_batch(
     return BatchDecision(verdict, margin, witness, certificate, proof, method, status)
 
 
+def decide_small(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
+    """The decision of one system (a stack of one, no noise rows) when a single row or a
+    vertex certificate gives it, as :func:`decide_batch` would; else whether the
+    vertices were already enumerated (then :func:`decide_batch` decides the rest)."""
+    return _decide_one(normalized, rows, n_y, tolerances, f"{__package__}.kernel" in sys.modules)
+
+
 def _decide_one(
     normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances, compiled: bool
 ) -> BatchDecision | bool:
@@ -273,32 +282,44 @@ def row_witness(row: np.ndarray, n_y: int) -> tuple[np.ndarray, np.ndarray]:
     return trial, (row[:, None, :] @ trial[:, :, None])[:, 0, 0]
 
 
-def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
-    """:func:`decide_batch` of one system of one row, by the same expressions as the stack path.
+def row_decision(row: np.ndarray, n_y: int, tolerances: Tolerances) -> tuple[int, float, float, np.ndarray | None] | None:
+    """The decision of a system of the one row ``row`` (1, n_c): ``(verdict code, margin, proof
+    value, witness)``, or None for a non-finite row (the stack path calls it undetermined).
 
-    The row's own value (:func:`row_margins`) within ``certificate_residual`` of 0
-    is a certificate; otherwise the witness ``[sign N_y; N_z > 0]`` decides
-    ``possible`` when its value reaches ``witness_margin``, and nothing else can
-    (with one row that value is the margin t*). A non-finite row goes to the stack
-    path (False), which calls it undetermined.
+    The row's own value (:func:`row_margins`) within ``certificate_residual`` of 0 is a
+    certificate (``λ = 1``, margin 0); otherwise the witness ``[sign N_y; N_z > 0]`` decides
+    ``possible`` when its value reaches ``witness_margin``, and nothing else can (with one
+    row that value is the margin t*); else ``undetermined`` (margin NaN, the row's value as
+    proof value). The witness is None unless ``possible``.
     """
-    best = int(np.flatnonzero(rows[0])[0])
-    row = normalized[:, best]  # (1, n_c)
     if not np.isfinite(row).all():
+        return None
+    proof = float(row_margins(row, n_y)[0])
+    if proof <= tolerances.certificate_residual:
+        return IMPOSSIBLE, 0.0, proof, None
+    trial, value = row_witness(row, n_y)
+    if value[0] >= tolerances.witness_margin:
+        return POSSIBLE, float(value[0]), float(value[0]), trial[0]
+    return UNDETERMINED, np.nan, proof, None
+
+
+def _decide_row(normalized: np.ndarray, rows: np.ndarray, n_y: int, tolerances: Tolerances) -> BatchDecision | bool:
+    """:func:`decide_batch` of one system of one row (:func:`row_decision`); False for a
+    non-finite row, which goes to the stack path."""
+    best = int(np.flatnonzero(rows[0])[0])
+    decided = row_decision(normalized[:, best], n_y, tolerances)
+    if decided is None:
         return False
+    code, margin, proof, witness = decided
     width = normalized.shape[2]
     floats = np.full((1, 2 + width + rows.shape[1]), np.nan)
-    margin, witness, certificate = floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :]
-    proof = row_margins(row, n_y)  # (1,)
-    if proof[0] <= tolerances.certificate_residual:
-        margin[:] = 0.0
-        certificate[:] = 0.0
-        certificate[0, best] = 1.0
-        verdict = np.array([IMPOSSIBLE])
-    else:
-        trial, value = row_witness(row, n_y)
-        verdict = np.array([UNDETERMINED])
-        if value[0] >= tolerances.witness_margin:
-            verdict[0], margin[0], proof[0] = POSSIBLE, value[0], value[0]
-            witness[0] = trial[0]
-    return BatchDecision(verdict, margin, witness, certificate, proof, np.array([ROWS]), [None])
+    floats[0, :2] = margin, proof
+    if witness is not None:
+        floats[0, 2 : 2 + width] = witness
+    if code == IMPOSSIBLE:
+        floats[0, 2 + width :] = 0.0
+        floats[0, 2 + width + best] = 1.0
+    return BatchDecision(
+        np.array([code]), floats[:, 0], floats[:, 2 : 2 + width], floats[:, 2 + width :], floats[:, 1],
+        np.array([ROWS]), [None],
+    )
