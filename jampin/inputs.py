@@ -114,7 +114,7 @@ class CoordinateValues:
         indices = self.partition.group_two if role is Role.POSITION else self.partition.group_one
         if values is None and role is not Role.POSITION:
             return np.zeros(len(indices))
-        if not isinstance(values, Mapping):
+        if type(values) is not dict and not isinstance(values, Mapping):  # (a dict skips the ABC check)
             return finite_vector(values, len(indices), what)
         self._check_names(values, role, what)
         full = np.zeros(self.model.nv)

@@ -325,7 +325,7 @@ class JamAnalyzer:
 
     def _configuration(self, q: Sequence[float] | np.ndarray) -> np.ndarray:
         if type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (self.model.nq,):
-            if math.isfinite(q.sum()) and pin.isNormalized(self.model, q, NORMALIZED_Q):  # the usual case
+            if math.isfinite(sum(q.tolist())) and pin.isNormalized(self.model, q, NORMALIZED_Q):  # the usual case
                 return q
         q = finite_vector(q, self.model.nq, "q")
         if not pin.isNormalized(self.model, q, NORMALIZED_Q):

@@ -82,6 +82,11 @@ class CompiledPipeline:
                 np.ascontiguousarray(plan.tolerance, dtype=float),
             )
             self.slots = plan.slots
+            # References to the slot joints' placements in the setup's Data, which Pinocchio
+            # updates in place (reading them costs no lookup), and the Data they live in.
+            self.data = setup.data
+            self.slot_placements = tuple((slot, setup.data.oMi[joint]) for slot, joint in plan.slots)
+            self.jacobian = setup.data.J  # a view of data.J (6, nv), updated in place
             self._world = np.empty((1, 6, setup.model.nv))  # of one analysis, reused
             self._placements = np.empty((1, len(self.slots) + 1, 4, 4))
             self._placements[0, 0] = _EYE4
@@ -152,22 +157,21 @@ class CompiledPipeline:
         """Pinocchio per configuration: ``data.J`` (B, 6, nv), joint placements (B, slots, 4, 4), g (B, nv)."""
         model, data = setup.model, setup.data
         compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
-        slots = self.slots
+        slot_placements, jacobian = self.slot_placements, self.jacobian
         if len(qs) == 1 and not check_q:  # one analysis: into buffers reused from call to call
             q = qs[0]
             gravity = compute_gravity(model, data, q)[None]
             compute_jacobians(model, data, q)
-            world, placements, oMi = self._world, self._placements, data.oMi
-            world[0] = data.J
-            for slot, joint in slots:
-                placements[0, slot] = oMi[joint].homogeneous
+            world, placements = self._world, self._placements
+            world[0] = jacobian
+            for slot, placement in slot_placements:
+                placements[0, slot] = placement.homogeneous
             return world, placements, gravity
         count, nv = len(qs), model.nv
         world = np.empty((count, 6, nv))
         gravity = np.empty((count, nv))
-        placements = np.empty((count, len(slots) + 1, 4, 4))
+        placements = np.empty((count, len(slot_placements) + 1, 4, 4))
         placements[:, 0] = _EYE4
-        jacobian = data.J  # a view of data's own array
         for i in range(count):
             q = qs[i]
             if check_q and not pin.isNormalized(model, q, NORMALIZED_Q):
@@ -177,9 +181,9 @@ class CompiledPipeline:
             gravity[i] = compute_gravity(model, data, q)
             compute_jacobians(model, data, q)
             world[i] = jacobian
-            oMi = data.oMi
-            for slot, joint in slots:
-                placements[i, slot] = oMi[joint].homogeneous
+            placed = placements[i]
+            for slot, placement in slot_placements:
+                placed[slot] = placement.homogeneous
         return world, placements, gravity
 
     def _refer(self, setup: AnalysisSetup, inputs: StackInput, rows: np.ndarray, out: BatchResult) -> None:

@@ -77,10 +77,11 @@ class SingleAnalysis:
             gravity = self.gravity
             gravity[0] = pin.computeGeneralizedGravity(model, data, q)
             pin.computeJointJacobians(model, data, q)
-            self.world[0] = data.J
-            placements, oMi = self.placements, data.oMi
-            for slot, joint in pipeline.slots:
-                placements[0, slot] = oMi[joint].homogeneous
+            self.world[0] = pipeline.jacobian
+            placed = self.placements[0]
+            for slot, placement in pipeline.slot_placements:
+                placed[slot] = placement.homogeneous
+            placements = self.placements
             _, normals, jacobians = rigid.place_rigid(self.world, placements, *pipeline.placement_table, status)
         else:  # geometry contacts: the kinematics plan places them
             kinematics = setup.kinematics_plan.evaluate(model, data, q[None], False)
