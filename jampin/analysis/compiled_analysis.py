@@ -74,6 +74,7 @@ class CompiledPipeline:
             dtype=np.int64,
         )
         self._kernel = self._rigid_kernel = None
+        self._pool: pin.ModelPool | None = None  # for the batch's gravity, made on first use
         self.rigid = bool(plan.all_rigid)
         if self.rigid:
             self.placement_table = (
@@ -169,7 +170,7 @@ class CompiledPipeline:
             return world, placements, gravity
         count, nv = len(qs), model.nv
         world = np.empty((count, 6, nv))
-        gravity = np.empty((count, nv))
+        gravity = self._gravity(setup, qs)
         placements = np.empty((count, len(slot_placements) + 1, 4, 4))
         placements[:, 0] = _EYE4
         for i in range(count):
@@ -178,13 +179,24 @@ class CompiledPipeline:
                 status[i] = kernel.REFER  # the reference names the joints at fault
                 world[i], gravity[i], placements[i, 1:] = 0.0, 0.0, _EYE4
                 continue
-            gravity[i] = compute_gravity(model, data, q)
             compute_jacobians(model, data, q)
             world[i] = jacobian
             placed = placements[i]
             for slot, placement in slot_placements:
                 placed[slot] = placement.homogeneous
         return world, placements, gravity
+
+    def _gravity(self, setup: AnalysisSetup, qs: np.ndarray) -> np.ndarray:
+        """g(q) of every configuration (B, nv) [N or N·m]: Pinocchio's RNEA at v = a = 0 over the
+        whole batch (``pin.rneaInParallel``, one thread), the same numbers as
+        ``pin.computeGeneralizedGravity`` per configuration (tests/test_compiled.py checks the bits)."""
+        if self._pool is None:
+            self._pool = pin.ModelPool(setup.model, 1)
+        count, nv = len(qs), setup.model.nv
+        gravity = np.empty((count, nv))
+        still = np.zeros((nv, count), order="F")
+        pin.rneaInParallel(1, self._pool, np.ascontiguousarray(qs).T, still, still, gravity.T)  # in place
+        return gravity
 
     def _refer(self, setup: AnalysisSetup, inputs: StackInput, rows: np.ndarray, out: BatchResult) -> None:
         """Analyse configurations ``rows`` by the reference and store them in ``out``.
