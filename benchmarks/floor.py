@@ -168,3 +168,27 @@ def block_in_palm_python_floor(scene):
 
     floor.at_q = at_q
     return floor
+
+
+def block_in_palm_bare_pinocchio(scene):
+    """The Pinocchio calls one block-in-palm configuration needs, bare, in a Python loop.
+
+    Joint Jacobians (with the joint placements), frame placements, generalized gravity
+    and the world Jacobians of the two bodies in contact (``block``, ``finger``): what any
+    analysis of this scene must ask Pinocchio for, with nothing around it. Returns
+    ``bare(qs)`` for configurations ``qs`` (B, nq).
+    """
+    model = scene.analyzer.model
+    data = model.createData()
+    frames = [model.getFrameId(name) for name in ("block", "finger")]
+    world = pin.ReferenceFrame.WORLD
+
+    def bare(qs) -> None:
+        for q in qs:
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            pin.computeGeneralizedGravity(model, data, q)
+            for frame in frames:
+                pin.getFrameJacobian(model, data, frame, world)
+
+    return bare

@@ -80,7 +80,7 @@ def line(label: str, measured: float, target: float | None = None, unit: str = "
 
 def section_analyze(quick: bool) -> None:
     """analyze() per configuration, vs the floor where one is written."""
-    from floor import block_in_palm_floor, block_in_palm_python_floor
+    from floor import block_in_palm_bare_pinocchio, block_in_palm_floor, block_in_palm_python_floor
 
     print("\n== analyze() per configuration (µs) ==")
     number, repeats = (200, 5) if quick else (1000, 9)
@@ -123,6 +123,7 @@ def section_analyze(quick: bool) -> None:
         if name == "block_in_palm":
             floor = block_in_palm_floor(scene)
             python_floor = block_in_palm_python_floor(scene)
+            bare_pinocchio = block_in_palm_bare_pinocchio(scene)
             xs = np.linspace(lo, hi, 16)
             for x in xs:  # both floors answer like analyze()
                 result, hand, plain = scene.analyze(float(x)), floor(float(x)), python_floor(float(x))
@@ -147,6 +148,14 @@ def section_analyze(quick: bool) -> None:
                 stats["batched_ratio_to_floor"] = stats["plan_batch_us_per_config"] / FLOOR["us"]
                 line("TARGET block_in_palm: scene.analyze_batch per config / pure-Python floor",
                      stats["batched_ratio_to_floor"], 0.1, "x", better="lower")
+                bare_qs = np.array([p.q for p in planned])
+                bare = timed(lambda: bare_pinocchio(bare_qs), 1, 5)["median_us"] / batch_n
+                batched = timed(lambda: scene.analyze_batch(values), 1, 5)["median_us"] / batch_n  # side by side
+                stats["bare_pinocchio_us_per_config"] = bare
+                stats["batched_ratio_to_bare"] = batched / bare
+                line("block_in_palm: bare Pinocchio calls per configuration (Python loop)", bare, unit="µs")
+                line("TARGET block_in_palm: scene.analyze_batch per config / bare Pinocchio calls",
+                     stats["batched_ratio_to_bare"], 1.5, "x", better="lower")
         elif name == "panda_push" and "us" in FLOOR:
             stats["ratio_to_floor"] = stats["median_us"] / FLOOR["us"]
             stats["cpu_ratio_to_floor"] = stats["cpu_median_us"] / FLOOR["cpu_us"]

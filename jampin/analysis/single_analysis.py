@@ -49,9 +49,8 @@ class SingleAnalysis:
         self.world = np.empty((1, 6, nv))
         self.placements = np.empty((1, len(pipeline.slots) + 1 if pipeline.rigid else 1, 4, 4))
         self.placements[0, 0] = np.eye(4)
-        self.gravity = np.empty((1, nv))
+        self.placed = self.placements[0]
         self.v_two, self.tau_one = np.empty((1, n_two)), np.empty((1, n_one))
-        self.keep = np.empty((1, n_two), dtype=bool)
         self.status = np.zeros(1, dtype=np.int8)
         self.conditioning = np.empty((1, 2))
         self.pulls, self.outside = np.zeros((2, 1, len(setup.layout.modes)), dtype=bool)
@@ -61,6 +60,13 @@ class SingleAnalysis:
         self.slices = tuple(slice(*context.fields[name][:2]) for name in
                             ("velocity", "slip", "intensities", "efforts", "values", "row_scale"))
         self.each = np.full(1, EACH, dtype=np.int8)
+        # The kernels' arguments that stay from call to call, in their order.
+        self.kernel_layout = (pipeline.one, pipeline.two, *pipeline.layout_arrays, pipeline.sizes, pipeline.limits,
+                              pipeline.offsets, self.status)
+        self.kernel_outputs = (self.conditioning, self.pulls, self.outside, self.noise, self.normalized)
+        self.placement_arguments = (
+            (self.world, self.placements, *pipeline.placement_table, self.status) if pipeline.rigid else ()
+        )
 
     def analyze(
         self, setup: AnalysisSetup, q: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
@@ -74,29 +80,25 @@ class SingleAnalysis:
         status = self.status
         status[0] = 0
         if pipeline.rigid:
-            gravity = self.gravity
-            gravity[0] = pin.computeGeneralizedGravity(model, data, q)
+            gravity = pin.computeGeneralizedGravity(model, data, q)[None]  # a new array, (1, nv)
             pin.computeJointJacobians(model, data, q)
             self.world[0] = pipeline.jacobian
-            placed = self.placements[0]
+            placed = self.placed
             for slot, placement in pipeline.slot_placements:
                 placed[slot] = placement.homogeneous
-            placements = self.placements
-            _, normals, jacobians = rigid.place_rigid(self.world, placements, *pipeline.placement_table, status)
+            _, normals, jacobians = rigid.place_rigid(*self.placement_arguments)
         else:  # geometry contacts: the kinematics plan places them
             kinematics = setup.kinematics_plan.evaluate(model, data, q[None], False)
             if kinematics.errors or kinematics.touching:
                 return None  # the batch names the error, or reports the undeclared pairs
             jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
-        self.keep[0], self.v_two[0], self.tau_one[0] = candidates, v_two, tau_one
+        self.v_two[0], self.tau_one[0] = v_two, tau_one
+        keep = candidates[None].copy()  # the kernel leaves out the still joints in place: E_J
         buffer = self.blank.copy()
-        kernel.analyze_points(
-            jacobians, normals, gravity, self.v_two, self.tau_one, self.keep, pipeline.one, pipeline.two,
-            *pipeline.layout_arrays, pipeline.sizes, pipeline.limits, pipeline.offsets, status, buffer,
-            self.conditioning, self.pulls, self.outside, self.noise, self.normalized,
-        )
-        jammed = self.keep[0].copy()
-        code = int(status[0])
+        kernel.analyze_points(jacobians, normals, gravity, self.v_two, self.tau_one, keep, *self.kernel_layout,
+                              buffer, *self.kernel_outputs)
+        jammed = keep[0]
+        code = status.item()
         if code == kernel.CONE:  # condition 3 fails: no decision
             return self._result(setup, buffer[0], jammed, candidates, policy, None, start)
         if code != kernel.CLEAR:
