@@ -111,7 +111,7 @@ class BatchResult:
             rows = np.arange(len(self))[index][impossible]
             weights = decision.certificate[impossible] / row_scale[impossible]
             self.certificate[rows] = weights / weights.sum(axis=1, keepdims=True)
-        if any(status is not None for status in decision.solver_status):
+        if decision.solver_status.count(None) != len(decision.solver_status):  # (count: no Python loop)
             rows = np.arange(len(self))[index]
             for j, status in enumerate(decision.solver_status):
                 if status is not None:
