@@ -118,3 +118,19 @@ def test_still_joint_and_exact_check_fall_back_or_agree():
             except JampinError:
                 continue
             assert_same_result(who.analyze(point.q, v_plan, point.tau, None), batched)
+
+
+def test_results_do_not_share_the_buffers():
+    """A result keeps its numbers after the analyzer's next calls (the single path reuses its buffers)."""
+    scene = jampin.scenes.block_in_palm()
+    analyzer = scene.analyzer
+    first_point, *others = points_of(scene, 16)
+    first = analyzer.analyze(first_point.q, first_point.v_plan)
+    kept = {name: np.copy(getattr(first, name)) for name in ("velocity", "intensities", "position_efforts",
+                                                             "certificate")}
+    matrix = analyzer.analyze_points([first_point]).result(0).jamming_matrix.values
+    for point in others:
+        analyzer.analyze(point.q, point.v_plan)
+    for name, value in kept.items():
+        assert same_bits(getattr(first, name), value), name
+    assert same_bits(first.jamming_matrix.values, matrix)  # made on first read, after the other calls
