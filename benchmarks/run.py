@@ -13,7 +13,8 @@ jam LP in Clarabel, fresh and with setup reuse, vs HiGHS through
 ``panda_push``'s systems: vertex certificates vs the margin LP), ``memory`` (RSS over a 10⁶-
 configuration sweep), ``scaling`` (cost vs contacts and joints: table and
 ``benchmarks/scaling.png``), ``mujoco`` (time to a verdict vs simulating the
-push, when ``benchmarks/mujoco_block_in_palm.py`` is present).
+push, when ``benchmarks/mujoco_block_in_palm.py`` is present), ``trajectory`` (``check_trajectory``
+samples per second on a long Panda push, and one OMPL motion check of 7 samples, IK excluded).
 
 Timings are wall-clock (``time.perf_counter``) medians and 95th percentiles
 over repeats after a warm-up, plus CPU time (``time.process_time``), which is
@@ -474,6 +475,125 @@ def section_mujoco(quick: bool) -> None:
                          "jampin_last_impossible": leaves, "ratio": outcome.wall_time / result.seconds}
 
 
+def push_samples(count: int, start: tuple[float, float] = (0.45, 0.0), length: float = 0.2):
+    """``count`` configurations of the panda_push plan, the hand from ``start`` along +x over
+    ``length`` [m] (the scene's own IK, warm-started from the previous sample): scene, q (count, nq)."""
+    import pinocchio as pin
+
+    from jampin.scenes.panda_push import Grasp, hand_height, hand_ik, panda_push, place_box
+
+    scene = panda_push(start=start, grip=10.0)
+    model = scene.analyzer.model
+    relative = pin.SE3(pin.rpy.rpyToMatrix(*Grasp().rpy), np.array(Grasp().offset))
+    height, down = hand_height(Grasp(), relative), pin.rpy.rpyToMatrix(np.pi, 0.0, 0.0)
+    q, samples = scene.plan(0.0).q, []
+    for x in np.linspace(0.0, length, count):
+        q = hand_ik(model, q, pin.SE3(down, np.array([start[0] + x, start[1], height])))
+        q = q.copy()
+        place_box(model, q, relative)
+        samples.append(q)
+    return scene, np.array(samples)
+
+
+def section_trajectory(quick: bool) -> None:
+    """check_trajectory throughput on the Panda push, and one OMPL motion check (IK excluded)."""
+    from jampin.scenes.panda_push import RIGHT_FINGER
+
+    print("\n== trajectories: check_trajectory and the OMPL motion validator, panda_push ==")
+    out: dict[str, object] = {}
+    count = 1000 if quick else 4000
+    scene, q = push_samples(count)
+    analyzer, tau = scene.analyzer, {RIGHT_FINGER: -10.0}
+    t = np.linspace(0.0, 4.0, count)  # 0.2 m at 5 cm/s
+    report = jampin.check_trajectory(analyzer, q, times=t, tau=tau)
+    long_run = timed(lambda: jampin.check_trajectory(analyzer, q, times=t, tau=tau), 1, 3 if quick else 5, warmup=0)
+    rate = count / (long_run["median_us"] * 1e-6)
+    verdicts = sorted({v.value for v in report.verdicts})
+    line(f"TARGET panda_push with coal geometry: check_trajectory samples/s ({count} samples, {verdicts})",
+         rate, 25000, "1/s")
+    out["long"] = {"samples": count, "per_s": rate, **long_run}
+    from jampin.trajectory.path import sample_velocities
+
+    v = sample_velocities(analyzer.model, t, q)
+    v_two = v[:, analyzer.partition.group_two]
+    model, data, plan = analyzer.model, analyzer.data, analyzer.kinematics_plan
+    pieces = {
+        "velocities from the path (sample_velocities)": lambda: sample_velocities(model, t, q),
+        "analyze_batch (validation, Pinocchio, geometry, kernel, decision)": lambda: analyzer.analyze_batch(q, v_two, tau),
+        "KinematicsPlan.evaluate (Pinocchio + coal geometry)": lambda: plan.evaluate(model, data, q, True),
+    }
+    for label, function in pieces.items():
+        cost = timed(function, 1, 3, warmup=0)["median_us"] / count
+        line(f"  per sample: {label}", cost, unit="µs")
+        out[label] = cost
+    try:
+        from ompl import base as ob
+    except ImportError:
+        print("  one OMPL motion check: skipped: ompl not installed")
+        RESULTS["trajectory"] = out
+        return
+    from jampin.planners.ompl import JamMotionValidator
+
+    out["motion"] = motion_check(scene, analyzer, tau, ob, JamMotionValidator, quick)
+    RESULTS["trajectory"] = out
+
+
+def motion_check(scene, analyzer, tau, ob, validator_class, quick: bool) -> dict:
+    """Time ``checkMotion`` on 7-sample motions (3 cm at 5 mm) of a real OMPL (x, y) space, the
+    state → configuration map a lookup of configurations solved beforehand (IK excluded)."""
+    import pinocchio as pin
+
+    from jampin.scenes.panda_push import Grasp, hand_height, hand_ik, place_box
+
+    model = analyzer.model
+    relative = pin.SE3(pin.rpy.rpyToMatrix(*Grasp().rpy), np.array(Grasp().offset))
+    height, down = hand_height(Grasp(), relative), pin.rpy.rpyToMatrix(np.pi, 0.0, 0.0)
+    seed = scene.plan(0.0).q
+    solved: dict[tuple[float, float], np.ndarray] = {}
+
+    def configuration(state) -> np.ndarray:
+        key = (round(state[0], 12), round(state[1], 12))
+        if key not in solved:
+            q = hand_ik(model, seed, pin.SE3(down, np.array([key[0], key[1], height]))).copy()
+            place_box(model, q, relative)
+            solved[key] = q
+        return solved[key]
+
+    space = ob.RealVectorStateSpace(2)
+    bounds = ob.RealVectorBounds(2)
+    bounds.setLow(0, 0.3), bounds.setHigh(0, 0.6), bounds.setLow(1, -0.1), bounds.setHigh(1, 0.1)
+    space.setBounds(bounds)
+    si = ob.SpaceInformation(space)
+    validator = validator_class(si, analyzer, configuration, step=0.005, tau=tau)
+    si.setMotionValidator(validator)
+    si.setStateValidityChecker(lambda s: True)
+    si.setup()
+    rng = np.random.default_rng(3)
+    motions = []
+    for _ in range(8):  # 2.9 cm motions in random directions from the scene's start: 7 samples each
+        x, y, heading = 0.45 + rng.uniform(-0.02, 0.02), rng.uniform(-0.02, 0.02), rng.uniform(-0.5, 0.5)
+        a, b = space.allocState(), space.allocState()
+        a[0], a[1] = x, y
+        b[0], b[1] = x + 0.029 * np.cos(heading), y + 0.029 * np.sin(heading)
+        motions.append((a, b))
+    for a, b in motions:  # solve every sample's IK before timing
+        validator.checkMotion(a, b)
+    samples = {len(validator.check(a, b).times) for a, b in motions}
+    verdicts = sorted({v.value for a, b in motions for v in validator.check(a, b).verdicts})
+    cycle = iter(range(10**12))
+    stats = timed(lambda: validator.checkMotion(*motions[next(cycle) % len(motions)]), 40 if quick else 200,
+                  3 if quick else 5)
+    validator.costs = type(validator.costs)()
+    for a, b in motions * 5:
+        validator.checkMotion(a, b)
+    analysis = validator.costs.per_motion()[1] * 1e6
+    line(f"TARGET panda_push: one motion check (7 samples, IK excluded; {sorted(samples)} samples, {verdicts})",
+         stats["median_us"] / 1e3, 0.4, "ms", better="lower")
+    line("  of which check_trajectory (validator.costs.analysis_seconds)", analysis / 1e3, unit="ms")
+    line("  per sample of the motion check", stats["median_us"] / max(samples), unit="µs")
+    return {**stats, "analysis_us": analysis, "samples": sorted(samples)}
+
+
 SECTIONS = {
     "analyze": section_analyze,
     "sweep": section_sweep,
@@ -482,6 +602,7 @@ SECTIONS = {
     "memory": section_memory,
     "scaling": section_scaling,
     "mujoco": section_mujoco,
+    "trajectory": section_trajectory,
 }
 
 
