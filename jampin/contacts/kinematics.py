@@ -213,6 +213,7 @@ class KinematicsPlan:
             points = np.empty((count, self.k, 3))
             normals = np.empty((count, self.k, 3))
         compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
+        recorders = _recorders(generic, count)
         for i in range(count):
             q = qs[i]
             if check_q and not pin.isNormalized(model, q, NORMALIZED_Q):
@@ -227,17 +228,14 @@ class KinematicsPlan:
             oMi = data.oMi
             for slot, joint in slots:
                 placements[i, slot] = oMi[joint].homogeneous
+            if recorders is not None:
+                for recorder in recorders:
+                    recorder.record(i, data)
+                continue
             for part, contacts in generic:
-                try:
-                    p, n = contacts.locate(data)
-                    points[i, part], normals[i, part] = p, n
-                    found = contacts.touching()
-                    if found:
-                        touching[i] = touching.get(i, ()) + found
-                except Exception as error:  # recorded; raised in configuration order
-                    if i not in errors:
-                        errors[i] = (part.start, error)
-                    points[i, part], normals[i, part] = 0.0, 0.0
+                _locate(i, part, contacts, data, points, normals, errors, touching)
+        if recorders is not None:
+            self._finish(model, data, qs, recorders, points, normals, errors, touching)
         if len(self.rigid_index):
             placed = (placements[:, self.frame_slot] @ self.local)[..., :3, 0]
             r = len(self.rigid_index)
@@ -249,6 +247,28 @@ class KinematicsPlan:
                 self._check_faces(placed, r, errors)
         jacobians = shifted_jacobians(world, self.masks, points)
         return KinematicsBatch(points, normals, jacobians, gravity, errors, touching)
+
+    def _finish(self, model, data, qs, recorders, points, normals, errors, touching) -> None:
+        """The stacked geometry of every generic source, in source order, as the loop one configuration
+        at a time would have it; the configurations a recorder leaves are located one by one (their
+        kinematics computed again), and ``data`` is left at the last configuration."""
+        redone = False
+        for (part, contacts), recorder in zip(self.generic, recorders):
+            p, n, found, redo = recorder.finish()
+            points[:, part], normals[:, part] = p, n
+            for i, pairs in found.items():
+                touching[i] = touching.get(i, ()) + pairs
+            for i in np.flatnonzero(redo).tolist():
+                pin.computeJointJacobians(model, data, qs[i])
+                _locate(i, part, contacts, data, points, normals, errors, touching)
+                redone = True
+        if redone:
+            pin.computeGeneralizedGravity(model, data, qs[-1])
+            pin.computeJointJacobians(model, data, qs[-1])
+        for table in (errors, touching):  # in configuration order, as the loop fills them
+            ordered = sorted(table.items())
+            table.clear()
+            table.update(ordered)
 
     def at(self, model: pin.Model, data: pin.Data, q: np.ndarray) -> ContactKinematics:
         """The kinematics at one configuration ``q`` (nq,): :meth:`evaluate` on a stack of one.
@@ -274,6 +294,32 @@ class KinematicsPlan:
                 continue
             name, tolerance = self.checked_names[c], self.tolerance[c]
             errors[i] = k, off_face_error(name, float(distance[i, c]), float(tolerance))
+
+
+def _recorders(generic: tuple, count: int) -> list | None:
+    """One stacked recorder per generic source (``locate.stacked(count)``), or None if a source has none."""
+    recorders = []
+    for _, contacts in generic:
+        stacked = getattr(contacts.locate, "stacked", None)
+        recorder = None if stacked is None else stacked(count)
+        if recorder is None:
+            return None
+        recorders.append(recorder)
+    return recorders or None
+
+
+def _locate(i, part, contacts, data, points, normals, errors, touching) -> None:
+    """``contacts.locate(data)`` into row i of ``points`` and ``normals``; its error recorded, not raised."""
+    try:
+        p, n = contacts.locate(data)
+        points[i, part], normals[i, part] = p, n
+        found = contacts.touching()
+        if found:
+            touching[i] = touching.get(i, ()) + found
+    except Exception as error:  # recorded; raised in configuration order
+        if i not in errors:
+            errors[i] = (part.start, error)
+        points[i, part], normals[i, part] = 0.0, 0.0
 
 
 _EYE4 = np.eye(4)

@@ -68,6 +68,14 @@ class PlacementViews:
         elements = [self.placements[k] for k in range(len(self.placements))]
         return [m.rotation for m in elements], [m.translation for m in elements]
 
+    def write(self, k: int, rotation: np.ndarray, translation: np.ndarray) -> None:
+        """Set element ``k`` to ``(rotation (3, 3), translation (3,))`` [m], copied exactly."""
+        if self.live:
+            self._rotations[k][...] = rotation
+            self._translations[k][...] = translation
+        else:
+            self.placements[k] = pin.SE3(np.array(rotation), np.array(translation))
+
     def stacked(self) -> tuple[np.ndarray, np.ndarray]:
         """All rotations (o, 3, 3) and translations (o, 3) as they are now (read-only)."""
         if self._stacked is not None:

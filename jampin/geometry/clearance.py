@@ -17,7 +17,7 @@ triangle–shape collision); bounding spheres and boxes skip far pairs first (co
 
 from __future__ import annotations
 
-from collections.abc import Collection, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, replace
 
 import coal
@@ -161,6 +161,14 @@ class UndeclaredCheck:
         self._normals = np.array([plane[0] if plane else np.zeros(3) for plane in pairs.planes]).reshape(-1, 3)
         self._offsets = np.array([plane[1] if plane else 0.0 for plane in pairs.planes])
         self._limits = (tolerance, tolerance + BOUND_MARGIN)
+        #: Pairs the broad phase chose in the last stacked check, tested by coal as each configuration
+        #: of the next is placed (:class:`jampin.geometry.stacked_contacts.StackedCheck`).
+        self.recent = np.zeros(0, dtype=np.int64)
+        #: The broad phase's arguments after the placements (fixed at construction).
+        self._bounds = (
+            pairs.centres, pairs.radii, self._box_centres, self._halves, pairs.objects, self._kinds,
+            self._normals, self._offsets, *self._hulls, *self._limits,
+        )
 
     def check(self, data: pin.Data) -> tuple[str, ...]:
         """Names ``"A/B"`` of the undeclared pairs touching at ``data``'s placements.
@@ -172,23 +180,39 @@ class UndeclaredCheck:
         self.touching = ()
         if not len(pairs):
             return ()
-        geometry, geometry_data, tolerance = pairs.geometry, self.data, self.tolerance
-        pin.updateGeometryPlacements(self.model, data, geometry, geometry_data)
+        pin.updateGeometryPlacements(self.model, data, pairs.geometry, self.data)
         rotations, translations = self._placements.stacked()
-        candidates = clearance_kernel().clearance_candidates(
-            rotations, translations, pairs.centres, pairs.radii, self._box_centres,
-            self._halves, pairs.objects, self._kinds, self._normals, self._offsets, *self._hulls, *self._limits,
-        )
+        candidates = clearance_kernel().clearance_candidates(rotations, translations, *self._bounds)
+        return self.narrow(candidates.tolist())
+
+    def depth(self, k: int) -> float | None:
+        """coal's test of pair k at the current placements: its penetration depth [m] (the deepest of
+        its contacts; ≤ 0 when it only touches within the tolerance), or None when it is apart."""
+        result = self._results[k]
+        result.clear()
+        if not pin.computeCollision(self.pairs.geometry, self.data, k):
+            return None
+        return -min(result.getContact(c).penetration_depth for c in range(result.numContacts()))
+
+    def narrow(self, candidates: list[int], depth: Callable[[int], float | None] | None = None) -> tuple[str, ...]:
+        """The names of the touching pairs among ``candidates`` (ascending), also kept as :attr:`touching`.
+
+        ``depth``: each pair's :meth:`depth` (default: coal's test at the current placements).
+
+        Raises:
+            PenetrationError: a pair penetrates deeper than the tolerance.
+        """
+        pairs, tolerance = self.pairs, self.tolerance
+        depth = self.depth if depth is None else depth
+        self.touching = ()
         touching = []
-        for k in candidates.tolist():
-            result = self._results[k]
-            result.clear()
-            if not pin.computeCollision(geometry, geometry_data, k):
+        for k in candidates:
+            found = depth(k)
+            if found is None:
                 continue
-            depth = -min(result.getContact(c).penetration_depth for c in range(result.numContacts()))
             name_a, name_b = pairs.pairs[k]
-            if depth > tolerance:
-                raise PenetrationError(name_a, name_b, depth, tolerance)
+            if found > tolerance:
+                raise PenetrationError(name_a, name_b, found, tolerance)
             touching.append(f"{name_a}/{name_b}")
         self.touching = tuple(touching)
         return self.touching

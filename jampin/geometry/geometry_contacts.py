@@ -60,6 +60,7 @@ from jampin.exceptions import ContactError, InputError, UnknownNameError
 from jampin.geometry.clearance import UndeclaredCheck, check_geometry_joints, undeclared_pairs
 from jampin.geometry.coal_requests import geometry_data as new_geometry_data
 from jampin.geometry.pair_points import BoundPair, PairLocator
+from jampin.geometry.stacked_contacts import GeometryLocate
 from jampin.geometry.polytope import (
     Polytope,
     bounded_hull,
@@ -226,21 +227,12 @@ class GeometryContacts:
         geometry_data = new_geometry_data(private)
         tolerance = float(self.touch_tolerance)
         located = PairLocator(model, private, geometry_data, tuple(bound), plane)
-        if not self.check_undeclared:
-            locate, touching = located, tuple
-        else:
+        check = None
+        if self.check_undeclared:
             declared = [(pair.object_a, pair.object_b) for pair in self.pairs]
             pairs = undeclared_pairs(model, self.geometry, declared, self.ignored_pairs)
             check = UndeclaredCheck(model, pairs, tolerance)
-
-            def locate(data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
-                found = located(data)
-                check.check(data)
-                return found
-
-            def touching() -> tuple[str, ...]:
-                return check.touching
-
+        locate = GeometryLocate(located, check)  # also over a stack of configurations
         return BoundContacts(
             tuple(n for b in bound for n in b.names),
             tuple(b.joint_a for b in bound for _ in b.names),
@@ -248,7 +240,7 @@ class GeometryContacts:
             tuple(m for b in bound for m in b.modes),
             np.concatenate([np.full(len(b.names), b.mu) for b in bound]),
             locate,
-            touching,
+            locate.touching,
             face_patches(self.pairs, bound, plane is not None),
         )
 

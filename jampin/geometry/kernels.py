@@ -1,7 +1,8 @@
 """The compiled contact-geometry kernels, imported on first use.
 
 :mod:`jampin.geometry.contact_kernel` (contact features, face patches, merging in a plane) and
-:mod:`jampin.geometry.clearance_kernel` (the undeclared-pair broad phase) are numba
+:mod:`jampin.geometry.clearance_kernel` (the undeclared-pair broad phase), and
+:mod:`jampin.geometry.stacked_kernel` (both over a stack of configurations) are numba
 modules; numba takes ~0.5 s to import, so ``import jampin`` does not load them:
 the first computation that needs one does. Later calls cost a dictionary lookup.
 """
@@ -29,3 +30,8 @@ def contact_kernel() -> ModuleType:
 def clearance_kernel() -> ModuleType:
     """:mod:`jampin.geometry.clearance_kernel`, imported on the first call."""
     return _load("clearance_kernel")
+
+
+def stacked_kernel() -> ModuleType:
+    """:mod:`jampin.geometry.stacked_kernel`, imported on the first call."""
+    return _load("stacked_kernel")

@@ -18,8 +18,8 @@ from scipy.optimize import linear_sum_assignment
 from jampin.contacts.contact import Mode
 from jampin.contacts.placements import PlacementViews
 from jampin.exceptions import ContactError, NotTouchingError
-from jampin.geometry.kernels import contact_kernel
-from jampin.geometry.polytope import Polytope, polytope_contact
+from jampin.geometry.kernels import contact_kernel, stacked_kernel
+from jampin.geometry.polytope import DEGENERATE, Polytope, polytope_contact
 
 
 @dataclass(frozen=True)
@@ -72,6 +72,7 @@ class PairLocator:
         self.pairs, self.plane = pairs, plane
         self.count = sum(len(pair.names) for pair in pairs)
         self.placements = PlacementViews(geometry_data.oMg)
+        self.tables = stacked_tables(geometry, geometry_data, pairs)
 
     def __call__(self, data: pin.Data) -> tuple[np.ndarray, np.ndarray]:
         geometry, geometry_data, plane = self.geometry, self.geometry_data, self.plane
@@ -91,6 +92,109 @@ class PairLocator:
             normals[start:stop] = normal
             start = stop
         return points, normals
+
+
+    def stacked(self, count: int) -> StackedPairs | None:
+        """A recorder of ``count`` configurations for the stacked path, or None when a pair needs the
+        path one configuration at a time (more than one point, or a curved shape)."""
+        return None if self.tables is None else StackedPairs(self, count)
+
+
+@dataclass(frozen=True)
+class StackedTables:
+    """What :func:`jampin.geometry.stacked_kernel.stacked_pair_contacts` reads of the pairs (built once)."""
+
+    objects: np.ndarray  # (P, 2) object indices
+    shapes: np.ndarray  # (P, 2, 7) polytope table rows
+    vertices: np.ndarray
+    normals: np.ndarray
+    offsets: np.ndarray
+    edges: np.ndarray
+    tolerances: np.ndarray  # (P,) [m]
+    ties: np.ndarray  # (P,) [m]
+    results: tuple  # the pairs' coal DistanceResults, in pair order
+    together: bool  # pin.computeDistances computes exactly the pairs (all active, none disabled)
+
+
+def stacked_tables(
+    geometry: pin.GeometryModel, geometry_data: pin.GeometryData, pairs: tuple[BoundPair, ...]
+) -> StackedTables | None:
+    """The stacked path's tables, or None if a pair is not a polytope pair with one point."""
+    if not pairs or any(len(p.names) != 1 or p.polytope_a is None or p.polytope_b is None for p in pairs):
+        return None
+    polytopes = [shape for p in pairs for shape in (p.polytope_a, p.polytope_b)]
+    starts = {name: np.cumsum([0] + [len(getattr(s, name)) for s in polytopes]) for name in ("vertices", "normals", "edges")}
+    rows = [
+        [starts["vertices"][k], starts["vertices"][k + 1], starts["normals"][k], starts["normals"][k + 1],
+         starts["edges"][k], starts["edges"][k + 1], int(shape.halfspace)]
+        for k, shape in enumerate(polytopes)
+    ]
+    stack = lambda name, width: np.ascontiguousarray(  # noqa: E731
+        np.concatenate([np.zeros((0, width))] + [np.reshape(getattr(s, name), (-1, width)) for s in polytopes]))
+    ordered = [p.collision_pair for p in pairs] == list(range(len(geometry.collisionPairs)))
+    enabled = all(geometry_data.activeCollisionPairs) and not any(o.disableCollision for o in geometry.geometryObjects)
+    return StackedTables(
+        np.array([(p.index_a, p.index_b) for p in pairs], dtype=np.int64),
+        np.array(rows, dtype=np.int64).reshape(len(pairs), 2, 7),
+        stack("vertices", 3), stack("normals", 3), stack("offsets", 1).ravel(), stack("edges", 3),
+        np.array([p.tolerance for p in pairs], dtype=float),
+        np.array([DEGENERATE * (p.polytope_a.radius + p.polytope_b.radius) for p in pairs]),
+        tuple(geometry_data.distanceResults[p.collision_pair] for p in pairs),
+        ordered and enabled,
+    )
+
+
+class StackedPairs:
+    """The pairs' contacts over a stack of configurations: coal's distances and the object
+    placements recorded per configuration (:meth:`record`), the contacts computed for all at once
+    (:meth:`finish`) by the kernels of :meth:`PairLocator.__call__`, bit for bit.
+
+    A configuration where a pair is not touching, or its patch has other than one point, is left
+    to :meth:`PairLocator.__call__` (which raises the error naming it).
+    """
+
+    def __init__(self, locator: PairLocator, count: int) -> None:
+        self.locator, self.tables = locator, locator.tables
+        objects = len(locator.geometry.geometryObjects)
+        self.rotations = np.zeros((count, objects, 3, 3))
+        self.translations = np.zeros((count, objects, 3))
+        self.distances = np.zeros((count, len(locator.pairs)))
+        self.recorded = np.zeros(count, dtype=bool)
+
+    def record(self, i: int, data: pin.Data) -> None:
+        """Place the objects at ``data``'s joint placements and keep them with coal's distances (row i)."""
+        locator, tables = self.locator, self.tables
+        geometry, geometry_data = locator.geometry, locator.geometry_data
+        pin.updateGeometryPlacements(locator.model, data, geometry, geometry_data)
+        if tables.together:
+            pin.computeDistances(geometry, geometry_data)
+        else:
+            for pair in locator.pairs:
+                pin.computeDistance(geometry, geometry_data, pair.collision_pair)
+        rotations, translations = locator.placements.stacked()
+        self.rotations[i], self.translations[i] = rotations, translations
+        self.distances[i] = [result.min_distance for result in tables.results]
+        self.recorded[i] = True
+
+    def finish(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Points and normals (B, k, 3) [m] of the recorded rows, and the rows left to the locator (B,) bool."""
+        t, recorded = self.tables, self.recorded
+        count = len(recorded)
+        points, normals = np.zeros((count, len(t.ties), 3)), np.zeros((count, len(t.ties), 3))
+        rows = slice(None) if recorded.all() else np.flatnonzero(recorded)
+        distances = self.distances[rows]
+        try:
+            separation, normal, point, found = stacked_kernel().stacked_pair_contacts(
+                self.rotations[rows], self.translations[rows], distances, t.objects, t.shapes, t.vertices,
+                t.normals, t.offsets, t.edges, t.tolerances, t.ties,
+            )
+        except Exception:  # odd placements: every row one by one, where the error is named
+            return points, normals, recorded.copy()
+        points[rows], normals[rows] = point, normal
+        fine = (np.abs(distances) <= t.tolerances) & (np.abs(separation) <= t.tolerances) & (found == 1)
+        redo = np.zeros(count, dtype=bool)
+        redo[rows] = ~fine.all(axis=1)
+        return points, normals, redo
 
 
 Placement = tuple[np.ndarray, np.ndarray]
