@@ -181,19 +181,21 @@ class StackedPairs:
         t, recorded = self.tables, self.recorded
         count = len(recorded)
         points, normals = np.zeros((count, len(t.ties), 3)), np.zeros((count, len(t.ties), 3))
-        rows = slice(None) if recorded.all() else np.flatnonzero(recorded)
-        distances = self.distances[rows]
+        every = recorded.all()
+        rows = slice(None) if every else np.flatnonzero(recorded)
+        point, normal = (points, normals) if every else (points[rows], normals[rows])
         try:
-            separation, normal, point, found = stacked_kernel().stacked_pair_contacts(
-                self.rotations[rows], self.translations[rows], distances, t.objects, t.shapes, t.vertices,
-                t.normals, t.offsets, t.edges, t.tolerances, t.ties,
+            fine = stacked_kernel().stacked_pair_contacts(
+                self.rotations[rows], self.translations[rows], self.distances[rows], t.objects, t.shapes,
+                t.vertices, t.normals, t.offsets, t.edges, t.tolerances, t.ties, point, normal,
             )
         except Exception:  # odd placements: every row one by one, where the error is named
             return points, normals, recorded.copy()
+        if every:
+            return points, normals, ~fine
         points[rows], normals[rows] = point, normal
-        fine = (np.abs(distances) <= t.tolerances) & (np.abs(separation) <= t.tolerances) & (found == 1)
         redo = np.zeros(count, dtype=bool)
-        redo[rows] = ~fine.all(axis=1)
+        redo[rows] = ~fine
         return points, normals, redo
 
 

@@ -124,33 +124,40 @@ class StackedCheck:
         """The touching pairs of each row in ``rows`` (B,) bool that has some, and the rows where a pair
         penetrates (left to :meth:`UndeclaredCheck.check`, which raises the error naming it)."""
         check = self.check
-        index = np.flatnonzero(rows)
+        every = rows.all()
+        index = np.arange(len(rows)) if every else np.flatnonzero(rows)
+        part = slice(None) if every else index
         try:
             chosen = stacked_kernel().stacked_clearance_candidates(
-                self.rotations[index], self.translations[index], *check._bounds
+                self.rotations[part], self.translations[part], *check._bounds
             )
         except Exception:  # odd placements: every pair of every row goes to coal
             chosen = np.ones((len(index), len(check.pairs)), dtype=bool)
+        counts = chosen.sum(axis=0)
+        used = np.flatnonzero(counts)
+        if len(used) > RECENT:  # the most often chosen, ties to the first
+            used = np.sort(np.argsort(-counts, kind="stable")[:RECENT])
         if len(index):
-            frequent = np.argsort(-chosen.sum(axis=0), kind="stable")[:RECENT]
-            check.recent = np.sort(frequent[chosen[:, frequent].any(axis=0)])
-        objects = check.pairs.objects
-        for row in np.flatnonzero((chosen & ~self.tested[index]).any(axis=1)).tolist():
-            i = int(index[row])
-            missing = np.flatnonzero(chosen[row] & ~self.tested[i]).tolist()
-            for o in np.unique(objects[missing]).tolist():
-                check._placements.write(o, self.rotations[i, o], self.translations[i, o])
-            for k in missing:
-                self._test(i, k)
+            check.recent = used
+        tested, collided = self.tested[part], self.collided[part]
+        missing = chosen & ~tested
+        if missing.any():
+            objects = check.pairs.objects
+            for row in np.flatnonzero(missing.any(axis=1)).tolist():
+                i, pairs = int(index[row]), np.flatnonzero(missing[row]).tolist()
+                for o in np.unique(objects[pairs]).tolist():
+                    check._placements.write(o, self.rotations[i, o], self.translations[i, o])
+                for k in pairs:
+                    self._test(i, k)
+            collided = self.collided[part]
         touching: dict[int, tuple[str, ...]] = {}
         penetrating: list[int] = []
-        for row in np.flatnonzero((chosen & self.collided[index]).any(axis=1)).tolist():
+        hits = chosen & collided
+        for row in np.flatnonzero(hits.any(axis=1)).tolist() if hits.any() else ():
             i = int(index[row])
-            collided, depths = self.collided[i], self.depths[i]
+            hit, depths = self.collided[i], self.depths[i]
             try:
-                found = check.narrow(
-                    np.flatnonzero(chosen[row]).tolist(), lambda k: float(depths[k]) if collided[k] else None
-                )
+                found = check.narrow(np.flatnonzero(chosen[row]).tolist(), lambda k: float(depths[k]) if hit[k] else None)
             except PenetrationError:
                 penetrating.append(i)
                 continue

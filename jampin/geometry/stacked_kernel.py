@@ -24,6 +24,7 @@ from jampin.geometry.contact_kernel import halfspace_support, separating_contact
 @kernel()
 def stacked_pair_contacts(
     rotations, translations, distances, objects, shapes, vertices, normals, offsets, edges, tolerances, ties,
+    point, normal,
 ):
     """The contact of every single-point pair at every configuration, as the kernels give it one by one.
 
@@ -37,23 +38,23 @@ def stacked_pair_contacts(
             (v, 3), (f, 3), (f,), (e, 3).
         tolerances: each pair's touch tolerance [m], (P,); ties: each pair's tie of the
             axis search [m] (``DEGENERATE`` times the sum of the two radii), (P,).
+        point, normal: outputs (B, P, 3), written: each pair's patch point [m] and its normal
+            (A into B), world.
 
     Returns:
-        ``(separation (B, P) [m], normal (B, P, 3), point (B, P, 3), count (B, P))``: the
-        separation, the normal (A into B) and the first patch point, ``count`` the number of
-        patch points (−1 for two half-spaces, which have no contact patch).
+        ``fine`` (B,) bool: every pair touches within its tolerance (coal's distance and the
+        separation along the normal) with a patch of exactly one point; the other rows of
+        ``point`` and ``normal`` are not the contact (two half-spaces have no patch at all).
     """
     count, pairs = distances.shape[0], distances.shape[1]
-    separation = np.zeros((count, pairs))
-    normal = np.zeros((count, pairs, 3))
-    point = np.zeros((count, pairs, 3))
-    found = np.zeros((count, pairs), dtype=np.int64)
+    fine = np.ones(count, dtype=np.bool_)
     for p in range(pairs):
         a, b = objects[p, 0], objects[p, 1]
         sa, sb = shapes[p, 0], shapes[p, 1]
+        tolerance = tolerances[p]
         if sa[6] and sb[6]:
             for i in range(count):
-                found[i, p] = -1
+                fine[i] = False
             continue
         for i in range(count):
             rot_a, pos_a = rotations[i, a], translations[i, a]
@@ -64,21 +65,20 @@ def stacked_pair_contacts(
                 rot_p, pos_p, rot, pos = (rot_a, pos_a, rot_b, pos_b) if plane_first else (rot_b, pos_b, rot_a, pos_a)
                 gap, axis, patch = halfspace_support(
                     normals[plane[2]], offsets[plane[2]], rot_p, pos_p, vertices[body[0] : body[1]], rot, pos,
-                    tolerances[p], plane_first,
+                    tolerance, plane_first,
                 )
             else:
                 gap, axis, patch = separating_contact(
                     vertices[sa[0] : sa[1]], normals[sa[2] : sa[3]], edges[sa[4] : sa[5]],
                     vertices[sb[0] : sb[1]], normals[sb[2] : sb[3]], edges[sb[4] : sb[5]],
-                    rot_a, pos_a, rot_b, pos_b, tolerances[p], distances[i, p], True, ties[p],
+                    rot_a, pos_a, rot_b, pos_b, tolerance, distances[i, p], True, ties[p],
                 )
-            separation[i, p] = gap
-            found[i, p] = patch.shape[0]
+            if not (abs(distances[i, p]) <= tolerance and abs(gap) <= tolerance and patch.shape[0] == 1):
+                fine[i] = False
             for k in range(3):
                 normal[i, p, k] = axis[k]
-                if patch.shape[0] > 0:
-                    point[i, p, k] = patch[0, k]
-    return separation, normal, point, found
+                point[i, p, k] = patch[0, k] if patch.shape[0] > 0 else 0.0
+    return fine
 
 
 @kernel()

@@ -220,10 +220,24 @@ def sample_velocities(model: pin.Model, times: np.ndarray, q: np.ndarray) -> np.
         q: configurations, shape (T, nq).
     """
     count = len(times)
-    steps = np.array([pin.difference(model, q[i], q[i + 1]) for i in range(count - 1)])
+    difference = pin.difference
+    steps = np.array([difference(model, q[i], q[i + 1]) for i in range(count - 1)])
     chords = np.linalg.norm(steps, axis=1)
     v = np.zeros((count, model.nv))
     moved = chords > SAME * chords.max()
+    if moved.all():  # no stop (the usual case): every sample is its own configuration
+        tangent = _chord_tangents(model, q, steps, chords)
+        mean = chords / np.diff(times)
+        arc = np.empty(count)
+        arc[0] = 0.0
+        np.cumsum(chords, out=arc[1:])
+        speed = _bessel_slopes(times, arc)
+        leaving, arriving = np.empty(count), np.empty(count)
+        leaving[:-1], leaving[-1] = mean, 0.0
+        arriving[0], arriving[1:] = 0.0, mean
+        nearby = np.maximum(leaving, arriving)
+        np.multiply(tangent, np.where(speed <= REST * nearby, nearby, speed)[:, None], out=v)
+        return v
     if not moved.any():
         return v
     chords = np.where(moved, chords, 0.0)
@@ -245,20 +259,27 @@ def sample_velocities(model: pin.Model, times: np.ndarray, q: np.ndarray) -> np.
     return v
 
 
-def _chord_tangents(model: pin.Model, p: np.ndarray) -> np.ndarray:
-    """Bessel's tangents over chord length at distinct configurations ``p`` (M ≥ 2, nq): shape (M, nv)."""
+def _chord_tangents(
+    model: pin.Model, p: np.ndarray, forward: np.ndarray | None = None, c: np.ndarray | None = None
+) -> np.ndarray:
+    """Bessel's tangents over chord length at distinct configurations ``p`` (M ≥ 2, nq): shape (M, nv).
+
+    ``forward``, ``c``: the steps ``difference(p[i], p[i + 1])`` (M − 1, nv) and their norms, when
+    the caller has them (the same numbers)."""
     count = len(p)
-    forward = np.array([pin.difference(model, p[i], p[i + 1]) for i in range(count - 1)])
-    backward = np.array([-pin.difference(model, p[i], p[i - 1]) for i in range(1, count)])
-    c = np.linalg.norm(forward, axis=1)
+    difference = pin.difference
+    if forward is None:
+        forward = np.array([difference(model, p[i], p[i + 1]) for i in range(count - 1)])
+        c = np.linalg.norm(forward, axis=1)
+    backward = np.array([-difference(model, p[i], p[i - 1]) for i in range(1, count)])
     u = np.empty((count, model.nv))
     if count == 2:
         u[:] = forward[0] / c[0]
         return u
     before, after = c[:-1, None], c[1:, None]
     u[1:-1] = (after * backward[:-1] / before + before * forward[1:] / after) / (before + after)
-    u[0] = _end_velocity(model, p[0], p[1], p[2], c[0], c[1])
-    u[-1] = -_end_velocity(model, p[-1], p[-2], p[-3], c[-1], c[-2])
+    u[0] = _end_velocity(model, p[0], p[1], p[2], c[0], c[1], forward[0])
+    u[-1] = -_end_velocity(model, p[-1], p[-2], p[-3], c[-1], c[-2], -backward[-1])
     return u
 
 
@@ -276,14 +297,17 @@ def _bessel_slopes(t: np.ndarray, y: np.ndarray) -> np.ndarray:
     return d
 
 
-def _end_velocity(model: pin.Model, q0: np.ndarray, q1: np.ndarray, q2: np.ndarray, h0: float, h1: float) -> np.ndarray:
+def _end_velocity(
+    model: pin.Model, q0: np.ndarray, q1: np.ndarray, q2: np.ndarray, h0: float, h1: float, e1: np.ndarray | None = None
+) -> np.ndarray:
     """The derivative at ``q0`` of the parabola through q0, q1, q2 at times 0, h0, h0 + h1.
 
     Both differences are taken in the tangent space at ``q0``; with
-    ``e₁ = difference(q0, q1)``, ``e₂ = difference(q0, q2)`` and ``H = h0 + h1``,
-    ``v = (e₁ H/h0 − e₂ h0/H) / h1``.
+    ``e₁ = difference(q0, q1)`` (given, or computed), ``e₂ = difference(q0, q2)`` and
+    ``H = h0 + h1``, ``v = (e₁ H/h0 − e₂ h0/H) / h1``.
     """
-    e1, e2 = pin.difference(model, q0, q1), pin.difference(model, q0, q2)
+    e1 = pin.difference(model, q0, q1) if e1 is None else e1
+    e2 = pin.difference(model, q0, q2)
     span = h0 + h1
     return (e1 * span / h0 - e2 * h0 / span) / h1
 
