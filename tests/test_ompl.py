@@ -19,7 +19,7 @@ from ompl import base as ob
 
 import jampin
 from jampin import Verdict
-from jampin.exceptions import InputError
+from jampin.exceptions import InputError, UnknownNameError
 from jampin.planners.ompl import JamMotionValidator
 from jampin.scenes.panda_push import RIGHT_FINGER, panda_push
 
@@ -166,3 +166,11 @@ def test_import_jampin_does_not_import_ompl():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=False,
                           env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
     assert done.stdout.strip() == "ok", done.stderr
+
+
+def test_efforts_and_jammed_joints_are_read_once_when_the_validator_is_built(push):
+    scene, si, _, _ = push
+    with pytest.raises(UnknownNameError, match="tau"):
+        JamMotionValidator(si, scene.analyzer, lambda s: s, tau={"no_such_joint": 1.0})
+    with pytest.raises(UnknownNameError, match="jammed"):
+        JamMotionValidator(si, scene.analyzer, lambda s: s, jammed=["no_such_joint"])

@@ -84,7 +84,9 @@ class JamMotionValidator(ob.MotionValidator):
         accept: the verdicts a sample may have for the motion to be valid.
 
     Raises:
-        InputError: a bad ``analyzer``, ``configuration``, ``step`` or ``accept``.
+        InputError: a bad ``analyzer``, ``configuration``, ``step``, ``accept``, ``tau`` or
+            ``jammed`` (efforts and jammed joints are read once, here, as the analyzer reads them).
+        UnknownNameError: ``tau`` or ``jammed`` names a joint the analyzer does not have in that role.
     """
 
     def __init__(
@@ -118,7 +120,11 @@ class JamMotionValidator(ob.MotionValidator):
             raise InputError("accept", "must name at least one verdict")
         self.si, self.analyzer, self.step = si, analyzer, float(step)
         self.tau, self.jammed = tau, jammed
+        analyzer.policy_of(jammed)  # an unknown policy or joint name is refused here, not at the first motion
+        #: ``tau`` as the analyzer's group-I efforts (n_I,), validated once (None: zero efforts).
+        self._efforts = None if tau is None or isinstance(tau, np.ndarray) and tau.ndim > 1 else analyzer.efforts(tau)
         self._configuration = configuration
+        self._scratch = si.allocState()  # interpolated states, one at a time (no state per sample)
         self.costs = MotionCosts()
         self.last_report: TrajectoryReport | None = None
 
@@ -147,7 +153,8 @@ class JamMotionValidator(ob.MotionValidator):
         started = time.perf_counter()
         q = np.array([self.configuration(self._between(s1, s2, u)) for u in fractions])
         analysed = time.perf_counter()
-        report = check_trajectory(self.analyzer, q, times=fractions * distance, tau=self.tau, jammed=self.jammed)
+        efforts = self.tau if self._efforts is None else self._efforts
+        report = check_trajectory(self.analyzer, q, times=fractions * distance, tau=efforts, jammed=self.jammed)
         self.costs.configuration_seconds += analysed - started
         self.costs.analysis_seconds += time.perf_counter() - analysed
         self.costs.samples += count
@@ -164,14 +171,14 @@ class JamMotionValidator(ob.MotionValidator):
         return q
 
     def _between(self, s1: ob.State, s2: ob.State, fraction: float) -> ob.State:
-        """The state at ``fraction`` of the way from ``s1`` to ``s2`` (the space's interpolation)."""
+        """The state at ``fraction`` of the way from ``s1`` to ``s2`` (the space's interpolation), in a
+        scratch state that the next call overwrites (``configuration`` reads it at once)."""
         if fraction == 0.0:
             return s1
         if fraction == 1.0:
             return s2
-        state = self.si.allocState()
-        self._space.interpolate(s1, s2, fraction, state)
-        return state
+        self._space.interpolate(s1, s2, fraction, self._scratch)
+        return self._scratch
 
 
 def _verdict(value: Verdict | str) -> Verdict:
