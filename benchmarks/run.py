@@ -511,7 +511,9 @@ def section_trajectory(quick: bool) -> None:
     verdicts = sorted({v.value for v in report.verdicts})
     line(f"TARGET panda_push with coal geometry: check_trajectory samples/s ({count} samples, {verdicts})",
          rate, 25000, "1/s")
-    out["long"] = {"samples": count, "per_s": rate, **long_run}
+    cpu_rate = count / (long_run["cpu_median_us"] * 1e-6)
+    line("  the same by CPU time (steadier on a shared machine)", cpu_rate, 25000, "1/s")
+    out["long"] = {"samples": count, "per_s": rate, "cpu_per_s": cpu_rate, **long_run}
     from jampin.trajectory.path import sample_velocities
 
     v = sample_velocities(analyzer.model, t, q)
@@ -589,6 +591,7 @@ def motion_check(scene, analyzer, tau, ob, validator_class, quick: bool) -> dict
     analysis = validator.costs.per_motion()[1] * 1e6
     line(f"TARGET panda_push: one motion check (7 samples, IK excluded; {sorted(samples)} samples, {verdicts})",
          stats["median_us"] / 1e3, 0.4, "ms", better="lower")
+    line("  the same by CPU time", stats["cpu_median_us"] / 1e3, 0.4, "ms", better="lower")
     line("  of which check_trajectory (validator.costs.analysis_seconds)", analysis / 1e3, unit="ms")
     line("  per sample of the motion check", stats["median_us"] / max(samples), unit="µs")
     return {**stats, "analysis_us": analysis, "samples": sorted(samples)}

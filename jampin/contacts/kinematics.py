@@ -214,6 +214,7 @@ class KinematicsPlan:
             normals = np.empty((count, self.k, 3))
         compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
         recorders = _recorders(generic, count)
+        records = None if recorders is None else [r for recorder in recorders for r in recorder.records()]
         for i in range(count):
             q = qs[i]
             if check_q and not pin.isNormalized(model, q, NORMALIZED_Q):
@@ -228,9 +229,9 @@ class KinematicsPlan:
             oMi = data.oMi
             for slot, joint in slots:
                 placements[i, slot] = oMi[joint].homogeneous
-            if recorders is not None:
-                for recorder in recorders:
-                    recorder.record(i, data)
+            if records is not None:
+                for record in records:
+                    record(i, data)
                 continue
             for part, contacts in generic:
                 _locate(i, part, contacts, data, points, normals, errors, touching)

@@ -64,9 +64,12 @@ class StackedLocate:
 
     def record(self, i: int, data: pin.Data) -> None:
         """Keep what configuration i needs (``data`` holds its forward kinematics)."""
-        self.pairs.record(i, data)
-        if self.check is not None:
-            self.check.record(i, data)
+        for record in self.records():
+            record(i, data)
+
+    def records(self) -> list:
+        """The ``record(i, data)`` functions that :meth:`record` calls, in order (for a caller's loop)."""
+        return [self.pairs.record] + ([] if self.check is None else [self.check.record])
 
     def finish(self) -> tuple[np.ndarray, np.ndarray, dict[int, tuple[str, ...]], np.ndarray]:
         """Points and normals (B, k, 3) [m], the touching undeclared pairs per configuration that has

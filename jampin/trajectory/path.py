@@ -186,16 +186,18 @@ def velocity_samples(model: pin.Model, velocities: np.ndarray | Mapping[str, obj
 def check_configurations(model: pin.Model, q: np.ndarray, what: str, times: np.ndarray | None = None) -> None:
     """Raise InputError naming the first non-finite or unnormalized row of ``q`` (T, nq)."""
     finite = np.all(np.isfinite(q), axis=1)
+    normalized = pin.isNormalized
     for i, row in enumerate(q):
+        if finite[i] and normalized(model, row, NORMALIZED_Q):
+            continue
         where = f"sample {i}" if times is None else f"t = {float(times[i])!r} s"
         if not finite[i]:
             raise InputError(what, f"configuration at {where} contains NaN or infinite values")
-        if not pin.isNormalized(model, row, NORMALIZED_Q):
-            raise InputError(
-                what,
-                f"configuration at {where} is not normalized (a free-flyer quaternion, or a "
-                "planar / continuous joint's (cos, sin), must have unit norm)",
-            )
+        raise InputError(
+            what,
+            f"configuration at {where} is not normalized (a free-flyer quaternion, or a "
+            "planar / continuous joint's (cos, sin), must have unit norm)",
+        )
 
 
 def sample_velocities(model: pin.Model, times: np.ndarray, q: np.ndarray) -> np.ndarray:
