@@ -30,6 +30,7 @@ batch each, run here too.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import Executor
@@ -256,17 +257,23 @@ class _Plan:
         """Analyse every point in batches (per phase, at most ``chunk`` points each), here or on
         ``executor``; (batch, row) per point."""
         chunks: list[Chunk] = []
-        points: list[np.ndarray] = []
-        for k in np.unique(phase).tolist():
+        points: list[np.ndarray | slice] = []
+        for k in [0] if len(self.settings) == 1 else np.unique(phase).tolist():
             analyzer, tau, jammed = self.settings[k]
-            members = np.flatnonzero(phase == k)
-            v_two = v[members][:, analyzer.partition.group_two]
-            names = _jammed_key(analyzer, t[members], v_two, jammed)
+            if len(self.settings) == 1:  # one phase: every point, in order (views, no gathers)
+                members, times, v_two = np.arange(len(t)), t, v[:, analyzer.partition.group_two]
+            else:
+                members = np.flatnonzero(phase == k)
+                times, v_two = t[members], v[members][:, analyzer.partition.group_two]
+            names = _jammed_key(analyzer, times, v_two, jammed)
             for first in range(0, len(members), self.chunk):
                 part = slice(first, first + self.chunk)
-                picked = members[part]
+                picked = part if len(self.settings) == 1 else members[part]
                 chunks.append(Chunk(k, t[picked], q[picked], v_two[part], tau, names, self.moving))
-                points.append(picked)
+                points.append(members[part])
+        if len(chunks) == 1:  # the usual case: one batch, its rows in time order
+            batch, = analyze_chunks(self.sources, self.keys, chunks, executor)
+            return list(zip(itertools.repeat(batch, len(t)), range(len(t))))
         rows: list[tuple[BatchResult, int] | None] = [None] * len(t)
         for picked, batch in zip(points, analyze_chunks(self.sources, self.keys, chunks, executor)):
             for row, i in enumerate(picked.tolist()):
