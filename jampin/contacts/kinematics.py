@@ -263,9 +263,10 @@ class KinematicsPlan:
                 pin.computeJointJacobians(model, data, qs[i])
                 _locate(i, part, contacts, data, points, normals, errors, touching)
                 redone = True
-        if redone:
-            pin.computeGeneralizedGravity(model, data, qs[-1])
-            pin.computeJointJacobians(model, data, qs[-1])
+        recorded = np.flatnonzero(recorders[0].recorded) if redone else ()
+        if len(recorded):  # back to the last configuration the loop computed
+            pin.computeGeneralizedGravity(model, data, qs[recorded[-1]])
+            pin.computeJointJacobians(model, data, qs[recorded[-1]])
         for table in (errors, touching):  # in configuration order, as the loop fills them
             ordered = sorted(table.items())
             table.clear()

@@ -62,6 +62,11 @@ class StackedLocate:
     def __init__(self, pairs: StackedPairs, check: StackedCheck | None) -> None:
         self.pairs, self.check = pairs, check
 
+    @property
+    def recorded(self) -> np.ndarray:
+        """Which configurations were recorded (B,) bool (a configuration refused before is not)."""
+        return self.pairs.recorded
+
     def record(self, i: int, data: pin.Data) -> None:
         """Keep what configuration i needs (``data`` holds its forward kinematics)."""
         for record in self.records():
