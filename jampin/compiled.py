@@ -14,6 +14,14 @@ changes (:class:`CheckedCache`):
 
 The files are named ``<function>-<line>.pyXY.jampin.nbi`` / ``.jampin.<n>.nbc``, so numba's
 unchecked files of the same functions are never read.
+
+A kernel called from another kernel is compiled for the plain types of its arguments, never for
+their literal values (:func:`plain_calls`): numba would otherwise compile one more
+specialisation per constant a call site passes (``True`` and ``False``, ``1`` and ``-1``), and
+a fresh install pays for each (issue 23; ``benchmarks/first_run.py`` lists them). For the
+same reason the kernels copy arrays element by element, never ``a[i] = b`` or ``a[:, :k] = b``
+from an array: numba compiles an error message for a slice copy of mismatched shapes, in its
+string machinery, for each caller — seconds of a fresh install, for an error that cannot occur.
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ from collections.abc import Callable
 from typing import Any
 
 from numba import njit
+from numba.core import types
 from numba.core.caching import FunctionCache, IndexDataCacheFile
 
 DIGEST = hashlib.sha256().digest_size  # bytes of SHA-256 in front of every cache file
@@ -48,9 +57,22 @@ def kernel(**options: Any) -> Callable[[Callable], Any]:
     def decorate(function: Callable) -> Any:
         dispatcher = njit(**options)(function)
         dispatcher._cache = CheckedCache(dispatcher.py_func)  # what cache=True sets, checked
+        dispatcher.get_call_template = plain_calls(dispatcher.get_call_template)
         return dispatcher
 
     return decorate
+
+
+def plain_calls(get_call_template: Callable) -> Callable:
+    """A dispatcher's ``get_call_template`` (how a kernel's call from another kernel is typed and
+    compiled) on the arguments' plain types: ``Literal[bool](True)`` becomes ``bool``,
+    ``Literal[int](1)`` ``int64``, so one compiled specialisation serves every constant."""
+
+    def plain(args: tuple, kws: dict) -> Any:
+        return get_call_template(tuple(types.unliteral(a) for a in args),
+                                 {name: types.unliteral(a) for name, a in kws.items()})
+
+    return plain
 
 
 def _checked(content: bytes, path: str) -> bytes:

@@ -38,7 +38,7 @@ def row_directions(normals: np.ndarray, row_contact: np.ndarray, row_kind: np.nd
         n = normals[row_contact[r]]
         kind = row_kind[r]
         if kind == 0:
-            out[r] = n
+            out[r, 0], out[r, 1], out[r, 2] = n[0], n[1], n[2]  # not a slice copy: see jampin.compiled
         elif planar:
             cross(plane, n, out[r])
         else:

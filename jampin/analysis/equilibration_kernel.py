@@ -52,8 +52,11 @@ def equilibrated_solve(matrix: np.ndarray, rhs: np.ndarray, scale: np.ndarray, s
         if not np.isfinite(total):
             return -1.0
         left = max(left, total)
-    lu[:, :] = matrix
-    work[:, :width] = rhs
+    for i in range(n):  # element loops, not slice copies: see jampin.compiled (issue 23)
+        for j in range(n):
+            lu[i, j] = matrix[i, j]
+        for j in range(width):
+            work[i, j] = rhs[i, j]
     work[:, width:] = 0.0
     for i in range(n):
         work[i, width + i] = 1.0

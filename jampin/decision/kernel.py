@@ -64,7 +64,8 @@ def _basic_solution(system: np.ndarray, basis: np.ndarray, m: int) -> np.ndarray
     size = len(basis)
     block = np.empty((rows, size))
     for i in range(size):
-        block[:, i] = system[:, basis[i]]
+        for row in range(rows):  # element loops, not slice copies: see jampin.compiled (issue 23)
+            block[row, i] = system[row, basis[i]]
     # Householder QR of the block, applied to e_last on the way (Qᵀ e_last)
     r = block.copy()
     rhs = np.zeros(rows)

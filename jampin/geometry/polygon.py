@@ -94,17 +94,19 @@ def hull(points, tolerance):
         point = ordered[i].copy()
         j = i - 1
         while j >= 0 and _before(point, ordered[j]):
-            ordered[j + 1] = ordered[j]
+            ordered[j + 1, 0], ordered[j + 1, 1] = ordered[j, 0], ordered[j, 1]  # not a slice copy: jampin.compiled
             j -= 1
-        ordered[j + 1] = point
+        ordered[j + 1, 0], ordered[j + 1, 1] = point[0], point[1]
     lower, lower_size = _half_chain(ordered, count, 1, tolerance)
     upper, upper_size = _half_chain(ordered, count, -1, tolerance)
     size = lower_size - 1 + upper_size - 1
     if size < 3:
         return extreme_pair(unique, count)
     out = np.empty((size, 2))
-    out[: lower_size - 1] = lower[: lower_size - 1]
-    out[lower_size - 1 :] = upper[: upper_size - 1]
+    for i in range(lower_size - 1):  # element loops, not slice copies: see jampin.compiled (issue 23)
+        out[i, 0], out[i, 1] = lower[i, 0], lower[i, 1]
+    for i in range(upper_size - 1):
+        out[lower_size - 1 + i, 0], out[lower_size - 1 + i, 1] = upper[i, 0], upper[i, 1]
     return out, size
 
 
@@ -131,7 +133,7 @@ def clip_polygon(subject, subject_size, clip, clip_size, tolerance):
         for i in range(size):
             j = (i + 1) % size
             if inside[i] >= -tolerance:
-                kept[count] = output[i]
+                kept[count, 0], kept[count, 1] = output[i, 0], output[i, 1]  # not a slice copy: jampin.compiled
                 count += 1
             if (inside[i] >= -tolerance) != (inside[j] >= -tolerance):
                 fraction = inside[i] / (inside[i] - inside[j])
