@@ -75,7 +75,8 @@ def extreme_pair(points, count):
             if distance >= best:
                 best, first, second = distance, i, j
     pair = np.empty((2, 2))
-    pair[0], pair[1] = points[first], points[second]
+    pair[0, 0], pair[0, 1] = points[first, 0], points[first, 1]  # not a slice copy: see jampin.compiled
+    pair[1, 0], pair[1, 1] = points[second, 0], points[second, 1]
     return pair, 2
 
 
