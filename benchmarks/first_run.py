@@ -12,7 +12,7 @@ files the cold run left in the folder. The extra CPU of a fresh install is cold 
 
 ``--kernels COMMAND`` runs the command in this process (fresh ``NUMBA_CACHE_DIR`` set before
 numba is imported) with a listener on numba's ``numba:compile`` events and prints, per kernel,
-the signatures compiled and the compile seconds (wall, exclusive of nested kernel compiles,
+the signatures compiled and the compile seconds (CPU of this process, exclusive of nested kernel compiles,
 inclusive of the kernel's inlined stages). It also checks that every jampin kernel's cache
 folder is the given ``NUMBA_CACHE_DIR`` (not a ``__pycache__`` of the checkout).
 """
@@ -107,11 +107,11 @@ def kernel_compiles(name: str) -> dict:
 
     class Compiles(event.Listener):
         def on_start(self, ev):
-            stack.append([time.perf_counter(), 0.0, name_of(ev.data["dispatcher"])])
+            stack.append([time.process_time(), 0.0, name_of(ev.data["dispatcher"])])
 
         def on_end(self, ev):
             start, nested, key = stack.pop()
-            total = time.perf_counter() - start
+            total = time.process_time() - start
             if stack:
                 stack[-1][1] += total
             dispatcher = ev.data["dispatcher"]
@@ -146,9 +146,9 @@ def print_kernels(name: str, result: dict) -> None:
     """The per-kernel table of :func:`kernel_compiles`, most expensive first."""
     kernels = result["kernels"]
     print(f"\n== kernels compiled by: {' '.join(['jampin', *main_arguments(name, 'DIR')])} ==")
-    print(f"  {'kernel':<58} {'sigs':>4} {'compile s':>10}")
+    print(f"  {'kernel':<58} {'sigs':>4} {'compile CPU s':>13}")
     for key, entry in sorted(kernels.items(), key=lambda kv: -kv[1]["seconds"]):
-        print(f"  {key:<58} {len(entry['signatures']):>4} {entry['seconds']:>10.2f}")
+        print(f"  {key:<58} {len(entry['signatures']):>4} {entry['seconds']:>13.2f}")
         if entry["within"]:
             print(f"      (within {', '.join(sorted(entry['within']))})")
         if len(entry["signatures"]) > 1:
@@ -156,7 +156,7 @@ def print_kernels(name: str, result: dict) -> None:
                 print(f"      ({signature[:110]})")
     total = sum(e["seconds"] for e in kernels.values())
     sigs = sum(len(e["signatures"]) for e in kernels.values())
-    print(f"  {'total: ' + str(len(kernels)) + ' kernels':<58} {sigs:>4} {total:>10.2f}")
+    print(f"  {'total: ' + str(len(kernels)) + ' kernels':<58} {sigs:>4} {total:>13.2f}")
     print(f"  command CPU in this process {result['cpu_s']:.1f} s; cache files {result['cache_files']}; "
           f"kernels cached outside NUMBA_CACHE_DIR "
           f"(numba's own helpers are not cached: they compile into their caller): {result['outside_cache'] or 'none'}")

@@ -3,14 +3,15 @@
 numba types a constant argument (``True``, ``1``) as a literal and, left alone, compiles the
 called kernel once per literal value; :func:`jampin.compiled.plain_calls` (set by
 :func:`jampin.compiled.kernel`) has it compiled for the plain type instead (issue 23: every
-specialisation is paid by a fresh install). The kernels here are tiny and compiled in the test,
-into the test's own ``NUMBA_CACHE_DIR`` or ``__pycache__``.
+specialisation is paid by a fresh install). The kernels here are tiny and compiled in every run:
+their disk cache is switched off, since a cached caller would load without compiling its callee.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numba import njit, types
+from numba.core.caching import NullCache
 
 from jampin.compiled import kernel
 
@@ -30,6 +31,10 @@ def scaled(values, by_rows, factor):
 def both_ways(values):
     """:func:`scaled` called with the constants True and False, 1 and -1."""
     return scaled(values, True, 1) + scaled(values, False, -1)
+
+
+for _dispatcher in (scaled, both_ways):
+    _dispatcher._cache = NullCache()  # compiled in this process, so its signatures are this run's
 
 
 def test_constants_share_one_specialisation():
