@@ -46,7 +46,7 @@ MANTISSA_MASK = np.uint64((1 << 52) - 1)
 HIDDEN = np.uint64(1 << 52)
 
 
-@kernel(inline="always")
+@kernel()  # not inlined: numba compiles an inlined body once per call site (issue 23)
 def _umul128(a, b):
     """(low, high) 64-bit words of the 128-bit product of two uint64."""
     a_lo, a_hi = a & UMASK32, a >> U32
@@ -59,7 +59,7 @@ def _umul128(a, b):
     return low, high
 
 
-@kernel(inline="always")
+@kernel()  # not inlined: numba compiles an inlined body once per call site (issue 23)
 def _mul_shift(m, mul_lo, mul_hi, j):
     """(m · mul) >> j for a 125-bit ``mul`` and 64 < j < 128 (m < 2^55)."""
     _, high0 = _umul128(m, mul_lo)
@@ -70,7 +70,7 @@ def _mul_shift(m, mul_lo, mul_hi, j):
     return (total_hi << (U64 - shift)) | (total_lo >> shift)
 
 
-@kernel(inline="always")
+@kernel()  # not inlined: numba compiles an inlined body once per call site (issue 23)
 def _pow5_factor(value):
     count = 0
     while value % U5 == U0:
@@ -164,7 +164,7 @@ def _shortest(bits):
     return output, e10 + removed
 
 
-@kernel(inline="always")
+@kernel()  # not inlined: numba compiles an inlined body once per call site (issue 23)
 def _pow5bits_jit(e):
     return ((e * 1217359) >> 19) + 1
 
