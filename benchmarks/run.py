@@ -13,7 +13,8 @@ jam LP in Clarabel, fresh and with setup reuse, vs HiGHS through
 ``panda_push``'s systems: vertex certificates vs the margin LP), ``memory`` (RSS over a 10⁶-
 configuration sweep), ``scaling`` (cost vs contacts and joints: table and
 ``benchmarks/scaling.png``), ``mujoco`` (time to a verdict vs simulating the
-push, when ``benchmarks/mujoco_block_in_palm.py`` is present).
+push, when ``benchmarks/mujoco_block_in_palm.py`` is present), ``first_run`` (extra CPU of
+``jampin`` and of a first sweep on an empty kernel cache: ``benchmarks/first_run.py``).
 
 Timings are wall-clock (``time.perf_counter``) medians and 95th percentiles
 over repeats after a warm-up, plus CPU time (``time.process_time``), which is
@@ -474,6 +475,29 @@ def section_mujoco(quick: bool) -> None:
                          "jampin_last_impossible": leaves, "ratio": outcome.wall_time / result.seconds}
 
 
+def section_first_run(quick: bool) -> None:
+    """Extra CPU of the first command after a fresh install (issue 23): cold - warm kernel cache.
+
+    Each command runs twice in a subprocess on one fresh ``NUMBA_CACHE_DIR``
+    (``benchmarks/first_run.py``); CPU is the child's user + system time. ``quick`` changes
+    nothing: the target is defined on these two commands.
+    """
+    import first_run
+
+    print("\n== first command after a fresh install (child CPU, cold = empty kernel cache) ==")
+    RESULTS["first_run"] = {}
+    for name in first_run.COMMANDS:
+        run = first_run.cold_warm(name)
+        line(f"{run['command'][:56]}: cold CPU", run["cold_cpu_s"], unit="s")
+        line("  warm CPU (the same cache, second run)", run["warm_cpu_s"], unit="s")
+        line("  cold wall", run["cold_wall_s"], unit="s")
+        line(f"TARGET first command after a fresh install: extra CPU (cold - warm), {name}",
+             run["extra_cpu_s"], 10.0, "s", better="lower")
+        RESULTS["first_run"][name] = {key: run[key] for key in
+                                      ("command", "cold_cpu_s", "warm_cpu_s", "cold_wall_s", "warm_wall_s",
+                                       "extra_cpu_s", "cache_files")}
+
+
 SECTIONS = {
     "analyze": section_analyze,
     "sweep": section_sweep,
@@ -482,6 +506,7 @@ SECTIONS = {
     "memory": section_memory,
     "scaling": section_scaling,
     "mujoco": section_mujoco,
+    "first_run": section_first_run,
 }
 
 
