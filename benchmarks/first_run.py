@@ -1,14 +1,16 @@
 """What the first command after a fresh install costs: kernel compiles, cold vs warm (issue 23).
 
     python benchmarks/first_run.py                 # cold/warm CPU of each command
-    python benchmarks/first_run.py --kernels demo  # per-kernel compile table of one command
+    python benchmarks/first_run.py --kernels main  # per-kernel compile table (main or sweep)
     PYTHONPATH=/path/to/checkout python benchmarks/first_run.py ...
 
 ``cold_warm(command)`` runs ``python -m jampin <command>`` in a subprocess with a fresh, empty
 ``NUMBA_CACHE_DIR`` (cold: every kernel it meets is compiled and saved there), then again with
 the same folder (warm: every kernel loads from it), and reports the child's CPU time
 (``resource.getrusage(RUSAGE_CHILDREN)`` deltas, user + system [s]), its wall time [s] and the
-files the cold run left in the folder. The extra CPU of a fresh install is cold - warm.
+files the cold run left in the folder. The extra CPU of a fresh install is cold - warm. It also
+counts the kernel files in the checkout's own ``__pycache__`` folders before and after: with
+``NUMBA_CACHE_DIR`` set, numba neither reads nor writes there, so the count must not change.
 
 ``--kernels COMMAND`` runs the command in this process (fresh ``NUMBA_CACHE_DIR`` set before
 numba is imported) with a listener on numba's ``numba:compile`` events and prints, per kernel,
@@ -64,12 +66,22 @@ def cache_files(cache: str) -> int:
     return sum(1 for p in Path(cache).rglob("*.jampin.nb*"))
 
 
+def child_package_folder() -> str:
+    """The folder of the ``jampin`` package the child processes import (PYTHONPATH's)."""
+    env = dict(os.environ, PYTHONPATH=os.environ.get("PYTHONPATH", str(ROOT)))
+    done = subprocess.run([sys.executable, "-c", "import jampin, os; print(os.path.dirname(jampin.__file__))"],
+                          env=env, capture_output=True, check=True, text=True)
+    return done.stdout.strip()
+
+
 def cold_warm(name: str) -> dict:
     """Cold then warm run of a named command (see :data:`COMMANDS`) on one fresh cache folder.
 
     Returns cold and warm child CPU [s] and wall [s], their difference ``extra_cpu_s``, the exit
     codes and ``cache_files`` (the files the cold run wrote; the warm run must add none).
     """
+    checkout = child_package_folder()
+    in_checkout = cache_files(checkout)
     with tempfile.TemporaryDirectory(prefix="jampin-cold-") as cache:
         runs = {}
         for phase in ("cold", "warm"):
@@ -84,6 +96,7 @@ def cold_warm(name: str) -> dict:
             "extra_cpu_s": cold["cpu_s"] - warm["cpu_s"],
             "exit": (cold["exit"], warm["exit"]),
             "cache_files": cold["cache_files"], "warm_added_files": warm["cache_files"] - cold["cache_files"],
+            "checkout_files_written": cache_files(checkout) - in_checkout,
             "stderr": cold["stderr"] if cold["exit"] not in (0, 3, 4, 5) else "",
         }
 
@@ -174,7 +187,8 @@ def main(argv: list[str] | None = None) -> None:
     for name in args.only.split(","):
         r = cold_warm(name.strip())
         print(f"{r['command']:<72} {r['cold_cpu_s']:>8.1f}s {r['warm_cpu_s']:>8.1f}s {r['extra_cpu_s']:>6.1f}s "
-              f"{r['cold_wall_s']:>9.1f}s {r['cache_files']:>6}  exit {r['exit']}, warm added {r['warm_added_files']}")
+              f"{r['cold_wall_s']:>9.1f}s {r['cache_files']:>6}  exit {r['exit']}, warm added {r['warm_added_files']}, "
+              f"written to the checkout {r['checkout_files_written']}")
         if r["stderr"]:
             print(r["stderr"])
 

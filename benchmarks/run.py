@@ -495,7 +495,7 @@ def section_first_run(quick: bool) -> None:
              run["extra_cpu_s"], 10.0, "s", better="lower")
         RESULTS["first_run"][name] = {key: run[key] for key in
                                       ("command", "cold_cpu_s", "warm_cpu_s", "cold_wall_s", "warm_wall_s",
-                                       "extra_cpu_s", "cache_files")}
+                                       "extra_cpu_s", "cache_files", "checkout_files_written")}
 
 
 SECTIONS = {
