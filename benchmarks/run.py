@@ -14,7 +14,9 @@ jam LP in Clarabel, fresh and with setup reuse, vs HiGHS through
 configuration sweep), ``scaling`` (cost vs contacts and joints: table and
 ``benchmarks/scaling.png``), ``mujoco`` (time to a verdict vs simulating the
 push, when ``benchmarks/mujoco_block_in_palm.py`` is present), ``trajectory`` (``check_trajectory``
-samples per second on a long Panda push, and one OMPL motion check of 7 samples, IK excluded).
+samples per second on a long Panda push, and one OMPL motion check of 7 samples, IK excluded),
+``first_run`` (extra CPU of ``jampin`` and of a first sweep on an empty kernel cache:
+``benchmarks/first_run.py``).
 
 Timings are wall-clock (``time.perf_counter``) medians and 95th percentiles
 over repeats after a warm-up, plus CPU time (``time.process_time``), which is
@@ -606,6 +608,29 @@ def motion_check(scene, analyzer, tau, ob, validator_class, quick: bool) -> dict
     return {**stats, "analysis_us": analysis, "samples": sorted(samples)}
 
 
+def section_first_run(quick: bool) -> None:
+    """Extra CPU of the first command after a fresh install: cold - warm kernel cache.
+
+    Each command runs twice in a subprocess on one fresh ``NUMBA_CACHE_DIR``
+    (``benchmarks/first_run.py``); CPU is the child's user + system time. ``quick`` changes
+    nothing: the target is defined on these two commands.
+    """
+    import first_run
+
+    print("\n== first command after a fresh install (child CPU, cold = empty kernel cache) ==")
+    RESULTS["first_run"] = {}
+    for name in first_run.COMMANDS:
+        run = first_run.cold_warm(name)
+        line(f"{run['command'][:56]}: cold CPU", run["cold_cpu_s"], unit="s")
+        line("  warm CPU (the same cache, second run)", run["warm_cpu_s"], unit="s")
+        line("  cold wall", run["cold_wall_s"], unit="s")
+        line(f"TARGET first command after a fresh install: extra CPU (cold - warm), {name}",
+             run["extra_cpu_s"], 10.0, "s", better="lower")
+        RESULTS["first_run"][name] = {key: run[key] for key in
+                                      ("command", "cold_cpu_s", "warm_cpu_s", "cold_wall_s", "warm_wall_s",
+                                       "extra_cpu_s", "cache_files", "checkout_files_written")}
+
+
 SECTIONS = {
     "analyze": section_analyze,
     "sweep": section_sweep,
@@ -615,6 +640,7 @@ SECTIONS = {
     "scaling": section_scaling,
     "mujoco": section_mujoco,
     "trajectory": section_trajectory,
+    "first_run": section_first_run,
 }
 
 
