@@ -51,3 +51,19 @@ def test_batch_placements_follow_the_data(name):
         assert world[i].tobytes() == np.ascontiguousarray(data.J).tobytes()
         for slot, joint in pipeline.slots:
             assert placements[i, slot].tobytes() == data.oMi[joint].homogeneous.tobytes()
+
+
+def test_a_copied_analyzer_reads_its_own_data():
+    """The references into a Data are not copied with an analyzer: a copy analyses its own configurations."""
+    import copy
+
+    scene = jampin.scenes.block_in_palm()
+    original = scene.analyzer
+    twin = copy.deepcopy(original)
+    qs = configurations(scene, 12)
+    speed = {"finger_joint": -1.0}
+    assert original.analyze_batch(qs, speed).buffer.tobytes() == twin.analyze_batch(qs, speed).buffer.tobytes()
+    assert twin.analyze_batch(qs[::-1], speed).buffer.tobytes() == original.analyze_batch(qs[::-1], speed).buffer.tobytes()
+    for q in qs[:3]:
+        ours, theirs = original.analyze(q, speed), twin.analyze(q, speed)
+        assert ours.velocity.tobytes() == theirs.velocity.tobytes() and ours.verdict == theirs.verdict

@@ -83,11 +83,6 @@ class CompiledPipeline:
                 np.ascontiguousarray(plan.tolerance, dtype=float),
             )
             self.slots = plan.slots
-            # References to the slot joints' placements in the setup's Data, which Pinocchio
-            # updates in place (reading them costs no lookup), and the Data they live in.
-            self.data = setup.data
-            self.slot_placements = tuple((slot, setup.data.oMi[joint]) for slot, joint in plan.slots)
-            self.jacobian = setup.data.J  # a view of data.J (6, nv), updated in place
             self._world = np.empty((1, 6, setup.model.nv))  # of one analysis, reused
             self._placements = np.empty((1, len(self.slots) + 1, 4, 4))
             self._placements[0, 0] = _EYE4
@@ -158,7 +153,7 @@ class CompiledPipeline:
         """Pinocchio per configuration: ``data.J`` (B, 6, nv), joint placements (B, slots, 4, 4), g (B, nv)."""
         model, data = setup.model, setup.data
         compute_jacobians, compute_gravity = pin.computeJointJacobians, pin.computeGeneralizedGravity
-        slot_placements, jacobian = self.slot_placements, self.jacobian
+        slot_placements, jacobian = setup.kinematics_plan.references.of(data)
         if len(qs) == 1 and not check_q:  # one analysis: into buffers reused from call to call
             q = qs[0]
             gravity = compute_gravity(model, data, q)[None]

@@ -82,9 +82,10 @@ class SingleAnalysis:
         if pipeline.rigid:
             gravity = pin.computeGeneralizedGravity(model, data, q)[None]  # a new array, (1, nv)
             pin.computeJointJacobians(model, data, q)
-            self.world[0] = pipeline.jacobian
+            slot_placements, jacobian = setup.kinematics_plan.references.of(data)
+            self.world[0] = jacobian
             placed = self.placed
-            for slot, placement in pipeline.slot_placements:
+            for slot, placement in slot_placements:
                 placed[slot] = placement.homogeneous
             _, normals, jacobians = rigid.place_rigid(*self.placement_arguments)
         else:  # geometry contacts: the kinematics plan places them

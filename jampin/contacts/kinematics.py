@@ -132,6 +132,34 @@ def shifted_jacobians(world: np.ndarray, masks: np.ndarray, points: np.ndarray) 
     return delta[:, :, :3] - skew @ delta[:, :, 3:]
 
 
+class DataReferences:
+    """References into a ``pin.Data`` that Pinocchio updates in place: ``(slot, data.oMi[joint])``
+    of every slot and a view of ``data.J`` (6, nv), so that reading them per configuration costs
+    no lookup. Made on first use for each Data; a copy or a pickle drops them (a copied
+    reference would be a copy of the placement, no longer updated), and they are made again
+    for the Data then in use.
+
+    Args:
+        slots: ``(slot, joint)`` pairs.
+    """
+
+    def __init__(self, slots: tuple[tuple[int, int], ...]) -> None:
+        self.slots = slots
+        self._data: pin.Data | None = None
+        self._placements: tuple[tuple[int, pin.SE3], ...] = ()
+        self._jacobian: np.ndarray | None = None
+
+    def of(self, data: pin.Data) -> tuple[tuple[tuple[int, pin.SE3], ...], np.ndarray]:
+        """The slots' placements and the Jacobian view of ``data``."""
+        if self._data is not data:
+            self._placements = tuple((slot, data.oMi[joint]) for slot, joint in self.slots)
+            self._jacobian, self._data = data.J, data
+        return self._placements, self._jacobian
+
+    def __getstate__(self) -> dict:
+        return {"slots": self.slots, "_data": None, "_placements": (), "_jacobian": None}
+
+
 class KinematicsPlan:
     """Precomputed index arrays to evaluate contact kinematics over a stack of q.
 
@@ -169,6 +197,7 @@ class KinematicsPlan:
         self.slot_joints = tuple(j for j, _ in sorted(slots.items(), key=lambda kv: kv[1]) if j != 0)
         self.generic = tuple(generic)
         self.slots = tuple(enumerate(self.slot_joints, start=1))  # (slot, joint)
+        self.references = DataReferences(self.slots)
         self.rigid_index = np.array([k for k, _, _ in rigid], dtype=int)
         self.all_rigid = len(rigid) == self.k and np.array_equal(self.rigid_index, np.arange(self.k))
         entries = [placed for _, placed, _ in rigid]
@@ -207,7 +236,7 @@ class KinematicsPlan:
         placements[:, 0] = _EYE4
         errors: dict[int, tuple[int, Exception]] = {}
         touching: dict[int, tuple[str, ...]] = {}
-        slots = self.slots
+        slot_placements, jacobian = self.references.of(data)
         generic = self.generic
         if generic:
             points = np.empty((count, self.k, 3))
@@ -225,10 +254,10 @@ class KinematicsPlan:
                 continue
             gravity[i] = compute_gravity(model, data, q)
             compute_jacobians(model, data, q)
-            world[i] = data.J
-            oMi = data.oMi
-            for slot, joint in slots:
-                placements[i, slot] = oMi[joint].homogeneous
+            world[i] = jacobian
+            placed = placements[i]
+            for slot, placement in slot_placements:
+                placed[slot] = placement.homogeneous
             if records is not None:
                 for record in records:
                     record(i, data)

@@ -96,7 +96,8 @@ def record_vertices(
         return
     found, systems = found[proposed], systems[proposed]
     masks = rows[systems]
-    for mask in np.unique(masks, axis=0):
+    alike = (masks == masks[0]).all()  # the usual case: every system jams the same rows
+    for mask in (masks[:1] if alike else np.unique(masks, axis=0)):
         same = (masks == mask).all(axis=1)
         owners = systems[same]
         weights = np.ascontiguousarray(found[same][:, mask])
