@@ -193,9 +193,10 @@ def build(out: Path) -> list[str]:
     for name in names:
         _fix_named_tuples(importlib.import_module(name))
 
-    # ``jampin.view`` is made on first use by the package's ``__getattr__``; pdoc reads a module's
-    # ``__dict__`` only, so this process puts it there (``jampin.view`` is what a user gets).
-    vars(jampin).setdefault("view", jampin.view)
+    # The public names are imported on first use by the package's ``__getattr__``; pdoc reads a
+    # module's ``__dict__`` only, so this process puts them there (what a user gets).
+    for name in jampin.__all__:
+        vars(jampin).setdefault(name, getattr(jampin, name))
     problems = []
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")

@@ -13,7 +13,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
-from scipy.optimize import linear_sum_assignment
 
 from jampin.contacts.contact import Mode
 from jampin.contacts.placements import PlacementViews
@@ -201,6 +200,8 @@ def order_points(
     local = (points - translation) @ rotation
     if pair.anchors is not None:
         cost = np.sum((local[:, None, :] - pair.anchors[None, :, :]) ** 2, axis=2)
+        from scipy.optimize import linear_sum_assignment  # not at import: scipy takes 0.3 s to load
+
         found, anchor = linear_sum_assignment(cost)
         order = found[np.argsort(anchor)]
     else:

@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 
 import coal
 import numpy as np
-from scipy.spatial import cKDTree
 
 from jampin.geometry.kernels import contact_kernel
 
@@ -118,6 +117,8 @@ def unique_directions(directions: np.ndarray, signed: bool, tolerance: float = S
         directions = np.where((leading < 0.0)[:, None], -directions, directions)
     if len(directions) < 2:
         return directions.copy()
+    from scipy.spatial import cKDTree  # here, not at import: scipy.spatial takes 0.3 s to load
+
     neighbours = cKDTree(directions).query_ball_point(directions, tolerance)
     dropped = np.zeros(len(directions), dtype=bool)
     kept = []

@@ -28,20 +28,14 @@ import os
 import pickle
 import sys
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import (
-    FIRST_COMPLETED,
-    BrokenExecutor,
-    Executor,
-    Future,
-    ProcessPoolExecutor,
-    wait,
-)
-from typing import TypeVar
-
-from tqdm import tqdm
+from concurrent.futures import FIRST_COMPLETED, BrokenExecutor, Executor, Future, wait
+from typing import TYPE_CHECKING, TypeVar
 
 from jampin.exceptions import InputError, WorkerError
 from jampin.plan.interrupt_flag import raise_if_interrupted
+
+if TYPE_CHECKING:
+    from tqdm import tqdm
 
 Chunk = TypeVar("Chunk")
 Part = TypeVar("Part")
@@ -63,6 +57,8 @@ class ProcessPool(Executor):
     def __init__(self, workers: int) -> None:
         if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
             raise InputError("workers", f"must be a positive integer, got {workers!r}")
+        from concurrent.futures import ProcessPoolExecutor  # multiprocessing: only for a pool
+
         self.workers = workers
         self._pool = ProcessPoolExecutor(workers)
 
@@ -71,6 +67,8 @@ class ProcessPool(Executor):
 
     def renew(self) -> None:
         """Drop the (broken) pool and start a fresh one of the same size."""
+        from concurrent.futures import ProcessPoolExecutor
+
         self._pool.shutdown(wait=False, cancel_futures=True)
         self._pool = ProcessPoolExecutor(self.workers)
 
@@ -78,8 +76,9 @@ class ProcessPool(Executor):
         self._pool.shutdown(wait=wait, cancel_futures=cancel_futures)
 
 
-def progress_bar(total: int, enabled: bool | None = None, label: str = "sweep") -> tqdm:
-    """A tqdm bar on stderr counting configurations, with rate and time left.
+def progress_bar(total: int, enabled: bool | None = None, label: str = "sweep") -> tqdm | NoBar:
+    """A tqdm bar on stderr counting configurations, with rate and time left
+    (a :class:`NoBar` when not shown: tqdm is then not even imported).
 
     Args:
         total: number of configurations.
@@ -87,10 +86,27 @@ def progress_bar(total: int, enabled: bool | None = None, label: str = "sweep") 
         label: text before the bar.
     """
     shown = sys.stderr.isatty() if enabled is None else bool(enabled)
+    if not shown:
+        return NoBar()
+    from tqdm import tqdm
+
     return tqdm(
-        total=total, desc=label, unit="config", unit_scale=total >= 10_000, disable=not shown,
+        total=total, desc=label, unit="config", unit_scale=total >= 10_000,
         file=sys.stderr, mininterval=0.2, **_screen(),
     )
+
+
+class NoBar:
+    """The progress bar that is not shown: a context manager whose ``update`` does nothing."""
+
+    def __enter__(self) -> NoBar:
+        return self
+
+    def __exit__(self, *exception: object) -> None:
+        return None
+
+    def update(self, count: int = 1) -> None:
+        """Count ``count`` more configurations (nothing to show)."""
 
 
 def _screen() -> dict[str, int]:
@@ -141,7 +157,7 @@ def map_chunks(
             return
         if not isinstance(executor, Executor) and callable(getattr(executor, "get_executor", None)):
             executor = executor.get_executor()  # a distributed.Client
-        if isinstance(executor, (ProcessPool, ProcessPoolExecutor)) and chunks:
+        if _is_process_pool(executor) and chunks:
             _check_pickles(work, chunks[0])
         yield from _in_order(executor, work, chunks, sizes, bar, retries)
 
@@ -151,7 +167,7 @@ def _in_order(
     work: Callable,
     chunks: list,
     sizes: list[int],
-    bar: tqdm,
+    bar: tqdm | NoBar,
     retries: int,
 ) -> Iterator:
     """The results of ``work`` over ``chunks`` from ``executor``, yielded in order."""
@@ -215,6 +231,15 @@ def _worker_lost(error: BaseException) -> bool:
     once it has given up rescheduling a task whose workers kept dying.
     """
     return isinstance(error, BrokenExecutor) or type(error).__name__ == "KilledWorker"
+
+
+def _is_process_pool(executor: Executor) -> bool:
+    """A :class:`ProcessPool` or a :class:`concurrent.futures.ProcessPoolExecutor` (whose module,
+    if not loaded, made no executor: it is not imported here for the check)."""
+    process = sys.modules.get("concurrent.futures.process")
+    return isinstance(executor, ProcessPool) or (
+        process is not None and isinstance(executor, process.ProcessPoolExecutor)
+    )
 
 
 def _check_pickles(work: Callable, chunk: object) -> None:

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 
 import clarabel
 import numpy as np
-from scipy import sparse
 
 from jampin.solvers.problems import ConeProgram, LinearProgram, Solution, Status
 
@@ -104,6 +103,8 @@ def solve(problem: LinearProgram, cache: SolverCache | None = None) -> Solution:
 
 def solve_cone(problem: ConeProgram) -> Solution:
     """Solve ``problem`` with Clarabel (a fresh setup, with Clarabel's presolve)."""
+    from scipy import sparse  # here, not at import: a run that solves no program never loads scipy
+
     start = time.perf_counter()
     n, p = len(problem.cost), len(problem.b_eq)
     A = sparse.csc_matrix(np.vstack([problem.A_eq, problem.A_cone]))
@@ -135,6 +136,8 @@ def _rhs(problem: LinearProgram) -> np.ndarray:
 
 def _set_up(problem: LinearProgram) -> _Setup:
     """CSC arrays of ``[A_eq; A_ub; I_upper; −I_lower]`` with the blocks' nonzeros stored."""
+    from scipy import sparse  # here, not at import: a run that solves no program never loads scipy
+
     n, p, m = len(problem.cost), len(problem.b_eq), len(problem.b_ub)
     has_upper, has_lower = np.isfinite(problem.upper), np.isfinite(problem.lower)
     upper_row = p + m + np.cumsum(has_upper) - 1
