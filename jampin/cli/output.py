@@ -15,11 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from jampin.cli.sweep import SweepRun, boundary_search, sample_scan, stream_sweep, sweep_executor
+from jampin.exceptions import JampinError
 from jampin.files.output_files import atomic_file, output_path
+from jampin.files.scene_batch import stack_points
 from jampin.files.scene_file import CONFIGURATION, BuiltScene, SceneFile
 from jampin.files.sweep_csv import SweepTable
 from jampin.plan.boundaries import BoundarySearch
-from jampin.plan.plan_point import PlanScene
+from jampin.plan.plan_point import PlanBatch, PlanScene
 
 PICTURE_SAMPLES = 2000
 """Most points per curve of a sweep picture (finer than its pixels)."""
@@ -73,8 +75,25 @@ def plan_scene(
     file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]
 ) -> PlanScene:
     """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer),
-    named with the ``[sweep]``'s unit if it has one (``"x [m]"``: the pictures' axis label)."""
+    named with the ``[sweep]``'s unit if it has one (``"x [m]"``: the pictures' axis label).
+
+    Its ``plan_batch`` evaluates the file's expressions once over an array of values
+    (:meth:`jampin.files.scene_batch.SceneFileBatch.plan_batch`), the same points as
+    ``plan`` value by value; where the array cannot be planned at once, the points are
+    planned one by one, so an error says at which value and why, as ``plan`` does.
+    """
     built = file.build(fixed)
+
+    def plan_batch(s_values: np.ndarray) -> PlanBatch:
+        try:
+            point = file.plan(built, {**fixed, parameter: np.asarray(s_values, dtype=float)})
+        except JampinError:
+            point = None
+        if point is None or np.ndim(point.q) != 2:
+            points = [file.plan(built, {**fixed, parameter: s}) for s in np.asarray(s_values).tolist()]
+            return stack_points(points)
+        return PlanBatch(point.q, point.v_plan, point.tau, point.jammed)
+
     return PlanScene(
         file.name,
         built.analyzer,
@@ -82,6 +101,7 @@ def plan_scene(
         lambda s: file.plan(built, {**fixed, parameter: s}),
         s_range,
         file.description,
+        plan_batch=plan_batch if parameter != CONFIGURATION and parameter not in file.model_parameters else None,
     )
 
 
