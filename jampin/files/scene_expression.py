@@ -167,7 +167,9 @@ def _per_element(function: Callable[..., float], arguments: list[Value]) -> np.n
             return np.asarray(function(*arguments), dtype=float)
     size = next(len(a) for a in arguments if isinstance(a, np.ndarray))
     columns = [a.tolist() if isinstance(a, np.ndarray) else [a] * size for a in arguments]
-    return np.array([float(function(*values)) for values in zip(*columns)], dtype=float)
+    # map calls the function per element without a Python-level loop; np.array(dtype=float)
+    # converts each result as float() does
+    return np.array(list(map(function, *columns)), dtype=float)
 
 
 def _eval(node: ast.AST, parameters: Mapping[str, Value], used: set[str] | None) -> Value:

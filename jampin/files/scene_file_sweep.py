@@ -143,9 +143,13 @@ def brief_failures(batch: BatchResult) -> list[StabilityFailure | None]:
         failures[i] = _brief(batch.failure(i))
     if cone.any():
         members = np.flatnonzero(cone)
-        patterns, first, group = np.unique(
-            (batch.pulls | batch.outside)[members], axis=0, return_index=True, return_inverse=True
-        )
+        contacts = (batch.pulls | batch.outside)[members]
+        if (contacts == contacts[0]).all():  # one pattern (the common case): no sort
+            shared = _brief(batch.failure(int(members[0])))
+            for i in members.tolist():
+                failures[i] = shared
+            return failures
+        patterns, first, group = np.unique(contacts, axis=0, return_index=True, return_inverse=True)
         shared = [_brief(batch.failure(int(members[k]))) for k in first.tolist()]
         for i, g in zip(members.tolist(), group.ravel().tolist()):
             failures[i] = shared[g]

@@ -3,9 +3,10 @@
 A :class:`SignalSpill` appends blocks of samples (rows) to a temporary file,
 each block stored column by column, so that one signal can be read back a
 block at a time. :func:`median_magnitude` is ``numpy.median`` of the finite
-magnitudes of values given as blocks, computed exactly by narrowing the
-order statistic on the bits of the magnitudes (a few passes over the
-blocks), never holding more than one block and a bounded candidate set.
+magnitudes of values given as blocks: up to :data:`IN_MEMORY` values it selects
+the middle ones in memory (one pass); beyond, it computes them exactly by
+narrowing the order statistic on the bits of the magnitudes (a few passes over
+the blocks), never holding more than one block and a bounded candidate set.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ RADIX_BITS = 16
 """Bits of the magnitude decided per pass."""
 GATHER = 1 << 16
 """Candidates few enough to be sorted in memory [values]."""
+IN_MEMORY = 1 << 22
+"""Most finite values whose median is selected in memory at once (32 MiB of bits) [values]."""
 
 
 class SignalSpill:
@@ -78,15 +81,31 @@ class SignalSpill:
 def median_magnitude(blocks: Callable[[], Iterable[np.ndarray]]) -> float:
     """``float(np.median(|v|))`` over the finite values ``v`` of ``blocks()``, 0.0 if none.
 
-    ``blocks`` is called once per pass and yields the same values each time.
+    ``blocks`` is called once per pass and yields the same values each time. Up to
+    :data:`IN_MEMORY` values, the middle ones are selected from all of them at once
+    (the same values as the passes of :func:`_kth` find).
     """
-    count = sum(len(_bits(block)) for block in blocks())
+    gathered: list[np.ndarray] | None = []
+    count = 0
+    for block in blocks():
+        bits = _bits(block)
+        count += len(bits)
+        if gathered is not None and count <= IN_MEMORY:
+            gathered.append(bits)
+        else:
+            gathered = None  # too many: the passes of _kth, never all at once
     if count == 0:
         return 0.0
     half = count // 2
+    ranks = [half] if count % 2 else [half - 1, half]
+    if gathered is not None:
+        every = np.concatenate(gathered)
+        middle = [value for value in np.partition(every, ranks)[ranks].view(float)]
+    else:
+        middle = [_kth(blocks, rank) for rank in ranks]
     if count % 2:
-        return float(_kth(blocks, half))
-    return float(np.mean(np.array([_kth(blocks, half - 1), _kth(blocks, half)])))
+        return float(middle[0])
+    return float(np.mean(np.array(middle)))
 
 
 def _bits(block: np.ndarray) -> np.ndarray:

@@ -64,7 +64,7 @@ def part_of_batch(batch: BatchResult) -> SweepPart:
     context = batch.context
     has_matrix = (batch.failed != 1) & (batch.failed != 2)
     row_set = np.full(len(batch), -1, dtype=int)
-    patterns = np.unique(batch.jammed[has_matrix], axis=0) if has_matrix.any() else []
+    patterns = unique_rows(batch.jammed[has_matrix]) if has_matrix.any() else []
     width = max((int(p.sum()) for p in patterns), default=0)
     matrices = np.full((len(batch), width, batch.values.shape[2]), np.nan)
     row_sets = []
@@ -78,6 +78,14 @@ def part_of_batch(batch: BatchResult) -> SweepPart:
         batch.conditioning[:, 1].copy(), batch.intensities.copy(), context.intensity_labels,
         batch.efforts.copy(), tuple(row_sets), row_set, matrices, context.column_labels,
     )
+
+
+def unique_rows(rows: np.ndarray) -> np.ndarray:
+    """``np.unique(rows, axis=0)`` of a (B, k) array, B > 0; at once when every row is the
+    first (a chunk of a sweep mostly has one jammed pattern), which sorting would not notice."""
+    if (rows == rows[0]).all():
+        return rows[:1].copy()
+    return np.unique(rows, axis=0)
 
 
 def part_of_results(results: Sequence[JamResult]) -> SweepPart:
