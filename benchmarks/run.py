@@ -177,26 +177,59 @@ def section_sweep(quick: bool) -> None:
         line("TARGET batched sweep per configuration / pure-Python floor", 1e6 / batched / FLOOR["us"], 0.1, "x", better="lower")
     line("batched / looped", batched / looped, 20, "x")
     count = 10**6  # the target's own size even with --quick: a scaled 10⁵ run would count the start-up ten times
-    command = cli_sweep_seconds(count)
-    line(f"TARGET jampin sweep of {count} block-in-palm samples with its CSV (wall, whole process)",
-         command, 10.0, "s", better="lower")
+    runs = [cli_sweep_seconds(count) for _ in range(CLI_RUNS)]  # the target is "every run": the worst counts
+    for k, run in enumerate(runs, 1):
+        line(f"jampin sweep of {count} samples, run {k}: whole process, start-up, first chunk",
+             run["seconds"], unit=f"s ({run['start-up']:.2f} s, {run['first-chunk']:.2f} s;"
+             f" {run['cpu']:.2f} s CPU)")
+    worst = max(runs, key=lambda run: run["seconds"])
+    line(f"TARGET jampin sweep of {count} block-in-palm samples with its CSV (wall, whole process, "
+         f"worst of {CLI_RUNS})", worst["seconds"], 8.0, "s", better="lower")
+    line(f"TARGET jampin sweep start-up (process start to first chunk, worst of {CLI_RUNS})",
+         max(run["start-up"] for run in runs), 1.0, "s", better="lower")
+    line(f"jampin sweep first chunk analysed (numba's kernels loaded, worst of {CLI_RUNS})",
+         max(run["first-chunk"] for run in runs), unit="s")
     RESULTS["sweep"] = {"looped_per_s": looped, "batched_per_s": batched, "speedup": batched / looped,
-                        "cli_seconds": command, "cli_samples": count}
+                        "cli_seconds": worst["seconds"], "cli_samples": count, "cli_runs": runs}
 
 
-def cli_sweep_seconds(count: int) -> float:
-    """Wall time of ``jampin sweep block_in_palm --param x=0.05:1.5:count --out DIR`` (a process)."""
+CLI_RUNS = 3
+"""Processes of the whole-command rows (their target holds in every run)."""
+
+
+def cli_sweep_seconds(count: int) -> dict[str, float]:
+    """One process of ``jampin sweep block_in_palm --param x=0.05:1.5:count --out DIR --no-progress``.
+
+    Returns wall seconds from just before the process is spawned: ``seconds`` to its exit,
+    ``start-up`` to the first chunk about to be analysed (modules imported, scene file
+    read and built) and ``first-chunk`` to that chunk done (numba's kernels loaded), the
+    last two from the process's own ``time.monotonic()`` stamps on stderr
+    (``JAMPIN_STAMPS``, :data:`jampin.cli.sweep.STAMPS`); ``cpu``: its user + system CPU
+    seconds. Note: a machine with ``PYTHONDONTWRITEBYTECODE`` set and no bytecode cache
+    of jampin compiles jampin's modules in every process (about 0.2 s of the start-up).
+    """
     import subprocess
     import tempfile
 
+    env = {**os.environ, "JAMPIN_STAMPS": "1"}
     with tempfile.TemporaryDirectory() as folder:
-        start = time.perf_counter()
-        subprocess.run(
+        before = os.times()
+        start, spawned = time.perf_counter(), time.monotonic()
+        run = subprocess.run(
             [sys.executable, "-m", "jampin", "sweep", "block_in_palm", f"--param=x=0.05:1.5:{count}",
              "--out", folder, "--no-progress"],
-            check=False, capture_output=True,
+            check=False, capture_output=True, text=True, env=env,
         )
-        return time.perf_counter() - start
+        seconds = time.perf_counter() - start
+        after = os.times()
+    stamps = {}
+    for text in run.stderr.splitlines():
+        words = text.split()
+        if words[:2] == ["jampin:", "stamp"] and len(words) == 4:
+            stamps[words[2]] = float(words[3]) - spawned
+    return {"seconds": seconds, "start-up": stamps.get("start-up", math.nan),
+            "first-chunk": stamps.get("first-chunk", math.nan),
+            "cpu": (after.children_user - before.children_user) + (after.children_system - before.children_system)}
 
 
 def lp_problems(count: int) -> list[tuple[np.ndarray, int, Verdict]]:

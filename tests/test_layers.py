@@ -250,3 +250,37 @@ def test_the_public_surface_is_what_a_planner_needs():
     layers = {members[0].split(".")[1] for members in LAYERS[1:]} - {"planners"}
     assert set(dir(jampin)) == set(jampin.__all__) | {"__version__"} | layers
     assert not hasattr(jampin, "interrupted_while_importing")
+
+
+LAZY = ("scipy.sparse", "scipy.spatial", "scipy.optimize", "matplotlib", "tqdm", "viser",
+        "concurrent.futures.process", "jampin.advice", "jampin.browser", "jampin.plots",
+        "jampin.scenes")
+"""Modules a sweep of a scene file analysed here, without --out, does not use: not imported."""
+
+
+def test_import_jampin_alone_imports_none_of_its_dependencies():
+    # The public names are imported on first use (the package's __getattr__).
+    code = (
+        "import sys, jampin\n"
+        "print(sorted(m for m in ('numpy', 'pinocchio', 'numba', 'coal', 'clarabel', 'scipy')"
+        " if m in sys.modules))\n"
+        "print(jampin.JamAnalyzer.__module__, jampin.sweep.__module__)\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert run.stdout.splitlines() == ["[]", "jampin.analysis.analyzer jampin.plan.sweep"]
+
+
+def test_a_sweep_imports_no_solver_plotting_or_progress_module_it_does_not_use():
+    # jampin sweep block_in_palm, in this process to its end: the chunk analysed, the report
+    # printed; scipy's sparse, spatial and optimize parts, matplotlib, tqdm (no bar), the
+    # process pool, the role search, the viewer and the plots stay unimported.
+    code = (
+        "import sys\n"
+        "from jampin.cli.main import main\n"
+        "code = main(['sweep', 'block_in_palm', '--param=x=0.3,0.9', '--no-progress'])\n"
+        f"print(code, sorted(m for m in sys.modules if any(m == n or m.startswith(n + '.') for n in {LAZY!r})))\n"
+    )
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert run.stdout.splitlines()[-1] == "5 []", run.stdout[-3000:]

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from dataclasses import dataclass, replace
@@ -19,7 +20,7 @@ from jampin.analysis.stability import StabilityFailure
 from jampin.cli.exit_codes import UsageError
 from jampin.exceptions import InputError
 from jampin.files.scene_file import CONFIGURATION, SceneFile
-from jampin.files.scene_file_sweep import SceneFileSweep
+from jampin.files.scene_file_sweep import SceneFileSweep, SweepChunk
 from jampin.files.scene_values import check_count
 from jampin.plan.boundaries import BoundarySearch, find_boundaries
 from jampin.plan.boundary_scan import SampleScan
@@ -34,6 +35,36 @@ EVEN_STEPS = 1e-9
 
 CHUNK = 4096
 """Most values analysed in one batch (and sent to a worker at once)."""
+
+STAMPS = "JAMPIN_STAMPS"
+"""Environment variable: when set (non-empty), a sweep analysed in this process prints two lines
+on stderr, ``jampin: stamp start-up T`` when the first chunk is about to be analysed (modules
+imported, scene file read and built) and ``jampin: stamp first-chunk T`` when it is done (numba's
+kernels loaded), T the ``time.monotonic()`` clock [s], shared by the machine's processes: the
+benchmarks (``benchmarks/run.py``) time a process's start-up with it. Nothing else changes."""
+
+
+def stamp(label: str) -> None:
+    """Print ``jampin: stamp LABEL T`` on stderr (:data:`STAMPS`)."""
+    print(f"jampin: stamp {label} {time.monotonic():.6f}", file=sys.stderr, flush=True)
+
+
+def stamped(recipe: SceneFileSweep, keep: bool) -> Callable[[np.ndarray], SweepChunk]:
+    """``recipe.chunk(s, keep=keep)``, the first call between the stamps of :data:`STAMPS`
+    (the scene built before the first, as that chunk would build it)."""
+    first = [True]
+
+    def chunk(s: np.ndarray) -> SweepChunk:
+        if not first[0]:
+            return recipe.chunk(s, keep=keep)
+        first[0] = False
+        recipe.batch()
+        stamp("start-up")
+        done = recipe.chunk(s, keep=keep)
+        stamp("first-chunk")
+        return done
+
+    return chunk
 
 
 def parse_param(text: str, file: SceneFile) -> tuple[str, np.ndarray]:
@@ -146,8 +177,11 @@ def stream_sweep(
     summary, stream = SweepSummary(), SweepStream(s, consumers, folder)
     results: list[JamResult] | None = [] if keep else None
     first = 0
+    work = partial(SceneFileSweep.chunk, recipe, keep=keep)
+    if os.environ.get(STAMPS) and executor is None:
+        work = stamped(recipe, keep)
     try:
-        for chunk in map_chunks(executor, partial(SceneFileSweep.chunk, recipe, keep=keep), pieces, progress=progress):
+        for chunk in map_chunks(executor, work, pieces, progress=progress):
             summary.add(s[first : first + len(chunk.part)], chunk.part.codes, chunk.failures)
             stream.add(first, chunk.part)
             if assembly is not None:
