@@ -194,9 +194,65 @@ def _write_digits(out, at, value):
     return end
 
 
+U8DIGITS = np.uint64(100_000_000)
+U32_100, U32_10000 = np.uint32(100), np.uint32(10000)
+
+
+@kernel(inline="always")
+def _decimal_length(value):
+    """Decimal digits of ``value`` (uint64 below 10^17, as Ryū's digits are), at least 1."""
+    if value >= POWERS_OF_TEN[16]:
+        return 17
+    if value >= POWERS_OF_TEN[15]:
+        return 16
+    count = 1
+    while count < 15 and value >= POWERS_OF_TEN[count]:
+        count += 1
+    return count
+
+
+@kernel(inline="always")
+def _put_eight(out, end, chunk):
+    """The eight decimal digits of ``chunk`` (below 10^8, leading zeros written) at ``out[end - 8:end]``."""
+    c = np.uint32(chunk)
+    high, low = c // U32_10000, c % U32_10000
+    a, b = 2 * int(low // U32_100), 2 * int(low % U32_100)
+    out[end - 4], out[end - 3] = DIGIT_PAIRS[a], DIGIT_PAIRS[a + 1]
+    out[end - 2], out[end - 1] = DIGIT_PAIRS[b], DIGIT_PAIRS[b + 1]
+    a, b = 2 * int(high // U32_100), 2 * int(high % U32_100)
+    out[end - 8], out[end - 7] = DIGIT_PAIRS[a], DIGIT_PAIRS[a + 1]
+    out[end - 6], out[end - 5] = DIGIT_PAIRS[b], DIGIT_PAIRS[b + 1]
+
+
+@kernel(inline="always")
+def _put_digits(out, end, value):
+    """The decimal digits of ``value`` (uint64), the last just before ``out[end]``: eight at a
+    time (32-bit arithmetic) while more than eight are left, then two at a time."""
+    place = end
+    while value >= U8DIGITS:
+        _put_eight(out, place, value % U8DIGITS)
+        value //= U8DIGITS
+        place -= 8
+    small = np.uint32(value)
+    while small >= U32_100:
+        pair = 2 * int(small % U32_100)
+        small //= U32_100
+        place -= 2
+        out[place], out[place + 1] = DIGIT_PAIRS[pair], DIGIT_PAIRS[pair + 1]
+    if small >= np.uint32(10):
+        pair = 2 * int(small)
+        out[place - 2], out[place - 1] = DIGIT_PAIRS[pair], DIGIT_PAIRS[pair + 1]
+    else:
+        out[place - 1] = np.uint8(48 + int(small))
+
+
 @kernel()
 def write_repr(out, at, x):
-    """``repr(x)`` of a float64 as ASCII at ``out[at:]`` (at most 24 bytes); returns the new end."""
+    """``repr(x)`` of a float64 as ASCII at ``out[at:]`` (at most 24 bytes); returns the new end.
+
+    The digits are written straight to their place (their number known first), so only
+    the integer part of ``dd.ddd`` (or the first digit of ``d.ddde+XX``) moves, by one byte.
+    """
     bits = np.float64(x).view(np.uint64)
     negative = (bits >> U63) != U0
     if x != x:
@@ -212,34 +268,36 @@ def write_repr(out, at, x):
         out[at], out[at + 1], out[at + 2] = 48, 46, 48  # 0.0
         return at + 3
     digits, exponent = _shortest(bits & ~(U1 << U63))
-    start = at
-    end = _write_digits(out, at, digits)
-    count = end - start
+    count = _decimal_length(digits)
     point = exponent + count  # x = 0.d1d2... · 10^point
-    if -4 < point <= 16:
-        if point <= 0:  # 0.000ddd
-            shift = 2 - point
-            for k in range(count - 1, -1, -1):
-                out[start + shift + k] = out[start + k]
-            out[start], out[start + 1] = 48, 46
-            for k in range(-point):
-                out[start + 2 + k] = 48
-            return start + shift + count
+    if -4 < point <= 0:  # 0.000ddd
+        out[at], out[at + 1] = 48, 46
+        for k in range(-point):
+            out[at + 2 + k] = 48
+        end = at + 2 - point + count
+        _put_digits(out, end, digits)
+        return end
+    if 0 < point <= 16:
         if point >= count:  # ddd000.0
-            for k in range(point - count):
-                out[end + k] = 48
-            end = start + point
+            _put_digits(out, at + count, digits)
+            for k in range(count, point):
+                out[at + k] = 48
+            end = at + point
             out[end], out[end + 1] = 46, 48
             return end + 2
-        for k in range(count - 1, point - 1, -1):  # dd.ddd
-            out[start + k + 1] = out[start + k]
-        out[start + point] = 46
-        return end + 1
-    if count > 1:  # d.ddde+XX
-        for k in range(count - 1, 0, -1):
-            out[start + k + 1] = out[start + k]
-        out[start + 1] = 46
-        end += 1
+        end = at + count + 1  # dd.ddd: the digits one place on, the integer part moved back
+        _put_digits(out, end, digits)
+        for k in range(point):
+            out[at + k] = out[at + 1 + k]
+        out[at + point] = 46
+        return end
+    end = at + 1 + count  # d.ddde+XX: the first digit moved back, the point after it
+    _put_digits(out, end, digits)
+    out[at] = out[at + 1]
+    if count > 1:
+        out[at + 1] = 46
+    else:
+        end = at + 1
     power = point - 1
     out[end] = 101
     out[end + 1] = 45 if power < 0 else 43

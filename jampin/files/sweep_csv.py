@@ -7,6 +7,10 @@ labels quoted where needed), the rows by a compiled loop over a block
 for a short sweep by the csv writer itself.
 :class:`SweepTable` writes a sweep's blocks as they stream; :func:`write_sweep_table`
 streams an assembled sweep into an atomically written file (:mod:`jampin.files.output_files`).
+
+numba caches :func:`format_rows` with :func:`jampin.files.float_text.write_repr` compiled in,
+keyed by this file alone: a change of ``float_text.py`` reaches the cached kernel only
+once this file changes too (or the cache is emptied).
 """
 
 from __future__ import annotations
