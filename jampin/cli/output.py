@@ -16,7 +16,7 @@ import numpy as np
 
 from jampin.cli.sweep import SweepRun, boundary_search, sample_scan, stream_sweep, sweep_executor
 from jampin.exceptions import JampinError
-from jampin.files.output_files import atomic_file, output_path
+from jampin.files.output_files import atomic_file, note_sha256, output_path
 from jampin.files.scene_batch import stack_points
 from jampin.files.scene_file import CONFIGURATION, BuiltScene, SceneFile
 from jampin.files.sweep_csv import SweepTable
@@ -45,7 +45,9 @@ def sweep_outputs(
 
     As the chunks arrive they go to the boundary scan and, with a ``folder``,
     to ``<scene>_sweep.csv`` in it (written atomically, ``written(path)`` called
-    once it is complete, before the boundary search); the temporary files are
+    once it is complete, before the boundary search; its rows formatted and written by
+    a thread of their own while the next chunks are analysed, their SHA-256 noted for
+    the manifest as they are written); the temporary files are
     in ``folder`` and removed whatever happens. The executor of ``workers`` or
     ``scheduler`` (:func:`jampin.cli.sweep.sweep_executor`) serves the sweep only.
     """
@@ -53,17 +55,22 @@ def sweep_outputs(
     consumers = [] if scan is None else [scan]
     try:
         with ExitStack() as files, sweep_executor(workers, scheduler) as executor:
-            path = None
+            path = table = None
             if folder is not None:
                 path = output_path(folder, file.name, "_sweep.csv")
-                handle = files.enter_context(atomic_file(path, newline=""))
+                handle = files.enter_context(atomic_file(path, "wb"))
                 labels = lambda: file.analyzer(fixed).position_labels  # noqa: E731 (after the first chunk)
-                consumers.append(SweepTable(handle, parameter, labels, len(s_values)))
+                table = SweepTable(handle, parameter, labels, len(s_values), background=True)
+                files.callback(table.stop)  # on an error: the thread ends before the file is removed
+                consumers.append(table)
             done = stream_sweep(
                 file, parameter, s_values, fixed, progress, executor, keep=keep, assemble=assemble,
                 consumers=consumers, folder=folder,
             )
+            if table is not None:
+                table.close()  # every row written (the thread's error raised here), then renamed
         if path is not None:
+            note_sha256(path, table.sha256)
             written(path)
         return done, boundary_search(file, parameter, s_values, fixed, scan)
     finally:

@@ -118,8 +118,26 @@ def write_csv(path: str | Path, header: Sequence[str], rows: Iterable[Sequence[o
     return Path(path)
 
 
+_KNOWN_SHA256: dict[tuple, str] = {}
+"""SHA-256 of files this process wrote, by path and the file's identity when it was noted."""
+
+
+def _identity(path: str | Path) -> tuple:
+    status = os.stat(path)
+    return (os.path.abspath(path), status.st_dev, status.st_ino, status.st_size, status.st_mtime_ns)
+
+
+def note_sha256(path: str | Path, digest: str) -> None:
+    """Remember ``digest``, the SHA-256 of the bytes just written to ``path`` (e.g. as they were
+    written): :func:`sha256` returns it while the file is that file, unchanged."""
+    _KNOWN_SHA256[_identity(path)] = digest
+
+
 def sha256(path: str | Path) -> str:
-    """The SHA-256 of a file's bytes, as hex."""
+    """The SHA-256 of a file's bytes, as hex (noted by :func:`note_sha256`, or read)."""
+    known = _KNOWN_SHA256.get(_identity(path))
+    if known is not None:
+        return known
     digest = hashlib.sha256()
     with open(path, "rb") as handle:
         for block in iter(lambda: handle.read(1 << 20), b""):
