@@ -146,8 +146,12 @@ def brief_failures(batch: BatchResult) -> list[StabilityFailure | None]:
         contacts = (batch.pulls | batch.outside)[members]
         if (contacts == contacts[0]).all():  # one pattern (the common case): no sort
             shared = _brief(batch.failure(int(members[0])))
-            for i in members.tolist():
-                failures[i] = shared
+            first, last = int(members[0]), int(members[-1])
+            if last - first + 1 == len(members):  # consecutive configurations
+                failures[first : last + 1] = [shared] * len(members)
+            else:
+                for i in members.tolist():
+                    failures[i] = shared
             return failures
         patterns, first, group = np.unique(contacts, axis=0, return_index=True, return_inverse=True)
         shared = [_brief(batch.failure(int(members[k]))) for k in first.tolist()]

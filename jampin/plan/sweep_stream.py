@@ -141,7 +141,10 @@ class SweepSummary:
                 self.runs.append(Run(float(s[a]), float(s[a]), code))
             run = self.runs[-1]
             run.hi, run.count = float(s[b - 1]), run.count + b - a
-            for failure in {id(f): f for f in failures[a:b] if f is not None}.values():
+            here = failures[a:b]
+            distinct = dict(zip(map(id, here), here))  # by identity (shared failures: a few)
+            distinct.pop(id(None), None)
+            for failure in distinct.values():
                 run.conditions.add(failure.condition)
                 run.where.update(failure.where)
         self.n += len(codes)
