@@ -254,7 +254,7 @@ def test_the_public_surface_is_what_a_planner_needs():
 
 LAZY = ("scipy.sparse", "scipy.spatial", "scipy.optimize", "matplotlib", "tqdm", "viser",
         "concurrent.futures.process", "jampin.advice", "jampin.browser", "jampin.plots",
-        "jampin.scenes")
+        "jampin.scenes", "jampin.trajectory", "jampin.files.trajectory_files")
 """Modules a sweep of a scene file analysed here, without --out, does not use: not imported."""
 
 

@@ -21,7 +21,6 @@ from jampin.cli.sweep_report import sweep_report
 from jampin.cli.text import WIDTH, clip, emit, friction_lines, header, result_report, wrap
 from jampin.exceptions import JampinError
 from jampin.files.scene_file import BuiltScene, SceneFile, SceneSource, bundled_files, load, resolve
-from jampin.files.trajectory_files import load_trajectory
 
 
 def parse_assignments(items: Sequence[str] | None, option: str) -> dict[str, float]:
@@ -162,6 +161,8 @@ def described_configuration(
         return reference, "the reference configuration", wrap(
             "plan: [plan] has no q and names no trajectory: give the trajectory file to "
             "jampin trajectory; joints and contacts are shown at the model's reference configuration", WIDTH)
+    from jampin.files.trajectory_files import load_trajectory  # only for a trajectory plan
+
     path = plan["trajectory"]
     try:
         path = file.trajectory_plan(built, values)[0]

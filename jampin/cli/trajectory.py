@@ -15,18 +15,18 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from jampin import __version__
 from jampin.cli.commands import output_run, parse_assignments
 from jampin.cli.exit_codes import EXIT_CODES, UsageError, exit_code
 from jampin.cli.text import WIDTH, clip, emit, header, wrap
-from jampin.cli.trajectory_output import plot_trajectory, report_dict, write_report_csv
 from jampin.exceptions import InputError, JampinError
 from jampin.files.output_files import output_path
 from jampin.files.scene_file import load, resolve
-from jampin.files.trajectory_files import load_trajectory
-from jampin.trajectory.check import check_trajectory
-from jampin.trajectory.report import TrajectoryReport
+
+if TYPE_CHECKING:  # the trajectory layer is imported by the command that uses it, not by jampin's start-up
+    from jampin.trajectory.report import TrajectoryReport
 
 
 def trajectory_arguments(sub: argparse.ArgumentParser) -> None:
@@ -42,6 +42,10 @@ def trajectory_arguments(sub: argparse.ArgumentParser) -> None:
 
 def command_trajectory(args: argparse.Namespace) -> int:
     """``jampin trajectory SCENE [TRAJECTORY]``."""
+    from jampin.cli.trajectory_output import plot_trajectory, report_dict, write_report_csv
+    from jampin.files.trajectory_files import load_trajectory
+    from jampin.trajectory.check import check_trajectory
+
     file = load(resolve(args.scene))
     values = file.values(parse_assignments(args.set, "--set"))
     built = file.build(values)
