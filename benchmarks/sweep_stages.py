@@ -9,6 +9,11 @@ plan points, ``analyze_batch``, the chunk's arrays, the CSV, the boundary
 search, the report. Times are inclusive (the boundary search analyses its own
 midpoints); ``total`` is the whole command after imports. The last line is
 the total without ``analyze_batch``. Peak RSS is that of the whole process.
+
+CPU seconds are the command's own thread's (``time.thread_time``): the CSV rows are
+formatted and written by a thread of their own meanwhile (:class:`jampin.files.sweep_csv.SweepTable`),
+whose CPU would otherwise land in whichever stage runs; it is the line ``beside: other
+threads`` (the process's CPU minus the command thread's).
 """
 
 from __future__ import annotations
@@ -48,12 +53,12 @@ def timer(stage: str, function):
         if depth[0]:
             return function(*args, **kwargs)
         depth[0] += 1
-        wall, cpu = time.perf_counter(), time.process_time()
+        wall, cpu = time.perf_counter(), time.thread_time()
         try:
             return function(*args, **kwargs)
         finally:
             WALL[stage] += time.perf_counter() - wall
-            CPU[stage] += time.process_time() - cpu
+            CPU[stage] += time.thread_time() - cpu
             depth[0] -= 1
 
     return timed
@@ -81,12 +86,13 @@ def main() -> None:
         argv = ["sweep", "block_in_palm", f"--param=x=0.05:1.5:{args.samples}", "--out", folder,
                 "--no-progress"]
         stdout, sys.stdout = sys.stdout, open("/dev/null", "w")
-        wall, cpu = time.perf_counter(), time.process_time()
+        wall, cpu, process = time.perf_counter(), time.thread_time(), time.process_time()
         try:
             jampin_main(argv)
         finally:
             WALL["total"] += time.perf_counter() - wall
-            CPU["total"] += time.process_time() - cpu
+            CPU["total"] += time.thread_time() - cpu
+            beside = time.process_time() - process - CPU["total"]
             sys.stdout.close()
             sys.stdout = stdout
     n = args.samples
@@ -97,6 +103,7 @@ def main() -> None:
             print(f"{stage:<22}{WALL[stage]:9.2f}{CPU[stage]:9.2f}{1e6 * CPU[stage] / n:15.2f}")
     rest = CPU["total"] - CPU.get("analyze_batch", 0.0)
     print(f"{'total - analyze_batch':<22}{'':9}{rest:9.2f}{1e6 * rest / n:15.2f}")
+    print(f"{'beside: other threads':<22}{'':9}{beside:9.2f}{1e6 * beside / n:15.2f}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak RSS {peak:.0f} MB")
 
