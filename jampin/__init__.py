@@ -72,7 +72,36 @@ _HOMES = {
 }
 """The module each public name is imported from, on first use."""
 
-__all__ = sorted(_HOMES)
+__all__ = [
+    "Attachment",
+    "BatchResult",
+    "Contact",
+    "ContactError",
+    "ContactPair",
+    "FaceContact",
+    "GeometryContacts",
+    "InputError",
+    "JamAnalyzer",
+    "JamPolicy",
+    "JamResult",
+    "JampinError",
+    "Mode",
+    "ProcessPool",
+    "Role",
+    "SceneRecipe",
+    "Sweep",
+    "Tolerances",
+    "TrajectoryReport",
+    "Verdict",
+    "VertexFaceContact",
+    "check_trajectory",
+    "diagnose",
+    "find_boundaries",
+    "search_roles",
+    "sweep",
+    "view",
+]
+assert set(__all__) == set(_HOMES)  # one name, one home
 
 
 def __getattr__(name: str) -> object:
