@@ -15,11 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from jampin.cli.sweep import SweepRun, boundary_search, sample_scan, stream_sweep, sweep_executor
-from jampin.files.output_files import atomic_file, output_path
+from jampin.exceptions import JampinError
+from jampin.files.output_files import atomic_file, note_sha256, output_path
+from jampin.files.scene_batch import stack_points
 from jampin.files.scene_file import CONFIGURATION, BuiltScene, SceneFile
 from jampin.files.sweep_csv import SweepTable
 from jampin.plan.boundaries import BoundarySearch
-from jampin.plan.plan_point import PlanScene
+from jampin.plan.plan_point import PlanBatch, PlanScene
 
 PICTURE_SAMPLES = 2000
 """Most points per curve of a sweep picture (finer than its pixels)."""
@@ -43,7 +45,9 @@ def sweep_outputs(
 
     As the chunks arrive they go to the boundary scan and, with a ``folder``,
     to ``<scene>_sweep.csv`` in it (written atomically, ``written(path)`` called
-    once it is complete, before the boundary search); the temporary files are
+    once it is complete, before the boundary search; its rows formatted and written by
+    a thread of their own while the next chunks are analysed, their SHA-256 noted for
+    the manifest as they are written); the temporary files are
     in ``folder`` and removed whatever happens. The executor of ``workers`` or
     ``scheduler`` (:func:`jampin.cli.sweep.sweep_executor`) serves the sweep only.
     """
@@ -51,17 +55,22 @@ def sweep_outputs(
     consumers = [] if scan is None else [scan]
     try:
         with ExitStack() as files, sweep_executor(workers, scheduler) as executor:
-            path = None
+            path = table = None
             if folder is not None:
                 path = output_path(folder, file.name, "_sweep.csv")
-                handle = files.enter_context(atomic_file(path, newline=""))
+                handle = files.enter_context(atomic_file(path, "wb"))
                 labels = lambda: file.analyzer(fixed).position_labels  # noqa: E731 (after the first chunk)
-                consumers.append(SweepTable(handle, parameter, labels, len(s_values)))
+                table = SweepTable(handle, parameter, labels, len(s_values), background=True)
+                files.callback(table.stop)  # on an error: the thread ends before the file is removed
+                consumers.append(table)
             done = stream_sweep(
                 file, parameter, s_values, fixed, progress, executor, keep=keep, assemble=assemble,
                 consumers=consumers, folder=folder,
             )
+            if table is not None:
+                table.close()  # every row written (the thread's error raised here), then renamed
         if path is not None:
+            note_sha256(path, table.sha256)
             written(path)
         return done, boundary_search(file, parameter, s_values, fixed, scan)
     finally:
@@ -73,8 +82,25 @@ def plan_scene(
     file: SceneFile, parameter: str, fixed: Mapping[str, float], s_range: tuple[float, float]
 ) -> PlanScene:
     """The scene file as a :class:`PlanScene` along ``parameter`` (a plan parameter: one analyzer),
-    named with the ``[sweep]``'s unit if it has one (``"x [m]"``: the pictures' axis label)."""
+    named with the ``[sweep]``'s unit if it has one (``"x [m]"``: the pictures' axis label).
+
+    Its ``plan_batch`` evaluates the file's expressions once over an array of values
+    (:meth:`jampin.files.scene_batch.SceneFileBatch.plan_batch`), the same points as
+    ``plan`` value by value; where the array cannot be planned at once, the points are
+    planned one by one, so an error says at which value and why, as ``plan`` does.
+    """
     built = file.build(fixed)
+
+    def plan_batch(s_values: np.ndarray) -> PlanBatch:
+        try:
+            point = file.plan(built, {**fixed, parameter: np.asarray(s_values, dtype=float)})
+        except JampinError:
+            point = None
+        if point is None or np.ndim(point.q) != 2:
+            points = [file.plan(built, {**fixed, parameter: s}) for s in np.asarray(s_values).tolist()]
+            return stack_points(points)
+        return PlanBatch(point.q, point.v_plan, point.tau, point.jammed)
+
     return PlanScene(
         file.name,
         built.analyzer,
@@ -82,6 +108,7 @@ def plan_scene(
         lambda s: file.plan(built, {**fixed, parameter: s}),
         s_range,
         file.description,
+        plan_batch=plan_batch if parameter != CONFIGURATION and parameter not in file.model_parameters else None,
     )
 
 
