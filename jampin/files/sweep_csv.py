@@ -180,6 +180,9 @@ class SweepTable:
         return out[:end].tobytes()
 
 
+_sync_data = getattr(os, "fdatasync", os.fsync)  # fdatasync is POSIX but not macOS's
+
+
 class _Writer:
     """The thread that writes a :class:`SweepTable`'s items in order (at most :data:`IN_FLIGHT`
     waiting), handing the data to the disk every :data:`SYNC_EVERY` bytes of a binary file."""
@@ -218,7 +221,7 @@ class _Writer:
                 table._write(item)
                 if table.binary and table.written - synced >= SYNC_EVERY:
                     table.handle.flush()
-                    os.fdatasync(table.handle.fileno())
+                    _sync_data(table.handle.fileno())
                     synced = table.written
             except BaseException as error:  # raised in the caller's thread, by put or finish
                 self.error = error
