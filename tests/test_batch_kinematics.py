@@ -43,7 +43,7 @@ def test_batch_placements_follow_the_data(name):
     pipeline = analyzer._pipeline
     qs = configurations(scene, 16)
     status = np.zeros(len(qs), dtype=np.int8)
-    world, placements, gravity = pipeline._pinocchio(analyzer.setup, qs, True, status, pipeline.kernels()[0])
+    world, placements, _ = pipeline._pinocchio(analyzer.setup, qs, True, status, pipeline.kernels()[0])
     assert (status == CLEAR).all()
     data = analyzer.model.createData()
     for i, q in enumerate(qs):

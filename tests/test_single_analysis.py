@@ -8,6 +8,8 @@ single path is a shortcut, not another analysis.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -37,7 +39,8 @@ def assert_same_result(single, batched) -> None:
         assert same_bits(getattr(single, name), getattr(batched, name)), name
     for name in VALUES:
         ours, theirs = getattr(single, name), getattr(batched, name)
-        assert ours == theirs or (ours != ours and theirs != theirs), (name, ours, theirs)  # NaN == NaN
+        both_nan = isinstance(ours, float) and isinstance(theirs, float) and math.isnan(ours) and math.isnan(theirs)
+        assert ours == theirs or both_nan, (name, ours, theirs)
     ours, theirs = single.jamming_matrix, batched.jamming_matrix
     assert (ours is None) == (theirs is None)
     if ours is not None:

@@ -7,35 +7,12 @@ import coal
 import numpy as np
 import pinocchio as pin
 import pytest
+from test_clearance import analyzer_with, placement_of  # the panda push with one more obstacle
 
-from jampin import JamAnalyzer
 from jampin.exceptions import NotTouchingError, PenetrationError
-from jampin.geometry.geometry_contacts import ContactPair, GeometryContacts
-from jampin.robots.models import Obstacle, compose_scene
+from jampin.robots.models import Obstacle
 from jampin.scenes import block_in_palm_geometry, panda_push
-from jampin.scenes.panda_push import ARM_JOINTS, LEFT_FINGER, LEFT_TIP, RIGHT_FINGER, RIGHT_TIP, panda_push_world
-
-
-def analyzer_with(obstacle: Obstacle) -> JamAnalyzer:
-    """The panda_push analyzer with one more fixed obstacle in its collision geometry (as in test_clearance)."""
-    scene = compose_scene([panda_push_world()], environment=[obstacle], name="panda_push_plus")
-    contacts = GeometryContacts(
-        scene.geometry,
-        [
-            ContactPair("left_tip", LEFT_TIP, "box", 1.0, "rolling"),
-            ContactPair("right_tip", RIGHT_TIP, "box", 1.0, "rolling"),
-            ContactPair("table", "table", "box", 0.3, "sliding"),
-        ],
-        touch_tolerance=1e-7,
-    )
-    roles = {name: "position" for name in (*ARM_JOINTS, LEFT_FINGER)} | {RIGHT_FINGER: "effort"}
-    return JamAnalyzer(scene.model, [contacts], roles=roles)
-
-
-def placement_of(analyzer: JamAnalyzer, q: np.ndarray, frame: str) -> pin.SE3:
-    data = analyzer.model.createData()
-    pin.framesForwardKinematics(analyzer.model, data, q)
-    return data.oMf[analyzer.model.getFrameId(frame)]
+from jampin.scenes.panda_push import panda_push_world
 
 
 def one_at_a_time(analyzer, qs):

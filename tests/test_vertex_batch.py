@@ -12,7 +12,9 @@ from jampin.decision.vertex_search import record_vertex, record_vertices
 
 
 def blank(count: int, height: int, width: int) -> BatchDecision:
-    nan = lambda *shape: np.full(shape, np.nan)  # noqa: E731
+    def nan(*shape: int) -> np.ndarray:
+        return np.full(shape, np.nan)
+
     return BatchDecision(np.full(count, 2), nan(count), nan(count, width), nan(count, height), nan(count),
                          np.zeros(count, dtype=int), [None] * count)
 

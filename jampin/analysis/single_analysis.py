@@ -22,8 +22,8 @@ import pinocchio as pin
 
 from jampin.analysis.analysis_setup import AnalysisSetup
 from jampin.analysis.batch import decided_result
-from jampin.analysis.failures import cone_failure
 from jampin.analysis.compiled_analysis import CompiledPipeline
+from jampin.analysis.failures import cone_failure
 from jampin.analysis.jammed import EACH, STILL, initial_reasons
 from jampin.analysis.jamming_matrix import JammingMatrix
 from jampin.analysis.result import Conditioning, JamResult
