@@ -117,8 +117,8 @@ class JamAnalyzer:
             as_slice(self.partition.group_two), self.contact_names, self.sliding_names,
             self.intensity_labels, self.position_labels,
         )
-        #: None when the compiled kernel analyses this analyzer's configurations (the numpy
-        #: reference only those it does not clear), else why the reference analyses them all.
+        #: None when the compiled kernel analyses this analyzer's configurations (the reference
+        #: those it does not clear), else why the reference analyses them all.
         self.reference_reason: str | None = unsupported(self.setup)
         #: True when the compiled kernel analyses this analyzer's configurations.
         self.compiled = self.reference_reason is None
@@ -222,13 +222,11 @@ class JamAnalyzer:
         start = time.perf_counter()
         q, v_two, tau_one, candidates, policy = self._point(q, v_plan, tau, jammed)
         if self._single is not None and self._pipeline is not None:  # the usual case, compiled to its result
-            result = self._single.analyze(self.setup, q, v_two, tau_one, candidates, policy, start)
-            if result is not None:
+            if (result := self._single.analyze(self.setup, q, v_two, tau_one, candidates, policy, start)) is not None:
                 return result
         batch = self._stack(q[None], v_two[None], tau_one[None], candidates[None], False, None, policy)
         batch.seconds = time.perf_counter() - start
-        result = batch.result(0)
-        return result
+        return batch.result(0)
 
     def analyze_batch(
         self,

@@ -1,16 +1,18 @@
 """One configuration, compiled, straight to its :class:`jampin.JamResult`.
 
-:meth:`jampin.JamAnalyzer.analyze` of an analyzer whose contacts are all rigid points runs
-here first: Pinocchio into buffers kept from call to call, the two kernels of the batched
-path (:func:`jampin.analysis.rigid_kernel.place_rigid`,
-:func:`jampin.analysis.pipeline_kernel.analyze_points`) on a stack of one, the decision of
-:func:`jampin.decision.certificate.decide_small` (the row test or a vertex certificate,
-re-checked by numpy) and the result built from the kernel's fields, with none of a batch's
-bookkeeping. It answers only the usual case: the kernel clears the configuration, no row of
-``X E_J M`` is at rounding level or free, the policy ``each`` has one row, a single row or a
-vertex decides, and no exact rational check is asked. Anything else returns None and the
-analyzer runs the batch of one, whose result it would equal (``tests/test_single_analysis.py``
-compares the two field by field).
+:meth:`jampin.JamAnalyzer.analyze` of a compiled analyzer (point contacts, rigid or found in
+collision geometry) runs here first: Pinocchio into buffers kept from call to call (rigid
+contacts placed by :func:`jampin.analysis.rigid_kernel.place_rigid`, geometry contacts by
+:meth:`jampin.contacts.kinematics.KinematicsPlan.evaluate`), the batched kernel
+:func:`jampin.analysis.pipeline_kernel.analyze_points` on a stack of one, the decision (a single
+row by :func:`jampin.decision.certificate.row_decision`, a larger system by
+:func:`jampin.decision.certificate.decide_batch`: the row test, vertex certificates re-checked by
+numpy, the margin LP), and the result built from the kernel's fields, with none of a batch's
+bookkeeping. It answers the usual case only: the kernel clears the configuration (or finds a
+cone failure), no row of ``X E_J M`` is at rounding level or free, the policy ``each`` has one
+row, no exact rational check is asked and no undeclared pair touches. Anything else returns None
+and the analyzer runs the batch of one, whose result it would equal
+(``tests/test_single_analysis.py`` compares the two field by field).
 """
 
 from __future__ import annotations
@@ -34,11 +36,11 @@ from jampin.verdict import IMPOSSIBLE, POSSIBLE, VERDICT_CODES, Verdict
 
 
 class SingleAnalysis:
-    """The compiled analysis of one configuration of one analyzer (rigid point contacts).
+    """The compiled analysis of one configuration of one analyzer (point contacts).
 
     Args:
         setup: the analyzer's setup.
-        pipeline: its compiled pipeline (``pipeline.rigid`` must be True).
+        pipeline: its compiled pipeline.
     """
 
     def __init__(self, setup: AnalysisSetup, pipeline: CompiledPipeline) -> None:
