@@ -16,7 +16,7 @@ from jampin.decision.motzkin import (
     vertex_subsets,
 )
 from jampin.decision.presolve import residual_floor
-from jampin.tolerances import SIMPLEX, Tolerances
+from jampin.tolerances import Tolerances
 from jampin.verdict import IMPOSSIBLE
 
 
@@ -80,40 +80,9 @@ def decide_by_vertices(
         float(tolerances.certificate_residual),
         systems,
     )
-    record_vertices(out, normalized, rows, n_y, found, systems, tolerances)
-
-
-def record_vertices(
-    out: BatchDecision, normalized: np.ndarray, rows: np.ndarray, n_y: int, found: np.ndarray,
-    systems: np.ndarray, tolerances: Tolerances,
-) -> None:
-    """:func:`record_vertex` of the proposals ``found`` (one row of weights per system of
-    ``systems``, NaN where none was found), re-checked together: systems with the same jammed
-    rows are stacked and their residuals computed by the same numpy operations as
-    :func:`certificate_residual`, one system per slice (the same numbers, bit for bit)."""
-    proposed = np.isfinite(found).all(axis=1)
-    if not proposed.any():
-        return
-    found, systems = found[proposed], systems[proposed]
-    masks = rows[systems]
-    alike = (masks == masks[0]).all()  # the usual case: every system jams the same rows
-    for mask in (masks[:1] if alike else np.unique(masks, axis=0)):
-        same = (masks == mask).all(axis=1)
-        owners = systems[same]
-        weights = np.ascontiguousarray(found[same][:, mask])
-        stack = normalized[owners][:, mask]  # (B', m', n_c), C-contiguous
-        total = np.add.reduce(weights, axis=1)
-        simplex = (np.abs(total - 1.0) <= SIMPLEX) & (np.minimum.reduce(weights, axis=1) >= 0.0)
-        combination = np.matmul(stack.transpose(0, 2, 1), weights[:, :, None])[:, :, 0]
-        residual = np.add.reduce(np.abs(combination[:, :n_y]), axis=1) + np.add.reduce(
-            np.maximum(combination[:, n_y:], 0.0), axis=1
-        )
-        residual = np.where(simplex, residual, np.inf)
-        passed = residual <= tolerances.certificate_residual  # the numpy re-check decides
-        chosen = owners[passed]
-        out.verdict[chosen], out.margin[chosen], out.proof_value[chosen] = IMPOSSIBLE, 0.0, residual[passed]
-        out.method[chosen] = VERTICES
-        out.certificate[chosen] = found[same][passed]
+    for weights, i in zip(found, small):
+        if np.isfinite(weights).all():
+            record_vertex(out, i, normalized[i][rows[i]], rows[i], n_y, weights, tolerances)
 
 
 def record_vertex(
