@@ -23,6 +23,7 @@ from jampin.analysis.batch import BatchResult
 from jampin.analysis.batch_context import field_layout
 from jampin.analysis.jammed import STILL, initial_reasons
 from jampin.analysis.stacked_analysis import analyze_stack, decide_stack
+from jampin.contacts.kinematics import KinematicsBatch
 from jampin.tolerances import NORMALIZED_Q
 
 
@@ -101,15 +102,11 @@ class CompiledPipeline:
         normalized = np.empty((count, n_two, n_c))
         results = (self.sizes, self.limits, self.offsets, status, out.buffer, out.conditioning,
                    out.pulls, out.outside, noise, normalized)
-        if self.rigid:
-            world, placements, gravity = self._pinocchio(setup, qs, check_q, status, kernel)
-            _, normals, jacobians = self._rigid_kernel.place_rigid(world, placements, *self.placement_table, status)
-        else:
-            kinematics = setup.kinematics_plan.evaluate(setup.model, setup.data, qs, check_q)
+        jacobians, normals, gravity, kinematics = self.place(setup, qs, check_q, status)
+        if kinematics is not None:
             if kinematics.errors:  # raised by the reference, naming the configuration
                 return reference(setup, inputs)
             out.touching = kinematics.touching
-            jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
         kernel.analyze_points(jacobians, normals, gravity, v_two, tau_one, keep, self.one, self.two,
                               *self.layout_arrays, *results)
         if np.count_nonzero(keep) != np.count_nonzero(candidates):  # keep ⊆ candidates
@@ -133,6 +130,22 @@ class CompiledPipeline:
         if len(refer):
             self._refer(setup, inputs, refer, out)
         return out
+
+    def place(
+        self, setup: AnalysisSetup, qs: np.ndarray, check_q: bool, status: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, KinematicsBatch | None]:
+        """The contacts at every configuration of ``qs`` (B, nq): Jacobians D (B, k, 3, nv),
+        world normals (B, k, 3) and g (B, nv) [N or N·m]. Rigid contacts are placed by Pinocchio
+        and :func:`jampin.analysis.rigid_kernel.place_rigid` (a configuration it cannot place gets
+        ``status`` REFER; the batch returned is None); other contacts by the kinematics plan, whose
+        batch (errors, undeclared pairs touching) is returned too."""
+        kernel, rigid = self.kernels()
+        if self.rigid:
+            world, placements, gravity = self._pinocchio(setup, qs, check_q, status, kernel)
+            _, normals, jacobians = rigid.place_rigid(world, placements, *self.placement_table, status)
+            return jacobians, normals, gravity, None
+        kinematics = setup.kinematics_plan.evaluate(setup.model, setup.data, qs, check_q)
+        return kinematics.jacobians, kinematics.normals, kinematics.gravity, kinematics
 
     def kernels(self):
         """The kernel modules ``(pipeline_kernel, rigid_kernel)``, loaded on first use."""

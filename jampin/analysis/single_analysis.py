@@ -1,9 +1,9 @@
 """One configuration, compiled, straight to its :class:`jampin.JamResult`.
 
 :meth:`jampin.JamAnalyzer.analyze` of a compiled analyzer (point contacts, rigid or found in
-collision geometry) runs here first: Pinocchio into buffers kept from call to call (rigid
-contacts placed by :func:`jampin.analysis.rigid_kernel.place_rigid`, geometry contacts by
-:meth:`jampin.contacts.kinematics.KinematicsPlan.evaluate`), the batched kernel
+collision geometry) runs here first: the contacts placed as the batched path places them
+(:meth:`jampin.analysis.compiled_analysis.CompiledPipeline.place`, into its buffers for one
+configuration), the batched kernel
 :func:`jampin.analysis.pipeline_kernel.analyze_points` on a stack of one, the decision (a single
 row by :func:`jampin.decision.certificate.row_decision`, a larger system by
 :func:`jampin.decision.certificate.decide_batch`: the row test, vertex certificates re-checked by
@@ -20,7 +20,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-import pinocchio as pin
 
 from jampin.analysis.analysis_setup import AnalysisSetup
 from jampin.analysis.batch import decided_result
@@ -46,12 +45,8 @@ class SingleAnalysis:
     def __init__(self, setup: AnalysisSetup, pipeline: CompiledPipeline) -> None:
         self.pipeline = pipeline
         context = setup.context
-        n_one, n_two, nv = len(pipeline.one), len(pipeline.two), setup.model.nv
+        n_one, n_two = len(pipeline.one), len(pipeline.two)
         self.n_c = setup.layout.columns
-        self.world = np.empty((1, 6, nv))
-        self.placements = np.empty((1, len(pipeline.slots) + 1 if pipeline.rigid else 1, 4, 4))
-        self.placements[0, 0] = np.eye(4)
-        self.placed = self.placements[0]
         self.v_two, self.tau_one = np.empty((1, n_two)), np.empty((1, n_one))
         self.status = np.zeros(1, dtype=np.int8)
         self.conditioning = np.empty((1, 2))
@@ -66,9 +61,6 @@ class SingleAnalysis:
         self.kernel_layout = (pipeline.one, pipeline.two, *pipeline.layout_arrays, pipeline.sizes, pipeline.limits,
                               pipeline.offsets, self.status)
         self.kernel_outputs = (self.conditioning, self.pulls, self.outside, self.noise, self.normalized)
-        self.placement_arguments = (
-            (self.world, self.placements, *pipeline.placement_table, self.status) if pipeline.rigid else ()
-        )
 
     def analyze(
         self, setup: AnalysisSetup, q: np.ndarray, v_two: np.ndarray, tau_one: np.ndarray,
@@ -76,25 +68,12 @@ class SingleAnalysis:
     ) -> JamResult | None:
         """The result at ``q`` (nq,) of validated inputs (see :meth:`jampin.JamAnalyzer.analyze`),
         or None when the batch of one must answer; ``start``: ``time.perf_counter()`` of the call."""
-        pipeline = self.pipeline
-        kernel, rigid = pipeline.kernels()
-        model, data = setup.model, setup.data
+        kernel, _ = self.pipeline.kernels()
         status = self.status
         status[0] = 0
-        if pipeline.rigid:
-            gravity = pin.computeGeneralizedGravity(model, data, q)[None]  # a new array, (1, nv)
-            pin.computeJointJacobians(model, data, q)
-            slot_placements, jacobian = setup.kinematics_plan.references.of(data)
-            self.world[0] = jacobian
-            placed = self.placed
-            for slot, placement in slot_placements:
-                placed[slot] = placement.homogeneous
-            _, normals, jacobians = rigid.place_rigid(*self.placement_arguments)
-        else:  # geometry contacts: the kinematics plan places them
-            kinematics = setup.kinematics_plan.evaluate(model, data, q[None], False)
-            if kinematics.errors or kinematics.touching:
-                return None  # the batch names the error, or reports the undeclared pairs
-            jacobians, normals, gravity = kinematics.jacobians, kinematics.normals, kinematics.gravity
+        jacobians, normals, gravity, kinematics = self.pipeline.place(setup, q[None], False, status)
+        if kinematics is not None and (kinematics.errors or kinematics.touching):
+            return None  # the batch names the error, or reports the undeclared pairs
         self.v_two[0], self.tau_one[0] = v_two, tau_one
         keep = candidates[None].copy()  # the kernel leaves out the still joints in place: E_J
         buffer = self.blank.copy()
